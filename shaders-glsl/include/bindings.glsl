@@ -1,0 +1,20 @@
+// Descriptor set and binding numbers: the one GLSL definition. Their Rust twins are in
+// src/gpu_types.rs, and tests/layout.rs checks the two agree through SPIR-V reflection.
+#ifndef BINDINGS_GLSL
+#define BINDINGS_GLSL
+
+// forward pass
+#define FORWARD_SET_FRAME 0
+#define FORWARD_BINDING_FRAME_UNIFORMS 0
+#define FORWARD_BINDING_LIGHTS 1
+#define FORWARD_SET_MATERIAL 1
+#define FORWARD_BINDING_BASE_COLOR 0
+#define FORWARD_BINDING_EMISSIVE 1
+#define FORWARD_BINDING_NORMAL 2
+
+// tonemap pass
+#define TONEMAP_SET 0
+#define TONEMAP_BINDING_HDR 0
+#define TONEMAP_BINDING_DISPLAY 1
+
+#endif

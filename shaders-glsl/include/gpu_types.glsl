@@ -1,0 +1,71 @@
+// GPU structs shared by the passes. Their Rust twins (#[repr(C)]) are in src/gpu_types.rs;
+// tests/layout.rs compares member offsets read from the SPIR-V with the Rust offsets.
+#ifndef GPU_TYPES_GLSL
+#define GPU_TYPES_GLSL
+
+// FrameUniforms.toon_bands: 0 = smooth shading, TOON_COURSE = the course's four fixed bands,
+// N >= 2 = N equal bands.
+#define TOON_OFF 0
+#define TOON_COURSE -1
+
+// GpuLight.kind, as in KHR_lights_punctual.
+#define LIGHT_DIRECTIONAL 0u
+#define LIGHT_POINT 1u
+#define LIGHT_SPOT 2u
+
+// DrawConstants.flags
+#define DRAW_NORMAL_TEXTURE 1u
+#define DRAW_ALPHA_MASK 2u
+#define DRAW_DOUBLE_SIDED 4u
+
+// Per-frame values of the forward pass (std140 uniform block).
+struct FrameUniforms {
+    mat4 clip_from_world;   // reversed-Z projection × view
+    vec4 camera_position;   // world space; w unused
+    vec4 ambient_radiance;  // rgb: constant ambient term × base colour; w unused
+    uint light_count;
+    int toon_bands;
+    uint pad0;
+    uint pad1;
+};
+
+// One punctual light (std430 storage buffer). lights[0] is the key light that toon shading uses.
+struct GpuLight {
+    vec3 radiance;          // colour × intensity (lux for directional, candela otherwise)
+    uint kind;
+    vec3 position;          // world space (point, spot)
+    float range;            // metres; 0 = infinite
+    vec3 direction;         // world space, the direction the light travels (directional, spot)
+    float inner_cone_cos;
+    float outer_cone_cos;
+    float pad0;
+    float pad1;
+    float pad2;
+};
+
+// Per-draw values of the forward pass (push constants; 112 of the 128 bytes Vulkan guarantees).
+struct DrawConstants {
+    mat4 world_from_object;
+    vec4 base_color_factor;
+    vec4 emissive;          // rgb: emissive factor × KHR_materials_emissive_strength; w: alpha cutoff
+    float metallic;
+    float roughness;
+    float normal_scale;
+    uint flags;
+};
+
+// Tonemap operators and output encodings (TonemapConstants.op / .encode).
+#define TONEMAP_NONE 0u
+#define TONEMAP_REINHARD 1u
+#define TONEMAP_HABLE 2u
+#define ENCODE_LINEAR 0u
+#define ENCODE_SRGB 1u
+
+struct TonemapConstants {
+    float exposure_scale;   // 2^EV, computed on the CPU
+    uint op;
+    uint encode;
+    uint pad0;
+};
+
+#endif

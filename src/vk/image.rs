@@ -1,0 +1,128 @@
+//! 2D images with one view, their memory, debug name and current [`Access`] (for barriers).
+
+use ash::vk;
+use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
+use gpu_allocator::MemoryLocation;
+
+use crate::error::{Error, Result, VkResultExt};
+use crate::vk::device::Device;
+use crate::vk::sync::Access;
+
+pub struct ImageDesc<'a> {
+    pub name: &'a str,
+    pub format: vk::Format,
+    pub extent: vk::Extent2D,
+    pub usage: vk::ImageUsageFlags,
+    pub mip_levels: u32,
+}
+
+pub struct Image {
+    pub raw: vk::Image,
+    pub view: vk::ImageView,
+    pub format: vk::Format,
+    pub extent: vk::Extent2D,
+    pub mip_levels: u32,
+    pub aspect: vk::ImageAspectFlags,
+    pub name: String,
+    /// The last access recorded on this image: the source of its next barrier.
+    pub access: Access,
+    allocation: Allocation,
+}
+
+pub fn is_depth_format(format: vk::Format) -> bool {
+    matches!(
+        format,
+        vk::Format::D32_SFLOAT | vk::Format::D16_UNORM | vk::Format::D24_UNORM_S8_UINT | vk::Format::D32_SFLOAT_S8_UINT
+    )
+}
+
+impl Image {
+    pub fn new(device: &Device, desc: &ImageDesc) -> Result<Image> {
+        let info = vk::ImageCreateInfo::default()
+            .image_type(vk::ImageType::TYPE_2D)
+            .format(desc.format)
+            .extent(vk::Extent3D {
+                width: desc.extent.width,
+                height: desc.extent.height,
+                depth: 1,
+            })
+            .mip_levels(desc.mip_levels)
+            .array_layers(1)
+            .samples(vk::SampleCountFlags::TYPE_1)
+            .tiling(vk::ImageTiling::OPTIMAL)
+            .usage(desc.usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .initial_layout(vk::ImageLayout::UNDEFINED);
+        // SAFETY: valid create info on a live device.
+        let raw = unsafe { device.raw.create_image(&info, None) }.call("vkCreateImage")?;
+        // SAFETY: `raw` was just created on this device.
+        let requirements = unsafe { device.raw.get_image_memory_requirements(raw) };
+        let allocation = device
+            .allocator()
+            .allocate(&AllocationCreateDesc {
+                name: desc.name,
+                requirements,
+                location: MemoryLocation::GpuOnly,
+                linear: false,
+                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+            })
+            .map_err(|source| {
+                // SAFETY: unused image, destroyed on the error path.
+                unsafe { device.raw.destroy_image(raw, None) };
+                Error::Allocation {
+                    name: desc.name.to_string(),
+                    source,
+                }
+            })?;
+        // SAFETY: the allocation satisfies `requirements`; the image is not bound yet.
+        unsafe { device.raw.bind_image_memory(raw, allocation.memory(), allocation.offset()) }
+            .call("vkBindImageMemory")?;
+        let aspect = if is_depth_format(desc.format) {
+            vk::ImageAspectFlags::DEPTH
+        } else {
+            vk::ImageAspectFlags::COLOR
+        };
+        let range = vk::ImageSubresourceRange::default()
+            .aspect_mask(aspect)
+            .level_count(desc.mip_levels)
+            .layer_count(1);
+        let view_info = vk::ImageViewCreateInfo::default()
+            .image(raw)
+            .view_type(vk::ImageViewType::TYPE_2D)
+            .format(desc.format)
+            .subresource_range(range);
+        // SAFETY: the image is bound to memory; the view's range lies inside it.
+        let view = unsafe { device.raw.create_image_view(&view_info, None) }.call("vkCreateImageView")?;
+        device.set_name(raw, desc.name);
+        device.set_name(view, desc.name);
+        Ok(Image {
+            raw,
+            view,
+            format: desc.format,
+            extent: desc.extent,
+            mip_levels: desc.mip_levels,
+            aspect,
+            name: desc.name.to_string(),
+            access: Access::Nothing,
+            allocation,
+        })
+    }
+
+    pub fn full_range(&self) -> vk::ImageSubresourceRange {
+        vk::ImageSubresourceRange::default()
+            .aspect_mask(self.aspect)
+            .level_count(self.mip_levels)
+            .layer_count(1)
+    }
+
+    pub fn destroy(self, device: &Device) {
+        // SAFETY: the caller guarantees the GPU no longer uses the image or its view.
+        unsafe {
+            device.raw.destroy_image_view(self.view, None);
+            device.raw.destroy_image(self.raw, None);
+        }
+        if let Err(e) = device.allocator().free(self.allocation) {
+            log::warn!("freeing {}: {e}", self.name);
+        }
+    }
+}

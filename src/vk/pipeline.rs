@@ -1,0 +1,215 @@
+//! Pipelines: a graphics description filled one state at a time with the defaults avance uses
+//! (triangle lists, back-face culling, reversed-Z depth), compute pipelines, and the pipeline
+//! cache persisted in the user's cache directory.
+
+use std::path::PathBuf;
+
+use ash::vk;
+
+use crate::error::{Result, VkResultExt};
+use crate::vk::device::Device;
+
+/// What a graphics pipeline states beyond the defaults.
+pub struct GraphicsDesc<'a> {
+    pub name: &'a str,
+    pub layout: vk::PipelineLayout,
+    pub vertex: vk::ShaderModule,
+    pub fragment: vk::ShaderModule,
+    pub vertex_bindings: &'a [vk::VertexInputBindingDescription],
+    pub vertex_attributes: &'a [vk::VertexInputAttributeDescription],
+    pub cull_mode: vk::CullModeFlags,
+    pub color_formats: &'a [vk::Format],
+    /// Depth attachment format; `None` for passes without depth.
+    pub depth_format: Option<vk::Format>,
+}
+
+/// Reversed-Z: near maps to depth 1, far to 0, so nearer fragments have *greater* depth.
+/// With a D32 float buffer this spreads precision evenly in log(distance) (Reed 2015, "Depth
+/// Precision Visualized").
+pub const REVERSED_Z_COMPARE: vk::CompareOp = vk::CompareOp::GREATER;
+
+pub fn graphics(device: &Device, cache: &PipelineCache, desc: &GraphicsDesc) -> Result<vk::Pipeline> {
+    let stages = [
+        vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::VERTEX)
+            .module(desc.vertex)
+            .name(c"main"),
+        vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::FRAGMENT)
+            .module(desc.fragment)
+            .name(c"main"),
+    ];
+    let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
+        .vertex_binding_descriptions(desc.vertex_bindings)
+        .vertex_attribute_descriptions(desc.vertex_attributes);
+    let input_assembly =
+        vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+    // Viewport and scissor are dynamic, so a resize does not rebuild pipelines.
+    let viewport = vk::PipelineViewportStateCreateInfo::default()
+        .viewport_count(1)
+        .scissor_count(1);
+    let rasterization = vk::PipelineRasterizationStateCreateInfo::default()
+        .polygon_mode(vk::PolygonMode::FILL)
+        .cull_mode(desc.cull_mode)
+        .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+        .line_width(1.0);
+    let multisample =
+        vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);
+    let depth = vk::PipelineDepthStencilStateCreateInfo::default()
+        .depth_test_enable(desc.depth_format.is_some())
+        .depth_write_enable(desc.depth_format.is_some())
+        .depth_compare_op(REVERSED_Z_COMPARE);
+    let attachments: Vec<vk::PipelineColorBlendAttachmentState> = desc
+        .color_formats
+        .iter()
+        .map(|_| vk::PipelineColorBlendAttachmentState::default().color_write_mask(vk::ColorComponentFlags::RGBA))
+        .collect();
+    let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&attachments);
+    let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+    let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
+    // Dynamic rendering: attachment formats instead of a render pass.
+    let mut rendering = vk::PipelineRenderingCreateInfo::default()
+        .color_attachment_formats(desc.color_formats)
+        .depth_attachment_format(desc.depth_format.unwrap_or(vk::Format::UNDEFINED));
+    let info = [vk::GraphicsPipelineCreateInfo::default()
+        .stages(&stages)
+        .vertex_input_state(&vertex_input)
+        .input_assembly_state(&input_assembly)
+        .viewport_state(&viewport)
+        .rasterization_state(&rasterization)
+        .multisample_state(&multisample)
+        .depth_stencil_state(&depth)
+        .color_blend_state(&blend)
+        .dynamic_state(&dynamic)
+        .layout(desc.layout)
+        .push_next(&mut rendering)];
+    // SAFETY: every pointer in `info` refers to locals or to `desc`, alive for the call.
+    let pipelines = unsafe { device.raw.create_graphics_pipelines(cache.raw, &info, None) }
+        .map_err(|(_, result)| result)
+        .call("vkCreateGraphicsPipelines")?;
+    device.set_name(pipelines[0], desc.name);
+    Ok(pipelines[0])
+}
+
+pub fn compute(
+    device: &Device,
+    cache: &PipelineCache,
+    name: &str,
+    layout: vk::PipelineLayout,
+    module: vk::ShaderModule,
+) -> Result<vk::Pipeline> {
+    let stage = vk::PipelineShaderStageCreateInfo::default()
+        .stage(vk::ShaderStageFlags::COMPUTE)
+        .module(module)
+        .name(c"main");
+    let info = [vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout)];
+    // SAFETY: as in `graphics`.
+    let pipelines = unsafe { device.raw.create_compute_pipelines(cache.raw, &info, None) }
+        .map_err(|(_, result)| result)
+        .call("vkCreateComputePipelines")?;
+    device.set_name(pipelines[0], name);
+    Ok(pipelines[0])
+}
+
+pub fn layout(
+    device: &Device,
+    name: &str,
+    set_layouts: &[vk::DescriptorSetLayout],
+    push_constants: &[vk::PushConstantRange],
+) -> Result<vk::PipelineLayout> {
+    let info = vk::PipelineLayoutCreateInfo::default()
+        .set_layouts(set_layouts)
+        .push_constant_ranges(push_constants);
+    // SAFETY: valid create info on a live device.
+    let layout = unsafe { device.raw.create_pipeline_layout(&info, None) }.call("vkCreatePipelineLayout")?;
+    device.set_name(layout, name);
+    Ok(layout)
+}
+
+/// The driver's pipeline cache, loaded from and saved to
+/// `$XDG_CACHE_HOME/avance/` (else `~/.cache/avance/`), one file per device and driver UUID.
+pub struct PipelineCache {
+    pub raw: vk::PipelineCache,
+    path: Option<PathBuf>,
+}
+
+/// Bytes of `VkPipelineCacheHeaderVersionOne`: length, version, vendor, device, 16-byte UUID.
+const CACHE_HEADER_BYTES: usize = 32;
+
+impl PipelineCache {
+    /// `persist = false` (`--no-pipeline-cache`): an in-memory cache that is never written.
+    pub fn new(device: &Device, persist: bool) -> Result<PipelineCache> {
+        let path = persist.then(|| cache_path(&device.properties)).flatten();
+        let data = path
+            .as_ref()
+            .and_then(|p| std::fs::read(p).ok())
+            .filter(|bytes| {
+                let valid = header_matches(bytes, &device.properties);
+                if !valid {
+                    log::warn!("ignoring pipeline cache {}: wrong header (corrupt or another driver)", path.as_ref().unwrap().display());
+                }
+                valid
+            })
+            .unwrap_or_default();
+        let info = vk::PipelineCacheCreateInfo::default().initial_data(&data);
+        // SAFETY: `data` is empty or starts with a header that matches this device.
+        let raw = match unsafe { device.raw.create_pipeline_cache(&info, None) } {
+            Ok(raw) => raw,
+            Err(result) => {
+                log::warn!("pipeline cache rejected by the driver ({result}); starting empty");
+                let empty = vk::PipelineCacheCreateInfo::default();
+                // SAFETY: an empty cache.
+                unsafe { device.raw.create_pipeline_cache(&empty, None) }.call("vkCreatePipelineCache")?
+            }
+        };
+        device.set_name(raw, "pipeline_cache");
+        Ok(PipelineCache { raw, path })
+    }
+
+    /// Writes the cache back (write to a temporary file, then rename: never a torn file).
+    pub fn save(&self, device: &Device) {
+        let Some(path) = &self.path else { return };
+        // SAFETY: the cache is a live object of this device.
+        let Ok(data) = (unsafe { device.raw.get_pipeline_cache_data(self.raw) }) else {
+            return;
+        };
+        let write = || -> std::io::Result<()> {
+            std::fs::create_dir_all(path.parent().unwrap())?;
+            let temporary = path.with_extension("tmp");
+            std::fs::write(&temporary, &data)?;
+            std::fs::rename(&temporary, path)
+        };
+        if let Err(e) = write() {
+            log::warn!("could not save pipeline cache {}: {e}", path.display());
+        }
+    }
+
+    pub fn destroy(self, device: &Device) {
+        // SAFETY: no pipeline creation is in flight.
+        unsafe { device.raw.destroy_pipeline_cache(self.raw, None) };
+    }
+}
+
+fn cache_path(properties: &vk::PhysicalDeviceProperties) -> Option<PathBuf> {
+    let base = std::env::var_os("XDG_CACHE_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))?;
+    let uuid: String = properties.pipeline_cache_uuid.iter().map(|b| format!("{b:02x}")).collect();
+    Some(base.join("avance").join(format!(
+        "pipeline-cache-{:04x}-{:04x}-{uuid}.bin",
+        properties.vendor_id, properties.device_id
+    )))
+}
+
+/// Whether `bytes` starts with a version-one header for this very device and driver.
+pub fn header_matches(bytes: &[u8], properties: &vk::PhysicalDeviceProperties) -> bool {
+    if bytes.len() < CACHE_HEADER_BYTES {
+        return false;
+    }
+    let word = |i: usize| u32::from_le_bytes(bytes[i * 4..i * 4 + 4].try_into().unwrap());
+    word(0) as usize >= CACHE_HEADER_BYTES
+        && word(1) == vk::PipelineCacheHeaderVersion::ONE.as_raw() as u32
+        && word(2) == properties.vendor_id
+        && word(3) == properties.device_id
+        && bytes[16..32] == properties.pipeline_cache_uuid
+}

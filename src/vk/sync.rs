@@ -1,0 +1,169 @@
+//! Barriers as named access states. Each pass states how it touches a resource (an [`Access`]);
+//! one table maps that to the synchronization2 (stage, access, layout) triple, so every barrier
+//! in the frame reads `from → to` with its reason beside it.
+
+use ash::vk;
+
+use crate::vk::buffer::Buffer;
+use crate::vk::device::Device;
+use crate::vk::image::Image;
+
+/// How a command touches a resource.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Access {
+    /// Not yet touched (freshly created image): contents undefined.
+    Nothing,
+    TransferWrite,
+    TransferRead,
+    ColorAttachmentWrite,
+    /// Depth test and write (reads and writes during the fragment tests).
+    DepthAttachmentReadWrite,
+    FragmentSampledRead,
+    ComputeSampledRead,
+    ComputeStorageWrite,
+    /// The CPU reads a mapped buffer after a fence wait.
+    HostRead,
+    /// Vertex and index fetch.
+    VertexInputRead,
+    /// Uniform and storage buffers read by the vertex and fragment stages.
+    ShaderBufferRead,
+}
+
+/// The (stage, access, layout) of one [`Access`]: the one table all barriers come from.
+pub(crate) fn state(access: Access) -> (vk::PipelineStageFlags2, vk::AccessFlags2, vk::ImageLayout) {
+    use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
+    match access {
+        Access::Nothing => (S::NONE, A::NONE, L::UNDEFINED),
+        Access::TransferWrite => (S::COPY | S::BLIT, A::TRANSFER_WRITE, L::TRANSFER_DST_OPTIMAL),
+        Access::TransferRead => (S::COPY | S::BLIT, A::TRANSFER_READ, L::TRANSFER_SRC_OPTIMAL),
+        Access::ColorAttachmentWrite => (
+            S::COLOR_ATTACHMENT_OUTPUT,
+            A::COLOR_ATTACHMENT_WRITE,
+            L::COLOR_ATTACHMENT_OPTIMAL,
+        ),
+        Access::DepthAttachmentReadWrite => (
+            S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS,
+            A::DEPTH_STENCIL_ATTACHMENT_READ | A::DEPTH_STENCIL_ATTACHMENT_WRITE,
+            L::DEPTH_ATTACHMENT_OPTIMAL,
+        ),
+        Access::FragmentSampledRead => (S::FRAGMENT_SHADER, A::SHADER_SAMPLED_READ, L::SHADER_READ_ONLY_OPTIMAL),
+        Access::ComputeSampledRead => (S::COMPUTE_SHADER, A::SHADER_SAMPLED_READ, L::SHADER_READ_ONLY_OPTIMAL),
+        Access::ComputeStorageWrite => (S::COMPUTE_SHADER, A::SHADER_STORAGE_WRITE, L::GENERAL),
+        Access::HostRead => (S::HOST, A::HOST_READ, L::UNDEFINED),
+        Access::VertexInputRead => (
+            S::VERTEX_ATTRIBUTE_INPUT | S::INDEX_INPUT,
+            A::VERTEX_ATTRIBUTE_READ | A::INDEX_READ,
+            L::UNDEFINED,
+        ),
+        Access::ShaderBufferRead => (
+            S::VERTEX_SHADER | S::FRAGMENT_SHADER,
+            A::UNIFORM_READ | A::SHADER_STORAGE_READ,
+            L::UNDEFINED,
+        ),
+    }
+}
+
+/// Whether an image's old contents matter to the next access.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Contents {
+    Keep,
+    /// The next access overwrites everything: the transition may start from UNDEFINED.
+    Discard,
+}
+
+/// Moves `image` from its current access to `to`. `why` names producer, consumer and hazard; it
+/// is logged at trace level so a frame's barriers can be read back in order.
+pub fn image_barrier(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    image: &mut Image,
+    to: Access,
+    contents: Contents,
+    why: &str,
+) {
+    let (src_stage, src_access, old_layout) = state(image.access);
+    let (dst_stage, dst_access, new_layout) = state(to);
+    let old_layout = if contents == Contents::Discard {
+        vk::ImageLayout::UNDEFINED
+    } else {
+        old_layout
+    };
+    log::trace!("barrier {}: {:?} → {:?}: {why}", image.name, image.access, to);
+    let barrier = [vk::ImageMemoryBarrier2::default()
+        .src_stage_mask(src_stage)
+        .src_access_mask(src_access)
+        .dst_stage_mask(dst_stage)
+        .dst_access_mask(dst_access)
+        .old_layout(old_layout)
+        .new_layout(new_layout)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .image(image.raw)
+        .subresource_range(image.full_range())];
+    let dependency = vk::DependencyInfo::default().image_memory_barriers(&barrier);
+    // SAFETY: `cmd` is recording; the image belongs to this device.
+    unsafe { device.raw.cmd_pipeline_barrier2(cmd, &dependency) };
+    image.access = to;
+}
+
+/// A buffer barrier from one access to another (buffers have no layout).
+pub fn buffer_barrier(device: &Device, cmd: vk::CommandBuffer, buffer: &Buffer, from: Access, to: Access, why: &str) {
+    let (src_stage, src_access, _) = state(from);
+    let (dst_stage, dst_access, _) = state(to);
+    log::trace!("barrier {}: {from:?} → {to:?}: {why}", buffer.name);
+    let barrier = [vk::BufferMemoryBarrier2::default()
+        .src_stage_mask(src_stage)
+        .src_access_mask(src_access)
+        .dst_stage_mask(dst_stage)
+        .dst_access_mask(dst_access)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .buffer(buffer.raw)
+        .offset(0)
+        .size(vk::WHOLE_SIZE)];
+    let dependency = vk::DependencyInfo::default().buffer_memory_barriers(&barrier);
+    // SAFETY: `cmd` is recording; the buffer belongs to this device.
+    unsafe { device.raw.cmd_pipeline_barrier2(cmd, &dependency) };
+}
+
+/// A barrier on one mip level, from `from` to `to` (mip-chain generation). The caller sets
+/// `image.access` once every level agrees again.
+#[allow(clippy::too_many_arguments)]
+pub fn image_level_barrier(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    image: &Image,
+    level: u32,
+    from: Access,
+    to: Access,
+    contents: Contents,
+    why: &str,
+) {
+    let (src_stage, src_access, old_layout) = state(from);
+    let (dst_stage, dst_access, new_layout) = state(to);
+    let old_layout = if contents == Contents::Discard {
+        vk::ImageLayout::UNDEFINED
+    } else {
+        old_layout
+    };
+    log::trace!("barrier {} level {level}: {from:?} → {to:?}: {why}", image.name);
+    let range = vk::ImageSubresourceRange::default()
+        .aspect_mask(image.aspect)
+        .base_mip_level(level)
+        .level_count(1)
+        .layer_count(1);
+    let barrier = [vk::ImageMemoryBarrier2::default()
+        .src_stage_mask(src_stage)
+        .src_access_mask(src_access)
+        .dst_stage_mask(dst_stage)
+        .dst_access_mask(dst_access)
+        .old_layout(old_layout)
+        .new_layout(new_layout)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .image(image.raw)
+        .subresource_range(range)];
+    let dependency = vk::DependencyInfo::default().image_memory_barriers(&barrier);
+    // SAFETY: `cmd` is recording; the image belongs to this device.
+    unsafe { device.raw.cmd_pipeline_barrier2(cmd, &dependency) };
+}

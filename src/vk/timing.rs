@@ -1,0 +1,105 @@
+//! GPU time per pass from timestamp queries: two timestamps around each pass, read after the
+//! frame's fence, masked to the queue's valid bits and scaled by `timestampPeriod`.
+
+use ash::vk;
+
+use crate::error::{Result, VkResultExt};
+use crate::vk::device::Device;
+
+/// One pass's GPU time; `gpu_ms` is None where the device has no timestamps.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct PassTime {
+    pub name: String,
+    pub gpu_ms: Option<f64>,
+}
+
+pub struct GpuTimer {
+    pool: vk::QueryPool,
+    capacity: u32,
+    labels: Vec<&'static str>,
+    nanoseconds_per_tick: f64,
+    valid_mask: u64,
+}
+
+/// A timing scope opened by [`GpuTimer::begin`].
+#[must_use]
+pub struct Scope(u32);
+
+impl GpuTimer {
+    /// `max_passes`: how many passes one frame can time.
+    pub fn new(device: &Device, name: &str, max_passes: u32) -> Result<Option<GpuTimer>> {
+        if !device.features.timestamps {
+            return Ok(None);
+        }
+        let capacity = max_passes * 2;
+        let info = vk::QueryPoolCreateInfo::default()
+            .query_type(vk::QueryType::TIMESTAMP)
+            .query_count(capacity);
+        // SAFETY: valid create info on a live device.
+        let pool = unsafe { device.raw.create_query_pool(&info, None) }.call("vkCreateQueryPool")?;
+        device.set_name(pool, name);
+        let bits = device.timestamp_valid_bits;
+        Ok(Some(GpuTimer {
+            pool,
+            capacity,
+            labels: Vec::new(),
+            nanoseconds_per_tick: f64::from(device.properties.limits.timestamp_period),
+            valid_mask: if bits >= 64 { u64::MAX } else { (1u64 << bits) - 1 },
+        }))
+    }
+
+    /// Resets the queries at the start of a frame's command buffer.
+    pub fn reset(&mut self, device: &Device, cmd: vk::CommandBuffer) {
+        self.labels.clear();
+        // SAFETY: `cmd` is recording; no query of this pool is in use by the GPU (fence waited).
+        unsafe { device.raw.cmd_reset_query_pool(cmd, self.pool, 0, self.capacity) };
+    }
+
+    // Both timestamps wait for ALL_COMMANDS: the pass's time then starts when everything before it
+    // has finished and ends when it has, so pass times add up to the frame and do not overlap.
+    pub fn begin(&mut self, device: &Device, cmd: vk::CommandBuffer, label: &'static str) -> Scope {
+        let index = self.labels.len() as u32 * 2;
+        assert!(index + 1 < self.capacity, "GpuTimer: more passes than max_passes");
+        self.labels.push(label);
+        // SAFETY: the query was reset in `reset`.
+        unsafe { device.raw.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, self.pool, index) };
+        Scope(index)
+    }
+
+    pub fn end(&self, device: &Device, cmd: vk::CommandBuffer, scope: Scope) {
+        // SAFETY: as in `begin`.
+        unsafe { device.raw.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, self.pool, scope.0 + 1) };
+    }
+
+    /// The times of the last frame, in recording order. Call after its fence has signalled.
+    pub fn results(&self, device: &Device) -> Result<Vec<PassTime>> {
+        let count = self.labels.len() * 2;
+        if count == 0 {
+            return Ok(Vec::new());
+        }
+        let mut ticks = vec![0u64; count];
+        // SAFETY: the frame's fence signalled, so every written query is available.
+        unsafe { device.raw.get_query_pool_results(self.pool, 0, &mut ticks, vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT) }
+            .call("vkGetQueryPoolResults")?;
+        Ok(self
+            .labels
+            .iter()
+            .enumerate()
+            .map(|(i, label)| {
+                let start = ticks[2 * i] & self.valid_mask;
+                let end = ticks[2 * i + 1] & self.valid_mask;
+                // Wrapping difference inside the valid bits: a counter wrap between the two reads.
+                let elapsed = end.wrapping_sub(start) & self.valid_mask;
+                PassTime {
+                    name: label.to_string(),
+                    gpu_ms: Some(elapsed as f64 * self.nanoseconds_per_tick * 1e-6),
+                }
+            })
+            .collect())
+    }
+
+    pub fn destroy(self, device: &Device) {
+        // SAFETY: the GPU finished with the pool (device idle).
+        unsafe { device.raw.destroy_query_pool(self.pool, None) };
+    }
+}
