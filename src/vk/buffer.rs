@@ -51,8 +51,12 @@ impl Buffer {
                 }
             })?;
         // SAFETY: the allocation satisfies `requirements`; the buffer is not bound yet.
-        unsafe { device.raw.bind_buffer_memory(raw, allocation.memory(), allocation.offset()) }
-            .call("vkBindBufferMemory")?;
+        unsafe {
+            device
+                .raw
+                .bind_buffer_memory(raw, allocation.memory(), allocation.offset())
+        }
+        .call("vkBindBufferMemory")?;
         device.set_name(raw, name);
         Ok(Buffer {
             raw,
@@ -91,5 +95,7 @@ impl Buffer {
 /// as data: the `#[repr(C)]` GPU types spell their padding out as fields.
 pub fn as_bytes<T: Copy>(values: &[T]) -> &[u8] {
     // SAFETY: any initialised `T: Copy` value is readable as bytes; the length is exact.
-    unsafe { std::slice::from_raw_parts(values.as_ptr().cast::<u8>(), std::mem::size_of_val(values)) }
+    unsafe {
+        std::slice::from_raw_parts(values.as_ptr().cast::<u8>(), std::mem::size_of_val(values))
+    }
 }

@@ -23,13 +23,15 @@ impl Commands {
             .queue_family_index(device.queue_family)
             .flags(vk::CommandPoolCreateFlags::TRANSIENT);
         // SAFETY: valid create info on a live device.
-        let pool = unsafe { device.raw.create_command_pool(&pool_info, None) }.call("vkCreateCommandPool")?;
+        let pool = unsafe { device.raw.create_command_pool(&pool_info, None) }
+            .call("vkCreateCommandPool")?;
         let alloc_info = vk::CommandBufferAllocateInfo::default()
             .command_pool(pool)
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
         // SAFETY: the pool was just created.
-        let cmd = unsafe { device.raw.allocate_command_buffers(&alloc_info) }.call("vkAllocateCommandBuffers")?[0];
+        let cmd = unsafe { device.raw.allocate_command_buffers(&alloc_info) }
+            .call("vkAllocateCommandBuffers")?[0];
         // Signalled at creation so that the first `begin` need not special-case its wait.
         let fence_info = vk::FenceCreateInfo::default().flags(vk::FenceCreateFlags::SIGNALED);
         // SAFETY: valid create info on a live device.
@@ -46,9 +48,14 @@ impl Commands {
         // SAFETY: the fence wait above guarantees the GPU finished with the pool's buffers.
         unsafe { device.raw.reset_fences(&[self.fence]) }.call("vkResetFences")?;
         // SAFETY: as above.
-        unsafe { device.raw.reset_command_pool(self.pool, vk::CommandPoolResetFlags::empty()) }
-            .call("vkResetCommandPool")?;
-        let info = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+        unsafe {
+            device
+                .raw
+                .reset_command_pool(self.pool, vk::CommandPoolResetFlags::empty())
+        }
+        .call("vkResetCommandPool")?;
+        let info = vk::CommandBufferBeginInfo::default()
+            .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
         // SAFETY: the buffer was reset with its pool.
         unsafe { device.raw.begin_command_buffer(self.cmd, &info) }.call("vkBeginCommandBuffer")
     }
@@ -60,7 +67,8 @@ impl Commands {
         let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(self.cmd)];
         let submit = [vk::SubmitInfo2::default().command_buffer_infos(&buffers)];
         // SAFETY: single-threaded queue use; the fence was reset in `begin`.
-        unsafe { device.raw.queue_submit2(device.queue, &submit, self.fence) }.call("vkQueueSubmit2")
+        unsafe { device.raw.queue_submit2(device.queue, &submit, self.fence) }
+            .call("vkQueueSubmit2")
     }
 
     pub fn wait(&self, device: &Device) -> Result<()> {
@@ -115,7 +123,13 @@ impl<'d> Uploader<'d> {
     }
 
     /// A device-local buffer holding `bytes`, readable by `consumer` once the upload is finished.
-    pub fn buffer(&mut self, name: &str, usage: vk::BufferUsageFlags, bytes: &[u8], consumer: Access) -> Result<Buffer> {
+    pub fn buffer(
+        &mut self,
+        name: &str,
+        usage: vk::BufferUsageFlags,
+        bytes: &[u8],
+        consumer: Access,
+    ) -> Result<Buffer> {
         let device = self.device;
         let buffer = Buffer::new(
             device,
@@ -130,7 +144,11 @@ impl<'d> Uploader<'d> {
         let source = self.stage(name, bytes)?;
         let region = [vk::BufferCopy::default().size(bytes.len() as u64)];
         // SAFETY: both buffers are at least `bytes.len()` long; the command buffer is recording.
-        unsafe { device.raw.cmd_copy_buffer(self.commands.cmd, source, buffer.raw, &region) };
+        unsafe {
+            device
+                .raw
+                .cmd_copy_buffer(self.commands.cmd, source, buffer.raw, &region)
+        };
         buffer_barrier(
             device,
             self.commands.cmd,
@@ -149,9 +167,20 @@ impl<'d> Uploader<'d> {
         let cmd = self.commands.cmd;
         let mut image = Image::new(device, desc)?;
         let source = self.stage(desc.name, pixels)?;
-        image_barrier(device, cmd, &mut image, Access::TransferWrite, Contents::Discard, "new image → upload copy");
+        image_barrier(
+            device,
+            cmd,
+            &mut image,
+            Access::TransferWrite,
+            Contents::Discard,
+            "new image → upload copy",
+        );
         let region = [vk::BufferImageCopy::default()
-            .image_subresource(vk::ImageSubresourceLayers::default().aspect_mask(image.aspect).layer_count(1))
+            .image_subresource(
+                vk::ImageSubresourceLayers::default()
+                    .aspect_mask(image.aspect)
+                    .layer_count(1),
+            )
             .image_extent(vk::Extent3D {
                 width: desc.extent.width,
                 height: desc.extent.height,
@@ -159,20 +188,49 @@ impl<'d> Uploader<'d> {
             })];
         // SAFETY: the staging buffer holds width × height × 4 bytes; the image is TRANSFER_DST.
         unsafe {
-            device
-                .raw
-                .cmd_copy_buffer_to_image(cmd, source, image.raw, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &region)
+            device.raw.cmd_copy_buffer_to_image(
+                cmd,
+                source,
+                image.raw,
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &region,
+            )
         };
         self.generate_mips(&image);
         if image.mip_levels > 1 {
             let last = image.mip_levels - 1;
             for level in 0..last {
-                image_level_barrier(device, cmd, &image, level, Access::TransferRead, consumer, Contents::Keep, "mip blit source → shader sampling");
+                image_level_barrier(
+                    device,
+                    cmd,
+                    &image,
+                    level,
+                    Access::TransferRead,
+                    consumer,
+                    Contents::Keep,
+                    "mip blit source → shader sampling",
+                );
             }
-            image_level_barrier(device, cmd, &image, last, Access::TransferWrite, consumer, Contents::Keep, "last mip blit → shader sampling (RAW)");
+            image_level_barrier(
+                device,
+                cmd,
+                &image,
+                last,
+                Access::TransferWrite,
+                consumer,
+                Contents::Keep,
+                "last mip blit → shader sampling (RAW)",
+            );
             image.access = consumer;
         } else {
-            image_barrier(device, cmd, &mut image, consumer, Contents::Keep, "upload copy → shader sampling (RAW)");
+            image_barrier(
+                device,
+                cmd,
+                &mut image,
+                consumer,
+                Contents::Keep,
+                "upload copy → shader sampling (RAW)",
+            );
         }
         Ok(image)
     }
@@ -184,7 +242,16 @@ impl<'d> Uploader<'d> {
         let cmd = self.commands.cmd;
         let (mut width, mut height) = (image.extent.width as i32, image.extent.height as i32);
         for level in 1..image.mip_levels {
-            image_level_barrier(device, cmd, image, level - 1, Access::TransferWrite, Access::TransferRead, Contents::Keep, "level written → read as blit source");
+            image_level_barrier(
+                device,
+                cmd,
+                image,
+                level - 1,
+                Access::TransferWrite,
+                Access::TransferRead,
+                Contents::Keep,
+                "level written → read as blit source",
+            );
             let (next_width, next_height) = ((width / 2).max(1), (height / 2).max(1));
             let layers = |mip_level| {
                 vk::ImageSubresourceLayers::default()
@@ -194,9 +261,23 @@ impl<'d> Uploader<'d> {
             };
             let blit = [vk::ImageBlit2::default()
                 .src_subresource(layers(level - 1))
-                .src_offsets([vk::Offset3D::default(), vk::Offset3D { x: width, y: height, z: 1 }])
+                .src_offsets([
+                    vk::Offset3D::default(),
+                    vk::Offset3D {
+                        x: width,
+                        y: height,
+                        z: 1,
+                    },
+                ])
                 .dst_subresource(layers(level))
-                .dst_offsets([vk::Offset3D::default(), vk::Offset3D { x: next_width, y: next_height, z: 1 }])];
+                .dst_offsets([
+                    vk::Offset3D::default(),
+                    vk::Offset3D {
+                        x: next_width,
+                        y: next_height,
+                        z: 1,
+                    },
+                ])];
             let info = vk::BlitImageInfo2::default()
                 .src_image(image.raw)
                 .src_image_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL)
@@ -225,7 +306,11 @@ impl<'d> Uploader<'d> {
 /// filtering on this device.
 pub fn mip_levels_for(device: &Device, format: vk::Format, extent: vk::Extent2D) -> u32 {
     // SAFETY: plain query on the device's physical device.
-    let properties = unsafe { device.instance.get_physical_device_format_properties(device.physical, format) };
+    let properties = unsafe {
+        device
+            .instance
+            .get_physical_device_format_properties(device.physical, format)
+    };
     let needed = vk::FormatFeatureFlags::BLIT_SRC
         | vk::FormatFeatureFlags::BLIT_DST
         | vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR;

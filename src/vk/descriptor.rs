@@ -8,7 +8,11 @@ use crate::vk::device::Device;
 /// One binding of a set layout: (binding number, descriptor type, stages).
 pub type Binding = (u32, vk::DescriptorType, vk::ShaderStageFlags);
 
-pub fn set_layout(device: &Device, name: &str, bindings: &[Binding]) -> Result<vk::DescriptorSetLayout> {
+pub fn set_layout(
+    device: &Device,
+    name: &str,
+    bindings: &[Binding],
+) -> Result<vk::DescriptorSetLayout> {
     let bindings: Vec<vk::DescriptorSetLayoutBinding> = bindings
         .iter()
         .map(|&(binding, kind, stages)| {
@@ -21,42 +25,65 @@ pub fn set_layout(device: &Device, name: &str, bindings: &[Binding]) -> Result<v
         .collect();
     let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
     // SAFETY: valid create info on a live device.
-    let layout = unsafe { device.raw.create_descriptor_set_layout(&info, None) }.call("vkCreateDescriptorSetLayout")?;
+    let layout = unsafe { device.raw.create_descriptor_set_layout(&info, None) }
+        .call("vkCreateDescriptorSetLayout")?;
     device.set_name(layout, name);
     Ok(layout)
 }
 
-/// A pool sized for `sets` sets, each with the given bindings.
-pub fn pool(device: &Device, name: &str, sets: u32, bindings: &[Binding]) -> Result<vk::DescriptorPool> {
+/// A pool for `sets` sets that hold, together, one descriptor per entry of `bindings` (list the
+/// bindings of every set that will be allocated from it).
+pub fn pool(
+    device: &Device,
+    name: &str,
+    sets: u32,
+    bindings: &[Binding],
+) -> Result<vk::DescriptorPool> {
     let mut sizes: Vec<vk::DescriptorPoolSize> = Vec::new();
     for &(_, kind, _) in bindings {
         match sizes.iter_mut().find(|s| s.ty == kind) {
-            Some(size) => size.descriptor_count += sets,
-            None => sizes.push(vk::DescriptorPoolSize { ty: kind, descriptor_count: sets }),
+            Some(size) => size.descriptor_count += 1,
+            None => sizes.push(vk::DescriptorPoolSize {
+                ty: kind,
+                descriptor_count: 1,
+            }),
         }
     }
     let info = vk::DescriptorPoolCreateInfo::default()
         .max_sets(sets.max(1))
         .pool_sizes(&sizes);
     // SAFETY: valid create info on a live device.
-    let pool = unsafe { device.raw.create_descriptor_pool(&info, None) }.call("vkCreateDescriptorPool")?;
+    let pool =
+        unsafe { device.raw.create_descriptor_pool(&info, None) }.call("vkCreateDescriptorPool")?;
     device.set_name(pool, name);
     Ok(pool)
 }
 
-pub fn allocate(device: &Device, pool: vk::DescriptorPool, layout: vk::DescriptorSetLayout, name: &str) -> Result<vk::DescriptorSet> {
+pub fn allocate(
+    device: &Device,
+    pool: vk::DescriptorPool,
+    layout: vk::DescriptorSetLayout,
+    name: &str,
+) -> Result<vk::DescriptorSet> {
     let layouts = [layout];
     let info = vk::DescriptorSetAllocateInfo::default()
         .descriptor_pool(pool)
         .set_layouts(&layouts);
     // SAFETY: the pool was sized for this layout by `pool`.
-    let set = unsafe { device.raw.allocate_descriptor_sets(&info) }.call("vkAllocateDescriptorSets")?[0];
+    let set =
+        unsafe { device.raw.allocate_descriptor_sets(&info) }.call("vkAllocateDescriptorSets")?[0];
     device.set_name(set, name);
     Ok(set)
 }
 
 /// Writes one image descriptor (combined image sampler or storage image).
-pub fn write_image(device: &Device, set: vk::DescriptorSet, binding: u32, kind: vk::DescriptorType, info: vk::DescriptorImageInfo) {
+pub fn write_image(
+    device: &Device,
+    set: vk::DescriptorSet,
+    binding: u32,
+    kind: vk::DescriptorType,
+    info: vk::DescriptorImageInfo,
+) {
     let infos = [info];
     let write = [vk::WriteDescriptorSet::default()
         .dst_set(set)
@@ -67,8 +94,16 @@ pub fn write_image(device: &Device, set: vk::DescriptorSet, binding: u32, kind: 
     unsafe { device.raw.update_descriptor_sets(&write, &[]) };
 }
 
-pub fn write_buffer(device: &Device, set: vk::DescriptorSet, binding: u32, kind: vk::DescriptorType, buffer: vk::Buffer) {
-    let infos = [vk::DescriptorBufferInfo::default().buffer(buffer).range(vk::WHOLE_SIZE)];
+pub fn write_buffer(
+    device: &Device,
+    set: vk::DescriptorSet,
+    binding: u32,
+    kind: vk::DescriptorType,
+    buffer: vk::Buffer,
+) {
+    let infos = [vk::DescriptorBufferInfo::default()
+        .buffer(buffer)
+        .range(vk::WHOLE_SIZE)];
     let write = [vk::WriteDescriptorSet::default()
         .dst_set(set)
         .dst_binding(binding)

@@ -89,7 +89,11 @@ fn describe(instance: &Instance, physical: vk::PhysicalDevice) -> Candidate {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     // SAFETY: as above.
-    let families = unsafe { instance.raw.get_physical_device_queue_family_properties(physical) };
+    let families = unsafe {
+        instance
+            .raw
+            .get_physical_device_queue_family_properties(physical)
+    };
     let wanted = vk::QueueFlags::GRAPHICS | vk::QueueFlags::COMPUTE;
     let queue_family = families
         .iter()
@@ -98,7 +102,11 @@ fn describe(instance: &Instance, physical: vk::PhysicalDevice) -> Candidate {
     let mut v13 = vk::PhysicalDeviceVulkan13Features::default();
     let mut features = vk::PhysicalDeviceFeatures2::default().push_next(&mut v13);
     // SAFETY: as above; the chain points to locals.
-    unsafe { instance.raw.get_physical_device_features2(physical, &mut features) };
+    unsafe {
+        instance
+            .raw
+            .get_physical_device_features2(physical, &mut features)
+    };
     let base = features.features;
     let missing = if properties.api_version < vk::API_VERSION_1_3 {
         Some("Vulkan 1.3")
@@ -126,8 +134,8 @@ fn describe(instance: &Instance, physical: vk::PhysicalDevice) -> Candidate {
 
 fn choose(instance: &Instance, selector: &DeviceSelector) -> Result<Candidate> {
     // SAFETY: plain query on a live instance.
-    let physicals = unsafe { instance.raw.enumerate_physical_devices() }
-        .call("vkEnumeratePhysicalDevices")?;
+    let physicals =
+        unsafe { instance.raw.enumerate_physical_devices() }.call("vkEnumeratePhysicalDevices")?;
     let mut candidates: Vec<Candidate> = physicals.iter().map(|&p| describe(instance, p)).collect();
     let found = || {
         let list: Vec<String> = candidates_summary(&candidates);
@@ -148,7 +156,9 @@ fn choose(instance: &Instance, selector: &DeviceSelector) -> Result<Candidate> {
         DeviceSelector::Index(i) => (*i < candidates.len()).then_some(*i),
         DeviceSelector::Name(name) => {
             let name = name.to_lowercase();
-            candidates.iter().position(|c| c.name.to_lowercase().contains(&name))
+            candidates
+                .iter()
+                .position(|c| c.name.to_lowercase().contains(&name))
         }
     };
     let Some(index) = index else {
@@ -170,7 +180,10 @@ fn candidates_summary(candidates: &[Candidate]) -> Vec<String> {
         .enumerate()
         .map(|(i, c)| match c.missing {
             None => format!("{i}: {} ({:?})", c.name, c.properties.device_type),
-            Some(m) => format!("{i}: {} ({:?}, lacks {m})", c.name, c.properties.device_type),
+            Some(m) => format!(
+                "{i}: {} ({:?}, lacks {m})",
+                c.name, c.properties.device_type
+            ),
         })
         .collect()
 }
@@ -178,14 +191,16 @@ fn candidates_summary(candidates: &[Candidate]) -> Vec<String> {
 /// Lists every physical device with whether avance can use it (for `avance info`).
 pub fn list_devices(instance: &Instance) -> Result<Vec<String>> {
     // SAFETY: plain query on a live instance.
-    let physicals = unsafe { instance.raw.enumerate_physical_devices() }
-        .call("vkEnumeratePhysicalDevices")?;
+    let physicals =
+        unsafe { instance.raw.enumerate_physical_devices() }.call("vkEnumeratePhysicalDevices")?;
     let candidates: Vec<Candidate> = physicals.iter().map(|&p| describe(instance, p)).collect();
     Ok(candidates_summary(&candidates))
 }
 
 fn has_extension(available: &[vk::ExtensionProperties], name: &CStr) -> bool {
-    available.iter().any(|e| e.extension_name_as_c_str() == Ok(name))
+    available
+        .iter()
+        .any(|e| e.extension_name_as_c_str() == Ok(name))
 }
 
 /// Extension features that exist only when their extension is enabled.
@@ -194,14 +209,21 @@ struct ExtensionFeatures {
     present_wait: bool,
 }
 
-fn query_extension_features(instance: &Instance, physical: vk::PhysicalDevice) -> ExtensionFeatures {
+fn query_extension_features(
+    instance: &Instance,
+    physical: vk::PhysicalDevice,
+) -> ExtensionFeatures {
     let mut present_id = vk::PhysicalDevicePresentIdFeaturesKHR::default();
     let mut present_wait = vk::PhysicalDevicePresentWaitFeaturesKHR::default();
     let mut features = vk::PhysicalDeviceFeatures2::default()
         .push_next(&mut present_id)
         .push_next(&mut present_wait);
     // SAFETY: unknown structs in the chain are ignored by implementations without the extension.
-    unsafe { instance.raw.get_physical_device_features2(physical, &mut features) };
+    unsafe {
+        instance
+            .raw
+            .get_physical_device_features2(physical, &mut features)
+    };
     ExtensionFeatures {
         present_id: present_id.present_id == vk::TRUE,
         present_wait: present_wait.present_wait == vk::TRUE,
@@ -210,7 +232,11 @@ fn query_extension_features(instance: &Instance, physical: vk::PhysicalDevice) -
 
 impl Device {
     /// `want_swapchain`: enable VK_KHR_swapchain (and present id/wait where exposed).
-    pub fn new(instance: &Instance, selector: &DeviceSelector, want_swapchain: bool) -> Result<Device> {
+    pub fn new(
+        instance: &Instance,
+        selector: &DeviceSelector,
+        want_swapchain: bool,
+    ) -> Result<Device> {
         let chosen = choose(instance, selector)?;
         let physical = chosen.physical;
         let queue_family = chosen.queue_family.expect("checked in describe");
@@ -218,15 +244,27 @@ impl Device {
         let available = unsafe { instance.raw.enumerate_device_extension_properties(physical) }
             .call("vkEnumerateDeviceExtensionProperties")?;
         // SAFETY: as above.
-        let families = unsafe { instance.raw.get_physical_device_queue_family_properties(physical) };
+        let families = unsafe {
+            instance
+                .raw
+                .get_physical_device_queue_family_properties(physical)
+        };
         let timestamp_valid_bits = families[queue_family as usize].timestamp_valid_bits;
         let mut base_features = vk::PhysicalDeviceFeatures2::default();
         // SAFETY: as above.
-        unsafe { instance.raw.get_physical_device_features2(physical, &mut base_features) };
+        unsafe {
+            instance
+                .raw
+                .get_physical_device_features2(physical, &mut base_features)
+        };
         let mut v12 = vk::PhysicalDeviceVulkan12Features::default();
         let mut probe = vk::PhysicalDeviceFeatures2::default().push_next(&mut v12);
         // SAFETY: as above.
-        unsafe { instance.raw.get_physical_device_features2(physical, &mut probe) };
+        unsafe {
+            instance
+                .raw
+                .get_physical_device_features2(physical, &mut probe)
+        };
         let extension = query_extension_features(instance, physical);
         let swapchain = has_extension(&available, ash::khr::swapchain::NAME);
         let features = OptionalFeatures {
@@ -235,7 +273,8 @@ impl Device {
             calibrated_timestamps: has_extension(&available, ash::ext::calibrated_timestamps::NAME)
                 || has_extension(&available, ash::khr::calibrated_timestamps::NAME),
             swapchain,
-            present_id: has_extension(&available, ash::khr::present_id::NAME) && extension.present_id,
+            present_id: has_extension(&available, ash::khr::present_id::NAME)
+                && extension.present_id,
             present_wait: has_extension(&available, ash::khr::present_wait::NAME)
                 && extension.present_wait,
             shader_float16: v12.shader_float16 == vk::TRUE,
@@ -265,22 +304,27 @@ impl Device {
             .enabled_features(&enabled)
             .push_next(&mut v13);
         // SAFETY: `info` points into locals; the features were checked in `describe`.
-        let raw = unsafe { instance.raw.create_device(physical, &info, None) }.call("vkCreateDevice")?;
+        let raw =
+            unsafe { instance.raw.create_device(physical, &info, None) }.call("vkCreateDevice")?;
         // SAFETY: family and index 0 were requested in `info`.
         let queue = unsafe { raw.get_device_queue(queue_family, 0) };
         let (driver_name, driver_info) = driver_strings(instance, physical);
-        let allocator = gpu_allocator::vulkan::Allocator::new(&gpu_allocator::vulkan::AllocatorCreateDesc {
-            instance: instance.raw.clone(),
-            device: raw.clone(),
-            physical_device: physical,
-            debug_settings: Default::default(),
-            buffer_device_address: false,
-            allocation_sizes: gpu_allocator::AllocationSizes::new(MEMORY_BLOCK_BYTES, MEMORY_BLOCK_BYTES),
-        })
-        .map_err(|source| Error::Allocation {
-            name: "allocator".into(),
-            source,
-        })?;
+        let allocator =
+            gpu_allocator::vulkan::Allocator::new(&gpu_allocator::vulkan::AllocatorCreateDesc {
+                instance: instance.raw.clone(),
+                device: raw.clone(),
+                physical_device: physical,
+                debug_settings: Default::default(),
+                buffer_device_address: false,
+                allocation_sizes: gpu_allocator::AllocationSizes::new(
+                    MEMORY_BLOCK_BYTES,
+                    MEMORY_BLOCK_BYTES,
+                ),
+            })
+            .map_err(|source| Error::Allocation {
+                name: "allocator".into(),
+                source,
+            })?;
         let debug_utils = instance
             .debug_utils
             .as_ref()
@@ -310,7 +354,9 @@ impl Device {
     }
 
     pub fn allocator(&self) -> std::sync::MutexGuard<'_, gpu_allocator::vulkan::Allocator> {
-        self.allocator.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+        self.allocator
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
     }
 
     /// Gives `handle` a debug name (`VK_EXT_debug_utils`), visible in validation messages and
@@ -351,9 +397,17 @@ fn driver_strings(instance: &Instance, physical: vk::PhysicalDevice) -> (String,
     let mut driver = vk::PhysicalDeviceDriverProperties::default();
     let mut properties = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
     // SAFETY: query on a physical device of this instance; the chain points to a local.
-    unsafe { instance.raw.get_physical_device_properties2(physical, &mut properties) };
-    let text = |r: std::result::Result<&CStr, _>| {
-        r.map(|s: &CStr| s.to_string_lossy().into_owned()).unwrap_or_default()
+    unsafe {
+        instance
+            .raw
+            .get_physical_device_properties2(physical, &mut properties)
     };
-    (text(driver.driver_name_as_c_str()), text(driver.driver_info_as_c_str()))
+    let text = |r: std::result::Result<&CStr, _>| {
+        r.map(|s: &CStr| s.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    };
+    (
+        text(driver.driver_name_as_c_str()),
+        text(driver.driver_info_as_c_str()),
+    )
 }

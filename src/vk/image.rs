@@ -32,7 +32,10 @@ pub struct Image {
 pub fn is_depth_format(format: vk::Format) -> bool {
     matches!(
         format,
-        vk::Format::D32_SFLOAT | vk::Format::D16_UNORM | vk::Format::D24_UNORM_S8_UINT | vk::Format::D32_SFLOAT_S8_UINT
+        vk::Format::D32_SFLOAT
+            | vk::Format::D16_UNORM
+            | vk::Format::D24_UNORM_S8_UINT
+            | vk::Format::D32_SFLOAT_S8_UINT
     )
 }
 
@@ -75,8 +78,12 @@ impl Image {
                 }
             })?;
         // SAFETY: the allocation satisfies `requirements`; the image is not bound yet.
-        unsafe { device.raw.bind_image_memory(raw, allocation.memory(), allocation.offset()) }
-            .call("vkBindImageMemory")?;
+        unsafe {
+            device
+                .raw
+                .bind_image_memory(raw, allocation.memory(), allocation.offset())
+        }
+        .call("vkBindImageMemory")?;
         let aspect = if is_depth_format(desc.format) {
             vk::ImageAspectFlags::DEPTH
         } else {
@@ -92,7 +99,8 @@ impl Image {
             .format(desc.format)
             .subresource_range(range);
         // SAFETY: the image is bound to memory; the view's range lies inside it.
-        let view = unsafe { device.raw.create_image_view(&view_info, None) }.call("vkCreateImageView")?;
+        let view =
+            unsafe { device.raw.create_image_view(&view_info, None) }.call("vkCreateImageView")?;
         device.set_name(raw, desc.name);
         device.set_name(view, desc.name);
         Ok(Image {

@@ -55,7 +55,9 @@ impl Instance {
             .call("vkEnumerateInstanceVersion")?
             .unwrap_or(vk::API_VERSION_1_0);
         if version < vk::API_VERSION_1_3 {
-            return Err(Error::MissingFeature("a Vulkan 1.3 loader (found an older one)"));
+            return Err(Error::MissingFeature(
+                "a Vulkan 1.3 loader (found an older one)",
+            ));
         }
         // SAFETY: plain query on a loaded entry.
         let layers = unsafe { entry.enumerate_instance_layer_properties() }
@@ -142,7 +144,9 @@ impl Instance {
     }
 }
 
-fn messenger_create_info(counters: &Arc<ValidationCounters>) -> vk::DebugUtilsMessengerCreateInfoEXT<'static> {
+fn messenger_create_info(
+    counters: &Arc<ValidationCounters>,
+) -> vk::DebugUtilsMessengerCreateInfoEXT<'static> {
     vk::DebugUtilsMessengerCreateInfoEXT::default()
         .message_severity(
             vk::DebugUtilsMessageSeverityFlagsEXT::ERROR

@@ -8,6 +8,7 @@ pub mod device;
 pub mod image;
 pub mod instance;
 pub mod pipeline;
+pub mod readback;
 pub mod shader;
 pub mod sync;
 pub mod timing;
@@ -29,7 +30,8 @@ impl ContextDesc {
     /// Validation from `AVANCE_VALIDATION=1` (or forced on by the caller).
     pub fn from_env(force_validation: bool) -> ContextDesc {
         ContextDesc {
-            validation: force_validation || std::env::var("AVANCE_VALIDATION").is_ok_and(|v| v == "1"),
+            validation: force_validation
+                || std::env::var("AVANCE_VALIDATION").is_ok_and(|v| v == "1"),
             device: DeviceSelector::Best,
             pipeline_cache: true,
         }

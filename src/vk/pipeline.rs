@@ -28,7 +28,11 @@ pub struct GraphicsDesc<'a> {
 /// Precision Visualized").
 pub const REVERSED_Z_COMPARE: vk::CompareOp = vk::CompareOp::GREATER;
 
-pub fn graphics(device: &Device, cache: &PipelineCache, desc: &GraphicsDesc) -> Result<vk::Pipeline> {
+pub fn graphics(
+    device: &Device,
+    cache: &PipelineCache,
+    desc: &GraphicsDesc,
+) -> Result<vk::Pipeline> {
     let stages = [
         vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::VERTEX)
@@ -42,8 +46,8 @@ pub fn graphics(device: &Device, cache: &PipelineCache, desc: &GraphicsDesc) -> 
     let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
         .vertex_binding_descriptions(desc.vertex_bindings)
         .vertex_attribute_descriptions(desc.vertex_attributes);
-    let input_assembly =
-        vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+    let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
+        .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
     // Viewport and scissor are dynamic, so a resize does not rebuild pipelines.
     let viewport = vk::PipelineViewportStateCreateInfo::default()
         .viewport_count(1)
@@ -53,8 +57,8 @@ pub fn graphics(device: &Device, cache: &PipelineCache, desc: &GraphicsDesc) -> 
         .cull_mode(desc.cull_mode)
         .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
         .line_width(1.0);
-    let multisample =
-        vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);
+    let multisample = vk::PipelineMultisampleStateCreateInfo::default()
+        .rasterization_samples(vk::SampleCountFlags::TYPE_1);
     let depth = vk::PipelineDepthStencilStateCreateInfo::default()
         .depth_test_enable(desc.depth_format.is_some())
         .depth_write_enable(desc.depth_format.is_some())
@@ -62,7 +66,10 @@ pub fn graphics(device: &Device, cache: &PipelineCache, desc: &GraphicsDesc) -> 
     let attachments: Vec<vk::PipelineColorBlendAttachmentState> = desc
         .color_formats
         .iter()
-        .map(|_| vk::PipelineColorBlendAttachmentState::default().color_write_mask(vk::ColorComponentFlags::RGBA))
+        .map(|_| {
+            vk::PipelineColorBlendAttachmentState::default()
+                .color_write_mask(vk::ColorComponentFlags::RGBA)
+        })
         .collect();
     let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&attachments);
     let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
@@ -102,7 +109,9 @@ pub fn compute(
         .stage(vk::ShaderStageFlags::COMPUTE)
         .module(module)
         .name(c"main");
-    let info = [vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout)];
+    let info = [vk::ComputePipelineCreateInfo::default()
+        .stage(stage)
+        .layout(layout)];
     // SAFETY: as in `graphics`.
     let pipelines = unsafe { device.raw.create_compute_pipelines(cache.raw, &info, None) }
         .map_err(|(_, result)| result)
@@ -121,7 +130,8 @@ pub fn layout(
         .set_layouts(set_layouts)
         .push_constant_ranges(push_constants);
     // SAFETY: valid create info on a live device.
-    let layout = unsafe { device.raw.create_pipeline_layout(&info, None) }.call("vkCreatePipelineLayout")?;
+    let layout =
+        unsafe { device.raw.create_pipeline_layout(&info, None) }.call("vkCreatePipelineLayout")?;
     device.set_name(layout, name);
     Ok(layout)
 }
@@ -146,7 +156,10 @@ impl PipelineCache {
             .filter(|bytes| {
                 let valid = header_matches(bytes, &device.properties);
                 if !valid {
-                    log::warn!("ignoring pipeline cache {}: wrong header (corrupt or another driver)", path.as_ref().unwrap().display());
+                    log::warn!(
+                        "ignoring pipeline cache {}: wrong header (corrupt or another driver)",
+                        path.as_ref().unwrap().display()
+                    );
                 }
                 valid
             })
@@ -159,7 +172,8 @@ impl PipelineCache {
                 log::warn!("pipeline cache rejected by the driver ({result}); starting empty");
                 let empty = vk::PipelineCacheCreateInfo::default();
                 // SAFETY: an empty cache.
-                unsafe { device.raw.create_pipeline_cache(&empty, None) }.call("vkCreatePipelineCache")?
+                unsafe { device.raw.create_pipeline_cache(&empty, None) }
+                    .call("vkCreatePipelineCache")?
             }
         };
         device.set_name(raw, "pipeline_cache");
@@ -194,7 +208,11 @@ fn cache_path(properties: &vk::PhysicalDeviceProperties) -> Option<PathBuf> {
     let base = std::env::var_os("XDG_CACHE_HOME")
         .map(PathBuf::from)
         .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))?;
-    let uuid: String = properties.pipeline_cache_uuid.iter().map(|b| format!("{b:02x}")).collect();
+    let uuid: String = properties
+        .pipeline_cache_uuid
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
     Some(base.join("avance").join(format!(
         "pipeline-cache-{:04x}-{:04x}-{uuid}.bin",
         properties.vendor_id, properties.device_id

@@ -20,7 +20,8 @@ pub fn module(device: &Device, spirv: &Spirv) -> Result<vk::ShaderModule> {
     let code = words(spirv)?;
     let info = vk::ShaderModuleCreateInfo::default().code(&code);
     // SAFETY: `code` is SPIR-V produced by glslang at build time.
-    let module = unsafe { device.raw.create_shader_module(&info, None) }.call("vkCreateShaderModule")?;
+    let module =
+        unsafe { device.raw.create_shader_module(&info, None) }.call("vkCreateShaderModule")?;
     device.set_name(module, spirv.name);
     Ok(module)
 }
@@ -53,7 +54,11 @@ const DECORATION_OFFSET: u32 = 35;
 const HEADER_WORDS: usize = 5;
 
 fn literal_string(words: &[u32]) -> String {
-    let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).take_while(|&b| b != 0).collect();
+    let bytes: Vec<u8> = words
+        .iter()
+        .flat_map(|w| w.to_le_bytes())
+        .take_while(|&b| b != 0)
+        .collect();
     String::from_utf8_lossy(&bytes).into_owned()
 }
 
@@ -100,11 +105,19 @@ impl Reflection {
     /// `(member name, byte offset)` of every member of the struct type named `name`, in order;
     /// None when no struct of that name carries offsets (it is not used in a block).
     pub fn struct_offsets(&self, name: &str) -> Option<Vec<(String, u32)>> {
-        let ids = self.names.iter().filter(|(_, n)| *n == name).map(|(id, _)| *id);
+        let ids = self
+            .names
+            .iter()
+            .filter(|(_, n)| *n == name)
+            .map(|(id, _)| *id);
         for id in ids {
             let mut members = Vec::new();
             while let Some(offset) = self.member_offsets.get(&(id, members.len() as u32)) {
-                let member_name = self.member_names.get(&(id, members.len() as u32)).cloned().unwrap_or_default();
+                let member_name = self
+                    .member_names
+                    .get(&(id, members.len() as u32))
+                    .cloned()
+                    .unwrap_or_default();
                 members.push((member_name, *offset));
             }
             if !members.is_empty() {
@@ -118,7 +131,8 @@ impl Reflection {
     pub fn binding(&self, name: &str) -> Option<(u32, u32)> {
         self.variables.iter().find_map(|(&variable, pointer)| {
             let block = self.pointees.get(pointer).and_then(|t| self.names.get(t));
-            let named = self.names.get(&variable).is_some_and(|n| n == name) || block.is_some_and(|n| n == name);
+            let named = self.names.get(&variable).is_some_and(|n| n == name)
+                || block.is_some_and(|n| n == name);
             let binding = self.bindings.get(&variable)?;
             named.then(|| (self.sets.get(&variable).copied().unwrap_or(0), *binding))
         })

@@ -30,11 +30,17 @@ pub enum Access {
 }
 
 /// The (stage, access, layout) of one [`Access`]: the one table all barriers come from.
-pub(crate) fn state(access: Access) -> (vk::PipelineStageFlags2, vk::AccessFlags2, vk::ImageLayout) {
+pub(crate) fn state(
+    access: Access,
+) -> (vk::PipelineStageFlags2, vk::AccessFlags2, vk::ImageLayout) {
     use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
     match access {
         Access::Nothing => (S::NONE, A::NONE, L::UNDEFINED),
-        Access::TransferWrite => (S::COPY | S::BLIT, A::TRANSFER_WRITE, L::TRANSFER_DST_OPTIMAL),
+        Access::TransferWrite => (
+            S::COPY | S::BLIT,
+            A::TRANSFER_WRITE,
+            L::TRANSFER_DST_OPTIMAL,
+        ),
         Access::TransferRead => (S::COPY | S::BLIT, A::TRANSFER_READ, L::TRANSFER_SRC_OPTIMAL),
         Access::ColorAttachmentWrite => (
             S::COLOR_ATTACHMENT_OUTPUT,
@@ -46,8 +52,16 @@ pub(crate) fn state(access: Access) -> (vk::PipelineStageFlags2, vk::AccessFlags
             A::DEPTH_STENCIL_ATTACHMENT_READ | A::DEPTH_STENCIL_ATTACHMENT_WRITE,
             L::DEPTH_ATTACHMENT_OPTIMAL,
         ),
-        Access::FragmentSampledRead => (S::FRAGMENT_SHADER, A::SHADER_SAMPLED_READ, L::SHADER_READ_ONLY_OPTIMAL),
-        Access::ComputeSampledRead => (S::COMPUTE_SHADER, A::SHADER_SAMPLED_READ, L::SHADER_READ_ONLY_OPTIMAL),
+        Access::FragmentSampledRead => (
+            S::FRAGMENT_SHADER,
+            A::SHADER_SAMPLED_READ,
+            L::SHADER_READ_ONLY_OPTIMAL,
+        ),
+        Access::ComputeSampledRead => (
+            S::COMPUTE_SHADER,
+            A::SHADER_SAMPLED_READ,
+            L::SHADER_READ_ONLY_OPTIMAL,
+        ),
         Access::ComputeStorageWrite => (S::COMPUTE_SHADER, A::SHADER_STORAGE_WRITE, L::GENERAL),
         Access::HostRead => (S::HOST, A::HOST_READ, L::UNDEFINED),
         Access::VertexInputRead => (
@@ -88,7 +102,12 @@ pub fn image_barrier(
     } else {
         old_layout
     };
-    log::trace!("barrier {}: {:?} → {:?}: {why}", image.name, image.access, to);
+    log::trace!(
+        "barrier {}: {:?} → {:?}: {why}",
+        image.name,
+        image.access,
+        to
+    );
     let barrier = [vk::ImageMemoryBarrier2::default()
         .src_stage_mask(src_stage)
         .src_access_mask(src_access)
@@ -107,7 +126,14 @@ pub fn image_barrier(
 }
 
 /// A buffer barrier from one access to another (buffers have no layout).
-pub fn buffer_barrier(device: &Device, cmd: vk::CommandBuffer, buffer: &Buffer, from: Access, to: Access, why: &str) {
+pub fn buffer_barrier(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    buffer: &Buffer,
+    from: Access,
+    to: Access,
+    why: &str,
+) {
     let (src_stage, src_access, _) = state(from);
     let (dst_stage, dst_access, _) = state(to);
     log::trace!("barrier {}: {from:?} → {to:?}: {why}", buffer.name);
@@ -146,7 +172,10 @@ pub fn image_level_barrier(
     } else {
         old_layout
     };
-    log::trace!("barrier {} level {level}: {from:?} → {to:?}: {why}", image.name);
+    log::trace!(
+        "barrier {} level {level}: {from:?} → {to:?}: {why}",
+        image.name
+    );
     let range = vk::ImageSubresourceRange::default()
         .aspect_mask(image.aspect)
         .base_mip_level(level)

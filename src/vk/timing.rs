@@ -36,7 +36,8 @@ impl GpuTimer {
             .query_type(vk::QueryType::TIMESTAMP)
             .query_count(capacity);
         // SAFETY: valid create info on a live device.
-        let pool = unsafe { device.raw.create_query_pool(&info, None) }.call("vkCreateQueryPool")?;
+        let pool =
+            unsafe { device.raw.create_query_pool(&info, None) }.call("vkCreateQueryPool")?;
         device.set_name(pool, name);
         let bits = device.timestamp_valid_bits;
         Ok(Some(GpuTimer {
@@ -44,7 +45,11 @@ impl GpuTimer {
             capacity,
             labels: Vec::new(),
             nanoseconds_per_tick: f64::from(device.properties.limits.timestamp_period),
-            valid_mask: if bits >= 64 { u64::MAX } else { (1u64 << bits) - 1 },
+            valid_mask: if bits >= 64 {
+                u64::MAX
+            } else {
+                (1u64 << bits) - 1
+            },
         }))
     }
 
@@ -52,23 +57,44 @@ impl GpuTimer {
     pub fn reset(&mut self, device: &Device, cmd: vk::CommandBuffer) {
         self.labels.clear();
         // SAFETY: `cmd` is recording; no query of this pool is in use by the GPU (fence waited).
-        unsafe { device.raw.cmd_reset_query_pool(cmd, self.pool, 0, self.capacity) };
+        unsafe {
+            device
+                .raw
+                .cmd_reset_query_pool(cmd, self.pool, 0, self.capacity)
+        };
     }
 
     // Both timestamps wait for ALL_COMMANDS: the pass's time then starts when everything before it
     // has finished and ends when it has, so pass times add up to the frame and do not overlap.
     pub fn begin(&mut self, device: &Device, cmd: vk::CommandBuffer, label: &'static str) -> Scope {
         let index = self.labels.len() as u32 * 2;
-        assert!(index + 1 < self.capacity, "GpuTimer: more passes than max_passes");
+        assert!(
+            index + 1 < self.capacity,
+            "GpuTimer: more passes than max_passes"
+        );
         self.labels.push(label);
         // SAFETY: the query was reset in `reset`.
-        unsafe { device.raw.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, self.pool, index) };
+        unsafe {
+            device.raw.cmd_write_timestamp2(
+                cmd,
+                vk::PipelineStageFlags2::ALL_COMMANDS,
+                self.pool,
+                index,
+            )
+        };
         Scope(index)
     }
 
     pub fn end(&self, device: &Device, cmd: vk::CommandBuffer, scope: Scope) {
         // SAFETY: as in `begin`.
-        unsafe { device.raw.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, self.pool, scope.0 + 1) };
+        unsafe {
+            device.raw.cmd_write_timestamp2(
+                cmd,
+                vk::PipelineStageFlags2::ALL_COMMANDS,
+                self.pool,
+                scope.0 + 1,
+            )
+        };
     }
 
     /// The times of the last frame, in recording order. Call after its fence has signalled.
@@ -79,8 +105,15 @@ impl GpuTimer {
         }
         let mut ticks = vec![0u64; count];
         // SAFETY: the frame's fence signalled, so every written query is available.
-        unsafe { device.raw.get_query_pool_results(self.pool, 0, &mut ticks, vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT) }
-            .call("vkGetQueryPoolResults")?;
+        unsafe {
+            device.raw.get_query_pool_results(
+                self.pool,
+                0,
+                &mut ticks,
+                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+            )
+        }
+        .call("vkGetQueryPoolResults")?;
         Ok(self
             .labels
             .iter()

@@ -1,0 +1,417 @@
+//! The frame, pass by pass, in the order the GPU runs it:
+//!
+//! 1. **forward** — scene → `hdr` (RGBA16F) with reversed-Z `depth` (D32).
+//! 2. **tonemap** — `hdr` → `display` (RGBA8): exposure, tone curve, sRGB encoding.
+//!
+//! Frames in flight: each [`Slot`] has its own command buffer, fence, timestamp pool and uniform
+//! buffer, so the CPU records frame N+1 while the GPU runs frame N. The render targets are shared
+//! by all slots; the barriers at the top of a frame start from whatever the previous frame left
+//! (write-after-read on `hdr`, write-after-write on `display`), so sharing is safe.
+
+use std::time::Instant;
+
+use ash::vk;
+use glam::Vec3;
+
+use crate::color::tonemap::Operator;
+use crate::error::{Error, Result};
+use crate::gpu_scene::GpuScene;
+use crate::gpu_types::{FrameUniforms, TOON_COURSE, TOON_OFF};
+use crate::passes::forward::{ForwardPass, DEPTH_FORMAT, HDR_FORMAT};
+use crate::passes::tonemap::{DisplayEncoding, TonemapPass, TonemapSettings};
+use crate::scene::camera::{self, View};
+use crate::scene::Scene;
+use crate::vk::commands::Commands;
+use crate::vk::image::{Image, ImageDesc};
+use crate::vk::readback::read_image;
+use crate::vk::sync::{image_barrier, Access, Contents};
+use crate::vk::timing::{GpuTimer, PassTime};
+use crate::vk::{Context, Device};
+
+/// Radiance where nothing is drawn: a dim blue, linear. Tests check background pixels hold it.
+pub const BACKGROUND_RADIANCE: [f32; 4] = [0.02, 0.03, 0.05, 1.0];
+/// Constant ambient radiance × base colour, so faces turned from every light are not pure black.
+pub const AMBIENT_RADIANCE: Vec3 = Vec3::new(0.03, 0.03, 0.035);
+/// Passes a frame can time (forward, tonemap, and room for the ones to come).
+const MAX_TIMED_PASSES: u32 = 16;
+
+/// Toon shading (`--toon`): off, the course's shader, or N equal bands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Toon {
+    Off,
+    Course,
+    Bands(u32),
+}
+
+impl std::str::FromStr for Toon {
+    type Err = String;
+    fn from_str(text: &str) -> std::result::Result<Toon, String> {
+        match text {
+            "off" | "0" => Ok(Toon::Off),
+            "course" => Ok(Toon::Course),
+            n => match n.parse::<u32>() {
+                Ok(bands) if (2..=256).contains(&bands) => Ok(Toon::Bands(bands)),
+                _ => Err(format!(
+                    "--toon takes 'off', 'course' or a band count from 2 to 256, not '{text}'"
+                )),
+            },
+        }
+    }
+}
+
+impl Toon {
+    fn gpu_code(self) -> i32 {
+        match self {
+            Toon::Off => TOON_OFF,
+            Toon::Course => TOON_COURSE,
+            Toon::Bands(n) => n as i32,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct Settings {
+    pub width: u32,
+    pub height: u32,
+    pub toon: Toon,
+    pub tonemap: Operator,
+    pub exposure_ev: f32,
+    pub encoding: DisplayEncoding,
+    pub frames_in_flight: usize,
+}
+
+impl Default for Settings {
+    fn default() -> Settings {
+        Settings {
+            width: 1280,
+            height: 720,
+            toon: Toon::Off,
+            tonemap: Operator::Hable,
+            exposure_ev: 0.0,
+            encoding: DisplayEncoding::Shader,
+            frames_in_flight: 2,
+        }
+    }
+}
+
+/// The images the passes draw into.
+pub struct Targets {
+    pub hdr: Image,
+    pub depth: Image,
+    pub display: Image,
+}
+
+impl Targets {
+    fn new(device: &Device, extent: vk::Extent2D, encoding: DisplayEncoding) -> Result<Targets> {
+        let transfer = vk::ImageUsageFlags::TRANSFER_SRC;
+        let hdr = Image::new(
+            device,
+            &ImageDesc {
+                name: "hdr",
+                format: HDR_FORMAT,
+                extent,
+                usage: vk::ImageUsageFlags::COLOR_ATTACHMENT
+                    | vk::ImageUsageFlags::SAMPLED
+                    | transfer,
+                mip_levels: 1,
+            },
+        )?;
+        let depth = Image::new(
+            device,
+            &ImageDesc {
+                name: "depth",
+                format: DEPTH_FORMAT,
+                extent,
+                usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+                mip_levels: 1,
+            },
+        )?;
+        let display = Image::new(
+            device,
+            &ImageDesc {
+                name: "display",
+                format: encoding.display_format(),
+                extent,
+                usage: encoding.display_usage() | transfer,
+                mip_levels: 1,
+            },
+        )?;
+        Ok(Targets {
+            hdr,
+            depth,
+            display,
+        })
+    }
+
+    fn destroy(self, device: &Device) {
+        self.display.destroy(device);
+        self.depth.destroy(device);
+        self.hdr.destroy(device);
+    }
+}
+
+/// The timings of one finished frame.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct FrameStats {
+    pub passes: Vec<PassTime>,
+    /// CPU time to record and submit the frame's command buffer, µs.
+    pub cpu_record_us: f64,
+}
+
+struct Slot {
+    commands: Commands,
+    timer: Option<GpuTimer>,
+    /// CPU record time of the frame now in flight in this slot, if one is.
+    in_flight: Option<f64>,
+}
+
+pub struct Renderer {
+    pub settings: Settings,
+    pub view: View,
+    light_count: u32,
+    gpu: GpuScene,
+    forward: ForwardPass,
+    tonemap: TonemapPass,
+    pub targets: Targets,
+    slots: Vec<Slot>,
+    frame_index: usize,
+}
+
+impl Renderer {
+    pub fn new(context: &Context, scene: &Scene, settings: Settings) -> Result<Renderer> {
+        let device = &context.device;
+        let limit = device.properties.limits.max_image_dimension2_d;
+        if settings.width == 0
+            || settings.height == 0
+            || settings.width > limit
+            || settings.height > limit
+        {
+            return Err(Error::InvalidArgument(format!(
+                "image size {}×{} is outside 1..={limit} (maxImageDimension2D)",
+                settings.width, settings.height
+            )));
+        }
+        let frames = settings.frames_in_flight.max(1);
+        let gpu = GpuScene::upload(device, scene)?;
+        let forward = ForwardPass::new(device, &context.pipeline_cache, scene, &gpu, frames)?;
+        let tonemap = TonemapPass::new(device, &context.pipeline_cache, settings.encoding)?;
+        let extent = vk::Extent2D {
+            width: settings.width,
+            height: settings.height,
+        };
+        let targets = Targets::new(device, extent, settings.encoding)?;
+        tonemap.bind(device, &targets.hdr, &targets.display);
+        let slots = (0..frames)
+            .map(|i| {
+                Ok(Slot {
+                    commands: Commands::new(device, &format!("frame[{i}]"))?,
+                    timer: GpuTimer::new(
+                        device,
+                        &format!("frame[{i}].timestamps"),
+                        MAX_TIMED_PASSES,
+                    )?,
+                    in_flight: None,
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let aspect = settings.width as f32 / settings.height as f32;
+        Ok(Renderer {
+            settings,
+            view: camera::fit(scene.camera.as_ref(), &scene.bounds, aspect),
+            light_count: gpu.light_count,
+            gpu,
+            forward,
+            tonemap,
+            targets,
+            slots,
+            frame_index: 0,
+        })
+    }
+
+    fn uniforms(&self) -> FrameUniforms {
+        FrameUniforms {
+            clip_from_world: self.view.clip_from_world().to_cols_array_2d(),
+            camera_position: self.view.position.extend(1.0).to_array(),
+            ambient_radiance: AMBIENT_RADIANCE.extend(0.0).to_array(),
+            light_count: self.light_count,
+            toon_bands: self.settings.toon.gpu_code(),
+            pad0: 0,
+            pad1: 0,
+        }
+    }
+
+    /// Records and submits the next frame. Returns the stats of the frame that last used this
+    /// slot, which had to finish before its command buffer could be reused.
+    pub fn render(&mut self, device: &Device) -> Result<Option<FrameStats>> {
+        let slot_index = self.frame_index % self.slots.len();
+        self.frame_index += 1;
+        let finished = self.collect(device, slot_index)?;
+        let start = Instant::now();
+        let uniforms = self.uniforms();
+        self.forward.update(slot_index, &uniforms);
+        let slot = &mut self.slots[slot_index];
+        slot.commands.begin(device)?;
+        let cmd = slot.commands.cmd;
+        if let Some(timer) = &mut slot.timer {
+            timer.reset(device, cmd);
+        }
+        record_frame(
+            device,
+            cmd,
+            &mut slot.timer,
+            &mut self.targets,
+            &self.forward,
+            &self.tonemap,
+            &self.gpu,
+            slot_index,
+            &self.settings,
+        );
+        slot.commands.submit(device)?;
+        slot.in_flight = Some(start.elapsed().as_secs_f64() * 1e6);
+        Ok(finished)
+    }
+
+    /// Waits for `slot`'s frame, if one is in flight, and reads its timings.
+    fn collect(&mut self, device: &Device, slot: usize) -> Result<Option<FrameStats>> {
+        let slot = &mut self.slots[slot];
+        let Some(cpu_record_us) = slot.in_flight.take() else {
+            return Ok(None);
+        };
+        slot.commands.wait(device)?;
+        let passes = match &slot.timer {
+            Some(timer) => timer.results(device)?,
+            None => vec![],
+        };
+        Ok(Some(FrameStats {
+            passes,
+            cpu_record_us,
+        }))
+    }
+
+    /// Waits for every frame in flight and returns their stats, oldest first.
+    pub fn finish(&mut self, device: &Device) -> Result<Vec<FrameStats>> {
+        let count = self.slots.len();
+        let mut stats = Vec::new();
+        for k in 0..count {
+            if let Some(s) = self.collect(device, (self.frame_index + k) % count)? {
+                stats.push(s);
+            }
+        }
+        Ok(stats)
+    }
+
+    /// The tonemapped image as sRGB-encoded RGBA8. Call after [`Renderer::finish`].
+    pub fn read_display(&mut self, device: &Device) -> Result<image::RgbaImage> {
+        let bytes = read_image(device, &mut self.targets.display)?;
+        let extent = self.targets.display.extent;
+        Ok(
+            image::RgbaImage::from_raw(extent.width, extent.height, bytes)
+                .expect("readback size matches the image"),
+        )
+    }
+
+    /// The linear HDR image, RGBA, row-major from the top. Call after [`Renderer::finish`].
+    pub fn read_hdr(&mut self, device: &Device) -> Result<Vec<[f32; 4]>> {
+        let bytes = read_image(device, &mut self.targets.hdr)?;
+        Ok(bytes
+            .chunks_exact(8)
+            .map(|texel| {
+                let channel =
+                    |i: usize| half::f16::from_le_bytes([texel[2 * i], texel[2 * i + 1]]).to_f32();
+                [channel(0), channel(1), channel(2), channel(3)]
+            })
+            .collect())
+    }
+
+    pub fn destroy(self, device: &Device) -> Result<()> {
+        device.wait_idle()?;
+        for slot in self.slots {
+            if let Some(timer) = slot.timer {
+                timer.destroy(device);
+            }
+            slot.commands.destroy(device);
+        }
+        self.targets.destroy(device);
+        self.tonemap.destroy(device);
+        self.forward.destroy(device);
+        self.gpu.destroy(device);
+        Ok(())
+    }
+}
+
+/// One frame's commands, pass by pass, with each barrier's reason.
+#[allow(clippy::too_many_arguments)]
+fn record_frame(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    timer: &mut Option<GpuTimer>,
+    targets: &mut Targets,
+    forward: &ForwardPass,
+    tonemap: &TonemapPass,
+    gpu: &GpuScene,
+    slot: usize,
+    settings: &Settings,
+) {
+    let mut timed = |name: &'static str, cmd: vk::CommandBuffer, work: &mut dyn FnMut()| {
+        let scope = timer.as_mut().map(|t| t.begin(device, cmd, name));
+        work();
+        if let (Some(t), Some(scope)) = (timer.as_ref(), scope) {
+            t.end(device, cmd, scope);
+        }
+    };
+
+    // 1. forward
+    image_barrier(
+        device,
+        cmd,
+        &mut targets.hdr,
+        Access::ColorAttachmentWrite,
+        Contents::Discard,
+        "previous frame's tonemap/readback read hdr → forward clears it (WAR)",
+    );
+    image_barrier(
+        device,
+        cmd,
+        &mut targets.depth,
+        Access::DepthAttachmentReadWrite,
+        Contents::Discard,
+        "previous frame's depth tests → this frame's clear (WAW)",
+    );
+    timed("forward", cmd, &mut || {
+        forward.record(
+            device,
+            cmd,
+            slot,
+            gpu,
+            &targets.hdr,
+            &targets.depth,
+            BACKGROUND_RADIANCE,
+        )
+    });
+
+    // 2. tonemap
+    image_barrier(
+        device,
+        cmd,
+        &mut targets.hdr,
+        tonemap.input_access(),
+        Contents::Keep,
+        "forward's colour writes → tonemap samples hdr (RAW)",
+    );
+    image_barrier(
+        device,
+        cmd,
+        &mut targets.display,
+        tonemap.output_access(),
+        Contents::Discard,
+        "previous frame's readback of display → tonemap overwrites it (WAR)",
+    );
+    let tonemap_settings = TonemapSettings {
+        operator: settings.tonemap,
+        exposure_ev: settings.exposure_ev,
+    };
+    timed("tonemap", cmd, &mut || {
+        tonemap.record(device, cmd, &targets.display, &tonemap_settings)
+    });
+}

@@ -1,0 +1,186 @@
+//! A [`Scene`] uploaded to the GPU: one vertex and one index buffer for every mesh, the lights,
+//! the textures (with mip chains) and their samplers. Everything is uploaded in one submission.
+
+use std::collections::HashMap;
+
+use ash::vk;
+use glam::Vec3;
+
+use crate::error::{Error, Result, VkResultExt};
+use crate::gpu_types::{GpuLight, LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_SPOT};
+use crate::scene::{LightKind, SamplerDesc, Scene, Wrap};
+use crate::vk::buffer::{as_bytes, Buffer};
+use crate::vk::commands::{mip_levels_for, Uploader};
+use crate::vk::image::{Image, ImageDesc};
+use crate::vk::sync::Access;
+use crate::vk::Device;
+
+/// Anisotropic filtering limit when the device supports it: 8 taps removes most of the blur of
+/// grazing textures (the ground) at a small cost; clamped to the device limit.
+const MAX_ANISOTROPY: f32 = 8.0;
+
+pub struct GpuScene {
+    pub vertex_buffer: Buffer,
+    pub index_buffer: Buffer,
+    pub light_buffer: Buffer,
+    pub light_count: u32,
+    pub textures: Vec<Image>,
+    /// `samplers[texture_samplers[i]]` samples `textures[i]`.
+    pub samplers: Vec<vk::Sampler>,
+    pub texture_samplers: Vec<usize>,
+}
+
+impl GpuScene {
+    pub fn upload(device: &Device, scene: &Scene) -> Result<GpuScene> {
+        let mut uploader = Uploader::new(device)?;
+        let vertex_buffer = uploader.buffer(
+            "vertex_buffer",
+            vk::BufferUsageFlags::VERTEX_BUFFER,
+            as_bytes(&scene.vertices),
+            Access::VertexInputRead,
+        )?;
+        let index_buffer = uploader.buffer(
+            "index_buffer",
+            vk::BufferUsageFlags::INDEX_BUFFER,
+            as_bytes(&scene.indices),
+            Access::VertexInputRead,
+        )?;
+        let lights: Vec<GpuLight> = scene.lights.iter().map(gpu_light).collect();
+        let light_buffer = uploader.buffer(
+            "light_buffer",
+            vk::BufferUsageFlags::STORAGE_BUFFER,
+            as_bytes(&lights),
+            Access::ShaderBufferRead,
+        )?;
+        let max_dimension = device.properties.limits.max_image_dimension2_d;
+        let mut textures = Vec::new();
+        let mut sampler_slots: HashMap<SamplerDesc, usize> = HashMap::new();
+        let mut samplers = Vec::new();
+        let mut texture_samplers = Vec::new();
+        for texture in &scene.textures {
+            if texture.width > max_dimension || texture.height > max_dimension {
+                return Err(Error::Scene {
+                    path: scene.path.clone(),
+                    message: format!(
+                        "texture {} is {}×{}, over the device limit of {max_dimension}",
+                        texture.name, texture.width, texture.height
+                    ),
+                });
+            }
+            let format = if texture.srgb {
+                vk::Format::R8G8B8A8_SRGB
+            } else {
+                vk::Format::R8G8B8A8_UNORM
+            };
+            let extent = vk::Extent2D {
+                width: texture.width,
+                height: texture.height,
+            };
+            let mip_levels = if texture.sampler.mipmap_linear.is_some() {
+                mip_levels_for(device, format, extent)
+            } else {
+                1
+            };
+            let desc = ImageDesc {
+                name: &texture.name,
+                format,
+                extent,
+                usage: vk::ImageUsageFlags::SAMPLED
+                    | vk::ImageUsageFlags::TRANSFER_DST
+                    | vk::ImageUsageFlags::TRANSFER_SRC,
+                mip_levels,
+            };
+            textures.push(uploader.image(&desc, &texture.pixels, Access::FragmentSampledRead)?);
+            let slot = match sampler_slots.get(&texture.sampler) {
+                Some(&slot) => slot,
+                None => {
+                    samplers.push(sampler(device, &texture.sampler)?);
+                    sampler_slots.insert(texture.sampler, samplers.len() - 1);
+                    samplers.len() - 1
+                }
+            };
+            texture_samplers.push(slot);
+        }
+        uploader.finish()?;
+        Ok(GpuScene {
+            vertex_buffer,
+            index_buffer,
+            light_buffer,
+            light_count: lights.len() as u32,
+            textures,
+            samplers,
+            texture_samplers,
+        })
+    }
+
+    pub fn destroy(self, device: &Device) {
+        for sampler in self.samplers {
+            // SAFETY: the device is idle (Renderer::destroy waits).
+            unsafe { device.raw.destroy_sampler(sampler, None) };
+        }
+        for texture in self.textures {
+            texture.destroy(device);
+        }
+        self.light_buffer.destroy(device);
+        self.index_buffer.destroy(device);
+        self.vertex_buffer.destroy(device);
+    }
+}
+
+fn gpu_light(light: &crate::scene::Light) -> GpuLight {
+    let (kind, inner, outer) = match light.kind {
+        LightKind::Directional => (LIGHT_DIRECTIONAL, 1.0, 1.0),
+        LightKind::Point => (LIGHT_POINT, 1.0, 1.0),
+        LightKind::Spot { inner, outer } => (LIGHT_SPOT, inner.cos(), outer.cos()),
+    };
+    GpuLight {
+        radiance: (light.color * light.intensity).to_array(),
+        kind,
+        position: light.position.to_array(),
+        range: light.range.unwrap_or(0.0),
+        direction: light.direction.normalize_or(Vec3::NEG_Y).to_array(),
+        inner_cone_cos: inner,
+        outer_cone_cos: outer,
+        ..Default::default()
+    }
+}
+
+pub fn sampler(device: &Device, desc: &SamplerDesc) -> Result<vk::Sampler> {
+    let filter = |linear| {
+        if linear {
+            vk::Filter::LINEAR
+        } else {
+            vk::Filter::NEAREST
+        }
+    };
+    let wrap = |w| match w {
+        Wrap::Repeat => vk::SamplerAddressMode::REPEAT,
+        Wrap::MirroredRepeat => vk::SamplerAddressMode::MIRRORED_REPEAT,
+        Wrap::ClampToEdge => vk::SamplerAddressMode::CLAMP_TO_EDGE,
+    };
+    let anisotropy =
+        device.features.sampler_anisotropy && desc.mipmap_linear.is_some() && desc.min_linear;
+    let info = vk::SamplerCreateInfo::default()
+        .mag_filter(filter(desc.mag_linear))
+        .min_filter(filter(desc.min_linear))
+        .mipmap_mode(if desc.mipmap_linear == Some(true) {
+            vk::SamplerMipmapMode::LINEAR
+        } else {
+            vk::SamplerMipmapMode::NEAREST
+        })
+        .address_mode_u(wrap(desc.wrap_u))
+        .address_mode_v(wrap(desc.wrap_v))
+        .address_mode_w(vk::SamplerAddressMode::REPEAT)
+        .anisotropy_enable(anisotropy)
+        .max_anisotropy(MAX_ANISOTROPY.min(device.properties.limits.max_sampler_anisotropy))
+        // No mipmapping: clamp to level 0 (glTF NEAREST/LINEAR minification).
+        .max_lod(if desc.mipmap_linear.is_some() {
+            vk::LOD_CLAMP_NONE
+        } else {
+            0.0
+        });
+    // SAFETY: valid create info; anisotropy is enabled only when the feature was.
+    let sampler = unsafe { device.raw.create_sampler(&info, None) }.call("vkCreateSampler")?;
+    device.set_name(sampler, "texture_sampler");
+    Ok(sampler)
+}

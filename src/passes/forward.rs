@@ -1,0 +1,517 @@
+//! Forward pass (`forward.vert.glsl`, `forward.frag.glsl`): every draw of the scene into the HDR
+//! colour target (RGBA16F) with a reversed-Z D32 depth buffer.
+
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+
+use crate::error::Result;
+use crate::gpu_scene::{sampler, GpuScene};
+use crate::gpu_types::{
+    binding, DrawConstants, FrameUniforms, Vertex, DRAW_ALPHA_MASK, DRAW_DOUBLE_SIDED,
+    DRAW_NORMAL_TEXTURE,
+};
+use crate::scene::{SamplerDesc, Scene, Wrap};
+use crate::shaders;
+use crate::vk::buffer::{as_bytes, Buffer};
+use crate::vk::commands::Uploader;
+use crate::vk::descriptor::{self, Binding};
+use crate::vk::image::{Image, ImageDesc};
+use crate::vk::pipeline::{self, GraphicsDesc, PipelineCache};
+use crate::vk::shader;
+use crate::vk::sync::Access;
+use crate::vk::Device;
+
+pub const HDR_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
+pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+/// Reversed-Z clears depth to the far plane, which is 0.
+const DEPTH_CLEAR: f32 = 0.0;
+
+/// One recorded draw: what differs between draws, prepared once at creation.
+struct DrawRecord {
+    constants: DrawConstants,
+    material_set: vk::DescriptorSet,
+    double_sided: bool,
+    first_index: u32,
+    index_count: u32,
+    vertex_offset: i32,
+}
+
+/// 1×1 textures that stand in for absent material textures: white colour, flat normal.
+struct Fallbacks {
+    white: Image,
+    flat_normal: Image,
+    sampler: vk::Sampler,
+}
+
+pub struct ForwardPass {
+    frame_set_layout: vk::DescriptorSetLayout,
+    material_set_layout: vk::DescriptorSetLayout,
+    layout: vk::PipelineLayout,
+    /// Back-face culled, for single-sided materials; `None` when no draw needs it.
+    culled: Option<vk::Pipeline>,
+    /// No culling, for double-sided materials; `None` when no draw needs it.
+    double_sided: Option<vk::Pipeline>,
+    pool: vk::DescriptorPool,
+    /// One uniform buffer and frame set per frame in flight.
+    frame_uniforms: Vec<Buffer>,
+    frame_sets: Vec<vk::DescriptorSet>,
+    draws: Vec<DrawRecord>,
+    fallbacks: Fallbacks,
+}
+
+fn frame_bindings() -> [Binding; 2] {
+    let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
+    [
+        (
+            binding::FORWARD_BINDING_FRAME_UNIFORMS,
+            vk::DescriptorType::UNIFORM_BUFFER,
+            stages,
+        ),
+        (
+            binding::FORWARD_BINDING_LIGHTS,
+            vk::DescriptorType::STORAGE_BUFFER,
+            vk::ShaderStageFlags::FRAGMENT,
+        ),
+    ]
+}
+
+fn material_bindings() -> [Binding; 3] {
+    let sampled = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
+    let fragment = vk::ShaderStageFlags::FRAGMENT;
+    [
+        (binding::FORWARD_BINDING_BASE_COLOR, sampled, fragment),
+        (binding::FORWARD_BINDING_EMISSIVE, sampled, fragment),
+        (binding::FORWARD_BINDING_NORMAL, sampled, fragment),
+    ]
+}
+
+/// Locations 0–3 of `forward.vert.glsl`, interleaved in one [`Vertex`] buffer.
+fn vertex_attributes() -> [vk::VertexInputAttributeDescription; 4] {
+    let attribute = |location, format, offset: usize| vk::VertexInputAttributeDescription {
+        location,
+        binding: 0,
+        format,
+        offset: offset as u32,
+    };
+    [
+        attribute(
+            0,
+            vk::Format::R32G32B32_SFLOAT,
+            std::mem::offset_of!(Vertex, position),
+        ),
+        attribute(
+            1,
+            vk::Format::R32G32B32_SFLOAT,
+            std::mem::offset_of!(Vertex, normal),
+        ),
+        attribute(
+            2,
+            vk::Format::R32G32_SFLOAT,
+            std::mem::offset_of!(Vertex, uv),
+        ),
+        attribute(
+            3,
+            vk::Format::R32G32B32A32_SFLOAT,
+            std::mem::offset_of!(Vertex, tangent),
+        ),
+    ]
+}
+
+impl ForwardPass {
+    pub fn new(
+        device: &Device,
+        cache: &PipelineCache,
+        scene: &Scene,
+        gpu: &GpuScene,
+        frames_in_flight: usize,
+    ) -> Result<ForwardPass> {
+        let frame_set_layout = descriptor::set_layout(device, "forward.frame", &frame_bindings())?;
+        let material_set_layout =
+            descriptor::set_layout(device, "forward.material", &material_bindings())?;
+        let push = [vk::PushConstantRange::default()
+            .stage_flags(vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT)
+            .size(std::mem::size_of::<DrawConstants>() as u32)];
+        let layout = pipeline::layout(
+            device,
+            "forward",
+            &[frame_set_layout, material_set_layout],
+            &push,
+        )?;
+        let uses_double_sided = scene
+            .draws
+            .iter()
+            .any(|d| scene.materials[d.material].double_sided);
+        let uses_culled = scene
+            .draws
+            .iter()
+            .any(|d| !scene.materials[d.material].double_sided);
+        let (culled, double_sided) = {
+            let vertex = shader::module(device, &shaders::FORWARD_VERT)?;
+            let fragment = shader::module(device, &shaders::FORWARD_FRAG)?;
+            let make = |cull_mode, name| -> Result<vk::Pipeline> {
+                let bindings = [vk::VertexInputBindingDescription {
+                    binding: 0,
+                    stride: std::mem::size_of::<Vertex>() as u32,
+                    input_rate: vk::VertexInputRate::VERTEX,
+                }];
+                pipeline::graphics(
+                    device,
+                    cache,
+                    &GraphicsDesc {
+                        name,
+                        layout,
+                        vertex,
+                        fragment,
+                        vertex_bindings: &bindings,
+                        vertex_attributes: &vertex_attributes(),
+                        cull_mode,
+                        color_formats: &[HDR_FORMAT],
+                        depth_format: Some(DEPTH_FORMAT),
+                    },
+                )
+            };
+            let culled = uses_culled
+                .then(|| make(vk::CullModeFlags::BACK, "forward.culled"))
+                .transpose();
+            let double_sided = uses_double_sided
+                .then(|| make(vk::CullModeFlags::NONE, "forward.double_sided"))
+                .transpose();
+            // SAFETY: modules are no longer needed once the pipelines exist (or failed).
+            unsafe {
+                device.raw.destroy_shader_module(vertex, None);
+                device.raw.destroy_shader_module(fragment, None);
+            }
+            (culled?, double_sided?)
+        };
+
+        let material_count = scene.materials.len() as u32;
+        let pool = {
+            let mut bindings: Vec<Binding> = Vec::new();
+            for _ in 0..frames_in_flight {
+                bindings.extend(frame_bindings());
+            }
+            for _ in 0..material_count {
+                bindings.extend(material_bindings());
+            }
+            descriptor::pool(
+                device,
+                "forward",
+                material_count + frames_in_flight as u32,
+                &bindings,
+            )?
+        };
+        let mut frame_uniforms = Vec::new();
+        let mut frame_sets = Vec::new();
+        for slot in 0..frames_in_flight {
+            let name = format!("frame_uniforms[{slot}]");
+            let buffer = Buffer::new(
+                device,
+                &name,
+                std::mem::size_of::<FrameUniforms>() as u64,
+                vk::BufferUsageFlags::UNIFORM_BUFFER,
+                MemoryLocation::CpuToGpu,
+            )?;
+            let set = descriptor::allocate(device, pool, frame_set_layout, &name)?;
+            descriptor::write_buffer(
+                device,
+                set,
+                binding::FORWARD_BINDING_FRAME_UNIFORMS,
+                vk::DescriptorType::UNIFORM_BUFFER,
+                buffer.raw,
+            );
+            descriptor::write_buffer(
+                device,
+                set,
+                binding::FORWARD_BINDING_LIGHTS,
+                vk::DescriptorType::STORAGE_BUFFER,
+                gpu.light_buffer.raw,
+            );
+            frame_uniforms.push(buffer);
+            frame_sets.push(set);
+        }
+        let fallbacks = Fallbacks::new(device)?;
+        let material_sets = (0..scene.materials.len())
+            .map(|m| material_set(device, pool, material_set_layout, scene, gpu, &fallbacks, m))
+            .collect::<Result<Vec<_>>>()?;
+        let draws = scene
+            .draws
+            .iter()
+            .map(|draw| {
+                let material = &scene.materials[draw.material];
+                let mut flags = 0;
+                if material.normal_texture.is_some() {
+                    flags |= DRAW_NORMAL_TEXTURE;
+                }
+                if material.alpha_cutoff.is_some() {
+                    flags |= DRAW_ALPHA_MASK;
+                }
+                if material.double_sided {
+                    flags |= DRAW_DOUBLE_SIDED;
+                }
+                DrawRecord {
+                    constants: DrawConstants {
+                        world_from_object: draw.world_from_object.to_cols_array_2d(),
+                        base_color_factor: material.base_color_factor.to_array(),
+                        emissive: material
+                            .emissive
+                            .extend(material.alpha_cutoff.unwrap_or(0.0))
+                            .to_array(),
+                        metallic: material.metallic,
+                        roughness: material.roughness,
+                        normal_scale: material.normal_scale,
+                        flags,
+                    },
+                    material_set: material_sets[draw.material],
+                    double_sided: material.double_sided,
+                    first_index: draw.first_index,
+                    index_count: draw.index_count,
+                    vertex_offset: draw.vertex_offset,
+                }
+            })
+            .collect();
+        Ok(ForwardPass {
+            frame_set_layout,
+            material_set_layout,
+            layout,
+            culled,
+            double_sided,
+            pool,
+            frame_uniforms,
+            frame_sets,
+            draws,
+            fallbacks,
+        })
+    }
+
+    /// Writes this frame's uniforms into the slot's buffer (its fence has been waited on).
+    pub fn update(&mut self, slot: usize, uniforms: &FrameUniforms) {
+        self.frame_uniforms[slot].write(0, as_bytes(std::slice::from_ref(uniforms)));
+    }
+
+    /// Records the pass. `hdr` must be in ColorAttachmentWrite and `depth` in
+    /// DepthAttachmentReadWrite (the frame's barriers).
+    pub fn record(
+        &self,
+        device: &Device,
+        cmd: vk::CommandBuffer,
+        slot: usize,
+        gpu: &GpuScene,
+        hdr: &Image,
+        depth: &Image,
+        clear: [f32; 4],
+    ) {
+        let color = [vk::RenderingAttachmentInfo::default()
+            .image_view(hdr.view)
+            .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::STORE)
+            .clear_value(vk::ClearValue {
+                color: vk::ClearColorValue { float32: clear },
+            })];
+        // Nothing reads depth after this pass yet: DONT_CARE lets tilers skip the store.
+        let depth_attachment = vk::RenderingAttachmentInfo::default()
+            .image_view(depth.view)
+            .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::DONT_CARE)
+            .clear_value(vk::ClearValue {
+                depth_stencil: vk::ClearDepthStencilValue {
+                    depth: DEPTH_CLEAR,
+                    stencil: 0,
+                },
+            });
+        let area = vk::Rect2D {
+            offset: vk::Offset2D::default(),
+            extent: hdr.extent,
+        };
+        let rendering = vk::RenderingInfo::default()
+            .render_area(area)
+            .layer_count(1)
+            .color_attachments(&color)
+            .depth_attachment(&depth_attachment);
+        // Negative height flips y so that clip-space y points up, as glam's projection assumes
+        // (VK_KHR_maintenance1, core since Vulkan 1.1); front faces stay counter-clockwise.
+        let viewport = [vk::Viewport {
+            x: 0.0,
+            y: hdr.extent.height as f32,
+            width: hdr.extent.width as f32,
+            height: -(hdr.extent.height as f32),
+            min_depth: 0.0,
+            max_depth: 1.0,
+        }];
+        let raw = &device.raw;
+        // SAFETY (whole block): `cmd` is recording; every handle belongs to this device and stays
+        // alive until the frame's fence signals; the push-constant range matches the layout.
+        unsafe {
+            raw.cmd_begin_rendering(cmd, &rendering);
+            raw.cmd_set_viewport(cmd, 0, &viewport);
+            raw.cmd_set_scissor(cmd, 0, &[area]);
+            raw.cmd_bind_vertex_buffers(cmd, 0, &[gpu.vertex_buffer.raw], &[0]);
+            raw.cmd_bind_index_buffer(cmd, gpu.index_buffer.raw, 0, vk::IndexType::UINT32);
+            for (pipeline, double_sided) in [(self.culled, false), (self.double_sided, true)] {
+                let Some(pipeline) = pipeline else { continue };
+                raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline);
+                raw.cmd_bind_descriptor_sets(
+                    cmd,
+                    vk::PipelineBindPoint::GRAPHICS,
+                    self.layout,
+                    binding::FORWARD_SET_FRAME,
+                    &[self.frame_sets[slot]],
+                    &[],
+                );
+                for draw in self.draws.iter().filter(|d| d.double_sided == double_sided) {
+                    raw.cmd_bind_descriptor_sets(
+                        cmd,
+                        vk::PipelineBindPoint::GRAPHICS,
+                        self.layout,
+                        binding::FORWARD_SET_MATERIAL,
+                        &[draw.material_set],
+                        &[],
+                    );
+                    raw.cmd_push_constants(
+                        cmd,
+                        self.layout,
+                        vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                        0,
+                        as_bytes(std::slice::from_ref(&draw.constants)),
+                    );
+                    raw.cmd_draw_indexed(
+                        cmd,
+                        draw.index_count,
+                        1,
+                        draw.first_index,
+                        draw.vertex_offset,
+                        0,
+                    );
+                }
+            }
+            raw.cmd_end_rendering(cmd);
+        }
+    }
+
+    pub fn destroy(self, device: &Device) {
+        self.fallbacks.destroy(device);
+        for buffer in self.frame_uniforms {
+            buffer.destroy(device);
+        }
+        // SAFETY: the device is idle; sets are freed with their pool.
+        unsafe {
+            device.raw.destroy_descriptor_pool(self.pool, None);
+            for pipeline in [self.culled, self.double_sided].into_iter().flatten() {
+                device.raw.destroy_pipeline(pipeline, None);
+            }
+            device.raw.destroy_pipeline_layout(self.layout, None);
+            device
+                .raw
+                .destroy_descriptor_set_layout(self.material_set_layout, None);
+            device
+                .raw
+                .destroy_descriptor_set_layout(self.frame_set_layout, None);
+        }
+    }
+}
+
+fn material_set(
+    device: &Device,
+    pool: vk::DescriptorPool,
+    layout: vk::DescriptorSetLayout,
+    scene: &Scene,
+    gpu: &GpuScene,
+    fallbacks: &Fallbacks,
+    index: usize,
+) -> Result<vk::DescriptorSet> {
+    let material = &scene.materials[index];
+    let set = descriptor::allocate(device, pool, layout, &format!("material {}", material.name))?;
+    let info = |texture: Option<usize>, fallback: &Image| match texture {
+        Some(t) => vk::DescriptorImageInfo {
+            sampler: gpu.samplers[gpu.texture_samplers[t]],
+            image_view: gpu.textures[t].view,
+            image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+        },
+        None => vk::DescriptorImageInfo {
+            sampler: fallbacks.sampler,
+            image_view: fallback.view,
+            image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+        },
+    };
+    let kind = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
+    descriptor::write_image(
+        device,
+        set,
+        binding::FORWARD_BINDING_BASE_COLOR,
+        kind,
+        info(material.base_color_texture, &fallbacks.white),
+    );
+    descriptor::write_image(
+        device,
+        set,
+        binding::FORWARD_BINDING_EMISSIVE,
+        kind,
+        info(material.emissive_texture, &fallbacks.white),
+    );
+    descriptor::write_image(
+        device,
+        set,
+        binding::FORWARD_BINDING_NORMAL,
+        kind,
+        info(material.normal_texture, &fallbacks.flat_normal),
+    );
+    Ok(set)
+}
+
+impl Fallbacks {
+    fn new(device: &Device) -> Result<Fallbacks> {
+        let mut uploader = Uploader::new(device)?;
+        let one = vk::Extent2D {
+            width: 1,
+            height: 1,
+        };
+        let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
+        let white = uploader.image(
+            &ImageDesc {
+                name: "fallback_white",
+                format: vk::Format::R8G8B8A8_SRGB,
+                extent: one,
+                usage,
+                mip_levels: 1,
+            },
+            &[255; 4],
+            Access::FragmentSampledRead,
+        )?;
+        // (0.5, 0.5, 1) in [0, 1] encodes the tangent-space normal (0, 0, 1).
+        let flat_normal = uploader.image(
+            &ImageDesc {
+                name: "fallback_flat_normal",
+                format: vk::Format::R8G8B8A8_UNORM,
+                extent: one,
+                usage,
+                mip_levels: 1,
+            },
+            &[128, 128, 255, 255],
+            Access::FragmentSampledRead,
+        )?;
+        uploader.finish()?;
+        let sampler = sampler(
+            device,
+            &SamplerDesc {
+                mag_linear: false,
+                min_linear: false,
+                mipmap_linear: None,
+                wrap_u: Wrap::Repeat,
+                wrap_v: Wrap::Repeat,
+            },
+        )?;
+        Ok(Fallbacks {
+            white,
+            flat_normal,
+            sampler,
+        })
+    }
+
+    fn destroy(self, device: &Device) {
+        // SAFETY: the device is idle.
+        unsafe { device.raw.destroy_sampler(self.sampler, None) };
+        self.white.destroy(device);
+        self.flat_normal.destroy(device);
+    }
+}

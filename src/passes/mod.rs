@@ -1,0 +1,6 @@
+//! One pass per file, named like its shaders. A pass owns its pipeline, layout and descriptors,
+//! records into a command buffer it is given, and states the access it needs of its inputs and
+//! outputs; the frame ([`crate::frame`]) places the barriers between passes.
+
+pub mod forward;
+pub mod tonemap;

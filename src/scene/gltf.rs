@@ -1,0 +1,579 @@
+//! glTF 2.0 loading (`.gltf` with external files or data URIs, and `.glb`) through the `gltf`
+//! crate. Every accessor is checked against its buffer view and buffer before it is read, and
+//! every index against the vertex count, so a broken file is an error naming what is wrong.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use base64::Engine as _;
+use glam::{Mat4, Vec3, Vec4};
+use gltf::accessor::{DataType, Dimensions};
+use gltf::mesh::Mode;
+use gltf::Semantic;
+
+use crate::error::{Error, Result};
+use crate::gpu_types::Vertex;
+use crate::scene::{
+    Aabb, Camera, Draw, Light, LightKind, Material, SamplerDesc, Scene, Texture, Wrap,
+};
+
+/// Node hierarchies deeper than this are treated as cyclic (glTF forbids cycles; a broken file
+/// must not overflow the stack).
+const MAX_NODE_DEPTH: usize = 256;
+
+pub fn load(path: &Path) -> Result<Scene> {
+    let scene_error = |message: String| Error::Scene {
+        path: path.to_path_buf(),
+        message,
+    };
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let gltf =
+        gltf::Gltf::from_slice(&bytes).map_err(|e| scene_error(format!("not valid glTF: {e}")))?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    let buffers = load_buffers(&gltf.document, gltf.blob.as_deref(), base, path)?;
+    let mut loader = Loader {
+        path,
+        base,
+        buffers: &buffers,
+        images: HashMap::new(),
+        texture_slots: HashMap::new(),
+        scene: Scene {
+            path: path.to_path_buf(),
+            vertices: Vec::new(),
+            indices: Vec::new(),
+            draws: Vec::new(),
+            materials: Vec::new(),
+            textures: Vec::new(),
+            lights: Vec::new(),
+            camera: None,
+            bounds: Aabb::EMPTY,
+        },
+    };
+    for material in gltf.document.materials() {
+        let converted = loader.material(&material)?;
+        loader.scene.materials.push(converted);
+    }
+    // Primitives without a material use glTF's default material, kept last.
+    loader.scene.materials.push(Material::default());
+    let root = gltf
+        .document
+        .default_scene()
+        .or_else(|| gltf.document.scenes().next())
+        .ok_or_else(|| scene_error("the file has no scene".into()))?;
+    for node in root.nodes() {
+        loader.node(&node, Mat4::IDENTITY, 0)?;
+    }
+    let mut scene = loader.scene;
+    scene.bounds = scene
+        .draws
+        .iter()
+        .fold(Aabb::EMPTY, |b, d| b.union(&d.bounds));
+    scene.order_lights();
+    log::info!(
+        "{}: {} draws, {} vertices, {} triangles, {} textures, {} lights",
+        path.display(),
+        scene.draws.len(),
+        scene.vertices.len(),
+        scene.indices.len() / 3,
+        scene.textures.len(),
+        scene.lights.len()
+    );
+    Ok(scene)
+}
+
+fn load_buffers(
+    document: &gltf::Document,
+    blob: Option<&[u8]>,
+    base: &Path,
+    path: &Path,
+) -> Result<Vec<Vec<u8>>> {
+    let mut buffers = Vec::new();
+    for buffer in document.buffers() {
+        let data = match buffer.source() {
+            gltf::buffer::Source::Bin => blob
+                .ok_or_else(|| Error::Scene {
+                    path: path.to_path_buf(),
+                    message: format!(
+                        "buffer {} refers to the GLB binary chunk, which is missing",
+                        buffer.index()
+                    ),
+                })?
+                .to_vec(),
+            gltf::buffer::Source::Uri(uri) => read_uri(uri, base, path)?,
+        };
+        if data.len() < buffer.length() {
+            return Err(Error::Scene {
+                path: path.to_path_buf(),
+                message: format!(
+                    "buffer {} declares {} bytes but its data has {}",
+                    buffer.index(),
+                    buffer.length(),
+                    data.len()
+                ),
+            });
+        }
+        buffers.push(data);
+    }
+    Ok(buffers)
+}
+
+/// Reads a `data:` URI or a file relative to the glTF file.
+fn read_uri(uri: &str, base: &Path, path: &Path) -> Result<Vec<u8>> {
+    if let Some(rest) = uri.strip_prefix("data:") {
+        let (header, payload) = rest.split_once(',').unwrap_or(("", rest));
+        if !header.ends_with(";base64") {
+            return Err(Error::Scene {
+                path: path.to_path_buf(),
+                message: "a data URI that is not base64 is not supported".into(),
+            });
+        }
+        return base64::engine::general_purpose::STANDARD
+            .decode(payload)
+            .map_err(|e| Error::Scene {
+                path: path.to_path_buf(),
+                message: format!("bad base64 in a data URI: {e}"),
+            });
+    }
+    let file = base.join(percent_decode(uri));
+    std::fs::read(&file).map_err(|source| Error::Io { path: file, source })
+}
+
+fn percent_decode(uri: &str) -> String {
+    let bytes = uri.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        let hex = bytes
+            .get(i + 1..i + 3)
+            .and_then(|h| std::str::from_utf8(h).ok())
+            .and_then(|h| u8::from_str_radix(h, 16).ok());
+        match (bytes[i], hex) {
+            (b'%', Some(value)) => {
+                out.push(value);
+                i += 3;
+            }
+            (byte, _) => {
+                out.push(byte);
+                i += 1;
+            }
+        }
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+struct Loader<'a> {
+    path: &'a Path,
+    base: &'a Path,
+    buffers: &'a [Vec<u8>],
+    /// Decoded images by glTF image index.
+    images: HashMap<usize, image::RgbaImage>,
+    /// (image, sRGB?, sampler) → index into `scene.textures`.
+    texture_slots: HashMap<(usize, bool, SamplerDesc), usize>,
+    scene: Scene,
+}
+
+impl Loader<'_> {
+    fn error(&self, message: String) -> Error {
+        Error::Scene {
+            path: self.path.to_path_buf(),
+            message,
+        }
+    }
+
+    fn node(&mut self, node: &gltf::Node, parent: Mat4, depth: usize) -> Result<()> {
+        if depth > MAX_NODE_DEPTH {
+            return Err(self.error(format!(
+                "node {} is nested deeper than {MAX_NODE_DEPTH} levels (a cycle?)",
+                node.index()
+            )));
+        }
+        let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+        let name = node
+            .name()
+            .map(str::to_string)
+            .unwrap_or_else(|| format!("node {}", node.index()));
+        if let Some(mesh) = node.mesh() {
+            for primitive in mesh.primitives() {
+                self.primitive(&name, &mesh, &primitive, world)?;
+            }
+        }
+        if let Some(camera) = node.camera() {
+            self.camera(&name, &camera, world);
+        }
+        if let Some(light) = node.light() {
+            self.scene.lights.push(light_from(&name, &light, world));
+        }
+        for child in node.children() {
+            self.node(&child, world, depth + 1)?;
+        }
+        Ok(())
+    }
+
+    fn camera(&mut self, name: &str, camera: &gltf::Camera, world: Mat4) {
+        if self.scene.camera.is_some() {
+            return;
+        }
+        match camera.projection() {
+            gltf::camera::Projection::Perspective(p) => {
+                self.scene.camera = Some(Camera {
+                    name: name.to_string(),
+                    world_from_view: world,
+                    yfov: p.yfov(),
+                    aspect_ratio: p.aspect_ratio(),
+                });
+            }
+            gltf::camera::Projection::Orthographic(_) => {
+                log::warn!(
+                    "{}: camera {name} is orthographic, which avance does not support; skipped",
+                    self.path.display()
+                );
+            }
+        }
+    }
+
+    /// Checks that `accessor` has the expected type and lies inside its buffer view and buffer.
+    fn check_accessor(
+        &self,
+        accessor: &gltf::Accessor,
+        what: &str,
+        types: &[DataType],
+        dimensions: Dimensions,
+    ) -> Result<()> {
+        let index = accessor.index();
+        if accessor.sparse().is_some() {
+            return Err(self.error(format!(
+                "accessor {index} ({what}) is sparse, which avance does not support"
+            )));
+        }
+        if accessor.dimensions() != dimensions || !types.contains(&accessor.data_type()) {
+            return Err(self.error(format!(
+                "accessor {index} ({what}) is {:?} {:?}; expected {dimensions:?} of {types:?}",
+                accessor.dimensions(),
+                accessor.data_type()
+            )));
+        }
+        let view = accessor
+            .view()
+            .ok_or_else(|| self.error(format!("accessor {index} ({what}) has no buffer view")))?;
+        let element = accessor.size();
+        let stride = view.stride().unwrap_or(element);
+        let needed = match accessor.count() {
+            0 => 0,
+            count => accessor.offset() + stride * (count - 1) + element,
+        };
+        if needed > view.length() {
+            return Err(self.error(format!(
+                "accessor {index} ({what}) is out of range: it needs {needed} bytes of buffer view {}, which has {}",
+                view.index(),
+                view.length()
+            )));
+        }
+        let buffer_length = self.buffers[view.buffer().index()].len();
+        if view.offset() + view.length() > buffer_length {
+            return Err(self.error(format!(
+                "buffer view {} ends at byte {}, past the end of buffer {} ({buffer_length} bytes)",
+                view.index(),
+                view.offset() + view.length(),
+                view.buffer().index()
+            )));
+        }
+        Ok(())
+    }
+
+    fn primitive(
+        &mut self,
+        name: &str,
+        mesh: &gltf::Mesh,
+        primitive: &gltf::Primitive,
+        world: Mat4,
+    ) -> Result<()> {
+        let label = format!("mesh {} primitive {}", mesh.index(), primitive.index());
+        if primitive.mode() != Mode::Triangles {
+            log::warn!(
+                "{}: {label} has mode {:?}; only triangle lists are drawn, skipped",
+                self.path.display(),
+                primitive.mode()
+            );
+            return Ok(());
+        }
+        let float = [DataType::F32];
+        let position = primitive
+            .get(&Semantic::Positions)
+            .ok_or_else(|| self.error(format!("{label} has no POSITION")))?;
+        self.check_accessor(&position, "POSITION", &float, Dimensions::Vec3)?;
+        if let Some(a) = primitive.get(&Semantic::Normals) {
+            self.check_accessor(&a, "NORMAL", &float, Dimensions::Vec3)?;
+        }
+        if let Some(a) = primitive.get(&Semantic::Tangents) {
+            self.check_accessor(&a, "TANGENT", &float, Dimensions::Vec4)?;
+        }
+        if let Some(a) = primitive.get(&Semantic::TexCoords(0)) {
+            self.check_accessor(
+                &a,
+                "TEXCOORD_0",
+                &[DataType::F32, DataType::U8, DataType::U16],
+                Dimensions::Vec2,
+            )?;
+        }
+        if let Some(a) = primitive.indices() {
+            self.check_accessor(
+                &a,
+                "indices",
+                &[DataType::U8, DataType::U16, DataType::U32],
+                Dimensions::Scalar,
+            )?;
+        }
+
+        let buffers = self.buffers;
+        let reader = primitive.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
+        let positions: Vec<[f32; 3]> = reader
+            .read_positions()
+            .map(Iterator::collect)
+            .unwrap_or_default();
+        let normals: Option<Vec<[f32; 3]>> = reader.read_normals().map(Iterator::collect);
+        let uvs: Option<Vec<[f32; 2]>> = reader.read_tex_coords(0).map(|t| t.into_f32().collect());
+        let tangents: Option<Vec<[f32; 4]>> = reader.read_tangents().map(Iterator::collect);
+        let count = positions.len();
+        let mut indices: Vec<u32> = match reader.read_indices() {
+            Some(i) => i.into_u32().collect(),
+            None => (0..count as u32).collect(),
+        };
+        if let Some((at, &index)) = indices
+            .iter()
+            .enumerate()
+            .find(|(_, &i)| i as usize >= count)
+        {
+            return Err(self.error(format!(
+                "{label}: index {index} (at position {at}) is past the vertex count {count}"
+            )));
+        }
+        if indices.len() % 3 != 0 {
+            log::warn!(
+                "{}: {label} has {} indices, not a multiple of 3; the last triangle is dropped",
+                self.path.display(),
+                indices.len()
+            );
+            indices.truncate(indices.len() / 3 * 3);
+        }
+        let mut vertices: Vec<Vertex> = (0..count)
+            .map(|i| Vertex {
+                position: positions[i],
+                normal: normals.as_ref().map_or([0.0; 3], |n| n[i]),
+                uv: uvs.as_ref().map_or([0.0; 2], |t| t[i]),
+                tangent: tangents.as_ref().map_or([0.0; 4], |t| t[i]),
+            })
+            .collect();
+        if normals.is_none() {
+            // glTF 2.0 §3.7.2.1: without NORMAL, clients must compute flat normals.
+            (vertices, indices) = flat_normals(&vertices, &indices);
+        }
+        let mut bounds = Aabb::EMPTY;
+        for v in &vertices {
+            bounds.extend(world.transform_point3(Vec3::from(v.position)));
+        }
+        let material = primitive
+            .material()
+            .index()
+            .unwrap_or(self.scene.materials.len() - 1);
+        self.scene.draws.push(Draw {
+            name: name.to_string(),
+            first_index: self.scene.indices.len() as u32,
+            index_count: indices.len() as u32,
+            vertex_offset: self.scene.vertices.len() as i32,
+            world_from_object: world,
+            material,
+            bounds,
+        });
+        self.scene.vertices.extend(vertices);
+        self.scene.indices.extend(indices);
+        Ok(())
+    }
+
+    fn material(&mut self, material: &gltf::Material) -> Result<Material> {
+        let pbr = material.pbr_metallic_roughness();
+        let name = material
+            .name()
+            .map(str::to_string)
+            .unwrap_or_else(|| format!("material {}", material.index().unwrap_or(0)));
+        let base_color_texture = match pbr.base_color_texture() {
+            Some(info) => Some(self.texture(&info.texture(), info.tex_coord(), true)?),
+            None => None,
+        };
+        let emissive_texture = match material.emissive_texture() {
+            Some(info) => Some(self.texture(&info.texture(), info.tex_coord(), true)?),
+            None => None,
+        };
+        let (normal_texture, normal_scale) = match material.normal_texture() {
+            Some(info) => (
+                Some(self.texture(&info.texture(), info.tex_coord(), false)?),
+                info.scale(),
+            ),
+            None => (None, 1.0),
+        };
+        let alpha_cutoff = match material.alpha_mode() {
+            gltf::material::AlphaMode::Opaque => None,
+            gltf::material::AlphaMode::Mask => Some(material.alpha_cutoff().unwrap_or(0.5)),
+            gltf::material::AlphaMode::Blend => {
+                log::warn!(
+                    "{}: material {name} uses alpha mode BLEND; drawn as OPAQUE",
+                    self.path.display()
+                );
+                None
+            }
+        };
+        let strength = material.emissive_strength().unwrap_or(1.0);
+        Ok(Material {
+            name,
+            base_color_factor: Vec4::from(pbr.base_color_factor()),
+            base_color_texture,
+            emissive: Vec3::from(material.emissive_factor()) * strength,
+            emissive_texture,
+            normal_texture,
+            normal_scale,
+            metallic: pbr.metallic_factor(),
+            roughness: pbr.roughness_factor(),
+            alpha_cutoff,
+            double_sided: material.double_sided(),
+        })
+    }
+
+    fn texture(&mut self, texture: &gltf::Texture, tex_coord: u32, srgb: bool) -> Result<usize> {
+        if tex_coord != 0 {
+            log::warn!(
+                "{}: texture {} uses TEXCOORD_{tex_coord}; avance reads TEXCOORD_0",
+                self.path.display(),
+                texture.index()
+            );
+        }
+        let image_index = texture.source().index();
+        let sampler = sampler_from(&texture.sampler());
+        if let Some(&slot) = self.texture_slots.get(&(image_index, srgb, sampler)) {
+            return Ok(slot);
+        }
+        if !self.images.contains_key(&image_index) {
+            let decoded = self.decode_image(&texture.source())?;
+            self.images.insert(image_index, decoded);
+        }
+        let image = &self.images[&image_index];
+        let slot = self.scene.textures.len();
+        self.scene.textures.push(Texture {
+            name: texture
+                .source()
+                .name()
+                .map(str::to_string)
+                .unwrap_or_else(|| format!("image {image_index}")),
+            width: image.width(),
+            height: image.height(),
+            pixels: image.as_raw().clone(),
+            srgb,
+            sampler,
+        });
+        self.texture_slots
+            .insert((image_index, srgb, sampler), slot);
+        Ok(slot)
+    }
+
+    fn decode_image(&self, image: &gltf::Image) -> Result<image::RgbaImage> {
+        let (bytes, origin): (Vec<u8>, PathBuf) = match image.source() {
+            gltf::image::Source::View { view, .. } => {
+                let buffer = &self.buffers[view.buffer().index()];
+                let end = view.offset() + view.length();
+                let bytes = buffer.get(view.offset()..end).ok_or_else(|| {
+                    self.error(format!(
+                        "image {} lies outside buffer {}",
+                        image.index(),
+                        view.buffer().index()
+                    ))
+                })?;
+                (
+                    bytes.to_vec(),
+                    PathBuf::from(format!("{}#images[{}]", self.path.display(), image.index())),
+                )
+            }
+            gltf::image::Source::Uri { uri, .. } => {
+                let origin = if uri.starts_with("data:") {
+                    PathBuf::from(format!("{}#images[{}]", self.path.display(), image.index()))
+                } else {
+                    self.base.join(percent_decode(uri))
+                };
+                (read_uri(uri, self.base, self.path)?, origin)
+            }
+        };
+        image::load_from_memory(&bytes)
+            .map(|decoded| decoded.to_rgba8())
+            .map_err(|source| Error::Image {
+                path: origin,
+                source,
+            })
+    }
+}
+
+fn light_from(name: &str, light: &gltf::khr_lights_punctual::Light, world: Mat4) -> Light {
+    let kind = match light.kind() {
+        gltf::khr_lights_punctual::Kind::Directional => LightKind::Directional,
+        gltf::khr_lights_punctual::Kind::Point => LightKind::Point,
+        gltf::khr_lights_punctual::Kind::Spot {
+            inner_cone_angle,
+            outer_cone_angle,
+        } => LightKind::Spot {
+            inner: inner_cone_angle,
+            outer: outer_cone_angle,
+        },
+    };
+    Light {
+        name: light.name().unwrap_or(name).to_string(),
+        kind,
+        color: Vec3::from(light.color()),
+        intensity: light.intensity(),
+        position: world.transform_point3(Vec3::ZERO),
+        direction: world
+            .transform_vector3(Vec3::NEG_Z)
+            .normalize_or(Vec3::NEG_Y),
+        range: light.range(),
+    }
+}
+
+fn sampler_from(sampler: &gltf::texture::Sampler) -> SamplerDesc {
+    use gltf::texture::{MagFilter, MinFilter, WrappingMode};
+    let wrap = |mode| match mode {
+        WrappingMode::Repeat => Wrap::Repeat,
+        WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
+        WrappingMode::ClampToEdge => Wrap::ClampToEdge,
+    };
+    // Absent filters: linear with linear mipmaps, the usual reading of "implementation-defined".
+    let (min_linear, mipmap_linear) = match sampler.min_filter() {
+        Some(MinFilter::Nearest) => (false, None),
+        Some(MinFilter::Linear) => (true, None),
+        Some(MinFilter::NearestMipmapNearest) => (false, Some(false)),
+        Some(MinFilter::LinearMipmapNearest) => (true, Some(false)),
+        Some(MinFilter::NearestMipmapLinear) => (false, Some(true)),
+        Some(MinFilter::LinearMipmapLinear) | None => (true, Some(true)),
+    };
+    SamplerDesc {
+        mag_linear: sampler.mag_filter() != Some(MagFilter::Nearest),
+        min_linear,
+        mipmap_linear,
+        wrap_u: wrap(sampler.wrap_s()),
+        wrap_v: wrap(sampler.wrap_t()),
+    }
+}
+
+/// Un-indexes a triangle list and gives each triangle its face normal.
+fn flat_normals(vertices: &[Vertex], indices: &[u32]) -> (Vec<Vertex>, Vec<u32>) {
+    let mut flat = Vec::with_capacity(indices.len());
+    for triangle in indices.chunks_exact(3) {
+        let [a, b, c] = [0, 1, 2].map(|k| Vec3::from(vertices[triangle[k] as usize].position));
+        let normal = (b - a).cross(c - a).normalize_or_zero().to_array();
+        for &index in triangle {
+            flat.push(Vertex {
+                normal,
+                ..vertices[index as usize]
+            });
+        }
+    }
+    let count = flat.len() as u32;
+    (flat, (0..count).collect())
+}

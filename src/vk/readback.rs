@@ -1,0 +1,86 @@
+//! Copies of GPU images to the CPU, for PNG/EXR output and for tests. One submission per call and
+//! a wait: readback is a tool, not part of a frame's timing.
+
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+
+use crate::error::Result;
+use crate::vk::buffer::Buffer;
+use crate::vk::commands::Commands;
+use crate::vk::device::Device;
+use crate::vk::image::Image;
+use crate::vk::sync::{buffer_barrier, image_barrier, Access, Contents};
+
+/// Bytes per texel of the colour formats avance reads back.
+pub fn texel_bytes(format: vk::Format) -> Option<u64> {
+    match format {
+        vk::Format::R8G8B8A8_UNORM
+        | vk::Format::R8G8B8A8_SRGB
+        | vk::Format::B8G8R8A8_UNORM
+        | vk::Format::B8G8R8A8_SRGB => Some(4),
+        vk::Format::R16G16B16A16_SFLOAT => Some(8),
+        vk::Format::R32G32B32A32_SFLOAT => Some(16),
+        vk::Format::D32_SFLOAT => Some(4),
+        _ => None,
+    }
+}
+
+/// Mip level 0 of `image`, tightly packed, row by row from the top.
+pub fn read_image(device: &Device, image: &mut Image) -> Result<Vec<u8>> {
+    let texel = texel_bytes(image.format).expect("read_image: format without a known texel size");
+    let size = u64::from(image.extent.width) * u64::from(image.extent.height) * texel;
+    let staging = Buffer::new(
+        device,
+        &format!("{}.readback", image.name),
+        size,
+        vk::BufferUsageFlags::TRANSFER_DST,
+        MemoryLocation::GpuToCpu,
+    )?;
+    let commands = Commands::new(device, "readback")?;
+    let result = (|| {
+        commands.begin(device)?;
+        let cmd = commands.cmd;
+        image_barrier(
+            device,
+            cmd,
+            image,
+            Access::TransferRead,
+            Contents::Keep,
+            "last writer → readback copy (RAW)",
+        );
+        let region = [vk::BufferImageCopy::default()
+            .image_subresource(
+                vk::ImageSubresourceLayers::default()
+                    .aspect_mask(image.aspect)
+                    .layer_count(1),
+            )
+            .image_extent(vk::Extent3D {
+                width: image.extent.width,
+                height: image.extent.height,
+                depth: 1,
+            })];
+        // SAFETY: the buffer holds the whole level; the image is in TRANSFER_SRC_OPTIMAL.
+        unsafe {
+            device.raw.cmd_copy_image_to_buffer(
+                cmd,
+                image.raw,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                staging.raw,
+                &region,
+            )
+        };
+        buffer_barrier(
+            device,
+            cmd,
+            &staging,
+            Access::TransferWrite,
+            Access::HostRead,
+            "readback copy → CPU reads the mapped buffer",
+        );
+        commands.submit_and_wait(device)?;
+        Ok(staging.mapped()[..size as usize].to_vec())
+    })();
+    commands.destroy(device);
+    staging.destroy(device);
+    result
+}

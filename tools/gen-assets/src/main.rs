@@ -1,0 +1,351 @@
+//! Writes `assets/default.glb`: a ground plane, a sphere, a box, a torus, an sRGB-textured box,
+//! an emissive orb far above 1.0 in HDR, a directional sun (KHR_lights_punctual) and a camera.
+//! Run with `cargo xtask assets`; the output is byte-for-byte reproducible.
+
+use std::f32::consts::{PI, TAU};
+use std::path::PathBuf;
+
+use glam::{Mat4, Quat, Vec3};
+use serde_json::{json, Value};
+
+/// A mesh as the generator builds it: positions, normals, uvs, triangle indices.
+#[derive(Default)]
+struct Mesh {
+    positions: Vec<[f32; 3]>,
+    normals: Vec<[f32; 3]>,
+    uvs: Vec<[f32; 2]>,
+    indices: Vec<u16>,
+}
+
+impl Mesh {
+    fn vertex(&mut self, p: Vec3, n: Vec3, uv: [f32; 2]) -> u16 {
+        self.positions.push(p.to_array());
+        self.normals.push(n.to_array());
+        self.uvs.push(uv);
+        (self.positions.len() - 1) as u16
+    }
+}
+
+/// UV sphere: `segments` around, `rings` from pole to pole.
+fn sphere(radius: f32, segments: u32, rings: u32) -> Mesh {
+    let mut m = Mesh::default();
+    for ring in 0..=rings {
+        let v = ring as f32 / rings as f32;
+        let theta = v * PI;
+        for segment in 0..=segments {
+            let u = segment as f32 / segments as f32;
+            let phi = u * TAU;
+            let n = Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                -theta.sin() * phi.sin(),
+            );
+            m.vertex(n * radius, n, [u, v]);
+        }
+    }
+    grid_indices(&mut m, segments, rings);
+    m
+}
+
+/// Torus in the xz plane (lying flat).
+fn torus(major: f32, minor: f32, segments: u32, sides: u32) -> Mesh {
+    let mut m = Mesh::default();
+    for side in 0..=sides {
+        let v = side as f32 / sides as f32;
+        let psi = v * TAU;
+        for segment in 0..=segments {
+            let u = segment as f32 / segments as f32;
+            let phi = u * TAU;
+            let ring = Vec3::new(phi.cos(), 0.0, -phi.sin());
+            let n = ring * psi.cos() + Vec3::Y * psi.sin();
+            m.vertex(ring * major + n * minor, n, [u, v]);
+        }
+    }
+    grid_indices(&mut m, segments, sides);
+    m
+}
+
+/// Two triangles per quad of a (columns+1) × (rows+1) vertex grid, counter-clockwise from outside.
+fn grid_indices(m: &mut Mesh, columns: u32, rows: u32) {
+    let stride = columns + 1;
+    for row in 0..rows {
+        for column in 0..columns {
+            let a = (row * stride + column) as u16;
+            let b = a + 1;
+            let c = a + stride as u16;
+            let d = c + 1;
+            m.indices.extend([a, c, b, b, c, d]);
+        }
+    }
+}
+
+/// Axis-aligned box centred on the origin, 4 vertices per face.
+fn cuboid(size: Vec3) -> Mesh {
+    let mut m = Mesh::default();
+    let h = size * 0.5;
+    for axis in [
+        Vec3::X,
+        Vec3::NEG_X,
+        Vec3::Y,
+        Vec3::NEG_Y,
+        Vec3::Z,
+        Vec3::NEG_Z,
+    ] {
+        let up = if axis.y.abs() > 0.5 { Vec3::Z } else { Vec3::Y };
+        let right = up.cross(axis);
+        let base = m.positions.len() as u16;
+        for (s, t) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+            let p = (axis + right * s + up * t) * h;
+            m.vertex(p, axis, [(s + 1.0) * 0.5, (1.0 - t) * 0.5]);
+        }
+        m.indices
+            .extend([base, base + 1, base + 2, base, base + 2, base + 3]);
+    }
+    m
+}
+
+/// 64×64 sRGB checkerboard, 8 checks a side: the texture that shows the sRGB decode.
+fn checker_png() -> Vec<u8> {
+    const SIZE: u32 = 64;
+    const CHECK: u32 = 8;
+    let image = image::RgbaImage::from_fn(SIZE, SIZE, |x, y| {
+        if (x / CHECK + y / CHECK) % 2 == 0 {
+            image::Rgba([230, 200, 60, 255])
+        } else {
+            image::Rgba([40, 40, 90, 255])
+        }
+    });
+    let mut png = Vec::new();
+    image
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .expect("PNG encoding to memory");
+    png
+}
+
+/// Accumulates the binary chunk and the JSON arrays that describe it.
+#[derive(Default)]
+struct Builder {
+    bin: Vec<u8>,
+    views: Vec<Value>,
+    accessors: Vec<Value>,
+    meshes: Vec<Value>,
+}
+
+impl Builder {
+    fn view(&mut self, bytes: &[u8], target: Option<u32>) -> usize {
+        while self.bin.len() % 4 != 0 {
+            self.bin.push(0);
+        }
+        let mut view =
+            json!({"buffer": 0, "byteOffset": self.bin.len(), "byteLength": bytes.len()});
+        if let Some(target) = target {
+            view["target"] = json!(target);
+        }
+        self.bin.extend_from_slice(bytes);
+        self.views.push(view);
+        self.views.len() - 1
+    }
+
+    fn accessor(
+        &mut self,
+        bytes: &[u8],
+        component: u32,
+        count: usize,
+        kind: &str,
+        target: u32,
+        bounds: Option<(Vec3, Vec3)>,
+    ) -> usize {
+        let view = self.view(bytes, Some(target));
+        let mut accessor =
+            json!({"bufferView": view, "componentType": component, "count": count, "type": kind});
+        if let Some((min, max)) = bounds {
+            accessor["min"] = json!(min.to_array());
+            accessor["max"] = json!(max.to_array());
+        }
+        self.accessors.push(accessor);
+        self.accessors.len() - 1
+    }
+
+    fn mesh(&mut self, name: &str, mesh: &Mesh, material: usize) -> usize {
+        const FLOAT: u32 = 5126;
+        const UNSIGNED_SHORT: u32 = 5123;
+        const ARRAY_BUFFER: u32 = 34962;
+        const ELEMENT_ARRAY_BUFFER: u32 = 34963;
+        let floats = |values: &[f32]| {
+            values
+                .iter()
+                .flat_map(|f| f.to_le_bytes())
+                .collect::<Vec<u8>>()
+        };
+        let min = mesh
+            .positions
+            .iter()
+            .fold(Vec3::splat(f32::MAX), |a, p| a.min(Vec3::from(*p)));
+        let max = mesh
+            .positions
+            .iter()
+            .fold(Vec3::splat(f32::MIN), |a, p| a.max(Vec3::from(*p)));
+        let count = mesh.positions.len();
+        let position = self.accessor(
+            &floats(mesh.positions.as_flattened()),
+            FLOAT,
+            count,
+            "VEC3",
+            ARRAY_BUFFER,
+            Some((min, max)),
+        );
+        let normal = self.accessor(
+            &floats(mesh.normals.as_flattened()),
+            FLOAT,
+            count,
+            "VEC3",
+            ARRAY_BUFFER,
+            None,
+        );
+        let uv = self.accessor(
+            &floats(mesh.uvs.as_flattened()),
+            FLOAT,
+            count,
+            "VEC2",
+            ARRAY_BUFFER,
+            None,
+        );
+        let index_bytes: Vec<u8> = mesh.indices.iter().flat_map(|i| i.to_le_bytes()).collect();
+        let indices = self.accessor(
+            &index_bytes,
+            UNSIGNED_SHORT,
+            mesh.indices.len(),
+            "SCALAR",
+            ELEMENT_ARRAY_BUFFER,
+            None,
+        );
+        self.meshes.push(json!({
+            "name": name,
+            "primitives": [{
+                "attributes": {"POSITION": position, "NORMAL": normal, "TEXCOORD_0": uv},
+                "indices": indices,
+                "material": material,
+            }]
+        }));
+        self.meshes.len() - 1
+    }
+}
+
+fn material(name: &str, base: [f32; 4], metallic: f32, roughness: f32) -> Value {
+    json!({"name": name, "pbrMetallicRoughness": {"baseColorFactor": base, "metallicFactor": metallic, "roughnessFactor": roughness}})
+}
+
+fn node(name: &str, mesh: usize, translation: Vec3, rotation: Quat) -> Value {
+    json!({"name": name, "mesh": mesh, "translation": translation.to_array(), "rotation": rotation.to_array()})
+}
+
+/// Rotation that turns a node's −Z (the glTF camera and light axis) towards `direction`.
+fn facing(direction: Vec3) -> Quat {
+    let view = Mat4::look_to_rh(Vec3::ZERO, direction.normalize(), Vec3::Y);
+    Quat::from_mat4(&view.inverse())
+}
+
+fn main() {
+    let out = std::env::args()
+        .nth(1)
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from("assets/default.glb"));
+    let mut b = Builder::default();
+    // Materials (linear factors). The sphere wears the course's toon colour (1, 0.5, 0.5).
+    let materials = vec![
+        material("ground", [0.5, 0.5, 0.5, 1.0], 0.0, 0.9),
+        material("course_pink", [1.0, 0.5, 0.5, 1.0], 0.0, 0.4),
+        material("blue_plastic", [0.2, 0.35, 0.9, 1.0], 0.0, 0.3),
+        material("green_plastic", [0.25, 0.7, 0.3, 1.0], 0.0, 0.35),
+        json!({"name": "checker", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}, "metallicFactor": 0.0, "roughnessFactor": 0.6}}),
+        // Emission 20 × (1, 0.6, 0.2): far above 1.0, so tone mapping has something to compress.
+        json!({"name": "ember", "pbrMetallicRoughness": {"baseColorFactor": [0.05, 0.05, 0.05, 1.0], "metallicFactor": 0.0},
+               "emissiveFactor": [1.0, 0.6, 0.2], "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 20.0}}}),
+    ];
+    let ground = b.mesh("ground", &cuboid(Vec3::new(12.0, 0.1, 12.0)), 0);
+    let sphere_mesh = b.mesh("sphere", &sphere(1.0, 32, 16), 1);
+    let box_mesh = b.mesh("box", &cuboid(Vec3::splat(1.4)), 2);
+    let torus_mesh = b.mesh("torus", &torus(0.8, 0.3, 32, 16), 3);
+    let textured = b.mesh("textured_box", &cuboid(Vec3::splat(1.0)), 4);
+    let orb = b.mesh("emissive_orb", &sphere(0.35, 16, 8), 5);
+    let png = checker_png();
+    let image_view = b.view(&png, None);
+
+    let y = |degrees: f32| Quat::from_rotation_y(degrees.to_radians());
+    let nodes = vec![
+        node("ground", ground, Vec3::new(0.0, -0.05, 0.0), Quat::IDENTITY),
+        node(
+            "sphere",
+            sphere_mesh,
+            Vec3::new(-2.0, 1.0, 0.0),
+            Quat::IDENTITY,
+        ),
+        node("box", box_mesh, Vec3::new(1.6, 0.7, -1.6), y(30.0)),
+        node(
+            "torus",
+            torus_mesh,
+            Vec3::new(2.2, 0.3, 1.5),
+            Quat::IDENTITY,
+        ),
+        node(
+            "textured_box",
+            textured,
+            Vec3::new(-0.4, 0.5, 2.2),
+            y(-20.0),
+        ),
+        node(
+            "emissive_orb",
+            orb,
+            Vec3::new(0.2, 1.7, 0.3),
+            Quat::IDENTITY,
+        ),
+        // The sun travels right, down and away from the camera: the sphere's lit side faces it.
+        json!({"name": "sun", "rotation": facing(Vec3::new(0.65, -0.65, -0.4)).to_array(), "extensions": {"KHR_lights_punctual": {"light": 0}}}),
+        json!({"name": "camera", "camera": 0, "translation": [4.6, 3.4, 6.8],
+               "rotation": facing(Vec3::new(0.0, 0.5, 0.0) - Vec3::new(4.6, 3.4, 6.8)).to_array()}),
+    ];
+    let gltf = json!({
+        "asset": {"version": "2.0", "generator": "avance tools/gen-assets"},
+        "extensionsUsed": ["KHR_lights_punctual", "KHR_materials_emissive_strength"],
+        "scene": 0,
+        "scenes": [{"name": "default", "nodes": (0..nodes.len()).collect::<Vec<_>>()}],
+        "nodes": nodes,
+        "meshes": b.meshes,
+        "materials": materials,
+        "textures": [{"source": 0, "sampler": 0}],
+        "samplers": [{"magFilter": 9729, "minFilter": 9987, "wrapS": 10497, "wrapT": 10497}],
+        "images": [{"name": "checker", "bufferView": image_view, "mimeType": "image/png"}],
+        "cameras": [{"type": "perspective", "perspective": {"yfov": 0.7, "znear": 0.1}}],
+        "extensions": {"KHR_lights_punctual": {"lights": [{"name": "sun", "type": "directional", "color": [1.0, 0.96, 0.9], "intensity": 3.0}]}},
+        "accessors": b.accessors,
+        "bufferViews": b.views,
+        "buffers": [{"byteLength": b.bin.len()}],
+    });
+    let glb = glb(&serde_json::to_vec(&gltf).unwrap(), &b.bin);
+    if let Some(parent) = out.parent() {
+        std::fs::create_dir_all(parent).unwrap_or_else(|e| panic!("{}: {e}", parent.display()));
+    }
+    std::fs::write(&out, &glb).unwrap_or_else(|e| panic!("{}: {e}", out.display()));
+    println!("wrote {} ({} bytes)", out.display(), glb.len());
+}
+
+/// The GLB container (glTF 2.0 §4.4): header, JSON chunk padded with spaces, BIN chunk with zeros.
+fn glb(json: &[u8], bin: &[u8]) -> Vec<u8> {
+    let pad = |len: usize| (4 - len % 4) % 4;
+    let json_len = json.len() + pad(json.len());
+    let bin_len = bin.len() + pad(bin.len());
+    let total = 12 + 8 + json_len + 8 + bin_len;
+    let mut out = Vec::with_capacity(total);
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(json_len as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(json);
+    out.extend(std::iter::repeat_n(b' ', pad(json.len())));
+    out.extend_from_slice(&(bin_len as u32).to_le_bytes());
+    out.extend_from_slice(b"BIN\0");
+    out.extend_from_slice(bin);
+    out.extend(std::iter::repeat_n(0u8, pad(bin.len())));
+    out
+}
