@@ -15,6 +15,12 @@ pub enum Error {
     )]
     NoLoader(String),
 
+    #[error(
+        "no Vulkan driver found ({0}): install one, e.g. `apt-get install mesa-vulkan-drivers` \
+         for lavapipe (or run `cargo xtask deps`)"
+    )]
+    NoDriver(String),
+
     #[error("{call} failed: {result}")]
     Vulkan {
         call: &'static str,

@@ -122,8 +122,7 @@ fn with_context(
 ) -> anyhow::Result<()> {
     let context = Context::new(desc)?;
     let result = body(&context);
-    let validation = context.validation_report();
-    context.destroy();
+    let validation = context.destroy();
     result?;
     if validation.errors > 0 {
         anyhow::bail!(

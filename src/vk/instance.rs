@@ -103,7 +103,20 @@ impl Instance {
             info = info.push_next(&mut messenger_info);
         }
         // SAFETY: every pointer in `info` points into locals that outlive the call.
-        let raw = unsafe { entry.create_instance(&info, None) }.call("vkCreateInstance")?;
+        let raw = match unsafe { entry.create_instance(&info, None) } {
+            Ok(raw) => raw,
+            Err(vk::Result::ERROR_INCOMPATIBLE_DRIVER) => {
+                return Err(Error::NoDriver(
+                    "vkCreateInstance: ERROR_INCOMPATIBLE_DRIVER".into(),
+                ))
+            }
+            Err(result) => {
+                return Err(Error::Vulkan {
+                    call: "vkCreateInstance",
+                    result,
+                })
+            }
+        };
 
         let (debug_utils, messenger) = if has_debug_utils {
             let loader = debug_utils::Instance::new(&entry, &raw);

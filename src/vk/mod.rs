@@ -70,13 +70,17 @@ impl Context {
     }
 
     /// Waits for the GPU, saves the pipeline cache and destroys everything, children first.
-    pub fn destroy(self) {
+    /// Returns the validation counts taken after the device is gone, so that messages about
+    /// leaked objects are counted too.
+    pub fn destroy(self) -> ValidationReport {
         if let Err(e) = self.device.wait_idle() {
             log::warn!("{e}");
         }
         self.pipeline_cache.save(&self.device);
         self.pipeline_cache.destroy(&self.device);
         self.device.destroy();
+        let report = self.instance.validation_report();
         self.instance.destroy();
+        report
     }
 }

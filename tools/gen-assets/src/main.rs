@@ -299,8 +299,8 @@ fn main() {
             Vec3::new(0.2, 1.7, 0.3),
             Quat::IDENTITY,
         ),
-        // The sun travels right, down and away from the camera: the sphere's lit side faces it.
-        json!({"name": "sun", "rotation": facing(Vec3::new(0.65, -0.65, -0.4)).to_array(), "extensions": {"KHR_lights_punctual": {"light": 0}}}),
+        // The sun travels right, down and away from the camera: the lit sides face the camera.
+        json!({"name": "sun", "rotation": facing(Vec3::new(0.3, -0.7, -0.65)).to_array(), "extensions": {"KHR_lights_punctual": {"light": 0}}}),
         json!({"name": "camera", "camera": 0, "translation": [4.6, 3.4, 6.8],
                "rotation": facing(Vec3::new(0.0, 0.5, 0.0) - Vec3::new(4.6, 3.4, 6.8)).to_array()}),
     ];

@@ -1,0 +1,58 @@
+//! Shared by the integration tests: a validated context on lavapipe (or whatever device the
+//! machine has) whose teardown fails the test on any validation message.
+
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use avance::vk::{Context, ContextDesc, DeviceSelector};
+
+static ENVIRONMENT: Once = Once::new();
+
+/// The loader and WSI want XDG_RUNTIME_DIR; CI shells may not set it.
+fn prepare_environment() {
+    ENVIRONMENT.call_once(|| {
+        let _ = env_logger::builder()
+            .is_test(true)
+            .filter_level(log::LevelFilter::Warn)
+            .try_init();
+        if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+            let dir = std::env::temp_dir().join(format!("avance-xdg-{}", std::process::id()));
+            std::fs::create_dir_all(&dir).unwrap();
+            // SAFETY: set once, before any test thread creates a Vulkan instance.
+            unsafe { std::env::set_var("XDG_RUNTIME_DIR", &dir) };
+        }
+    });
+}
+
+/// Validation (with synchronization validation) always on; no pipeline cache on disk.
+pub fn context() -> Context {
+    prepare_environment();
+    Context::new(&ContextDesc {
+        validation: true,
+        device: DeviceSelector::Best,
+        pipeline_cache: false,
+    })
+    .unwrap_or_else(|e| panic!("creating a validated Vulkan context: {e}"))
+}
+
+/// Tears the context down and fails on any validation warning or error.
+pub fn finish(context: Context) {
+    let report = context.destroy();
+    assert!(report.enabled, "validation must be on in tests");
+    assert_eq!(
+        (report.errors, report.warnings),
+        (0, 0),
+        "validation messages (see the log)"
+    );
+}
+
+pub fn default_scene() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/default.glb")
+}
+
+/// Rec. 709 / sRGB relative luminance of linear RGB.
+pub fn luminance(rgb: [f32; 4]) -> f32 {
+    0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2]
+}

@@ -1,0 +1,167 @@
+//! glTF loading: the default scene, and hand-made broken files that must give clear errors.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use avance::error::Error;
+use avance::scene::{gltf::load, LightKind};
+
+#[test]
+fn the_default_scene_loads_with_everything_it_promises() {
+    let scene = load(&common::default_scene()).unwrap();
+    for name in [
+        "ground",
+        "sphere",
+        "box",
+        "torus",
+        "textured_box",
+        "emissive_orb",
+    ] {
+        assert!(scene.draw_named(name).is_some(), "no draw named {name}");
+    }
+    assert_eq!(scene.lights.len(), 1);
+    assert_eq!(scene.lights[0].kind, LightKind::Directional);
+    assert!(scene.camera.is_some());
+    let orb = &scene.materials[scene.draw_named("emissive_orb").unwrap().material];
+    assert!(
+        orb.emissive.max_element() > 1.0,
+        "emissive strength was not applied: {:?}",
+        orb.emissive
+    );
+    let textured = &scene.materials[scene.draw_named("textured_box").unwrap().material];
+    let texture = &scene.textures[textured
+        .base_color_texture
+        .expect("textured_box has a base colour texture")];
+    assert!(texture.srgb && texture.width > 0);
+    assert!(!scene.bounds.is_empty());
+    let size = std::fs::metadata(common::default_scene()).unwrap().len();
+    assert!(
+        size < 256 * 1024,
+        "the default scene should be kilobytes, is {size} bytes"
+    );
+}
+
+/// A minimal valid glTF: one triangle, 3 positions (36 bytes) and 3 u16 indices (6 bytes), in an
+/// external `tri.bin`. The broken variants below each change one thing.
+fn triangle_json(bin_length: usize, index_count: usize, extra: &str) -> String {
+    format!(
+        r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0]}}],
+  "nodes": [{{"mesh": 0}}],
+  "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}, "indices": 1{extra}}}]}}],
+  "accessors": [
+    {{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0,0,0], "max": [1,1,0]}},
+    {{"bufferView": 1, "componentType": 5123, "count": {index_count}, "type": "SCALAR"}}],
+  "bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": 36}}, {{"buffer": 0, "byteOffset": 36, "byteLength": 6}}],
+  "buffers": [{{"uri": "tri.bin", "byteLength": {bin_length}}}]{materials}}}"#,
+        materials = if extra.is_empty() {
+            ""
+        } else {
+            r#", "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}], "textures": [{"source": 0}], "images": [{"uri": "missing.png"}]"#
+        }
+    )
+}
+
+fn triangle_bin(last_index: u16) -> Vec<u8> {
+    let positions: [f32; 9] = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+    let mut bytes: Vec<u8> = positions.iter().flat_map(|f| f.to_le_bytes()).collect();
+    for index in [0u16, 1, last_index] {
+        bytes.extend(index.to_le_bytes());
+    }
+    bytes
+}
+
+/// Writes `json` and `bin` into a fresh folder and returns the .gltf path.
+fn write_case(name: &str, json: &str, bin: &[u8]) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("avance-gltf-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("tri.bin"), bin).unwrap();
+    let path = dir.join("scene.gltf");
+    std::fs::write(&path, json).unwrap();
+    path
+}
+
+fn error_of(path: &Path) -> String {
+    match load(path) {
+        Ok(_) => panic!("{} loaded, but it is broken", path.display()),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn the_valid_triangle_loads() {
+    let path = write_case("valid", &triangle_json(42, 3, ""), &triangle_bin(2));
+    let scene = load(&path).unwrap();
+    assert_eq!(scene.indices.len(), 3);
+    // No NORMAL in the file: flat normals were generated (glTF 2.0 §3.7.2.1).
+    assert!(
+        scene.vertices.iter().all(|v| v.normal == [0.0, 0.0, 1.0]),
+        "{:?}",
+        scene.vertices
+    );
+}
+
+#[test]
+fn truncated_json_is_a_clear_error() {
+    let json = triangle_json(42, 3, "");
+    let path = write_case("truncated", &json[..json.len() / 2], &triangle_bin(2));
+    let message = error_of(&path);
+    assert!(
+        message.contains("scene.gltf") && message.contains("not valid glTF"),
+        "{message}"
+    );
+}
+
+#[test]
+fn an_accessor_out_of_range_is_a_clear_error() {
+    // 30 indices in a 6-byte buffer view.
+    let path = write_case("accessor", &triangle_json(42, 30, ""), &triangle_bin(2));
+    let message = error_of(&path);
+    assert!(
+        message.contains("accessor 1") && message.contains("out of range"),
+        "{message}"
+    );
+}
+
+#[test]
+fn an_index_past_the_vertex_count_is_a_clear_error() {
+    let path = write_case("index", &triangle_json(42, 3, ""), &triangle_bin(7));
+    let message = error_of(&path);
+    assert!(
+        message.contains("index 7") && message.contains("vertex count 3"),
+        "{message}"
+    );
+}
+
+#[test]
+fn a_missing_texture_file_is_a_clear_error() {
+    let path = write_case(
+        "texture",
+        &triangle_json(42, 3, r#", "material": 0"#),
+        &triangle_bin(2),
+    );
+    match load(&path) {
+        Err(Error::Io { path, .. }) => assert!(path.ends_with("missing.png"), "{}", path.display()),
+        Err(e) => panic!("expected an I/O error naming missing.png, got: {e}"),
+        Ok(_) => panic!("loaded despite the missing texture"),
+    }
+}
+
+#[test]
+fn a_short_buffer_is_a_clear_error() {
+    let path = write_case("short", &triangle_json(42, 3, ""), &triangle_bin(2)[..20]);
+    let message = error_of(&path);
+    assert!(
+        message.contains("buffer 0 declares 42 bytes but its data has 20"),
+        "{message}"
+    );
+}
+
+#[test]
+fn a_missing_scene_file_names_the_path() {
+    let message = error_of(Path::new("/nonexistent/avance/scene.glb"));
+    assert!(
+        message.contains("/nonexistent/avance/scene.glb"),
+        "{message}"
+    );
+}

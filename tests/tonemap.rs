@@ -1,0 +1,222 @@
+//! The GPU tonemap pass against the f64 CPU reference, over a ramp with the hard cases: 0,
+//! denormals, 1e-8, 1, the white point 11.2, f16's max 65504, 1e30, +Inf, NaN and negatives.
+
+mod common;
+
+use ash::vk;
+
+use avance::color::to_unorm8;
+use avance::color::tonemap::{display, Operator};
+use avance::passes::tonemap::{DisplayEncoding, TonemapPass, TonemapSettings};
+use avance::vk::buffer::as_bytes;
+use avance::vk::commands::{Commands, Uploader};
+use avance::vk::image::{Image, ImageDesc};
+use avance::vk::readback::read_image;
+use avance::vk::sync::{image_barrier, Access, Contents};
+use avance::vk::Context;
+
+/// Largest |GPU − CPU| allowed on the sRGB-encoded [0, 1] output. The f32 rational curves are
+/// good to a few ULP (~3e-7 near 1); the sRGB `pow` is only as exact as Vulkan's precision rules
+/// require (exp2 and log2 to 3 ULP, log2 to 2⁻²¹ absolute near 1), which after the 1/2.4 power
+/// and ×1.055 allows ~1e-6. 1e-5 leaves a 10× margin and is still 1/390 of an 8-bit step.
+/// (Measured on lavapipe, Mesa 22.3.6: at most 2.4e-7.)
+const TOLERANCE: f64 = 1e-5;
+
+fn ramp() -> Vec<f32> {
+    let mut values = vec![
+        0.0,
+        -0.0,
+        f32::from_bits(1),
+        1e-40,
+        1e-8,
+        1e-4,
+        0.0031308,
+        0.5,
+        1.0,
+        2.0,
+        11.2,
+        100.0,
+        65504.0,
+        1e30,
+        f32::MAX,
+        f32::INFINITY,
+        f32::NAN,
+        -1.0,
+        -f32::INFINITY,
+    ];
+    // Log-spaced from 1e-6 to 1e6: 12 decades, 340 values a decade.
+    values.extend((0..4080).map(|i| 10f32.powf(-6.0 + i as f32 / 340.0)));
+    values
+}
+
+const WIDTH: u32 = 64;
+
+struct Rig {
+    input: Image,
+    output: Image,
+    pass: TonemapPass,
+    commands: Commands,
+}
+
+fn rig(context: &Context, values: &[f32], output_format: vk::Format) -> Rig {
+    let device = &context.device;
+    let height = (values.len() as u32).div_ceil(WIDTH);
+    let mut texels = vec![[0f32; 4]; (WIDTH * height) as usize];
+    for (texel, &v) in texels.iter_mut().zip(values) {
+        *texel = [v, v, v, 1.0];
+    }
+    let extent = vk::Extent2D {
+        width: WIDTH,
+        height,
+    };
+    let mut uploader = Uploader::new(device).unwrap();
+    let input_desc = ImageDesc {
+        name: "ramp",
+        format: vk::Format::R32G32B32A32_SFLOAT,
+        extent,
+        usage: vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
+        mip_levels: 1,
+    };
+    let input = uploader
+        .image(&input_desc, as_bytes(&texels), Access::ComputeSampledRead)
+        .unwrap();
+    uploader.finish().unwrap();
+    let output = Image::new(
+        device,
+        &ImageDesc {
+            name: "ramp_display",
+            format: output_format,
+            extent,
+            usage: vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC,
+            mip_levels: 1,
+        },
+    )
+    .unwrap();
+    let pass = TonemapPass::new(device, &context.pipeline_cache, DisplayEncoding::Shader).unwrap();
+    pass.bind(device, &input, &output);
+    let commands = Commands::new(device, "tonemap_test").unwrap();
+    Rig {
+        input,
+        output,
+        pass,
+        commands,
+    }
+}
+
+fn run(context: &Context, rig: &mut Rig, settings: &TonemapSettings) -> Vec<u8> {
+    let device = &context.device;
+    rig.commands.begin(device).unwrap();
+    image_barrier(
+        device,
+        rig.commands.cmd,
+        &mut rig.output,
+        Access::ComputeStorageWrite,
+        Contents::Discard,
+        "previous readback → tonemap writes (WAR)",
+    );
+    rig.pass
+        .record(device, rig.commands.cmd, &rig.output, settings);
+    rig.commands.submit_and_wait(device).unwrap();
+    read_image(device, &mut rig.output).unwrap()
+}
+
+fn destroy(context: &Context, rig: Rig) {
+    let device = &context.device;
+    rig.commands.destroy(device);
+    rig.pass.destroy(device);
+    rig.output.destroy(device);
+    rig.input.destroy(device);
+}
+
+const CASES: [(Operator, f32); 5] = [
+    (Operator::None, 0.0),
+    (Operator::Reinhard, 0.0),
+    (Operator::Reinhard, 2.5),
+    (Operator::Hable, 0.0),
+    (Operator::Hable, -3.0),
+];
+
+#[test]
+fn gpu_tonemap_matches_the_f64_reference_on_hard_inputs() {
+    let context = common::context();
+    let values = ramp();
+    let mut rig = rig(&context, &values, vk::Format::R32G32B32A32_SFLOAT);
+    for (operator, exposure_ev) in CASES {
+        let bytes = run(
+            &context,
+            &mut rig,
+            &TonemapSettings {
+                operator,
+                exposure_ev,
+            },
+        );
+        let mut worst = (0.0f64, 0.0f32);
+        for (i, &x) in values.iter().enumerate() {
+            let texel = &bytes[i * 16..i * 16 + 16];
+            for c in 0..3 {
+                let gpu = f32::from_le_bytes(texel[c * 4..c * 4 + 4].try_into().unwrap());
+                assert!(
+                    gpu.is_finite() && (0.0..=1.0).contains(&gpu),
+                    "{operator:?} EV {exposure_ev}: input {x:e} gave {gpu}"
+                );
+                let cpu = display(operator, f64::from(exposure_ev), f64::from(x), true);
+                let error = (f64::from(gpu) - cpu).abs();
+                if error > worst.0 {
+                    worst = (error, x);
+                }
+            }
+        }
+        println!(
+            "{operator:?} EV {exposure_ev}: max |GPU − CPU| = {:.3e} at input {:e}",
+            worst.0, worst.1
+        );
+        assert!(
+            worst.0 <= TOLERANCE,
+            "{operator:?} EV {exposure_ev}: error {:e} at input {:e} exceeds {TOLERANCE:e}",
+            worst.0,
+            worst.1
+        );
+    }
+    destroy(&context, rig);
+    common::finish(context);
+}
+
+#[test]
+fn eight_bit_output_is_within_one_code_of_the_reference() {
+    let context = common::context();
+    let values = ramp();
+    let mut rig = rig(&context, &values, vk::Format::R8G8B8A8_UNORM);
+    for (operator, exposure_ev) in CASES {
+        let bytes = run(
+            &context,
+            &mut rig,
+            &TonemapSettings {
+                operator,
+                exposure_ev,
+            },
+        );
+        let mut exact = 0;
+        for (i, &x) in values.iter().enumerate() {
+            let cpu = to_unorm8(display(
+                operator,
+                f64::from(exposure_ev),
+                f64::from(x),
+                true,
+            ));
+            let gpu = bytes[i * 4];
+            assert!(
+                gpu.abs_diff(cpu) <= 1,
+                "{operator:?} EV {exposure_ev}: input {x:e}: GPU {gpu}, CPU {cpu}"
+            );
+            exact += usize::from(gpu == cpu);
+        }
+        // Off-by-one only where the exact value sits within float error of a rounding boundary.
+        assert!(
+            exact * 1000 >= values.len() * 995,
+            "{operator:?}: only {exact} of {} codes exact",
+            values.len()
+        );
+    }
+    destroy(&context, rig);
+    common::finish(context);
+}
