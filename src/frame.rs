@@ -17,6 +17,7 @@ use crate::color::tonemap::Operator;
 use crate::error::{Error, Result};
 use crate::gpu_scene::GpuScene;
 use crate::gpu_types::{FrameUniforms, TOON_COURSE, TOON_OFF};
+pub use crate::passes::forward::BACKGROUND_RADIANCE;
 use crate::passes::forward::{ForwardPass, DEPTH_FORMAT, HDR_FORMAT};
 use crate::passes::tonemap::{DisplayEncoding, TonemapPass, TonemapSettings};
 use crate::scene::camera::{self, View};
@@ -28,8 +29,6 @@ use crate::vk::sync::{image_barrier, Access, Contents};
 use crate::vk::timing::{GpuTimer, PassTime};
 use crate::vk::{Context, Device};
 
-/// Radiance where nothing is drawn: a dim blue, linear. Tests check background pixels hold it.
-pub const BACKGROUND_RADIANCE: [f32; 4] = [0.02, 0.03, 0.05, 1.0];
 /// Constant ambient radiance × base colour, so faces turned from every light are not pure black.
 pub const AMBIENT_RADIANCE: Vec3 = Vec3::new(0.03, 0.03, 0.035);
 /// Passes a frame can time (forward, tonemap, and room for the ones to come).
@@ -379,15 +378,7 @@ fn record_frame(
         "previous frame's depth tests → this frame's clear (WAW)",
     );
     timed("forward", cmd, &mut || {
-        forward.record(
-            device,
-            cmd,
-            slot,
-            gpu,
-            &targets.hdr,
-            &targets.depth,
-            BACKGROUND_RADIANCE,
-        )
+        forward.record(device, cmd, slot, gpu, &targets.hdr, &targets.depth)
     });
 
     // 2. tonemap

@@ -10,7 +10,7 @@ use crate::gpu_types::{
     binding, DrawConstants, FrameUniforms, Vertex, DRAW_ALPHA_MASK, DRAW_DOUBLE_SIDED,
     DRAW_NORMAL_TEXTURE,
 };
-use crate::scene::{SamplerDesc, Scene, Wrap};
+use crate::scene::{Draw, Material, SamplerDesc, Scene, Wrap};
 use crate::shaders;
 use crate::vk::buffer::{as_bytes, Buffer};
 use crate::vk::commands::Uploader;
@@ -23,6 +23,8 @@ use crate::vk::Device;
 
 pub const HDR_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+/// Radiance where nothing is drawn: a dim blue, linear. Tests check background pixels hold it.
+pub const BACKGROUND_RADIANCE: [f32; 4] = [0.02, 0.03, 0.05, 1.0];
 /// Reversed-Z clears depth to the far plane, which is 0.
 const DEPTH_CLEAR: f32 = 0.0;
 
@@ -137,98 +139,24 @@ impl ForwardPass {
             &[frame_set_layout, material_set_layout],
             &push,
         )?;
-        let uses_double_sided = scene
-            .draws
-            .iter()
-            .any(|d| scene.materials[d.material].double_sided);
-        let uses_culled = scene
-            .draws
-            .iter()
-            .any(|d| !scene.materials[d.material].double_sided);
-        let (culled, double_sided) = {
-            let vertex = shader::module(device, &shaders::FORWARD_VERT)?;
-            let fragment = shader::module(device, &shaders::FORWARD_FRAG)?;
-            let make = |cull_mode, name| -> Result<vk::Pipeline> {
-                let bindings = [vk::VertexInputBindingDescription {
-                    binding: 0,
-                    stride: std::mem::size_of::<Vertex>() as u32,
-                    input_rate: vk::VertexInputRate::VERTEX,
-                }];
-                pipeline::graphics(
-                    device,
-                    cache,
-                    &GraphicsDesc {
-                        name,
-                        layout,
-                        vertex,
-                        fragment,
-                        vertex_bindings: &bindings,
-                        vertex_attributes: &vertex_attributes(),
-                        cull_mode,
-                        color_formats: &[HDR_FORMAT],
-                        depth_format: Some(DEPTH_FORMAT),
-                    },
-                )
-            };
-            let culled = uses_culled
-                .then(|| make(vk::CullModeFlags::BACK, "forward.culled"))
-                .transpose();
-            let double_sided = uses_double_sided
-                .then(|| make(vk::CullModeFlags::NONE, "forward.double_sided"))
-                .transpose();
-            // SAFETY: modules are no longer needed once the pipelines exist (or failed).
-            unsafe {
-                device.raw.destroy_shader_module(vertex, None);
-                device.raw.destroy_shader_module(fragment, None);
-            }
-            (culled?, double_sided?)
-        };
+        let (culled, double_sided) = create_pipelines(device, cache, layout, scene)?;
 
         let material_count = scene.materials.len() as u32;
-        let pool = {
-            let mut bindings: Vec<Binding> = Vec::new();
-            for _ in 0..frames_in_flight {
-                bindings.extend(frame_bindings());
-            }
-            for _ in 0..material_count {
-                bindings.extend(material_bindings());
-            }
-            descriptor::pool(
-                device,
-                "forward",
-                material_count + frames_in_flight as u32,
-                &bindings,
-            )?
-        };
-        let mut frame_uniforms = Vec::new();
-        let mut frame_sets = Vec::new();
-        for slot in 0..frames_in_flight {
-            let name = format!("frame_uniforms[{slot}]");
-            let buffer = Buffer::new(
-                device,
-                &name,
-                std::mem::size_of::<FrameUniforms>() as u64,
-                vk::BufferUsageFlags::UNIFORM_BUFFER,
-                MemoryLocation::CpuToGpu,
-            )?;
-            let set = descriptor::allocate(device, pool, frame_set_layout, &name)?;
-            descriptor::write_buffer(
-                device,
-                set,
-                binding::FORWARD_BINDING_FRAME_UNIFORMS,
-                vk::DescriptorType::UNIFORM_BUFFER,
-                buffer.raw,
-            );
-            descriptor::write_buffer(
-                device,
-                set,
-                binding::FORWARD_BINDING_LIGHTS,
-                vk::DescriptorType::STORAGE_BUFFER,
-                gpu.light_buffer.raw,
-            );
-            frame_uniforms.push(buffer);
-            frame_sets.push(set);
+        let mut pool_bindings: Vec<Binding> = Vec::new();
+        for _ in 0..frames_in_flight {
+            pool_bindings.extend(frame_bindings());
         }
+        for _ in 0..material_count {
+            pool_bindings.extend(material_bindings());
+        }
+        let pool = descriptor::pool(
+            device,
+            "forward",
+            material_count + frames_in_flight as u32,
+            &pool_bindings,
+        )?;
+        let (frame_uniforms, frame_sets) =
+            frame_resources(device, pool, frame_set_layout, gpu, frames_in_flight)?;
         let fallbacks = Fallbacks::new(device)?;
         let material_sets = (0..scene.materials.len())
             .map(|m| material_set(device, pool, material_set_layout, scene, gpu, &fallbacks, m))
@@ -237,36 +165,11 @@ impl ForwardPass {
             .draws
             .iter()
             .map(|draw| {
-                let material = &scene.materials[draw.material];
-                let mut flags = 0;
-                if material.normal_texture.is_some() {
-                    flags |= DRAW_NORMAL_TEXTURE;
-                }
-                if material.alpha_cutoff.is_some() {
-                    flags |= DRAW_ALPHA_MASK;
-                }
-                if material.double_sided {
-                    flags |= DRAW_DOUBLE_SIDED;
-                }
-                DrawRecord {
-                    constants: DrawConstants {
-                        world_from_object: draw.world_from_object.to_cols_array_2d(),
-                        base_color_factor: material.base_color_factor.to_array(),
-                        emissive: material
-                            .emissive
-                            .extend(material.alpha_cutoff.unwrap_or(0.0))
-                            .to_array(),
-                        metallic: material.metallic,
-                        roughness: material.roughness,
-                        normal_scale: material.normal_scale,
-                        flags,
-                    },
-                    material_set: material_sets[draw.material],
-                    double_sided: material.double_sided,
-                    first_index: draw.first_index,
-                    index_count: draw.index_count,
-                    vertex_offset: draw.vertex_offset,
-                }
+                draw_record(
+                    draw,
+                    &scene.materials[draw.material],
+                    material_sets[draw.material],
+                )
             })
             .collect();
         Ok(ForwardPass {
@@ -298,7 +201,6 @@ impl ForwardPass {
         gpu: &GpuScene,
         hdr: &Image,
         depth: &Image,
-        clear: [f32; 4],
     ) {
         let color = [vk::RenderingAttachmentInfo::default()
             .image_view(hdr.view)
@@ -306,7 +208,9 @@ impl ForwardPass {
             .load_op(vk::AttachmentLoadOp::CLEAR)
             .store_op(vk::AttachmentStoreOp::STORE)
             .clear_value(vk::ClearValue {
-                color: vk::ClearColorValue { float32: clear },
+                color: vk::ClearColorValue {
+                    float32: BACKGROUND_RADIANCE,
+                },
             })];
         // Nothing reads depth after this pass yet: DONT_CARE lets tilers skip the store.
         let depth_attachment = vk::RenderingAttachmentInfo::default()
@@ -408,6 +312,133 @@ impl ForwardPass {
                 .raw
                 .destroy_descriptor_set_layout(self.frame_set_layout, None);
         }
+    }
+}
+
+/// The culled and double-sided pipelines, each only when some draw needs it.
+fn create_pipelines(
+    device: &Device,
+    cache: &PipelineCache,
+    layout: vk::PipelineLayout,
+    scene: &Scene,
+) -> Result<(Option<vk::Pipeline>, Option<vk::Pipeline>)> {
+    let uses_double_sided = scene
+        .draws
+        .iter()
+        .any(|d| scene.materials[d.material].double_sided);
+    let uses_culled = scene
+        .draws
+        .iter()
+        .any(|d| !scene.materials[d.material].double_sided);
+    let vertex = shader::module(device, &shaders::FORWARD_VERT)?;
+    let fragment = shader::module(device, &shaders::FORWARD_FRAG)?;
+    let bindings = [vk::VertexInputBindingDescription {
+        binding: 0,
+        stride: std::mem::size_of::<Vertex>() as u32,
+        input_rate: vk::VertexInputRate::VERTEX,
+    }];
+    let attributes = vertex_attributes();
+    let make = |cull_mode, name| {
+        pipeline::graphics(
+            device,
+            cache,
+            &GraphicsDesc {
+                name,
+                layout,
+                vertex,
+                fragment,
+                vertex_bindings: &bindings,
+                vertex_attributes: &attributes,
+                cull_mode,
+                color_formats: &[HDR_FORMAT],
+                depth_format: Some(DEPTH_FORMAT),
+            },
+        )
+    };
+    let culled = uses_culled
+        .then(|| make(vk::CullModeFlags::BACK, "forward.culled"))
+        .transpose();
+    let double_sided = uses_double_sided
+        .then(|| make(vk::CullModeFlags::NONE, "forward.double_sided"))
+        .transpose();
+    // SAFETY: modules are no longer needed once the pipelines exist (or failed).
+    unsafe {
+        device.raw.destroy_shader_module(vertex, None);
+        device.raw.destroy_shader_module(fragment, None);
+    }
+    Ok((culled?, double_sided?))
+}
+
+/// One host-visible uniform buffer and one frame descriptor set per frame in flight.
+fn frame_resources(
+    device: &Device,
+    pool: vk::DescriptorPool,
+    layout: vk::DescriptorSetLayout,
+    gpu: &GpuScene,
+    frames_in_flight: usize,
+) -> Result<(Vec<Buffer>, Vec<vk::DescriptorSet>)> {
+    let mut buffers = Vec::new();
+    let mut sets = Vec::new();
+    for slot in 0..frames_in_flight {
+        let name = format!("frame_uniforms[{slot}]");
+        let size = std::mem::size_of::<FrameUniforms>() as u64;
+        let buffer = Buffer::new(
+            device,
+            &name,
+            size,
+            vk::BufferUsageFlags::UNIFORM_BUFFER,
+            MemoryLocation::CpuToGpu,
+        )?;
+        let set = descriptor::allocate(device, pool, layout, &name)?;
+        descriptor::write_buffer(
+            device,
+            set,
+            binding::FORWARD_BINDING_FRAME_UNIFORMS,
+            vk::DescriptorType::UNIFORM_BUFFER,
+            buffer.raw,
+        );
+        descriptor::write_buffer(
+            device,
+            set,
+            binding::FORWARD_BINDING_LIGHTS,
+            vk::DescriptorType::STORAGE_BUFFER,
+            gpu.light_buffer.raw,
+        );
+        buffers.push(buffer);
+        sets.push(set);
+    }
+    Ok((buffers, sets))
+}
+
+fn draw_record(draw: &Draw, material: &Material, material_set: vk::DescriptorSet) -> DrawRecord {
+    let mut flags = 0;
+    if material.normal_texture.is_some() {
+        flags |= DRAW_NORMAL_TEXTURE;
+    }
+    if material.alpha_cutoff.is_some() {
+        flags |= DRAW_ALPHA_MASK;
+    }
+    if material.double_sided {
+        flags |= DRAW_DOUBLE_SIDED;
+    }
+    DrawRecord {
+        constants: DrawConstants {
+            world_from_object: draw.world_from_object.to_cols_array_2d(),
+            base_color_factor: material.base_color_factor.to_array(),
+            emissive: material
+                .emissive
+                .extend(material.alpha_cutoff.unwrap_or(0.0))
+                .to_array(),
+            metallic: material.metallic,
+            roughness: material.roughness,
+            normal_scale: material.normal_scale,
+            flags,
+        },
+        material_set,
+        double_sided: material.double_sided,
+        first_index: draw.first_index,
+        index_count: draw.index_count,
+        vertex_offset: draw.vertex_offset,
     }
 }
 

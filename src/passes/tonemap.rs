@@ -21,6 +21,7 @@ use crate::vk::descriptor::{self, Binding};
 use crate::vk::image::Image;
 use crate::vk::pipeline::{self, GraphicsDesc, PipelineCache};
 use crate::vk::shader;
+use crate::vk::sync::Access;
 use crate::vk::Device;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
@@ -303,17 +304,17 @@ impl TonemapPass {
         }
     }
 
-    pub fn input_access(&self) -> crate::vk::sync::Access {
+    pub fn input_access(&self) -> Access {
         match self.encoding {
-            DisplayEncoding::Shader => crate::vk::sync::Access::ComputeSampledRead,
-            DisplayEncoding::Hardware => crate::vk::sync::Access::FragmentSampledRead,
+            DisplayEncoding::Shader => Access::ComputeSampledRead,
+            DisplayEncoding::Hardware => Access::FragmentSampledRead,
         }
     }
 
-    pub fn output_access(&self) -> crate::vk::sync::Access {
+    pub fn output_access(&self) -> Access {
         match self.encoding {
-            DisplayEncoding::Shader => crate::vk::sync::Access::ComputeStorageWrite,
-            DisplayEncoding::Hardware => crate::vk::sync::Access::ColorAttachmentWrite,
+            DisplayEncoding::Shader => Access::ComputeStorageWrite,
+            DisplayEncoding::Hardware => Access::ColorAttachmentWrite,
         }
     }
 

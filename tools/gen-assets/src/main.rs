@@ -109,7 +109,7 @@ fn checker_png() -> Vec<u8> {
     const SIZE: u32 = 64;
     const CHECK: u32 = 8;
     let image = image::RgbaImage::from_fn(SIZE, SIZE, |x, y| {
-        if (x / CHECK + y / CHECK) % 2 == 0 {
+        if (x / CHECK + y / CHECK).is_multiple_of(2) {
             image::Rgba([230, 200, 60, 255])
         } else {
             image::Rgba([40, 40, 90, 255])
@@ -133,7 +133,7 @@ struct Builder {
 
 impl Builder {
     fn view(&mut self, bytes: &[u8], target: Option<u32>) -> usize {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let mut view =

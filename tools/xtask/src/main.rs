@@ -144,15 +144,46 @@ fn runtime_dir() -> Result<PathBuf, String> {
     Ok(dir)
 }
 
+/// Runs the workspace's tests, echoing cargo's output, and ends with one plain
+/// `summary: N passed, M failed` line summed over every test binary.
 fn test(extra: &[String]) -> Result<(), String> {
+    use std::io::{BufRead, BufReader};
     let cargo_path = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let mut command = Command::new(cargo_path);
-    command
+    let mut child = Command::new(cargo_path)
         .args(["test", "--workspace", "--locked"])
         .args(extra)
         .env("XDG_RUNTIME_DIR", runtime_dir()?)
-        .current_dir(root());
-    run(&mut command)
+        .current_dir(root())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .map_err(|e| format!("cannot run cargo test: {e}"))?;
+    let (mut passed, mut failed) = (0u64, 0u64);
+    for line in BufReader::new(child.stdout.take().expect("piped stdout")).lines() {
+        let line = line.map_err(|e| format!("reading cargo test output: {e}"))?;
+        println!("{line}");
+        if let Some(rest) = line.strip_prefix("test result: ") {
+            passed += count_before(rest, " passed");
+            failed += count_before(rest, " failed");
+        }
+    }
+    let status = child
+        .wait()
+        .map_err(|e| format!("waiting for cargo test: {e}"))?;
+    println!("summary: {passed} passed, {failed} failed");
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("cargo test failed ({status})"))
+    }
+}
+
+/// The number just before `label` in a `test result:` line ("ok. 8 passed; 0 failed; …").
+fn count_before(text: &str, label: &str) -> u64 {
+    text.split(';')
+        .find_map(|part| part.trim().strip_suffix(label.trim()).map(str::trim))
+        .and_then(|n| n.rsplit(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(0)
 }
 
 fn demo(extra: &[String]) -> Result<(), String> {
