@@ -1,17 +1,51 @@
+//! avance: a hand-written Vulkan 1.3 renderer on `ash`, for studying explicit-API rendering and
+//! the classic advanced shading effects.
+//!
+//! # Design notes
+//!
+//! **Ownership.** [`vk::Context`] owns the instance, the device (with gpu-allocator) and the
+//! pipeline cache. Every Vulkan wrapper has `new(&Device, …) -> Result<Self>` and
+//! `destroy(self, &Device)`: taking `self` makes a double destroy a compile error. A
+//! [`frame::Renderer`] owns the uploaded scene ([`gpu_scene::GpuScene`]), the passes, the render
+//! targets and the per-frame slots, and destroys them in reverse order after the device is idle.
+//!
+//! **Frames in flight.** Each slot has its own command pool and buffer, fence, timestamp query
+//! pool and uniform buffer. Recording a slot first waits for that slot's fence (its previous
+//! frame), reads its timestamps, and only then rewrites its uniforms: the CPU never touches memory
+//! the GPU may still read.
+//!
+//! **Synchronization.** One queue, submission order, and `vkCmdPipelineBarrier2` between passes.
+//! A pass states the [`vk::sync::Access`] it needs of each image; images remember their last
+//! access, so a barrier is always "last access → next access" from one table, with a `why` string
+//! (producer, consumer, hazard) that `RUST_LOG=trace` prints. Uploads end with barriers to their
+//! first consumer. Validation (with synchronization validation) runs in every test and fails it
+//! on any message.
+//!
+//! **Passes.** One file per pass under [`passes`], named like its shaders. A pass owns its
+//! pipeline, layout and descriptors, creates only the pipelines the scene and settings use, and
+//! records into a command buffer it is given; [`frame`] orders the passes and times each one.
+//!
+//! **Errors.** [`error::Error`] names the Vulkan call, path or feature; the binary prints it on
+//! one line and exits non-zero.
+
 #![deny(unsafe_op_in_unsafe_fn)]
-pub mod error;
-pub mod vk;
-pub mod shaders {
-    pub struct Spirv {
-        pub name: &'static str,
-        pub bytes: &'static [u8],
-    }
-    include!(concat!(env!("OUT_DIR"), "/shaders.rs"));
-}
+
 pub mod color;
+pub mod error;
 pub mod frame;
 pub mod gpu_scene;
 pub mod gpu_types;
 pub mod passes;
 pub mod report;
 pub mod scene;
+pub mod vk;
+
+/// SPIR-V that build.rs compiled from `shaders-glsl/`, embedded in the binary.
+pub mod shaders {
+    pub struct Spirv {
+        /// `NAME.STAGE`, the GLSL file name without `.glsl`.
+        pub name: &'static str,
+        pub bytes: &'static [u8],
+    }
+    include!(concat!(env!("OUT_DIR"), "/shaders.rs"));
+}

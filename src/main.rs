@@ -261,7 +261,30 @@ fn info(desc: &ContextDesc) -> anyhow::Result<()> {
         extensions: &[],
     })?;
     let devices = avance::vk::device::list_devices(&instance);
+    // SAFETY: plain query on a loaded entry.
+    let version = unsafe { instance.entry.try_enumerate_instance_version() }
+        .ok()
+        .flatten()
+        .unwrap_or(ash::vk::API_VERSION_1_0);
+    // SAFETY: as above.
+    let layers =
+        unsafe { instance.entry.enumerate_instance_layer_properties() }.unwrap_or_default();
+    let has_validation = layers.iter().any(|l| {
+        l.layer_name_as_c_str()
+            .is_ok_and(|n| n == c"VK_LAYER_KHRONOS_validation")
+    });
     instance.destroy();
+    println!(
+        "instance: Vulkan {}.{}.{} loader; VK_LAYER_KHRONOS_validation {}",
+        ash::vk::api_version_major(version),
+        ash::vk::api_version_minor(version),
+        ash::vk::api_version_patch(version),
+        if has_validation {
+            "available"
+        } else {
+            "not installed (apt-get install vulkan-validationlayers)"
+        }
+    );
     println!("physical devices:");
     for line in devices? {
         println!("  {line}");

@@ -175,17 +175,7 @@ impl<'d> Uploader<'d> {
             Contents::Discard,
             "new image → upload copy",
         );
-        let region = [vk::BufferImageCopy::default()
-            .image_subresource(
-                vk::ImageSubresourceLayers::default()
-                    .aspect_mask(image.aspect)
-                    .layer_count(1),
-            )
-            .image_extent(vk::Extent3D {
-                width: desc.extent.width,
-                height: desc.extent.height,
-                depth: 1,
-            })];
+        let region = [image.level0_copy()];
         // SAFETY: the staging buffer holds width × height × 4 bytes; the image is TRANSFER_DST.
         unsafe {
             device.raw.cmd_copy_buffer_to_image(

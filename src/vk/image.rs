@@ -123,6 +123,21 @@ impl Image {
             .layer_count(1)
     }
 
+    /// A tightly packed buffer ↔ image copy of the whole of mip level 0.
+    pub fn level0_copy(&self) -> vk::BufferImageCopy {
+        vk::BufferImageCopy::default()
+            .image_subresource(
+                vk::ImageSubresourceLayers::default()
+                    .aspect_mask(self.aspect)
+                    .layer_count(1),
+            )
+            .image_extent(vk::Extent3D {
+                width: self.extent.width,
+                height: self.extent.height,
+                depth: 1,
+            })
+    }
+
     pub fn destroy(self, device: &Device) {
         // SAFETY: the caller guarantees the GPU no longer uses the image or its view.
         unsafe {

@@ -48,17 +48,7 @@ pub fn read_image(device: &Device, image: &mut Image) -> Result<Vec<u8>> {
             Contents::Keep,
             "last writer → readback copy (RAW)",
         );
-        let region = [vk::BufferImageCopy::default()
-            .image_subresource(
-                vk::ImageSubresourceLayers::default()
-                    .aspect_mask(image.aspect)
-                    .layer_count(1),
-            )
-            .image_extent(vk::Extent3D {
-                width: image.extent.width,
-                height: image.extent.height,
-                depth: 1,
-            })];
+        let region = [image.level0_copy()];
         // SAFETY: the buffer holds the whole level; the image is in TRANSFER_SRC_OPTIMAL.
         unsafe {
             device.raw.cmd_copy_image_to_buffer(

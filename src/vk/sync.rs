@@ -95,33 +95,16 @@ pub fn image_barrier(
     contents: Contents,
     why: &str,
 ) {
-    let (src_stage, src_access, old_layout) = state(image.access);
-    let (dst_stage, dst_access, new_layout) = state(to);
-    let old_layout = if contents == Contents::Discard {
-        vk::ImageLayout::UNDEFINED
-    } else {
-        old_layout
-    };
-    log::trace!(
-        "barrier {}: {:?} → {:?}: {why}",
-        image.name,
+    log::trace!("barrier {}: {:?} → {to:?}: {why}", image.name, image.access);
+    record_image_barrier(
+        device,
+        cmd,
+        image,
+        image.full_range(),
         image.access,
-        to
+        to,
+        contents,
     );
-    let barrier = [vk::ImageMemoryBarrier2::default()
-        .src_stage_mask(src_stage)
-        .src_access_mask(src_access)
-        .dst_stage_mask(dst_stage)
-        .dst_access_mask(dst_access)
-        .old_layout(old_layout)
-        .new_layout(new_layout)
-        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .image(image.raw)
-        .subresource_range(image.full_range())];
-    let dependency = vk::DependencyInfo::default().image_memory_barriers(&barrier);
-    // SAFETY: `cmd` is recording; the image belongs to this device.
-    unsafe { device.raw.cmd_pipeline_barrier2(cmd, &dependency) };
     image.access = to;
 }
 
@@ -165,13 +148,6 @@ pub fn image_level_barrier(
     contents: Contents,
     why: &str,
 ) {
-    let (src_stage, src_access, old_layout) = state(from);
-    let (dst_stage, dst_access, new_layout) = state(to);
-    let old_layout = if contents == Contents::Discard {
-        vk::ImageLayout::UNDEFINED
-    } else {
-        old_layout
-    };
     log::trace!(
         "barrier {} level {level}: {from:?} → {to:?}: {why}",
         image.name
@@ -181,6 +157,25 @@ pub fn image_level_barrier(
         .base_mip_level(level)
         .level_count(1)
         .layer_count(1);
+    record_image_barrier(device, cmd, image, range, from, to, contents);
+}
+
+fn record_image_barrier(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    image: &Image,
+    range: vk::ImageSubresourceRange,
+    from: Access,
+    to: Access,
+    contents: Contents,
+) {
+    let (src_stage, src_access, old_layout) = state(from);
+    let (dst_stage, dst_access, new_layout) = state(to);
+    let old_layout = if contents == Contents::Discard {
+        vk::ImageLayout::UNDEFINED
+    } else {
+        old_layout
+    };
     let barrier = [vk::ImageMemoryBarrier2::default()
         .src_stage_mask(src_stage)
         .src_access_mask(src_access)
