@@ -1,0 +1,192 @@
+//! glTF features the default scene does not use, in a scene built here: a data-URI buffer, a
+//! point and a spot light, a double-sided material, alpha MASK with a texture, no NORMAL
+//! attribute (flat normals generated). Rendered under validation with checks that can fail.
+
+mod common;
+
+use base64::Engine as _;
+use glam::Vec3;
+
+use avance::frame::{Renderer, Settings};
+use avance::scene::camera;
+use avance::scene::gltf::load;
+use avance::scene::LightKind;
+
+const SIZE: u32 = 128;
+
+/// A 2×2 quad at y = 0 spanning [-2, 2]², wound so that its front faces −y (down): only a
+/// double-sided material makes it visible from above.
+fn quad_bytes() -> Vec<u8> {
+    let positions: [f32; 12] = [
+        -2.0, 0.0, -2.0, 2.0, 0.0, -2.0, 2.0, 0.0, 2.0, -2.0, 0.0, 2.0,
+    ];
+    let uvs: [f32; 8] = [0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0, 1.0];
+    let indices: [u16; 6] = [0, 1, 2, 0, 2, 3];
+    let mut bytes: Vec<u8> = positions
+        .iter()
+        .chain(&uvs)
+        .flat_map(|f| f.to_le_bytes())
+        .collect();
+    bytes.extend(indices.iter().flat_map(|i| i.to_le_bytes()));
+    bytes
+}
+
+/// 2×1 RGBA PNG: left texel opaque white, right texel alpha 0 (cut by MASK).
+fn mask_png() -> Vec<u8> {
+    let image =
+        image::RgbaImage::from_raw(2, 1, vec![255, 255, 255, 255, 255, 255, 255, 0]).unwrap();
+    let mut png = Vec::new();
+    image
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
+    png
+}
+
+fn scene_json(light: &str, masked: bool) -> String {
+    let b64 = |bytes: &[u8]| base64::engine::general_purpose::STANDARD.encode(bytes);
+    let bin = quad_bytes();
+    let material = if masked {
+        r#"{"doubleSided": true, "alphaMode": "MASK", "alphaCutoff": 0.5,
+            "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}, "metallicFactor": 0.0, "roughnessFactor": 1.0}}"#
+    } else {
+        r#"{"doubleSided": true, "pbrMetallicRoughness": {"metallicFactor": 0.0, "roughnessFactor": 1.0}}"#
+    };
+    format!(
+        r#"{{"asset": {{"version": "2.0"}}, "extensionsUsed": ["KHR_lights_punctual"], "scene": 0,
+  "scenes": [{{"nodes": [0, 1, 2]}}],
+  "nodes": [{{"mesh": 0}},
+            {{"name": "lamp", "translation": [0, 1, 0], "rotation": [-0.70710677, 0, 0, 0.70710677], "extensions": {{"KHR_lights_punctual": {{"light": 0}}}}}},
+            {{"camera": 0, "translation": [0, 5, 0], "rotation": [-0.70710677, 0, 0, 0.70710677]}}],
+  "cameras": [{{"type": "perspective", "perspective": {{"yfov": 0.9, "znear": 0.1}}}}],
+  "extensions": {{"KHR_lights_punctual": {{"lights": [{light}]}}}},
+  "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0, "TEXCOORD_0": 1}}, "indices": 2, "material": 0}}]}}],
+  "materials": [{material}],
+  "textures": [{{"source": 0, "sampler": 0}}],
+  "samplers": [{{"magFilter": 9728, "minFilter": 9728, "wrapS": 33071, "wrapT": 33071}}],
+  "images": [{{"uri": "data:image/png;base64,{png}"}}],
+  "accessors": [
+    {{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-2, 0, -2], "max": [2, 0, 2]}},
+    {{"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"}},
+    {{"bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR"}}],
+  "bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": 48}}, {{"buffer": 0, "byteOffset": 48, "byteLength": 32}},
+                  {{"buffer": 0, "byteOffset": 80, "byteLength": 12}}],
+  "buffers": [{{"uri": "data:application/octet-stream;base64,{bin}", "byteLength": {len}}}]}}"#,
+        png = b64(&mask_png()),
+        bin = b64(&bin),
+        len = bin.len()
+    )
+}
+
+struct Rendered {
+    hdr: Vec<[f32; 4]>,
+    view: camera::View,
+}
+
+fn render(json: &str, name: &str) -> Rendered {
+    let path = std::env::temp_dir().join(format!(
+        "avance-features-{}-{name}.gltf",
+        std::process::id()
+    ));
+    std::fs::write(&path, json).unwrap();
+    let scene = load(&path).unwrap();
+    let context = common::context();
+    let settings = Settings {
+        width: SIZE,
+        height: SIZE,
+        frames_in_flight: 1,
+        ..Settings::default()
+    };
+    let mut renderer = Renderer::new(&context, &scene, settings).unwrap();
+    renderer.render(&context.device).unwrap();
+    renderer.finish(&context.device).unwrap();
+    let hdr = renderer.read_hdr(&context.device).unwrap();
+    let view = renderer.view;
+    renderer.destroy(&context.device).unwrap();
+    common::finish(context);
+    Rendered { hdr, view }
+}
+
+impl Rendered {
+    fn at(&self, world: Vec3) -> [f32; 4] {
+        let (x, y, _) = self.view.project(world, SIZE, SIZE).unwrap();
+        self.hdr[(y as u32 * SIZE + x as u32) as usize]
+    }
+}
+
+#[test]
+fn a_point_light_falls_off_with_distance_on_a_double_sided_quad() {
+    let rendered = render(
+        &scene_json(r#"{"type": "point", "intensity": 4.0}"#, false),
+        "point",
+    );
+    let below = common::luminance(rendered.at(Vec3::new(0.0, 0.0, 0.0)));
+    let corner = common::luminance(rendered.at(Vec3::new(1.7, 0.0, 1.7)));
+    // Inverse square and cosine: (1 / 1²) · 1 against (1 / 6.78) · (1 / √6.78) ≈ 0.057.
+    assert!(
+        below > 8.0 * corner && corner > 0.0,
+        "under the lamp {below}, at the corner {corner}"
+    );
+}
+
+#[test]
+fn a_spot_light_lights_inside_its_cone_only() {
+    let light = r#"{"type": "spot", "intensity": 4.0, "spot": {"innerConeAngle": 0.3, "outerConeAngle": 0.4}}"#;
+    let rendered = render(&scene_json(light, false), "spot");
+    let inside = common::luminance(rendered.at(Vec3::new(0.0, 0.0, 0.0)));
+    // 1.2 from the axis at distance 1: 50° off axis, outside the 0.4 rad (23°) cone.
+    let outside = common::luminance(rendered.at(Vec3::new(1.2, 0.0, 0.0)));
+    let ambient_only = inside * 0.05;
+    assert!(
+        inside > 0.5 && outside < ambient_only,
+        "inside {inside}, outside {outside}"
+    );
+}
+
+#[test]
+fn alpha_mask_cuts_where_the_texture_is_transparent() {
+    let rendered = render(
+        &scene_json(r#"{"type": "point", "intensity": 4.0}"#, true),
+        "mask",
+    );
+    let opaque = rendered.at(Vec3::new(-1.0, 0.0, 0.0));
+    let cut = rendered.at(Vec3::new(1.0, 0.0, 0.0));
+    let background = avance::frame::BACKGROUND_RADIANCE;
+    assert!(
+        common::luminance(opaque) > 0.1,
+        "the opaque half is missing: {opaque:?}"
+    );
+    assert!(
+        (cut[2] - background[2]).abs() < 1e-3,
+        "the transparent half was drawn: {cut:?}"
+    );
+}
+
+#[test]
+fn lights_and_flat_normals_are_read_from_the_file() {
+    let path =
+        std::env::temp_dir().join(format!("avance-features-{}-load.gltf", std::process::id()));
+    std::fs::write(
+        &path,
+        scene_json(
+            r#"{"type": "spot", "intensity": 2.0, "range": 5.0, "spot": {}}"#,
+            true,
+        ),
+    )
+    .unwrap();
+    let scene = load(&path).unwrap();
+    assert!(matches!(scene.lights[0].kind, LightKind::Spot { .. }));
+    assert_eq!(scene.lights[0].range, Some(5.0));
+    assert!((scene.lights[0].position - Vec3::Y).length() < 1e-6);
+    assert!(
+        (scene.lights[0].direction - Vec3::NEG_Y).length() < 1e-6,
+        "{:?}",
+        scene.lights[0].direction
+    );
+    // The quad's triangles wind towards −y, so the generated flat normals point down.
+    assert!(
+        scene.vertices.iter().all(|v| v.normal == [0.0, -1.0, 0.0]),
+        "{:?}",
+        scene.vertices[0].normal
+    );
+    assert!(scene.materials[0].alpha_cutoff == Some(0.5) && scene.materials[0].double_sided);
+}
