@@ -401,6 +401,7 @@ fn record_frame(
     let tonemap_settings = TonemapSettings {
         operator: settings.tonemap,
         exposure_ev: settings.exposure_ev,
+        white: crate::color::tonemap::DEFAULT_REINHARD_WHITE as f32,
     };
     timed("tonemap", cmd, &mut || {
         tonemap.record(device, cmd, &targets.display, &tonemap_settings)

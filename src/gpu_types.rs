@@ -26,9 +26,6 @@ pub const DRAW_NORMAL_TEXTURE: u32 = 1;
 pub const DRAW_ALPHA_MASK: u32 = 2;
 pub const DRAW_DOUBLE_SIDED: u32 = 4;
 
-pub const TONEMAP_NONE: u32 = 0;
-pub const TONEMAP_REINHARD: u32 = 1;
-pub const TONEMAP_HABLE: u32 = 2;
 pub const ENCODE_LINEAR: u32 = 0;
 pub const ENCODE_SRGB: u32 = 1;
 
@@ -81,7 +78,7 @@ pub struct TonemapConstants {
     pub exposure_scale: f32,
     pub op: u32,
     pub encode: u32,
-    pub pad0: u32,
+    pub white: f32,
 }
 
 /// One vertex of the forward pass's vertex buffer (locations 0–3 of `forward.vert.glsl`).

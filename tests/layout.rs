@@ -113,7 +113,7 @@ fn rust_structs_match_the_glsl_layouts() {
             exposure_scale,
             op,
             encode,
-            pad0
+            white
         }),
     );
     // The GPU strides: std430 arrays of GpuLight and the push-constant block sizes.

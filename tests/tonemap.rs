@@ -6,7 +6,7 @@ mod common;
 use ash::vk;
 
 use avance::color::to_unorm8;
-use avance::color::tonemap::{display, Operator};
+use avance::color::tonemap::{display_rgb, Operator, DEFAULT_REINHARD_WHITE};
 use avance::passes::tonemap::{DisplayEncoding, TonemapPass, TonemapSettings};
 use avance::vk::buffer::as_bytes;
 use avance::vk::commands::{Commands, Uploader};
@@ -19,7 +19,8 @@ use avance::vk::Context;
 /// good to a few ULP (~3e-7 near 1); the sRGB `pow` is only as exact as Vulkan's precision rules
 /// require (exp2 and log2 to 3 ULP, log2 to 2⁻²¹ absolute near 1), which after the 1/2.4 power
 /// and ×1.055 allows ~1e-6. 1e-5 leaves a 10× margin and is still 1/390 of an 8-bit step.
-/// (Measured on lavapipe, Mesa 22.3.6: at most 2.4e-7.)
+/// AgX's degree-6 polynomial cancels terms of size ~40 to reach ~1, so f32 loses ~40 ULP
+/// there: ~2.4e-6. (Measured on lavapipe, Mesa 22.3.6: 2.4e-7, and 2.3e-6 for AgX.)
 const TOLERANCE: f64 = 1e-5;
 
 fn ramp() -> Vec<f32> {
@@ -128,12 +129,27 @@ fn destroy(context: &Context, rig: Rig) {
     rig.input.destroy(device);
 }
 
-const CASES: [(Operator, f32); 5] = [
+/// The CPU value of every channel for a grey input (AgX's matrices make channels differ).
+fn reference(operator: Operator, exposure_ev: f32, x: f32) -> [f64; 3] {
+    let x = f64::from(x);
+    display_rgb(
+        operator,
+        f64::from(exposure_ev),
+        [x; 3],
+        DEFAULT_REINHARD_WHITE,
+        true,
+    )
+}
+
+const CASES: [(Operator, f32); 8] = [
     (Operator::None, 0.0),
     (Operator::Reinhard, 0.0),
     (Operator::Reinhard, 2.5),
+    (Operator::ReinhardExtended, 0.0),
     (Operator::Hable, 0.0),
     (Operator::Hable, -3.0),
+    (Operator::Aces, 1.0),
+    (Operator::Agx, 0.0),
 ];
 
 #[test]
@@ -148,18 +164,20 @@ fn gpu_tonemap_matches_the_f64_reference_on_hard_inputs() {
             &TonemapSettings {
                 operator,
                 exposure_ev,
+                white: DEFAULT_REINHARD_WHITE as f32,
             },
         );
         let mut worst = (0.0f64, 0.0f32);
         for (i, &x) in values.iter().enumerate() {
             let texel = &bytes[i * 16..i * 16 + 16];
+            let cpu_rgb = reference(operator, exposure_ev, x);
             for c in 0..3 {
                 let gpu = f32::from_le_bytes(texel[c * 4..c * 4 + 4].try_into().unwrap());
                 assert!(
                     gpu.is_finite() && (0.0..=1.0).contains(&gpu),
                     "{operator:?} EV {exposure_ev}: input {x:e} gave {gpu}"
                 );
-                let cpu = display(operator, f64::from(exposure_ev), f64::from(x), true);
+                let cpu = cpu_rgb[c];
                 let error = (f64::from(gpu) - cpu).abs();
                 if error > worst.0 {
                     worst = (error, x);
@@ -193,16 +211,12 @@ fn eight_bit_output_is_within_one_code_of_the_reference() {
             &TonemapSettings {
                 operator,
                 exposure_ev,
+                white: DEFAULT_REINHARD_WHITE as f32,
             },
         );
         let mut exact = 0;
         for (i, &x) in values.iter().enumerate() {
-            let cpu = to_unorm8(display(
-                operator,
-                f64::from(exposure_ev),
-                f64::from(x),
-                true,
-            ));
+            let cpu = to_unorm8(reference(operator, exposure_ev, x)[0]);
             let gpu = bytes[i * 4];
             assert!(
                 gpu.abs_diff(cpu) <= 1,

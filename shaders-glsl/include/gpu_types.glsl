@@ -57,7 +57,10 @@ struct DrawConstants {
 // Tonemap operators and output encodings (TonemapConstants.op / .encode).
 #define TONEMAP_NONE 0u
 #define TONEMAP_REINHARD 1u
-#define TONEMAP_HABLE 2u
+#define TONEMAP_REINHARD_EXTENDED 2u
+#define TONEMAP_HABLE 3u
+#define TONEMAP_ACES 4u
+#define TONEMAP_AGX 5u
 #define ENCODE_LINEAR 0u
 #define ENCODE_SRGB 1u
 
@@ -65,7 +68,7 @@ struct TonemapConstants {
     float exposure_scale;   // 2^EV, computed on the CPU
     uint op;
     uint encode;
-    uint pad0;
+    float white;            // white point of extended Reinhard
 };
 
 #endif

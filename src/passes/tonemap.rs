@@ -55,6 +55,8 @@ pub struct TonemapSettings {
     pub operator: Operator,
     /// Exposure in stops: the HDR value is multiplied by 2^EV.
     pub exposure_ev: f32,
+    /// White point of extended Reinhard (linear, after exposure).
+    pub white: f32,
 }
 
 pub struct TonemapPass {
@@ -214,7 +216,7 @@ impl TonemapPass {
                 DisplayEncoding::Shader => ENCODE_SRGB,
                 DisplayEncoding::Hardware => ENCODE_LINEAR,
             },
-            pad0: 0,
+            white: settings.white,
         };
         let bytes = as_bytes(std::slice::from_ref(&constants));
         let raw = &device.raw;
