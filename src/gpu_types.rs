@@ -13,6 +13,9 @@ pub mod binding {
     pub const TONEMAP_SET: u32 = 0;
     pub const TONEMAP_BINDING_HDR: u32 = 0;
     pub const TONEMAP_BINDING_DISPLAY: u32 = 1;
+    pub const COLOR_SET: u32 = 0;
+    pub const COLOR_BINDING_INPUT: u32 = 0;
+    pub const COLOR_BINDING_OUTPUT: u32 = 1;
 }
 
 pub const TOON_OFF: i32 = 0;
@@ -79,6 +82,18 @@ pub struct TonemapConstants {
     pub op: u32,
     pub encode: u32,
     pub white: f32,
+}
+
+/// Push constants of `color_convert.comp.glsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ColorConvertConstants {
+    pub white: [f32; 4],
+    pub viewing: [f32; 4],
+    pub n_c: f32,
+    pub from_space: u32,
+    pub to_space: u32,
+    pub count: u32,
 }
 
 /// One vertex of the forward pass's vertex buffer (locations 0–3 of `forward.vert.glsl`).

@@ -17,4 +17,9 @@
 #define TONEMAP_BINDING_HDR 0
 #define TONEMAP_BINDING_DISPLAY 1
 
+// colour conversion pass (color_convert.comp.glsl) and colorize pass
+#define COLOR_SET 0
+#define COLOR_BINDING_INPUT 0
+#define COLOR_BINDING_OUTPUT 1
+
 #endif

@@ -71,4 +71,14 @@ struct TonemapConstants {
     float white;            // white point of extended Reinhard
 };
 
+// Push constants of color_convert.comp.glsl.
+struct ColorConvertConstants {
+    vec4 white;             // xyz: reference white on the XYZ values' scale; w: CIECAM02 scale factor
+    vec4 viewing;           // CIECAM02: L_A (cd/m²), Y_b (white's scale), surround F, c
+    float n_c;              // CIECAM02 surround N_c
+    uint from_space;        // COLOR_SPACE_* (color.glsl)
+    uint to_space;
+    uint count;             // number of vec4 values
+};
+
 #endif

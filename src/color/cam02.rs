@@ -7,7 +7,12 @@
 //! - **L_A → 0 or Y_b → 0**: F_L → 0 makes J = 0/0, and n → 0 makes N_bb → ∞. L_A is clamped to
 //!   [`MIN_ADAPTING_LUMINANCE`] and n = Y_b/Y_w to [`MIN_BACKGROUND_RATIO`]: the model is not
 //!   defined below them, and these limits keep every output continuous and finite.
-//! - **Black** and greys: a = b = 0 gives hue 0 and C = M = s = 0; J = 0 inverts to black.
+//! - **Black** and greys: |a|, |b| below [`ACHROMATIC_LIMIT`] (rounding noise) count as 0, so
+//!   the hue is 0 and C = M = s = 0; J = 0 inverts to black.
+//! - **Negative luminance** (A < 0, far outside the spectral locus): J is extended as an odd
+//!   function of A/A_w, and C (with M and s) keeps the sign of t where t's denominator goes
+//!   negative, so such colours round-trip instead of collapsing to J = 0 or C = 0. Inside the
+//!   model's domain both are positive and the published equations are unchanged.
 
 use std::f64::consts::PI;
 
@@ -17,6 +22,10 @@ use super::{invert, mul, Mat3, Vec3};
 pub const MIN_ADAPTING_LUMINANCE: f64 = 1e-4;
 /// Smallest background ratio n = Y_b / Y_w used (Y_b = 0.01 on a white of 100).
 pub const MIN_BACKGROUND_RATIO: f64 = 1e-4;
+
+/// Opponent values below this are rounding noise of an achromatic colour (exactly 0 in
+/// arithmetic: R′a = G′a = B′a makes a = b = 0).
+pub const ACHROMATIC_LIMIT: f64 = 1e-12;
 
 /// CAT02 (CIE 159:2004 eq. 7.1).
 pub const M_CAT02: Mat3 = [
@@ -173,24 +182,30 @@ fn hue_quadrature(h: f64) -> f64 {
 pub fn forward(xyz: Vec3, white: Vec3, vc: &ViewingConditions) -> Appearance {
     let d = derived(white, vc);
     let adapted = post_adaptation(cone(mul(&M_CAT02, xyz), d.d_rgb), d.f_l);
-    let a = adapted[0] - 12.0 * adapted[1] / 11.0 + adapted[2] / 11.0;
-    let b = (adapted[0] + adapted[1] - 2.0 * adapted[2]) / 9.0;
+    let noise = |v: f64| if v.abs() < ACHROMATIC_LIMIT { 0.0 } else { v };
+    let a = noise(adapted[0] - 12.0 * adapted[1] / 11.0 + adapted[2] / 11.0);
+    let b = noise((adapted[0] + adapted[1] - 2.0 * adapted[2]) / 9.0);
     let h = super::hue_degrees(b, a);
-    let big_a = achromatic(adapted, d.n_bb);
-    // A can dip below 0 for colours far outside the spectral locus: J takes A's ratio clamped at 0.
-    let ratio = (big_a / d.a_w).max(0.0);
-    let j = 100.0 * ratio.powf(d.c * d.z);
-    let q = (4.0 / d.c) * (j / 100.0).sqrt() * (d.a_w + 4.0) * d.f_l.powf(0.25);
+    let ratio = achromatic(adapted, d.n_bb) / d.a_w;
+    let j = (100.0 * ratio.abs().powf(d.c * d.z)).copysign(ratio);
+    let root_j = (j.abs() / 100.0).sqrt();
+    let q = (4.0 / d.c) * root_j * (d.a_w + 4.0) * d.f_l.powf(0.25);
     let e_t = eccentricity(h);
     let denominator = adapted[0] + adapted[1] + 21.0 / 20.0 * adapted[2];
-    let t = if denominator.abs() > 0.0 {
-        (50000.0 / 13.0 * d.n_c * d.n_bb * e_t * a.hypot(b) / denominator).max(0.0)
+    // The denominator goes negative only far outside the spectral locus; t keeps its sign there
+    // (and C, M, s with it) so the inverse recovers the colour.
+    let t = if denominator != 0.0 {
+        50000.0 / 13.0 * d.n_c * d.n_bb * e_t * a.hypot(b) / denominator
     } else {
         0.0
     };
-    let c = t.powf(0.9) * (j / 100.0).sqrt() * (1.64 - 0.29f64.powf(d.n)).powf(0.73);
+    let c = (t.abs().powf(0.9) * root_j * (1.64 - 0.29f64.powf(d.n)).powf(0.73)).copysign(t);
     let m = c * d.f_l.powf(0.25);
-    let s = if q > 0.0 { 100.0 * (m / q).sqrt() } else { 0.0 };
+    let s = if q > 0.0 {
+        (100.0 * (m.abs() / q).sqrt()).copysign(m)
+    } else {
+        0.0
+    };
     Appearance {
         j,
         c,
@@ -205,15 +220,16 @@ pub fn forward(xyz: Vec3, white: Vec3, vc: &ViewingConditions) -> Appearance {
 /// J, C, h → XYZ on the white's scale (CIE 159:2004 §8).
 pub fn jch_to_xyz(jch: Vec3, white: Vec3, vc: &ViewingConditions) -> Vec3 {
     let [j, c, h] = jch;
-    if j <= 0.0 {
+    if j == 0.0 {
         return [0.0; 3];
     }
     let d = derived(white, vc);
-    let t = (c / ((j / 100.0).sqrt() * (1.64 - 0.29f64.powf(d.n)).powf(0.73)))
-        .max(0.0)
-        .powf(1.0 / 0.9);
+    let root_j = (j.abs() / 100.0).sqrt();
+    let t = (c.abs() / (root_j * (1.64 - 0.29f64.powf(d.n)).powf(0.73)))
+        .powf(1.0 / 0.9)
+        .copysign(c);
     let e_t = eccentricity(h);
-    let big_a = d.a_w * (j / 100.0).powf(1.0 / (d.c * d.z));
+    let big_a = (d.a_w * (j.abs() / 100.0).powf(1.0 / (d.c * d.z))).copysign(j);
     let p2 = big_a / d.n_bb + 0.305;
     let p3 = 21.0 / 20.0;
     let (sin, cos) = h.to_radians().sin_cos();

@@ -2,5 +2,6 @@
 //! records into a command buffer it is given, and states the access it needs of its inputs and
 //! outputs; the frame ([`crate::frame`]) places the barriers between passes.
 
+pub mod color_convert;
 pub mod forward;
 pub mod tonemap;

@@ -27,10 +27,13 @@ use crate::vk::Device;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum DisplayEncoding {
-    /// The compute shader applies IEC 61966-2-1 and writes R8G8B8A8_UNORM.
+    /// The compute shader applies IEC 61966-2-1 and writes R8G8B8A8_UNORM (or any storage
+    /// format it is given, for analysis).
     Shader,
     /// The fragment shader writes linear values; an R8G8B8A8_SRGB attachment encodes them.
     Hardware,
+    /// The compute shader writes display-linear values, no encoding (analysis, `avance tonemap`).
+    Linear,
 }
 
 impl DisplayEncoding {
@@ -38,12 +41,13 @@ impl DisplayEncoding {
         match self {
             DisplayEncoding::Shader => vk::Format::R8G8B8A8_UNORM,
             DisplayEncoding::Hardware => vk::Format::R8G8B8A8_SRGB,
+            DisplayEncoding::Linear => vk::Format::R32G32B32A32_SFLOAT,
         }
     }
 
     pub fn display_usage(self) -> vk::ImageUsageFlags {
         match self {
-            DisplayEncoding::Shader => vk::ImageUsageFlags::STORAGE,
+            DisplayEncoding::Shader | DisplayEncoding::Linear => vk::ImageUsageFlags::STORAGE,
             DisplayEncoding::Hardware => vk::ImageUsageFlags::COLOR_ATTACHMENT,
         }
     }
@@ -72,7 +76,7 @@ pub struct TonemapPass {
 
 fn bindings(encoding: DisplayEncoding) -> Vec<Binding> {
     match encoding {
-        DisplayEncoding::Shader => vec![
+        DisplayEncoding::Shader | DisplayEncoding::Linear => vec![
             (
                 binding::TONEMAP_BINDING_HDR,
                 vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
@@ -104,7 +108,7 @@ impl TonemapPass {
         let bindings = bindings(encoding);
         let set_layout = descriptor::set_layout(device, "tonemap", &bindings)?;
         let stage = match encoding {
-            DisplayEncoding::Shader => vk::ShaderStageFlags::COMPUTE,
+            DisplayEncoding::Shader | DisplayEncoding::Linear => vk::ShaderStageFlags::COMPUTE,
             DisplayEncoding::Hardware => vk::ShaderStageFlags::FRAGMENT,
         };
         let push = [vk::PushConstantRange::default()
@@ -112,7 +116,7 @@ impl TonemapPass {
             .size(std::mem::size_of::<TonemapConstants>() as u32)];
         let layout = pipeline::layout(device, "tonemap", &[set_layout], &push)?;
         let pipeline = match encoding {
-            DisplayEncoding::Shader => {
+            DisplayEncoding::Shader | DisplayEncoding::Linear => {
                 let module = shader::module(device, &shaders::TONEMAP_COMP)?;
                 let pipeline = pipeline::compute(device, cache, "tonemap", layout, module);
                 // SAFETY: the module is not needed once the pipeline exists (or failed).
@@ -183,7 +187,7 @@ impl TonemapPass {
             vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
             hdr_info,
         );
-        if self.encoding == DisplayEncoding::Shader {
+        if self.encoding != DisplayEncoding::Hardware {
             let display_info = vk::DescriptorImageInfo {
                 sampler: vk::Sampler::null(),
                 image_view: display.view,
@@ -214,14 +218,14 @@ impl TonemapPass {
             op: settings.operator.gpu_code(),
             encode: match self.encoding {
                 DisplayEncoding::Shader => ENCODE_SRGB,
-                DisplayEncoding::Hardware => ENCODE_LINEAR,
+                DisplayEncoding::Hardware | DisplayEncoding::Linear => ENCODE_LINEAR,
             },
             white: settings.white,
         };
         let bytes = as_bytes(std::slice::from_ref(&constants));
         let raw = &device.raw;
         match self.encoding {
-            DisplayEncoding::Shader => {
+            DisplayEncoding::Shader | DisplayEncoding::Linear => {
                 let groups_x = display.extent.width.div_ceil(WORKGROUP);
                 let groups_y = display.extent.height.div_ceil(WORKGROUP);
                 // SAFETY: `cmd` is recording; the set is bound to live images in the layouts
@@ -308,14 +312,14 @@ impl TonemapPass {
 
     pub fn input_access(&self) -> Access {
         match self.encoding {
-            DisplayEncoding::Shader => Access::ComputeSampledRead,
+            DisplayEncoding::Shader | DisplayEncoding::Linear => Access::ComputeSampledRead,
             DisplayEncoding::Hardware => Access::FragmentSampledRead,
         }
     }
 
     pub fn output_access(&self) -> Access {
         match self.encoding {
-            DisplayEncoding::Shader => Access::ComputeStorageWrite,
+            DisplayEncoding::Shader | DisplayEncoding::Linear => Access::ComputeStorageWrite,
             DisplayEncoding::Hardware => Access::ColorAttachmentWrite,
         }
     }
@@ -332,4 +336,81 @@ impl TonemapPass {
                 .destroy_descriptor_set_layout(self.set_layout, None);
         }
     }
+}
+
+/// Runs the compute form of the pass once over `values` and reads the results back: display-
+/// linear, or sRGB-encoded with `encode_srgb`. For `avance tonemap --gpu` and the colour report.
+pub fn tonemap_values(
+    context: &crate::vk::Context,
+    settings: &TonemapSettings,
+    encode_srgb: bool,
+    values: &[[f32; 3]],
+) -> Result<Vec<[f32; 3]>> {
+    use crate::vk::commands::{Commands, Uploader};
+    use crate::vk::image::ImageDesc;
+    use crate::vk::sync::{image_barrier, Contents};
+    /// Rows of the value grid: values.len() is folded into a WIDTH-wide image.
+    const WIDTH: u32 = 256;
+    let device = &context.device;
+    let height = (values.len() as u32).div_ceil(WIDTH).max(1);
+    let mut texels = vec![[0f32; 4]; (WIDTH * height) as usize];
+    for (texel, v) in texels.iter_mut().zip(values) {
+        *texel = [v[0], v[1], v[2], 1.0];
+    }
+    let extent = vk::Extent2D {
+        width: WIDTH,
+        height,
+    };
+    let format = vk::Format::R32G32B32A32_SFLOAT;
+    let mut uploader = Uploader::new(device)?;
+    let input_desc = ImageDesc {
+        name: "tonemap_values.input",
+        format,
+        extent,
+        usage: vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
+        mip_levels: 1,
+    };
+    let input = uploader.image(&input_desc, as_bytes(&texels), Access::ComputeSampledRead);
+    uploader.finish()?;
+    let input = input?;
+    let output_desc = ImageDesc {
+        name: "tonemap_values.output",
+        format,
+        extent,
+        usage: vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC,
+        mip_levels: 1,
+    };
+    let mut output = Image::new(device, &output_desc)?;
+    let encoding = if encode_srgb {
+        DisplayEncoding::Shader
+    } else {
+        DisplayEncoding::Linear
+    };
+    let pass = TonemapPass::new(device, &context.pipeline_cache, encoding)?;
+    pass.bind(device, &input, &output);
+    let commands = Commands::new(device, "tonemap_values")?;
+    let result = (|| {
+        commands.begin(device)?;
+        image_barrier(
+            device,
+            commands.cmd,
+            &mut output,
+            Access::ComputeStorageWrite,
+            Contents::Discard,
+            "new image → tonemap writes",
+        );
+        pass.record(device, commands.cmd, &output, settings);
+        commands.submit_and_wait(device)?;
+        crate::vk::readback::read_image(device, &mut output)
+    })();
+    commands.destroy(device);
+    pass.destroy(device);
+    output.destroy(device);
+    input.destroy(device);
+    let bytes = result?;
+    Ok(bytes
+        .chunks_exact(16)
+        .take(values.len())
+        .map(|t| [0, 1, 2].map(|c| f32::from_le_bytes(t[c * 4..c * 4 + 4].try_into().unwrap())))
+        .collect())
 }
