@@ -86,7 +86,7 @@ vec3 cam02_forward_jch(vec3 xyz, Cam02Viewing v) {
     float root_j = sqrt(abs(j) / 100.0);
     float denominator = adapted.x + adapted.y + 21.0 / 20.0 * adapted.z;
     float t = denominator != 0.0
-        ? 50000.0 / 13.0 * d.n_c * d.n_bb * cam02_eccentricity(h) * length(vec2(a, b)) / denominator
+        ? 50000.0 / 13.0 * d.n_c * d.n_bb * cam02_eccentricity(h) * hypot2(a, b) / denominator
         : 0.0;
     // Signed outside the spectral locus, as in cam02.rs.
     float chroma = copy_sign(pow(abs(t), 0.9) * root_j * pow(1.64 - pow(0.29, d.n), 0.73), t);

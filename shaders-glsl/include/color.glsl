@@ -33,6 +33,16 @@ const mat3 XYZ_TO_SRGB_ROWS = mat3(vec3(3.2409699419045226, -1.537383177570094, 
 const float CIE_EPSILON = 216.0 / 24389.0;
 const float CIE_KAPPA = 24389.0 / 27.0;
 
+// sqrt(a² + b²) without overflow of the squares (GLSL's length() squares directly).
+float hypot2(float a, float b) {
+    float m = max(abs(a), abs(b));
+    if (m == 0.0) {
+        return 0.0;
+    }
+    vec2 r = vec2(a, b) / m;
+    return m * sqrt(dot(r, r));
+}
+
 float copy_sign(float magnitude, float sign_of) {
     return sign_of < 0.0 ? -magnitude : magnitude;
 }
@@ -82,7 +92,8 @@ vec3 xyy_to_xyz(vec3 xyy) {
     if (xyy.y == 0.0) {
         return vec3(0.0);
     }
-    return vec3(xyy.x * xyy.z / xyy.y, xyy.z, (1.0 - xyy.x - xyy.y) * xyy.z / xyy.y);
+    float k = xyy.z / xyy.y; // Y/y first: x·Y alone can overflow f32
+    return vec3(xyy.x * k, xyy.z, (1.0 - xyy.x - xyy.y) * k);
 }
 
 float lab_f(float t) {
@@ -155,7 +166,7 @@ float hue_degrees(float b, float a) {
 }
 
 vec3 to_lch(vec3 lab) {
-    return vec3(lab.x, length(lab.yz), hue_degrees(lab.z, lab.y));
+    return vec3(lab.x, hypot2(lab.y, lab.z), hue_degrees(lab.z, lab.y));
 }
 
 vec3 from_lch(vec3 lch) {

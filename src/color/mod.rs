@@ -155,7 +155,9 @@ pub fn xyy_to_xyz(xyy: Vec3) -> Vec3 {
     if y == 0.0 {
         return [0.0; 3];
     }
-    [x * big_y / y, big_y, (1.0 - x - y) * big_y / y]
+    // Y/y first: x·Y would overflow for large values before the division brings them back.
+    let k = big_y / y;
+    [x * k, big_y, (1.0 - x - y) * k]
 }
 
 /// CIE constants (CIE 15:2004, exact rationals): ε = (6/29)³ and κ = (29/3)³.
