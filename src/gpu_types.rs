@@ -16,6 +16,10 @@ pub mod binding {
     pub const COLOR_SET: u32 = 0;
     pub const COLOR_BINDING_INPUT: u32 = 0;
     pub const COLOR_BINDING_OUTPUT: u32 = 1;
+    pub const COLORIZE_SET: u32 = 0;
+    pub const COLORIZE_BINDING_GREY: u32 = 0;
+    pub const COLORIZE_BINDING_COLOR: u32 = 1;
+    pub const COLORIZE_BINDING_LUMINANCE: u32 = 2;
 }
 
 pub const TOON_OFF: i32 = 0;
@@ -94,6 +98,16 @@ pub struct ColorConvertConstants {
     pub from_space: u32,
     pub to_space: u32,
     pub count: u32,
+}
+
+/// Push constants of `colorize.comp.glsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ColorizeConstants {
+    pub base_hue: f32,
+    pub bands: u32,
+    pub method: u32,
+    pub pad0: u32,
 }
 
 /// One vertex of the forward pass's vertex buffer (locations 0–3 of `forward.vert.glsl`).

@@ -49,3 +49,4 @@ pub mod shaders {
     }
     include!(concat!(env!("OUT_DIR"), "/shaders.rs"));
 }
+pub mod plot;

@@ -1,5 +1,7 @@
 //! `avance`: the command line. Thin: parse, call the library, print; anyhow only here.
 
+mod cli;
+
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -41,6 +43,32 @@ enum Command {
     Info,
     /// Render N frames and report per-pass GPU ms (median, p95) and CPU record+submit µs.
     Bench(BenchArgs),
+    /// Colour-space tools.
+    Color {
+        #[command(subcommand)]
+        command: ColorCommand,
+    },
+    /// Tone curves of scalars or triples read from stdin, or a plot of every curve.
+    Tonemap(cli::color::TonemapArgs),
+    /// The course's face colouring of a grey image, as a compute pass, with its Y-spread table.
+    Colorize(cli::color::ColorizeArgs),
+    /// Measured tables, written as markdown.
+    Report {
+        #[command(subcommand)]
+        command: ReportCommand,
+    },
+}
+
+#[derive(Subcommand)]
+enum ColorCommand {
+    /// Convert triples read from stdin (one a line) from one space to another.
+    Convert(cli::color::ConvertArgs),
+}
+
+#[derive(Subcommand)]
+enum ReportCommand {
+    /// GPU-vs-CPU error and throughput of the colour conversions, pow 2.2 vs sRGB, colorize.
+    Color(cli::report::ReportArgs),
 }
 
 #[derive(Args, Clone)]
@@ -112,6 +140,26 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Info => info(&desc),
         Command::Render(args) => with_context(&desc, |context| render(context, &args)),
         Command::Bench(args) => with_context(&desc, |context| bench(context, &args)),
+        Command::Color {
+            command: ColorCommand::Convert(args),
+        } => match args.wants_gpu() {
+            true => with_context(&desc, |context| {
+                cli::color::convert_command(&args, Some(context))
+            }),
+            false => cli::color::convert_command(&args, None),
+        },
+        Command::Tonemap(args) => match args.wants_gpu() {
+            true => with_context(&desc, |context| {
+                cli::color::tonemap_command(&args, Some(context))
+            }),
+            false => cli::color::tonemap_command(&args, None),
+        },
+        Command::Colorize(args) => with_context(&desc, |context| {
+            cli::color::colorize_command(&args, context)
+        }),
+        Command::Report {
+            command: ReportCommand::Color(args),
+        } => with_context(&desc, |context| cli::report::color_report(&args, context)),
     }
 }
 

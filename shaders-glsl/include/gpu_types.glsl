@@ -81,4 +81,12 @@ struct ColorConvertConstants {
     uint count;             // number of vec4 values
 };
 
+// Push constants of colorize.comp.glsl.
+struct ColorizeConstants {
+    float base_hue;         // degrees: the background's hue
+    uint bands;             // grey bands of the face
+    uint method;            // COLORIZE_METHOD_*
+    uint pad0;
+};
+
 #endif

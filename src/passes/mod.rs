@@ -3,5 +3,6 @@
 //! outputs; the frame ([`crate::frame`]) places the barriers between passes.
 
 pub mod color_convert;
+pub mod colorize;
 pub mod forward;
 pub mod tonemap;

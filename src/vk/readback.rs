@@ -20,7 +20,7 @@ pub fn texel_bytes(format: vk::Format) -> Option<u64> {
         | vk::Format::B8G8R8A8_SRGB => Some(4),
         vk::Format::R16G16B16A16_SFLOAT => Some(8),
         vk::Format::R32G32B32A32_SFLOAT => Some(16),
-        vk::Format::D32_SFLOAT => Some(4),
+        vk::Format::D32_SFLOAT | vk::Format::R32_SFLOAT => Some(4),
         _ => None,
     }
 }

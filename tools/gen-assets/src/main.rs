@@ -1,4 +1,4 @@
-//! Writes `assets/default.glb`: a ground plane, a sphere, a box, a torus, an sRGB-textured box,
+//! Writes `assets/default.glb` and `assets/face-grey.png`. The scene: a ground plane, a sphere, a box, a torus, an sRGB-textured box,
 //! an emissive orb far above 1.0 in HDR, a directional sun (KHR_lights_punctual) and a camera.
 //! Run with `cargo xtask assets`; the output is byte-for-byte reproducible.
 
@@ -245,11 +245,52 @@ fn facing(direction: Vec3) -> Quat {
     Quat::from_mat4(&view.inverse())
 }
 
+/// A 128×128 grey "photocopy" of a face for `avance colorize`: white paper, a shaded head lit
+/// from the upper left, darker hair, eyes and mouth. Grey levels below 0.9 are face.
+fn face_grey_png() -> Vec<u8> {
+    const SIZE: u32 = 128;
+    let image = image::GrayImage::from_fn(SIZE, SIZE, |x, y| {
+        let p = glam::Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
+        let head = (p - glam::Vec2::new(64.0, 68.0)) / glam::Vec2::new(40.0, 50.0);
+        let r2 = head.length_squared();
+        if r2 > 1.0 {
+            return image::Luma([255]);
+        }
+        // A sphere's normal under the head's outline, lit from the upper left.
+        let normal = Vec3::new(head.x, -head.y, (1.0 - r2).max(0.0).sqrt());
+        let light = Vec3::new(-0.5, 0.6, 0.62).normalize();
+        let mut grey = 0.12 + 0.7 * normal.dot(light).max(0.0);
+        let feature = |c: glam::Vec2, r: glam::Vec2| ((p - c) / r).length_squared() < 1.0;
+        if head.y < -0.55 {
+            grey *= 0.45; // hair
+        }
+        let eyes = [glam::Vec2::new(50.0, 60.0), glam::Vec2::new(78.0, 60.0)];
+        if eyes.iter().any(|&c| feature(c, glam::Vec2::new(6.0, 4.0))) {
+            grey = 0.08;
+        }
+        if feature(glam::Vec2::new(64.0, 92.0), glam::Vec2::new(14.0, 4.0)) {
+            grey = 0.2; // mouth
+        }
+        image::Luma([(grey.clamp(0.0, 0.88) * 255.0).round() as u8])
+    });
+    let mut png = Vec::new();
+    image
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .expect("PNG encoding to memory");
+    png
+}
+
 fn main() {
     let out = std::env::args()
         .nth(1)
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from("assets/default.glb"));
+    let face = out.with_file_name("face-grey.png");
+    std::fs::write(&face, face_grey_png()).unwrap_or_else(|e| panic!("{}: {e}", face.display()));
+    println!(
+        "wrote {} (grey test image for `avance colorize`)",
+        face.display()
+    );
     let mut b = Builder::default();
     // Materials (linear factors). The sphere wears the course's toon colour (1, 0.5, 0.5).
     let materials = vec![

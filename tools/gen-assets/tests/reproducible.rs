@@ -1,18 +1,22 @@
-//! The committed default scene is exactly what the generator writes: the asset is reproducible.
+//! The committed assets are exactly what the generator writes: they are reproducible.
 
 #[test]
-fn the_committed_default_scene_matches_the_generator() {
-    let out = std::env::temp_dir().join(format!("avance-default-{}.glb", std::process::id()));
+fn the_committed_assets_match_the_generator() {
+    let dir = std::env::temp_dir().join(format!("avance-assets-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("default.glb");
     let status = std::process::Command::new(env!("CARGO_BIN_EXE_gen-assets"))
         .arg(&out)
         .status()
         .unwrap();
     assert!(status.success());
-    let committed =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/default.glb");
-    let fresh = std::fs::read(&out).unwrap();
-    assert!(
-        fresh == std::fs::read(&committed).unwrap(),
-        "assets/default.glb is stale: run `cargo xtask assets`"
-    );
+    let assets = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets");
+    for name in ["default.glb", "face-grey.png"] {
+        let fresh = std::fs::read(dir.join(name)).unwrap();
+        let committed = std::fs::read(assets.join(name)).unwrap();
+        assert!(
+            fresh == committed,
+            "assets/{name} is stale: run `cargo xtask assets`"
+        );
+    }
 }

@@ -22,6 +22,10 @@ const PACKAGES: &[(&str, &str)] = &[
         "glslang archives that Debian's shaderc does not bundle",
     ),
     ("spirv-tools", "SPIRV-Tools archives shaderc links against"),
+    (
+        "fonts-dejavu-core",
+        "the font of the plots (avance tonemap --plot)",
+    ),
 ];
 
 fn main() -> ExitCode {

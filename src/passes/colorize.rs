@@ -1,0 +1,275 @@
+//! Colorize pass (`colorize.comp.glsl`): the course's face colouring of a grey image, one
+//! bisection per pixel. Used standalone by `avance colorize` and the colour report.
+
+use ash::vk;
+
+use crate::color::colorize::Method;
+use crate::error::Result;
+use crate::gpu_scene::sampler;
+use crate::gpu_types::{binding, ColorizeConstants};
+use crate::scene::{SamplerDesc, Wrap};
+use crate::shaders;
+use crate::vk::buffer::as_bytes;
+use crate::vk::commands::{Commands, Uploader};
+use crate::vk::descriptor::{self, Binding};
+use crate::vk::image::{Image, ImageDesc};
+use crate::vk::pipeline;
+use crate::vk::readback::read_image;
+use crate::vk::shader;
+use crate::vk::sync::{image_barrier, Access, Contents};
+use crate::vk::timing::GpuTimer;
+use crate::vk::Context;
+
+/// Workgroup edge (local_size_x = local_size_y = 8).
+const WORKGROUP: u32 = 8;
+
+pub struct ColorizeOutput {
+    /// sRGB-encoded colour.
+    pub image: image::RgbaImage,
+    /// Luminance Y of each pixel's linear colour, before 8-bit quantisation.
+    pub luminance: Vec<f32>,
+    pub gpu_ms: Option<f64>,
+}
+
+pub struct ColorizePass {
+    set_layout: vk::DescriptorSetLayout,
+    layout: vk::PipelineLayout,
+    pipeline: vk::Pipeline,
+    /// Nearest: the shader reads texels with texelFetch.
+    sampler: vk::Sampler,
+}
+
+fn bindings() -> [Binding; 3] {
+    let compute = vk::ShaderStageFlags::COMPUTE;
+    [
+        (
+            binding::COLORIZE_BINDING_GREY,
+            vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+            compute,
+        ),
+        (
+            binding::COLORIZE_BINDING_COLOR,
+            vk::DescriptorType::STORAGE_IMAGE,
+            compute,
+        ),
+        (
+            binding::COLORIZE_BINDING_LUMINANCE,
+            vk::DescriptorType::STORAGE_IMAGE,
+            compute,
+        ),
+    ]
+}
+
+impl ColorizePass {
+    pub fn new(context: &Context) -> Result<ColorizePass> {
+        let device = &context.device;
+        let set_layout = descriptor::set_layout(device, "colorize", &bindings())?;
+        let push = [vk::PushConstantRange::default()
+            .stage_flags(vk::ShaderStageFlags::COMPUTE)
+            .size(std::mem::size_of::<ColorizeConstants>() as u32)];
+        let layout = pipeline::layout(device, "colorize", &[set_layout], &push)?;
+        let module = shader::module(device, &shaders::COLORIZE_COMP)?;
+        let pipeline =
+            pipeline::compute(device, &context.pipeline_cache, "colorize", layout, module);
+        // SAFETY: the module is not needed once the pipeline exists (or failed).
+        unsafe { device.raw.destroy_shader_module(module, None) };
+        let nearest = SamplerDesc {
+            mag_linear: false,
+            min_linear: false,
+            mipmap_linear: None,
+            wrap_u: Wrap::ClampToEdge,
+            wrap_v: Wrap::ClampToEdge,
+        };
+        Ok(ColorizePass {
+            set_layout,
+            layout,
+            pipeline: pipeline?,
+            sampler: sampler(device, &nearest)?,
+        })
+    }
+
+    pub fn run(
+        &self,
+        context: &Context,
+        grey: &image::GrayImage,
+        base_hue: f64,
+        bands: u32,
+        method: Method,
+    ) -> Result<ColorizeOutput> {
+        let device = &context.device;
+        let extent = vk::Extent2D {
+            width: grey.width(),
+            height: grey.height(),
+        };
+        let rgba: Vec<u8> = grey.as_raw().iter().flat_map(|&g| [g, g, g, 255]).collect();
+        let mut uploader = Uploader::new(device)?;
+        let input_desc = ImageDesc {
+            name: "colorize.grey",
+            format: vk::Format::R8G8B8A8_UNORM,
+            extent,
+            usage: vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
+            mip_levels: 1,
+        };
+        let input = uploader.image(&input_desc, &rgba, Access::ComputeSampledRead);
+        uploader.finish()?;
+        let input = input?;
+        let storage = vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC;
+        let mut color = Image::new(
+            device,
+            &ImageDesc {
+                name: "colorize.color",
+                format: vk::Format::R8G8B8A8_UNORM,
+                extent,
+                usage: storage,
+                mip_levels: 1,
+            },
+        )?;
+        let mut luminance = Image::new(
+            device,
+            &ImageDesc {
+                name: "colorize.luminance",
+                format: vk::Format::R32_SFLOAT,
+                extent,
+                usage: storage,
+                mip_levels: 1,
+            },
+        )?;
+        let pool = descriptor::pool(device, "colorize", 1, &bindings())?;
+        let set = descriptor::allocate(device, pool, self.set_layout, "colorize")?;
+        let image_info = |view, layout, sampler| vk::DescriptorImageInfo {
+            sampler,
+            image_view: view,
+            image_layout: layout,
+        };
+        descriptor::write_image(
+            device,
+            set,
+            binding::COLORIZE_BINDING_GREY,
+            vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+            image_info(
+                input.view,
+                vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+                self.sampler,
+            ),
+        );
+        descriptor::write_image(
+            device,
+            set,
+            binding::COLORIZE_BINDING_COLOR,
+            vk::DescriptorType::STORAGE_IMAGE,
+            image_info(color.view, vk::ImageLayout::GENERAL, vk::Sampler::null()),
+        );
+        descriptor::write_image(
+            device,
+            set,
+            binding::COLORIZE_BINDING_LUMINANCE,
+            vk::DescriptorType::STORAGE_IMAGE,
+            image_info(
+                luminance.view,
+                vk::ImageLayout::GENERAL,
+                vk::Sampler::null(),
+            ),
+        );
+        let mut timer = GpuTimer::new(device, "colorize.timestamps", 1)?;
+        let commands = Commands::new(device, "colorize")?;
+        let constants = ColorizeConstants {
+            base_hue: base_hue as f32,
+            bands,
+            method: method.gpu_code(),
+            pad0: 0,
+        };
+        let result = (|| -> Result<ColorizeOutput> {
+            commands.begin(device)?;
+            let cmd = commands.cmd;
+            if let Some(t) = &mut timer {
+                t.reset(device, cmd);
+            }
+            image_barrier(
+                device,
+                cmd,
+                &mut color,
+                Access::ComputeStorageWrite,
+                Contents::Discard,
+                "new image → colorize writes",
+            );
+            image_barrier(
+                device,
+                cmd,
+                &mut luminance,
+                Access::ComputeStorageWrite,
+                Contents::Discard,
+                "new image → colorize writes",
+            );
+            let scope = timer.as_mut().map(|t| t.begin(device, cmd, "colorize"));
+            // SAFETY: `cmd` is recording; the set's images are in the layouts written above.
+            unsafe {
+                device
+                    .raw
+                    .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline);
+                device.raw.cmd_bind_descriptor_sets(
+                    cmd,
+                    vk::PipelineBindPoint::COMPUTE,
+                    self.layout,
+                    binding::COLORIZE_SET,
+                    &[set],
+                    &[],
+                );
+                device.raw.cmd_push_constants(
+                    cmd,
+                    self.layout,
+                    vk::ShaderStageFlags::COMPUTE,
+                    0,
+                    as_bytes(std::slice::from_ref(&constants)),
+                );
+                device.raw.cmd_dispatch(
+                    cmd,
+                    extent.width.div_ceil(WORKGROUP),
+                    extent.height.div_ceil(WORKGROUP),
+                    1,
+                );
+            }
+            if let (Some(t), Some(scope)) = (&timer, scope) {
+                t.end(device, cmd, scope);
+            }
+            commands.submit_and_wait(device)?;
+            let gpu_ms = match &timer {
+                Some(t) => t.results(device)?.first().and_then(|p| p.gpu_ms),
+                None => None,
+            };
+            let pixels = read_image(device, &mut color)?;
+            let y = read_image(device, &mut luminance)?;
+            Ok(ColorizeOutput {
+                image: image::RgbaImage::from_raw(extent.width, extent.height, pixels)
+                    .expect("readback size"),
+                luminance: y
+                    .chunks_exact(4)
+                    .map(|b| f32::from_le_bytes(b.try_into().unwrap()))
+                    .collect(),
+                gpu_ms,
+            })
+        })();
+        commands.destroy(device);
+        if let Some(t) = timer {
+            t.destroy(device);
+        }
+        // SAFETY: the submission finished (or never started).
+        unsafe { device.raw.destroy_descriptor_pool(pool, None) };
+        luminance.destroy(device);
+        color.destroy(device);
+        input.destroy(device);
+        result
+    }
+
+    pub fn destroy(self, context: &Context) {
+        let device = &context.device;
+        // SAFETY: `run` waits for its submission; nothing else uses these.
+        unsafe {
+            device.raw.destroy_sampler(self.sampler, None);
+            device.raw.destroy_pipeline(self.pipeline, None);
+            device.raw.destroy_pipeline_layout(self.layout, None);
+            device
+                .raw
+                .destroy_descriptor_set_layout(self.set_layout, None);
+        }
+    }
+}
