@@ -1,7 +1,9 @@
 //! The frame, pass by pass, in the order the GPU runs it:
 //!
-//! 1. **forward** — scene → `hdr` (RGBA16F) with reversed-Z `depth` (D32).
-//! 2. **tonemap** — `hdr` → `display` (RGBA8): exposure, tone curve, sRGB encoding.
+//! 1. **shadow** — scene → `shadow_map` (D32) from the key directional light, when it casts.
+//! 2. **forward** — scene → `hdr` (RGBA16F) with reversed-Z `depth` (D32), sampling the shadow
+//!    map; with `analysis`, also world positions and normal + visibility (RGBA32F each).
+//! 3. **tonemap** — `hdr` → `display` (RGBA8): exposure, tone curve, sRGB encoding.
 //!
 //! Frames in flight: each [`Slot`] has its own command buffer, fence, timestamp pool and uniform
 //! buffer, so the CPU records frame N+1 while the GPU runs frame N. The render targets are shared
@@ -16,11 +18,20 @@ use glam::Vec3;
 use crate::color::tonemap::Operator;
 use crate::error::{Error, Result};
 use crate::gpu_scene::GpuScene;
-use crate::gpu_types::{FrameUniforms, TOON_COURSE, TOON_OFF};
+use crate::gpu_types::{
+    FrameUniforms, DEBUG_VIEW_NONE, DEBUG_VIEW_SHADOW_MASK, SHADOW_FILTER_NONE,
+    SHADOW_FILTER_PCF3X3, SHADOW_FILTER_PCF5X5, SHADOW_FILTER_POISSON16, TOON_COURSE, TOON_OFF,
+};
 pub use crate::passes::forward::BACKGROUND_RADIANCE;
-use crate::passes::forward::{ForwardPass, DEPTH_FORMAT, HDR_FORMAT};
+use crate::passes::forward::{
+    ForwardOptions, ForwardPass, ForwardTargets, ANALYSIS_FORMAT, DEPTH_FORMAT, HDR_FORMAT,
+};
+pub use crate::passes::shadow::DepthBias;
+use crate::passes::shadow::ShadowPass;
 use crate::passes::tonemap::{DisplayEncoding, TonemapPass, TonemapSettings};
 use crate::scene::camera::{self, View};
+use crate::scene::shadow::{fit_directional, ShadowFrustum};
+use crate::scene::LightKind;
 use crate::scene::Scene;
 use crate::vk::commands::Commands;
 use crate::vk::image::{Image, ImageDesc};
@@ -69,6 +80,96 @@ impl Toon {
     }
 }
 
+/// Shadow filters (`--pcf`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+pub enum ShadowFilter {
+    #[value(name = "none")]
+    #[serde(rename = "none")]
+    None,
+    #[value(name = "3x3")]
+    #[serde(rename = "3x3")]
+    Pcf3x3,
+    #[value(name = "5x5")]
+    #[serde(rename = "5x5")]
+    Pcf5x5,
+    #[value(name = "poisson16")]
+    #[serde(rename = "poisson16")]
+    Poisson16,
+}
+
+impl ShadowFilter {
+    pub const ALL: [ShadowFilter; 4] = [
+        ShadowFilter::None,
+        ShadowFilter::Pcf3x3,
+        ShadowFilter::Pcf5x5,
+        ShadowFilter::Poisson16,
+    ];
+
+    fn gpu_code(self) -> u32 {
+        match self {
+            ShadowFilter::None => SHADOW_FILTER_NONE,
+            ShadowFilter::Pcf3x3 => SHADOW_FILTER_PCF3X3,
+            ShadowFilter::Pcf5x5 => SHADOW_FILTER_PCF5X5,
+            ShadowFilter::Poisson16 => SHADOW_FILTER_POISSON16,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ShadowFilter::None => "none",
+            ShadowFilter::Pcf3x3 => "3x3",
+            ShadowFilter::Pcf5x5 => "5x5",
+            ShadowFilter::Poisson16 => "poisson16",
+        }
+    }
+}
+
+/// The key light's shadow map. Defaults come from `avance sweep shadows` (README).
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct ShadowSettings {
+    pub enabled: bool,
+    /// Shadow map edge, texels.
+    pub size: u32,
+    pub bias: DepthBias,
+    /// Normal offset in shadow-map texels (world size of one texel × this, along the normal).
+    pub normal_offset: f32,
+    pub filter: ShadowFilter,
+    /// Per-tap depth from the receiver plane's slope (Isidoro 2006).
+    pub receiver_plane: bool,
+}
+
+impl Default for ShadowSettings {
+    fn default() -> ShadowSettings {
+        ShadowSettings {
+            enabled: true,
+            size: DEFAULT_SHADOW_SIZE,
+            bias: DEFAULT_SHADOW_BIAS,
+            normal_offset: DEFAULT_NORMAL_OFFSET,
+            filter: ShadowFilter::Pcf3x3,
+            receiver_plane: false,
+        }
+    }
+}
+
+/// Chosen from the sweep of the default scene (README, "Shadows"): the lowest misclassified
+/// fraction at 2048² among the settings tried.
+pub const DEFAULT_SHADOW_SIZE: u32 = 2048;
+pub const DEFAULT_SHADOW_BIAS: DepthBias = DepthBias {
+    constant: 0.0,
+    slope: 1.5,
+};
+pub const DEFAULT_NORMAL_OFFSET: f32 = 1.0;
+
+/// What the frame shows instead of the shaded image (`--debug`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DebugView {
+    /// The light's depth map (written by the CLI from the shadow map itself).
+    ShadowMap,
+    /// The key light's visibility per pixel, 0 (shadowed) to 1 (lit).
+    ShadowMask,
+}
+
 #[derive(Clone, Copy, Debug, serde::Serialize)]
 pub struct Settings {
     pub width: u32,
@@ -78,6 +179,10 @@ pub struct Settings {
     pub exposure_ev: f32,
     pub encoding: DisplayEncoding,
     pub frames_in_flight: usize,
+    pub shadows: ShadowSettings,
+    pub debug: Option<DebugView>,
+    /// Forward also writes world positions and normal + visibility (shadow analysis).
+    pub analysis: bool,
 }
 
 impl Default for Settings {
@@ -90,6 +195,9 @@ impl Default for Settings {
             exposure_ev: 0.0,
             encoding: DisplayEncoding::Shader,
             frames_in_flight: 2,
+            shadows: ShadowSettings::default(),
+            debug: None,
+            analysis: false,
         }
     }
 }
@@ -99,10 +207,30 @@ pub struct Targets {
     pub hdr: Image,
     pub depth: Image,
     pub display: Image,
+    /// (world position, normal + visibility), only when the frame is analysed.
+    pub analysis: Option<(Image, Image)>,
+}
+
+fn analysis_target(device: &Device, name: &str, extent: vk::Extent2D) -> Result<Image> {
+    Image::new(
+        device,
+        &ImageDesc {
+            name,
+            format: ANALYSIS_FORMAT,
+            extent,
+            usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+            mip_levels: 1,
+        },
+    )
 }
 
 impl Targets {
-    fn new(device: &Device, extent: vk::Extent2D, encoding: DisplayEncoding) -> Result<Targets> {
+    fn new(
+        device: &Device,
+        extent: vk::Extent2D,
+        encoding: DisplayEncoding,
+        analysis: bool,
+    ) -> Result<Targets> {
         let transfer = vk::ImageUsageFlags::TRANSFER_SRC;
         let hdr = Image::new(
             device,
@@ -136,14 +264,26 @@ impl Targets {
                 mip_levels: 1,
             },
         )?;
+        let analysis = match analysis {
+            true => Some((
+                analysis_target(device, "world_position", extent)?,
+                analysis_target(device, "normal_visibility", extent)?,
+            )),
+            false => None,
+        };
         Ok(Targets {
             hdr,
             depth,
             display,
+            analysis,
         })
     }
 
     fn destroy(self, device: &Device) {
+        if let Some((position, normal_visibility)) = self.analysis {
+            normal_visibility.destroy(device);
+            position.destroy(device);
+        }
         self.display.destroy(device);
         self.depth.destroy(device);
         self.hdr.destroy(device);
@@ -170,6 +310,8 @@ pub struct Renderer {
     pub view: View,
     light_count: u32,
     gpu: GpuScene,
+    /// The shadow pass and its fitted frustum, when the key light casts.
+    shadow: Option<(ShadowPass, ShadowFrustum)>,
     forward: ForwardPass,
     tonemap: TonemapPass,
     pub targets: Targets,
@@ -192,14 +334,22 @@ impl Renderer {
             )));
         }
         let frames = settings.frames_in_flight.max(1);
+        let aspect = settings.width as f32 / settings.height as f32;
+        let view = camera::fit(scene.camera.as_ref(), &scene.bounds, aspect);
         let gpu = GpuScene::upload(device, scene)?;
-        let forward = ForwardPass::new(device, &context.pipeline_cache, scene, &gpu, frames)?;
+        let shadow = shadow_pass(context, scene, &view, &settings.shadows)?;
+        let options = ForwardOptions {
+            frames_in_flight: frames,
+            shadow_map: shadow.as_ref().map(|(pass, _)| &pass.map),
+            analysis: settings.analysis,
+        };
+        let forward = ForwardPass::new(device, &context.pipeline_cache, scene, &gpu, &options)?;
         let tonemap = TonemapPass::new(device, &context.pipeline_cache, settings.encoding)?;
         let extent = vk::Extent2D {
             width: settings.width,
             height: settings.height,
         };
-        let targets = Targets::new(device, extent, settings.encoding)?;
+        let targets = Targets::new(device, extent, settings.encoding, settings.analysis)?;
         tonemap.bind(device, &targets.hdr, &targets.display);
         let slots = (0..frames)
             .map(|i| {
@@ -214,12 +364,12 @@ impl Renderer {
                 })
             })
             .collect::<Result<Vec<_>>>()?;
-        let aspect = settings.width as f32 / settings.height as f32;
         Ok(Renderer {
             settings,
-            view: camera::fit(scene.camera.as_ref(), &scene.bounds, aspect),
+            view,
             light_count: gpu.light_count,
             gpu,
+            shadow,
             forward,
             tonemap,
             targets,
@@ -235,9 +385,63 @@ impl Renderer {
             ambient_radiance: AMBIENT_RADIANCE.extend(0.0).to_array(),
             light_count: self.light_count,
             toon_bands: self.settings.toon.gpu_code(),
-            pad0: 0,
-            pad1: 0,
+            shadows: u32::from(self.shadow.is_some()),
+            debug_view: match self.settings.debug {
+                Some(DebugView::ShadowMask) => DEBUG_VIEW_SHADOW_MASK,
+                _ => DEBUG_VIEW_NONE,
+            },
+            shadow_from_world: self
+                .shadow
+                .as_ref()
+                .map_or(glam::Mat4::IDENTITY, |(_, f)| f.shadow_from_world)
+                .to_cols_array_2d(),
+            shadow_texel: 1.0 / self.settings.shadows.size as f32,
+            shadow_normal_offset: self.shadow.as_ref().map_or(0.0, |(_, f)| {
+                f.texel_world * self.settings.shadows.normal_offset
+            }),
+            shadow_filter: self.settings.shadows.filter.gpu_code(),
+            shadow_receiver_plane: u32::from(self.settings.shadows.receiver_plane),
         }
+    }
+
+    /// The key light's fitted shadow frustum, when it casts.
+    pub fn shadow_frustum(&self) -> Option<&ShadowFrustum> {
+        self.shadow.as_ref().map(|(_, frustum)| frustum)
+    }
+
+    /// The shadow map's depth, row-major from the top. Call after [`Renderer::finish`].
+    pub fn read_shadow_map(&mut self, device: &Device) -> Result<Option<(u32, Vec<f32>)>> {
+        let Some((pass, _)) = &mut self.shadow else {
+            return Ok(None);
+        };
+        let bytes = read_image(device, &mut pass.map)?;
+        let depth = bytes
+            .chunks_exact(4)
+            .map(|b| f32::from_le_bytes(b.try_into().unwrap()))
+            .collect();
+        Ok(Some((pass.map.extent.width, depth)))
+    }
+
+    /// World positions (w = 1 where drawn) and normal + visibility, when created with `analysis`.
+    pub fn read_analysis(
+        &mut self,
+        device: &Device,
+    ) -> Result<Option<(Vec<[f32; 4]>, Vec<[f32; 4]>)>> {
+        let Some((position, normal_visibility)) = &mut self.targets.analysis else {
+            return Ok(None);
+        };
+        let texels = |bytes: Vec<u8>| -> Vec<[f32; 4]> {
+            bytes
+                .chunks_exact(16)
+                .map(|t| {
+                    [0, 1, 2, 3]
+                        .map(|c| f32::from_le_bytes(t[c * 4..c * 4 + 4].try_into().unwrap()))
+                })
+                .collect()
+        };
+        let p = texels(read_image(device, position)?);
+        let n = texels(read_image(device, normal_visibility)?);
+        Ok(Some((p, n)))
     }
 
     /// Records and submits the next frame. Returns the stats of the frame that last used this
@@ -260,6 +464,7 @@ impl Renderer {
             cmd,
             &mut slot.timer,
             &mut self.targets,
+            &mut self.shadow,
             &self.forward,
             &self.tonemap,
             &self.gpu,
@@ -332,6 +537,9 @@ impl Renderer {
             slot.commands.destroy(device);
         }
         self.targets.destroy(device);
+        if let Some((pass, _)) = self.shadow {
+            pass.destroy(device);
+        }
         self.tonemap.destroy(device);
         self.forward.destroy(device);
         self.gpu.destroy(device);
@@ -346,6 +554,7 @@ fn record_frame(
     cmd: vk::CommandBuffer,
     timer: &mut Option<GpuTimer>,
     targets: &mut Targets,
+    shadow: &mut Option<(ShadowPass, ShadowFrustum)>,
     forward: &ForwardPass,
     tonemap: &TonemapPass,
     gpu: &GpuScene,
@@ -360,7 +569,31 @@ fn record_frame(
         }
     };
 
-    // 1. forward
+    // 1. shadow
+    if let Some((pass, frustum)) = shadow {
+        image_barrier(
+            device,
+            cmd,
+            &mut pass.map,
+            Access::DepthAttachmentReadWrite,
+            Contents::Discard,
+            "previous frame's forward sampled the map → this frame's clear (WAR)",
+        );
+        let (clip, bias) = (frustum.light_clip_from_world, settings.shadows.bias);
+        timed("shadow", cmd, &mut || {
+            pass.record(device, cmd, gpu, clip, bias)
+        });
+        image_barrier(
+            device,
+            cmd,
+            &mut pass.map,
+            Access::FragmentSampledRead,
+            Contents::Keep,
+            "shadow depth writes → forward's comparison taps (RAW)",
+        );
+    }
+
+    // 2. forward
     image_barrier(
         device,
         cmd,
@@ -377,11 +610,28 @@ fn record_frame(
         Contents::Discard,
         "previous frame's depth tests → this frame's clear (WAW)",
     );
+    if let Some((position, normal_visibility)) = &mut targets.analysis {
+        for image in [position, normal_visibility] {
+            image_barrier(
+                device,
+                cmd,
+                image,
+                Access::ColorAttachmentWrite,
+                Contents::Discard,
+                "previous frame's readback → forward clears the analysis target (WAR)",
+            );
+        }
+    }
+    let forward_targets = ForwardTargets {
+        hdr: &targets.hdr,
+        depth: &targets.depth,
+        analysis: targets.analysis.as_ref().map(|(p, n)| (p, n)),
+    };
     timed("forward", cmd, &mut || {
-        forward.record(device, cmd, slot, gpu, &targets.hdr, &targets.depth)
+        forward.record(device, cmd, slot, gpu, &forward_targets)
     });
 
-    // 2. tonemap
+    // 3. tonemap
     image_barrier(
         device,
         cmd,
@@ -406,4 +656,34 @@ fn record_frame(
     timed("tonemap", cmd, &mut || {
         tonemap.record(device, cmd, &targets.display, &tonemap_settings)
     });
+}
+
+/// The shadow pass when shadows are on, the key light is directional and the camera sees
+/// something to receive shadows; None otherwise (and then nothing is allocated).
+fn shadow_pass(
+    context: &Context,
+    scene: &Scene,
+    view: &View,
+    settings: &ShadowSettings,
+) -> Result<Option<(ShadowPass, ShadowFrustum)>> {
+    let Some(key) = scene
+        .lights
+        .first()
+        .filter(|l| settings.enabled && l.kind == LightKind::Directional)
+    else {
+        return Ok(None);
+    };
+    let device = &context.device;
+    let limit = device.properties.limits.max_image_dimension2_d;
+    if settings.size == 0 || settings.size > limit {
+        return Err(Error::InvalidArgument(format!(
+            "--shadow-size {} is outside 1..={limit} (maxImageDimension2D)",
+            settings.size
+        )));
+    }
+    let Some(frustum) = fit_directional(view, &scene.bounds, key.direction, settings.size) else {
+        return Ok(None);
+    };
+    let pass = ShadowPass::new(device, &context.pipeline_cache, scene, settings.size)?;
+    Ok(Some((pass, frustum)))
 }

@@ -6,6 +6,7 @@ pub mod binding {
     pub const FORWARD_SET_FRAME: u32 = 0;
     pub const FORWARD_BINDING_FRAME_UNIFORMS: u32 = 0;
     pub const FORWARD_BINDING_LIGHTS: u32 = 1;
+    pub const FORWARD_BINDING_SHADOW_MAP: u32 = 2;
     pub const FORWARD_SET_MATERIAL: u32 = 1;
     pub const FORWARD_BINDING_BASE_COLOR: u32 = 0;
     pub const FORWARD_BINDING_EMISSIVE: u32 = 1;
@@ -24,6 +25,14 @@ pub mod binding {
 
 pub const TOON_OFF: i32 = 0;
 pub const TOON_COURSE: i32 = -1;
+
+pub const SHADOW_FILTER_NONE: u32 = 0;
+pub const SHADOW_FILTER_PCF3X3: u32 = 1;
+pub const SHADOW_FILTER_PCF5X5: u32 = 2;
+pub const SHADOW_FILTER_POISSON16: u32 = 3;
+
+pub const DEBUG_VIEW_NONE: u32 = 0;
+pub const DEBUG_VIEW_SHADOW_MASK: u32 = 1;
 
 pub const LIGHT_DIRECTIONAL: u32 = 0;
 pub const LIGHT_POINT: u32 = 1;
@@ -45,8 +54,20 @@ pub struct FrameUniforms {
     pub ambient_radiance: [f32; 4],
     pub light_count: u32,
     pub toon_bands: i32,
-    pub pad0: u32,
-    pub pad1: u32,
+    pub shadows: u32,
+    pub debug_view: u32,
+    pub shadow_from_world: [[f32; 4]; 4],
+    pub shadow_texel: f32,
+    pub shadow_normal_offset: f32,
+    pub shadow_filter: u32,
+    pub shadow_receiver_plane: u32,
+}
+
+/// Push constants of one shadow-pass draw.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ShadowDrawConstants {
+    pub light_clip_from_object: [[f32; 4]; 4],
 }
 
 /// std430 element of the light buffer.

@@ -9,7 +9,9 @@ use anyhow::Context as _;
 use clap::{Args, Parser, Subcommand};
 
 use avance::color::tonemap::Operator;
-use avance::frame::{FrameStats, Renderer, Settings, Toon};
+use avance::frame::{
+    DebugView, DepthBias, FrameStats, Renderer, Settings, ShadowFilter, ShadowSettings, Toon,
+};
 use avance::passes::tonemap::DisplayEncoding;
 use avance::report::{self, BenchReport, DeviceReport, RenderReport};
 use avance::scene::Scene;
@@ -91,6 +93,64 @@ struct SceneArgs {
     /// Where the sRGB encoding happens: in the shader (UNORM target) or in hardware (_SRGB target).
     #[arg(long, value_enum, default_value_t = DisplayEncoding::Shader)]
     encoding: DisplayEncoding,
+    #[command(flatten)]
+    shadows: ShadowArgs,
+}
+
+#[derive(Args, Clone)]
+struct ShadowArgs {
+    /// Shadow map of the key directional light.
+    #[arg(long, value_parser = ["on", "off"], default_value = "on")]
+    shadows: String,
+    /// Shadow map edge in texels.
+    #[arg(long, default_value_t = avance::frame::DEFAULT_SHADOW_SIZE)]
+    shadow_size: u32,
+    /// Depth bias CONSTANT,SLOPE (vkCmdSetDepthBias units).
+    #[arg(long, value_parser = parse_bias, default_value_t = BiasArg(avance::frame::DEFAULT_SHADOW_BIAS))]
+    shadow_bias: BiasArg,
+    /// Normal offset, in shadow-map texels.
+    #[arg(long, default_value_t = avance::frame::DEFAULT_NORMAL_OFFSET)]
+    shadow_normal_offset: f32,
+    /// Shadow filter.
+    #[arg(long, value_enum, default_value_t = ShadowFilter::Pcf3x3)]
+    pcf: ShadowFilter,
+    /// Receiver-plane depth bias: each filter tap compares at the receiver plane's depth.
+    #[arg(long)]
+    receiver_plane: bool,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct BiasArg(DepthBias);
+
+impl std::fmt::Display for BiasArg {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(f, "{},{}", self.0.constant, self.0.slope)
+    }
+}
+
+fn parse_bias(text: &str) -> Result<BiasArg, String> {
+    let parts: Vec<&str> = text.split(',').collect();
+    let number = |p: &str| p.trim().parse::<f32>().ok().filter(|v| v.is_finite());
+    match parts.as_slice() {
+        [c, s] => match (number(c), number(s)) {
+            (Some(constant), Some(slope)) => Ok(BiasArg(DepthBias { constant, slope })),
+            _ => Err(format!("'{text}' is not CONSTANT,SLOPE")),
+        },
+        _ => Err(format!("'{text}' is not CONSTANT,SLOPE")),
+    }
+}
+
+impl ShadowArgs {
+    fn settings(&self) -> ShadowSettings {
+        ShadowSettings {
+            enabled: self.shadows == "on",
+            size: self.shadow_size,
+            bias: self.shadow_bias.0,
+            normal_offset: self.shadow_normal_offset,
+            filter: self.pcf,
+            receiver_plane: self.receiver_plane,
+        }
+    }
 }
 
 #[derive(Args)]
@@ -105,6 +165,9 @@ struct RenderArgs {
     /// Write a JSON report (device, settings, passes, cpu_record_us, validation).
     #[arg(long)]
     json: Option<PathBuf>,
+    /// Write the light's depth map or the per-pixel shadow mask instead of the final image.
+    #[arg(long, value_enum)]
+    debug: Option<DebugView>,
 }
 
 #[derive(Args)]
@@ -194,6 +257,7 @@ fn settings_of(args: &SceneArgs) -> Settings {
         tonemap: args.tonemap,
         exposure_ev: args.exposure,
         encoding: args.encoding,
+        shadows: args.shadows.settings(),
         ..Settings::default()
     }
 }
@@ -208,6 +272,12 @@ fn render(context: &Context, args: &RenderArgs) -> anyhow::Result<()> {
     let device = &context.device;
     let mut settings = settings_of(&args.scene);
     settings.frames_in_flight = 1;
+    settings.debug = args.debug;
+    if args.debug == Some(DebugView::ShadowMask) {
+        // The mask is a visibility in [0, 1]: no exposure, no curve (sRGB-encoded in the PNG).
+        settings.tonemap = Operator::None;
+        settings.exposure_ev = 0.0;
+    }
     let mut renderer = Renderer::new(context, &scene, settings)?;
     let result = (|| -> anyhow::Result<FrameStats> {
         renderer.render(device)?;
@@ -215,11 +285,20 @@ fn render(context: &Context, args: &RenderArgs) -> anyhow::Result<()> {
             .finish(device)?
             .pop()
             .context("the frame produced no stats")?;
-        let image = renderer.read_display(device)?;
         create_parent(&args.out)?;
-        image
-            .save(&args.out)
-            .with_context(|| format!("writing {}", args.out.display()))?;
+        if args.debug == Some(DebugView::ShadowMap) {
+            let (size, depth) = renderer.read_shadow_map(device)?.context(
+                "--debug shadow-map: no light casts a shadow (is --shadows off, or is the key light not directional?)",
+            )?;
+            shadow_map_image(size, &depth)
+                .save(&args.out)
+                .with_context(|| format!("writing {}", args.out.display()))?;
+        } else {
+            let image = renderer.read_display(device)?;
+            image
+                .save(&args.out)
+                .with_context(|| format!("writing {}", args.out.display()))?;
+        }
         if let Some(exr) = &args.exr {
             let hdr: Vec<f32> = renderer.read_hdr(device)?.into_iter().flatten().collect();
             let image = image::Rgba32FImage::from_raw(settings.width, settings.height, hdr)
@@ -389,6 +468,27 @@ fn info(desc: &ContextDesc) -> anyhow::Result<()> {
         );
         Ok(())
     })
+}
+
+/// The shadow map as grey: the depths that hold geometry stretched over 0–254 (the far-plane
+/// clear value 1.0 stays white), so the depth steps the lesson is about are visible.
+fn shadow_map_image(size: u32, depth: &[f32]) -> image::GrayImage {
+    let drawn = depth.iter().copied().filter(|&d| d < 1.0);
+    let (lo, hi) = drawn.fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), d| {
+        (lo.min(d), hi.max(d))
+    });
+    let span = (hi - lo).max(f32::MIN_POSITIVE);
+    let pixels = depth
+        .iter()
+        .map(|&d| {
+            if d >= 1.0 {
+                255
+            } else {
+                (((d - lo) / span) * 254.0).round() as u8
+            }
+        })
+        .collect();
+    image::GrayImage::from_raw(size, size, pixels).expect("size × size depths")
 }
 
 fn print_table(stats: &FrameStats) {

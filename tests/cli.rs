@@ -95,7 +95,7 @@ fn render_writes_png_exr_and_the_json_report() {
         .iter()
         .map(|p| p["name"].as_str().unwrap())
         .collect();
-    assert_eq!(passes, ["forward", "tonemap"]);
+    assert_eq!(passes, ["shadow", "forward", "tonemap"]);
     assert!(report["passes"][0]["gpu_ms"].as_f64().unwrap() > 0.0);
     assert!(report["cpu_record_us"].as_f64().unwrap() > 0.0);
     assert_eq!(

@@ -4,7 +4,10 @@
 mod common;
 
 use avance::field_offsets;
-use avance::gpu_types::{binding, DrawConstants, FrameUniforms, GpuLight, TonemapConstants};
+use avance::gpu_types::{
+    binding, ColorConvertConstants, ColorizeConstants, DrawConstants, FrameUniforms, GpuLight,
+    ShadowDrawConstants, TonemapConstants,
+};
 use avance::shaders;
 use avance::vk::shader::{module, reflect, words, Reflection};
 
@@ -73,8 +76,13 @@ fn rust_structs_match_the_glsl_layouts() {
             ambient_radiance,
             light_count,
             toon_bands,
-            pad0,
-            pad1
+            shadows,
+            debug_view,
+            shadow_from_world,
+            shadow_texel,
+            shadow_normal_offset,
+            shadow_filter,
+            shadow_receiver_plane
         }),
     );
     assert_layout(
@@ -107,6 +115,13 @@ fn rust_structs_match_the_glsl_layouts() {
         }),
     );
     assert_layout(
+        &reflection(&shaders::SHADOW_VERT),
+        "ShadowDrawConstants",
+        field_offsets!(ShadowDrawConstants {
+            light_clip_from_object
+        }),
+    );
+    assert_layout(
         &reflection(&shaders::TONEMAP_COMP),
         "TonemapConstants",
         field_offsets!(TonemapConstants {
@@ -114,6 +129,28 @@ fn rust_structs_match_the_glsl_layouts() {
             op,
             encode,
             white
+        }),
+    );
+    assert_layout(
+        &reflection(&shaders::COLOR_CONVERT_COMP),
+        "ColorConvertConstants",
+        field_offsets!(ColorConvertConstants {
+            white,
+            viewing,
+            n_c,
+            from_space,
+            to_space,
+            count
+        }),
+    );
+    assert_layout(
+        &reflection(&shaders::COLORIZE_COMP),
+        "ColorizeConstants",
+        field_offsets!(ColorizeConstants {
+            base_hue,
+            bands,
+            method,
+            pad0
         }),
     );
     // The GPU strides: std430 arrays of GpuLight and the push-constant block sizes.
@@ -168,6 +205,21 @@ fn rust_binding_numbers_match_the_glsl() {
             binding::FORWARD_BINDING_FRAME_UNIFORMS
         ))
     );
+    assert_eq!(
+        fragment.binding("shadow_map"),
+        Some((
+            binding::FORWARD_SET_FRAME,
+            binding::FORWARD_BINDING_SHADOW_MAP
+        ))
+    );
+    let analysis = reflection(&shaders::FORWARD_ANALYSIS_FRAG);
+    assert_eq!(
+        analysis.binding("shadow_map"),
+        Some((
+            binding::FORWARD_SET_FRAME,
+            binding::FORWARD_BINDING_SHADOW_MAP
+        ))
+    );
     let compute = reflection(&shaders::TONEMAP_COMP);
     assert_eq!(
         compute.binding("hdr_image"),
@@ -176,6 +228,28 @@ fn rust_binding_numbers_match_the_glsl() {
     assert_eq!(
         compute.binding("display_image"),
         Some((binding::TONEMAP_SET, binding::TONEMAP_BINDING_DISPLAY))
+    );
+    let convert = reflection(&shaders::COLOR_CONVERT_COMP);
+    assert_eq!(
+        convert.binding("InputBlock"),
+        Some((binding::COLOR_SET, binding::COLOR_BINDING_INPUT))
+    );
+    assert_eq!(
+        convert.binding("OutputBlock"),
+        Some((binding::COLOR_SET, binding::COLOR_BINDING_OUTPUT))
+    );
+    let colorize = reflection(&shaders::COLORIZE_COMP);
+    assert_eq!(
+        colorize.binding("grey_image"),
+        Some((binding::COLORIZE_SET, binding::COLORIZE_BINDING_GREY))
+    );
+    assert_eq!(
+        colorize.binding("color_image"),
+        Some((binding::COLORIZE_SET, binding::COLORIZE_BINDING_COLOR))
+    );
+    assert_eq!(
+        colorize.binding("luminance_image"),
+        Some((binding::COLORIZE_SET, binding::COLORIZE_BINDING_LUMINANCE))
     );
     let fragment_tonemap = reflection(&shaders::TONEMAP_FRAG);
     assert_eq!(

@@ -8,7 +8,7 @@ use std::collections::BTreeSet;
 use glam::Vec3;
 
 use avance::color::tonemap::Operator;
-use avance::frame::{Renderer, Settings, Toon, BACKGROUND_RADIANCE};
+use avance::frame::{Renderer, Settings, ShadowSettings, Toon, BACKGROUND_RADIANCE};
 use avance::passes::tonemap::DisplayEncoding;
 use avance::scene::camera::View;
 use avance::scene::gltf::load;
@@ -43,6 +43,10 @@ impl Frame {
 }
 
 fn render(toon: Toon, encoding: DisplayEncoding) -> Frame {
+    render_with(toon, encoding, true)
+}
+
+fn render_with(toon: Toon, encoding: DisplayEncoding, shadows: bool) -> Frame {
     let context = common::context();
     let scene = load(&common::default_scene()).unwrap();
     let settings = Settings {
@@ -53,15 +57,24 @@ fn render(toon: Toon, encoding: DisplayEncoding) -> Frame {
         exposure_ev: 1.0,
         encoding,
         frames_in_flight: 1,
+        shadows: ShadowSettings {
+            enabled: shadows,
+            ..ShadowSettings::default()
+        },
+        ..Settings::default()
     };
     let device = &context.device;
     let mut renderer = Renderer::new(&context, &scene, settings).unwrap();
     renderer.render(device).unwrap();
     let stats = renderer.finish(device).unwrap();
     let names: Vec<&str> = stats[0].passes.iter().map(|p| p.name.as_str()).collect();
+    let expected: &[&str] = if shadows {
+        &["shadow", "forward", "tonemap"]
+    } else {
+        &["forward", "tonemap"]
+    };
     assert_eq!(
-        names,
-        ["forward", "tonemap"],
+        names, expected,
         "the timing table lists exactly the passes that ran"
     );
     let hdr = renderer.read_hdr(device).unwrap();
@@ -232,4 +245,21 @@ fn shader_and_hardware_srgb_encodings_agree_within_one_code() {
         }
     }
     assert!(worst <= 1, "the two sRGB encodings differ by {worst} codes");
+}
+
+#[test]
+fn shadows_off_records_no_shadow_pass_and_shadows_darken_the_ground() {
+    // render_with asserts the timing table: no "shadow" entry when shadows are off.
+    let without = render_with(Toon::Off, DisplayEncoding::Shader, false);
+    let with = render_with(Toon::Off, DisplayEncoding::Shader, true);
+    let darker = without
+        .hdr
+        .iter()
+        .zip(&with.hdr)
+        .filter(|(a, b)| common::luminance(**b) < 0.5 * common::luminance(**a))
+        .count();
+    assert!(
+        darker > (SIZE * SIZE / 50) as usize,
+        "only {darker} pixels are in shadow"
+    );
 }

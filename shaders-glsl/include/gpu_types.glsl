@@ -8,6 +8,16 @@
 #define TOON_OFF 0
 #define TOON_COURSE -1
 
+// FrameUniforms.shadow_filter
+#define SHADOW_FILTER_NONE 0u
+#define SHADOW_FILTER_PCF3X3 1u
+#define SHADOW_FILTER_PCF5X5 2u
+#define SHADOW_FILTER_POISSON16 3u
+
+// FrameUniforms.debug_view
+#define DEBUG_VIEW_NONE 0u
+#define DEBUG_VIEW_SHADOW_MASK 1u
+
 // GpuLight.kind, as in KHR_lights_punctual.
 #define LIGHT_DIRECTIONAL 0u
 #define LIGHT_POINT 1u
@@ -25,8 +35,13 @@ struct FrameUniforms {
     vec4 ambient_radiance;  // rgb: constant ambient term × base colour; w unused
     uint light_count;
     int toon_bands;
-    uint pad0;
-    uint pad1;
+    uint shadows;           // 1: lights[0] (directional) casts through the shadow map
+    uint debug_view;        // DEBUG_VIEW_*
+    mat4 shadow_from_world; // world → (u, v, depth) of the shadow map, all in [0, 1]
+    float shadow_texel;     // 1 / shadow map size (uv units)
+    float shadow_normal_offset; // world units the lookup moves along the normal
+    uint shadow_filter;     // SHADOW_FILTER_*
+    uint shadow_receiver_plane; // 1: per-tap depth from the receiver plane's slope
 };
 
 // One punctual light (std430 storage buffer). lights[0] is the key light that toon shading uses.
@@ -52,6 +67,11 @@ struct DrawConstants {
     float roughness;
     float normal_scale;
     uint flags;
+};
+
+// Push constants of the shadow pass.
+struct ShadowDrawConstants {
+    mat4 light_clip_from_object;
 };
 
 // Tonemap operators and output encodings (TonemapConstants.op / .encode).

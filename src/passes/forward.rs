@@ -4,7 +4,7 @@
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 
-use crate::error::Result;
+use crate::error::{Result, VkResultExt};
 use crate::gpu_scene::{sampler, GpuScene};
 use crate::gpu_types::{
     binding, DrawConstants, FrameUniforms, Vertex, DRAW_ALPHA_MASK, DRAW_DOUBLE_SIDED,
@@ -22,6 +22,8 @@ use crate::vk::sync::Access;
 use crate::vk::Device;
 
 pub const HDR_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
+/// Analysis outputs (world position; normal + shadow visibility): full f32 for exact positions.
+pub const ANALYSIS_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 /// Radiance where nothing is drawn: a dim blue, linear. Tests check background pixels hold it.
 pub const BACKGROUND_RADIANCE: [f32; 4] = [0.02, 0.03, 0.05, 1.0];
@@ -38,11 +40,31 @@ struct DrawRecord {
     vertex_offset: i32,
 }
 
-/// 1×1 textures that stand in for absent material textures: white colour, flat normal.
+/// 1×1 textures that stand in for absent material textures: white colour, flat normal; and a
+/// 1×1 depth image bound in place of the shadow map when no light casts (never sampled then:
+/// `FrameUniforms::shadows` is 0).
 struct Fallbacks {
     white: Image,
     flat_normal: Image,
+    shadow: Option<Image>,
     sampler: vk::Sampler,
+}
+
+/// What the pass is created for.
+pub struct ForwardOptions<'a> {
+    pub frames_in_flight: usize,
+    /// The key light's shadow map, when it casts.
+    pub shadow_map: Option<&'a Image>,
+    /// Also write world positions and normal + visibility (`forward_analysis.frag.glsl`).
+    pub analysis: bool,
+}
+
+/// The images one recording draws into; `analysis` = (world position, normal + visibility),
+/// present exactly when the pass was created with `analysis`.
+pub struct ForwardTargets<'a> {
+    pub hdr: &'a Image,
+    pub depth: &'a Image,
+    pub analysis: Option<(&'a Image, &'a Image)>,
 }
 
 pub struct ForwardPass {
@@ -59,9 +81,11 @@ pub struct ForwardPass {
     frame_sets: Vec<vk::DescriptorSet>,
     draws: Vec<DrawRecord>,
     fallbacks: Fallbacks,
+    /// Depth comparison (LESS_OR_EQUAL: lit where the receiver is not behind the occluder).
+    shadow_sampler: vk::Sampler,
 }
 
-fn frame_bindings() -> [Binding; 2] {
+fn frame_bindings() -> [Binding; 3] {
     let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
     [
         (
@@ -72,6 +96,11 @@ fn frame_bindings() -> [Binding; 2] {
         (
             binding::FORWARD_BINDING_LIGHTS,
             vk::DescriptorType::STORAGE_BUFFER,
+            vk::ShaderStageFlags::FRAGMENT,
+        ),
+        (
+            binding::FORWARD_BINDING_SHADOW_MAP,
+            vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
             vk::ShaderStageFlags::FRAGMENT,
         ),
     ]
@@ -125,8 +154,9 @@ impl ForwardPass {
         cache: &PipelineCache,
         scene: &Scene,
         gpu: &GpuScene,
-        frames_in_flight: usize,
+        options: &ForwardOptions,
     ) -> Result<ForwardPass> {
+        let frames_in_flight = options.frames_in_flight;
         let frame_set_layout = descriptor::set_layout(device, "forward.frame", &frame_bindings())?;
         let material_set_layout =
             descriptor::set_layout(device, "forward.material", &material_bindings())?;
@@ -139,7 +169,8 @@ impl ForwardPass {
             &[frame_set_layout, material_set_layout],
             &push,
         )?;
-        let (culled, double_sided) = create_pipelines(device, cache, layout, scene)?;
+        let (culled, double_sided) =
+            create_pipelines(device, cache, layout, scene, options.analysis)?;
 
         let material_count = scene.materials.len() as u32;
         let mut pool_bindings: Vec<Binding> = Vec::new();
@@ -155,9 +186,26 @@ impl ForwardPass {
             material_count + frames_in_flight as u32,
             &pool_bindings,
         )?;
-        let (frame_uniforms, frame_sets) =
-            frame_resources(device, pool, frame_set_layout, gpu, frames_in_flight)?;
-        let fallbacks = Fallbacks::new(device)?;
+        let fallbacks = Fallbacks::new(device, options.shadow_map.is_none())?;
+        let shadow_sampler = shadow_sampler(device)?;
+        let shadow_view = options
+            .shadow_map
+            .or(fallbacks.shadow.as_ref())
+            .map(|i| i.view)
+            .expect("a shadow map or its fallback");
+        let shadow_info = vk::DescriptorImageInfo {
+            sampler: shadow_sampler,
+            image_view: shadow_view,
+            image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+        };
+        let (frame_uniforms, frame_sets) = frame_resources(
+            device,
+            pool,
+            frame_set_layout,
+            gpu,
+            shadow_info,
+            frames_in_flight,
+        )?;
         let material_sets = (0..scene.materials.len())
             .map(|m| material_set(device, pool, material_set_layout, scene, gpu, &fallbacks, m))
             .collect::<Result<Vec<_>>>()?;
@@ -183,6 +231,7 @@ impl ForwardPass {
             frame_sets,
             draws,
             fallbacks,
+            shadow_sampler,
         })
     }
 
@@ -191,27 +240,33 @@ impl ForwardPass {
         self.frame_uniforms[slot].write(0, as_bytes(std::slice::from_ref(uniforms)));
     }
 
-    /// Records the pass. `hdr` must be in ColorAttachmentWrite and `depth` in
-    /// DepthAttachmentReadWrite (the frame's barriers).
+    /// Records the pass. Colour targets must be in ColorAttachmentWrite, `depth` in
+    /// DepthAttachmentReadWrite and the shadow map in FragmentSampledRead (the frame's barriers).
     pub fn record(
         &self,
         device: &Device,
         cmd: vk::CommandBuffer,
         slot: usize,
         gpu: &GpuScene,
-        hdr: &Image,
-        depth: &Image,
+        targets: &ForwardTargets,
     ) {
-        let color = [vk::RenderingAttachmentInfo::default()
-            .image_view(hdr.view)
-            .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-            .load_op(vk::AttachmentLoadOp::CLEAR)
-            .store_op(vk::AttachmentStoreOp::STORE)
-            .clear_value(vk::ClearValue {
-                color: vk::ClearColorValue {
-                    float32: BACKGROUND_RADIANCE,
-                },
-            })];
+        let (hdr, depth) = (targets.hdr, targets.depth);
+        let attachment = |image: &Image, clear: [f32; 4]| {
+            vk::RenderingAttachmentInfo::default()
+                .image_view(image.view)
+                .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                .load_op(vk::AttachmentLoadOp::CLEAR)
+                .store_op(vk::AttachmentStoreOp::STORE)
+                .clear_value(vk::ClearValue {
+                    color: vk::ClearColorValue { float32: clear },
+                })
+        };
+        let mut color = vec![attachment(hdr, BACKGROUND_RADIANCE)];
+        if let Some((position, normal_visibility)) = targets.analysis {
+            // w = 0 marks "nothing drawn" in both analysis targets.
+            color.push(attachment(position, [0.0; 4]));
+            color.push(attachment(normal_visibility, [0.0; 4]));
+        }
         // Nothing reads depth after this pass yet: DONT_CARE lets tilers skip the store.
         let depth_attachment = vk::RenderingAttachmentInfo::default()
             .image_view(depth.view)
@@ -295,6 +350,8 @@ impl ForwardPass {
 
     pub fn destroy(self, device: &Device) {
         self.fallbacks.destroy(device);
+        // SAFETY: the device is idle.
+        unsafe { device.raw.destroy_sampler(self.shadow_sampler, None) };
         for buffer in self.frame_uniforms {
             buffer.destroy(device);
         }
@@ -321,6 +378,7 @@ fn create_pipelines(
     cache: &PipelineCache,
     layout: vk::PipelineLayout,
     scene: &Scene,
+    analysis: bool,
 ) -> Result<(Option<vk::Pipeline>, Option<vk::Pipeline>)> {
     let uses_double_sided = scene
         .draws
@@ -331,7 +389,17 @@ fn create_pipelines(
         .iter()
         .any(|d| !scene.materials[d.material].double_sided);
     let vertex = shader::module(device, &shaders::FORWARD_VERT)?;
-    let fragment = shader::module(device, &shaders::FORWARD_FRAG)?;
+    let fragment_spirv = if analysis {
+        &shaders::FORWARD_ANALYSIS_FRAG
+    } else {
+        &shaders::FORWARD_FRAG
+    };
+    let fragment = shader::module(device, fragment_spirv)?;
+    let color_formats: &[vk::Format] = if analysis {
+        &[HDR_FORMAT, ANALYSIS_FORMAT, ANALYSIS_FORMAT]
+    } else {
+        &[HDR_FORMAT]
+    };
     let bindings = [vk::VertexInputBindingDescription {
         binding: 0,
         stride: std::mem::size_of::<Vertex>() as u32,
@@ -346,12 +414,14 @@ fn create_pipelines(
                 name,
                 layout,
                 vertex,
-                fragment,
+                fragment: Some(fragment),
                 vertex_bindings: &bindings,
                 vertex_attributes: &attributes,
                 cull_mode,
-                color_formats: &[HDR_FORMAT],
+                color_formats,
                 depth_format: Some(DEPTH_FORMAT),
+                depth_compare: pipeline::REVERSED_Z_COMPARE,
+                depth_bias: false,
             },
         )
     };
@@ -375,6 +445,7 @@ fn frame_resources(
     pool: vk::DescriptorPool,
     layout: vk::DescriptorSetLayout,
     gpu: &GpuScene,
+    shadow: vk::DescriptorImageInfo,
     frames_in_flight: usize,
 ) -> Result<(Vec<Buffer>, Vec<vk::DescriptorSet>)> {
     let mut buffers = Vec::new();
@@ -403,6 +474,13 @@ fn frame_resources(
             binding::FORWARD_BINDING_LIGHTS,
             vk::DescriptorType::STORAGE_BUFFER,
             gpu.light_buffer.raw,
+        );
+        descriptor::write_image(
+            device,
+            set,
+            binding::FORWARD_BINDING_SHADOW_MAP,
+            vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+            shadow,
         );
         buffers.push(buffer);
         sets.push(set);
@@ -490,8 +568,26 @@ fn material_set(
     Ok(set)
 }
 
+/// The depth-comparison sampler of the shadow map: nearest taps (the filters are explicit in the
+/// shader, so every tap is one texel's test), clamped.
+fn shadow_sampler(device: &Device) -> Result<vk::Sampler> {
+    let info = vk::SamplerCreateInfo::default()
+        .mag_filter(vk::Filter::NEAREST)
+        .min_filter(vk::Filter::NEAREST)
+        .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+        .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+        .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+        .compare_enable(true)
+        .compare_op(vk::CompareOp::LESS_OR_EQUAL)
+        .max_lod(0.0);
+    // SAFETY: valid create info on a live device.
+    let sampler = unsafe { device.raw.create_sampler(&info, None) }.call("vkCreateSampler")?;
+    device.set_name(sampler, "shadow_sampler");
+    Ok(sampler)
+}
+
 impl Fallbacks {
-    fn new(device: &Device) -> Result<Fallbacks> {
+    fn new(device: &Device, shadow: bool) -> Result<Fallbacks> {
         let mut uploader = Uploader::new(device)?;
         let one = vk::Extent2D {
             width: 1,
@@ -521,6 +617,20 @@ impl Fallbacks {
             &[128, 128, 255, 255],
             Access::FragmentSampledRead,
         )?;
+        let shadow = match shadow {
+            true => Some(uploader.image(
+                &ImageDesc {
+                    name: "fallback_shadow_map",
+                    format: vk::Format::D32_SFLOAT,
+                    extent: one,
+                    usage,
+                    mip_levels: 1,
+                },
+                &1.0f32.to_le_bytes(),
+                Access::FragmentSampledRead,
+            )?),
+            false => None,
+        };
         uploader.finish()?;
         let sampler = sampler(
             device,
@@ -535,6 +645,7 @@ impl Fallbacks {
         Ok(Fallbacks {
             white,
             flat_normal,
+            shadow,
             sampler,
         })
     }
@@ -544,5 +655,8 @@ impl Fallbacks {
         unsafe { device.raw.destroy_sampler(self.sampler, None) };
         self.white.destroy(device);
         self.flat_normal.destroy(device);
+        if let Some(shadow) = self.shadow {
+            shadow.destroy(device);
+        }
     }
 }

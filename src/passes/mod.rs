@@ -5,4 +5,5 @@
 pub mod color_convert;
 pub mod colorize;
 pub mod forward;
+pub mod shadow;
 pub mod tonemap;

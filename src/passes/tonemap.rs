@@ -133,12 +133,14 @@ impl TonemapPass {
                         name: "tonemap",
                         layout,
                         vertex,
-                        fragment,
+                        fragment: Some(fragment),
                         vertex_bindings: &[],
                         vertex_attributes: &[],
                         cull_mode: vk::CullModeFlags::NONE,
                         color_formats: &[encoding.display_format()],
                         depth_format: None,
+                        depth_compare: vk::CompareOp::ALWAYS,
+                        depth_bias: false,
                     },
                 );
                 // SAFETY: as above.

@@ -3,6 +3,7 @@
 
 pub mod camera;
 pub mod gltf;
+pub mod shadow;
 
 use std::path::PathBuf;
 

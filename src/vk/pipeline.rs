@@ -14,13 +14,18 @@ pub struct GraphicsDesc<'a> {
     pub name: &'a str,
     pub layout: vk::PipelineLayout,
     pub vertex: vk::ShaderModule,
-    pub fragment: vk::ShaderModule,
+    /// `None` for depth-only passes (shadow maps).
+    pub fragment: Option<vk::ShaderModule>,
     pub vertex_bindings: &'a [vk::VertexInputBindingDescription],
     pub vertex_attributes: &'a [vk::VertexInputAttributeDescription],
     pub cull_mode: vk::CullModeFlags,
     pub color_formats: &'a [vk::Format],
     /// Depth attachment format; `None` for passes without depth.
     pub depth_format: Option<vk::Format>,
+    /// [`REVERSED_Z_COMPARE`] for camera passes; LESS for the shadow map's standard depth.
+    pub depth_compare: vk::CompareOp,
+    /// Depth bias enabled, its values set per frame with `vkCmdSetDepthBias`.
+    pub depth_bias: bool,
 }
 
 /// Reversed-Z: near maps to depth 1, far to 0, so nearer fragments have *greater* depth.
@@ -33,16 +38,18 @@ pub fn graphics(
     cache: &PipelineCache,
     desc: &GraphicsDesc,
 ) -> Result<vk::Pipeline> {
-    let stages = [
-        vk::PipelineShaderStageCreateInfo::default()
-            .stage(vk::ShaderStageFlags::VERTEX)
-            .module(desc.vertex)
-            .name(c"main"),
-        vk::PipelineShaderStageCreateInfo::default()
-            .stage(vk::ShaderStageFlags::FRAGMENT)
-            .module(desc.fragment)
-            .name(c"main"),
-    ];
+    let mut stages = vec![vk::PipelineShaderStageCreateInfo::default()
+        .stage(vk::ShaderStageFlags::VERTEX)
+        .module(desc.vertex)
+        .name(c"main")];
+    if let Some(fragment) = desc.fragment {
+        stages.push(
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::FRAGMENT)
+                .module(fragment)
+                .name(c"main"),
+        );
+    }
     let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
         .vertex_binding_descriptions(desc.vertex_bindings)
         .vertex_attribute_descriptions(desc.vertex_attributes);
@@ -56,13 +63,14 @@ pub fn graphics(
         .polygon_mode(vk::PolygonMode::FILL)
         .cull_mode(desc.cull_mode)
         .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+        .depth_bias_enable(desc.depth_bias)
         .line_width(1.0);
     let multisample = vk::PipelineMultisampleStateCreateInfo::default()
         .rasterization_samples(vk::SampleCountFlags::TYPE_1);
     let depth = vk::PipelineDepthStencilStateCreateInfo::default()
         .depth_test_enable(desc.depth_format.is_some())
         .depth_write_enable(desc.depth_format.is_some())
-        .depth_compare_op(REVERSED_Z_COMPARE);
+        .depth_compare_op(desc.depth_compare);
     let attachments: Vec<vk::PipelineColorBlendAttachmentState> = desc
         .color_formats
         .iter()
@@ -72,7 +80,10 @@ pub fn graphics(
         })
         .collect();
     let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&attachments);
-    let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+    let mut dynamic_states = vec![vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+    if desc.depth_bias {
+        dynamic_states.push(vk::DynamicState::DEPTH_BIAS);
+    }
     let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
     // Dynamic rendering: attachment formats instead of a render pass.
     let mut rendering = vk::PipelineRenderingCreateInfo::default()

@@ -1,0 +1,242 @@
+// Forward shading, shared by forward.frag.glsl and forward_analysis.frag.glsl: Lambert +
+// normalised Blinn-Phong for every punctual light, or toon shading of the key light, the key
+// light's shadow map, and emission.
+#ifndef FORWARD_SHADING_GLSL
+#define FORWARD_SHADING_GLSL
+
+#include "include/forward_interface.glsl"
+
+layout(set = FORWARD_SET_MATERIAL, binding = FORWARD_BINDING_BASE_COLOR) uniform sampler2D base_color_texture;
+layout(set = FORWARD_SET_MATERIAL, binding = FORWARD_BINDING_EMISSIVE) uniform sampler2D emissive_texture;
+layout(set = FORWARD_SET_MATERIAL, binding = FORWARD_BINDING_NORMAL) uniform sampler2D normal_texture;
+
+layout(location = 0) in vec3 world_position;
+layout(location = 1) in vec3 world_normal;
+layout(location = 2) in vec2 uv;
+layout(location = 3) in vec4 world_tangent;
+
+const float PI = 3.14159265358979;
+// Specular reflectance at normal incidence of a dielectric (4 %, glTF's metallic-roughness model).
+const vec3 DIELECTRIC_F0 = vec3(0.04);
+// Roughness is clamped so that the Blinn-Phong exponent stays finite (2/α² − 2 ≤ ~1.6e5).
+const float MIN_ROUGHNESS = 0.05;
+
+// The course's toon shader: thresholds on dot(lightDir, normal) and its four shades,
+// (1, 0.6, 0.4, 0.2) × the base colour.
+float course_toon_shade(float intensity) {
+    if (intensity > 0.95) return 1.0;
+    if (intensity > 0.5) return 0.6;
+    if (intensity > 0.25) return 0.4;
+    return 0.2;
+}
+
+// N equal bands over [0, 1]: the shades 1/N, 2/N … 1; unlit sides take the darkest band.
+float banded_toon_shade(float intensity, int bands) {
+    float band = clamp(floor(max(intensity, 0.0) * float(bands)), 0.0, float(bands - 1));
+    return (band + 1.0) / float(bands);
+}
+
+vec3 shading_normal() {
+    vec3 n = normalize(world_normal);
+    if ((draw.flags & DRAW_DOUBLE_SIDED) != 0u && !gl_FrontFacing) {
+        n = -n;
+    }
+    if ((draw.flags & DRAW_NORMAL_TEXTURE) == 0u) {
+        return n;
+    }
+    vec3 t, b;
+    if (world_tangent.w != 0.0) {
+        t = normalize(world_tangent.xyz - n * dot(n, world_tangent.xyz));
+        b = cross(n, t) * world_tangent.w;
+    } else {
+        // No TANGENT attribute: a cotangent frame from screen-space derivatives of position and uv.
+        vec3 dp1 = dFdx(world_position), dp2 = dFdy(world_position);
+        vec2 duv1 = dFdx(uv), duv2 = dFdy(uv);
+        vec3 dp2perp = cross(dp2, n), dp1perp = cross(n, dp1);
+        t = dp2perp * duv1.x + dp1perp * duv2.x;
+        b = dp2perp * duv1.y + dp1perp * duv2.y;
+        float scale = inversesqrt(max(max(dot(t, t), dot(b, b)), 1e-20));
+        t *= scale;
+        b *= scale;
+    }
+    vec3 tangent_normal = texture(normal_texture, uv).xyz * 2.0 - 1.0;
+    tangent_normal.xy *= draw.normal_scale;
+    return normalize(mat3(t, b, n) * tangent_normal);
+}
+
+// Direction towards the light and the light's radiance arriving at `p` (before the cosine).
+void light_incidence(GpuLight light, vec3 p, out vec3 to_light, out vec3 incident) {
+    if (light.kind == LIGHT_DIRECTIONAL) {
+        to_light = -light.direction;
+        incident = light.radiance;
+        return;
+    }
+    vec3 d = light.position - p;
+    float distance_squared = max(dot(d, d), 1e-8);
+    to_light = d * inversesqrt(distance_squared);
+    // glTF's recommended range window: smooth to zero at `range`, inverse-square inside it.
+    float window = 1.0;
+    if (light.range > 0.0) {
+        float ratio = distance_squared / (light.range * light.range);
+        window = clamp(1.0 - ratio * ratio, 0.0, 1.0);
+        window *= window;
+    }
+    float cone = 1.0;
+    if (light.kind == LIGHT_SPOT) {
+        float cos_angle = dot(-to_light, light.direction);
+        cone = smoothstep(light.outer_cone_cos, light.inner_cone_cos, cos_angle);
+    }
+    incident = light.radiance * (window * cone / distance_squared);
+}
+
+
+// 16 points of a Poisson disk (minimum spacing 0.42 in the unit disk; dart throwing, fixed seed).
+const vec2 POISSON16[16] = vec2[](
+    vec2(-0.800519, 0.129004), vec2(-0.189338, -0.326728), vec2(0.610747, 0.041741), vec2(-0.135501, 0.889937),
+    vec2(-0.759465, -0.290747), vec2(0.405584, 0.524935), vec2(-0.130685, 0.115827), vec2(-0.145760, -0.972735),
+    vec2(-0.373350, 0.473010), vec2(0.260749, -0.657284), vec2(0.859294, -0.472864), vec2(0.847246, 0.449953),
+    vec2(0.300918, 0.933977), vec2(-0.507529, -0.665501), vec2(0.215216, -0.180549), vec2(-0.790144, 0.557580));
+// Radius of the Poisson disk in texels: the footprint of PCF 5×5.
+const float POISSON_RADIUS_TEXELS = 2.5;
+
+// Where the fragment looks up the shadow map: (u, v, depth), and the receiver plane's depth slope
+// per unit of uv (derivatives taken here, in uniform control flow, before any discard).
+struct ShadowLookup {
+    vec3 uvz;
+    vec2 depth_slope;
+};
+
+ShadowLookup shadow_lookup(vec3 p, vec3 geometric_normal) {
+    ShadowLookup lookup;
+    // Normal offset: move the lookup point off the surface, which fights acne without moving
+    // the depth comparison (and so with less peter panning than a depth bias of the same effect).
+    vec3 offset_p = p + geometric_normal * frame.shadow_normal_offset;
+    vec4 s = frame.shadow_from_world * vec4(offset_p, 1.0);
+    lookup.uvz = s.xyz / s.w;
+    // Receiver plane depth bias (Isidoro 2006): the plane's depth as a function of uv, from the
+    // screen-space derivatives of (u, v, z): [du dv]ᵀ J⁻¹ gives dz per uv step.
+    vec3 dx = dFdx(lookup.uvz), dy = dFdy(lookup.uvz);
+    mat2 uv_jacobian = mat2(dx.xy, dy.xy);
+    float det = determinant(uv_jacobian);
+    lookup.depth_slope = abs(det) > 1e-20 ? inverse(transpose(uv_jacobian)) * vec2(dx.z, dy.z) : vec2(0.0);
+    return lookup;
+}
+
+float shadow_tap(ShadowLookup lookup, vec2 offset_texels) {
+    vec2 offset = offset_texels * frame.shadow_texel;
+    float depth = lookup.uvz.z;
+    if (frame.shadow_receiver_plane != 0u) {
+        depth += dot(lookup.depth_slope, offset);
+    }
+    // The comparison sampler returns 1 where depth ≤ the stored occluder depth: lit.
+    return texture(shadow_map, vec3(lookup.uvz.xy + offset, depth));
+}
+
+// Interleaved gradient noise (Jimenez 2014): a per-pixel rotation angle without a texture.
+float interleaved_gradient_noise(vec2 pixel) {
+    return fract(52.9829189 * fract(dot(pixel, vec2(0.06711056, 0.00583715))));
+}
+
+// Fraction of the key light reaching the fragment, 1 where nothing casts.
+float shadow_visibility(ShadowLookup lookup) {
+    if (frame.shadows == 0u) {
+        return 1.0;
+    }
+    // Outside the fitted light frustum nothing can cast: lit.
+    if (any(lessThan(lookup.uvz, vec3(0.0))) || any(greaterThan(lookup.uvz, vec3(1.0)))) {
+        return 1.0;
+    }
+    if (frame.shadow_filter == SHADOW_FILTER_PCF3X3 || frame.shadow_filter == SHADOW_FILTER_PCF5X5) {
+        int radius = frame.shadow_filter == SHADOW_FILTER_PCF3X3 ? 1 : 2;
+        float sum = 0.0;
+        for (int y = -radius; y <= radius; ++y) {
+            for (int x = -radius; x <= radius; ++x) {
+                sum += shadow_tap(lookup, vec2(x, y));
+            }
+        }
+        return sum / float((2 * radius + 1) * (2 * radius + 1));
+    }
+    if (frame.shadow_filter == SHADOW_FILTER_POISSON16) {
+        float angle = 6.28318530718 * interleaved_gradient_noise(gl_FragCoord.xy);
+        mat2 rotation = mat2(cos(angle), sin(angle), -sin(angle), cos(angle));
+        float sum = 0.0;
+        for (int i = 0; i < 16; ++i) {
+            sum += shadow_tap(lookup, rotation * POISSON16[i] * POISSON_RADIUS_TEXELS);
+        }
+        return sum / 16.0;
+    }
+    return shadow_tap(lookup, vec2(0.0));
+}
+
+// One fragment's shading: HDR radiance, the key light's shadow visibility, the shading normal.
+struct Shaded {
+    vec3 radiance;
+    float visibility;
+    vec3 normal;
+};
+
+Shaded shade() {
+    Shaded result;
+    // Everything that takes derivatives comes first, before the alpha test's discard.
+    vec3 n = shading_normal();
+    vec3 geometric_normal = normalize(world_normal);
+    if ((draw.flags & DRAW_DOUBLE_SIDED) != 0u && !gl_FrontFacing) {
+        geometric_normal = -geometric_normal;
+    }
+    ShadowLookup lookup = shadow_lookup(world_position, geometric_normal);
+    vec4 base = draw.base_color_factor * texture(base_color_texture, uv);
+    if ((draw.flags & DRAW_ALPHA_MASK) != 0u && base.a < draw.emissive.w) {
+        discard;
+    }
+    vec3 emission = draw.emissive.rgb * texture(emissive_texture, uv).rgb;
+    float visibility = shadow_visibility(lookup);
+    result.visibility = visibility;
+    result.normal = n;
+
+    if (frame.toon_bands != TOON_OFF && frame.light_count > 0u) {
+        vec3 to_light, incident;
+        light_incidence(lights[0], world_position, to_light, incident);
+        float intensity = dot(to_light, n) * visibility;
+        if (frame.toon_bands == TOON_COURSE) {
+            result.radiance = course_toon_shade(intensity) * base.rgb + emission;
+        } else {
+            float shade = banded_toon_shade(intensity, frame.toon_bands);
+            vec3 lit = shade * base.rgb * lights[0].radiance / PI;
+            result.radiance = lit + frame.ambient_radiance.rgb * base.rgb + emission;
+        }
+        return result;
+    }
+
+    vec3 v = normalize(frame.camera_position.xyz - world_position);
+    vec3 diffuse_albedo = base.rgb * (1.0 - draw.metallic);
+    vec3 f0 = mix(DIELECTRIC_F0, base.rgb, draw.metallic);
+    float alpha = max(draw.roughness, MIN_ROUGHNESS);
+    alpha *= alpha;
+    float shininess = 2.0 / (alpha * alpha) - 2.0;
+    // (n + 8) / (8π): the Blinn-Phong lobe normalised so that it conserves energy.
+    float specular_norm = (shininess + 8.0) / (8.0 * PI);
+
+    vec3 radiance = frame.ambient_radiance.rgb * base.rgb + emission;
+    for (uint i = 0u; i < frame.light_count; ++i) {
+        vec3 to_light, incident;
+        light_incidence(lights[i], world_position, to_light, incident);
+        float n_dot_l = dot(n, to_light);
+        if (n_dot_l <= 0.0) {
+            continue;
+        }
+        if (i == 0u) {
+            incident *= visibility;
+        }
+        vec3 h = normalize(to_light + v);
+        vec3 specular = f0 * specular_norm * pow(max(dot(n, h), 0.0), shininess);
+        radiance += (diffuse_albedo / PI + specular) * incident * n_dot_l;
+    }
+    result.radiance = radiance;
+    return result;
+}
+
+vec3 shaded_output(Shaded s) {
+    return frame.debug_view == DEBUG_VIEW_SHADOW_MASK ? vec3(s.visibility) : s.radiance;
+}
+
+#endif
