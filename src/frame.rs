@@ -24,7 +24,7 @@ use crate::gpu_types::{
 };
 pub use crate::passes::forward::BACKGROUND_RADIANCE;
 use crate::passes::forward::{
-    ForwardOptions, ForwardPass, ForwardTargets, ANALYSIS_FORMAT, DEPTH_FORMAT, HDR_FORMAT,
+    AnalysisImages, ForwardOptions, ForwardPass, ForwardTargets, DEPTH_FORMAT, HDR_FORMAT,
 };
 pub use crate::passes::shadow::DepthBias;
 use crate::passes::shadow::ShadowPass;
@@ -207,21 +207,15 @@ pub struct Targets {
     pub hdr: Image,
     pub depth: Image,
     pub display: Image,
-    /// (world position, normal + visibility), only when the frame is analysed.
-    pub analysis: Option<(Image, Image)>,
+    /// Only when the frame is analysed.
+    pub analysis: Option<AnalysisImages>,
 }
 
-fn analysis_target(device: &Device, name: &str, extent: vk::Extent2D) -> Result<Image> {
-    Image::new(
-        device,
-        &ImageDesc {
-            name,
-            format: ANALYSIS_FORMAT,
-            extent,
-            usage: vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
-            mip_levels: 1,
-        },
-    )
+/// The analysis outputs read back: one texel per pixel, row-major from the top.
+pub struct Analysis {
+    pub position: Vec<[f32; 4]>,
+    pub normal_visibility: Vec<[f32; 4]>,
+    pub key_direct: Vec<[f32; 4]>,
 }
 
 impl Targets {
@@ -265,10 +259,7 @@ impl Targets {
             },
         )?;
         let analysis = match analysis {
-            true => Some((
-                analysis_target(device, "world_position", extent)?,
-                analysis_target(device, "normal_visibility", extent)?,
-            )),
+            true => Some(AnalysisImages::new(device, extent)?),
             false => None,
         };
         Ok(Targets {
@@ -280,9 +271,8 @@ impl Targets {
     }
 
     fn destroy(self, device: &Device) {
-        if let Some((position, normal_visibility)) = self.analysis {
-            normal_visibility.destroy(device);
-            position.destroy(device);
+        if let Some(analysis) = self.analysis {
+            analysis.destroy(device);
         }
         self.display.destroy(device);
         self.depth.destroy(device);
@@ -422,12 +412,10 @@ impl Renderer {
         Ok(Some((pass.map.extent.width, depth)))
     }
 
-    /// World positions (w = 1 where drawn) and normal + visibility, when created with `analysis`.
-    pub fn read_analysis(
-        &mut self,
-        device: &Device,
-    ) -> Result<Option<(Vec<[f32; 4]>, Vec<[f32; 4]>)>> {
-        let Some((position, normal_visibility)) = &mut self.targets.analysis else {
+    /// The analysis outputs, when the renderer was created with `analysis`. Call after
+    /// [`Renderer::finish`].
+    pub fn read_analysis(&mut self, device: &Device) -> Result<Option<Analysis>> {
+        let Some(analysis) = &mut self.targets.analysis else {
             return Ok(None);
         };
         let texels = |bytes: Vec<u8>| -> Vec<[f32; 4]> {
@@ -439,9 +427,11 @@ impl Renderer {
                 })
                 .collect()
         };
-        let p = texels(read_image(device, position)?);
-        let n = texels(read_image(device, normal_visibility)?);
-        Ok(Some((p, n)))
+        Ok(Some(Analysis {
+            position: texels(read_image(device, &mut analysis.position)?),
+            normal_visibility: texels(read_image(device, &mut analysis.normal_visibility)?),
+            key_direct: texels(read_image(device, &mut analysis.key_direct)?),
+        }))
     }
 
     /// Records and submits the next frame. Returns the stats of the frame that last used this
@@ -610,8 +600,8 @@ fn record_frame(
         Contents::Discard,
         "previous frame's depth tests → this frame's clear (WAW)",
     );
-    if let Some((position, normal_visibility)) = &mut targets.analysis {
-        for image in [position, normal_visibility] {
+    if let Some(analysis) = &mut targets.analysis {
+        for image in analysis.images_mut() {
             image_barrier(
                 device,
                 cmd,
@@ -625,7 +615,7 @@ fn record_frame(
     let forward_targets = ForwardTargets {
         hdr: &targets.hdr,
         depth: &targets.depth,
-        analysis: targets.analysis.as_ref().map(|(p, n)| (p, n)),
+        analysis: targets.analysis.as_ref(),
     };
     timed("forward", cmd, &mut || {
         forward.record(device, cmd, slot, gpu, &forward_targets)

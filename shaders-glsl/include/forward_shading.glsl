@@ -168,11 +168,14 @@ float shadow_visibility(ShadowLookup lookup) {
     return shadow_tap(lookup, vec2(0.0));
 }
 
-// One fragment's shading: HDR radiance, the key light's shadow visibility, the shading normal.
+// One fragment's shading: HDR radiance, the key light's shadow visibility, the shading normal,
+// and the key light's contribution before visibility (radiance is linear in visibility, so an
+// analysis can swap in another visibility: radiance + (v' − v) · key_direct).
 struct Shaded {
     vec3 radiance;
     float visibility;
     vec3 normal;
+    vec3 key_direct;
 };
 
 Shaded shade() {
@@ -192,6 +195,7 @@ Shaded shade() {
     float visibility = shadow_visibility(lookup);
     result.visibility = visibility;
     result.normal = n;
+    result.key_direct = vec3(0.0);
 
     if (frame.toon_bands != TOON_OFF && frame.light_count > 0u) {
         vec3 to_light, incident;
@@ -224,12 +228,14 @@ Shaded shade() {
         if (n_dot_l <= 0.0) {
             continue;
         }
-        if (i == 0u) {
-            incident *= visibility;
-        }
         vec3 h = normalize(to_light + v);
         vec3 specular = f0 * specular_norm * pow(max(dot(n, h), 0.0), shininess);
-        radiance += (diffuse_albedo / PI + specular) * incident * n_dot_l;
+        vec3 contribution = (diffuse_albedo / PI + specular) * incident * n_dot_l;
+        if (i == 0u) {
+            result.key_direct = contribution;
+            contribution *= visibility;
+        }
+        radiance += contribution;
     }
     result.radiance = radiance;
     return result;

@@ -59,12 +59,59 @@ pub struct ForwardOptions<'a> {
     pub analysis: bool,
 }
 
-/// The images one recording draws into; `analysis` = (world position, normal + visibility),
-/// present exactly when the pass was created with `analysis`.
+/// The analysis outputs of `forward_analysis.frag.glsl`, each ANALYSIS_FORMAT.
+pub struct AnalysisImages {
+    /// World position, w = 1 where something is drawn (0 = background).
+    pub position: Image,
+    /// Shading normal, w = the key light's shadow-map visibility.
+    pub normal_visibility: Image,
+    /// The key light's contribution before visibility (rgb).
+    pub key_direct: Image,
+}
+
+impl AnalysisImages {
+    pub fn new(device: &Device, extent: vk::Extent2D) -> Result<AnalysisImages> {
+        let make = |name| {
+            Image::new(
+                device,
+                &ImageDesc {
+                    name,
+                    format: ANALYSIS_FORMAT,
+                    extent,
+                    usage: vk::ImageUsageFlags::COLOR_ATTACHMENT
+                        | vk::ImageUsageFlags::TRANSFER_SRC,
+                    mip_levels: 1,
+                },
+            )
+        };
+        Ok(AnalysisImages {
+            position: make("world_position")?,
+            normal_visibility: make("normal_visibility")?,
+            key_direct: make("key_direct")?,
+        })
+    }
+
+    pub fn images_mut(&mut self) -> [&mut Image; 3] {
+        [
+            &mut self.position,
+            &mut self.normal_visibility,
+            &mut self.key_direct,
+        ]
+    }
+
+    pub fn destroy(self, device: &Device) {
+        self.key_direct.destroy(device);
+        self.normal_visibility.destroy(device);
+        self.position.destroy(device);
+    }
+}
+
+/// The images one recording draws into; `analysis` is present exactly when the pass was
+/// created with `analysis`.
 pub struct ForwardTargets<'a> {
     pub hdr: &'a Image,
     pub depth: &'a Image,
-    pub analysis: Option<(&'a Image, &'a Image)>,
+    pub analysis: Option<&'a AnalysisImages>,
 }
 
 pub struct ForwardPass {
@@ -262,10 +309,15 @@ impl ForwardPass {
                 })
         };
         let mut color = vec![attachment(hdr, BACKGROUND_RADIANCE)];
-        if let Some((position, normal_visibility)) = targets.analysis {
-            // w = 0 marks "nothing drawn" in both analysis targets.
-            color.push(attachment(position, [0.0; 4]));
-            color.push(attachment(normal_visibility, [0.0; 4]));
+        if let Some(analysis) = targets.analysis {
+            // w = 0 marks "nothing drawn".
+            for image in [
+                &analysis.position,
+                &analysis.normal_visibility,
+                &analysis.key_direct,
+            ] {
+                color.push(attachment(image, [0.0; 4]));
+            }
         }
         // Nothing reads depth after this pass yet: DONT_CARE lets tilers skip the store.
         let depth_attachment = vk::RenderingAttachmentInfo::default()
@@ -396,7 +448,12 @@ fn create_pipelines(
     };
     let fragment = shader::module(device, fragment_spirv)?;
     let color_formats: &[vk::Format] = if analysis {
-        &[HDR_FORMAT, ANALYSIS_FORMAT, ANALYSIS_FORMAT]
+        &[
+            HDR_FORMAT,
+            ANALYSIS_FORMAT,
+            ANALYSIS_FORMAT,
+            ANALYSIS_FORMAT,
+        ]
     } else {
         &[HDR_FORMAT]
     };
