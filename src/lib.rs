@@ -50,3 +50,5 @@ pub mod shaders {
     include!(concat!(env!("OUT_DIR"), "/shaders.rs"));
 }
 pub mod plot;
+pub mod reference;
+pub mod sweep;

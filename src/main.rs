@@ -54,6 +54,11 @@ enum Command {
     Tonemap(cli::color::TonemapArgs),
     /// The course's face colouring of a grey image, as a compute pass, with its Y-spread table.
     Colorize(cli::color::ColorizeArgs),
+    /// Parameter sweeps: error against GPU time.
+    Sweep {
+        #[command(subcommand)]
+        command: SweepCommand,
+    },
     /// Measured tables, written as markdown.
     Report {
         #[command(subcommand)]
@@ -65,6 +70,12 @@ enum Command {
 enum ColorCommand {
     /// Convert triples read from stdin (one a line) from one space to another.
     Convert(cli::color::ConvertArgs),
+}
+
+#[derive(Subcommand)]
+enum SweepCommand {
+    /// Shadow-map size × bias × normal offset × filter against the ray-traced truth.
+    Shadows(cli::sweep::SweepShadowArgs),
 }
 
 #[derive(Subcommand)]
@@ -219,6 +230,12 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         },
         Command::Colorize(args) => with_context(&desc, |context| {
             cli::color::colorize_command(&args, context)
+        }),
+        Command::Sweep {
+            command: SweepCommand::Shadows(args),
+        } => with_context(&desc, |context| {
+            let scene = avance::scene::gltf::load(&args.scene_path(default_scene_path()))?;
+            cli::sweep::shadows(&args, &scene, context)
         }),
         Command::Report {
             command: ReportCommand::Color(args),

@@ -1,4 +1,4 @@
-//! PNG charts with plotters (tone curves now; sweeps and latency distributions later). Text is
+//! PNG charts with plotters: tone curves, sweeps (error against GPU time), distributions. Text is
 //! drawn with DejaVu Sans from the system (Debian's fonts-dejavu-core).
 
 use std::path::Path;
@@ -35,10 +35,17 @@ fn register_font() -> Result<()> {
         .map_err(Error::InvalidArgument)
 }
 
-/// One named curve: points (x, y).
+/// One named data set: points (x, y), drawn as a polyline or as dots.
 pub struct Series {
     pub name: String,
     pub points: Vec<(f64, f64)>,
+    pub style: Style,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum Style {
+    Line,
+    Points,
 }
 
 /// Horizontal axis of a panel.

@@ -13,7 +13,7 @@ use avance::color::{convert, Conditions, Space, D50_XY, D65_XY};
 use avance::passes::color_convert::convert_on_gpu;
 use avance::passes::colorize::ColorizePass;
 use avance::passes::tonemap::{tonemap_values, TonemapSettings};
-use avance::plot::{self, Axis, Panel, Series};
+use avance::plot::{self, Axis, Panel, Series, Style};
 use avance::vk::Context;
 
 use super::{format_f32, format_f64, read_rows};
@@ -198,6 +198,7 @@ fn plot_curves(path: &std::path::Path, exposure: f64, white: f64) -> anyhow::Res
                 )
             })
             .collect(),
+        style: Style::Line,
     };
     let linear: Vec<f64> = (0..=400).map(|i| i as f64 * 16.0 / 400.0).collect();
     let log: Vec<f64> = (0..=400)

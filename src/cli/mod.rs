@@ -2,6 +2,7 @@
 
 pub mod color;
 pub mod report;
+pub mod sweep;
 
 use std::io::BufRead;
 
@@ -48,4 +49,14 @@ pub fn format_f32(v: f32) -> String {
     } else {
         format!("{v}")
     }
+}
+
+pub fn write_json<T: serde::Serialize>(path: &std::path::Path, value: &T) -> anyhow::Result<()> {
+    use anyhow::Context as _;
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent)
+            .with_context(|| format!("creating {}", parent.display()))?;
+    }
+    let text = serde_json::to_string_pretty(value)?;
+    std::fs::write(path, text + "\n").with_context(|| format!("writing {}", path.display()))
 }

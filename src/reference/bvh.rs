@@ -1,0 +1,189 @@
+//! A bounding volume hierarchy over the scene's world-space triangles, for any-hit shadow rays.
+//!
+//! Built top-down by splitting at the median centroid along the longest axis of the centroids'
+//! box: simple, O(n log n), and good enough for scenes of thousands of triangles; leaves hold up
+//! to [`LEAF_SIZE`] triangles. Rays use the slab test and Möller–Trumbore (1997).
+
+use glam::Vec3;
+
+use crate::scene::Scene;
+
+/// Triangles per leaf: below this a split costs more box tests than it saves triangle tests.
+const LEAF_SIZE: usize = 4;
+
+#[derive(Clone, Copy, Debug)]
+struct Node {
+    min: Vec3,
+    max: Vec3,
+    /// Leaf: first triangle; inner node: index of the left child (the right one follows it).
+    first: u32,
+    /// Triangles in a leaf; 0 for an inner node.
+    count: u32,
+}
+
+pub struct Bvh {
+    nodes: Vec<Node>,
+    triangles: Vec<[Vec3; 3]>,
+}
+
+/// Every triangle of every draw, in world space.
+pub fn scene_triangles(scene: &Scene) -> Vec<[Vec3; 3]> {
+    let mut triangles = Vec::new();
+    for draw in &scene.draws {
+        let indices = &scene.indices
+            [draw.first_index as usize..(draw.first_index + draw.index_count) as usize];
+        for t in indices.chunks_exact(3) {
+            triangles.push([0, 1, 2].map(|k| {
+                let vertex = &scene.vertices[(draw.vertex_offset + t[k] as i32) as usize];
+                draw.world_from_object
+                    .transform_point3(Vec3::from(vertex.position))
+            }));
+        }
+    }
+    triangles
+}
+
+impl Bvh {
+    pub fn new(mut triangles: Vec<[Vec3; 3]>) -> Bvh {
+        let mut nodes = Vec::with_capacity(2 * triangles.len() / LEAF_SIZE + 1);
+        nodes.push(Node {
+            min: Vec3::ZERO,
+            max: Vec3::ZERO,
+            first: 0,
+            count: 0,
+        });
+        let count = triangles.len();
+        build(&mut nodes, &mut triangles, 0, 0, count);
+        Bvh { nodes, triangles }
+    }
+
+    /// Whether anything lies on the ray `origin + t·direction`, 0 < t < `t_max`.
+    pub fn occluded(&self, origin: Vec3, direction: Vec3, t_max: f32) -> bool {
+        if self.triangles.is_empty() {
+            return false;
+        }
+        let inverse = direction.recip();
+        let mut stack = [0u32; 64];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let node = self.nodes[stack[top] as usize];
+            if !slab_hit(node.min, node.max, origin, inverse, t_max) {
+                continue;
+            }
+            if node.count > 0 {
+                let range = node.first as usize..(node.first + node.count) as usize;
+                if self.triangles[range]
+                    .iter()
+                    .any(|t| triangle_hit(t, origin, direction, t_max))
+                {
+                    return true;
+                }
+            } else if top + 2 <= stack.len() {
+                stack[top] = node.first;
+                stack[top + 1] = node.first + 1;
+                top += 2;
+            }
+        }
+        false
+    }
+}
+
+fn bounds(triangles: &[[Vec3; 3]]) -> (Vec3, Vec3) {
+    triangles.iter().flatten().fold(
+        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+    )
+}
+
+fn build(
+    nodes: &mut Vec<Node>,
+    triangles: &mut [[Vec3; 3]],
+    index: usize,
+    first: usize,
+    count: usize,
+) {
+    let (min, max) = bounds(&triangles[first..first + count]);
+    if count <= LEAF_SIZE {
+        nodes[index] = Node {
+            min,
+            max,
+            first: first as u32,
+            count: count as u32,
+        };
+        return;
+    }
+    let centroid = |t: &[Vec3; 3]| (t[0] + t[1] + t[2]) / 3.0;
+    let (cmin, cmax) = triangles[first..first + count].iter().fold(
+        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+        |(lo, hi), t| {
+            let c = centroid(t);
+            (lo.min(c), hi.max(c))
+        },
+    );
+    let extent = cmax - cmin;
+    let axis = if extent.x >= extent.y && extent.x >= extent.z {
+        0
+    } else if extent.y >= extent.z {
+        1
+    } else {
+        2
+    };
+    let half = count / 2;
+    triangles[first..first + count]
+        .select_nth_unstable_by(half, |a, b| centroid(a)[axis].total_cmp(&centroid(b)[axis]));
+    let left = nodes.len();
+    nodes.push(Node {
+        min,
+        max,
+        first: 0,
+        count: 0,
+    });
+    nodes.push(Node {
+        min,
+        max,
+        first: 0,
+        count: 0,
+    });
+    nodes[index] = Node {
+        min,
+        max,
+        first: left as u32,
+        count: 0,
+    };
+    build(nodes, triangles, left, first, half);
+    build(nodes, triangles, left + 1, first + half, count - half);
+}
+
+fn slab_hit(min: Vec3, max: Vec3, origin: Vec3, inverse: Vec3, t_max: f32) -> bool {
+    let t0 = (min - origin) * inverse;
+    let t1 = (max - origin) * inverse;
+    // NaN (0 × ∞ for rays in a slab's plane) falls out of min/max and keeps the box.
+    let near = t0.min(t1).max_element().max(0.0);
+    let far = t0.max(t1).min_element().min(t_max);
+    near <= far
+}
+
+/// Möller–Trumbore; hits with 0 < t < t_max count, on either face.
+fn triangle_hit(t: &[Vec3; 3], origin: Vec3, direction: Vec3, t_max: f32) -> bool {
+    let e1 = t[1] - t[0];
+    let e2 = t[2] - t[0];
+    let p = direction.cross(e2);
+    let det = e1.dot(p);
+    if det.abs() < 1e-20 {
+        return false;
+    }
+    let inverse = 1.0 / det;
+    let s = origin - t[0];
+    let u = s.dot(p) * inverse;
+    if !(0.0..=1.0).contains(&u) {
+        return false;
+    }
+    let q = s.cross(e1);
+    let v = direction.dot(q) * inverse;
+    if v < 0.0 || u + v > 1.0 {
+        return false;
+    }
+    let distance = e2.dot(q) * inverse;
+    distance > 0.0 && distance < t_max
+}

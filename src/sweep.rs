@@ -1,0 +1,225 @@
+//! Parameter sweeps that report error against GPU time. Shadows: every combination of map size,
+//! depth bias, normal offset and filter, measured against the ray-traced truth.
+
+use glam::Vec3;
+
+use crate::error::{Error, Result};
+use crate::frame::{Analysis, DepthBias, Renderer, Settings, ShadowFilter};
+use crate::reference::bvh::{scene_triangles, Bvh};
+use crate::reference::shadows::{
+    classify, display_rgb8, flip_mean, truth_hdr, truth_visibility, Classification,
+};
+use crate::scene::{LightKind, Scene};
+use crate::vk::Context;
+
+/// Frames rendered per combination; the GPU time is their median. One more is rendered after a
+/// renderer is created and discarded (drivers compile pipelines on first use).
+const TIMED_FRAMES: usize = 3;
+
+#[derive(Clone, Debug)]
+pub struct ShadowGrid {
+    pub sizes: Vec<u32>,
+    pub biases: Vec<DepthBias>,
+    pub normal_offsets: Vec<f32>,
+    pub filters: Vec<ShadowFilter>,
+    pub receiver_plane: bool,
+}
+
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct ShadowRow {
+    pub size: u32,
+    pub bias_constant: f32,
+    pub bias_slope: f32,
+    pub normal_offset: f32,
+    pub filter: &'static str,
+    pub receiver_plane: bool,
+    /// Shadow pass + forward pass (which does the filtering), median over the timed frames.
+    pub gpu_ms: Option<f64>,
+    pub shadow_ms: Option<f64>,
+    pub acne_pct: f64,
+    pub leak_pct: f64,
+    pub misclassified_pct: f64,
+    pub flip_mean: f64,
+}
+
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct ShadowSweep {
+    pub scene: String,
+    pub width: u32,
+    pub height: u32,
+    /// Receivers and truly shadowed receivers of the view (the same for every row).
+    pub receivers: usize,
+    pub truly_shadowed: usize,
+    pub rows: Vec<ShadowRow>,
+    /// Per size, the row with the lowest misclassified_pct.
+    pub best: Vec<ShadowRow>,
+}
+
+/// What one analysed frame says.
+pub struct FrameError {
+    pub classification: Classification,
+    pub flip_mean: f64,
+}
+
+/// The truth of one view: per pixel, None (not a receiver) or whether the key light arrives.
+pub struct Truth {
+    pub visibility: Vec<Option<bool>>,
+}
+
+impl Truth {
+    /// Ray-traces the key light's visibility for the pixels of `analysis`.
+    pub fn new(scene: &Scene, analysis: &Analysis) -> Result<Truth> {
+        let key = scene
+            .lights
+            .first()
+            .filter(|l| l.kind == LightKind::Directional)
+            .ok_or_else(|| Error::Scene {
+                path: scene.path.clone(),
+                message: "the shadow truth needs a directional key light".into(),
+            })?;
+        let bvh = Bvh::new(scene_triangles(scene));
+        let to_light: Vec3 = -key.direction;
+        Ok(Truth {
+            visibility: truth_visibility(&bvh, analysis, to_light, scene.bounds.radius()),
+        })
+    }
+
+    /// Classification and FLIP of the renderer's last frame (finished) against this truth.
+    pub fn measure(&self, context: &Context, renderer: &mut Renderer) -> Result<FrameError> {
+        let device = &context.device;
+        let analysis = renderer.read_analysis(device)?.ok_or_else(|| {
+            Error::InvalidArgument("the renderer was created without analysis outputs".into())
+        })?;
+        let hdr = renderer.read_hdr(device)?;
+        let classification = classify(&self.visibility, &analysis);
+        let truth_image = truth_hdr(&hdr, &analysis, &self.visibility);
+        let s = &renderer.settings;
+        let (width, height) = (s.width, s.height);
+        let reference = display_rgb8(&truth_image, s.tonemap, s.exposure_ev);
+        let test = display_rgb8(&hdr, s.tonemap, s.exposure_ev);
+        Ok(FrameError {
+            classification,
+            flip_mean: flip_mean(&reference, &test, width, height),
+        })
+    }
+}
+
+fn median(mut values: Vec<f64>) -> Option<f64> {
+    if values.is_empty() {
+        return None;
+    }
+    values.sort_by(f64::total_cmp);
+    Some(values[values.len() / 2])
+}
+
+/// Renders `frames` frames and returns the median (shadow + forward, shadow) GPU ms.
+fn timed_frames(
+    context: &Context,
+    renderer: &mut Renderer,
+    frames: usize,
+) -> Result<(Option<f64>, Option<f64>)> {
+    let device = &context.device;
+    let mut stats = Vec::new();
+    for _ in 0..frames {
+        stats.extend(renderer.render(device)?);
+    }
+    stats.extend(renderer.finish(device)?);
+    let pass = |s: &crate::frame::FrameStats, name: &str| {
+        s.passes
+            .iter()
+            .find(|p| p.name == name)
+            .and_then(|p| p.gpu_ms)
+    };
+    let total = stats
+        .iter()
+        .filter_map(|s| Some(pass(s, "shadow")? + pass(s, "forward")?))
+        .collect();
+    let shadow = stats.iter().filter_map(|s| pass(s, "shadow")).collect();
+    Ok((median(total), median(shadow)))
+}
+
+/// Every combination of `grid` on `scene` with `base`'s view and shading; `progress(done, total)`
+/// after each row.
+pub fn sweep_shadows(
+    context: &Context,
+    scene: &Scene,
+    base: &Settings,
+    grid: &ShadowGrid,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<ShadowSweep> {
+    let total =
+        grid.sizes.len() * grid.biases.len() * grid.normal_offsets.len() * grid.filters.len();
+    let mut rows = Vec::with_capacity(total);
+    let mut truth: Option<Truth> = None;
+    let mut receivers = (0, 0);
+    for &size in &grid.sizes {
+        let mut settings = *base;
+        settings.analysis = true;
+        settings.frames_in_flight = 1;
+        settings.shadows.enabled = true;
+        settings.shadows.size = size;
+        settings.shadows.receiver_plane = grid.receiver_plane;
+        let mut renderer = Renderer::new(context, scene, settings)?;
+        let result = (|| -> Result<()> {
+            timed_frames(context, &mut renderer, 1)?;
+            if truth.is_none() {
+                let analysis = renderer
+                    .read_analysis(&context.device)?
+                    .expect("created with analysis");
+                truth = Some(Truth::new(scene, &analysis)?);
+            }
+            let truth = truth.as_ref().unwrap();
+            for &bias in &grid.biases {
+                for &normal_offset in &grid.normal_offsets {
+                    for &filter in &grid.filters {
+                        renderer.settings.shadows.bias = bias;
+                        renderer.settings.shadows.normal_offset = normal_offset;
+                        renderer.settings.shadows.filter = filter;
+                        let (gpu_ms, shadow_ms) =
+                            timed_frames(context, &mut renderer, TIMED_FRAMES)?;
+                        let error = truth.measure(context, &mut renderer)?;
+                        let c = error.classification;
+                        receivers = (c.receivers, c.truly_shadowed);
+                        rows.push(ShadowRow {
+                            size,
+                            bias_constant: bias.constant,
+                            bias_slope: bias.slope,
+                            normal_offset,
+                            filter: filter.name(),
+                            receiver_plane: grid.receiver_plane,
+                            gpu_ms,
+                            shadow_ms,
+                            acne_pct: c.acne_pct(),
+                            leak_pct: c.leak_pct(),
+                            misclassified_pct: c.misclassified_pct(),
+                            flip_mean: error.flip_mean,
+                        });
+                        progress(rows.len(), total);
+                    }
+                }
+            }
+            Ok(())
+        })();
+        renderer.destroy(&context.device)?;
+        result?;
+    }
+    let best = grid
+        .sizes
+        .iter()
+        .filter_map(|&size| {
+            rows.iter()
+                .filter(|r| r.size == size)
+                .min_by(|a, b| a.misclassified_pct.total_cmp(&b.misclassified_pct))
+                .cloned()
+        })
+        .collect();
+    Ok(ShadowSweep {
+        scene: scene.path.display().to_string(),
+        width: base.width,
+        height: base.height,
+        receivers: receivers.0,
+        truly_shadowed: receivers.1,
+        rows,
+        best,
+    })
+}
