@@ -124,15 +124,18 @@ fn draw_series<'a, 'b: 'a, X: plotters::coord::ranged1d::Ranged<ValueType = f64>
 ) -> std::result::Result<(), Box<dyn std::error::Error>> {
     for (i, s) in series.iter().enumerate() {
         let color = Palette99::pick(i).to_rgba();
-        chart
-            .draw_series(LineSeries::new(
+        let drawn = match s.style {
+            Style::Line => chart.draw_series(LineSeries::new(
                 s.points.iter().copied(),
                 color.stroke_width(2),
-            ))?
-            .label(s.name.clone())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-            });
+            ))?,
+            Style::Points => {
+                chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 3, color.filled())))?
+            }
+        };
+        drawn.label(s.name.clone()).legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+        });
     }
     chart
         .configure_series_labels()

@@ -368,6 +368,127 @@ fn main() {
     }
     std::fs::write(&out, &glb).unwrap_or_else(|e| panic!("{}: {e}", out.display()));
     println!("wrote {} ({} bytes)", out.display(), glb.len());
+    for (name, bytes) in shadow_lesson_scenes() {
+        let path = out.with_file_name(name);
+        std::fs::write(&path, &bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        println!("wrote {} ({} bytes)", path.display(), bytes.len());
+    }
+}
+
+/// One untextured object of a lesson scene: mesh, material, position.
+struct Object {
+    name: &'static str,
+    mesh: Mesh,
+    material: usize,
+    translation: Vec3,
+}
+
+/// A scene with a ground plane, objects, a sun travelling along `sun` and a camera at `eye`
+/// looking at `target` with vertical field of view `yfov` (radians).
+fn lesson_scene(objects: Vec<Object>, sun: Vec3, eye: Vec3, target: Vec3, yfov: f32) -> Vec<u8> {
+    let mut b = Builder::default();
+    let materials = vec![
+        material("ground", [0.5, 0.5, 0.5, 1.0], 0.0, 0.9),
+        material("course_pink", [1.0, 0.5, 0.5, 1.0], 0.0, 0.5),
+        material("blue_plastic", [0.2, 0.35, 0.9, 1.0], 0.0, 0.5),
+    ];
+    let mut nodes = Vec::new();
+    let ground = b.mesh("ground", &cuboid(Vec3::new(24.0, 0.1, 24.0)), 0);
+    nodes.push(node(
+        "ground",
+        ground,
+        Vec3::new(0.0, -0.05, 0.0),
+        Quat::IDENTITY,
+    ));
+    for object in &objects {
+        let mesh = b.mesh(object.name, &object.mesh, object.material);
+        nodes.push(node(object.name, mesh, object.translation, Quat::IDENTITY));
+    }
+    nodes.push(json!({"name": "sun", "rotation": facing(sun).to_array(), "extensions": {"KHR_lights_punctual": {"light": 0}}}));
+    nodes.push(json!({"name": "camera", "camera": 0, "translation": eye.to_array(), "rotation": facing(target - eye).to_array()}));
+    let gltf = json!({
+        "asset": {"version": "2.0", "generator": "avance tools/gen-assets"},
+        "extensionsUsed": ["KHR_lights_punctual"],
+        "scene": 0,
+        "scenes": [{"nodes": (0..nodes.len()).collect::<Vec<_>>()}],
+        "nodes": nodes,
+        "meshes": b.meshes,
+        "materials": materials,
+        "cameras": [{"type": "perspective", "perspective": {"yfov": yfov, "znear": 0.1}}],
+        "extensions": {"KHR_lights_punctual": {"lights": [{"name": "sun", "type": "directional", "intensity": 3.0}]}},
+        "accessors": b.accessors,
+        "bufferViews": b.views,
+        "buffers": [{"byteLength": b.bin.len()}],
+    });
+    glb(&serde_json::to_vec(&gltf).unwrap(), &b.bin)
+}
+
+/// The scenes of the shadow lesson (issue: bias, acne, peter panning, fitted frusta).
+fn shadow_lesson_scenes() -> Vec<(&'static str, Vec<u8>)> {
+    let degrees = |d: f32| d.to_radians();
+    // A sun 4° above the horizon: nearly every ground texel is at a grazing angle, where acne is worst.
+    let grazing_sun = Vec3::new(degrees(4.0).cos(), -degrees(4.0).sin(), 0.25);
+    let grazing = lesson_scene(
+        vec![
+            Object {
+                name: "box",
+                mesh: cuboid(Vec3::splat(1.0)),
+                material: 2,
+                translation: Vec3::new(0.0, 0.5, 0.0),
+            },
+            Object {
+                name: "sphere",
+                mesh: sphere(0.5, 24, 12),
+                material: 1,
+                translation: Vec3::new(-2.0, 0.5, 1.5),
+            },
+        ],
+        grazing_sun,
+        Vec3::new(-5.0, 3.0, 6.0),
+        Vec3::new(0.5, 0.0, 0.0),
+        0.8,
+    );
+    // A 4 cm thick wall standing on the ground, the sun 35° high across it: its shadow must start
+    // at its base, so a bias that detaches it (peter panning) shows as a lit gap there.
+    let thin = lesson_scene(
+        vec![Object {
+            name: "thin_box",
+            mesh: cuboid(Vec3::new(1.5, 1.0, 0.04)),
+            material: 1,
+            translation: Vec3::new(0.0, 0.5, 0.0),
+        }],
+        Vec3::new(0.0, -degrees(35.0).sin(), degrees(35.0).cos()),
+        Vec3::new(1.6, 0.9, 2.4),
+        Vec3::new(0.0, 0.15, 0.6),
+        0.7,
+    );
+    // A 4 m tower outside the camera's view (to the left) with the sun 30° high behind it: its
+    // shadow reaches into the view, so the light frustum must include casters the camera cannot see.
+    let offscreen = lesson_scene(
+        vec![
+            Object {
+                name: "tower",
+                mesh: cuboid(Vec3::new(0.6, 4.0, 0.6)),
+                material: 2,
+                translation: Vec3::new(-6.5, 2.0, 0.0),
+            },
+            Object {
+                name: "sphere",
+                mesh: sphere(0.4, 24, 12),
+                material: 1,
+                translation: Vec3::new(1.5, 0.4, 1.0),
+            },
+        ],
+        Vec3::new(degrees(30.0).cos(), -degrees(30.0).sin(), 0.0),
+        Vec3::new(0.5, 2.5, 5.0),
+        Vec3::new(0.5, 0.0, 0.0),
+        0.6,
+    );
+    vec![
+        ("shadow-grazing.glb", grazing),
+        ("shadow-thin-box.glb", thin),
+        ("shadow-offscreen-caster.glb", offscreen),
+    ]
 }
 
 /// The GLB container (glTF 2.0 §4.4): header, JSON chunk padded with spaces, BIN chunk with zeros.

@@ -11,7 +11,13 @@ fn the_committed_assets_match_the_generator() {
         .unwrap();
     assert!(status.success());
     let assets = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets");
-    for name in ["default.glb", "face-grey.png"] {
+    for name in [
+        "default.glb",
+        "face-grey.png",
+        "shadow-grazing.glb",
+        "shadow-thin-box.glb",
+        "shadow-offscreen-caster.glb",
+    ] {
         let fresh = std::fs::read(dir.join(name)).unwrap();
         let committed = std::fs::read(assets.join(name)).unwrap();
         assert!(
