@@ -145,20 +145,23 @@ impl Default for ShadowSettings {
             size: DEFAULT_SHADOW_SIZE,
             bias: DEFAULT_SHADOW_BIAS,
             normal_offset: DEFAULT_NORMAL_OFFSET,
-            filter: ShadowFilter::Pcf3x3,
+            filter: DEFAULT_SHADOW_FILTER,
             receiver_plane: false,
         }
     }
 }
 
 /// Chosen from the sweep of the default scene (README, "Shadows"): the lowest misclassified
-/// fraction at 2048² among the settings tried.
+/// fraction at 2048² among the 72 settings tried (0.183 % of receivers at 1280×720). The depth
+/// bias' constant term is left at 0: in D32 units (≈ 6e-8 of the light's depth range) the sweep
+/// could not tell 500 from 0. Filtering does not lower the error against a sharp sun.
+pub const DEFAULT_SHADOW_FILTER: ShadowFilter = ShadowFilter::None;
 pub const DEFAULT_SHADOW_SIZE: u32 = 2048;
 pub const DEFAULT_SHADOW_BIAS: DepthBias = DepthBias {
     constant: 0.0,
-    slope: 1.5,
+    slope: 1.0,
 };
-pub const DEFAULT_NORMAL_OFFSET: f32 = 1.0;
+pub const DEFAULT_NORMAL_OFFSET: f32 = 0.0;
 
 /// What the frame shows instead of the shaded image (`--debug`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]

@@ -123,7 +123,7 @@ struct ShadowArgs {
     #[arg(long, default_value_t = avance::frame::DEFAULT_NORMAL_OFFSET)]
     shadow_normal_offset: f32,
     /// Shadow filter.
-    #[arg(long, value_enum, default_value_t = ShadowFilter::Pcf3x3)]
+    #[arg(long, value_enum, default_value_t = avance::frame::DEFAULT_SHADOW_FILTER)]
     pcf: ShadowFilter,
     /// Receiver-plane depth bias: each filter tap compares at the receiver plane's depth.
     #[arg(long)]

@@ -228,3 +228,127 @@ fn bench_runs_and_reports_medians() {
     assert!(report["cpu_record_submit_us"]["p95"].as_f64().unwrap() > 0.0);
     assert_eq!(report["validation"]["errors"], 0);
 }
+
+#[test]
+fn the_shadow_debug_views_write_images() {
+    let (map, mask) = (scratch("shadow-map.png"), scratch("shadow-mask.png"));
+    let output = avance(&[
+        "render",
+        "--validate",
+        "--width",
+        "64",
+        "--height",
+        "48",
+        "--shadow-size",
+        "256",
+        "--debug",
+        "shadow-map",
+        "--out",
+        map.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let depth = image::open(&map).unwrap().into_luma8();
+    assert_eq!(depth.dimensions(), (256, 256));
+    let distinct: std::collections::BTreeSet<u8> = depth.pixels().map(|p| p.0[0]).collect();
+    assert!(
+        distinct.len() > 50,
+        "the depth map has only {} grey levels",
+        distinct.len()
+    );
+    let output = avance(&[
+        "render",
+        "--validate",
+        "--width",
+        "64",
+        "--height",
+        "48",
+        "--debug",
+        "shadow-mask",
+        "--out",
+        mask.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let mask = image::open(&mask).unwrap().into_luma8();
+    assert!(
+        mask.pixels().any(|p| p.0[0] < 20) && mask.pixels().any(|p| p.0[0] > 235),
+        "the mask should hold shadowed and lit pixels"
+    );
+    let output = avance(&[
+        "render",
+        "--shadows",
+        "off",
+        "--debug",
+        "shadow-map",
+        "--width",
+        "32",
+        "--height",
+        "32",
+        "--out",
+        map.to_str().unwrap(),
+    ]);
+    assert_clean_failure(&output, "no light casts");
+}
+
+#[test]
+fn sweep_shadows_writes_rows_best_and_a_plot() {
+    let (json, plot) = (scratch("sweep.json"), scratch("sweep.png"));
+    let output = avance(&[
+        "sweep",
+        "shadows",
+        "--validate",
+        "--width",
+        "96",
+        "--height",
+        "54",
+        "--sizes",
+        "256,512",
+        "--biases",
+        "0,0;0,1",
+        "--normal-offsets",
+        "0",
+        "--pcf",
+        "none,3x3",
+        "--json",
+        json.to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let rows = report["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 8);
+    for key in [
+        "size",
+        "bias_constant",
+        "bias_slope",
+        "normal_offset",
+        "filter",
+        "gpu_ms",
+        "acne_pct",
+        "leak_pct",
+        "misclassified_pct",
+        "flip_mean",
+    ] {
+        assert!(!rows[0][key].is_null(), "row lacks {key}: {}", rows[0]);
+    }
+    let best = report["best"].as_array().unwrap();
+    assert_eq!(best.len(), 2);
+    for b in best {
+        let size = b["size"].as_u64().unwrap();
+        let lowest = rows
+            .iter()
+            .filter(|r| r["size"].as_u64() == Some(size))
+            .map(|r| r["misclassified_pct"].as_f64().unwrap())
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(b["misclassified_pct"].as_f64().unwrap(), lowest);
+    }
+    // Bias 0 must show its acne in the table.
+    let unbiased = rows
+        .iter()
+        .find(|r| r["bias_slope"] == 0.0 && r["filter"] == "none")
+        .unwrap();
+    assert!(unbiased["acne_pct"].as_f64().unwrap() > 5.0, "{unbiased}");
+    assert!(image::open(&plot).is_ok());
+    let bad = avance(&["sweep", "shadows", "--biases", "1;2"]);
+    assert_clean_failure(&bad, "--biases");
+}

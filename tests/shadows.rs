@@ -1,0 +1,221 @@
+//! Shadow maps against the ray-traced truth (small frames, validation on): bias trades acne for
+//! leaks, the default is accurate, casters outside the view still cast, and the hard cases stay
+//! finite.
+
+mod common;
+
+use glam::{Mat4, Vec3};
+
+use avance::frame::{DepthBias, Renderer, Settings, ShadowFilter, ShadowSettings};
+use avance::reference::shadows::Classification;
+use avance::scene::gltf::load;
+use avance::scene::{Aabb, Camera, Scene};
+use avance::sweep::Truth;
+
+const WIDTH: u32 = 320;
+const HEIGHT: u32 = 180;
+
+fn asset(name: &str) -> Scene {
+    load(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("assets")
+            .join(name),
+    )
+    .unwrap()
+}
+
+struct Measured {
+    classification: Classification,
+    flip: f64,
+    hdr_finite: bool,
+    view: avance::scene::camera::View,
+}
+
+fn measure(scene: &Scene, shadows: ShadowSettings) -> Measured {
+    let context = common::context();
+    let settings = Settings {
+        width: WIDTH,
+        height: HEIGHT,
+        frames_in_flight: 1,
+        analysis: true,
+        exposure_ev: 1.0,
+        shadows,
+        ..Settings::default()
+    };
+    let mut renderer = Renderer::new(&context, scene, settings).unwrap();
+    renderer.render(&context.device).unwrap();
+    renderer.finish(&context.device).unwrap();
+    let analysis = renderer.read_analysis(&context.device).unwrap().unwrap();
+    let truth = Truth::new(scene, &analysis).unwrap();
+    let error = truth.measure(&context, &mut renderer).unwrap();
+    let hdr = renderer.read_hdr(&context.device).unwrap();
+    let view = renderer.view;
+    renderer.destroy(&context.device).unwrap();
+    common::finish(context);
+    Measured {
+        classification: error.classification,
+        flip: error.flip_mean,
+        hdr_finite: hdr.iter().flatten().all(|v| v.is_finite()),
+        view,
+    }
+}
+
+fn with(bias: (f32, f32), normal_offset: f32, filter: ShadowFilter) -> ShadowSettings {
+    ShadowSettings {
+        bias: DepthBias {
+            constant: bias.0,
+            slope: bias.1,
+        },
+        normal_offset,
+        filter,
+        size: 1024,
+        ..ShadowSettings::default()
+    }
+}
+
+#[test]
+fn no_bias_means_acne_a_large_bias_means_leaks() {
+    let scene = asset("default.glb");
+    let default = measure(
+        &scene,
+        ShadowSettings {
+            size: 1024,
+            ..ShadowSettings::default()
+        },
+    )
+    .classification;
+    let unbiased = measure(&scene, with((0.0, 0.0), 0.0, ShadowFilter::None)).classification;
+    let overbiased = measure(&scene, with((0.0, 24.0), 4.0, ShadowFilter::None)).classification;
+    assert!(
+        unbiased.acne_pct() > 10.0 * default.acne_pct().max(0.01),
+        "acne: unbiased {:.3} %, default {:.3} %",
+        unbiased.acne_pct(),
+        default.acne_pct()
+    );
+    assert!(
+        overbiased.leak_pct() > 2.0 * default.leak_pct().max(0.01),
+        "leak: over-biased {:.3} %, default {:.3} %",
+        overbiased.leak_pct(),
+        default.leak_pct()
+    );
+    // From the sweep of the default scene (README): the default settings misclassify well under
+    // 1 % of the receivers at 1280×720; at this test's 320×180 edges weigh 4× more, so 1.5 %.
+    assert!(
+        default.misclassified_pct() < 1.5,
+        "default misclassifies {:.3} %",
+        default.misclassified_pct()
+    );
+}
+
+#[test]
+fn peter_panning_shows_at_the_base_of_the_thin_box() {
+    let scene = asset("shadow-thin-box.glb");
+    let default = measure(
+        &scene,
+        ShadowSettings {
+            size: 1024,
+            ..ShadowSettings::default()
+        },
+    );
+    let overbiased = measure(&scene, with((0.0, 24.0), 6.0, ShadowFilter::None));
+    assert!(
+        default.classification.truly_shadowed > 1000,
+        "the wall should cast: {:?}",
+        default.classification
+    );
+    assert!(
+        overbiased.classification.leak > 2 * default.classification.leak.max(10),
+        "{:?} vs {:?}",
+        overbiased.classification,
+        default.classification
+    );
+    assert!(
+        overbiased.flip > default.flip,
+        "FLIP: over-biased {} default {}",
+        overbiased.flip,
+        default.flip
+    );
+}
+
+#[test]
+fn a_caster_outside_the_view_still_shadows_the_visible_ground() {
+    let scene = asset("shadow-offscreen-caster.glb");
+    let measured = measure(&scene, ShadowSettings::default());
+    let tower = scene.draw_named("tower").unwrap().bounds;
+    let inside = tower
+        .corners()
+        .iter()
+        .filter_map(|c| measured.view.project(*c, WIDTH, HEIGHT))
+        .any(|(x, y, z)| {
+            (0.0..WIDTH as f32).contains(&x)
+                && (0.0..HEIGHT as f32).contains(&y)
+                && (0.0..=1.0).contains(&z)
+        });
+    assert!(
+        !inside,
+        "the tower must be outside the camera's view for this test to mean anything"
+    );
+    let c = measured.classification;
+    assert!(
+        c.truly_shadowed as f64 > 0.02 * c.receivers as f64,
+        "the tower's shadow does not reach the view: {c:?}"
+    );
+    // If the light frustum missed the tower, its whole shadow would leak.
+    assert!(
+        (c.leak as f64) < 0.1 * c.truly_shadowed as f64,
+        "the map misses the off-screen caster: {c:?}"
+    );
+}
+
+#[test]
+fn a_light_parallel_to_the_ground_stays_finite() {
+    let mut scene = asset("default.glb");
+    scene.lights[0].direction = Vec3::X;
+    let measured = measure(&scene, ShadowSettings::default());
+    assert!(measured.hdr_finite, "NaN or Inf in the HDR image");
+    assert!(measured.flip.is_finite());
+}
+
+#[test]
+fn a_camera_inside_the_scene_bounds_stays_finite() {
+    let mut scene = asset("default.glb");
+    let eye = Vec3::new(0.5, 1.0, 0.8);
+    scene.camera = Some(Camera {
+        name: "inside".into(),
+        world_from_view: Mat4::look_at_rh(eye, Vec3::new(-2.0, 0.8, 0.0), Vec3::Y).inverse(),
+        yfov: 1.0,
+        aspect_ratio: None,
+    });
+    let measured = measure(&scene, ShadowSettings::default());
+    assert!(measured.hdr_finite && measured.classification.receivers > 0);
+}
+
+#[test]
+fn a_scene_scaled_by_1e4_keeps_its_shadows() {
+    let reference = measure(&asset("default.glb"), ShadowSettings::default()).classification;
+    let mut scene = asset("default.glb");
+    let scale = Mat4::from_scale(Vec3::splat(1e4));
+    for draw in &mut scene.draws {
+        draw.world_from_object = scale * draw.world_from_object;
+        draw.bounds = Aabb {
+            min: draw.bounds.min * 1e4,
+            max: draw.bounds.max * 1e4,
+        };
+    }
+    scene.bounds = Aabb {
+        min: scene.bounds.min * 1e4,
+        max: scene.bounds.max * 1e4,
+    };
+    if let Some(camera) = &mut scene.camera {
+        camera.world_from_view =
+            scale * camera.world_from_view * Mat4::from_scale(Vec3::splat(1e-4));
+    }
+    let scaled = measure(&scene, ShadowSettings::default());
+    assert!(scaled.hdr_finite);
+    // Depth bias and normal offset are in texels, and the frustum is fitted: the same shadows.
+    let c = scaled.classification;
+    assert!(
+        (c.misclassified_pct() - reference.misclassified_pct()).abs() < 0.5,
+        "scaled {c:?} vs {reference:?}"
+    );
+}
