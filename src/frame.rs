@@ -19,8 +19,9 @@ use crate::color::tonemap::Operator;
 use crate::error::{Error, Result};
 use crate::gpu_scene::GpuScene;
 use crate::gpu_types::{
-    FrameUniforms, DEBUG_VIEW_NONE, DEBUG_VIEW_SHADOW_MASK, SHADOW_FILTER_NONE,
-    SHADOW_FILTER_PCF3X3, SHADOW_FILTER_PCF5X5, SHADOW_FILTER_POISSON16, TOON_COURSE, TOON_OFF,
+    FrameUniforms, ShadowCaster, DEBUG_VIEW_NONE, DEBUG_VIEW_SHADOW_MASK, MAX_SHADOW_CASTERS,
+    SHADOW_FILTER_NONE, SHADOW_FILTER_PCF3X3, SHADOW_FILTER_PCF5X5, SHADOW_FILTER_POISSON16,
+    TOON_COURSE, TOON_OFF,
 };
 pub use crate::passes::forward::BACKGROUND_RADIANCE;
 use crate::passes::forward::{
@@ -30,7 +31,7 @@ pub use crate::passes::shadow::DepthBias;
 use crate::passes::shadow::ShadowPass;
 use crate::passes::tonemap::{DisplayEncoding, TonemapPass, TonemapSettings};
 use crate::scene::camera::{self, View};
-use crate::scene::shadow::{fit_directional, ShadowFrustum};
+use crate::scene::shadow::{fit_directional, fit_spot, ShadowFrustum};
 use crate::scene::LightKind;
 use crate::scene::Scene;
 use crate::vk::commands::Commands;
@@ -304,7 +305,7 @@ pub struct Renderer {
     light_count: u32,
     gpu: GpuScene,
     /// The shadow pass and its fitted frustum, when the key light casts.
-    shadow: Option<(ShadowPass, ShadowFrustum)>,
+    shadows: Vec<Caster>,
     forward: ForwardPass,
     tonemap: TonemapPass,
     pub targets: Targets,
@@ -329,11 +330,15 @@ impl Renderer {
         let frames = settings.frames_in_flight.max(1);
         let aspect = settings.width as f32 / settings.height as f32;
         let view = camera::fit(scene.camera.as_ref(), &scene.bounds, aspect);
-        let gpu = GpuScene::upload(device, scene)?;
-        let shadow = shadow_pass(context, scene, &view, &settings.shadows)?;
+        let shadows = casters(context, scene, &view, &settings.shadows)?;
+        let mut caster_of_light = vec![-1; scene.lights.len()];
+        for (index, caster) in shadows.iter().enumerate() {
+            caster_of_light[caster.light] = index as i32;
+        }
+        let gpu = GpuScene::upload(device, scene, &caster_of_light)?;
         let options = ForwardOptions {
             frames_in_flight: frames,
-            shadow_map: shadow.as_ref().map(|(pass, _)| &pass.map),
+            shadow_maps: shadows.iter().map(|c| &c.pass.map).collect(),
             analysis: settings.analysis,
         };
         let forward = ForwardPass::new(device, &context.pipeline_cache, scene, &gpu, &options)?;
@@ -362,7 +367,7 @@ impl Renderer {
             view,
             light_count: gpu.light_count,
             gpu,
-            shadow,
+            shadows,
             forward,
             tonemap,
             targets,
@@ -378,33 +383,44 @@ impl Renderer {
             ambient_radiance: AMBIENT_RADIANCE.extend(0.0).to_array(),
             light_count: self.light_count,
             toon_bands: self.settings.toon.gpu_code(),
-            shadows: u32::from(self.shadow.is_some()),
+            shadow_casters: self.shadows.len() as u32,
             debug_view: match self.settings.debug {
                 Some(DebugView::ShadowMask) => DEBUG_VIEW_SHADOW_MASK,
                 _ => DEBUG_VIEW_NONE,
             },
-            shadow_from_world: self
-                .shadow
-                .as_ref()
-                .map_or(glam::Mat4::IDENTITY, |(_, f)| f.shadow_from_world)
-                .to_cols_array_2d(),
             shadow_texel: 1.0 / self.settings.shadows.size as f32,
-            shadow_normal_offset: self.shadow.as_ref().map_or(0.0, |(_, f)| {
-                f.texel_world * self.settings.shadows.normal_offset
-            }),
+            shadow_normal_offset: self.settings.shadows.normal_offset,
             shadow_filter: self.settings.shadows.filter.gpu_code(),
             shadow_receiver_plane: u32::from(self.settings.shadows.receiver_plane),
+            casters: std::array::from_fn(|i| match self.shadows.get(i) {
+                Some(c) => ShadowCaster {
+                    shadow_from_world: c.frustum.light_clip_from_world.to_cols_array_2d(),
+                    texel_scale: c.frustum.texel_scale,
+                    perspective: u32::from(c.frustum.perspective),
+                    pad0: 0.0,
+                    pad1: 0.0,
+                },
+                None => ShadowCaster::default(),
+            }),
         }
     }
 
     /// The key light's fitted shadow frustum, when it casts.
     pub fn shadow_frustum(&self) -> Option<&ShadowFrustum> {
-        self.shadow.as_ref().map(|(_, frustum)| frustum)
+        self.shadows
+            .first()
+            .filter(|c| c.light == 0)
+            .map(|c| &c.frustum)
+    }
+
+    /// How many lights cast through a shadow map this frame.
+    pub fn shadow_caster_count(&self) -> usize {
+        self.shadows.len()
     }
 
     /// The shadow map's depth, row-major from the top. Call after [`Renderer::finish`].
     pub fn read_shadow_map(&mut self, device: &Device) -> Result<Option<(u32, Vec<f32>)>> {
-        let Some((pass, _)) = &mut self.shadow else {
+        let Some(Caster { pass, .. }) = self.shadows.first_mut() else {
             return Ok(None);
         };
         let bytes = read_image(device, &mut pass.map)?;
@@ -457,7 +473,7 @@ impl Renderer {
             cmd,
             &mut slot.timer,
             &mut self.targets,
-            &mut self.shadow,
+            &mut self.shadows,
             &self.forward,
             &self.tonemap,
             &self.gpu,
@@ -530,8 +546,8 @@ impl Renderer {
             slot.commands.destroy(device);
         }
         self.targets.destroy(device);
-        if let Some((pass, _)) = self.shadow {
-            pass.destroy(device);
+        for caster in self.shadows {
+            caster.pass.destroy(device);
         }
         self.tonemap.destroy(device);
         self.forward.destroy(device);
@@ -547,7 +563,7 @@ fn record_frame(
     cmd: vk::CommandBuffer,
     timer: &mut Option<GpuTimer>,
     targets: &mut Targets,
-    shadow: &mut Option<(ShadowPass, ShadowFrustum)>,
+    shadows: &mut [Caster],
     forward: &ForwardPass,
     tonemap: &TonemapPass,
     gpu: &GpuScene,
@@ -562,8 +578,8 @@ fn record_frame(
         }
     };
 
-    // 1. shadow
-    if let Some((pass, frustum)) = shadow {
+    // 1. shadow, one pass per casting light
+    for (index, Caster { pass, frustum, .. }) in shadows.iter_mut().enumerate() {
         image_barrier(
             device,
             cmd,
@@ -573,7 +589,7 @@ fn record_frame(
             "previous frame's forward sampled the map → this frame's clear (WAR)",
         );
         let (clip, bias) = (frustum.light_clip_from_world, settings.shadows.bias);
-        timed("shadow", cmd, &mut || {
+        timed(SHADOW_LABELS[index], cmd, &mut || {
             pass.record(device, cmd, gpu, clip, bias)
         });
         image_barrier(
@@ -651,21 +667,28 @@ fn record_frame(
     });
 }
 
-/// The shadow pass when shadows are on, the key light is directional and the camera sees
-/// something to receive shadows; None otherwise (and then nothing is allocated).
-fn shadow_pass(
+/// One light's shadow map: its pass, its fitted frustum, and which light it serves.
+struct Caster {
+    pass: ShadowPass,
+    frustum: ShadowFrustum,
+    light: usize,
+}
+
+/// Timing labels of the shadow passes, by caster index ("shadow" is the key light's).
+const SHADOW_LABELS: [&str; MAX_SHADOW_CASTERS] = ["shadow", "shadow[1]", "shadow[2]", "shadow[3]"];
+
+/// The casting lights when shadows are on: the key light if directional (its frustum fitted to
+/// the visible receivers), then spot lights (frustum = outer cone, depth fitted to the bounds),
+/// at most MAX_SHADOW_CASTERS. Point lights do not cast. Nothing is allocated otherwise.
+fn casters(
     context: &Context,
     scene: &Scene,
     view: &View,
     settings: &ShadowSettings,
-) -> Result<Option<(ShadowPass, ShadowFrustum)>> {
-    let Some(key) = scene
-        .lights
-        .first()
-        .filter(|l| settings.enabled && l.kind == LightKind::Directional)
-    else {
-        return Ok(None);
-    };
+) -> Result<Vec<Caster>> {
+    if !settings.enabled {
+        return Ok(Vec::new());
+    }
     let device = &context.device;
     let limit = device.properties.limits.max_image_dimension2_d;
     if settings.size == 0 || settings.size > limit {
@@ -674,9 +697,48 @@ fn shadow_pass(
             settings.size
         )));
     }
-    let Some(frustum) = fit_directional(view, &scene.bounds, key.direction, settings.size) else {
-        return Ok(None);
-    };
-    let pass = ShadowPass::new(device, &context.pipeline_cache, scene, settings.size)?;
-    Ok(Some((pass, frustum)))
+    let mut fitted = Vec::new();
+    for (index, light) in scene.lights.iter().enumerate() {
+        let frustum = match light.kind {
+            LightKind::Directional if index == 0 => {
+                fit_directional(view, &scene.bounds, light.direction, settings.size)
+            }
+            LightKind::Spot { outer, .. } => fit_spot(
+                light.position,
+                light.direction,
+                outer,
+                &scene.bounds,
+                settings.size,
+            ),
+            _ => None,
+        };
+        if let Some(frustum) = frustum {
+            if fitted.len() == MAX_SHADOW_CASTERS {
+                log::warn!(
+                    "{}: more than {MAX_SHADOW_CASTERS} lights cast; {} casts no shadow",
+                    scene.path.display(),
+                    light.name
+                );
+                continue;
+            }
+            fitted.push((index, frustum));
+        }
+    }
+    let mut casters = Vec::new();
+    for (light, frustum) in fitted {
+        match ShadowPass::new(device, &context.pipeline_cache, scene, settings.size) {
+            Ok(pass) => casters.push(Caster {
+                pass,
+                frustum,
+                light,
+            }),
+            Err(e) => {
+                for caster in casters {
+                    caster.pass.destroy(device);
+                }
+                return Err(e);
+            }
+        }
+    }
+    Ok(casters)
 }

@@ -31,7 +31,8 @@ pub struct GpuScene {
 }
 
 impl GpuScene {
-    pub fn upload(device: &Device, scene: &Scene) -> Result<GpuScene> {
+    /// `caster_of_light[i]`: the shadow caster slot of light i, −1 when it casts none.
+    pub fn upload(device: &Device, scene: &Scene, caster_of_light: &[i32]) -> Result<GpuScene> {
         let mut uploader = Uploader::new(device)?;
         let vertex_buffer = uploader.buffer(
             "vertex_buffer",
@@ -45,7 +46,12 @@ impl GpuScene {
             as_bytes(&scene.indices),
             Access::VertexInputRead,
         )?;
-        let lights: Vec<GpuLight> = scene.lights.iter().map(gpu_light).collect();
+        let lights: Vec<GpuLight> = scene
+            .lights
+            .iter()
+            .enumerate()
+            .map(|(i, l)| gpu_light(l, caster_of_light.get(i).copied().unwrap_or(-1)))
+            .collect();
         let light_buffer = uploader.buffer(
             "light_buffer",
             vk::BufferUsageFlags::STORAGE_BUFFER,
@@ -127,7 +133,7 @@ impl GpuScene {
     }
 }
 
-fn gpu_light(light: &crate::scene::Light) -> GpuLight {
+fn gpu_light(light: &crate::scene::Light, shadow_caster: i32) -> GpuLight {
     let (kind, inner, outer) = match light.kind {
         LightKind::Directional => (LIGHT_DIRECTIONAL, 1.0, 1.0),
         LightKind::Point => (LIGHT_POINT, 1.0, 1.0),
@@ -141,6 +147,7 @@ fn gpu_light(light: &crate::scene::Light) -> GpuLight {
         direction: light.direction.normalize_or(Vec3::NEG_Y).to_array(),
         inner_cone_cos: inner,
         outer_cone_cos: outer,
+        shadow_caster,
         ..Default::default()
     }
 }

@@ -54,13 +54,27 @@ pub struct FrameUniforms {
     pub ambient_radiance: [f32; 4],
     pub light_count: u32,
     pub toon_bands: i32,
-    pub shadows: u32,
+    pub shadow_casters: u32,
     pub debug_view: u32,
-    pub shadow_from_world: [[f32; 4]; 4],
     pub shadow_texel: f32,
     pub shadow_normal_offset: f32,
     pub shadow_filter: u32,
     pub shadow_receiver_plane: u32,
+    pub casters: [ShadowCaster; MAX_SHADOW_CASTERS],
+}
+
+/// Shadow maps a frame can sample: the key directional light and up to three spot lights.
+pub const MAX_SHADOW_CASTERS: usize = 4;
+
+/// One shadow map's lookup (std140 array element of FrameUniforms, 80 bytes).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ShadowCaster {
+    pub shadow_from_world: [[f32; 4]; 4],
+    pub texel_scale: f32,
+    pub perspective: u32,
+    pub pad0: f32,
+    pub pad1: f32,
 }
 
 /// Push constants of one shadow-pass draw.
@@ -81,7 +95,8 @@ pub struct GpuLight {
     pub direction: [f32; 3],
     pub inner_cone_cos: f32,
     pub outer_cone_cos: f32,
-    pub pad0: f32,
+    /// Index into FrameUniforms::casters, −1 when the light casts no shadow.
+    pub shadow_caster: i32,
     pub pad1: f32,
     pub pad2: f32,
 }

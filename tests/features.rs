@@ -43,6 +43,11 @@ fn mask_png() -> Vec<u8> {
 }
 
 fn scene_json(light: &str, masked: bool) -> String {
+    scene_json_with(light, masked, "")
+}
+
+/// `extra_node`: one more node (JSON, with its leading comma), listed after the camera.
+fn scene_json_with(light: &str, masked: bool, extra_node: &str) -> String {
     let b64 = |bytes: &[u8]| base64::engine::general_purpose::STANDARD.encode(bytes);
     let bin = quad_bytes();
     let material = if masked {
@@ -53,10 +58,10 @@ fn scene_json(light: &str, masked: bool) -> String {
     };
     format!(
         r#"{{"asset": {{"version": "2.0"}}, "extensionsUsed": ["KHR_lights_punctual"], "scene": 0,
-  "scenes": [{{"nodes": [0, 1, 2]}}],
+  "scenes": [{{"nodes": [0, 1, 2{extra_index}]}}],
   "nodes": [{{"mesh": 0}},
             {{"name": "lamp", "translation": [0, 1, 0], "rotation": [-0.70710677, 0, 0, 0.70710677], "extensions": {{"KHR_lights_punctual": {{"light": 0}}}}}},
-            {{"camera": 0, "translation": [0, 5, 0], "rotation": [-0.70710677, 0, 0, 0.70710677]}}],
+            {{"camera": 0, "translation": [0, 5, 0], "rotation": [-0.70710677, 0, 0, 0.70710677]}}{extra_node}],
   "cameras": [{{"type": "perspective", "perspective": {{"yfov": 0.9, "znear": 0.1}}}}],
   "extensions": {{"KHR_lights_punctual": {{"lights": [{light}]}}}},
   "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0, "TEXCOORD_0": 1}}, "indices": 2, "material": 0}}]}}],
@@ -71,6 +76,7 @@ fn scene_json(light: &str, masked: bool) -> String {
   "bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": 48}}, {{"buffer": 0, "byteOffset": 48, "byteLength": 32}},
                   {{"buffer": 0, "byteOffset": 80, "byteLength": 12}}],
   "buffers": [{{"uri": "data:application/octet-stream;base64,{bin}", "byteLength": {len}}}]}}"#,
+        extra_index = if extra_node.is_empty() { "" } else { ", 3" },
         png = b64(&mask_png()),
         bin = b64(&bin),
         len = bin.len()
@@ -83,6 +89,10 @@ struct Rendered {
 }
 
 fn render(json: &str, name: &str) -> Rendered {
+    render_shadowed(json, name, true)
+}
+
+fn render_shadowed(json: &str, name: &str, shadows: bool) -> Rendered {
     let path = std::env::temp_dir().join(format!(
         "avance-features-{}-{name}.gltf",
         std::process::id()
@@ -94,6 +104,10 @@ fn render(json: &str, name: &str) -> Rendered {
         width: SIZE,
         height: SIZE,
         frames_in_flight: 1,
+        shadows: avance::frame::ShadowSettings {
+            enabled: shadows,
+            ..Default::default()
+        },
         ..Settings::default()
     };
     let mut renderer = Renderer::new(&context, &scene, settings).unwrap();
@@ -189,4 +203,31 @@ fn lights_and_flat_normals_are_read_from_the_file() {
         scene.vertices[0].normal
     );
     assert!(scene.materials[0].alpha_cutoff == Some(0.5) && scene.materials[0].double_sided);
+}
+
+#[test]
+fn a_spot_light_casts_a_shadow() {
+    // The same quad, shrunk to 0.2 m and hung halfway between the spot and the floor.
+    let occluder = r#", {"mesh": 0, "translation": [0, 0.5, 0], "scale": [0.05, 1, 0.05]}"#;
+    let light = r#"{"type": "spot", "intensity": 4.0, "spot": {"innerConeAngle": 0.5, "outerConeAngle": 0.6}}"#;
+    let json = scene_json_with(light, false, occluder);
+    let (with, without) = (
+        render_shadowed(&json, "spot-shadow", true),
+        render_shadowed(&json, "spot-no-shadow", false),
+    );
+    // The occluder spans ±0.1 m at half height: its shadow spans ±0.2 m on the floor, and the
+    // camera above sees the floor at 0.16 m past the occluder's edge.
+    let in_shadow = Vec3::new(0.16, 0.0, 0.0);
+    let lit = Vec3::new(0.4, 0.0, 0.0);
+    let ratio = |r: &Rendered| common::luminance(r.at(in_shadow)) / common::luminance(r.at(lit));
+    assert!(
+        ratio(&with) < 0.3,
+        "the spot light's shadow is missing: {}",
+        ratio(&with)
+    );
+    assert!(
+        ratio(&without) > 0.8,
+        "without shadows both points are lit: {}",
+        ratio(&without)
+    );
 }

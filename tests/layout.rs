@@ -6,7 +6,7 @@ mod common;
 use avance::field_offsets;
 use avance::gpu_types::{
     binding, ColorConvertConstants, ColorizeConstants, DrawConstants, FrameUniforms, GpuLight,
-    ShadowDrawConstants, TonemapConstants,
+    ShadowCaster, ShadowDrawConstants, TonemapConstants,
 };
 use avance::shaders;
 use avance::vk::shader::{module, reflect, words, Reflection};
@@ -76,13 +76,13 @@ fn rust_structs_match_the_glsl_layouts() {
             ambient_radiance,
             light_count,
             toon_bands,
-            shadows,
+            shadow_casters,
             debug_view,
-            shadow_from_world,
             shadow_texel,
             shadow_normal_offset,
             shadow_filter,
-            shadow_receiver_plane
+            shadow_receiver_plane,
+            casters
         }),
     );
     assert_layout(
@@ -96,7 +96,7 @@ fn rust_structs_match_the_glsl_layouts() {
             direction,
             inner_cone_cos,
             outer_cone_cos,
-            pad0,
+            shadow_caster,
             pad1,
             pad2
         }),
@@ -114,6 +114,19 @@ fn rust_structs_match_the_glsl_layouts() {
             flags
         }),
     );
+    assert_layout(
+        &fragment,
+        "ShadowCaster",
+        field_offsets!(ShadowCaster {
+            shadow_from_world,
+            texel_scale,
+            perspective,
+            pad0,
+            pad1
+        }),
+    );
+    // std140 array stride of ShadowCaster: its size rounded up to 16.
+    assert_eq!(std::mem::size_of::<ShadowCaster>(), 80);
     assert_layout(
         &reflection(&shaders::SHADOW_VERT),
         "ShadowDrawConstants",
@@ -206,7 +219,7 @@ fn rust_binding_numbers_match_the_glsl() {
         ))
     );
     assert_eq!(
-        fragment.binding("shadow_map"),
+        fragment.binding("shadow_maps"),
         Some((
             binding::FORWARD_SET_FRAME,
             binding::FORWARD_BINDING_SHADOW_MAP
@@ -214,7 +227,7 @@ fn rust_binding_numbers_match_the_glsl() {
     );
     let analysis = reflection(&shaders::FORWARD_ANALYSIS_FRAG);
     assert_eq!(
-        analysis.binding("shadow_map"),
+        analysis.binding("shadow_maps"),
         Some((
             binding::FORWARD_SET_FRAME,
             binding::FORWARD_BINDING_SHADOW_MAP

@@ -11,7 +11,7 @@ layout(set = FORWARD_SET_FRAME, binding = FORWARD_BINDING_FRAME_UNIFORMS, std140
 layout(set = FORWARD_SET_FRAME, binding = FORWARD_BINDING_LIGHTS, std430) readonly buffer LightBlock {
     GpuLight lights[];
 };
-layout(set = FORWARD_SET_FRAME, binding = FORWARD_BINDING_SHADOW_MAP) uniform sampler2DShadow shadow_map;
+layout(set = FORWARD_SET_FRAME, binding = FORWARD_BINDING_SHADOW_MAP) uniform sampler2DShadow shadow_maps[MAX_SHADOW_CASTERS];
 layout(push_constant) uniform DrawPush { DrawConstants draw; };
 
 #endif

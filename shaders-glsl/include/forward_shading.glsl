@@ -99,22 +99,29 @@ const vec2 POISSON16[16] = vec2[](
 // Radius of the Poisson disk in texels: the footprint of PCF 5×5.
 const float POISSON_RADIUS_TEXELS = 2.5;
 
-// Where the fragment looks up the shadow map: (u, v, depth), and the receiver plane's depth slope
-// per unit of uv (derivatives taken here, in uniform control flow, before any discard).
+// Where the fragment looks up one shadow map: (u, v, depth), and the receiver plane's depth
+// slope per unit of uv (derivatives taken here, in uniform control flow, before any discard).
 struct ShadowLookup {
     vec3 uvz;
     vec2 depth_slope;
+    bool behind;            // behind a spot light's projection centre
 };
 
-ShadowLookup shadow_lookup(vec3 p, vec3 geometric_normal) {
+ShadowLookup shadow_lookup(ShadowCaster caster, vec3 p, vec3 geometric_normal) {
     ShadowLookup lookup;
-    // Normal offset: move the lookup point off the surface, which fights acne without moving
-    // the depth comparison (and so with less peter panning than a depth bias of the same effect).
-    vec3 offset_p = p + geometric_normal * frame.shadow_normal_offset;
-    vec4 s = frame.shadow_from_world * vec4(offset_p, 1.0);
-    lookup.uvz = s.xyz / s.w;
+    // Normal offset: move the lookup point off the surface by K texels, which fights acne
+    // without moving the depth comparison. A spot light's texels grow with the distance (w).
+    float texels_to_world = caster.texel_scale;
+    if (caster.perspective != 0u) {
+        texels_to_world *= max((caster.shadow_from_world * vec4(p, 1.0)).w, 0.0);
+    }
+    vec3 offset_p = p + geometric_normal * (frame.shadow_normal_offset * texels_to_world);
+    vec4 clip = caster.shadow_from_world * vec4(offset_p, 1.0);
+    lookup.behind = clip.w <= 0.0;
+    vec3 ndc = clip.xyz / (lookup.behind ? 1.0 : clip.w);
+    lookup.uvz = vec3(ndc.xy * 0.5 + 0.5, ndc.z);
     // Receiver plane depth bias (Isidoro 2006): the plane's depth as a function of uv, from the
-    // screen-space derivatives of (u, v, z): [du dv]ᵀ J⁻¹ gives dz per uv step.
+    // screen-space derivatives of (u, v, z): J⁻ᵀ (dz/dx, dz/dy) gives dz per uv step.
     vec3 dx = dFdx(lookup.uvz), dy = dFdy(lookup.uvz);
     mat2 uv_jacobian = mat2(dx.xy, dy.xy);
     float det = determinant(uv_jacobian);
@@ -122,14 +129,14 @@ ShadowLookup shadow_lookup(vec3 p, vec3 geometric_normal) {
     return lookup;
 }
 
-float shadow_tap(ShadowLookup lookup, vec2 offset_texels) {
+float shadow_tap(int caster, ShadowLookup lookup, vec2 offset_texels) {
     vec2 offset = offset_texels * frame.shadow_texel;
     float depth = lookup.uvz.z;
     if (frame.shadow_receiver_plane != 0u) {
         depth += dot(lookup.depth_slope, offset);
     }
     // The comparison sampler returns 1 where depth ≤ the stored occluder depth: lit.
-    return texture(shadow_map, vec3(lookup.uvz.xy + offset, depth));
+    return texture(shadow_maps[caster], vec3(lookup.uvz.xy + offset, depth));
 }
 
 // Interleaved gradient noise (Jimenez 2014): a per-pixel rotation angle without a texture.
@@ -137,13 +144,13 @@ float interleaved_gradient_noise(vec2 pixel) {
     return fract(52.9829189 * fract(dot(pixel, vec2(0.06711056, 0.00583715))));
 }
 
-// Fraction of the key light reaching the fragment, 1 where nothing casts.
-float shadow_visibility(ShadowLookup lookup) {
-    if (frame.shadows == 0u) {
+// Fraction of light `caster` reaching the fragment; 1 where nothing casts.
+float shadow_visibility(int caster, ShadowLookup lookup) {
+    if (caster < 0) {
         return 1.0;
     }
-    // Outside the fitted light frustum nothing can cast: lit.
-    if (any(lessThan(lookup.uvz, vec3(0.0))) || any(greaterThan(lookup.uvz, vec3(1.0)))) {
+    // Outside the light frustum nothing was rendered to cast: lit.
+    if (lookup.behind || any(lessThan(lookup.uvz, vec3(0.0))) || any(greaterThan(lookup.uvz, vec3(1.0)))) {
         return 1.0;
     }
     if (frame.shadow_filter == SHADOW_FILTER_PCF3X3 || frame.shadow_filter == SHADOW_FILTER_PCF5X5) {
@@ -151,7 +158,7 @@ float shadow_visibility(ShadowLookup lookup) {
         float sum = 0.0;
         for (int y = -radius; y <= radius; ++y) {
             for (int x = -radius; x <= radius; ++x) {
-                sum += shadow_tap(lookup, vec2(x, y));
+                sum += shadow_tap(caster, lookup, vec2(x, y));
             }
         }
         return sum / float((2 * radius + 1) * (2 * radius + 1));
@@ -161,11 +168,11 @@ float shadow_visibility(ShadowLookup lookup) {
         mat2 rotation = mat2(cos(angle), sin(angle), -sin(angle), cos(angle));
         float sum = 0.0;
         for (int i = 0; i < 16; ++i) {
-            sum += shadow_tap(lookup, rotation * POISSON16[i] * POISSON_RADIUS_TEXELS);
+            sum += shadow_tap(caster, lookup, rotation * POISSON16[i] * POISSON_RADIUS_TEXELS);
         }
         return sum / 16.0;
     }
-    return shadow_tap(lookup, vec2(0.0));
+    return shadow_tap(caster, lookup, vec2(0.0));
 }
 
 // One fragment's shading: HDR radiance, the key light's shadow visibility, the shading normal,
@@ -186,13 +193,17 @@ Shaded shade() {
     if ((draw.flags & DRAW_DOUBLE_SIDED) != 0u && !gl_FrontFacing) {
         geometric_normal = -geometric_normal;
     }
-    ShadowLookup lookup = shadow_lookup(world_position, geometric_normal);
+    ShadowLookup lookups[MAX_SHADOW_CASTERS];
+    for (uint c = 0u; c < frame.shadow_casters; ++c) {
+        lookups[c] = shadow_lookup(frame.casters[c], world_position, geometric_normal);
+    }
     vec4 base = draw.base_color_factor * texture(base_color_texture, uv);
     if ((draw.flags & DRAW_ALPHA_MASK) != 0u && base.a < draw.emissive.w) {
         discard;
     }
     vec3 emission = draw.emissive.rgb * texture(emissive_texture, uv).rgb;
-    float visibility = shadow_visibility(lookup);
+    int key_caster = frame.light_count > 0u ? lights[0].shadow_caster : -1;
+    float visibility = key_caster >= 0 ? shadow_visibility(key_caster, lookups[key_caster]) : 1.0;
     result.visibility = visibility;
     result.normal = n;
     result.key_direct = vec3(0.0);
@@ -234,6 +245,9 @@ Shaded shade() {
         if (i == 0u) {
             result.key_direct = contribution;
             contribution *= visibility;
+        } else if (lights[i].shadow_caster >= 0) {
+            int c = lights[i].shadow_caster;
+            contribution *= shadow_visibility(c, lookups[c]);
         }
         radiance += contribution;
     }

@@ -28,6 +28,19 @@
 #define DRAW_ALPHA_MASK 2u
 #define DRAW_DOUBLE_SIDED 4u
 
+// Shadow maps: the key directional light and up to MAX_SHADOW_CASTERS − 1 spot lights.
+#define MAX_SHADOW_CASTERS 4
+
+// One shadow map's lookup (std140 array element, 80 bytes).
+struct ShadowCaster {
+    mat4 shadow_from_world; // world → clip of the light; (u, v, depth) = xyz / w · ½ + ½ in x, y
+    float texel_scale;      // world size of one texel: constant (orthographic) or per unit of
+                            // light-space depth (perspective)
+    uint perspective;       // 1: spot light (divide by w; texel size grows with depth)
+    float pad0;
+    float pad1;
+};
+
 // Per-frame values of the forward pass (std140 uniform block).
 struct FrameUniforms {
     mat4 clip_from_world;   // reversed-Z projection × view
@@ -35,13 +48,13 @@ struct FrameUniforms {
     vec4 ambient_radiance;  // rgb: constant ambient term × base colour; w unused
     uint light_count;
     int toon_bands;
-    uint shadows;           // 1: lights[0] (directional) casts through the shadow map
+    uint shadow_casters;    // how many of `casters` are in use
     uint debug_view;        // DEBUG_VIEW_*
-    mat4 shadow_from_world; // world → (u, v, depth) of the shadow map, all in [0, 1]
     float shadow_texel;     // 1 / shadow map size (uv units)
-    float shadow_normal_offset; // world units the lookup moves along the normal
+    float shadow_normal_offset; // texels the lookup moves along the normal
     uint shadow_filter;     // SHADOW_FILTER_*
     uint shadow_receiver_plane; // 1: per-tap depth from the receiver plane's slope
+    ShadowCaster casters[MAX_SHADOW_CASTERS];
 };
 
 // One punctual light (std430 storage buffer). lights[0] is the key light that toon shading uses.
@@ -53,7 +66,7 @@ struct GpuLight {
     vec3 direction;         // world space, the direction the light travels (directional, spot)
     float inner_cone_cos;
     float outer_cone_cos;
-    float pad0;
+    int shadow_caster;      // index into FrameUniforms.casters, −1 when the light casts none
     float pad1;
     float pad2;
 };

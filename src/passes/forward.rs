@@ -8,7 +8,7 @@ use crate::error::{Result, VkResultExt};
 use crate::gpu_scene::{sampler, GpuScene};
 use crate::gpu_types::{
     binding, DrawConstants, FrameUniforms, Vertex, DRAW_ALPHA_MASK, DRAW_DOUBLE_SIDED,
-    DRAW_NORMAL_TEXTURE,
+    DRAW_NORMAL_TEXTURE, MAX_SHADOW_CASTERS,
 };
 use crate::scene::{Draw, Material, SamplerDesc, Scene, Wrap};
 use crate::shaders;
@@ -41,8 +41,8 @@ struct DrawRecord {
 }
 
 /// 1×1 textures that stand in for absent material textures: white colour, flat normal; and a
-/// 1×1 depth image bound in place of the shadow map when no light casts (never sampled then:
-/// `FrameUniforms::shadows` is 0).
+/// 1×1 depth image bound in the shadow-map slots no light uses (never sampled: no light's
+/// `shadow_caster` points there).
 struct Fallbacks {
     white: Image,
     flat_normal: Image,
@@ -53,8 +53,8 @@ struct Fallbacks {
 /// What the pass is created for.
 pub struct ForwardOptions<'a> {
     pub frames_in_flight: usize,
-    /// The key light's shadow map, when it casts.
-    pub shadow_map: Option<&'a Image>,
+    /// The shadow maps of the lights that cast, in caster order (at most MAX_SHADOW_CASTERS).
+    pub shadow_maps: Vec<&'a Image>,
     /// Also write world positions and normal + visibility (`forward_analysis.frag.glsl`).
     pub analysis: bool,
 }
@@ -132,6 +132,23 @@ pub struct ForwardPass {
     shadow_sampler: vk::Sampler,
 }
 
+/// Descriptors per frame binding: the shadow maps are an array.
+fn frame_binding_counts() -> Vec<(Binding, u32)> {
+    frame_bindings()
+        .into_iter()
+        .map(|b| {
+            (
+                b,
+                if b.0 == binding::FORWARD_BINDING_SHADOW_MAP {
+                    MAX_SHADOW_CASTERS as u32
+                } else {
+                    1
+                },
+            )
+        })
+        .collect()
+}
+
 fn frame_bindings() -> [Binding; 3] {
     let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
     [
@@ -204,7 +221,8 @@ impl ForwardPass {
         options: &ForwardOptions,
     ) -> Result<ForwardPass> {
         let frames_in_flight = options.frames_in_flight;
-        let frame_set_layout = descriptor::set_layout(device, "forward.frame", &frame_bindings())?;
+        let frame_set_layout =
+            descriptor::set_layout_counted(device, "forward.frame", &frame_binding_counts())?;
         let material_set_layout =
             descriptor::set_layout(device, "forward.material", &material_bindings())?;
         let push = [vk::PushConstantRange::default()
@@ -220,37 +238,43 @@ impl ForwardPass {
             create_pipelines(device, cache, layout, scene, options.analysis)?;
 
         let material_count = scene.materials.len() as u32;
-        let mut pool_bindings: Vec<Binding> = Vec::new();
+        let mut pool_bindings: Vec<(Binding, u32)> = Vec::new();
         for _ in 0..frames_in_flight {
-            pool_bindings.extend(frame_bindings());
+            pool_bindings.extend(frame_binding_counts());
         }
         for _ in 0..material_count {
-            pool_bindings.extend(material_bindings());
+            pool_bindings.extend(material_bindings().map(|b| (b, 1)));
         }
-        let pool = descriptor::pool(
+        let pool = descriptor::pool_counted(
             device,
             "forward",
             material_count + frames_in_flight as u32,
             &pool_bindings,
         )?;
-        let fallbacks = Fallbacks::new(device, options.shadow_map.is_none())?;
+        let fallbacks = Fallbacks::new(device, options.shadow_maps.len() < MAX_SHADOW_CASTERS)?;
         let shadow_sampler = shadow_sampler(device)?;
-        let shadow_view = options
-            .shadow_map
-            .or(fallbacks.shadow.as_ref())
-            .map(|i| i.view)
-            .expect("a shadow map or its fallback");
-        let shadow_info = vk::DescriptorImageInfo {
-            sampler: shadow_sampler,
-            image_view: shadow_view,
-            image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-        };
+        // Unused slots of the array hold the 1×1 placeholder: every descriptor must be valid.
+        let shadow_info: Vec<vk::DescriptorImageInfo> = (0..MAX_SHADOW_CASTERS)
+            .map(|i| {
+                let image = options
+                    .shadow_maps
+                    .get(i)
+                    .copied()
+                    .or(fallbacks.shadow.as_ref())
+                    .expect("a shadow map or its placeholder");
+                vk::DescriptorImageInfo {
+                    sampler: shadow_sampler,
+                    image_view: image.view,
+                    image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+                }
+            })
+            .collect();
         let (frame_uniforms, frame_sets) = frame_resources(
             device,
             pool,
             frame_set_layout,
             gpu,
-            shadow_info,
+            &shadow_info,
             frames_in_flight,
         )?;
         let material_sets = (0..scene.materials.len())
@@ -502,7 +526,7 @@ fn frame_resources(
     pool: vk::DescriptorPool,
     layout: vk::DescriptorSetLayout,
     gpu: &GpuScene,
-    shadow: vk::DescriptorImageInfo,
+    shadow: &[vk::DescriptorImageInfo],
     frames_in_flight: usize,
 ) -> Result<(Vec<Buffer>, Vec<vk::DescriptorSet>)> {
     let mut buffers = Vec::new();
@@ -532,7 +556,7 @@ fn frame_resources(
             vk::DescriptorType::STORAGE_BUFFER,
             gpu.light_buffer.raw,
         );
-        descriptor::write_image(
+        descriptor::write_images(
             device,
             set,
             binding::FORWARD_BINDING_SHADOW_MAP,

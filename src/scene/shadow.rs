@@ -19,12 +19,12 @@ const DEPTH_MARGIN: f32 = 0.01;
 
 #[derive(Clone, Copy, Debug)]
 pub struct ShadowFrustum {
-    /// World → light clip space (orthographic, depth 0 at the light's side, 1 far).
+    /// World → light clip space (depth 0 at the light's side, 1 far; standard Z).
     pub light_clip_from_world: Mat4,
-    /// World → (u, v, depth) in [0, 1]: what the forward pass samples with.
-    pub shadow_from_world: Mat4,
-    /// World-space size of one shadow-map texel (the larger of its two sides).
-    pub texel_world: f32,
+    /// World size of one texel: constant for an orthographic map, per unit of light-space depth
+    /// for a perspective (spot) map.
+    pub texel_scale: f32,
+    pub perspective: bool,
     /// Depth extent of the frustum, world units.
     pub depth_range: f32,
 }
@@ -91,15 +91,52 @@ pub fn fit_directional(
     let pad = texel_guess * FILTER_MARGIN_TEXELS;
     let (left, right, bottom, top) = (min.x - pad, max.x + pad, min.y - pad, max.y + pad);
     let projection = Mat4::orthographic_rh(left, right, bottom, top, near, far);
-    let light_clip_from_world = projection * light_view;
-    // Clip (x, y) in [−1, 1] → uv in [0, 1]; the shadow pass uses a positive-height viewport,
-    // so v grows with clip y, as it does with the framebuffer row.
-    let uv_from_clip = Mat4::from_translation(Vec3::new(0.5, 0.5, 0.0))
-        * Mat4::from_scale(Vec3::new(0.5, 0.5, 1.0));
+    // The shadow pass uses a positive-height viewport, so v = clip y · ½ + ½ grows with the
+    // framebuffer row, as texture v does: the forward pass maps clip (x, y) to uv that way.
     Some(ShadowFrustum {
-        light_clip_from_world,
-        shadow_from_world: uv_from_clip * light_clip_from_world,
-        texel_world: (right - left).max(top - bottom) / size as f32,
+        light_clip_from_world: projection * light_view,
+        texel_scale: (right - left).max(top - bottom) / size as f32,
+        perspective: false,
+        depth_range: far - near,
+    })
+}
+
+/// Smallest near/far ratio of a spot light's frustum, when the scene surrounds the light:
+/// standard-Z perspective depth keeps ~far/near × 2⁻²⁴ resolution at the far plane, so 1e-3
+/// still resolves 1e-4 of the range there.
+const SPOT_MIN_NEAR_FAR_RATIO: f32 = 1e-3;
+/// Widest spot frustum: a perspective projection degenerates at 180°.
+const SPOT_MAX_FOV: f32 = 170.0 * std::f32::consts::PI / 180.0;
+
+/// A spot light's perspective frustum: its outer cone, depth fitted to the scene bounds. None
+/// when the whole scene is behind the light.
+pub fn fit_spot(
+    position: Vec3,
+    direction: Vec3,
+    outer_cone: f32,
+    scene: &Aabb,
+    size: u32,
+) -> Option<ShadowFrustum> {
+    let direction = direction.try_normalize()?;
+    let up = if direction.y.abs() > 0.99 {
+        Vec3::Z
+    } else {
+        Vec3::Y
+    };
+    let light_view = Mat4::look_to_rh(position, direction, up);
+    let depths = scene.corners().map(|c| -light_view.transform_point3(c).z);
+    let far = depths.iter().copied().fold(f32::NEG_INFINITY, f32::max) * (1.0 + DEPTH_MARGIN);
+    if far <= 0.0 {
+        return None;
+    }
+    let nearest = depths.iter().copied().fold(f32::INFINITY, f32::min) * (1.0 - DEPTH_MARGIN);
+    let near = nearest.max(far * SPOT_MIN_NEAR_FAR_RATIO);
+    let fov = (2.0 * outer_cone).clamp(1e-3, SPOT_MAX_FOV);
+    Some(ShadowFrustum {
+        light_clip_from_world: Mat4::perspective_rh(fov, 1.0, near, far) * light_view,
+        // A texel at light-space depth d is 2 d tan(fov/2) / size wide.
+        texel_scale: 2.0 * (fov * 0.5).tan() / size as f32,
+        perspective: true,
         depth_range: far - near,
     })
 }

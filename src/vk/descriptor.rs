@@ -8,18 +8,29 @@ use crate::vk::device::Device;
 /// One binding of a set layout: (binding number, descriptor type, stages).
 pub type Binding = (u32, vk::DescriptorType, vk::ShaderStageFlags);
 
+/// A set layout with one descriptor per binding.
 pub fn set_layout(
     device: &Device,
     name: &str,
     bindings: &[Binding],
 ) -> Result<vk::DescriptorSetLayout> {
+    let counted: Vec<(Binding, u32)> = bindings.iter().map(|&b| (b, 1)).collect();
+    set_layout_counted(device, name, &counted)
+}
+
+/// A set layout with a descriptor count per binding (arrays of descriptors).
+pub fn set_layout_counted(
+    device: &Device,
+    name: &str,
+    bindings: &[(Binding, u32)],
+) -> Result<vk::DescriptorSetLayout> {
     let bindings: Vec<vk::DescriptorSetLayoutBinding> = bindings
         .iter()
-        .map(|&(binding, kind, stages)| {
+        .map(|&((binding, kind, stages), count)| {
             vk::DescriptorSetLayoutBinding::default()
                 .binding(binding)
                 .descriptor_type(kind)
-                .descriptor_count(1)
+                .descriptor_count(count)
                 .stage_flags(stages)
         })
         .collect();
@@ -39,13 +50,24 @@ pub fn pool(
     sets: u32,
     bindings: &[Binding],
 ) -> Result<vk::DescriptorPool> {
+    let counted: Vec<(Binding, u32)> = bindings.iter().map(|&b| (b, 1)).collect();
+    pool_counted(device, name, sets, &counted)
+}
+
+/// Like [`pool`], with a descriptor count per entry.
+pub fn pool_counted(
+    device: &Device,
+    name: &str,
+    sets: u32,
+    bindings: &[(Binding, u32)],
+) -> Result<vk::DescriptorPool> {
     let mut sizes: Vec<vk::DescriptorPoolSize> = Vec::new();
-    for &(_, kind, _) in bindings {
+    for &((_, kind, _), count) in bindings {
         match sizes.iter_mut().find(|s| s.ty == kind) {
-            Some(size) => size.descriptor_count += 1,
+            Some(size) => size.descriptor_count += count,
             None => sizes.push(vk::DescriptorPoolSize {
                 ty: kind,
-                descriptor_count: 1,
+                descriptor_count: count,
             }),
         }
     }
@@ -84,12 +106,22 @@ pub fn write_image(
     kind: vk::DescriptorType,
     info: vk::DescriptorImageInfo,
 ) {
-    let infos = [info];
+    write_images(device, set, binding, kind, &[info]);
+}
+
+/// Writes the elements 0.. of an array binding.
+pub fn write_images(
+    device: &Device,
+    set: vk::DescriptorSet,
+    binding: u32,
+    kind: vk::DescriptorType,
+    infos: &[vk::DescriptorImageInfo],
+) {
     let write = [vk::WriteDescriptorSet::default()
         .dst_set(set)
         .dst_binding(binding)
         .descriptor_type(kind)
-        .image_info(&infos)];
+        .image_info(infos)];
     // SAFETY: the set is not in use by the GPU (written before its first submission).
     unsafe { device.raw.update_descriptor_sets(&write, &[]) };
 }
@@ -109,6 +141,6 @@ pub fn write_buffer(
         .dst_binding(binding)
         .descriptor_type(kind)
         .buffer_info(&infos)];
-    // SAFETY: as in `write_image`.
+    // SAFETY: as in `write_images`.
     unsafe { device.raw.update_descriptor_sets(&write, &[]) };
 }
