@@ -11,8 +11,7 @@ use crate::shaders;
 use crate::vk::buffer::{as_bytes, Buffer};
 use crate::vk::commands::Commands;
 use crate::vk::descriptor::{self, Binding};
-use crate::vk::pipeline;
-use crate::vk::shader;
+use crate::vk::pipeline::ComputeKernel;
 use crate::vk::sync::{buffer_barrier, Access};
 use crate::vk::timing::GpuTimer;
 use crate::vk::Context;
@@ -51,9 +50,7 @@ fn constants(from: Space, to: Space, conditions: &Conditions, count: u32) -> Col
 
 /// The pipeline of the pass, reusable across [`ColorConvertPass::run`] calls.
 pub struct ColorConvertPass {
-    set_layout: vk::DescriptorSetLayout,
-    layout: vk::PipelineLayout,
-    pipeline: vk::Pipeline,
+    kernel: ComputeKernel,
 }
 
 fn bindings() -> [Binding; 2] {
@@ -74,27 +71,16 @@ fn bindings() -> [Binding; 2] {
 
 impl ColorConvertPass {
     pub fn new(context: &Context) -> Result<ColorConvertPass> {
-        let device = &context.device;
-        let set_layout = descriptor::set_layout(device, "color_convert", &bindings())?;
-        let push = [vk::PushConstantRange::default()
-            .stage_flags(vk::ShaderStageFlags::COMPUTE)
-            .size(std::mem::size_of::<ColorConvertConstants>() as u32)];
-        let layout = pipeline::layout(device, "color_convert", &[set_layout], &push)?;
-        let module = shader::module(device, &shaders::COLOR_CONVERT_COMP)?;
-        let pipeline = pipeline::compute(
-            device,
+        let size = std::mem::size_of::<ColorConvertConstants>() as u32;
+        let kernel = ComputeKernel::new(
+            &context.device,
             &context.pipeline_cache,
             "color_convert",
-            layout,
-            module,
-        );
-        // SAFETY: the module is not needed once the pipeline exists (or failed).
-        unsafe { device.raw.destroy_shader_module(module, None) };
-        Ok(ColorConvertPass {
-            set_layout,
-            layout,
-            pipeline: pipeline?,
-        })
+            &shaders::COLOR_CONVERT_COMP,
+            &bindings(),
+            size,
+        )?;
+        Ok(ColorConvertPass { kernel })
     }
 
     /// Converts `values` from `from` to `to` (f32 on the GPU); one submission, waited on.
@@ -129,7 +115,7 @@ impl ColorConvertPass {
             .collect();
         input.write(0, as_bytes(&packed));
         let pool = descriptor::pool(device, "color_convert", 1, &bindings())?;
-        let set = descriptor::allocate(device, pool, self.set_layout, "color_convert")?;
+        let set = descriptor::allocate(device, pool, self.kernel.set_layout, "color_convert")?;
         descriptor::write_buffer(
             device,
             set,
@@ -156,34 +142,14 @@ impl ColorConvertPass {
             let scope = timer
                 .as_mut()
                 .map(|t| t.begin(device, cmd, "color_convert"));
-            // SAFETY: `cmd` is recording; set, layout and pipeline are live; the push range
-            // matches the layout.
-            unsafe {
-                device
-                    .raw
-                    .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline);
-                device.raw.cmd_bind_descriptor_sets(
-                    cmd,
-                    vk::PipelineBindPoint::COMPUTE,
-                    self.layout,
-                    binding::COLOR_SET,
-                    &[set],
-                    &[],
-                );
-                device.raw.cmd_push_constants(
-                    cmd,
-                    self.layout,
-                    vk::ShaderStageFlags::COMPUTE,
-                    0,
-                    as_bytes(std::slice::from_ref(&push_constants)),
-                );
-                device.raw.cmd_dispatch(
-                    cmd,
-                    (values.len() as u32).div_ceil(WORKGROUP).max(1),
-                    1,
-                    1,
-                );
-            }
+            let groups = (values.len() as u32).div_ceil(WORKGROUP).max(1);
+            self.kernel.dispatch(
+                device,
+                cmd,
+                set,
+                as_bytes(std::slice::from_ref(&push_constants)),
+                [groups, 1, 1],
+            );
             if let (Some(t), Some(scope)) = (&timer, scope) {
                 t.end(device, cmd, scope);
             }
@@ -220,15 +186,7 @@ impl ColorConvertPass {
     }
 
     pub fn destroy(self, context: &Context) {
-        let device = &context.device;
-        // SAFETY: no submission using the pipeline is in flight (`run` waits).
-        unsafe {
-            device.raw.destroy_pipeline(self.pipeline, None);
-            device.raw.destroy_pipeline_layout(self.layout, None);
-            device
-                .raw
-                .destroy_descriptor_set_layout(self.set_layout, None);
-        }
+        self.kernel.destroy(&context.device);
     }
 }
 

@@ -13,9 +13,8 @@ use crate::vk::buffer::as_bytes;
 use crate::vk::commands::{Commands, Uploader};
 use crate::vk::descriptor::{self, Binding};
 use crate::vk::image::{Image, ImageDesc};
-use crate::vk::pipeline;
+use crate::vk::pipeline::ComputeKernel;
 use crate::vk::readback::read_image;
-use crate::vk::shader;
 use crate::vk::sync::{image_barrier, Access, Contents};
 use crate::vk::timing::GpuTimer;
 use crate::vk::Context;
@@ -32,9 +31,7 @@ pub struct ColorizeOutput {
 }
 
 pub struct ColorizePass {
-    set_layout: vk::DescriptorSetLayout,
-    layout: vk::PipelineLayout,
-    pipeline: vk::Pipeline,
+    kernel: ComputeKernel,
     /// Nearest: the shader reads texels with texelFetch.
     sampler: vk::Sampler,
 }
@@ -63,16 +60,15 @@ fn bindings() -> [Binding; 3] {
 impl ColorizePass {
     pub fn new(context: &Context) -> Result<ColorizePass> {
         let device = &context.device;
-        let set_layout = descriptor::set_layout(device, "colorize", &bindings())?;
-        let push = [vk::PushConstantRange::default()
-            .stage_flags(vk::ShaderStageFlags::COMPUTE)
-            .size(std::mem::size_of::<ColorizeConstants>() as u32)];
-        let layout = pipeline::layout(device, "colorize", &[set_layout], &push)?;
-        let module = shader::module(device, &shaders::COLORIZE_COMP)?;
-        let pipeline =
-            pipeline::compute(device, &context.pipeline_cache, "colorize", layout, module);
-        // SAFETY: the module is not needed once the pipeline exists (or failed).
-        unsafe { device.raw.destroy_shader_module(module, None) };
+        let size = std::mem::size_of::<ColorizeConstants>() as u32;
+        let kernel = ComputeKernel::new(
+            device,
+            &context.pipeline_cache,
+            "colorize",
+            &shaders::COLORIZE_COMP,
+            &bindings(),
+            size,
+        )?;
         let nearest = SamplerDesc {
             mag_linear: false,
             min_linear: false,
@@ -80,12 +76,14 @@ impl ColorizePass {
             wrap_u: Wrap::ClampToEdge,
             wrap_v: Wrap::ClampToEdge,
         };
-        Ok(ColorizePass {
-            set_layout,
-            layout,
-            pipeline: pipeline?,
-            sampler: sampler(device, &nearest)?,
-        })
+        let sampler = match sampler(device, &nearest) {
+            Ok(sampler) => sampler,
+            Err(e) => {
+                kernel.destroy(device);
+                return Err(e);
+            }
+        };
+        Ok(ColorizePass { kernel, sampler })
     }
 
     pub fn run(
@@ -135,7 +133,7 @@ impl ColorizePass {
             },
         )?;
         let pool = descriptor::pool(device, "colorize", 1, &bindings())?;
-        let set = descriptor::allocate(device, pool, self.set_layout, "colorize")?;
+        let set = descriptor::allocate(device, pool, self.kernel.set_layout, "colorize")?;
         let image_info = |view, layout, sampler| vk::DescriptorImageInfo {
             sampler,
             image_view: view,
@@ -201,33 +199,18 @@ impl ColorizePass {
                 "new image → colorize writes",
             );
             let scope = timer.as_mut().map(|t| t.begin(device, cmd, "colorize"));
-            // SAFETY: `cmd` is recording; the set's images are in the layouts written above.
-            unsafe {
-                device
-                    .raw
-                    .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline);
-                device.raw.cmd_bind_descriptor_sets(
-                    cmd,
-                    vk::PipelineBindPoint::COMPUTE,
-                    self.layout,
-                    binding::COLORIZE_SET,
-                    &[set],
-                    &[],
-                );
-                device.raw.cmd_push_constants(
-                    cmd,
-                    self.layout,
-                    vk::ShaderStageFlags::COMPUTE,
-                    0,
-                    as_bytes(std::slice::from_ref(&constants)),
-                );
-                device.raw.cmd_dispatch(
-                    cmd,
-                    extent.width.div_ceil(WORKGROUP),
-                    extent.height.div_ceil(WORKGROUP),
-                    1,
-                );
-            }
+            let groups = [
+                extent.width.div_ceil(WORKGROUP),
+                extent.height.div_ceil(WORKGROUP),
+                1,
+            ];
+            self.kernel.dispatch(
+                device,
+                cmd,
+                set,
+                as_bytes(std::slice::from_ref(&constants)),
+                groups,
+            );
             if let (Some(t), Some(scope)) = (&timer, scope) {
                 t.end(device, cmd, scope);
             }
@@ -262,14 +245,8 @@ impl ColorizePass {
 
     pub fn destroy(self, context: &Context) {
         let device = &context.device;
-        // SAFETY: `run` waits for its submission; nothing else uses these.
-        unsafe {
-            device.raw.destroy_sampler(self.sampler, None);
-            device.raw.destroy_pipeline(self.pipeline, None);
-            device.raw.destroy_pipeline_layout(self.layout, None);
-            device
-                .raw
-                .destroy_descriptor_set_layout(self.set_layout, None);
-        }
+        // SAFETY: `run` waits for its submission; nothing else uses the sampler.
+        unsafe { device.raw.destroy_sampler(self.sampler, None) };
+        self.kernel.destroy(device);
     }
 }

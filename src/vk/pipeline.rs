@@ -242,3 +242,83 @@ pub fn header_matches(bytes: &[u8], properties: &vk::PhysicalDeviceProperties) -
         && word(3) == properties.device_id
         && bytes[16..32] == properties.pipeline_cache_uuid
 }
+
+/// A compute shader with its one descriptor set layout and push-constant range: the shape of
+/// every standalone compute pass (colour conversion, colorize).
+pub struct ComputeKernel {
+    pub set_layout: vk::DescriptorSetLayout,
+    pub layout: vk::PipelineLayout,
+    pub pipeline: vk::Pipeline,
+}
+
+impl ComputeKernel {
+    pub fn new(
+        device: &Device,
+        cache: &PipelineCache,
+        name: &str,
+        spirv: &crate::shaders::Spirv,
+        bindings: &[crate::vk::descriptor::Binding],
+        push_constant_bytes: u32,
+    ) -> Result<ComputeKernel> {
+        let set_layout = crate::vk::descriptor::set_layout(device, name, bindings)?;
+        let push = [vk::PushConstantRange::default()
+            .stage_flags(vk::ShaderStageFlags::COMPUTE)
+            .size(push_constant_bytes)];
+        let layout = layout(device, name, &[set_layout], &push)?;
+        let module = crate::vk::shader::module(device, spirv)?;
+        let pipeline = compute(device, cache, name, layout, module);
+        // SAFETY: the module is not needed once the pipeline exists (or failed).
+        unsafe { device.raw.destroy_shader_module(module, None) };
+        Ok(ComputeKernel {
+            set_layout,
+            layout,
+            pipeline: pipeline?,
+        })
+    }
+
+    /// Binds the pipeline and `set`, pushes `constants` and dispatches `groups`.
+    pub fn dispatch(
+        &self,
+        device: &Device,
+        cmd: vk::CommandBuffer,
+        set: vk::DescriptorSet,
+        constants: &[u8],
+        groups: [u32; 3],
+    ) {
+        // SAFETY: `cmd` is recording; `set` matches the layout; `constants` fits the push range.
+        unsafe {
+            device
+                .raw
+                .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline);
+            device.raw.cmd_bind_descriptor_sets(
+                cmd,
+                vk::PipelineBindPoint::COMPUTE,
+                self.layout,
+                0,
+                &[set],
+                &[],
+            );
+            device.raw.cmd_push_constants(
+                cmd,
+                self.layout,
+                vk::ShaderStageFlags::COMPUTE,
+                0,
+                constants,
+            );
+            device
+                .raw
+                .cmd_dispatch(cmd, groups[0], groups[1], groups[2]);
+        }
+    }
+
+    pub fn destroy(self, device: &Device) {
+        // SAFETY: no submission using the pipeline is in flight.
+        unsafe {
+            device.raw.destroy_pipeline(self.pipeline, None);
+            device.raw.destroy_pipeline_layout(self.layout, None);
+            device
+                .raw
+                .destroy_descriptor_set_layout(self.set_layout, None);
+        }
+    }
+}
