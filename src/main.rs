@@ -297,6 +297,10 @@ fn render(context: &Context, args: &RenderArgs) -> anyhow::Result<()> {
     }
     let mut renderer = Renderer::new(context, &scene, settings)?;
     let result = (|| -> anyhow::Result<FrameStats> {
+        // One frame first to warm the driver up: lavapipe (and others) compile pipelines on
+        // first use, which would otherwise count as the pass's GPU time.
+        renderer.render(device)?;
+        renderer.finish(device)?;
         renderer.render(device)?;
         let stats = renderer
             .finish(device)?
