@@ -169,6 +169,7 @@ fn bad_sizes_and_flags_are_errors() {
         "maxImageDimension2D",
     );
     assert_clean_failure(&avance(&["render", "--toon", "1"]), "--toon");
+    assert_clean_failure(&avance(&["render", "--encoding", "linear"]), "--encoding");
     assert_clean_failure(
         &avance(&["render", "--device", "no such gpu"]),
         "no usable Vulkan device",

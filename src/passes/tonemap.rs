@@ -33,6 +33,8 @@ pub enum DisplayEncoding {
     /// The fragment shader writes linear values; an R8G8B8A8_SRGB attachment encodes them.
     Hardware,
     /// The compute shader writes display-linear values, no encoding (analysis, `avance tonemap`).
+    /// Not a display target: not offered on the command line.
+    #[value(skip)]
     Linear,
 }
 
