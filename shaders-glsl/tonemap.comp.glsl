@@ -21,5 +21,6 @@ void main() {
         return;
     }
     vec3 hdr = texelFetch(hdr_image, pixel, 0).rgb;
-    imageStore(display_image, pixel, vec4(tonemap_display(hdr, tonemap), 1.0));
+    vec3 display = tonemap.pattern != 0u ? tearing_pattern(pixel, tonemap) : tonemap_display(hdr, tonemap);
+    imageStore(display_image, pixel, vec4(display, 1.0));
 }

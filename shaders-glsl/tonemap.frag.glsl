@@ -12,5 +12,5 @@ layout(location = 0) out vec4 display_color;
 
 void main() {
     vec3 hdr = texelFetch(hdr_image, ivec2(gl_FragCoord.xy), 0).rgb;
-    display_color = vec4(tonemap_display(hdr, tonemap), 1.0);
+    display_color = vec4(tonemap.pattern != 0u ? tearing_pattern(ivec2(gl_FragCoord.xy), tonemap) : tonemap_display(hdr, tonemap), 1.0);
 }

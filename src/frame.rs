@@ -37,7 +37,7 @@ use crate::scene::Scene;
 use crate::vk::commands::Commands;
 use crate::vk::image::{Image, ImageDesc};
 use crate::vk::readback::read_image;
-use crate::vk::sync::{image_barrier, Access, Contents};
+use crate::vk::sync::{foreign_image_barrier, image_barrier, Access, Contents};
 use crate::vk::timing::{GpuTimer, PassTime};
 use crate::vk::{Context, Device};
 
@@ -187,6 +187,8 @@ pub struct Settings {
     pub debug: Option<DebugView>,
     /// Forward also writes world positions and normal + visibility (shadow analysis).
     pub analysis: bool,
+    /// Show the tearing test pattern (bars moved by this many pixels) instead of the scene.
+    pub tearing_pattern: Option<f32>,
 }
 
 impl Default for Settings {
@@ -202,6 +204,7 @@ impl Default for Settings {
             shadows: ShadowSettings::default(),
             debug: None,
             analysis: false,
+            tearing_pattern: None,
         }
     }
 }
@@ -456,9 +459,27 @@ impl Renderer {
     /// Records and submits the next frame. Returns the stats of the frame that last used this
     /// slot, which had to finish before its command buffer could be reused.
     pub fn render(&mut self, device: &Device) -> Result<Option<FrameStats>> {
-        let slot_index = self.frame_index % self.slots.len();
+        let (slot, finished) = self.begin_frame(device)?;
+        self.submit_frame(device, slot, None)?;
+        Ok(finished)
+    }
+
+    /// Waits for the next slot's previous frame and returns the slot with that frame's stats.
+    /// The slot's per-frame objects (its acquire semaphore, for a window) are free after this.
+    pub fn begin_frame(&mut self, device: &Device) -> Result<(usize, Option<FrameStats>)> {
+        let slot = self.frame_index % self.slots.len();
         self.frame_index += 1;
-        let finished = self.collect(device, slot_index)?;
+        Ok((slot, self.collect(device, slot)?))
+    }
+
+    /// Records and submits the frame of `slot` (from [`Renderer::begin_frame`]); with a
+    /// `present` target, the display image is blitted into the acquired swapchain image.
+    pub fn submit_frame(
+        &mut self,
+        device: &Device,
+        slot_index: usize,
+        present: Option<&PresentTarget>,
+    ) -> Result<()> {
         let start = Instant::now();
         let uniforms = self.uniforms();
         self.forward.update(slot_index, &uniforms);
@@ -480,9 +501,61 @@ impl Renderer {
             slot_index,
             &self.settings,
         );
-        slot.commands.submit(device)?;
+        match present {
+            None => slot.commands.submit(device)?,
+            Some(target) => {
+                record_present_blit(device, cmd, &mut self.targets.display, target);
+                slot.commands.submit_with(
+                    device,
+                    &[(target.acquired, vk::PipelineStageFlags2::BLIT)],
+                    &[target.rendered],
+                )?;
+            }
+        }
         slot.in_flight = Some(start.elapsed().as_secs_f64() * 1e6);
-        Ok(finished)
+        Ok(())
+    }
+
+    /// New targets (and camera aspect, and fitted key-light frustum) for a new size. Call with
+    /// the device idle.
+    pub fn resize(
+        &mut self,
+        context: &Context,
+        scene: &Scene,
+        width: u32,
+        height: u32,
+    ) -> Result<()> {
+        let device = &context.device;
+        device.wait_idle()?;
+        self.finish(device)?;
+        let extent = vk::Extent2D { width, height };
+        let targets = Targets::new(
+            device,
+            extent,
+            self.settings.encoding,
+            self.settings.analysis,
+        )?;
+        std::mem::replace(&mut self.targets, targets).destroy(device);
+        self.tonemap
+            .bind(device, &self.targets.hdr, &self.targets.display);
+        self.settings.width = width;
+        self.settings.height = height;
+        self.view = camera::fit(
+            scene.camera.as_ref(),
+            &scene.bounds,
+            width as f32 / height as f32,
+        );
+        let size = self.settings.shadows.size;
+        for caster in &mut self.shadows {
+            if caster.light == 0 && !caster.frustum.perspective {
+                if let Some(frustum) =
+                    fit_directional(&self.view, &scene.bounds, scene.lights[0].direction, size)
+                {
+                    caster.frustum = frustum;
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Waits for `slot`'s frame, if one is in flight, and reads its timings.
@@ -661,10 +734,79 @@ fn record_frame(
         operator: settings.tonemap,
         exposure_ev: settings.exposure_ev,
         white: crate::color::tonemap::DEFAULT_REINHARD_WHITE as f32,
+        tearing_pattern: settings.tearing_pattern,
     };
     timed("tonemap", cmd, &mut || {
         tonemap.record(device, cmd, &targets.display, &tonemap_settings)
     });
+}
+
+/// A swapchain image to present the frame into: written after `acquired` signals; `rendered`
+/// is signalled when the frame is done (the present waits on it).
+pub struct PresentTarget {
+    pub image: vk::Image,
+    pub extent: vk::Extent2D,
+    pub acquired: vk::Semaphore,
+    pub rendered: vk::Semaphore,
+}
+
+/// Copies the display image into the swapchain image (a blit: it converts RGBA ↔ BGRA and
+/// scales if the window changed size under the frame).
+fn record_present_blit(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    display: &mut Image,
+    target: &PresentTarget,
+) {
+    image_barrier(
+        device,
+        cmd,
+        display,
+        Access::TransferRead,
+        Contents::Keep,
+        "tonemap writes display → blit reads it (RAW)",
+    );
+    foreign_image_barrier(
+        device,
+        cmd,
+        target.image,
+        Access::SwapchainAcquired,
+        Access::TransferWrite,
+        Contents::Discard,
+        "acquired image (semaphore waited at the blit) → blit writes it",
+    );
+    let layers = vk::ImageSubresourceLayers::default()
+        .aspect_mask(vk::ImageAspectFlags::COLOR)
+        .layer_count(1);
+    let corner = |e: vk::Extent2D| vk::Offset3D {
+        x: e.width as i32,
+        y: e.height as i32,
+        z: 1,
+    };
+    let region = [vk::ImageBlit2::default()
+        .src_subresource(layers)
+        .src_offsets([vk::Offset3D::default(), corner(display.extent)])
+        .dst_subresource(layers)
+        .dst_offsets([vk::Offset3D::default(), corner(target.extent)])];
+    let info = vk::BlitImageInfo2::default()
+        .src_image(display.raw)
+        .src_image_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL)
+        .dst_image(target.image)
+        .dst_image_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
+        .regions(&region)
+        .filter(vk::Filter::NEAREST);
+    // SAFETY: both images are in the layouts the barriers above set; the swapchain was created
+    // with TRANSFER_DST usage.
+    unsafe { device.raw.cmd_blit_image2(cmd, &info) };
+    foreign_image_barrier(
+        device,
+        cmd,
+        target.image,
+        Access::TransferWrite,
+        Access::Present,
+        Contents::Keep,
+        "blit writes → present (the semaphore makes them visible)",
+    );
 }
 
 /// One light's shadow map: its pass, its fitted frustum, and which light it serves.

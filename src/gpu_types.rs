@@ -122,6 +122,10 @@ pub struct TonemapConstants {
     pub op: u32,
     pub encode: u32,
     pub white: f32,
+    pub pattern: u32,
+    pub pattern_offset: f32,
+    pub pad0: u32,
+    pub pad1: u32,
 }
 
 /// Push constants of `color_convert.comp.glsl`.

@@ -54,6 +54,8 @@ enum Command {
     Tonemap(cli::color::TonemapArgs),
     /// The course's face colouring of a grey image, as a compute pass, with its Y-spread table.
     Colorize(cli::color::ColorizeArgs),
+    /// The scene in a window, presented through a swapchain (X11 or Wayland).
+    View(cli::view::ViewArgs),
     /// Parameter sweeps: error against GPU time.
     Sweep {
         #[command(subcommand)]
@@ -231,6 +233,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Colorize(args) => with_context(&desc, |context| {
             cli::color::colorize_command(&args, context)
         }),
+        Command::View(args) => {
+            let scene = avance::scene::gltf::load(&args.scene_path(default_scene_path()))?;
+            cli::view::view(args, scene, desc.validation, desc.device.clone())
+        }
         Command::Sweep {
             command: SweepCommand::Shadows(args),
         } => with_context(&desc, |context| {

@@ -38,6 +38,8 @@ fn an_unknown_device_name_lists_what_was_found() {
         validation: false,
         device: avance::vk::DeviceSelector::Name("no such gpu".into()),
         pipeline_cache: false,
+        instance_extensions: Vec::new(),
+        swapchain: false,
     })
     .err()
     .expect("a device named 'no such gpu' should not exist");

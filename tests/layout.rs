@@ -141,7 +141,11 @@ fn rust_structs_match_the_glsl_layouts() {
             exposure_scale,
             op,
             encode,
-            white
+            white,
+            pattern,
+            pattern_offset,
+            pad0,
+            pad1
         }),
     );
     assert_layout(

@@ -165,6 +165,7 @@ fn gpu_tonemap_matches_the_f64_reference_on_hard_inputs() {
                 operator,
                 exposure_ev,
                 white: DEFAULT_REINHARD_WHITE as f32,
+                tearing_pattern: None,
             },
         );
         let mut worst = (0.0f64, 0.0f32);
@@ -212,6 +213,7 @@ fn eight_bit_output_is_within_one_code_of_the_reference() {
                 operator,
                 exposure_ev,
                 white: DEFAULT_REINHARD_WHITE as f32,
+                tearing_pattern: None,
             },
         );
         let mut exact = 0;

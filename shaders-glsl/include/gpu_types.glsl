@@ -102,6 +102,10 @@ struct TonemapConstants {
     uint op;
     uint encode;
     float white;            // white point of extended Reinhard
+    uint pattern;           // 1: replace the image with the tearing test pattern
+    float pattern_offset;   // pixels the pattern's bars have moved
+    uint pad0;
+    uint pad1;
 };
 
 // Push constants of color_convert.comp.glsl.

@@ -102,6 +102,15 @@ vec3 tonemap_rgb(vec3 rgb, uint op, float white) {
     return clamp(y, 0.0, 1.0);
 }
 
+// Vertical bars 64 pixels wide, moved by `pattern_offset`: with IMMEDIATE presentation a tear
+// shows as a horizontal break in the bars.
+const float TEARING_BAR_PIXELS = 64.0;
+
+vec3 tearing_pattern(ivec2 pixel, TonemapConstants t) {
+    float phase = fract((float(pixel.x) + t.pattern_offset) / (2.0 * TEARING_BAR_PIXELS));
+    return vec3(phase < 0.5 ? 1.0 : 0.05);
+}
+
 // Exposure, tone curve, then (optionally) the exact sRGB encoding.
 vec3 tonemap_display(vec3 hdr, TonemapConstants t) {
     vec3 display = tonemap_rgb(hdr * t.exposure_scale, t.op, t.white);

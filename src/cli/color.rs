@@ -155,6 +155,7 @@ pub fn tonemap_command(args: &TonemapArgs, context: Option<&Context>) -> anyhow:
                 operator: op,
                 exposure_ev: args.exposure as f32,
                 white: args.white as f32,
+                tearing_pattern: None,
             };
             let values: Vec<[f32; 3]> = triples.iter().map(|t| t.map(|v| v as f32)).collect();
             tonemap_values(context, &settings, false, &values)?

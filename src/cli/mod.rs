@@ -3,6 +3,7 @@
 pub mod color;
 pub mod report;
 pub mod sweep;
+pub mod view;
 
 use std::io::BufRead;
 

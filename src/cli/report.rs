@@ -246,6 +246,7 @@ fn tonemap_section(context: &Context, md: &mut String) -> anyhow::Result<()> {
             operator: op,
             exposure_ev: 0.0,
             white: DEFAULT_REINHARD_WHITE as f32,
+            tearing_pattern: None,
         };
         let gpu = tonemap_values(context, &settings, false, &triples)?;
         let mut worst = 0.0f64;

@@ -63,6 +63,8 @@ pub struct TonemapSettings {
     pub exposure_ev: f32,
     /// White point of extended Reinhard (linear, after exposure).
     pub white: f32,
+    /// Draw the tearing test pattern, its bars moved by this many pixels, instead of the image.
+    pub tearing_pattern: Option<f32>,
 }
 
 pub struct TonemapPass {
@@ -225,6 +227,10 @@ impl TonemapPass {
                 DisplayEncoding::Hardware | DisplayEncoding::Linear => ENCODE_LINEAR,
             },
             white: settings.white,
+            pattern: u32::from(settings.tearing_pattern.is_some()),
+            pattern_offset: settings.tearing_pattern.unwrap_or(0.0),
+            pad0: 0,
+            pad1: 0,
         };
         let bytes = as_bytes(std::slice::from_ref(&constants));
         let raw = &device.raw;

@@ -60,6 +60,43 @@ impl Commands {
         unsafe { device.raw.begin_command_buffer(self.cmd, &info) }.call("vkBeginCommandBuffer")
     }
 
+    /// Ends recording and submits, waiting on `waits` (semaphore, stage) and signalling `signals`
+    /// when done; the fence signals too.
+    pub fn submit_with(
+        &self,
+        device: &Device,
+        waits: &[(vk::Semaphore, vk::PipelineStageFlags2)],
+        signals: &[vk::Semaphore],
+    ) -> Result<()> {
+        // SAFETY: the buffer is recording.
+        unsafe { device.raw.end_command_buffer(self.cmd) }.call("vkEndCommandBuffer")?;
+        let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(self.cmd)];
+        let wait_infos: Vec<vk::SemaphoreSubmitInfo> = waits
+            .iter()
+            .map(|&(s, stage)| {
+                vk::SemaphoreSubmitInfo::default()
+                    .semaphore(s)
+                    .stage_mask(stage)
+            })
+            .collect();
+        // Signalled when everything in the submission has finished.
+        let signal_infos: Vec<vk::SemaphoreSubmitInfo> = signals
+            .iter()
+            .map(|&s| {
+                vk::SemaphoreSubmitInfo::default()
+                    .semaphore(s)
+                    .stage_mask(vk::PipelineStageFlags2::ALL_COMMANDS)
+            })
+            .collect();
+        let submit = [vk::SubmitInfo2::default()
+            .command_buffer_infos(&buffers)
+            .wait_semaphore_infos(&wait_infos)
+            .signal_semaphore_infos(&signal_infos)];
+        // SAFETY: single-threaded queue use; the fence was reset in `begin`.
+        unsafe { device.raw.queue_submit2(device.queue, &submit, self.fence) }
+            .call("vkQueueSubmit2")
+    }
+
     /// Ends recording and submits; the fence signals when the GPU is done.
     pub fn submit(&self, device: &Device) -> Result<()> {
         // SAFETY: the buffer is recording.

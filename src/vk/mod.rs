@@ -10,6 +10,7 @@ pub mod instance;
 pub mod pipeline;
 pub mod readback;
 pub mod shader;
+pub mod swapchain;
 pub mod sync;
 pub mod timing;
 
@@ -19,6 +20,10 @@ pub use device::{Device, DeviceSelector};
 pub use instance::{Instance, ValidationReport};
 
 pub struct ContextDesc {
+    /// Instance extensions a window system needs (empty: headless).
+    pub instance_extensions: Vec<&'static std::ffi::CStr>,
+    /// Enable VK_KHR_swapchain.
+    pub swapchain: bool,
     /// Khronos validation with synchronization validation.
     pub validation: bool,
     pub device: DeviceSelector,
@@ -30,6 +35,8 @@ impl ContextDesc {
     /// Validation from `AVANCE_VALIDATION=1` (or forced on by the caller).
     pub fn from_env(force_validation: bool) -> ContextDesc {
         ContextDesc {
+            instance_extensions: Vec::new(),
+            swapchain: false,
             validation: force_validation
                 || std::env::var("AVANCE_VALIDATION").is_ok_and(|v| v == "1"),
             device: DeviceSelector::Best,
@@ -48,9 +55,9 @@ impl Context {
     pub fn new(desc: &ContextDesc) -> Result<Context> {
         let instance = Instance::new(&instance::InstanceDesc {
             validation: desc.validation,
-            extensions: &[],
+            extensions: &desc.instance_extensions,
         })?;
-        let device = match Device::new(&instance, &desc.device, false) {
+        let device = match Device::new(&instance, &desc.device, desc.swapchain) {
             Ok(device) => device,
             Err(e) => {
                 instance.destroy();

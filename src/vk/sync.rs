@@ -27,6 +27,11 @@ pub enum Access {
     VertexInputRead,
     /// Uniform and storage buffers read by the vertex and fragment stages.
     ShaderBufferRead,
+    /// A swapchain image as vkAcquireNextImageKHR hands it over; the submission waits for the
+    /// acquire semaphore at the blit stage, so the barrier's first scope is that stage.
+    SwapchainAcquired,
+    /// Ready for vkQueuePresentKHR (the present waits on a semaphore, not on a stage).
+    Present,
 }
 
 /// The (stage, access, layout) of one [`Access`]: the one table all barriers come from.
@@ -69,6 +74,8 @@ pub(crate) fn state(
             A::VERTEX_ATTRIBUTE_READ | A::INDEX_READ,
             L::UNDEFINED,
         ),
+        Access::SwapchainAcquired => (S::BLIT, A::NONE, L::UNDEFINED),
+        Access::Present => (S::NONE, A::NONE, L::PRESENT_SRC_KHR),
         Access::ShaderBufferRead => (
             S::VERTEX_SHADER | S::FRAGMENT_SHADER,
             A::UNIFORM_READ | A::SHADER_STORAGE_READ,
@@ -169,6 +176,18 @@ fn record_image_barrier(
     to: Access,
     contents: Contents,
 ) {
+    record_raw_barrier(device, cmd, image.raw, range, from, to, contents);
+}
+
+fn record_raw_barrier(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    image: vk::Image,
+    range: vk::ImageSubresourceRange,
+    from: Access,
+    to: Access,
+    contents: Contents,
+) {
     let (src_stage, src_access, old_layout) = state(from);
     let (dst_stage, dst_access, new_layout) = state(to);
     let old_layout = if contents == Contents::Discard {
@@ -185,9 +204,27 @@ fn record_image_barrier(
         .new_layout(new_layout)
         .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
         .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .image(image.raw)
+        .image(image)
         .subresource_range(range)];
     let dependency = vk::DependencyInfo::default().image_memory_barriers(&barrier);
     // SAFETY: `cmd` is recording; the image belongs to this device.
     unsafe { device.raw.cmd_pipeline_barrier2(cmd, &dependency) };
+}
+
+/// A whole-image colour barrier on an image avance does not own (a swapchain image).
+pub fn foreign_image_barrier(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    image: vk::Image,
+    from: Access,
+    to: Access,
+    contents: Contents,
+    why: &str,
+) {
+    log::trace!("barrier swapchain image: {from:?} → {to:?}: {why}");
+    let range = vk::ImageSubresourceRange::default()
+        .aspect_mask(vk::ImageAspectFlags::COLOR)
+        .level_count(1)
+        .layer_count(1);
+    record_raw_barrier(device, cmd, image, range, from, to, contents);
 }

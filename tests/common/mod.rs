@@ -33,6 +33,8 @@ pub fn context() -> Context {
         validation: true,
         device: DeviceSelector::Best,
         pipeline_cache: false,
+        instance_extensions: Vec::new(),
+        swapchain: false,
     })
     .unwrap_or_else(|e| panic!("creating a validated Vulkan context: {e}"))
 }

@@ -26,6 +26,10 @@ const PACKAGES: &[(&str, &str)] = &[
         "fonts-dejavu-core",
         "the font of the plots (avance tonemap --plot)",
     ),
+    (
+        "xvfb",
+        "a private X11 server for the window tests (avance view)",
+    ),
 ];
 
 fn main() -> ExitCode {

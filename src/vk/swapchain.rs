@@ -1,0 +1,318 @@
+//! The window surface and its swapchain: present-mode choice with a documented fallback,
+//! recreation on resize / OUT_OF_DATE / SUBOPTIMAL, and one "rendering finished" semaphore per
+//! swapchain *image* — a present semaphore may only be reused once its image has been acquired
+//! again, which a per-frame-in-flight semaphore does not guarantee.
+
+use ash::vk;
+
+use crate::error::{Error, Result, VkResultExt};
+use crate::vk::device::Device;
+use crate::vk::instance::Instance;
+
+/// Present modes as `--present-mode` names them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PresentMode {
+    Fifo,
+    FifoRelaxed,
+    Mailbox,
+    Immediate,
+}
+
+impl PresentMode {
+    pub const ALL: [PresentMode; 4] = [
+        PresentMode::Fifo,
+        PresentMode::FifoRelaxed,
+        PresentMode::Mailbox,
+        PresentMode::Immediate,
+    ];
+
+    pub fn vk(self) -> vk::PresentModeKHR {
+        match self {
+            PresentMode::Fifo => vk::PresentModeKHR::FIFO,
+            PresentMode::FifoRelaxed => vk::PresentModeKHR::FIFO_RELAXED,
+            PresentMode::Mailbox => vk::PresentModeKHR::MAILBOX,
+            PresentMode::Immediate => vk::PresentModeKHR::IMMEDIATE,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            PresentMode::Fifo => "fifo",
+            PresentMode::FifoRelaxed => "fifo-relaxed",
+            PresentMode::Mailbox => "mailbox",
+            PresentMode::Immediate => "immediate",
+        }
+    }
+
+    /// What to try when this mode is not offered, in order. Unthrottled modes fall back to each
+    /// other before FIFO (keep "no vsync" if possible); FIFO, which every driver must offer, is last.
+    pub fn fallbacks(self) -> [PresentMode; 4] {
+        match self {
+            PresentMode::Immediate => [
+                PresentMode::Immediate,
+                PresentMode::Mailbox,
+                PresentMode::FifoRelaxed,
+                PresentMode::Fifo,
+            ],
+            PresentMode::Mailbox => [
+                PresentMode::Mailbox,
+                PresentMode::Immediate,
+                PresentMode::FifoRelaxed,
+                PresentMode::Fifo,
+            ],
+            PresentMode::FifoRelaxed => [
+                PresentMode::FifoRelaxed,
+                PresentMode::Fifo,
+                PresentMode::Fifo,
+                PresentMode::Fifo,
+            ],
+            PresentMode::Fifo => [PresentMode::Fifo; 4],
+        }
+    }
+}
+
+pub struct Surface {
+    pub loader: ash::khr::surface::Instance,
+    pub raw: vk::SurfaceKHR,
+}
+
+impl Surface {
+    /// # Safety
+    /// The handles must stay valid (the window alive) until [`Surface::destroy`].
+    pub unsafe fn new(
+        instance: &Instance,
+        display: raw_window_handle::RawDisplayHandle,
+        window: raw_window_handle::RawWindowHandle,
+    ) -> Result<Surface> {
+        // SAFETY: the caller keeps the window alive; the instance has the surface extensions.
+        let raw = unsafe {
+            ash_window::create_surface(&instance.entry, &instance.raw, display, window, None)
+        }
+        .call("vkCreate*SurfaceKHR")?;
+        Ok(Surface {
+            loader: ash::khr::surface::Instance::new(&instance.entry, &instance.raw),
+            raw,
+        })
+    }
+
+    pub fn destroy(self) {
+        // SAFETY: the swapchains made from it are destroyed (Presenter::destroy).
+        unsafe { self.loader.destroy_surface(self.raw, None) };
+    }
+}
+
+/// What the window asks of the swapchain.
+#[derive(Clone, Copy, Debug)]
+pub struct SwapchainRequest {
+    pub present_mode: PresentMode,
+    /// Requested image count; the driver may raise it to its minimum.
+    pub images: u32,
+    pub extent: vk::Extent2D,
+}
+
+pub struct Swapchain {
+    loader: ash::khr::swapchain::Device,
+    pub raw: vk::SwapchainKHR,
+    pub images: Vec<vk::Image>,
+    pub format: vk::Format,
+    pub extent: vk::Extent2D,
+    pub present_mode: PresentMode,
+    /// Signalled by the frame that renders into image i, waited on by its present.
+    pub rendered: Vec<vk::Semaphore>,
+}
+
+pub enum Acquired {
+    Image { index: u32, suboptimal: bool },
+    OutOfDate,
+}
+
+impl Swapchain {
+    pub fn new(
+        device: &Device,
+        instance: &Instance,
+        surface: &Surface,
+        request: &SwapchainRequest,
+        old: vk::SwapchainKHR,
+    ) -> Result<Swapchain> {
+        let physical = device.physical;
+        // SAFETY (these three): queries on a live surface and the device's physical device.
+        let capabilities = unsafe {
+            surface
+                .loader
+                .get_physical_device_surface_capabilities(physical, surface.raw)
+        }
+        .call("vkGetPhysicalDeviceSurfaceCapabilitiesKHR")?;
+        let formats = unsafe {
+            surface
+                .loader
+                .get_physical_device_surface_formats(physical, surface.raw)
+        }
+        .call("vkGetPhysicalDeviceSurfaceFormatsKHR")?;
+        let modes = unsafe {
+            surface
+                .loader
+                .get_physical_device_surface_present_modes(physical, surface.raw)
+        }
+        .call("vkGetPhysicalDeviceSurfacePresentModesKHR")?;
+        // SAFETY: as above.
+        let supported = unsafe {
+            surface.loader.get_physical_device_surface_support(
+                physical,
+                device.queue_family,
+                surface.raw,
+            )
+        }
+        .call("vkGetPhysicalDeviceSurfaceSupportKHR")?;
+        if !supported {
+            return Err(Error::MissingFeature(
+                "presentation to this window from the graphics queue",
+            ));
+        }
+        let present_mode = request
+            .present_mode
+            .fallbacks()
+            .into_iter()
+            .find(|m| modes.contains(&m.vk()))
+            .unwrap_or(PresentMode::Fifo);
+        if present_mode != request.present_mode {
+            log::warn!(
+                "present mode {} is not offered (offered: {modes:?}); using {}",
+                request.present_mode.name(),
+                present_mode.name()
+            );
+        }
+        // The display image holds sRGB-encoded bytes already: a UNORM swapchain keeps them as they are.
+        let format = formats
+            .iter()
+            .find(|f| {
+                matches!(
+                    f.format,
+                    vk::Format::B8G8R8A8_UNORM | vk::Format::R8G8B8A8_UNORM
+                ) && f.color_space == vk::ColorSpaceKHR::SRGB_NONLINEAR
+            })
+            .copied()
+            .unwrap_or(formats[0]);
+        let extent = if capabilities.current_extent.width != u32::MAX {
+            capabilities.current_extent
+        } else {
+            vk::Extent2D {
+                width: request.extent.width.clamp(
+                    capabilities.min_image_extent.width,
+                    capabilities.max_image_extent.width,
+                ),
+                height: request.extent.height.clamp(
+                    capabilities.min_image_extent.height,
+                    capabilities.max_image_extent.height,
+                ),
+            }
+        };
+        let max_images = if capabilities.max_image_count == 0 {
+            u32::MAX
+        } else {
+            capabilities.max_image_count
+        };
+        let image_count = request
+            .images
+            .clamp(capabilities.min_image_count, max_images);
+        let info = vk::SwapchainCreateInfoKHR::default()
+            .surface(surface.raw)
+            .min_image_count(image_count)
+            .image_format(format.format)
+            .image_color_space(format.color_space)
+            .image_extent(extent)
+            .image_array_layers(1)
+            .image_usage(vk::ImageUsageFlags::TRANSFER_DST)
+            .image_sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .pre_transform(capabilities.current_transform)
+            .composite_alpha(vk::CompositeAlphaFlagsKHR::OPAQUE)
+            .present_mode(present_mode.vk())
+            .clipped(true)
+            .old_swapchain(old);
+        let loader = ash::khr::swapchain::Device::new(&instance.raw, &device.raw);
+        // SAFETY: valid create info; `old` (if any) is retired by this call.
+        let raw = unsafe { loader.create_swapchain(&info, None) }.call("vkCreateSwapchainKHR")?;
+        // SAFETY: the swapchain was just created.
+        let images = unsafe { loader.get_swapchain_images(raw) }.call("vkGetSwapchainImagesKHR")?;
+        let rendered = images
+            .iter()
+            .enumerate()
+            .map(|(i, _)| {
+                // SAFETY: valid create info on a live device.
+                let s = unsafe {
+                    device
+                        .raw
+                        .create_semaphore(&vk::SemaphoreCreateInfo::default(), None)
+                }
+                .call("vkCreateSemaphore")?;
+                device.set_name(s, &format!("swapchain.rendered[{i}]"));
+                Ok(s)
+            })
+            .collect::<Result<Vec<_>>>()?;
+        log::info!(
+            "swapchain: {}×{} {:?}, {} images (asked {}), {}",
+            extent.width,
+            extent.height,
+            format.format,
+            images.len(),
+            request.images,
+            present_mode.name()
+        );
+        Ok(Swapchain {
+            loader,
+            raw,
+            images,
+            format: format.format,
+            extent,
+            present_mode,
+            rendered,
+        })
+    }
+
+    /// Acquires the next image, signalling `signal` when it may be written.
+    pub fn acquire(&self, signal: vk::Semaphore) -> Result<Acquired> {
+        // SAFETY: `signal` is unsignalled with no pending operation (its frame's fence was waited).
+        match unsafe {
+            self.loader
+                .acquire_next_image(self.raw, u64::MAX, signal, vk::Fence::null())
+        } {
+            Ok((index, suboptimal)) => Ok(Acquired::Image { index, suboptimal }),
+            Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(Acquired::OutOfDate),
+            Err(result) => Err(Error::Vulkan {
+                call: "vkAcquireNextImageKHR",
+                result,
+            }),
+        }
+    }
+
+    /// Presents image `index` once its `rendered` semaphore signals. Ok(false): recreate.
+    pub fn present(&self, device: &Device, index: u32) -> Result<bool> {
+        let wait = [self.rendered[index as usize]];
+        let swapchains = [self.raw];
+        let indices = [index];
+        let info = vk::PresentInfoKHR::default()
+            .wait_semaphores(&wait)
+            .swapchains(&swapchains)
+            .image_indices(&indices);
+        // SAFETY: the image was acquired and its rendering submitted with `wait` to signal.
+        match unsafe { self.loader.queue_present(device.queue, &info) } {
+            Ok(suboptimal) => Ok(!suboptimal),
+            Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(false),
+            Err(result) => Err(Error::Vulkan {
+                call: "vkQueuePresentKHR",
+                result,
+            }),
+        }
+    }
+
+    /// Call with the device idle.
+    pub fn destroy(self, device: &Device) {
+        // SAFETY: the device is idle: no present or acquire is pending on these objects.
+        unsafe {
+            for s in self.rendered {
+                device.raw.destroy_semaphore(s, None);
+            }
+            self.loader.destroy_swapchain(self.raw, None);
+        }
+    }
+}
