@@ -293,6 +293,9 @@ pub struct FrameStats {
     pub passes: Vec<PassTime>,
     /// CPU time to record and submit the frame's command buffer, µs.
     pub cpu_record_us: f64,
+    /// The device tick of the frame's last timestamp (its end), for calibrated timelines.
+    #[serde(skip)]
+    pub gpu_end_tick: Option<u64>,
 }
 
 struct Slot {
@@ -565,14 +568,28 @@ impl Renderer {
             return Ok(None);
         };
         slot.commands.wait(device)?;
-        let passes = match &slot.timer {
-            Some(timer) => timer.results(device)?,
-            None => vec![],
+        let (passes, gpu_end_tick) = match &slot.timer {
+            Some(timer) => (timer.results(device)?, timer.last_tick(device)?),
+            None => (vec![], None),
         };
         Ok(Some(FrameStats {
             passes,
             cpu_record_us,
+            gpu_end_tick,
         }))
+    }
+
+    /// Waits for every frame in flight: (slot, its stats' last GPU tick) of each.
+    pub fn finish_slots(&mut self, device: &Device) -> Result<Vec<(usize, Option<u64>)>> {
+        let count = self.slots.len();
+        let mut done = Vec::new();
+        for k in 0..count {
+            let slot = (self.frame_index + k) % count;
+            if let Some(s) = self.collect(device, slot)? {
+                done.push((slot, s.gpu_end_tick));
+            }
+        }
+        Ok(done)
     }
 
     /// Waits for every frame in flight and returns their stats, oldest first.

@@ -56,6 +56,8 @@ enum Command {
     Colorize(cli::color::ColorizeArgs),
     /// The scene in a window, presented through a swapchain (X11 or Wayland).
     View(cli::view::ViewArgs),
+    /// One run per present mode in one window: per-frame latency from input to present.
+    Latency(cli::latency::LatencyArgs),
     /// Parameter sweeps: error against GPU time.
     Sweep {
         #[command(subcommand)]
@@ -233,6 +235,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Colorize(args) => with_context(&desc, |context| {
             cli::color::colorize_command(&args, context)
         }),
+        Command::Latency(args) => {
+            let scene = avance::scene::gltf::load(&args.scene_path(default_scene_path()))?;
+            cli::latency::latency(args, scene, desc.validation, desc.device.clone())
+        }
         Command::View(args) => {
             let scene = avance::scene::gltf::load(&args.scene_path(default_scene_path()))?;
             cli::view::view(args, scene, desc.validation, desc.device.clone())

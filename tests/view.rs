@@ -110,3 +110,88 @@ fn no_window_system_is_a_clear_error() {
         "{stderr}"
     );
 }
+
+#[test]
+fn the_latency_lab_runs_every_mode_with_consistent_timestamps() {
+    let x = window::Xvfb::start();
+    let dir = std::env::temp_dir().join(format!("avance-latency-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (json, csv, plot) = (
+        dir.join("latency.json"),
+        dir.join("latency.csv"),
+        dir.join("latency.png"),
+    );
+    let runtime = dir.join("xdg");
+    std::fs::create_dir_all(&runtime).unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_avance"))
+        .args([
+            "latency",
+            "--validate",
+            "--present-mode",
+            "all",
+            "--frames",
+            "24",
+            "--width",
+            "160",
+            "--height",
+            "96",
+            "--cpu-load",
+            "1",
+        ])
+        .args([
+            "--json",
+            json.to_str().unwrap(),
+            "--csv",
+            csv.to_str().unwrap(),
+            "--plot",
+            plot.to_str().unwrap(),
+        ])
+        .env("DISPLAY", &x.display)
+        .env_remove("WAYLAND_DISPLAY")
+        .env("XDG_RUNTIME_DIR", &runtime)
+        .output()
+        .unwrap();
+    let r = report(&output, &json);
+    let runs = r["runs"].as_array().unwrap();
+    let modes: Vec<&str> = runs
+        .iter()
+        .map(|run| run["present_mode"].as_str().unwrap())
+        .collect();
+    assert_eq!(modes, ["fifo", "fifo-relaxed", "mailbox", "immediate"]);
+    for run in runs {
+        assert_eq!(run["frames"], 24);
+        assert_eq!(run["feedback"], "none");
+        assert!(
+            run["input_to_display_ms"].is_null(),
+            "a display time was invented: {run}"
+        );
+        assert!(
+            run["max_queue_depth"].as_u64().unwrap() <= run["images"].as_u64().unwrap(),
+            "{run}"
+        );
+        assert!(run["fps"].as_f64().unwrap() > 0.0);
+        // --cpu-load 1: at least a millisecond passes between input and present.
+        assert!(
+            run["input_to_present_ms"]["p50"].as_f64().unwrap() >= 1.0,
+            "{run}"
+        );
+    }
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut rows = 0;
+    for line in text.lines().skip(1) {
+        let fields: Vec<&str> = line.split(',').collect();
+        let t: Vec<u64> = fields[2..8].iter().map(|f| f.parse().unwrap()).collect();
+        assert!(
+            t.windows(2).all(|w| w[0] <= w[1]),
+            "timestamps out of order: {line}"
+        );
+        if let Ok(gpu) = fields[8].parse::<f64>() {
+            // The GPU cannot finish a frame before its input was sampled (calibrated clocks,
+            // within the driver's stated deviation, well under a millisecond here).
+            assert!(gpu + 1e6 >= t[0] as f64, "GPU done before input: {line}");
+        }
+        rows += 1;
+    }
+    assert_eq!(rows, 4 * 24);
+    assert!(image::open(&plot).is_ok());
+}

@@ -1,6 +1,7 @@
 //! Sub-commands of the binary beyond render/bench/info: colour tools and reports.
 
 pub mod color;
+pub mod latency;
 pub mod report;
 pub mod sweep;
 pub mod view;

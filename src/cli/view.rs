@@ -63,16 +63,76 @@ const TEARING_PIXELS_PER_SECOND: f32 = 1200.0;
 const TITLE_INTERVAL: f64 = 0.5;
 
 #[derive(serde::Serialize)]
-struct ViewReport {
-    present_mode_requested: &'static str,
-    present_mode: &'static str,
-    images: usize,
-    frames: u64,
-    recreations: u32,
-    validation: avance::vk::ValidationReport,
+pub(super) struct ViewReport {
+    pub present_mode_requested: &'static str,
+    pub present_mode: &'static str,
+    pub images: usize,
+    pub frames: u64,
+    pub recreations: u32,
+    pub validation: avance::vk::ValidationReport,
 }
 
-struct State {
+/// Per-frame timestamps of the latency lab, CLOCK_MONOTONIC ns.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct FrameRecord {
+    pub input: u64,
+    pub acquire_start: u64,
+    pub acquire_end: u64,
+    pub submit: u64,
+    pub present_start: u64,
+    pub present_end: u64,
+    /// When the GPU finished the frame, mapped from its last timestamp by calibration.
+    pub gpu_done: Option<f64>,
+}
+
+/// What the latency lab records while frames are drawn.
+pub struct Probe {
+    pub records: Vec<FrameRecord>,
+    pub cpu_load_ms: f64,
+    pub calibration: Option<avance::vk::timing::Calibration>,
+    /// Which record each frame slot's in-flight frame is.
+    slot_record: Vec<Option<usize>>,
+}
+
+impl Probe {
+    pub fn new(
+        cpu_load_ms: f64,
+        calibration: Option<avance::vk::timing::Calibration>,
+        slots: usize,
+    ) -> Probe {
+        Probe {
+            records: Vec::new(),
+            cpu_load_ms,
+            calibration,
+            slot_record: vec![None; slots],
+        }
+    }
+
+    pub(super) fn finished_slot(&mut self, slot: usize, tick: Option<u64>) {
+        self.finished(slot, tick);
+    }
+
+    fn finished(&mut self, slot: usize, tick: Option<u64>) {
+        if let (Some(record), Some(tick), Some(c)) =
+            (self.slot_record[slot].take(), tick, self.calibration)
+        {
+            self.records[record].gpu_done = Some(c.host_ns(tick));
+        }
+    }
+}
+
+/// Busy-waits `ms` milliseconds: synthetic CPU work of a frame's simulation.
+fn spin(ms: f64) {
+    if ms <= 0.0 {
+        return;
+    }
+    let until = Instant::now() + std::time::Duration::from_secs_f64(ms * 1e-3);
+    while Instant::now() < until {
+        std::hint::spin_loop();
+    }
+}
+
+pub(super) struct State {
     // Field order is drop order for nothing: teardown is explicit, in `finish`.
     window: Window,
     context: Option<Context>,
@@ -146,12 +206,39 @@ pub fn view(
 
 impl App {
     fn start(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<State> {
+        let options = WindowOptions {
+            width: self.args.width,
+            height: self.args.height,
+            frames_in_flight: self.args.frames_in_flight,
+            present_mode: self.args.present_mode,
+            tearing: self.args.pattern == "tearing",
+            validation: self.desc_validation,
+            device: self.device.clone(),
+        };
+        State::open(event_loop, &self.scene, &options)
+    }
+}
+
+/// How a window and its renderer are set up (view and latency alike).
+pub(super) struct WindowOptions {
+    pub width: u32,
+    pub height: u32,
+    pub frames_in_flight: usize,
+    pub present_mode: PresentMode,
+    pub tearing: bool,
+    pub validation: bool,
+    pub device: avance::vk::DeviceSelector,
+}
+
+impl State {
+    pub(super) fn open(
+        event_loop: &ActiveEventLoop,
+        scene: &Scene,
+        options: &WindowOptions,
+    ) -> anyhow::Result<State> {
         let attributes = Window::default_attributes()
             .with_title("avance")
-            .with_inner_size(winit::dpi::PhysicalSize::new(
-                self.args.width,
-                self.args.height,
-            ));
+            .with_inner_size(winit::dpi::PhysicalSize::new(options.width, options.height));
         let window = event_loop
             .create_window(attributes)
             .context("creating the window")?;
@@ -161,8 +248,8 @@ impl App {
             .as_raw();
         let extensions = ash_window::enumerate_required_extensions(display)
             .context("surface extensions for this window system")?;
-        let mut desc = ContextDesc::from_env(self.desc_validation);
-        desc.device = self.device.clone();
+        let mut desc = ContextDesc::from_env(options.validation);
+        desc.device = options.device.clone();
         desc.swapchain = true;
         // SAFETY: ash-window returns pointers to static, NUL-terminated extension names.
         desc.instance_extensions = extensions
@@ -180,12 +267,12 @@ impl App {
         let settings = Settings {
             width: size.width.max(1),
             height: size.height.max(1),
-            frames_in_flight: self.args.frames_in_flight.max(1),
+            frames_in_flight: options.frames_in_flight.max(1),
             exposure_ev: 1.0,
-            tearing_pattern: (self.args.pattern == "tearing").then_some(0.0),
+            tearing_pattern: options.tearing.then_some(0.0),
             ..Settings::default()
         };
-        let renderer = Renderer::new(&context, &self.scene, settings)?;
+        let renderer = Renderer::new(&context, scene, settings)?;
         let acquired = (0..settings.frames_in_flight)
             .map(|i| {
                 // SAFETY: valid create info on a live device.
@@ -207,7 +294,7 @@ impl App {
             swapchain: None,
             renderer: Some(renderer),
             acquired,
-            present_mode: self.args.present_mode,
+            present_mode: options.present_mode,
             needs_recreate: true,
             frames: 0,
             recreations: 0,
@@ -217,10 +304,8 @@ impl App {
             last_gpu_ms: 0.0,
         })
     }
-}
 
-impl State {
-    fn recreate(&mut self, scene: &Scene, images: u32) -> anyhow::Result<bool> {
+    pub(super) fn recreate(&mut self, scene: &Scene, images: u32) -> anyhow::Result<bool> {
         let size = self.window.inner_size();
         if size.width == 0 || size.height == 0 {
             return Ok(false);
@@ -260,7 +345,12 @@ impl State {
         Ok(true)
     }
 
-    fn draw(&mut self, scene: &Scene, images: u32) -> anyhow::Result<()> {
+    pub(super) fn draw(
+        &mut self,
+        scene: &Scene,
+        images: u32,
+        mut probe: Option<&mut Probe>,
+    ) -> anyhow::Result<()> {
         if self.needs_recreate && !self.recreate(scene, images)? {
             return Ok(()); // minimised
         }
@@ -274,8 +364,20 @@ impl State {
         let (slot, stats) = renderer.begin_frame(device)?;
         if let Some(stats) = stats {
             self.last_gpu_ms = stats.passes.iter().filter_map(|p| p.gpu_ms).sum();
+            if let Some(probe) = probe.as_deref_mut() {
+                probe.finished(slot, stats.gpu_end_tick);
+            }
         }
-        let (index, suboptimal) = match swapchain.acquire(self.acquired[slot])? {
+        let now = avance::vk::timing::monotonic_ns;
+        let mut record = FrameRecord {
+            input: now(),
+            ..FrameRecord::default()
+        };
+        spin(probe.as_deref().map_or(0.0, |p| p.cpu_load_ms));
+        record.acquire_start = now();
+        let acquired = swapchain.acquire(self.acquired[slot])?;
+        record.acquire_end = now();
+        let (index, suboptimal) = match acquired {
             Acquired::OutOfDate => {
                 self.needs_recreate = true;
                 return Ok(());
@@ -289,7 +391,14 @@ impl State {
             rendered: swapchain.rendered[index as usize],
         };
         renderer.submit_frame(device, slot, Some(&target))?;
+        record.submit = now();
+        record.present_start = now();
         let presented = swapchain.present(device, index)?;
+        record.present_end = now();
+        if let Some(probe) = probe {
+            probe.slot_record[slot] = Some(probe.records.len());
+            probe.records.push(record);
+        }
         self.needs_recreate |= suboptimal || !presented;
         self.frames += 1;
         self.title_frames += 1;
@@ -307,7 +416,38 @@ impl State {
     }
 
     /// Tears everything down, children first, and returns the final report.
-    fn finish(mut self, requested: PresentMode) -> ViewReport {
+    pub(super) fn context(&self) -> &Context {
+        self.context.as_ref().unwrap()
+    }
+
+    pub(super) fn present_mode_now(&self) -> PresentMode {
+        self.present_mode
+    }
+
+    pub(super) fn image_count(&self) -> usize {
+        self.swapchain.as_ref().map_or(0, |s| s.images.len())
+    }
+
+    pub(super) fn set_present_mode(&mut self, mode: PresentMode) {
+        self.present_mode = mode;
+        self.needs_recreate = true;
+    }
+
+    pub(super) fn request_recreate(&mut self) {
+        self.needs_recreate = true;
+    }
+
+    pub(super) fn request_redraw(&self) {
+        self.window.request_redraw();
+    }
+
+    /// Waits for every frame in flight: (slot, its last GPU tick) of each.
+    pub(super) fn finish_frames(&mut self) -> anyhow::Result<Vec<(usize, Option<u64>)>> {
+        let device = &self.context.as_ref().unwrap().device;
+        Ok(self.renderer.as_mut().unwrap().finish_slots(device)?)
+    }
+
+    pub(super) fn finish(mut self, requested: PresentMode) -> ViewReport {
         let context = self.context.take().unwrap();
         let device = &context.device;
         let _ = device.wait_idle();
@@ -379,7 +519,7 @@ impl ApplicationHandler for App {
                 }
             }
             WindowEvent::RedrawRequested => {
-                if let Err(e) = state.draw(&self.scene, self.args.images) {
+                if let Err(e) = state.draw(&self.scene, self.args.images, None) {
                     self.error = Some(e);
                     event_loop.exit();
                     return;

@@ -58,6 +58,8 @@ pub struct Device {
     /// Valid bits of the queue's timestamps (0: no timestamps).
     pub timestamp_valid_bits: u32,
     debug_utils: Option<ash::ext::debug_utils::Device>,
+    /// VK_EXT_calibrated_timestamps with the CLOCK_MONOTONIC time domain, when offered.
+    pub calibrated: Option<ash::ext::calibrated_timestamps::Device>,
     /// gpu-allocator for all memory. ManuallyDrop: it must be dropped before vkDestroyDevice.
     allocator: ManuallyDrop<Mutex<gpu_allocator::vulkan::Allocator>>,
 }
@@ -281,6 +283,20 @@ impl Device {
         };
 
         let mut extensions = Vec::new();
+        let monotonic_domain = has_extension(&available, ash::ext::calibrated_timestamps::NAME)
+            && {
+                let loader =
+                    ash::ext::calibrated_timestamps::Instance::new(&instance.entry, &instance.raw);
+                // SAFETY: plain query on the chosen physical device; the extension is offered.
+                let domains =
+                    unsafe { loader.get_physical_device_calibrateable_time_domains(physical) }
+                        .unwrap_or_default();
+                domains.contains(&vk::TimeDomainEXT::CLOCK_MONOTONIC)
+                    && domains.contains(&vk::TimeDomainEXT::DEVICE)
+            };
+        if monotonic_domain {
+            extensions.push(ash::ext::calibrated_timestamps::NAME.as_ptr());
+        }
         if want_swapchain {
             if !swapchain {
                 return Err(Error::MissingFeature("VK_KHR_swapchain"));
@@ -329,6 +345,8 @@ impl Device {
             .debug_utils
             .as_ref()
             .map(|_| ash::ext::debug_utils::Device::new(&instance.raw, &raw));
+        let calibrated = monotonic_domain
+            .then(|| ash::ext::calibrated_timestamps::Device::new(&instance.raw, &raw));
         log::info!("device: {} ({driver_name} {driver_info})", chosen.name);
         Ok(Device {
             raw,
@@ -342,6 +360,7 @@ impl Device {
             features,
             timestamp_valid_bits,
             debug_utils,
+            calibrated,
             allocator: ManuallyDrop::new(Mutex::new(allocator)),
         })
     }

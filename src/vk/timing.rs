@@ -131,8 +131,85 @@ impl GpuTimer {
             .collect())
     }
 
+    /// The raw tick of the last timestamp written by the last frame (its end), masked to the
+    /// valid bits. Call after the frame's fence has signalled.
+    pub fn last_tick(&self, device: &Device) -> Result<Option<u64>> {
+        let count = self.labels.len() as u32 * 2;
+        if count == 0 {
+            return Ok(None);
+        }
+        let mut tick = [0u64; 1];
+        // SAFETY: the frame's fence signalled, so the query is available.
+        unsafe {
+            device.raw.get_query_pool_results(
+                self.pool,
+                count - 1,
+                &mut tick,
+                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+            )
+        }
+        .call("vkGetQueryPoolResults")?;
+        Ok(Some(tick[0] & self.valid_mask))
+    }
+
     pub fn destroy(self, device: &Device) {
         // SAFETY: the GPU finished with the pool (device idle).
         unsafe { device.raw.destroy_query_pool(self.pool, None) };
+    }
+}
+
+/// CLOCK_MONOTONIC now, in nanoseconds: the time domain calibrated timestamps map GPU ticks to.
+pub fn monotonic_ns() -> u64 {
+    let mut now = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: a valid pointer to a timespec; CLOCK_MONOTONIC always exists on Linux.
+    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut now) };
+    now.tv_sec as u64 * 1_000_000_000 + now.tv_nsec as u64
+}
+
+/// A GPU tick and the CLOCK_MONOTONIC time taken together (VK_EXT_calibrated_timestamps), to map
+/// later ticks onto the CPU clock.
+#[derive(Clone, Copy, Debug)]
+pub struct Calibration {
+    pub device_tick: u64,
+    pub host_ns: u64,
+    pub nanoseconds_per_tick: f64,
+    /// The driver's bound on the two samples' distance, ns.
+    pub max_deviation_ns: u64,
+}
+
+impl Calibration {
+    /// None without the extension (or the CLOCK_MONOTONIC domain).
+    pub fn take(device: &Device) -> Result<Option<Calibration>> {
+        let Some(loader) = &device.calibrated else {
+            return Ok(None);
+        };
+        let info = [
+            vk::CalibratedTimestampInfoEXT::default().time_domain(vk::TimeDomainEXT::DEVICE),
+            vk::CalibratedTimestampInfoEXT::default()
+                .time_domain(vk::TimeDomainEXT::CLOCK_MONOTONIC),
+        ];
+        // SAFETY: both time domains were checked to be calibrateable when the device was made.
+        let (values, deviation) = unsafe { loader.get_calibrated_timestamps(&info) }
+            .call("vkGetCalibratedTimestampsEXT")?;
+        let bits = device.timestamp_valid_bits;
+        let mask = if bits >= 64 {
+            u64::MAX
+        } else {
+            (1u64 << bits) - 1
+        };
+        Ok(Some(Calibration {
+            device_tick: values[0] & mask,
+            host_ns: values[1],
+            nanoseconds_per_tick: f64::from(device.properties.limits.timestamp_period),
+            max_deviation_ns: deviation,
+        }))
+    }
+
+    /// A device tick as CLOCK_MONOTONIC nanoseconds.
+    pub fn host_ns(&self, tick: u64) -> f64 {
+        self.host_ns as f64 + (tick as f64 - self.device_tick as f64) * self.nanoseconds_per_tick
     }
 }
