@@ -78,6 +78,8 @@ impl LatencyArgs {
 /// Frames dropped at the start of each run: swapchain creation and the first pipelines' lazy
 /// compilation are not steady state.
 const WARMUP_FRAMES: usize = 10;
+/// Frames presented after a run's last measured one, while its last feedback events arrive.
+const MAX_TAIL_FRAMES: usize = 60;
 
 #[derive(serde::Serialize, Clone, Copy)]
 struct P50P99 {
@@ -128,8 +130,23 @@ fn ms(a: u64, b: u64) -> f64 {
     (b as f64 - a as f64) * 1e-6
 }
 
-fn run_of(requested: PresentMode, state: &State, probe: Probe, frames_in_flight: usize) -> Run {
-    let records: Vec<FrameRecord> = probe.records.into_iter().skip(WARMUP_FRAMES).collect();
+fn run_of(requested: PresentMode, state: &mut State, probe: Probe, frames_in_flight: usize) -> Run {
+    let mut all = probe.records;
+    let mut feedback = "none";
+    let mut refresh_ms = None;
+    if let Some(presentation) = &mut state.presentation {
+        for (i, record) in all.iter_mut().enumerate() {
+            record.display = presentation.display_ns(i);
+        }
+        feedback = "wp_presentation";
+        refresh_ms = presentation.refresh_ms();
+        presentation.reset();
+    }
+    let records: Vec<FrameRecord> = all.into_iter().skip(WARMUP_FRAMES).collect();
+    let to_display: Vec<f64> = records
+        .iter()
+        .filter_map(|r| Some((r.display? - r.input as f64) * 1e-6))
+        .collect();
     let frame_ms: Vec<f64> = records
         .windows(2)
         .map(|w| ms(w[0].present_end, w[1].present_end))
@@ -156,7 +173,7 @@ fn run_of(requested: PresentMode, state: &State, probe: Probe, frames_in_flight:
         present_mode: state.present_mode_now().name(),
         images: state.image_count(),
         frames_in_flight,
-        feedback: "none",
+        feedback,
         frames: records.len(),
         fps: if span > 0.0 {
             (records.len() - 1) as f64 / span * 1e3
@@ -170,8 +187,8 @@ fn run_of(requested: PresentMode, state: &State, probe: Probe, frames_in_flight:
                 .map(|r| ms(r.input, r.present_end))
                 .collect::<Vec<_>>(),
         ),
-        input_to_display_ms: None,
-        refresh_ms: None,
+        input_to_display_ms: (!to_display.is_empty()).then(|| percentiles(&to_display)),
+        refresh_ms,
         predicted_input_to_display_ms: None,
         acquire_block_ms: percentiles(
             &records
@@ -188,11 +205,13 @@ fn run_of(requested: PresentMode, state: &State, probe: Probe, frames_in_flight:
 /// The refresh period from the FIFO run's frame rate (no presentation feedback), and each run's
 /// queueing prediction: FIFO ≈ (N − 1)·T for N images, MAILBOX ≈ render + T/2, IMMEDIATE ≈ render.
 fn predict(runs: &mut [Run]) {
-    let refresh = runs
+    let fifo_rate = runs
         .iter()
         .find(|r| r.present_mode == "fifo")
         .map(|r| r.frame_ms.p50);
     for run in runs.iter_mut() {
+        // The compositor's refresh period when feedback gave one, else the FIFO frame rate.
+        let refresh = run.refresh_ms.or(fifo_rate);
         run.refresh_ms = refresh;
         let render = run.render_ms;
         run.predicted_input_to_display_ms = match (run.present_mode, refresh, render) {
@@ -210,6 +229,8 @@ struct LatencyApp {
     options: WindowOptions,
     modes: Vec<PresentMode>,
     current: usize,
+    /// Unrecorded frames presented so far after the current run's last measured one.
+    tail: usize,
     state: Option<State>,
     probe: Option<Probe>,
     runs: Vec<Run>,
@@ -229,10 +250,21 @@ impl LatencyApp {
 
     fn frame(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
         let state = self.state.as_mut().unwrap();
-        state.draw(&self.scene, self.args.images, self.probe.as_mut())?;
-        if self.probe.as_ref().unwrap().records.len() < WARMUP_FRAMES + self.args.frames {
-            return Ok(());
+        let wanted = WARMUP_FRAMES + self.args.frames;
+        let recorded = self.probe.as_ref().unwrap().records.len();
+        if recorded < wanted {
+            return state.draw(&self.scene, self.args.images, self.probe.as_mut());
         }
+        // Keep presenting (unrecorded) until the run's last feedback events have come in.
+        let feedback_missing = state
+            .presentation
+            .as_ref()
+            .is_some_and(|p| !p.has_all(recorded));
+        if feedback_missing && self.tail < MAX_TAIL_FRAMES {
+            self.tail += 1;
+            return state.draw(&self.scene, self.args.images, None);
+        }
+        self.tail = 0;
         // Let the last frames finish so that their GPU completion is known.
         let stats = state.finish_frames()?;
         let probe = self.probe.as_mut().unwrap();
@@ -342,6 +374,7 @@ pub fn latency(
         options,
         modes,
         current: 0,
+        tail: 0,
         state: None,
         probe: None,
         runs: Vec::new(),
@@ -393,9 +426,18 @@ fn print_table(runs: &[Run]) {
             r.acquire_block_ms.p50, r.acquire_block_ms.p99, r.max_queue_depth, opt(r.refresh_ms), opt(r.predicted_input_to_display_ms)
         );
     }
-    println!(
-        "feedback: none (no present_wait, no wp_presentation here): input→display is not measured"
-    );
+    for r in runs {
+        match r.input_to_display_ms {
+            Some(d) => println!(
+                "{:<13} input→display p50 {:.2} ms, p99 {:.2} ms ({})",
+                r.present_mode_requested, d.p50, d.p99, r.feedback
+            ),
+            None => println!(
+                "{:<13} input→display: not measured (feedback {})",
+                r.present_mode_requested, r.feedback
+            ),
+        }
+    }
 }
 
 fn write_outputs(args: &LatencyArgs, runs: &[Run]) -> anyhow::Result<()> {

@@ -2,6 +2,7 @@
 
 pub mod color;
 pub mod latency;
+pub mod presentation;
 pub mod report;
 pub mod sweep;
 pub mod view;

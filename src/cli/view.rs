@@ -83,6 +83,8 @@ pub struct FrameRecord {
     pub present_end: u64,
     /// When the GPU finished the frame, mapped from its last timestamp by calibration.
     pub gpu_done: Option<f64>,
+    /// When the compositor showed it (wp_presentation), CLOCK_MONOTONIC ns.
+    pub display: Option<f64>,
 }
 
 /// What the latency lab records while frames are drawn.
@@ -148,6 +150,8 @@ pub(super) struct State {
     title_at: Instant,
     title_frames: u64,
     last_gpu_ms: f64,
+    /// wp_presentation feedback, on Wayland compositors that offer it.
+    pub(super) presentation: Option<super::presentation::Presentation>,
 }
 
 struct App {
@@ -263,6 +267,18 @@ impl State {
             .as_raw();
         // SAFETY: the window outlives the surface (State::finish destroys the surface first).
         let surface = unsafe { Surface::new(&context.instance, display, handle) }?;
+        let presentation = match (display, handle) {
+            (
+                raw_window_handle::RawDisplayHandle::Wayland(d),
+                raw_window_handle::RawWindowHandle::Wayland(w),
+            ) => {
+                // SAFETY: the window (and winit's display) outlive State, which owns this.
+                unsafe {
+                    super::presentation::Presentation::new(d.display.as_ptr(), w.surface.as_ptr())
+                }
+            }
+            _ => None,
+        };
         let size = window.inner_size();
         let settings = Settings {
             width: size.width.max(1),
@@ -302,6 +318,7 @@ impl State {
             title_at: Instant::now(),
             title_frames: 0,
             last_gpu_ms: 0.0,
+            presentation,
         })
     }
 
@@ -392,9 +409,15 @@ impl State {
         };
         renderer.submit_frame(device, slot, Some(&target))?;
         record.submit = now();
+        if let (Some(presentation), Some(probe)) = (&mut self.presentation, probe.as_deref()) {
+            presentation.request(probe.records.len());
+        }
         record.present_start = now();
         let presented = swapchain.present(device, index)?;
         record.present_end = now();
+        if let Some(presentation) = &mut self.presentation {
+            presentation.poll();
+        }
         if let Some(probe) = probe {
             probe.slot_record[slot] = Some(probe.records.len());
             probe.records.push(record);
