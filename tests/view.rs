@@ -195,3 +195,108 @@ fn the_latency_lab_runs_every_mode_with_consistent_timestamps() {
     assert_eq!(rows, 4 * 24);
     assert!(image::open(&plot).is_ok());
 }
+
+#[test]
+fn under_weston_fifo_is_throttled_and_queues_more_than_mailbox() {
+    let weston = window::Weston::start();
+    let json = weston.runtime_dir.join("latency.json");
+    let output = Command::new(env!("CARGO_BIN_EXE_avance"))
+        .args([
+            "latency",
+            "--validate",
+            "--present-mode",
+            "all",
+            "--frames",
+            "60",
+            "--width",
+            "128",
+            "--height",
+            "72",
+            "--json",
+            json.to_str().unwrap(),
+        ])
+        .env("WAYLAND_DISPLAY", &weston.socket)
+        .env("XDG_RUNTIME_DIR", &weston.runtime_dir)
+        .env_remove("DISPLAY")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    let r = report(&output, &json);
+    let runs = r["runs"].as_array().unwrap();
+    let run = |mode: &str| {
+        runs.iter()
+            .find(|run| run["present_mode_requested"] == mode)
+            .unwrap()
+    };
+    // Weston offers FIFO and MAILBOX only: IMMEDIATE falls back, says so, and still runs.
+    assert_eq!(
+        run("immediate")["present_mode"],
+        "mailbox",
+        "{}",
+        run("immediate")
+    );
+    assert!(
+        stderr.contains("not offered"),
+        "no fallback message: {stderr}"
+    );
+    for run in runs {
+        assert_eq!(run["feedback"], "wp_presentation", "{run}");
+        let display = run["input_to_display_ms"]["p50"]
+            .as_f64()
+            .expect("display times from wp_presentation");
+        assert!(
+            display >= run["input_to_present_ms"]["p50"].as_f64().unwrap(),
+            "shown before it was presented: {run}"
+        );
+        assert!(run["max_queue_depth"].as_u64().unwrap() <= run["images"].as_u64().unwrap());
+    }
+    let fifo = run("fifo");
+    let refresh = fifo["refresh_ms"].as_f64().unwrap();
+    assert!(
+        fifo["fps"].as_f64().unwrap() <= 1.1 * 1000.0 / refresh,
+        "FIFO outran the compositor: {fifo}"
+    );
+    let (fifo_display, mailbox_display) = (
+        fifo["input_to_display_ms"]["p50"].as_f64().unwrap(),
+        run("mailbox")["input_to_display_ms"]["p50"]
+            .as_f64()
+            .unwrap(),
+    );
+    assert!(
+        fifo_display >= mailbox_display,
+        "FIFO {fifo_display} ms < MAILBOX {mailbox_display} ms"
+    );
+}
+
+#[test]
+fn under_weston_the_window_survives_resizes() {
+    let weston = window::Weston::start();
+    let json = weston.runtime_dir.join("view.json");
+    let output = Command::new(env!("CARGO_BIN_EXE_avance"))
+        .args([
+            "view",
+            "--validate",
+            "--frames",
+            "30",
+            "--resize-storm",
+            "20",
+            "--present-mode",
+            "mailbox",
+            "--width",
+            "200",
+            "--height",
+            "120",
+            "--json",
+            json.to_str().unwrap(),
+        ])
+        .env("WAYLAND_DISPLAY", &weston.socket)
+        .env("XDG_RUNTIME_DIR", &weston.runtime_dir)
+        .env_remove("DISPLAY")
+        .output()
+        .unwrap();
+    let r = report(&output, &json);
+    assert_eq!(r["frames"], 30);
+    assert!(r["recreations"].as_u64().unwrap() >= 1, "{r}");
+    assert_eq!(r["validation"]["errors"], 0);
+    assert_eq!(r["validation"]["warnings"], 0);
+}

@@ -557,9 +557,11 @@ impl ApplicationHandler for App {
                     } else {
                         (self.args.width, self.args.height)
                     };
-                    let _ = state
-                        .window
-                        .request_inner_size(winit::dpi::PhysicalSize::new(w.max(16), h.max(16)));
+                    // Wayland applies a requested size at once (Some) and sends no Resized event.
+                    let size = winit::dpi::PhysicalSize::new(w.max(16), h.max(16));
+                    if state.window.request_inner_size(size).is_some() {
+                        state.needs_recreate = true;
+                    }
                 }
                 if self.args.frames > 0 && state.frames >= self.args.frames {
                     event_loop.exit();

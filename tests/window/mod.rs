@@ -58,3 +58,67 @@ impl Drop for Xvfb {
         let _ = self.child.wait();
     }
 }
+
+/// A private Weston with the headless backend: a Wayland compositor whose repaint clock (60 Hz)
+/// really throttles FIFO, and which supports wp_presentation.
+pub struct Weston {
+    child: Child,
+    pub runtime_dir: std::path::PathBuf,
+    pub socket: String,
+}
+
+impl Weston {
+    pub fn start() -> Weston {
+        static COUNT: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+        let n = COUNT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let runtime_dir =
+            std::env::temp_dir().join(format!("avance-weston-{}-{n}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&runtime_dir);
+        std::fs::create_dir_all(&runtime_dir).unwrap();
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&runtime_dir, std::fs::Permissions::from_mode(0o700)).unwrap();
+        let socket = format!("avance-{n}");
+        let child = Command::new("weston")
+            .args([
+                "--backend=headless-backend.so",
+                &format!("--socket={socket}"),
+                "--width=1280",
+                "--height=720",
+                "--idle-time=0",
+            ])
+            .env("XDG_RUNTIME_DIR", &runtime_dir)
+            .env_remove("WAYLAND_DISPLAY")
+            .env_remove("DISPLAY")
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap_or_else(|e| {
+                panic!(
+                    "cannot start weston ({e}): `apt-get install weston` (or `cargo xtask deps`)"
+                )
+            });
+        let path = runtime_dir.join(&socket);
+        let deadline = Instant::now() + Duration::from_secs(15);
+        while !path.exists() {
+            assert!(Instant::now() < deadline, "weston did not come up");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        // The socket exists before the shell is up; give it a moment.
+        std::thread::sleep(Duration::from_millis(300));
+        Weston {
+            child,
+            runtime_dir,
+            socket,
+        }
+    }
+}
+
+impl Drop for Weston {
+    fn drop(&mut self) {
+        // SIGTERM, so that weston ends its helper clients (shell, keyboard) too.
+        let _ = Command::new("kill")
+            .arg(self.child.id().to_string())
+            .status();
+        let _ = self.child.wait();
+    }
+}

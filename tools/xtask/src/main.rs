@@ -30,6 +30,10 @@ const PACKAGES: &[(&str, &str)] = &[
         "xvfb",
         "a private X11 server for the window tests (avance view)",
     ),
+    (
+        "weston",
+        "a headless Wayland compositor for the present-latency tests",
+    ),
 ];
 
 fn main() -> ExitCode {
