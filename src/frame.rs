@@ -23,6 +23,7 @@ use crate::gpu_types::{
     SHADOW_FILTER_NONE, SHADOW_FILTER_PCF3X3, SHADOW_FILTER_PCF5X5, SHADOW_FILTER_POISSON16,
     TOON_COURSE, TOON_OFF,
 };
+use crate::passes::busy::BusyPass;
 pub use crate::passes::forward::BACKGROUND_RADIANCE;
 use crate::passes::forward::{
     AnalysisImages, ForwardOptions, ForwardPass, ForwardTargets, DEPTH_FORMAT, HDR_FORMAT,
@@ -189,6 +190,8 @@ pub struct Settings {
     pub analysis: bool,
     /// Show the tearing test pattern (bars moved by this many pixels) instead of the scene.
     pub tearing_pattern: Option<f32>,
+    /// Synthetic GPU work per frame, ms (the latency lab's `--gpu-load`).
+    pub gpu_load_ms: Option<f32>,
 }
 
 impl Default for Settings {
@@ -205,6 +208,7 @@ impl Default for Settings {
             debug: None,
             analysis: false,
             tearing_pattern: None,
+            gpu_load_ms: None,
         }
     }
 }
@@ -312,6 +316,8 @@ pub struct Renderer {
     gpu: GpuScene,
     /// The shadow pass and its fitted frustum, when the key light casts.
     shadows: Vec<Caster>,
+    /// Only with `gpu_load_ms`.
+    busy: Option<BusyPass>,
     forward: ForwardPass,
     tonemap: TonemapPass,
     pub targets: Targets,
@@ -349,6 +355,10 @@ impl Renderer {
         };
         let forward = ForwardPass::new(device, &context.pipeline_cache, scene, &gpu, &options)?;
         let tonemap = TonemapPass::new(device, &context.pipeline_cache, settings.encoding)?;
+        let busy = match settings.gpu_load_ms {
+            Some(ms) => Some(BusyPass::new(context, f64::from(ms))?),
+            None => None,
+        };
         let extent = vk::Extent2D {
             width: settings.width,
             height: settings.height,
@@ -374,6 +384,7 @@ impl Renderer {
             light_count: gpu.light_count,
             gpu,
             shadows,
+            busy,
             forward,
             tonemap,
             targets,
@@ -498,6 +509,7 @@ impl Renderer {
             &mut slot.timer,
             &mut self.targets,
             &mut self.shadows,
+            self.busy.as_ref(),
             &self.forward,
             &self.tonemap,
             &self.gpu,
@@ -639,6 +651,9 @@ impl Renderer {
         for caster in self.shadows {
             caster.pass.destroy(device);
         }
+        if let Some(busy) = self.busy {
+            busy.destroy(device);
+        }
         self.tonemap.destroy(device);
         self.forward.destroy(device);
         self.gpu.destroy(device);
@@ -654,6 +669,7 @@ fn record_frame(
     timer: &mut Option<GpuTimer>,
     targets: &mut Targets,
     shadows: &mut [Caster],
+    busy: Option<&BusyPass>,
     forward: &ForwardPass,
     tonemap: &TonemapPass,
     gpu: &GpuScene,
@@ -690,6 +706,11 @@ fn record_frame(
             Contents::Keep,
             "shadow depth writes → forward's comparison taps (RAW)",
         );
+    }
+
+    // synthetic load (latency lab only)
+    if let Some(busy) = busy {
+        timed("gpu_load", cmd, &mut || busy.record(device, cmd));
     }
 
     // 2. forward

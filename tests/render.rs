@@ -263,3 +263,24 @@ fn shadows_off_records_no_shadow_pass_and_shadows_darken_the_ground() {
         "only {darker} pixels are in shadow"
     );
 }
+
+#[test]
+fn a_gpu_load_is_its_own_timed_pass_and_only_when_asked() {
+    let context = common::context();
+    let scene = load(&common::default_scene()).unwrap();
+    let settings = Settings {
+        width: 64,
+        height: 64,
+        frames_in_flight: 1,
+        gpu_load_ms: Some(1.0),
+        ..Settings::default()
+    };
+    let mut renderer = Renderer::new(&context, &scene, settings).unwrap();
+    renderer.render(&context.device).unwrap();
+    let stats = renderer.finish(&context.device).unwrap();
+    let names: Vec<&str> = stats[0].passes.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(names, ["shadow", "gpu_load", "forward", "tonemap"]);
+    assert!(stats[0].passes[1].gpu_ms.is_some());
+    renderer.destroy(&context.device).unwrap();
+    common::finish(context);
+}

@@ -41,6 +41,9 @@ pub struct LatencyArgs {
     /// Synthetic CPU work per frame (the "simulation"), ms.
     #[arg(long, default_value_t = 0.0)]
     cpu_load: f64,
+    /// Synthetic GPU work per frame, ms (a calibrated compute dispatch before the forward pass).
+    #[arg(long)]
+    gpu_load: Option<f32>,
     #[arg(long, default_value_t = 640)]
     width: u32,
     #[arg(long, default_value_t = 360)]
@@ -365,6 +368,7 @@ pub fn latency(
         frames_in_flight: args.frames_in_flight,
         present_mode: modes[0],
         tearing: false,
+        gpu_load_ms: args.gpu_load.filter(|&ms| ms > 0.0),
         validation,
         device,
     };

@@ -216,6 +216,7 @@ impl App {
             frames_in_flight: self.args.frames_in_flight,
             present_mode: self.args.present_mode,
             tearing: self.args.pattern == "tearing",
+            gpu_load_ms: None,
             validation: self.desc_validation,
             device: self.device.clone(),
         };
@@ -230,6 +231,8 @@ pub(super) struct WindowOptions {
     pub frames_in_flight: usize,
     pub present_mode: PresentMode,
     pub tearing: bool,
+    /// Synthetic GPU work per frame, ms.
+    pub gpu_load_ms: Option<f32>,
     pub validation: bool,
     pub device: avance::vk::DeviceSelector,
 }
@@ -286,6 +289,7 @@ impl State {
             frames_in_flight: options.frames_in_flight.max(1),
             exposure_ev: 1.0,
             tearing_pattern: options.tearing.then_some(0.0),
+            gpu_load_ms: options.gpu_load_ms,
             ..Settings::default()
         };
         let renderer = Renderer::new(&context, scene, settings)?;

@@ -1,0 +1,126 @@
+//! Synthetic GPU load (`busy.comp.glsl`) for the latency lab's `--gpu-load MS`: one dispatch a
+//! frame whose length is calibrated against timestamps at creation. Created only when asked for.
+
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+
+use crate::error::{Error, Result};
+use crate::shaders;
+use crate::vk::buffer::{as_bytes, Buffer};
+use crate::vk::commands::Commands;
+use crate::vk::descriptor::{self, Binding};
+use crate::vk::pipeline::ComputeKernel;
+use crate::vk::sync::{buffer_barrier, Access};
+use crate::vk::timing::GpuTimer;
+use crate::vk::{Context, Device};
+
+/// Invocations of the one workgroup (`local_size_x`).
+const INVOCATIONS: u64 = 64;
+/// Iterations of the first, calibrating dispatch.
+const PROBE_ITERATIONS: u32 = 1 << 16;
+
+pub struct BusyPass {
+    kernel: ComputeKernel,
+    sink: Buffer,
+    pool: vk::DescriptorPool,
+    set: vk::DescriptorSet,
+    pub iterations: u32,
+}
+
+fn bindings() -> [Binding; 1] {
+    [(
+        0,
+        vk::DescriptorType::STORAGE_BUFFER,
+        vk::ShaderStageFlags::COMPUTE,
+    )]
+}
+
+impl BusyPass {
+    /// A pass whose dispatch takes about `target_ms` on this device.
+    pub fn new(context: &Context, target_ms: f64) -> Result<BusyPass> {
+        let device = &context.device;
+        let kernel = ComputeKernel::new(
+            device,
+            &context.pipeline_cache,
+            "gpu_load",
+            &shaders::BUSY_COMP,
+            &bindings(),
+            4,
+        )?;
+        let sink = Buffer::new(
+            device,
+            "gpu_load.sink",
+            INVOCATIONS * 4,
+            vk::BufferUsageFlags::STORAGE_BUFFER,
+            MemoryLocation::GpuOnly,
+        )?;
+        let pool = descriptor::pool(device, "gpu_load", 1, &bindings())?;
+        let set = descriptor::allocate(device, pool, kernel.set_layout, "gpu_load")?;
+        descriptor::write_buffer(device, set, 0, vk::DescriptorType::STORAGE_BUFFER, sink.raw);
+        let mut pass = BusyPass {
+            kernel,
+            sink,
+            pool,
+            set,
+            iterations: PROBE_ITERATIONS,
+        };
+        let measured = pass.calibrate(device)?;
+        pass.iterations =
+            ((f64::from(PROBE_ITERATIONS) * target_ms / measured.max(1e-6)).round() as u32).max(1);
+        log::info!(
+            "gpu load: {} iterations for {target_ms} ms ({measured:.3} ms for {PROBE_ITERATIONS})",
+            pass.iterations
+        );
+        Ok(pass)
+    }
+
+    /// GPU ms of one dispatch at the current iteration count (a warm-up, then a timed one).
+    fn calibrate(&self, device: &Device) -> Result<f64> {
+        let mut timer = GpuTimer::new(device, "gpu_load.calibration", 1)?.ok_or(
+            Error::MissingFeature("timestamp queries (to calibrate --gpu-load)"),
+        )?;
+        let commands = Commands::new(device, "gpu_load.calibration")?;
+        let mut measure = || -> Result<f64> {
+            commands.begin(device)?;
+            timer.reset(device, commands.cmd);
+            let scope = timer.begin(device, commands.cmd, "gpu_load");
+            self.record(device, commands.cmd);
+            timer.end(device, commands.cmd, scope);
+            commands.submit_and_wait(device)?;
+            Ok(timer
+                .results(device)?
+                .first()
+                .and_then(|p| p.gpu_ms)
+                .unwrap_or(0.0))
+        };
+        let result = measure().and_then(|_| measure());
+        commands.destroy(device);
+        timer.destroy(device);
+        result
+    }
+
+    pub fn record(&self, device: &Device, cmd: vk::CommandBuffer) {
+        buffer_barrier(
+            device,
+            cmd,
+            &self.sink,
+            Access::ComputeStorageWrite,
+            Access::ComputeStorageWrite,
+            "the previous frame's load wrote the sink → this one overwrites it (WAW)",
+        );
+        self.kernel.dispatch(
+            device,
+            cmd,
+            self.set,
+            as_bytes(&[self.iterations]),
+            [1, 1, 1],
+        );
+    }
+
+    pub fn destroy(self, device: &Device) {
+        // SAFETY: the device is idle.
+        unsafe { device.raw.destroy_descriptor_pool(self.pool, None) };
+        self.sink.destroy(device);
+        self.kernel.destroy(device);
+    }
+}
