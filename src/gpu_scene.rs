@@ -119,6 +119,19 @@ impl GpuScene {
         })
     }
 
+    /// Binds the scene's vertex buffer (binding 0) and index buffer (u32).
+    pub fn bind_geometry(&self, device: &Device, cmd: vk::CommandBuffer) {
+        // SAFETY: `cmd` is recording; both buffers live as long as the scene.
+        unsafe {
+            device
+                .raw
+                .cmd_bind_vertex_buffers(cmd, 0, &[self.vertex_buffer.raw], &[0]);
+            device
+                .raw
+                .cmd_bind_index_buffer(cmd, self.index_buffer.raw, 0, vk::IndexType::UINT32);
+        }
+    }
+
     pub fn destroy(self, device: &Device) {
         for sampler in self.samplers {
             // SAFETY: the device is idle (Renderer::destroy waits).

@@ -16,7 +16,7 @@ use crate::vk::buffer::{as_bytes, Buffer};
 use crate::vk::commands::Uploader;
 use crate::vk::descriptor::{self, Binding};
 use crate::vk::image::{Image, ImageDesc};
-use crate::vk::pipeline::{self, GraphicsDesc, PipelineCache};
+use crate::vk::pipeline::{self, ClipY, GraphicsDesc, PipelineCache};
 use crate::vk::shader;
 use crate::vk::sync::Access;
 use crate::vk::Device;
@@ -364,25 +364,12 @@ impl ForwardPass {
             .layer_count(1)
             .color_attachments(&color)
             .depth_attachment(&depth_attachment);
-        // Negative height flips y so that clip-space y points up, as glam's projection assumes
-        // (VK_KHR_maintenance1, core since Vulkan 1.1); front faces stay counter-clockwise.
-        let viewport = [vk::Viewport {
-            x: 0.0,
-            y: hdr.extent.height as f32,
-            width: hdr.extent.width as f32,
-            height: -(hdr.extent.height as f32),
-            min_depth: 0.0,
-            max_depth: 1.0,
-        }];
         let raw = &device.raw;
         // SAFETY (whole block): `cmd` is recording; every handle belongs to this device and stays
         // alive until the frame's fence signals; the push-constant range matches the layout.
         unsafe {
-            raw.cmd_begin_rendering(cmd, &rendering);
-            raw.cmd_set_viewport(cmd, 0, &viewport);
-            raw.cmd_set_scissor(cmd, 0, &[area]);
-            raw.cmd_bind_vertex_buffers(cmd, 0, &[gpu.vertex_buffer.raw], &[0]);
-            raw.cmd_bind_index_buffer(cmd, gpu.index_buffer.raw, 0, vk::IndexType::UINT32);
+            pipeline::begin_rendering(device, cmd, &rendering, hdr.extent, ClipY::Up);
+            gpu.bind_geometry(device, cmd);
             for (pipeline, double_sided) in [(self.culled, false), (self.double_sided, true)] {
                 let Some(pipeline) = pipeline else { continue };
                 raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline);

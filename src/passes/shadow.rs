@@ -15,7 +15,7 @@ use crate::scene::Scene;
 use crate::shaders;
 use crate::vk::buffer::as_bytes;
 use crate::vk::image::{Image, ImageDesc};
-use crate::vk::pipeline::{self, GraphicsDesc, PipelineCache};
+use crate::vk::pipeline::{self, ClipY, GraphicsDesc, PipelineCache};
 use crate::vk::shader;
 use crate::vk::Device;
 
@@ -150,25 +150,15 @@ impl ShadowPass {
             .render_area(area)
             .layer_count(1)
             .depth_attachment(&depth);
-        let viewport = [vk::Viewport {
-            x: 0.0,
-            y: 0.0,
-            width: self.map.extent.width as f32,
-            height: self.map.extent.height as f32,
-            min_depth: 0.0,
-            max_depth: 1.0,
-        }];
         let raw = &device.raw;
         // SAFETY (whole block): `cmd` is recording; handles are live until the frame's fence;
         // the push range matches the layout.
         unsafe {
-            raw.cmd_begin_rendering(cmd, &rendering);
-            raw.cmd_set_viewport(cmd, 0, &viewport);
-            raw.cmd_set_scissor(cmd, 0, &[area]);
+            // y down: v = clip y · ½ + ½ then grows with the row, as texture v does.
+            pipeline::begin_rendering(device, cmd, &rendering, self.map.extent, ClipY::Down);
             raw.cmd_set_depth_bias(cmd, bias.constant, 0.0, bias.slope);
             raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline);
-            raw.cmd_bind_vertex_buffers(cmd, 0, &[gpu.vertex_buffer.raw], &[0]);
-            raw.cmd_bind_index_buffer(cmd, gpu.index_buffer.raw, 0, vk::IndexType::UINT32);
+            gpu.bind_geometry(device, cmd);
             for draw in &self.draws {
                 let constants = ShadowDrawConstants {
                     light_clip_from_object: (light_clip_from_world * draw.world_from_object)

@@ -19,7 +19,7 @@ use crate::shaders;
 use crate::vk::buffer::as_bytes;
 use crate::vk::descriptor::{self, Binding};
 use crate::vk::image::Image;
-use crate::vk::pipeline::{self, GraphicsDesc, PipelineCache};
+use crate::vk::pipeline::{self, ClipY, GraphicsDesc, PipelineCache};
 use crate::vk::shader;
 use crate::vk::sync::Access;
 use crate::vk::Device;
@@ -285,20 +285,11 @@ impl TonemapPass {
             .render_area(area)
             .layer_count(1)
             .color_attachments(&color);
-        let viewport = [vk::Viewport {
-            x: 0.0,
-            y: 0.0,
-            width: display.extent.width as f32,
-            height: display.extent.height as f32,
-            min_depth: 0.0,
-            max_depth: 1.0,
-        }];
         let raw = &device.raw;
         // SAFETY: as in `record`.
         unsafe {
-            raw.cmd_begin_rendering(cmd, &rendering);
-            raw.cmd_set_viewport(cmd, 0, &viewport);
-            raw.cmd_set_scissor(cmd, 0, &[area]);
+            // y down: gl_FragCoord then addresses the HDR image's texels row by row.
+            pipeline::begin_rendering(device, cmd, &rendering, display.extent, ClipY::Down);
             raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline);
             raw.cmd_bind_descriptor_sets(
                 cmd,

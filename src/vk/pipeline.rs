@@ -322,3 +322,46 @@ impl ComputeKernel {
         }
     }
 }
+
+/// Which way clip-space y points in the framebuffer.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum ClipY {
+    /// Vulkan's own convention (y down): shadow maps and fullscreen passes, whose uv follows rows.
+    Down,
+    /// y up, as glam's projections assume: a negative viewport height flips it (core since
+    /// Vulkan 1.1), so front faces stay counter-clockwise.
+    Up,
+}
+
+/// Begins dynamic rendering and sets the viewport and scissor to all of `extent`.
+pub fn begin_rendering(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    rendering: &vk::RenderingInfo,
+    extent: vk::Extent2D,
+    clip_y: ClipY,
+) {
+    let (width, height) = (extent.width as f32, extent.height as f32);
+    let (y, viewport_height) = match clip_y {
+        ClipY::Down => (0.0, height),
+        ClipY::Up => (height, -height),
+    };
+    let viewport = [vk::Viewport {
+        x: 0.0,
+        y,
+        width,
+        height: viewport_height,
+        min_depth: 0.0,
+        max_depth: 1.0,
+    }];
+    let scissor = [vk::Rect2D {
+        offset: vk::Offset2D::default(),
+        extent,
+    }];
+    // SAFETY: `cmd` is recording outside a render pass; the attachments of `rendering` are live.
+    unsafe {
+        device.raw.cmd_begin_rendering(cmd, rendering);
+        device.raw.cmd_set_viewport(cmd, 0, &viewport);
+        device.raw.cmd_set_scissor(cmd, 0, &scissor);
+    }
+}
