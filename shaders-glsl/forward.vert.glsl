@@ -1,5 +1,6 @@
 #version 460
-// Forward pass, vertex stage: object → world → clip, normals by the cofactor matrix.
+// Forward pass, vertex stage: object → world → clip, normals by the cofactor matrix; with the
+// velocity output, also this frame's and the previous frame's unjittered clip positions.
 
 #include "include/forward_interface.glsl"
 
@@ -12,6 +13,8 @@ layout(location = 0) out vec3 out_world_position;
 layout(location = 1) out vec3 out_world_normal;
 layout(location = 2) out vec2 out_uv;
 layout(location = 3) out vec4 out_world_tangent;
+layout(location = 4) out vec4 out_current_clip;
+layout(location = 5) out vec4 out_previous_clip;
 
 void main() {
     vec4 world = draw.world_from_object * vec4(in_position, 1.0);
@@ -22,6 +25,14 @@ void main() {
     out_world_position = world.xyz;
     out_world_normal = cofactor * in_normal;
     out_uv = in_uv;
-    out_world_tangent = vec4(m * in_tangent.xyz, in_tangent.w);
+    out_world_tangent = HAS_NORMAL_TEXTURE ? vec4(m * in_tangent.xyz, in_tangent.w) : vec4(0.0);
     gl_Position = frame.clip_from_world * world;
+    if (WRITES_VELOCITY) {
+        vec4 previous_world = previous_world_from_object[draw.draw_index] * vec4(in_position, 1.0);
+        out_current_clip = frame.unjittered_clip_from_world * world;
+        out_previous_clip = frame.previous_clip_from_world * previous_world;
+    } else {
+        out_current_clip = vec4(0.0);
+        out_previous_clip = vec4(0.0);
+    }
 }

@@ -1,293 +1,246 @@
-//! The frame, pass by pass, in the order the GPU runs it:
+//! The frame as a table of contents: the passes in GPU order, each present only when its effect
+//! is on ([`Renderer::new`] lists them).
 //!
-//! 1. **shadow** — scene → `shadow_map` (D32) from the key directional light, when it casts.
-//! 2. **forward** — scene → `hdr` (RGBA16F) with reversed-Z `depth` (D32), sampling the shadow
-//!    map; with `analysis`, also world positions and normal + visibility (RGBA32F each).
-//! 3. **tonemap** — `hdr` → `display` (RGBA8): exposure, tone curve, sRGB encoding.
+//! 1. **shadow**, shadow[1]… — one per casting light: the scene's depth into its shadow map.
+//! 2. **gpu_load** — synthetic compute work (the latency lab's `--gpu-load`).
+//! 3. **forward** — the scene into `hdr`, with the outputs later passes or the host read (depth,
+//!    view-space normals, velocity, the shadow analysis), multisampled with `--msaa` and resolved
+//!    at the end of its rendering.
+//! 4. **resolve** — the weighted MSAA resolve (`--msaa-resolve weighted`).
+//! 5. **copy** — the copy baseline (`bench --baseline copy`).
+//! 6. **tonemap** — `hdr` → `display`: exposure, tone curve, sRGB encoding.
 //!
-//! Frames in flight: each [`Slot`] has its own command buffer, fence, timestamp pool and uniform
-//! buffer, so the CPU records frame N+1 while the GPU runs frame N. The render targets are shared
-//! by all slots; the barriers at the top of a frame start from whatever the previous frame left
-//! (write-after-read on `hdr`, write-after-write on `display`), so sharing is safe.
+//! The targets are declared once ([`declare_targets`]); the frame graph allocates those some pass
+//! uses, chooses their load/store ops and records every barrier ([`crate::graph`]). Creation-time
+//! choices are a [`Config`], each effect's in its own pass file; what may change between frames
+//! is [`FrameParams`], read when each frame is recorded.
+//!
+//! Frames in flight: each slot ([`crate::slot`]) has its own command buffer, fence, timestamp
+//! pool and shared uniform data; the targets are shared, which the graph's persistent states make
+//! safe on one queue.
 
 use std::time::Instant;
 
 use ash::vk;
-use glam::Vec3;
+use glam::{Mat4, Vec2};
 
-use crate::color::tonemap::Operator;
 use crate::error::{Error, Result};
 use crate::gpu_scene::GpuScene;
-use crate::gpu_types::{
-    FrameUniforms, ShadowCaster, DEBUG_VIEW_NONE, DEBUG_VIEW_SHADOW_MASK, MAX_SHADOW_CASTERS,
-    SHADOW_FILTER_NONE, SHADOW_FILTER_PCF3X3, SHADOW_FILTER_PCF5X5, SHADOW_FILTER_POISSON16,
-    TOON_COURSE, TOON_OFF,
-};
+use crate::gpu_types::MAX_SHADOW_CASTERS;
+use crate::graph::{Clear, Graph, GraphReport, TargetDesc, TargetId, TargetTable, Use};
 use crate::passes::busy::BusyPass;
-pub use crate::passes::forward::BACKGROUND_RADIANCE;
+use crate::passes::copy::CopyPass;
 use crate::passes::forward::{
-    AnalysisImages, ForwardOptions, ForwardPass, ForwardTargets, DEPTH_FORMAT, HDR_FORMAT,
+    ForwardDesc, ForwardPass, ForwardTargets, Output, ANALYSIS_FORMAT, DEPTH_CLEAR, DEPTH_FORMAT,
+    HDR_FORMAT, NORMALS_FORMAT, VELOCITY_FORMAT,
 };
-pub use crate::passes::shadow::DepthBias;
-use crate::passes::shadow::ShadowPass;
-use crate::passes::tonemap::{DisplayEncoding, TonemapPass, TonemapSettings};
+pub use crate::passes::forward::{Toon, BACKGROUND_RADIANCE};
+use crate::passes::resolve::{self, MsaaResolve, ResolvePass};
+use crate::passes::shadow::{self, ShadowPass};
+pub use crate::passes::shadow::{DepthBias, ShadowFilter};
+use crate::passes::tonemap::{self, DisplayEncoding, TonemapPass};
+use crate::passes::{FrameInputs, Pass, Recording};
 use crate::scene::camera::{self, View};
 use crate::scene::shadow::{fit_directional, fit_spot, ShadowFrustum};
-use crate::scene::LightKind;
-use crate::scene::Scene;
-use crate::vk::commands::Commands;
-use crate::vk::image::{Image, ImageDesc};
-use crate::vk::readback::read_image;
-use crate::vk::sync::{foreign_image_barrier, image_barrier, Access, Contents};
-use crate::vk::timing::{GpuTimer, PassTime};
+use crate::scene::{LightKind, Scene};
+use crate::slot::{frame_data, FrameClock, Slots};
+use crate::vk::sync::{foreign_image_barrier, Access, Contents};
+use crate::vk::timing::PassTime;
 use crate::vk::{Context, Device};
 
-/// Constant ambient radiance × base colour, so faces turned from every light are not pure black.
-pub const AMBIENT_RADIANCE: Vec3 = Vec3::new(0.03, 0.03, 0.035);
-/// Passes a frame can time (forward, tonemap, and room for the ones to come).
-const MAX_TIMED_PASSES: u32 = 16;
-
-/// Toon shading (`--toon`): off, the course's shader, or N equal bands.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Toon {
-    Off,
-    Course,
-    Bands(u32),
-}
-
-impl std::str::FromStr for Toon {
-    type Err = String;
-    fn from_str(text: &str) -> std::result::Result<Toon, String> {
-        match text {
-            "off" | "0" => Ok(Toon::Off),
-            "course" => Ok(Toon::Course),
-            n => match n.parse::<u32>() {
-                Ok(bands) if (2..=256).contains(&bands) => Ok(Toon::Bands(bands)),
-                _ => Err(format!(
-                    "--toon takes 'off', 'course' or a band count from 2 to 256, not '{text}'"
-                )),
-            },
-        }
-    }
-}
-
-impl Toon {
-    fn gpu_code(self) -> i32 {
-        match self {
-            Toon::Off => TOON_OFF,
-            Toon::Course => TOON_COURSE,
-            Toon::Bands(n) => n as i32,
-        }
-    }
-}
-
-/// Shadow filters (`--pcf`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
-pub enum ShadowFilter {
-    #[value(name = "none")]
-    #[serde(rename = "none")]
-    None,
-    #[value(name = "3x3")]
-    #[serde(rename = "3x3")]
-    Pcf3x3,
-    #[value(name = "5x5")]
-    #[serde(rename = "5x5")]
-    Pcf5x5,
-    #[value(name = "poisson16")]
-    #[serde(rename = "poisson16")]
-    Poisson16,
-}
-
-impl ShadowFilter {
-    pub const ALL: [ShadowFilter; 4] = [
-        ShadowFilter::None,
-        ShadowFilter::Pcf3x3,
-        ShadowFilter::Pcf5x5,
-        ShadowFilter::Poisson16,
-    ];
-
-    fn gpu_code(self) -> u32 {
-        match self {
-            ShadowFilter::None => SHADOW_FILTER_NONE,
-            ShadowFilter::Pcf3x3 => SHADOW_FILTER_PCF3X3,
-            ShadowFilter::Pcf5x5 => SHADOW_FILTER_PCF5X5,
-            ShadowFilter::Poisson16 => SHADOW_FILTER_POISSON16,
-        }
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            ShadowFilter::None => "none",
-            ShadowFilter::Pcf3x3 => "3x3",
-            ShadowFilter::Pcf5x5 => "5x5",
-            ShadowFilter::Poisson16 => "poisson16",
-        }
-    }
-}
-
-/// The key light's shadow map. Defaults come from `avance sweep shadows` (README).
-#[derive(Clone, Copy, Debug, serde::Serialize)]
-pub struct ShadowSettings {
-    pub enabled: bool,
-    /// Shadow map edge, texels.
-    pub size: u32,
-    pub bias: DepthBias,
-    /// Normal offset in shadow-map texels (world size of one texel × this, along the normal).
-    pub normal_offset: f32,
-    pub filter: ShadowFilter,
-    /// Per-tap depth from the receiver plane's slope (Isidoro 2006).
-    pub receiver_plane: bool,
-}
-
-impl Default for ShadowSettings {
-    fn default() -> ShadowSettings {
-        ShadowSettings {
-            enabled: true,
-            size: DEFAULT_SHADOW_SIZE,
-            bias: DEFAULT_SHADOW_BIAS,
-            normal_offset: DEFAULT_NORMAL_OFFSET,
-            filter: DEFAULT_SHADOW_FILTER,
-            receiver_plane: false,
-        }
-    }
-}
-
-/// Chosen from the sweep of the default scene (README, "Shadows"): the lowest misclassified
-/// fraction at 2048² among the 72 settings tried (0.183 % of receivers at 1280×720). The depth
-/// bias' constant term is left at 0: in D32 units (≈ 6e-8 of the light's depth range) the sweep
-/// could not tell 500 from 0. Filtering does not lower the error against a sharp sun.
-pub const DEFAULT_SHADOW_FILTER: ShadowFilter = ShadowFilter::None;
-pub const DEFAULT_SHADOW_SIZE: u32 = 2048;
-pub const DEFAULT_SHADOW_BIAS: DepthBias = DepthBias {
-    constant: 0.0,
-    slope: 1.0,
-};
-pub const DEFAULT_NORMAL_OFFSET: f32 = 0.0;
-
-/// What the frame shows instead of the shaded image (`--debug`).
+/// What the frame writes instead of (or besides) the shaded image (`--debug`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum DebugView {
-    /// The light's depth map (written by the CLI from the shadow map itself).
+    /// The light's depth map (read back from the shadow map itself).
     ShadowMap,
-    /// The key light's visibility per pixel, 0 (shadowed) to 1 (lit).
+    /// The key light's visibility per pixel, 0 (shadowed) to 1 (lit), as the image.
     ShadowMask,
+    /// The reversed-Z depth buffer (read back).
+    Depth,
+    /// View-space normals (read back).
+    Normals,
+    /// Screen-space velocity in pixels (read back).
+    Velocity,
 }
 
+/// A pass that measures the device rather than drawing (`bench --baseline`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Baseline {
+    /// A compute copy of `hdr` into a same-size image (the `copy` pass).
+    Copy,
+}
+
+/// What a renderer is created for; fixed for its life (a new size goes through
+/// [`Renderer::resize`]).
 #[derive(Clone, Copy, Debug, serde::Serialize)]
-pub struct Settings {
+pub struct Config {
     pub width: u32,
     pub height: u32,
-    pub toon: Toon,
-    pub tonemap: Operator,
-    pub exposure_ev: f32,
-    pub encoding: DisplayEncoding,
     pub frames_in_flight: usize,
-    pub shadows: ShadowSettings,
+    /// Shadow maps for the casting lights; None: no light casts.
+    pub shadows: Option<shadow::Config>,
+    /// Multisampled forward pass; None: one sample.
+    pub msaa: Option<resolve::Config>,
+    pub encoding: DisplayEncoding,
     pub debug: Option<DebugView>,
     /// Forward also writes world positions and normal + visibility (shadow analysis).
     pub analysis: bool,
-    /// Show the tearing test pattern (bars moved by this many pixels) instead of the scene.
-    pub tearing_pattern: Option<f32>,
     /// Synthetic GPU work per frame, ms (the latency lab's `--gpu-load`).
     pub gpu_load_ms: Option<f32>,
+    pub baseline: Option<Baseline>,
 }
 
-impl Default for Settings {
-    fn default() -> Settings {
-        Settings {
+impl Default for Config {
+    fn default() -> Config {
+        Config {
             width: 1280,
             height: 720,
-            toon: Toon::Off,
-            tonemap: Operator::Hable,
-            exposure_ev: 0.0,
-            encoding: DisplayEncoding::Shader,
             frames_in_flight: 2,
-            shadows: ShadowSettings::default(),
+            shadows: Some(shadow::Config::default()),
+            msaa: None,
+            encoding: DisplayEncoding::Shader,
             debug: None,
             analysis: false,
-            tearing_pattern: None,
             gpu_load_ms: None,
+            baseline: None,
         }
     }
 }
 
-/// The images the passes draw into.
-pub struct Targets {
-    pub hdr: Image,
-    pub depth: Image,
-    pub display: Image,
-    /// Only when the frame is analysed.
-    pub analysis: Option<AnalysisImages>,
+/// What may change from one frame to the next; [`Renderer::params`] is read at each frame's
+/// recording. A change that needs another pipeline variant (toon mode, shadow filter, tone curve)
+/// creates it on first use.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct FrameParams {
+    pub toon: Toon,
+    pub shadows: shadow::Params,
+    pub tonemap: tonemap::Params,
+    /// Sub-pixel offset of the projection, pixels (what TAA will set; 0 otherwise).
+    #[serde(skip)]
+    pub jitter: Vec2,
 }
 
-/// The analysis outputs read back: one texel per pixel, row-major from the top.
-pub struct Analysis {
-    pub position: Vec<[f32; 4]>,
-    pub normal_visibility: Vec<[f32; 4]>,
-    pub key_direct: Vec<[f32; 4]>,
+impl Default for FrameParams {
+    fn default() -> FrameParams {
+        FrameParams {
+            toon: Toon::Off,
+            shadows: shadow::Params::default(),
+            tonemap: tonemap::Params::default(),
+            jitter: Vec2::ZERO,
+        }
+    }
 }
 
-impl Targets {
-    fn new(
-        device: &Device,
-        extent: vk::Extent2D,
-        encoding: DisplayEncoding,
-        analysis: bool,
-    ) -> Result<Targets> {
-        let transfer = vk::ImageUsageFlags::TRANSFER_SRC;
-        let hdr = Image::new(
-            device,
-            &ImageDesc {
-                name: "hdr",
-                format: HDR_FORMAT,
-                extent,
-                usage: vk::ImageUsageFlags::COLOR_ATTACHMENT
-                    | vk::ImageUsageFlags::SAMPLED
-                    | transfer,
-                mip_levels: 1,
+/// The targets of the frame, by name. Declared whether or not a pass uses them; only used ones
+/// are allocated.
+#[derive(Clone, Debug)]
+pub struct FrameTargets {
+    pub hdr: TargetId,
+    pub depth: TargetId,
+    pub normals: TargetId,
+    pub velocity: TargetId,
+    pub display: TargetId,
+    /// World position, normal + visibility, key light's contribution.
+    pub analysis: [TargetId; 3],
+    /// The multisampled attachments of the forward pass (with `--msaa`).
+    pub hdr_msaa: TargetId,
+    pub depth_msaa: TargetId,
+    pub normals_msaa: TargetId,
+    pub velocity_msaa: TargetId,
+    /// Where the copy baseline writes.
+    pub copy: TargetId,
+    pub shadow_maps: Vec<TargetId>,
+}
+
+/// The frame's target table. The forward pass's render targets clear (with MSAA, the
+/// multisampled ones; their single-sample twins are resolve targets and need no clear).
+fn declare_targets(config: &Config, casters: usize) -> (TargetTable, FrameTargets) {
+    let mut table = TargetTable::default();
+    let msaa = config.msaa.is_some();
+    let samples = config.msaa.map_or(vk::SampleCountFlags::TYPE_1, |m| {
+        vk::SampleCountFlags::from_raw(m.samples)
+    });
+    let background = Clear::Color(BACKGROUND_RADIANCE);
+    let nothing = Clear::Color([0.0; 4]);
+    let single = |name, format, clear: Clear| {
+        let desc = TargetDesc::new(name, format);
+        match msaa {
+            true => desc,
+            false => desc.clear(clear),
+        }
+    };
+    let multi = |name, format, clear| TargetDesc::new(name, format).samples(samples).clear(clear);
+    let mut add = |desc| table.add(desc);
+    let targets = FrameTargets {
+        hdr: add(single("hdr", HDR_FORMAT, background)),
+        depth: add(single("depth", DEPTH_FORMAT, Clear::Depth(DEPTH_CLEAR))),
+        normals: add(single("normals", NORMALS_FORMAT, nothing)),
+        velocity: add(single("velocity", VELOCITY_FORMAT, nothing)),
+        display: add(TargetDesc::new("display", config.encoding.display_format())),
+        // w = 0 marks "nothing drawn".
+        analysis: ["world_position", "normal_visibility", "key_direct"]
+            .map(|name| add(TargetDesc::new(name, ANALYSIS_FORMAT).clear(nothing))),
+        hdr_msaa: add(multi("hdr_msaa", HDR_FORMAT, background)),
+        depth_msaa: add(multi("depth_msaa", DEPTH_FORMAT, Clear::Depth(DEPTH_CLEAR))),
+        normals_msaa: add(multi("normals_msaa", NORMALS_FORMAT, nothing)),
+        velocity_msaa: add(multi("velocity_msaa", VELOCITY_FORMAT, nothing)),
+        copy: add(TargetDesc::new("copy", HDR_FORMAT)),
+        shadow_maps: Vec::new(),
+    };
+    let mut targets = targets;
+    let size = config.shadows.map_or(0, |s| s.size);
+    for index in 0..casters {
+        targets
+            .shadow_maps
+            .push(table.add(shadow::map_target(index, size)));
+    }
+    (table, targets)
+}
+
+impl FrameTargets {
+    /// What the host reads after a frame under `config`: the display and the HDR image always,
+    /// and what `--debug` or the analysis asks for.
+    fn exports(&self, config: &Config) -> Vec<TargetId> {
+        let mut exports = vec![self.display, self.hdr];
+        match config.debug {
+            Some(DebugView::ShadowMap) => exports.extend(self.shadow_maps.first()),
+            Some(DebugView::Depth) => exports.push(self.depth),
+            Some(DebugView::Normals) => exports.push(self.normals),
+            Some(DebugView::Velocity) => exports.push(self.velocity),
+            Some(DebugView::ShadowMask) | None => {}
+        }
+        if config.analysis {
+            exports.extend(self.analysis);
+        }
+        exports
+    }
+
+    /// The forward pass's outputs: each optional one only when `wanted` (a later pass or the host
+    /// reads it); multisampled ones resolved into their single-sample twins.
+    fn forward(&self, config: &Config, wanted: &dyn Fn(TargetId) -> bool) -> ForwardTargets {
+        let output = |single: TargetId, multi: TargetId| match config.msaa {
+            None => Output::single(single),
+            Some(_) => Output {
+                render: multi,
+                resolve: wanted(single).then_some(single),
             },
-        )?;
-        let depth = Image::new(
-            device,
-            &ImageDesc {
-                name: "depth",
-                format: DEPTH_FORMAT,
-                extent,
-                usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
-                mip_levels: 1,
-            },
-        )?;
-        let display = Image::new(
-            device,
-            &ImageDesc {
-                name: "display",
-                format: encoding.display_format(),
-                extent,
-                usage: encoding.display_usage() | transfer,
-                mip_levels: 1,
-            },
-        )?;
-        let analysis = match analysis {
-            true => Some(AnalysisImages::new(device, extent)?),
-            false => None,
         };
-        Ok(Targets {
+        let hdr = match config.msaa {
+            Some(m) if m.resolve == MsaaResolve::Weighted => Output::single(self.hdr_msaa),
+            _ => output(self.hdr, self.hdr_msaa),
+        };
+        ForwardTargets {
             hdr,
-            depth,
-            display,
-            analysis,
-        })
-    }
-
-    fn destroy(self, device: &Device) {
-        if let Some(analysis) = self.analysis {
-            analysis.destroy(device);
+            depth: output(self.depth, self.depth_msaa),
+            normals: wanted(self.normals).then(|| output(self.normals, self.normals_msaa)),
+            velocity: wanted(self.velocity).then(|| output(self.velocity, self.velocity_msaa)),
+            analysis: config.analysis.then_some(self.analysis),
+            samples: config.msaa.map_or(vk::SampleCountFlags::TYPE_1, |m| {
+                vk::SampleCountFlags::from_raw(m.samples)
+            }),
         }
-        self.display.destroy(device);
-        self.depth.destroy(device);
-        self.hdr.destroy(device);
     }
 }
 
@@ -302,129 +255,209 @@ pub struct FrameStats {
     pub gpu_end_tick: Option<u64>,
 }
 
-struct Slot {
-    commands: Commands,
-    timer: Option<GpuTimer>,
-    /// CPU record time of the frame now in flight in this slot, if one is.
-    in_flight: Option<f64>,
+/// The analysis outputs read back: one texel per pixel, row-major from the top.
+pub struct Analysis {
+    pub position: Vec<[f32; 4]>,
+    pub normal_visibility: Vec<[f32; 4]>,
+    pub key_direct: Vec<[f32; 4]>,
+}
+
+/// One light's shadow map: its fitted frustum and which light it serves.
+struct Caster {
+    frustum: ShadowFrustum,
+    light: usize,
 }
 
 pub struct Renderer {
-    pub settings: Settings,
+    config: Config,
+    /// Read at each frame's recording: change freely between frames.
+    pub params: FrameParams,
+    /// The camera; may move between frames (velocity follows it).
     pub view: View,
-    light_count: u32,
     gpu: GpuScene,
-    /// The shadow pass and its fitted frustum, when the key light casts.
-    shadows: Vec<Caster>,
-    /// Only with `gpu_load_ms`.
-    busy: Option<BusyPass>,
-    forward: ForwardPass,
-    tonemap: TonemapPass,
-    pub targets: Targets,
-    slots: Vec<Slot>,
+    casters: Vec<Caster>,
+    targets: FrameTargets,
+    /// In GPU order.
+    passes: Vec<Box<dyn Pass>>,
+    graph: Graph,
+    slots: Slots,
+    /// Each draw's world transform now and in the last frame submitted.
+    transforms: Vec<Mat4>,
+    previous_transforms: Vec<Mat4>,
+    previous_clip_from_world: Option<Mat4>,
     frame_index: usize,
+    started: Instant,
+    last_submit: Option<Instant>,
+}
+
+/// The sample counts the device can render with both colour and depth, as numbers.
+pub fn supported_msaa(device: &Device) -> Vec<u32> {
+    let limits = &device.properties.limits;
+    let counts = limits.framebuffer_color_sample_counts
+        & limits.framebuffer_depth_sample_counts
+        & limits.sampled_image_color_sample_counts;
+    (0..7)
+        .map(|bit| 1u32 << bit)
+        .filter(|&n| counts.contains(vk::SampleCountFlags::from_raw(n)))
+        .collect()
+}
+
+fn check_config(device: &Device, config: &Config) -> Result<()> {
+    let limit = device.properties.limits.max_image_dimension2_d;
+    if config.width == 0 || config.height == 0 || config.width > limit || config.height > limit {
+        return Err(Error::InvalidArgument(format!(
+            "image size {}×{} is outside 1..={limit} (maxImageDimension2D)",
+            config.width, config.height
+        )));
+    }
+    if let Some(shadows) = config.shadows {
+        if shadows.size == 0 || shadows.size > limit {
+            return Err(Error::InvalidArgument(format!(
+                "--shadow-size {} is outside 1..={limit} (maxImageDimension2D)",
+                shadows.size
+            )));
+        }
+    }
+    if let Some(msaa) = config.msaa {
+        let supported = supported_msaa(device);
+        if !supported.contains(&msaa.samples) {
+            let list: Vec<String> = supported.iter().map(u32::to_string).collect();
+            return Err(Error::InvalidArgument(format!(
+                "--msaa {}: {} supports {} samples (colour and depth framebuffers, sampled images)",
+                msaa.samples,
+                device.name(),
+                list.join(", ")
+            )));
+        }
+        if config.analysis {
+            return Err(Error::InvalidArgument(
+                "the shadow analysis outputs are per pixel: they need --msaa 1".into(),
+            ));
+        }
+    }
+    Ok(())
 }
 
 impl Renderer {
-    pub fn new(context: &Context, scene: &Scene, settings: Settings) -> Result<Renderer> {
+    pub fn new(context: &Context, scene: &Scene, config: Config) -> Result<Renderer> {
         let device = &context.device;
-        let limit = device.properties.limits.max_image_dimension2_d;
-        if settings.width == 0
-            || settings.height == 0
-            || settings.width > limit
-            || settings.height > limit
-        {
-            return Err(Error::InvalidArgument(format!(
-                "image size {}×{} is outside 1..={limit} (maxImageDimension2D)",
-                settings.width, settings.height
-            )));
-        }
-        let frames = settings.frames_in_flight.max(1);
-        let aspect = settings.width as f32 / settings.height as f32;
+        check_config(device, &config)?;
+        let config = Config {
+            frames_in_flight: config.frames_in_flight.max(1),
+            // One sample is no multisampling.
+            msaa: config.msaa.filter(|m| m.samples > 1),
+            ..config
+        };
+        let aspect = config.width as f32 / config.height as f32;
         let view = camera::fit(scene.camera.as_ref(), &scene.bounds, aspect);
-        let shadows = casters(context, scene, &view, &settings.shadows)?;
-        let mut caster_of_light = vec![-1; scene.lights.len()];
-        for (index, caster) in shadows.iter().enumerate() {
-            caster_of_light[caster.light] = index as i32;
-        }
-        let gpu = GpuScene::upload(device, scene, &caster_of_light)?;
-        let options = ForwardOptions {
-            frames_in_flight: frames,
-            shadow_maps: shadows.iter().map(|c| &c.pass.map).collect(),
-            analysis: settings.analysis,
+        let casters = casters(scene, &view, config.shadows);
+        let gpu = GpuScene::upload(device, scene)?;
+        let slots = match Slots::new(device, config.frames_in_flight) {
+            Ok(slots) => slots,
+            Err(e) => {
+                gpu.destroy(device);
+                return Err(e);
+            }
         };
-        let forward = ForwardPass::new(device, &context.pipeline_cache, scene, &gpu, &options)?;
-        let tonemap = TonemapPass::new(device, &context.pipeline_cache, settings.encoding)?;
-        let busy = match settings.gpu_load_ms {
-            Some(ms) => Some(BusyPass::new(context, f64::from(ms))?),
-            None => None,
-        };
-        let extent = vk::Extent2D {
-            width: settings.width,
-            height: settings.height,
-        };
-        let targets = Targets::new(device, extent, settings.encoding, settings.analysis)?;
-        tonemap.bind(device, &targets.hdr, &targets.display);
-        let slots = (0..frames)
-            .map(|i| {
-                Ok(Slot {
-                    commands: Commands::new(device, &format!("frame[{i}]"))?,
-                    timer: GpuTimer::new(
-                        device,
-                        &format!("frame[{i}].timestamps"),
-                        MAX_TIMED_PASSES,
-                    )?,
-                    in_flight: None,
+        let mut passes: Vec<Box<dyn Pass>> = Vec::new();
+        let (table, targets) = declare_targets(&config, casters.len());
+        let built = build_passes(
+            context,
+            scene,
+            &gpu,
+            &config,
+            &casters,
+            &targets,
+            slots.set_layout,
+            &mut passes,
+        );
+        let graph = built.and_then(|()| {
+            let declarations = passes
+                .iter()
+                .map(|p| crate::graph::PassDecl {
+                    name: p.name().into(),
+                    uses: p.uses(),
                 })
-            })
-            .collect::<Result<Vec<_>>>()?;
+                .collect();
+            let extent = vk::Extent2D {
+                width: config.width,
+                height: config.height,
+            };
+            Graph::new(
+                device,
+                table,
+                declarations,
+                targets.exports(&config),
+                extent,
+            )
+        });
+        let mut slots = slots;
+        let graph =
+            graph.and_then(
+                |graph| match slots.create_timers(device, passes.len() as u32) {
+                    Ok(()) => Ok(graph),
+                    Err(e) => {
+                        graph.destroy(device);
+                        Err(e)
+                    }
+                },
+            );
+        let graph = match graph {
+            Ok(graph) => graph,
+            Err(e) => {
+                for pass in passes {
+                    pass.destroy(device);
+                }
+                slots.destroy(device);
+                gpu.destroy(device);
+                return Err(e);
+            }
+        };
+        for pass in &mut passes {
+            pass.bind(device, &graph);
+        }
+        let transforms: Vec<Mat4> = scene.draws.iter().map(|d| d.world_from_object).collect();
         Ok(Renderer {
-            settings,
+            config,
+            params: FrameParams::default(),
             view,
-            light_count: gpu.light_count,
             gpu,
-            shadows,
-            busy,
-            forward,
-            tonemap,
+            casters,
             targets,
+            passes,
+            graph,
             slots,
+            previous_transforms: transforms.clone(),
+            transforms,
+            previous_clip_from_world: None,
             frame_index: 0,
+            started: Instant::now(),
+            last_submit: None,
         })
     }
 
-    fn uniforms(&self) -> FrameUniforms {
-        FrameUniforms {
-            clip_from_world: self.view.clip_from_world().to_cols_array_2d(),
-            camera_position: self.view.position.extend(1.0).to_array(),
-            ambient_radiance: AMBIENT_RADIANCE.extend(0.0).to_array(),
-            light_count: self.light_count,
-            toon_bands: self.settings.toon.gpu_code(),
-            shadow_casters: self.shadows.len() as u32,
-            debug_view: match self.settings.debug {
-                Some(DebugView::ShadowMask) => DEBUG_VIEW_SHADOW_MASK,
-                _ => DEBUG_VIEW_NONE,
-            },
-            shadow_texel: 1.0 / self.settings.shadows.size as f32,
-            shadow_normal_offset: self.settings.shadows.normal_offset,
-            shadow_filter: self.settings.shadows.filter.gpu_code(),
-            shadow_receiver_plane: u32::from(self.settings.shadows.receiver_plane),
-            casters: std::array::from_fn(|i| match self.shadows.get(i) {
-                Some(c) => ShadowCaster {
-                    shadow_from_world: c.frustum.light_clip_from_world.to_cols_array_2d(),
-                    texel_scale: c.frustum.texel_scale,
-                    perspective: u32::from(c.frustum.perspective),
-                    pad0: 0.0,
-                    pad1: 0.0,
-                },
-                None => ShadowCaster::default(),
-            }),
-        }
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    pub fn targets(&self) -> &FrameTargets {
+        &self.targets
+    }
+
+    /// The passes and targets of the frame and the barriers of a steady-state frame.
+    pub fn graph_report(&self) -> GraphReport {
+        self.graph.report()
+    }
+
+    /// Moves draw `index` (in the scene's order) to `world_from_object` from the next frame on;
+    /// its velocity follows.
+    pub fn set_draw_transform(&mut self, index: usize, world_from_object: Mat4) {
+        self.transforms[index] = world_from_object;
     }
 
     /// The key light's fitted shadow frustum, when it casts.
     pub fn shadow_frustum(&self) -> Option<&ShadowFrustum> {
-        self.shadows
+        self.casters
             .first()
             .filter(|c| c.light == 0)
             .map(|c| &c.frustum)
@@ -432,56 +465,21 @@ impl Renderer {
 
     /// How many lights cast through a shadow map this frame.
     pub fn shadow_caster_count(&self) -> usize {
-        self.shadows.len()
-    }
-
-    /// The shadow map's depth, row-major from the top. Call after [`Renderer::finish`].
-    pub fn read_shadow_map(&mut self, device: &Device) -> Result<Option<(u32, Vec<f32>)>> {
-        let Some(Caster { pass, .. }) = self.shadows.first_mut() else {
-            return Ok(None);
-        };
-        let bytes = read_image(device, &mut pass.map)?;
-        let depth = bytes
-            .chunks_exact(4)
-            .map(|b| f32::from_le_bytes(b.try_into().unwrap()))
-            .collect();
-        Ok(Some((pass.map.extent.width, depth)))
-    }
-
-    /// The analysis outputs, when the renderer was created with `analysis`. Call after
-    /// [`Renderer::finish`].
-    pub fn read_analysis(&mut self, device: &Device) -> Result<Option<Analysis>> {
-        let Some(analysis) = &mut self.targets.analysis else {
-            return Ok(None);
-        };
-        let texels = |bytes: Vec<u8>| -> Vec<[f32; 4]> {
-            bytes
-                .chunks_exact(16)
-                .map(|t| {
-                    [0, 1, 2, 3]
-                        .map(|c| f32::from_le_bytes(t[c * 4..c * 4 + 4].try_into().unwrap()))
-                })
-                .collect()
-        };
-        Ok(Some(Analysis {
-            position: texels(read_image(device, &mut analysis.position)?),
-            normal_visibility: texels(read_image(device, &mut analysis.normal_visibility)?),
-            key_direct: texels(read_image(device, &mut analysis.key_direct)?),
-        }))
+        self.casters.len()
     }
 
     /// Records and submits the next frame. Returns the stats of the frame that last used this
     /// slot, which had to finish before its command buffer could be reused.
-    pub fn render(&mut self, device: &Device) -> Result<Option<FrameStats>> {
-        let (slot, finished) = self.begin_frame(device)?;
-        self.submit_frame(device, slot, None)?;
+    pub fn render(&mut self, context: &Context) -> Result<Option<FrameStats>> {
+        let (slot, finished) = self.begin_frame(&context.device)?;
+        self.submit_frame(context, slot, None)?;
         Ok(finished)
     }
 
     /// Waits for the next slot's previous frame and returns the slot with that frame's stats.
     /// The slot's per-frame objects (its acquire semaphore, for a window) are free after this.
     pub fn begin_frame(&mut self, device: &Device) -> Result<(usize, Option<FrameStats>)> {
-        let slot = self.frame_index % self.slots.len();
+        let slot = self.frame_index % self.slots.slots.len();
         self.frame_index += 1;
         Ok((slot, self.collect(device, slot)?))
     }
@@ -490,49 +488,92 @@ impl Renderer {
     /// `present` target, the display image is blitted into the acquired swapchain image.
     pub fn submit_frame(
         &mut self,
-        device: &Device,
-        slot_index: usize,
+        context: &Context,
+        slot: usize,
         present: Option<&PresentTarget>,
     ) -> Result<()> {
+        let device = &context.device;
         let start = Instant::now();
-        let uniforms = self.uniforms();
-        self.forward.update(slot_index, &uniforms);
-        let slot = &mut self.slots[slot_index];
-        slot.commands.begin(device)?;
-        let cmd = slot.commands.cmd;
-        if let Some(timer) = &mut slot.timer {
+        let clock = FrameClock {
+            frame_index: self.frame_index as u32,
+            time: start.duration_since(self.started).as_secs_f32(),
+            dt: self
+                .last_submit
+                .map_or(0.0, |t| start.duration_since(t).as_secs_f32()),
+        };
+        let data = frame_data(
+            &self.view,
+            self.previous_clip_from_world,
+            self.params.jitter,
+            self.graph.extent(),
+            &clock,
+        );
+        self.slots.slots[slot].write(&data);
+        let frusta: Vec<ShadowFrustum> = self.casters.iter().map(|c| c.frustum).collect();
+        let inputs = FrameInputs {
+            view: &self.view,
+            params: &self.params,
+            casters: &frusta,
+            transforms: &self.transforms,
+            previous_transforms: &self.previous_transforms,
+            slot,
+        };
+        for pass in &mut self.passes {
+            pass.prepare(device, &context.pipeline_cache, &inputs)?;
+        }
+        let frame = &mut self.slots.slots[slot];
+        frame.commands.begin(device)?;
+        let cmd = frame.commands.cmd;
+        if let Some(timer) = &mut frame.timer {
             timer.reset(device, cmd);
         }
-        record_frame(
-            device,
-            cmd,
-            &mut slot.timer,
-            &mut self.targets,
-            &mut self.shadows,
-            self.busy.as_ref(),
-            &self.forward,
-            &self.tonemap,
-            &self.gpu,
-            slot_index,
-            &self.settings,
-        );
+        self.graph.begin_frame();
+        for (index, pass) in self.passes.iter().enumerate() {
+            self.graph.record_barriers(device, cmd, index);
+            device.begin_label(cmd, pass.name());
+            let scope = frame
+                .timer
+                .as_mut()
+                .and_then(|t| t.begin(device, cmd, pass.name()));
+            pass.record(&Recording {
+                device,
+                cmd,
+                graph: &self.graph,
+                pass: index,
+                frame_set: frame.set,
+                scene: &self.gpu,
+                inputs: &inputs,
+            });
+            if let (Some(timer), Some(scope)) = (&frame.timer, scope) {
+                timer.end(device, cmd, scope);
+            }
+            device.end_label(cmd);
+        }
         match present {
-            None => slot.commands.submit(device)?,
+            None => frame.commands.submit(device)?,
             Some(target) => {
-                record_present_blit(device, cmd, &mut self.targets.display, target);
-                slot.commands.submit_with(
+                self.graph.record_use(
+                    device,
+                    cmd,
+                    Use::read(self.targets.display, Access::TransferRead),
+                    "present blit",
+                );
+                record_present_blit(device, cmd, self.graph.image(self.targets.display), target);
+                frame.commands.submit_with(
                     device,
                     &[(target.acquired, vk::PipelineStageFlags2::BLIT)],
                     &[target.rendered],
                 )?;
             }
         }
-        slot.in_flight = Some(start.elapsed().as_secs_f64() * 1e6);
+        frame.in_flight = Some(start.elapsed().as_secs_f64() * 1e6);
+        self.previous_clip_from_world = Some(self.view.clip_from_world());
+        self.previous_transforms.clone_from(&self.transforms);
+        self.last_submit = Some(start);
         Ok(())
     }
 
-    /// New targets (and camera aspect, and fitted key-light frustum) for a new size. Call with
-    /// the device idle.
+    /// New targets (and camera aspect, and fitted key-light frustum) for a new size.
     pub fn resize(
         &mut self,
         context: &Context,
@@ -543,30 +584,38 @@ impl Renderer {
         let device = &context.device;
         device.wait_idle()?;
         self.finish(device)?;
-        let extent = vk::Extent2D { width, height };
-        let targets = Targets::new(
+        check_config(
             device,
-            extent,
-            self.settings.encoding,
-            self.settings.analysis,
+            &Config {
+                width,
+                height,
+                ..self.config
+            },
         )?;
-        std::mem::replace(&mut self.targets, targets).destroy(device);
-        self.tonemap
-            .bind(device, &self.targets.hdr, &self.targets.display);
-        self.settings.width = width;
-        self.settings.height = height;
+        self.graph.resize(device, vk::Extent2D { width, height })?;
+        for pass in &mut self.passes {
+            pass.bind(device, &self.graph);
+        }
+        self.config.width = width;
+        self.config.height = height;
         self.view = camera::fit(
             scene.camera.as_ref(),
             &scene.bounds,
             width as f32 / height as f32,
         );
-        let size = self.settings.shadows.size;
-        for caster in &mut self.shadows {
-            if caster.light == 0 && !caster.frustum.perspective {
-                if let Some(frustum) =
-                    fit_directional(&self.view, &scene.bounds, scene.lights[0].direction, size)
-                {
-                    caster.frustum = frustum;
+        // The camera jumped: no motion between the last frame and the next.
+        self.previous_clip_from_world = None;
+        if let Some(shadows) = self.config.shadows {
+            for caster in &mut self.casters {
+                if caster.light == 0 && !caster.frustum.perspective {
+                    if let Some(frustum) = fit_directional(
+                        &self.view,
+                        &scene.bounds,
+                        scene.lights[0].direction,
+                        shadows.size,
+                    ) {
+                        caster.frustum = frustum;
+                    }
                 }
             }
         }
@@ -575,7 +624,7 @@ impl Renderer {
 
     /// Waits for `slot`'s frame, if one is in flight, and reads its timings.
     fn collect(&mut self, device: &Device, slot: usize) -> Result<Option<FrameStats>> {
-        let slot = &mut self.slots[slot];
+        let slot = &mut self.slots.slots[slot];
         let Some(cpu_record_us) = slot.in_flight.take() else {
             return Ok(None);
         };
@@ -593,7 +642,7 @@ impl Renderer {
 
     /// Waits for every frame in flight: (slot, its stats' last GPU tick) of each.
     pub fn finish_slots(&mut self, device: &Device) -> Result<Vec<(usize, Option<u64>)>> {
-        let count = self.slots.len();
+        let count = self.slots.slots.len();
         let mut done = Vec::new();
         for k in 0..count {
             let slot = (self.frame_index + k) % count;
@@ -606,7 +655,7 @@ impl Renderer {
 
     /// Waits for every frame in flight and returns their stats, oldest first.
     pub fn finish(&mut self, device: &Device) -> Result<Vec<FrameStats>> {
-        let count = self.slots.len();
+        let count = self.slots.slots.len();
         let mut stats = Vec::new();
         for k in 0..count {
             if let Some(s) = self.collect(device, (self.frame_index + k) % count)? {
@@ -616,19 +665,25 @@ impl Renderer {
         Ok(stats)
     }
 
-    /// The tonemapped image as sRGB-encoded RGBA8. Call after [`Renderer::finish`].
+    /// Mip 0 of an exported target, after waiting for the frames in flight.
+    fn read(&mut self, device: &Device, target: TargetId) -> Result<Vec<u8>> {
+        self.finish(device)?;
+        self.graph.read(device, target)
+    }
+
+    /// The tonemapped image as sRGB-encoded RGBA8.
     pub fn read_display(&mut self, device: &Device) -> Result<image::RgbaImage> {
-        let bytes = read_image(device, &mut self.targets.display)?;
-        let extent = self.targets.display.extent;
+        let bytes = self.read(device, self.targets.display)?;
+        let extent = self.graph.extent();
         Ok(
             image::RgbaImage::from_raw(extent.width, extent.height, bytes)
                 .expect("readback size matches the image"),
         )
     }
 
-    /// The linear HDR image, RGBA, row-major from the top. Call after [`Renderer::finish`].
+    /// The linear HDR image, RGBA, row-major from the top.
     pub fn read_hdr(&mut self, device: &Device) -> Result<Vec<[f32; 4]>> {
-        let bytes = read_image(device, &mut self.targets.hdr)?;
+        let bytes = self.read(device, self.targets.hdr)?;
         Ok(bytes
             .chunks_exact(8)
             .map(|texel| {
@@ -639,144 +694,217 @@ impl Renderer {
             .collect())
     }
 
+    fn require_debug(&self, view: DebugView) -> Result<()> {
+        match self.config.debug == Some(view) {
+            true => Ok(()),
+            false => Err(Error::InvalidArgument(format!(
+                "the renderer was created without debug view {view:?}, which exports that target"
+            ))),
+        }
+    }
+
+    /// The first caster's shadow map (`DebugView::ShadowMap`): (edge, depths row-major from the
+    /// top); None when no light casts.
+    pub fn read_shadow_map(&mut self, device: &Device) -> Result<Option<(u32, Vec<f32>)>> {
+        self.require_debug(DebugView::ShadowMap)?;
+        let Some(&map) = self.targets.shadow_maps.first() else {
+            return Ok(None);
+        };
+        let bytes = self.read(device, map)?;
+        let size = self.graph.image(map).extent.width;
+        Ok(Some((size, f32s(&bytes))))
+    }
+
+    /// Reversed-Z depth per pixel (`DebugView::Depth`): 1 at the near plane, 0 where nothing is.
+    pub fn read_depth(&mut self, device: &Device) -> Result<Vec<f32>> {
+        self.require_debug(DebugView::Depth)?;
+        Ok(f32s(&self.read(device, self.targets.depth)?))
+    }
+
+    /// View-space normals per pixel (`DebugView::Normals`), decoded and normalised; zero where
+    /// nothing is drawn.
+    pub fn read_normals(&mut self, device: &Device) -> Result<Vec<[f32; 3]>> {
+        self.require_debug(DebugView::Normals)?;
+        let bytes = self.read(device, self.targets.normals)?;
+        Ok(bytes
+            .chunks_exact(4)
+            .map(|b| decode_normal(u32::from_le_bytes(b.try_into().unwrap())))
+            .collect())
+    }
+
+    /// Screen-space velocity per pixel (`DebugView::Velocity`): how many pixels (x right, y down)
+    /// the surface seen there moved since the previous frame.
+    pub fn read_velocity(&mut self, device: &Device) -> Result<Vec<[f32; 2]>> {
+        self.require_debug(DebugView::Velocity)?;
+        let bytes = self.read(device, self.targets.velocity)?;
+        Ok(bytes
+            .chunks_exact(4)
+            .map(|t| [0, 1].map(|c| half::f16::from_le_bytes([t[2 * c], t[2 * c + 1]]).to_f32()))
+            .collect())
+    }
+
+    /// The analysis outputs, when the renderer was created with `analysis`.
+    pub fn read_analysis(&mut self, device: &Device) -> Result<Option<Analysis>> {
+        if !self.config.analysis {
+            return Ok(None);
+        }
+        let texels = |bytes: Vec<u8>| -> Vec<[f32; 4]> {
+            f32s(&bytes)
+                .chunks_exact(4)
+                .map(|t| [t[0], t[1], t[2], t[3]])
+                .collect()
+        };
+        let [position, normal_visibility, key_direct] = self.targets.analysis;
+        Ok(Some(Analysis {
+            position: texels(self.read(device, position)?),
+            normal_visibility: texels(self.read(device, normal_visibility)?),
+            key_direct: texels(self.read(device, key_direct)?),
+        }))
+    }
+
     pub fn destroy(self, device: &Device) -> Result<()> {
         device.wait_idle()?;
-        for slot in self.slots {
-            if let Some(timer) = slot.timer {
-                timer.destroy(device);
-            }
-            slot.commands.destroy(device);
+        self.slots.destroy(device);
+        self.graph.destroy(device);
+        for pass in self.passes.into_iter().rev() {
+            pass.destroy(device);
         }
-        self.targets.destroy(device);
-        for caster in self.shadows {
-            caster.pass.destroy(device);
-        }
-        if let Some(busy) = self.busy {
-            busy.destroy(device);
-        }
-        self.tonemap.destroy(device);
-        self.forward.destroy(device);
         self.gpu.destroy(device);
         Ok(())
     }
 }
 
-/// One frame's commands, pass by pass, with each barrier's reason.
+fn f32s(bytes: &[u8]) -> Vec<f32> {
+    bytes
+        .chunks_exact(4)
+        .map(|b| f32::from_le_bytes(b.try_into().unwrap()))
+        .collect()
+}
+
+/// An A2B10G10R10 texel of the normals target (n · ½ + ½ in r, g, b) as a unit vector; zero for
+/// the cleared background.
+pub fn decode_normal(texel: u32) -> [f32; 3] {
+    let channel = |shift: u32| ((texel >> shift) & 0x3ff) as f32 / 1023.0 * 2.0 - 1.0;
+    let v = glam::Vec3::new(channel(0), channel(10), channel(20));
+    match texel >> 30 {
+        0 => [0.0; 3],
+        _ => v.normalize_or_zero().to_array(),
+    }
+}
+
+/// Creates the passes in GPU order into `passes` (the table of contents). Passes after the
+/// forward pass are made first, so that the forward pass writes exactly the outputs they read.
 #[allow(clippy::too_many_arguments)]
-fn record_frame(
-    device: &Device,
-    cmd: vk::CommandBuffer,
-    timer: &mut Option<GpuTimer>,
-    targets: &mut Targets,
-    shadows: &mut [Caster],
-    busy: Option<&BusyPass>,
-    forward: &ForwardPass,
-    tonemap: &TonemapPass,
+fn build_passes(
+    context: &Context,
+    scene: &Scene,
     gpu: &GpuScene,
-    slot: usize,
-    settings: &Settings,
-) {
-    let mut timed = |name: &'static str, cmd: vk::CommandBuffer, work: &mut dyn FnMut()| {
-        let scope = timer.as_mut().map(|t| t.begin(device, cmd, name));
-        work();
-        if let (Some(t), Some(scope)) = (timer.as_ref(), scope) {
-            t.end(device, cmd, scope);
-        }
-    };
-
+    config: &Config,
+    casters: &[Caster],
+    targets: &FrameTargets,
+    frame_layout: vk::DescriptorSetLayout,
+    passes: &mut Vec<Box<dyn Pass>>,
+) -> Result<()> {
+    let device = &context.device;
+    let cache = &context.pipeline_cache;
     // 1. shadow, one pass per casting light
-    for (index, Caster { pass, frustum, .. }) in shadows.iter_mut().enumerate() {
-        image_barrier(
+    for (index, &map) in targets.shadow_maps.iter().enumerate() {
+        passes.push(Box::new(ShadowPass::new(
             device,
-            cmd,
-            &mut pass.map,
-            Access::DepthAttachmentReadWrite,
-            Contents::Discard,
-            "previous frame's forward sampled the map → this frame's clear (WAR)",
-        );
-        let (clip, bias) = (frustum.light_clip_from_world, settings.shadows.bias);
-        timed(SHADOW_LABELS[index], cmd, &mut || {
-            pass.record(device, cmd, gpu, clip, bias)
-        });
-        image_barrier(
-            device,
-            cmd,
-            &mut pass.map,
-            Access::FragmentSampledRead,
-            Contents::Keep,
-            "shadow depth writes → forward's comparison taps (RAW)",
-        );
+            cache,
+            frame_layout,
+            index,
+            map,
+        )?));
     }
-
-    // synthetic load (latency lab only)
-    if let Some(busy) = busy {
-        timed("gpu_load", cmd, &mut || busy.record(device, cmd));
+    // 2. synthetic load (latency lab only)
+    if let Some(ms) = config.gpu_load_ms {
+        passes.push(Box::new(BusyPass::new(context, f64::from(ms))?));
     }
-
-    // 2. forward
-    image_barrier(
-        device,
-        cmd,
-        &mut targets.hdr,
-        Access::ColorAttachmentWrite,
-        Contents::Discard,
-        "previous frame's tonemap/readback read hdr → forward clears it (WAR)",
-    );
-    image_barrier(
-        device,
-        cmd,
-        &mut targets.depth,
-        Access::DepthAttachmentReadWrite,
-        Contents::Discard,
-        "previous frame's depth tests → this frame's clear (WAW)",
-    );
-    if let Some(analysis) = &mut targets.analysis {
-        for image in analysis.images_mut() {
-            image_barrier(
+    // 4–6, made before the forward pass that feeds them
+    let mut after: Vec<Box<dyn Pass>> = Vec::new();
+    let result = (|| -> Result<()> {
+        if let Some(msaa) = config.msaa.filter(|m| m.resolve == MsaaResolve::Weighted) {
+            after.push(Box::new(ResolvePass::new(
                 device,
-                cmd,
-                image,
-                Access::ColorAttachmentWrite,
-                Contents::Discard,
-                "previous frame's readback → forward clears the analysis target (WAR)",
-            );
+                cache,
+                frame_layout,
+                msaa.samples,
+                HDR_FORMAT,
+                targets.hdr_msaa,
+                targets.hdr,
+            )?));
+        }
+        if config.baseline == Some(Baseline::Copy) {
+            after.push(Box::new(CopyPass::new(
+                device,
+                cache,
+                frame_layout,
+                targets.hdr,
+                targets.copy,
+            )?));
+        }
+        after.push(Box::new(TonemapPass::new(
+            device,
+            frame_layout,
+            config.encoding,
+            targets.hdr,
+            targets.display,
+        )?));
+        Ok(())
+    })();
+    if let Err(e) = result {
+        for pass in after {
+            pass.destroy(device);
+        }
+        return Err(e);
+    }
+    // 3. forward, writing what the later passes and the host read
+    let exports = targets.exports(config);
+    let reads: Vec<TargetId> = after
+        .iter()
+        .flat_map(|p| p.uses())
+        .filter(|u| u.reads())
+        .map(|u| u.target)
+        .collect();
+    let wanted = |t: TargetId| exports.contains(&t) || reads.contains(&t);
+    let formats = |t: TargetId| match t {
+        t if t == targets.depth || t == targets.depth_msaa => DEPTH_FORMAT,
+        t if t == targets.normals || t == targets.normals_msaa => NORMALS_FORMAT,
+        t if t == targets.velocity || t == targets.velocity_msaa => VELOCITY_FORMAT,
+        t if targets.analysis.contains(&t) => ANALYSIS_FORMAT,
+        _ => HDR_FORMAT,
+    };
+    let forward = ForwardPass::new(
+        device,
+        scene,
+        gpu,
+        frame_layout,
+        &ForwardDesc {
+            frames_in_flight: config.frames_in_flight,
+            targets: targets.forward(config, &wanted),
+            shadow_maps: targets
+                .shadow_maps
+                .iter()
+                .zip(casters)
+                .map(|(&map, c)| (map, c.light))
+                .collect(),
+            shadow_size: config.shadows.map_or(1, |s| s.size),
+            shadow_mask: config.debug == Some(DebugView::ShadowMask),
+            formats: &formats,
+        },
+    );
+    match forward {
+        Ok(forward) => passes.push(Box::new(forward)),
+        Err(e) => {
+            for pass in after {
+                pass.destroy(device);
+            }
+            return Err(e);
         }
     }
-    let forward_targets = ForwardTargets {
-        hdr: &targets.hdr,
-        depth: &targets.depth,
-        analysis: targets.analysis.as_ref(),
-    };
-    timed("forward", cmd, &mut || {
-        forward.record(device, cmd, slot, gpu, &forward_targets)
-    });
-
-    // 3. tonemap
-    image_barrier(
-        device,
-        cmd,
-        &mut targets.hdr,
-        tonemap.input_access(),
-        Contents::Keep,
-        "forward's colour writes → tonemap samples hdr (RAW)",
-    );
-    image_barrier(
-        device,
-        cmd,
-        &mut targets.display,
-        tonemap.output_access(),
-        Contents::Discard,
-        "previous frame's readback of display → tonemap overwrites it (WAR)",
-    );
-    let tonemap_settings = TonemapSettings {
-        operator: settings.tonemap,
-        exposure_ev: settings.exposure_ev,
-        white: crate::color::tonemap::DEFAULT_REINHARD_WHITE as f32,
-        tearing_pattern: settings.tearing_pattern,
-    };
-    timed("tonemap", cmd, &mut || {
-        tonemap.record(device, cmd, &targets.display, &tonemap_settings)
-    });
+    passes.extend(after);
+    Ok(())
 }
 
 /// A swapchain image to present the frame into: written after `acquired` signals; `rendered`
@@ -788,22 +916,14 @@ pub struct PresentTarget {
     pub rendered: vk::Semaphore,
 }
 
-/// Copies the display image into the swapchain image (a blit: it converts RGBA ↔ BGRA and
-/// scales if the window changed size under the frame).
+/// Copies the display image (in TransferRead) into the swapchain image: a blit, which converts
+/// RGBA ↔ BGRA and scales if the window changed size under the frame.
 fn record_present_blit(
     device: &Device,
     cmd: vk::CommandBuffer,
-    display: &mut Image,
+    display: &crate::vk::image::Image,
     target: &PresentTarget,
 ) {
-    image_barrier(
-        device,
-        cmd,
-        display,
-        Access::TransferRead,
-        Contents::Keep,
-        "tonemap writes display → blit reads it (RAW)",
-    );
     foreign_image_barrier(
         device,
         cmd,
@@ -833,8 +953,8 @@ fn record_present_blit(
         .dst_image_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
         .regions(&region)
         .filter(vk::Filter::NEAREST);
-    // SAFETY: both images are in the layouts the barriers above set; the swapchain was created
-    // with TRANSFER_DST usage.
+    // SAFETY: both images are in the layouts the barriers set; the swapchain was created with
+    // TRANSFER_DST usage.
     unsafe { device.raw.cmd_blit_image2(cmd, &info) };
     foreign_image_barrier(
         device,
@@ -847,48 +967,25 @@ fn record_present_blit(
     );
 }
 
-/// One light's shadow map: its pass, its fitted frustum, and which light it serves.
-struct Caster {
-    pass: ShadowPass,
-    frustum: ShadowFrustum,
-    light: usize,
-}
-
-/// Timing labels of the shadow passes, by caster index ("shadow" is the key light's).
-const SHADOW_LABELS: [&str; MAX_SHADOW_CASTERS] = ["shadow", "shadow[1]", "shadow[2]", "shadow[3]"];
-
-/// The casting lights when shadows are on: the key light if directional (its frustum fitted to
-/// the visible receivers), then spot lights (frustum = outer cone, depth fitted to the bounds),
-/// at most MAX_SHADOW_CASTERS. Point lights do not cast. Nothing is allocated otherwise.
-fn casters(
-    context: &Context,
-    scene: &Scene,
-    view: &View,
-    settings: &ShadowSettings,
-) -> Result<Vec<Caster>> {
-    if !settings.enabled {
-        return Ok(Vec::new());
-    }
-    let device = &context.device;
-    let limit = device.properties.limits.max_image_dimension2_d;
-    if settings.size == 0 || settings.size > limit {
-        return Err(Error::InvalidArgument(format!(
-            "--shadow-size {} is outside 1..={limit} (maxImageDimension2D)",
-            settings.size
-        )));
-    }
+/// The casting lights: the key light if directional (its frustum fitted to the visible
+/// receivers), then spot lights (frustum = outer cone, depth fitted to the bounds), at most
+/// MAX_SHADOW_CASTERS. Point lights do not cast. None without shadows.
+fn casters(scene: &Scene, view: &View, shadows: Option<shadow::Config>) -> Vec<Caster> {
+    let Some(shadows) = shadows else {
+        return Vec::new();
+    };
     let mut fitted = Vec::new();
     for (index, light) in scene.lights.iter().enumerate() {
         let frustum = match light.kind {
             LightKind::Directional if index == 0 => {
-                fit_directional(view, &scene.bounds, light.direction, settings.size)
+                fit_directional(view, &scene.bounds, light.direction, shadows.size)
             }
             LightKind::Spot { outer, .. } => fit_spot(
                 light.position,
                 light.direction,
                 outer,
                 &scene.bounds,
-                settings.size,
+                shadows.size,
             ),
             _ => None,
         };
@@ -901,24 +998,11 @@ fn casters(
                 );
                 continue;
             }
-            fitted.push((index, frustum));
-        }
-    }
-    let mut casters = Vec::new();
-    for (light, frustum) in fitted {
-        match ShadowPass::new(device, &context.pipeline_cache, scene, settings.size) {
-            Ok(pass) => casters.push(Caster {
-                pass,
+            fitted.push(Caster {
                 frustum,
-                light,
-            }),
-            Err(e) => {
-                for caster in casters {
-                    caster.pass.destroy(device);
-                }
-                return Err(e);
-            }
+                light: index,
+            });
         }
     }
-    Ok(casters)
+    fitted
 }

@@ -19,7 +19,34 @@ use crate::vk::Device;
 /// grazing textures (the ground) at a small cost; clamped to the device limit.
 const MAX_ANISOTROPY: f32 = 8.0;
 
+/// Where one draw's geometry lies in the scene's buffers.
+#[derive(Clone, Copy, Debug)]
+pub struct DrawRange {
+    pub first_index: u32,
+    pub index_count: u32,
+    pub vertex_offset: i32,
+}
+
+impl DrawRange {
+    /// Records the draw (geometry bound with [`GpuScene::bind_geometry`]).
+    pub fn record(&self, device: &Device, cmd: vk::CommandBuffer) {
+        // SAFETY: `cmd` is recording inside a rendering with the scene's buffers bound.
+        unsafe {
+            device.raw.cmd_draw_indexed(
+                cmd,
+                self.index_count,
+                1,
+                self.first_index,
+                self.vertex_offset,
+                0,
+            )
+        };
+    }
+}
+
 pub struct GpuScene {
+    /// The scene's draws, in its order.
+    pub draws: Vec<DrawRange>,
     pub vertex_buffer: Buffer,
     pub index_buffer: Buffer,
     pub light_buffer: Buffer,
@@ -31,8 +58,7 @@ pub struct GpuScene {
 }
 
 impl GpuScene {
-    /// `caster_of_light[i]`: the shadow caster slot of light i, −1 when it casts none.
-    pub fn upload(device: &Device, scene: &Scene, caster_of_light: &[i32]) -> Result<GpuScene> {
+    pub fn upload(device: &Device, scene: &Scene) -> Result<GpuScene> {
         let mut uploader = Uploader::new(device)?;
         let vertex_buffer = uploader.buffer(
             "vertex_buffer",
@@ -46,12 +72,7 @@ impl GpuScene {
             as_bytes(&scene.indices),
             Access::VertexInputRead,
         )?;
-        let lights: Vec<GpuLight> = scene
-            .lights
-            .iter()
-            .enumerate()
-            .map(|(i, l)| gpu_light(l, caster_of_light.get(i).copied().unwrap_or(-1)))
-            .collect();
+        let lights: Vec<GpuLight> = scene.lights.iter().map(gpu_light).collect();
         let light_buffer = uploader.buffer(
             "light_buffer",
             vk::BufferUsageFlags::STORAGE_BUFFER,
@@ -95,6 +116,7 @@ impl GpuScene {
                     | vk::ImageUsageFlags::TRANSFER_DST
                     | vk::ImageUsageFlags::TRANSFER_SRC,
                 mip_levels,
+                samples: vk::SampleCountFlags::TYPE_1,
             };
             textures.push(uploader.image(&desc, &texture.pixels, Access::FragmentSampledRead)?);
             let slot = match sampler_slots.get(&texture.sampler) {
@@ -108,7 +130,17 @@ impl GpuScene {
             texture_samplers.push(slot);
         }
         uploader.finish()?;
+        let draws = scene
+            .draws
+            .iter()
+            .map(|d| DrawRange {
+                first_index: d.first_index,
+                index_count: d.index_count,
+                vertex_offset: d.vertex_offset,
+            })
+            .collect();
         Ok(GpuScene {
+            draws,
             vertex_buffer,
             index_buffer,
             light_buffer,
@@ -146,7 +178,7 @@ impl GpuScene {
     }
 }
 
-fn gpu_light(light: &crate::scene::Light, shadow_caster: i32) -> GpuLight {
+fn gpu_light(light: &crate::scene::Light) -> GpuLight {
     let (kind, inner, outer) = match light.kind {
         LightKind::Directional => (LIGHT_DIRECTIONAL, 1.0, 1.0),
         LightKind::Point => (LIGHT_POINT, 1.0, 1.0),
@@ -160,7 +192,6 @@ fn gpu_light(light: &crate::scene::Light, shadow_caster: i32) -> GpuLight {
         direction: light.direction.normalize_or(Vec3::NEG_Y).to_array(),
         inner_cone_cos: inner,
         outer_cone_cos: outer,
-        shadow_caster,
         ..Default::default()
     }
 }

@@ -3,17 +3,24 @@
 
 /// Descriptor sets and bindings (`bindings.glsl`).
 pub mod binding {
-    pub const FORWARD_SET_FRAME: u32 = 0;
-    pub const FORWARD_BINDING_FRAME_UNIFORMS: u32 = 0;
+    pub const FRAME_SET: u32 = 0;
+    pub const FRAME_BINDING_DATA: u32 = 0;
+    pub const FORWARD_SET_PASS: u32 = 1;
+    pub const FORWARD_BINDING_UNIFORMS: u32 = 0;
     pub const FORWARD_BINDING_LIGHTS: u32 = 1;
     pub const FORWARD_BINDING_SHADOW_MAP: u32 = 2;
-    pub const FORWARD_SET_MATERIAL: u32 = 1;
+    pub const FORWARD_BINDING_PREVIOUS_TRANSFORMS: u32 = 3;
+    pub const FORWARD_SET_MATERIAL: u32 = 2;
     pub const FORWARD_BINDING_BASE_COLOR: u32 = 0;
     pub const FORWARD_BINDING_EMISSIVE: u32 = 1;
     pub const FORWARD_BINDING_NORMAL: u32 = 2;
-    pub const TONEMAP_SET: u32 = 0;
+    pub const TONEMAP_SET: u32 = 1;
     pub const TONEMAP_BINDING_HDR: u32 = 0;
-    pub const TONEMAP_BINDING_DISPLAY: u32 = 1;
+    pub const RESOLVE_SET: u32 = 1;
+    pub const RESOLVE_BINDING_HDR: u32 = 0;
+    pub const COPY_SET: u32 = 1;
+    pub const COPY_BINDING_SOURCE: u32 = 0;
+    pub const COPY_BINDING_DESTINATION: u32 = 1;
     pub const COLOR_SET: u32 = 0;
     pub const COLOR_BINDING_INPUT: u32 = 0;
     pub const COLOR_BINDING_OUTPUT: u32 = 1;
@@ -38,35 +45,77 @@ pub const LIGHT_DIRECTIONAL: u32 = 0;
 pub const LIGHT_POINT: u32 = 1;
 pub const LIGHT_SPOT: u32 = 2;
 
-pub const DRAW_NORMAL_TEXTURE: u32 = 1;
-pub const DRAW_ALPHA_MASK: u32 = 2;
-pub const DRAW_DOUBLE_SIDED: u32 = 4;
+pub const MATERIAL_BASE_COLOR_TEXTURE: u32 = 1;
+pub const MATERIAL_EMISSIVE_TEXTURE: u32 = 2;
+pub const MATERIAL_NORMAL_TEXTURE: u32 = 4;
+pub const MATERIAL_ALPHA_MASK: u32 = 8;
+pub const MATERIAL_DOUBLE_SIDED: u32 = 16;
+
+pub const OUTPUT_NORMALS: u32 = 1;
+pub const OUTPUT_VELOCITY: u32 = 2;
+pub const OUTPUT_ANALYSIS: u32 = 4;
+
+/// Specialization constant ids (`layout(constant_id = …)`), `gpu_types.glsl`.
+pub mod spec {
+    pub const FORWARD_SPEC_LIGHT_COUNT: u32 = 0;
+    pub const FORWARD_SPEC_LOCAL_LIGHTS: u32 = 1;
+    pub const FORWARD_SPEC_SPOT_LIGHTS: u32 = 2;
+    pub const FORWARD_SPEC_CASTER_LIGHTS: u32 = 3;
+    pub const FORWARD_SPEC_SHADOW_FILTER: u32 = 4;
+    pub const FORWARD_SPEC_RECEIVER_PLANE: u32 = 5;
+    pub const FORWARD_SPEC_TOON: u32 = 6;
+    pub const FORWARD_SPEC_DEBUG_VIEW: u32 = 7;
+    pub const FORWARD_SPEC_OUTPUTS: u32 = 8;
+    pub const FORWARD_SPEC_MATERIAL: u32 = 9;
+    pub const TONEMAP_SPEC_OPERATOR: u32 = 0;
+    pub const TONEMAP_SPEC_ENCODE: u32 = 1;
+    pub const TONEMAP_SPEC_PATTERN: u32 = 2;
+    pub const RESOLVE_SPEC_SAMPLES: u32 = 0;
+}
 
 pub const ENCODE_LINEAR: u32 = 0;
 pub const ENCODE_SRGB: u32 = 1;
 
-/// std140 uniform block of the forward pass.
+/// The frame slot's shared std140 block (`FRAME_SET`), visible to every pass.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default)]
-pub struct FrameUniforms {
+pub struct FrameData {
     pub clip_from_world: [[f32; 4]; 4],
+    pub world_from_clip: [[f32; 4]; 4],
+    pub view_from_world: [[f32; 4]; 4],
+    pub clip_from_view: [[f32; 4]; 4],
+    pub view_from_clip: [[f32; 4]; 4],
+    pub unjittered_clip_from_world: [[f32; 4]; 4],
+    pub previous_clip_from_world: [[f32; 4]; 4],
     pub camera_position: [f32; 4],
+    pub extent: [f32; 2],
+    pub jitter: [f32; 2],
+    pub near: f32,
+    pub far: f32,
+    pub time: f32,
+    pub dt: f32,
+    pub frame_index: u32,
+    pub pad0: u32,
+    pub pad1: u32,
+    pub pad2: u32,
+}
+
+/// std140 uniform block of the forward pass (`FORWARD_SET_PASS`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ForwardUniforms {
     pub ambient_radiance: [f32; 4],
-    pub light_count: u32,
-    pub toon_bands: i32,
-    pub shadow_casters: u32,
-    pub debug_view: u32,
     pub shadow_texel: f32,
     pub shadow_normal_offset: f32,
-    pub shadow_filter: u32,
-    pub shadow_receiver_plane: u32,
+    pub pad0: f32,
+    pub pad1: f32,
     pub casters: [ShadowCaster; MAX_SHADOW_CASTERS],
 }
 
 /// Shadow maps a frame can sample: the key directional light and up to three spot lights.
 pub const MAX_SHADOW_CASTERS: usize = 4;
 
-/// One shadow map's lookup (std140 array element of FrameUniforms, 80 bytes).
+/// One shadow map's lookup (std140 array element of ForwardUniforms, 80 bytes).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default)]
 pub struct ShadowCaster {
@@ -95,8 +144,7 @@ pub struct GpuLight {
     pub direction: [f32; 3],
     pub inner_cone_cos: f32,
     pub outer_cone_cos: f32,
-    /// Index into FrameUniforms::casters, −1 when the light casts no shadow.
-    pub shadow_caster: i32,
+    pub pad0: f32,
     pub pad1: f32,
     pub pad2: f32,
 }
@@ -111,7 +159,7 @@ pub struct DrawConstants {
     pub metallic: f32,
     pub roughness: f32,
     pub normal_scale: f32,
-    pub flags: u32,
+    pub draw_index: u32,
 }
 
 /// Push constants of the tonemap pass.
@@ -119,13 +167,9 @@ pub struct DrawConstants {
 #[derive(Clone, Copy, Debug, Default)]
 pub struct TonemapConstants {
     pub exposure_scale: f32,
-    pub op: u32,
-    pub encode: u32,
     pub white: f32,
-    pub pattern: u32,
     pub pattern_offset: f32,
-    pub pad0: u32,
-    pub pad1: u32,
+    pub pad0: f32,
 }
 
 /// Push constants of `color_convert.comp.glsl`.

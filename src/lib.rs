@@ -35,6 +35,7 @@ pub mod error;
 pub mod frame;
 pub mod gpu_scene;
 pub mod gpu_types;
+pub mod graph;
 pub mod passes;
 pub mod report;
 pub mod scene;
@@ -51,4 +52,5 @@ pub mod shaders {
 }
 pub mod plot;
 pub mod reference;
+pub mod slot;
 pub mod sweep;

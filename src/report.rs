@@ -3,7 +3,12 @@
 
 use serde::Serialize;
 
-use crate::frame::{FrameStats, Settings};
+use crate::color::tonemap::Operator;
+use crate::frame::{Baseline, Config, DebugView, FrameParams, FrameStats, Toon};
+use crate::graph::GraphReport;
+use crate::passes::resolve::MsaaResolve;
+use crate::passes::shadow::{DepthBias, ShadowFilter};
+use crate::passes::tonemap::DisplayEncoding;
 use crate::vk::{Context, ValidationReport};
 
 #[derive(Serialize)]
@@ -34,13 +39,79 @@ impl DeviceReport {
     }
 }
 
+/// The settings of a render or benchmark as the JSON reports give them: the creation-time
+/// configuration and the frame's parameters together, in the shape earlier scripts read.
+#[derive(Serialize)]
+pub struct SettingsReport {
+    pub width: u32,
+    pub height: u32,
+    pub toon: Toon,
+    pub tonemap: Operator,
+    pub exposure_ev: f32,
+    pub encoding: DisplayEncoding,
+    pub frames_in_flight: usize,
+    pub shadows: ShadowReport,
+    pub msaa: MsaaReport,
+    pub debug: Option<DebugView>,
+    pub analysis: bool,
+    pub baseline: Option<Baseline>,
+}
+
+#[derive(Serialize)]
+pub struct ShadowReport {
+    pub enabled: bool,
+    pub size: u32,
+    pub bias: DepthBias,
+    pub normal_offset: f32,
+    pub filter: ShadowFilter,
+    pub receiver_plane: bool,
+}
+
+#[derive(Serialize)]
+pub struct MsaaReport {
+    pub samples: u32,
+    /// None with one sample.
+    pub resolve: Option<MsaaResolve>,
+}
+
+impl SettingsReport {
+    pub fn new(config: &Config, params: &FrameParams) -> SettingsReport {
+        let shadows = &params.shadows;
+        SettingsReport {
+            width: config.width,
+            height: config.height,
+            toon: params.toon,
+            tonemap: params.tonemap.operator,
+            exposure_ev: params.tonemap.exposure_ev,
+            encoding: config.encoding,
+            frames_in_flight: config.frames_in_flight,
+            shadows: ShadowReport {
+                enabled: config.shadows.is_some(),
+                size: config.shadows.map_or(0, |s| s.size),
+                bias: shadows.bias,
+                normal_offset: shadows.normal_offset,
+                filter: shadows.filter,
+                receiver_plane: shadows.receiver_plane,
+            },
+            msaa: MsaaReport {
+                samples: config.msaa.map_or(1, |m| m.samples),
+                resolve: config.msaa.map(|m| m.resolve),
+            },
+            debug: config.debug,
+            analysis: config.analysis,
+            baseline: config.baseline,
+        }
+    }
+}
+
 #[derive(Serialize)]
 pub struct RenderReport {
     pub device: DeviceReport,
-    pub settings: Settings,
+    pub settings: SettingsReport,
     pub scene: String,
     pub passes: Vec<crate::vk::timing::PassTime>,
     pub cpu_record_us: f64,
+    pub graph: GraphReport,
     pub validation: ValidationReport,
 }
 
@@ -78,7 +149,7 @@ pub struct PassSummary {
 #[derive(Serialize)]
 pub struct BenchReport {
     pub device: DeviceReport,
-    pub settings: Settings,
+    pub settings: SettingsReport,
     pub scene: String,
     pub frames: usize,
     /// Frames rendered before measuring (pipeline warm-up, first-use allocations).

@@ -4,7 +4,8 @@
 use glam::Vec3;
 
 use crate::error::{Error, Result};
-use crate::frame::{Analysis, DepthBias, Renderer, Settings, ShadowFilter};
+use crate::frame::{Analysis, Config, DepthBias, FrameParams, Renderer, ShadowFilter};
+use crate::passes::shadow;
 use crate::reference::bvh::{scene_triangles, Bvh};
 use crate::reference::shadows::{
     classify, display_rgb8, flip_mean, truth_hdr, truth_visibility, Classification,
@@ -93,10 +94,10 @@ impl Truth {
         let hdr = renderer.read_hdr(device)?;
         let classification = classify(&self.visibility, &analysis);
         let truth_image = truth_hdr(&hdr, &analysis, &self.visibility);
-        let s = &renderer.settings;
-        let (width, height) = (s.width, s.height);
-        let reference = display_rgb8(&truth_image, s.tonemap, s.exposure_ev);
-        let test = display_rgb8(&hdr, s.tonemap, s.exposure_ev);
+        let (width, height) = (renderer.config().width, renderer.config().height);
+        let tonemap = renderer.params.tonemap;
+        let reference = display_rgb8(&truth_image, tonemap.operator, tonemap.exposure_ev);
+        let test = display_rgb8(&hdr, tonemap.operator, tonemap.exposure_ev);
         Ok(FrameError {
             classification,
             flip_mean: flip_mean(&reference, &test, width, height),
@@ -121,7 +122,7 @@ fn timed_frames(
     let device = &context.device;
     let mut stats = Vec::new();
     for _ in 0..frames {
-        stats.extend(renderer.render(device)?);
+        stats.extend(renderer.render(context)?);
     }
     stats.extend(renderer.finish(device)?);
     let pass = |s: &crate::frame::FrameStats, name: &str| {
@@ -138,12 +139,13 @@ fn timed_frames(
     Ok((median(total), median(shadow)))
 }
 
-/// Every combination of `grid` on `scene` with `base`'s view and shading; `progress(done, total)`
-/// after each row.
+/// Every combination of `grid` on `scene` with `base`'s view and `params`' shading;
+/// `progress(done, total)` after each row.
 pub fn sweep_shadows(
     context: &Context,
     scene: &Scene,
-    base: &Settings,
+    base: &Config,
+    params: &FrameParams,
     grid: &ShadowGrid,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<ShadowSweep> {
@@ -153,13 +155,15 @@ pub fn sweep_shadows(
     let mut truth: Option<Truth> = None;
     let mut receivers = (0, 0);
     for &size in &grid.sizes {
-        let mut settings = *base;
-        settings.analysis = true;
-        settings.frames_in_flight = 1;
-        settings.shadows.enabled = true;
-        settings.shadows.size = size;
-        settings.shadows.receiver_plane = grid.receiver_plane;
-        let mut renderer = Renderer::new(context, scene, settings)?;
+        let config = Config {
+            analysis: true,
+            frames_in_flight: 1,
+            shadows: Some(shadow::Config { size }),
+            ..*base
+        };
+        let mut renderer = Renderer::new(context, scene, config)?;
+        renderer.params = *params;
+        renderer.params.shadows.receiver_plane = grid.receiver_plane;
         let result = (|| -> Result<()> {
             timed_frames(context, &mut renderer, 1)?;
             if truth.is_none() {
@@ -172,9 +176,9 @@ pub fn sweep_shadows(
             for &bias in &grid.biases {
                 for &normal_offset in &grid.normal_offsets {
                     for &filter in &grid.filters {
-                        renderer.settings.shadows.bias = bias;
-                        renderer.settings.shadows.normal_offset = normal_offset;
-                        renderer.settings.shadows.filter = filter;
+                        renderer.params.shadows.bias = bias;
+                        renderer.params.shadows.normal_offset = normal_offset;
+                        renderer.params.shadows.filter = filter;
                         let (gpu_ms, shadow_ms) =
                             timed_frames(context, &mut renderer, TIMED_FRAMES)?;
                         let error = truth.measure(context, &mut renderer)?;

@@ -7,7 +7,7 @@ mod common;
 use base64::Engine as _;
 use glam::Vec3;
 
-use avance::frame::{Renderer, Settings};
+use avance::frame::{Config, Renderer};
 use avance::scene::camera;
 use avance::scene::gltf::load;
 use avance::scene::LightKind;
@@ -100,18 +100,15 @@ fn render_shadowed(json: &str, name: &str, shadows: bool) -> Rendered {
     std::fs::write(&path, json).unwrap();
     let scene = load(&path).unwrap();
     let context = common::context();
-    let settings = Settings {
+    let config = Config {
         width: SIZE,
         height: SIZE,
         frames_in_flight: 1,
-        shadows: avance::frame::ShadowSettings {
-            enabled: shadows,
-            ..Default::default()
-        },
-        ..Settings::default()
+        shadows: shadows.then(Default::default),
+        ..Config::default()
     };
-    let mut renderer = Renderer::new(&context, &scene, settings).unwrap();
-    renderer.render(&context.device).unwrap();
+    let mut renderer = Renderer::new(&context, &scene, config).unwrap();
+    renderer.render(&context).unwrap();
     renderer.finish(&context.device).unwrap();
     let hdr = renderer.read_hdr(&context.device).unwrap();
     let view = renderer.view;

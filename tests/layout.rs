@@ -5,8 +5,8 @@ mod common;
 
 use avance::field_offsets;
 use avance::gpu_types::{
-    binding, ColorConvertConstants, ColorizeConstants, DrawConstants, FrameUniforms, GpuLight,
-    ShadowCaster, ShadowDrawConstants, TonemapConstants,
+    binding, spec, ColorConvertConstants, ColorizeConstants, DrawConstants, ForwardUniforms,
+    FrameData, GpuLight, ShadowCaster, ShadowDrawConstants, TonemapConstants,
 };
 use avance::shaders;
 use avance::vk::shader::{module, reflect, words, Reflection};
@@ -69,19 +69,37 @@ fn rust_structs_match_the_glsl_layouts() {
     let fragment = reflection(&shaders::FORWARD_FRAG);
     assert_layout(
         &fragment,
-        "FrameUniforms",
-        field_offsets!(FrameUniforms {
+        "FrameData",
+        field_offsets!(FrameData {
             clip_from_world,
+            world_from_clip,
+            view_from_world,
+            clip_from_view,
+            view_from_clip,
+            unjittered_clip_from_world,
+            previous_clip_from_world,
             camera_position,
+            extent,
+            jitter,
+            near,
+            far,
+            time,
+            dt,
+            frame_index,
+            pad0,
+            pad1,
+            pad2
+        }),
+    );
+    assert_layout(
+        &fragment,
+        "ForwardUniforms",
+        field_offsets!(ForwardUniforms {
             ambient_radiance,
-            light_count,
-            toon_bands,
-            shadow_casters,
-            debug_view,
             shadow_texel,
             shadow_normal_offset,
-            shadow_filter,
-            shadow_receiver_plane,
+            pad0,
+            pad1,
             casters
         }),
     );
@@ -96,7 +114,7 @@ fn rust_structs_match_the_glsl_layouts() {
             direction,
             inner_cone_cos,
             outer_cone_cos,
-            shadow_caster,
+            pad0,
             pad1,
             pad2
         }),
@@ -111,7 +129,7 @@ fn rust_structs_match_the_glsl_layouts() {
             metallic,
             roughness,
             normal_scale,
-            flags
+            draw_index
         }),
     );
     assert_layout(
@@ -135,17 +153,13 @@ fn rust_structs_match_the_glsl_layouts() {
         }),
     );
     assert_layout(
-        &reflection(&shaders::TONEMAP_COMP),
+        &reflection(&shaders::TONEMAP_FRAG),
         "TonemapConstants",
         field_offsets!(TonemapConstants {
             exposure_scale,
-            op,
-            encode,
             white,
-            pattern,
             pattern_offset,
-            pad0,
-            pad1
+            pad0
         }),
     );
     assert_layout(
@@ -182,69 +196,52 @@ fn rust_structs_match_the_glsl_layouts() {
 #[test]
 fn rust_binding_numbers_match_the_glsl() {
     let fragment = reflection(&shaders::FORWARD_FRAG);
+    let vertex = reflection(&shaders::FORWARD_VERT);
+    let frame = Some((binding::FRAME_SET, binding::FRAME_BINDING_DATA));
+    assert_eq!(fragment.binding("FrameBlock"), frame);
+    assert_eq!(vertex.binding("FrameBlock"), frame);
+    let pass = |b| Some((binding::FORWARD_SET_PASS, b));
     assert_eq!(
-        fragment.binding("FrameBlock"),
-        Some((
-            binding::FORWARD_SET_FRAME,
-            binding::FORWARD_BINDING_FRAME_UNIFORMS
-        ))
+        fragment.binding("ForwardBlock"),
+        pass(binding::FORWARD_BINDING_UNIFORMS)
     );
     assert_eq!(
         fragment.binding("LightBlock"),
-        Some((binding::FORWARD_SET_FRAME, binding::FORWARD_BINDING_LIGHTS))
-    );
-    assert_eq!(
-        fragment.binding("base_color_texture"),
-        Some((
-            binding::FORWARD_SET_MATERIAL,
-            binding::FORWARD_BINDING_BASE_COLOR
-        ))
-    );
-    assert_eq!(
-        fragment.binding("emissive_texture"),
-        Some((
-            binding::FORWARD_SET_MATERIAL,
-            binding::FORWARD_BINDING_EMISSIVE
-        ))
-    );
-    assert_eq!(
-        fragment.binding("normal_texture"),
-        Some((
-            binding::FORWARD_SET_MATERIAL,
-            binding::FORWARD_BINDING_NORMAL
-        ))
-    );
-    let vertex = reflection(&shaders::FORWARD_VERT);
-    assert_eq!(
-        vertex.binding("FrameBlock"),
-        Some((
-            binding::FORWARD_SET_FRAME,
-            binding::FORWARD_BINDING_FRAME_UNIFORMS
-        ))
+        pass(binding::FORWARD_BINDING_LIGHTS)
     );
     assert_eq!(
         fragment.binding("shadow_maps"),
-        Some((
-            binding::FORWARD_SET_FRAME,
-            binding::FORWARD_BINDING_SHADOW_MAP
-        ))
-    );
-    let analysis = reflection(&shaders::FORWARD_ANALYSIS_FRAG);
-    assert_eq!(
-        analysis.binding("shadow_maps"),
-        Some((
-            binding::FORWARD_SET_FRAME,
-            binding::FORWARD_BINDING_SHADOW_MAP
-        ))
-    );
-    let compute = reflection(&shaders::TONEMAP_COMP);
-    assert_eq!(
-        compute.binding("hdr_image"),
-        Some((binding::TONEMAP_SET, binding::TONEMAP_BINDING_HDR))
+        pass(binding::FORWARD_BINDING_SHADOW_MAP)
     );
     assert_eq!(
-        compute.binding("display_image"),
-        Some((binding::TONEMAP_SET, binding::TONEMAP_BINDING_DISPLAY))
+        vertex.binding("PreviousTransformBlock"),
+        pass(binding::FORWARD_BINDING_PREVIOUS_TRANSFORMS)
+    );
+    let material = |b| Some((binding::FORWARD_SET_MATERIAL, b));
+    assert_eq!(
+        fragment.binding("base_color_texture"),
+        material(binding::FORWARD_BINDING_BASE_COLOR)
+    );
+    assert_eq!(
+        fragment.binding("emissive_texture"),
+        material(binding::FORWARD_BINDING_EMISSIVE)
+    );
+    assert_eq!(
+        fragment.binding("normal_texture"),
+        material(binding::FORWARD_BINDING_NORMAL)
+    );
+    assert_eq!(
+        reflection(&shaders::RESOLVE_FRAG).binding("hdr_msaa"),
+        Some((binding::RESOLVE_SET, binding::RESOLVE_BINDING_HDR))
+    );
+    let copy = reflection(&shaders::COPY_COMP);
+    assert_eq!(
+        copy.binding("source"),
+        Some((binding::COPY_SET, binding::COPY_BINDING_SOURCE))
+    );
+    assert_eq!(
+        copy.binding("destination"),
+        Some((binding::COPY_SET, binding::COPY_BINDING_DESTINATION))
     );
     let convert = reflection(&shaders::COLOR_CONVERT_COMP);
     assert_eq!(
@@ -272,5 +269,42 @@ fn rust_binding_numbers_match_the_glsl() {
     assert_eq!(
         fragment_tonemap.binding("hdr_image"),
         Some((binding::TONEMAP_SET, binding::TONEMAP_BINDING_HDR))
+    );
+}
+
+/// The Rust ids of the specialization constants are the GLSL `constant_id`s.
+#[test]
+fn specialization_constant_ids_match_the_glsl() {
+    let fragment = reflection(&shaders::FORWARD_FRAG);
+    let vertex = reflection(&shaders::FORWARD_VERT);
+    for (name, id) in [
+        ("LIGHT_COUNT", spec::FORWARD_SPEC_LIGHT_COUNT),
+        ("LOCAL_LIGHTS", spec::FORWARD_SPEC_LOCAL_LIGHTS),
+        ("SPOT_LIGHTS", spec::FORWARD_SPEC_SPOT_LIGHTS),
+        ("CASTER_LIGHTS", spec::FORWARD_SPEC_CASTER_LIGHTS),
+        ("SHADOW_FILTER", spec::FORWARD_SPEC_SHADOW_FILTER),
+        ("RECEIVER_PLANE", spec::FORWARD_SPEC_RECEIVER_PLANE),
+        ("TOON", spec::FORWARD_SPEC_TOON),
+        ("DEBUG_VIEW", spec::FORWARD_SPEC_DEBUG_VIEW),
+        ("OUTPUTS", spec::FORWARD_SPEC_OUTPUTS),
+        ("MATERIAL", spec::FORWARD_SPEC_MATERIAL),
+    ] {
+        assert_eq!(fragment.spec_id(name), Some(id), "forward.frag {name}");
+    }
+    assert_eq!(vertex.spec_id("OUTPUTS"), Some(spec::FORWARD_SPEC_OUTPUTS));
+    assert_eq!(
+        vertex.spec_id("MATERIAL"),
+        Some(spec::FORWARD_SPEC_MATERIAL)
+    );
+    let tonemap = reflection(&shaders::TONEMAP_FRAG);
+    assert_eq!(
+        tonemap.spec_id("OPERATOR"),
+        Some(spec::TONEMAP_SPEC_OPERATOR)
+    );
+    assert_eq!(tonemap.spec_id("ENCODE"), Some(spec::TONEMAP_SPEC_ENCODE));
+    assert_eq!(tonemap.spec_id("PATTERN"), Some(spec::TONEMAP_SPEC_PATTERN));
+    assert_eq!(
+        reflection(&shaders::RESOLVE_FRAG).spec_id("SAMPLES"),
+        Some(spec::RESOLVE_SPEC_SAMPLES)
     );
 }

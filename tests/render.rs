@@ -8,7 +8,7 @@ use std::collections::BTreeSet;
 use glam::Vec3;
 
 use avance::color::tonemap::Operator;
-use avance::frame::{Renderer, Settings, ShadowSettings, Toon, BACKGROUND_RADIANCE};
+use avance::frame::{Config, Renderer, Toon, BACKGROUND_RADIANCE};
 use avance::passes::tonemap::DisplayEncoding;
 use avance::scene::camera::View;
 use avance::scene::gltf::load;
@@ -49,23 +49,20 @@ fn render(toon: Toon, encoding: DisplayEncoding) -> Frame {
 fn render_with(toon: Toon, encoding: DisplayEncoding, shadows: bool) -> Frame {
     let context = common::context();
     let scene = load(&common::default_scene()).unwrap();
-    let settings = Settings {
+    let config = Config {
         width: SIZE,
         height: SIZE,
-        toon,
-        tonemap: Operator::Hable,
-        exposure_ev: 1.0,
         encoding,
         frames_in_flight: 1,
-        shadows: ShadowSettings {
-            enabled: shadows,
-            ..ShadowSettings::default()
-        },
-        ..Settings::default()
+        shadows: shadows.then(Default::default),
+        ..Config::default()
     };
     let device = &context.device;
-    let mut renderer = Renderer::new(&context, &scene, settings).unwrap();
-    renderer.render(device).unwrap();
+    let mut renderer = Renderer::new(&context, &scene, config).unwrap();
+    renderer.params.toon = toon;
+    renderer.params.tonemap.operator = Operator::Hable;
+    renderer.params.tonemap.exposure_ev = 1.0;
+    renderer.render(&context).unwrap();
     let stats = renderer.finish(device).unwrap();
     let names: Vec<&str> = stats[0].passes.iter().map(|p| p.name.as_str()).collect();
     let expected: &[&str] = if shadows {
@@ -268,15 +265,15 @@ fn shadows_off_records_no_shadow_pass_and_shadows_darken_the_ground() {
 fn a_gpu_load_is_its_own_timed_pass_and_only_when_asked() {
     let context = common::context();
     let scene = load(&common::default_scene()).unwrap();
-    let settings = Settings {
+    let config = Config {
         width: 64,
         height: 64,
         frames_in_flight: 1,
         gpu_load_ms: Some(1.0),
-        ..Settings::default()
+        ..Config::default()
     };
-    let mut renderer = Renderer::new(&context, &scene, settings).unwrap();
-    renderer.render(&context.device).unwrap();
+    let mut renderer = Renderer::new(&context, &scene, config).unwrap();
+    renderer.render(&context).unwrap();
     let stats = renderer.finish(&context.device).unwrap();
     let names: Vec<&str> = stats[0].passes.iter().map(|p| p.name.as_str()).collect();
     assert_eq!(names, ["shadow", "gpu_load", "forward", "tonemap"]);

@@ -6,7 +6,8 @@ mod common;
 
 use glam::{Mat4, Vec3};
 
-use avance::frame::{DepthBias, Renderer, Settings, ShadowFilter, ShadowSettings};
+use avance::frame::{Config, DepthBias, Renderer, ShadowFilter};
+use avance::passes::shadow;
 use avance::reference::shadows::Classification;
 use avance::scene::gltf::load;
 use avance::scene::{Aabb, Camera, Scene};
@@ -31,19 +32,35 @@ struct Measured {
     view: avance::scene::camera::View,
 }
 
-fn measure(scene: &Scene, shadows: ShadowSettings) -> Measured {
+/// A shadow map of `size`² with `params`.
+#[derive(Clone, Copy)]
+struct Shadows {
+    size: u32,
+    params: shadow::Params,
+}
+
+impl Default for Shadows {
+    fn default() -> Shadows {
+        Shadows {
+            size: shadow::Config::default().size,
+            params: shadow::Params::default(),
+        }
+    }
+}
+
+fn measure(scene: &Scene, shadows: Shadows) -> Measured {
     let context = common::context();
-    let settings = Settings {
+    let config = Config {
         width: WIDTH,
         height: HEIGHT,
         frames_in_flight: 1,
         analysis: true,
-        exposure_ev: 1.0,
-        shadows,
-        ..Settings::default()
+        shadows: Some(shadow::Config { size: shadows.size }),
+        ..Config::default()
     };
-    let mut renderer = Renderer::new(&context, scene, settings).unwrap();
-    renderer.render(&context.device).unwrap();
+    let mut renderer = Renderer::new(&context, scene, config).unwrap();
+    renderer.params.shadows = shadows.params;
+    renderer.render(&context).unwrap();
     renderer.finish(&context.device).unwrap();
     let analysis = renderer.read_analysis(&context.device).unwrap().unwrap();
     let truth = Truth::new(scene, &analysis).unwrap();
@@ -60,16 +77,18 @@ fn measure(scene: &Scene, shadows: ShadowSettings) -> Measured {
     }
 }
 
-fn with(bias: (f32, f32), normal_offset: f32, filter: ShadowFilter) -> ShadowSettings {
-    ShadowSettings {
-        bias: DepthBias {
-            constant: bias.0,
-            slope: bias.1,
-        },
-        normal_offset,
-        filter,
+fn with(bias: (f32, f32), normal_offset: f32, filter: ShadowFilter) -> Shadows {
+    Shadows {
         size: 1024,
-        ..ShadowSettings::default()
+        params: shadow::Params {
+            bias: DepthBias {
+                constant: bias.0,
+                slope: bias.1,
+            },
+            normal_offset,
+            filter,
+            receiver_plane: false,
+        },
     }
 }
 
@@ -78,9 +97,9 @@ fn no_bias_means_acne_a_large_bias_means_leaks() {
     let scene = asset("default.glb");
     let default = measure(
         &scene,
-        ShadowSettings {
+        Shadows {
             size: 1024,
-            ..ShadowSettings::default()
+            ..Shadows::default()
         },
     )
     .classification;
@@ -112,9 +131,9 @@ fn peter_panning_shows_at_the_base_of_the_thin_box() {
     let scene = asset("shadow-thin-box.glb");
     let default = measure(
         &scene,
-        ShadowSettings {
+        Shadows {
             size: 1024,
-            ..ShadowSettings::default()
+            ..Shadows::default()
         },
     );
     let overbiased = measure(&scene, with((0.0, 24.0), 6.0, ShadowFilter::None));
@@ -140,7 +159,7 @@ fn peter_panning_shows_at_the_base_of_the_thin_box() {
 #[test]
 fn a_caster_outside_the_view_still_shadows_the_visible_ground() {
     let scene = asset("shadow-offscreen-caster.glb");
-    let measured = measure(&scene, ShadowSettings::default());
+    let measured = measure(&scene, Shadows::default());
     let tower = scene.draw_named("tower").unwrap().bounds;
     let inside = tower
         .corners()
@@ -171,7 +190,7 @@ fn a_caster_outside_the_view_still_shadows_the_visible_ground() {
 fn a_light_parallel_to_the_ground_stays_finite() {
     let mut scene = asset("default.glb");
     scene.lights[0].direction = Vec3::X;
-    let measured = measure(&scene, ShadowSettings::default());
+    let measured = measure(&scene, Shadows::default());
     assert!(measured.hdr_finite, "NaN or Inf in the HDR image");
     assert!(measured.flip.is_finite());
 }
@@ -186,13 +205,13 @@ fn a_camera_inside_the_scene_bounds_stays_finite() {
         yfov: 1.0,
         aspect_ratio: None,
     });
-    let measured = measure(&scene, ShadowSettings::default());
+    let measured = measure(&scene, Shadows::default());
     assert!(measured.hdr_finite && measured.classification.receivers > 0);
 }
 
 #[test]
 fn a_scene_scaled_by_1e4_keeps_its_shadows() {
-    let reference = measure(&asset("default.glb"), ShadowSettings::default()).classification;
+    let reference = measure(&asset("default.glb"), Shadows::default()).classification;
     let mut scene = asset("default.glb");
     let scale = Mat4::from_scale(Vec3::splat(1e4));
     for draw in &mut scene.draws {
@@ -210,7 +229,7 @@ fn a_scene_scaled_by_1e4_keeps_its_shadows() {
         camera.world_from_view =
             scale * camera.world_from_view * Mat4::from_scale(Vec3::splat(1e-4));
     }
-    let scaled = measure(&scene, ShadowSettings::default());
+    let scaled = measure(&scene, Shadows::default());
     assert!(scaled.hdr_finite);
     // Depth bias and normal offset are in texels, and the frustum is fitted: the same shadows.
     let c = scaled.classification;

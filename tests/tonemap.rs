@@ -7,12 +7,7 @@ use ash::vk;
 
 use avance::color::to_unorm8;
 use avance::color::tonemap::{display_rgb, Operator, DEFAULT_REINHARD_WHITE};
-use avance::passes::tonemap::{DisplayEncoding, TonemapPass, TonemapSettings};
-use avance::vk::buffer::as_bytes;
-use avance::vk::commands::{Commands, Uploader};
-use avance::vk::image::{Image, ImageDesc};
-use avance::vk::readback::read_image;
-use avance::vk::sync::{image_barrier, Access, Contents};
+use avance::passes::tonemap;
 use avance::vk::Context;
 
 /// Largest |GPU − CPU| allowed on the sRGB-encoded [0, 1] output. The f32 rational curves are
@@ -50,83 +45,22 @@ fn ramp() -> Vec<f32> {
     values
 }
 
-const WIDTH: u32 = 64;
-
-struct Rig {
-    input: Image,
-    output: Image,
-    pass: TonemapPass,
-    commands: Commands,
-}
-
-fn rig(context: &Context, values: &[f32], output_format: vk::Format) -> Rig {
-    let device = &context.device;
-    let height = (values.len() as u32).div_ceil(WIDTH);
-    let mut texels = vec![[0f32; 4]; (WIDTH * height) as usize];
-    for (texel, &v) in texels.iter_mut().zip(values) {
-        *texel = [v, v, v, 1.0];
-    }
-    let extent = vk::Extent2D {
-        width: WIDTH,
-        height,
+/// The GPU tonemap of every value of the ramp (grey texels), into a `format` target: its bytes.
+fn run(
+    context: &Context,
+    values: &[f32],
+    format: vk::Format,
+    operator: Operator,
+    exposure_ev: f32,
+) -> Vec<u8> {
+    let params = tonemap::Params {
+        operator,
+        exposure_ev,
+        white: DEFAULT_REINHARD_WHITE as f32,
+        tearing_pattern: None,
     };
-    let mut uploader = Uploader::new(device).unwrap();
-    let input_desc = ImageDesc {
-        name: "ramp",
-        format: vk::Format::R32G32B32A32_SFLOAT,
-        extent,
-        usage: vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
-        mip_levels: 1,
-    };
-    let input = uploader
-        .image(&input_desc, as_bytes(&texels), Access::ComputeSampledRead)
-        .unwrap();
-    uploader.finish().unwrap();
-    let output = Image::new(
-        device,
-        &ImageDesc {
-            name: "ramp_display",
-            format: output_format,
-            extent,
-            usage: vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC,
-            mip_levels: 1,
-        },
-    )
-    .unwrap();
-    let pass = TonemapPass::new(device, &context.pipeline_cache, DisplayEncoding::Shader).unwrap();
-    pass.bind(device, &input, &output);
-    let commands = Commands::new(device, "tonemap_test").unwrap();
-    Rig {
-        input,
-        output,
-        pass,
-        commands,
-    }
-}
-
-fn run(context: &Context, rig: &mut Rig, settings: &TonemapSettings) -> Vec<u8> {
-    let device = &context.device;
-    rig.commands.begin(device).unwrap();
-    image_barrier(
-        device,
-        rig.commands.cmd,
-        &mut rig.output,
-        Access::ComputeStorageWrite,
-        Contents::Discard,
-        "previous readback → tonemap writes (WAR)",
-    );
-    rig.pass
-        .record(device, rig.commands.cmd, &rig.output, settings);
-    rig.commands.submit_and_wait(device).unwrap();
-    read_image(device, &mut rig.output).unwrap()
-}
-
-fn destroy(context: &Context, rig: Rig) {
-    let device = &context.device;
-    rig.commands.destroy(device);
-    rig.pass.destroy(device);
-    rig.output.destroy(device);
-    rig.input.destroy(device);
+    let grey: Vec<[f32; 3]> = values.iter().map(|&v| [v; 3]).collect();
+    tonemap::tonemap_texels(context, &params, true, format, &grey).unwrap()
 }
 
 /// The CPU value of every channel for a grey input (AgX's matrices make channels differ).
@@ -156,17 +90,13 @@ const CASES: [(Operator, f32); 8] = [
 fn gpu_tonemap_matches_the_f64_reference_on_hard_inputs() {
     let context = common::context();
     let values = ramp();
-    let mut rig = rig(&context, &values, vk::Format::R32G32B32A32_SFLOAT);
     for (operator, exposure_ev) in CASES {
         let bytes = run(
             &context,
-            &mut rig,
-            &TonemapSettings {
-                operator,
-                exposure_ev,
-                white: DEFAULT_REINHARD_WHITE as f32,
-                tearing_pattern: None,
-            },
+            &values,
+            vk::Format::R32G32B32A32_SFLOAT,
+            operator,
+            exposure_ev,
         );
         let mut worst = (0.0f64, 0.0f32);
         for (i, &x) in values.iter().enumerate() {
@@ -196,7 +126,6 @@ fn gpu_tonemap_matches_the_f64_reference_on_hard_inputs() {
             worst.1
         );
     }
-    destroy(&context, rig);
     common::finish(context);
 }
 
@@ -204,17 +133,13 @@ fn gpu_tonemap_matches_the_f64_reference_on_hard_inputs() {
 fn eight_bit_output_is_within_one_code_of_the_reference() {
     let context = common::context();
     let values = ramp();
-    let mut rig = rig(&context, &values, vk::Format::R8G8B8A8_UNORM);
     for (operator, exposure_ev) in CASES {
         let bytes = run(
             &context,
-            &mut rig,
-            &TonemapSettings {
-                operator,
-                exposure_ev,
-                white: DEFAULT_REINHARD_WHITE as f32,
-                tearing_pattern: None,
-            },
+            &values,
+            vk::Format::R8G8B8A8_UNORM,
+            operator,
+            exposure_ev,
         );
         let mut exact = 0;
         for (i, &x) in values.iter().enumerate() {
@@ -233,6 +158,5 @@ fn eight_bit_output_is_within_one_code_of_the_reference() {
             values.len()
         );
     }
-    destroy(&context, rig);
     common::finish(context);
 }

@@ -3,20 +3,34 @@
 #ifndef BINDINGS_GLSL
 #define BINDINGS_GLSL
 
+// Every pass of the frame: set 0 is the frame slot's shared data (FrameData); a pass's own sets
+// start at 1.
+#define FRAME_SET 0
+#define FRAME_BINDING_DATA 0
+
 // forward pass
-#define FORWARD_SET_FRAME 0
-#define FORWARD_BINDING_FRAME_UNIFORMS 0
+#define FORWARD_SET_PASS 1
+#define FORWARD_BINDING_UNIFORMS 0
 #define FORWARD_BINDING_LIGHTS 1
 #define FORWARD_BINDING_SHADOW_MAP 2
-#define FORWARD_SET_MATERIAL 1
+#define FORWARD_BINDING_PREVIOUS_TRANSFORMS 3
+#define FORWARD_SET_MATERIAL 2
 #define FORWARD_BINDING_BASE_COLOR 0
 #define FORWARD_BINDING_EMISSIVE 1
 #define FORWARD_BINDING_NORMAL 2
 
 // tonemap pass
-#define TONEMAP_SET 0
+#define TONEMAP_SET 1
 #define TONEMAP_BINDING_HDR 0
-#define TONEMAP_BINDING_DISPLAY 1
+
+// weighted MSAA resolve pass
+#define RESOLVE_SET 1
+#define RESOLVE_BINDING_HDR 0
+
+// copy baseline pass
+#define COPY_SET 1
+#define COPY_BINDING_SOURCE 0
+#define COPY_BINDING_DESTINATION 1
 
 // colour conversion pass (color_convert.comp.glsl) and colorize pass
 #define COLOR_SET 0

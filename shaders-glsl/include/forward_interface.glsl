@@ -1,17 +1,51 @@
-// Vertex → fragment interface and resources of the forward pass.
+// Resources, specialization constants and the vertex → fragment interface of the forward pass.
+//
+// What is fixed for a pipeline is a specialization constant, not a uniform: the scene's lights,
+// which of them cast, the shadow filter, receiver-plane bias, toon mode, debug view, the outputs
+// later passes read, and per draw variant what its material uses. The driver folds them, so code
+// behind a disabled feature is compiled out; on llvmpipe a runtime branch costs both sides.
 #ifndef FORWARD_INTERFACE_GLSL
 #define FORWARD_INTERFACE_GLSL
 
 #include "include/bindings.glsl"
 #include "include/gpu_types.glsl"
 
-layout(set = FORWARD_SET_FRAME, binding = FORWARD_BINDING_FRAME_UNIFORMS, std140) uniform FrameBlock {
-    FrameUniforms frame;
+// The scene's lights: how many, whether any is a point or spot light, whether any is a spot.
+layout(constant_id = FORWARD_SPEC_LIGHT_COUNT) const uint LIGHT_COUNT = 1u;
+layout(constant_id = FORWARD_SPEC_LOCAL_LIGHTS) const bool LOCAL_LIGHTS = false;
+layout(constant_id = FORWARD_SPEC_SPOT_LIGHTS) const bool SPOT_LIGHTS = false;
+// Byte c: the index of the light that shadow caster c serves (0xff: caster c does not exist).
+layout(constant_id = FORWARD_SPEC_CASTER_LIGHTS) const uint CASTER_LIGHTS = 0xffffffffu;
+layout(constant_id = FORWARD_SPEC_SHADOW_FILTER) const uint SHADOW_FILTER = SHADOW_FILTER_NONE;
+layout(constant_id = FORWARD_SPEC_RECEIVER_PLANE) const bool RECEIVER_PLANE = false;
+layout(constant_id = FORWARD_SPEC_TOON) const int TOON = TOON_OFF;
+layout(constant_id = FORWARD_SPEC_DEBUG_VIEW) const uint DEBUG_VIEW = DEBUG_VIEW_NONE;
+layout(constant_id = FORWARD_SPEC_OUTPUTS) const uint OUTPUTS = 0u;
+layout(constant_id = FORWARD_SPEC_MATERIAL) const uint MATERIAL = 0u;
+
+const bool WRITES_NORMALS = (OUTPUTS & OUTPUT_NORMALS) != 0u;
+const bool WRITES_VELOCITY = (OUTPUTS & OUTPUT_VELOCITY) != 0u;
+const bool WRITES_ANALYSIS = (OUTPUTS & OUTPUT_ANALYSIS) != 0u;
+const bool HAS_BASE_COLOR_TEXTURE = (MATERIAL & MATERIAL_BASE_COLOR_TEXTURE) != 0u;
+const bool HAS_EMISSIVE_TEXTURE = (MATERIAL & MATERIAL_EMISSIVE_TEXTURE) != 0u;
+const bool HAS_NORMAL_TEXTURE = (MATERIAL & MATERIAL_NORMAL_TEXTURE) != 0u;
+const bool HAS_ALPHA_MASK = (MATERIAL & MATERIAL_ALPHA_MASK) != 0u;
+const bool IS_DOUBLE_SIDED = (MATERIAL & MATERIAL_DOUBLE_SIDED) != 0u;
+
+layout(set = FRAME_SET, binding = FRAME_BINDING_DATA, std140) uniform FrameBlock {
+    FrameData frame;
 };
-layout(set = FORWARD_SET_FRAME, binding = FORWARD_BINDING_LIGHTS, std430) readonly buffer LightBlock {
+layout(set = FORWARD_SET_PASS, binding = FORWARD_BINDING_UNIFORMS, std140) uniform ForwardBlock {
+    ForwardUniforms forward;
+};
+layout(set = FORWARD_SET_PASS, binding = FORWARD_BINDING_LIGHTS, std430) readonly buffer LightBlock {
     GpuLight lights[];
 };
-layout(set = FORWARD_SET_FRAME, binding = FORWARD_BINDING_SHADOW_MAP) uniform sampler2DShadow shadow_maps[MAX_SHADOW_CASTERS];
+layout(set = FORWARD_SET_PASS, binding = FORWARD_BINDING_SHADOW_MAP) uniform sampler2DShadow shadow_maps[MAX_SHADOW_CASTERS];
+// The previous frame's world_from_object of every draw, by DrawConstants.draw_index (velocity).
+layout(set = FORWARD_SET_PASS, binding = FORWARD_BINDING_PREVIOUS_TRANSFORMS, std430) readonly buffer PreviousTransformBlock {
+    mat4 previous_world_from_object[];
+};
 layout(push_constant) uniform DrawPush { DrawConstants draw; };
 
 #endif

@@ -1,6 +1,7 @@
-// Forward shading, shared by forward.frag.glsl and forward_analysis.frag.glsl: Lambert +
-// normalised Blinn-Phong for every punctual light, or toon shading of the key light, the key
-// light's shadow map, and emission.
+// Forward shading: Lambert + normalised Blinn-Phong for every punctual light, or toon shading of
+// the key light, the casters' shadow maps, and emission. Every branch on a setting is on a
+// specialization constant (include/forward_interface.glsl), so a pipeline holds only the code its
+// scene and settings use.
 #ifndef FORWARD_SHADING_GLSL
 #define FORWARD_SHADING_GLSL
 
@@ -14,6 +15,8 @@ layout(location = 0) in vec3 world_position;
 layout(location = 1) in vec3 world_normal;
 layout(location = 2) in vec2 uv;
 layout(location = 3) in vec4 world_tangent;
+layout(location = 4) in vec4 current_clip;
+layout(location = 5) in vec4 previous_clip;
 
 const float PI = 3.14159265358979;
 // Specular reflectance at normal incidence of a dielectric (4 %, glTF's metallic-roughness model).
@@ -36,12 +39,10 @@ float banded_toon_shade(float intensity, int bands) {
     return (band + 1.0) / float(bands);
 }
 
-vec3 shading_normal() {
-    vec3 n = normalize(world_normal);
-    if ((draw.flags & DRAW_DOUBLE_SIDED) != 0u && !gl_FrontFacing) {
-        n = -n;
-    }
-    if ((draw.flags & DRAW_NORMAL_TEXTURE) == 0u) {
+// The shading normal: the geometric normal (flipped on back faces of double-sided materials),
+// bent by the normal map where the material has one.
+vec3 shading_normal(vec3 n, vec3 dpdx, vec3 dpdy) {
+    if (!HAS_NORMAL_TEXTURE) {
         return n;
     }
     vec3 t, b;
@@ -50,9 +51,8 @@ vec3 shading_normal() {
         b = cross(n, t) * world_tangent.w;
     } else {
         // No TANGENT attribute: a cotangent frame from screen-space derivatives of position and uv.
-        vec3 dp1 = dFdx(world_position), dp2 = dFdy(world_position);
         vec2 duv1 = dFdx(uv), duv2 = dFdy(uv);
-        vec3 dp2perp = cross(dp2, n), dp1perp = cross(n, dp1);
+        vec3 dp2perp = cross(dpdy, n), dp1perp = cross(n, dpdx);
         t = dp2perp * duv1.x + dp1perp * duv2.x;
         b = dp2perp * duv1.y + dp1perp * duv2.y;
         float scale = inversesqrt(max(max(dot(t, t), dot(b, b)), 1e-20));
@@ -66,7 +66,7 @@ vec3 shading_normal() {
 
 // Direction towards the light and the light's radiance arriving at `p` (before the cosine).
 void light_incidence(GpuLight light, vec3 p, out vec3 to_light, out vec3 incident) {
-    if (light.kind == LIGHT_DIRECTIONAL) {
+    if (!LOCAL_LIGHTS || light.kind == LIGHT_DIRECTIONAL) {
         to_light = -light.direction;
         incident = light.radiance;
         return;
@@ -82,13 +82,23 @@ void light_incidence(GpuLight light, vec3 p, out vec3 to_light, out vec3 inciden
         window *= window;
     }
     float cone = 1.0;
-    if (light.kind == LIGHT_SPOT) {
+    if (SPOT_LIGHTS && light.kind == LIGHT_SPOT) {
         float cos_angle = dot(-to_light, light.direction);
         cone = smoothstep(light.outer_cone_cos, light.inner_cone_cos, cos_angle);
     }
     incident = light.radiance * (window * cone / distance_squared);
 }
 
+// The caster that serves light `i`, −1 when it casts none (a constant once the light loop is
+// unrolled: CASTER_LIGHTS is one).
+int caster_of_light(uint i) {
+    for (uint c = 0u; c < uint(MAX_SHADOW_CASTERS); ++c) {
+        if (((CASTER_LIGHTS >> (8u * c)) & 0xffu) == i) {
+            return int(c);
+        }
+    }
+    return -1;
+}
 
 // 16 points of a Poisson disk (minimum spacing 0.42 in the unit disk; dart throwing, fixed seed).
 const vec2 POISSON16[16] = vec2[](
@@ -99,40 +109,53 @@ const vec2 POISSON16[16] = vec2[](
 // Radius of the Poisson disk in texels: the footprint of PCF 5×5.
 const float POISSON_RADIUS_TEXELS = 2.5;
 
-// Where the fragment looks up one shadow map: (u, v, depth), and the receiver plane's depth
-// slope per unit of uv (derivatives taken here, in uniform control flow, before any discard).
+// Where the fragment looks up one shadow map: (u, v, depth), whether that is outside the map, and
+// the receiver plane's depth slope per unit of uv.
 struct ShadowLookup {
     vec3 uvz;
+    bool outside;
     vec2 depth_slope;
-    bool behind;            // behind a spot light's projection centre
 };
 
-ShadowLookup shadow_lookup(ShadowCaster caster, vec3 p, vec3 geometric_normal) {
+// The change of (u, v, depth) for a world-space step `dp` from the point whose light clip
+// position is `clip`: the derivative of the perspective divide (w is constant for orthographic
+// lights, where this is the matrix itself).
+vec3 uvz_step(mat4 shadow_from_world, vec4 clip, vec3 dp) {
+    vec4 step_clip = shadow_from_world * vec4(dp, 0.0);
+    vec3 ndc = (step_clip.xyz * clip.w - clip.xyz * step_clip.w) / (clip.w * clip.w);
+    return vec3(ndc.xy * 0.5, ndc.z);
+}
+
+ShadowLookup shadow_lookup(ShadowCaster caster, vec3 p, vec3 geometric_normal, vec3 dpdx, vec3 dpdy) {
     ShadowLookup lookup;
     // Normal offset: move the lookup point off the surface by K texels, which fights acne
     // without moving the depth comparison. A spot light's texels grow with the distance (w).
-    float texels_to_world = caster.texel_scale;
-    if (caster.perspective != 0u) {
-        texels_to_world *= max((caster.shadow_from_world * vec4(p, 1.0)).w, 0.0);
-    }
-    vec3 offset_p = p + geometric_normal * (frame.shadow_normal_offset * texels_to_world);
+    float w = (caster.shadow_from_world * vec4(p, 1.0)).w;
+    float texels_to_world = caster.texel_scale * (caster.perspective != 0u ? max(w, 0.0) : 1.0);
+    vec3 offset_p = p + geometric_normal * (forward.shadow_normal_offset * texels_to_world);
     vec4 clip = caster.shadow_from_world * vec4(offset_p, 1.0);
-    lookup.behind = clip.w <= 0.0;
-    vec3 ndc = clip.xyz / (lookup.behind ? 1.0 : clip.w);
+    bool behind = clip.w <= 0.0;
+    vec3 ndc = clip.xyz / (behind ? 1.0 : clip.w);
     lookup.uvz = vec3(ndc.xy * 0.5 + 0.5, ndc.z);
-    // Receiver plane depth bias (Isidoro 2006): the plane's depth as a function of uv, from the
-    // screen-space derivatives of (u, v, z): J⁻ᵀ (dz/dx, dz/dy) gives dz per uv step.
-    vec3 dx = dFdx(lookup.uvz), dy = dFdy(lookup.uvz);
-    mat2 uv_jacobian = mat2(dx.xy, dy.xy);
-    float det = determinant(uv_jacobian);
-    lookup.depth_slope = abs(det) > 1e-20 ? inverse(transpose(uv_jacobian)) * vec2(dx.z, dy.z) : vec2(0.0);
+    lookup.outside = behind || any(lessThan(lookup.uvz, vec3(0.0))) || any(greaterThan(lookup.uvz, vec3(1.0)));
+    lookup.depth_slope = vec2(0.0);
+    if (RECEIVER_PLANE) {
+        // Receiver plane depth bias (Isidoro 2006): the plane's depth as a function of uv. The
+        // screen-space steps of (u, v, z) follow from the position's (the chain rule), so no
+        // derivative is taken here, after the alpha test; J⁻ᵀ (dz/dx, dz/dy) is dz per uv step.
+        vec3 dx = uvz_step(caster.shadow_from_world, clip, dpdx);
+        vec3 dy = uvz_step(caster.shadow_from_world, clip, dpdy);
+        mat2 uv_jacobian = mat2(dx.xy, dy.xy);
+        float det = determinant(uv_jacobian);
+        lookup.depth_slope = abs(det) > 1e-20 ? inverse(transpose(uv_jacobian)) * vec2(dx.z, dy.z) : vec2(0.0);
+    }
     return lookup;
 }
 
 float shadow_tap(int caster, ShadowLookup lookup, vec2 offset_texels) {
-    vec2 offset = offset_texels * frame.shadow_texel;
+    vec2 offset = offset_texels * forward.shadow_texel;
     float depth = lookup.uvz.z;
-    if (frame.shadow_receiver_plane != 0u) {
+    if (RECEIVER_PLANE) {
         depth += dot(lookup.depth_slope, offset);
     }
     // The comparison sampler returns 1 where depth ≤ the stored occluder depth: lit.
@@ -144,35 +167,31 @@ float interleaved_gradient_noise(vec2 pixel) {
     return fract(52.9829189 * fract(dot(pixel, vec2(0.06711056, 0.00583715))));
 }
 
-// Fraction of light `caster` reaching the fragment; 1 where nothing casts.
+// Fraction of light reaching the fragment through caster `caster`'s map (1 outside the map:
+// nothing was rendered there to cast).
 float shadow_visibility(int caster, ShadowLookup lookup) {
-    if (caster < 0) {
-        return 1.0;
-    }
-    // Outside the light frustum nothing was rendered to cast: lit.
-    if (lookup.behind || any(lessThan(lookup.uvz, vec3(0.0))) || any(greaterThan(lookup.uvz, vec3(1.0)))) {
-        return 1.0;
-    }
-    if (frame.shadow_filter == SHADOW_FILTER_PCF3X3 || frame.shadow_filter == SHADOW_FILTER_PCF5X5) {
-        int radius = frame.shadow_filter == SHADOW_FILTER_PCF3X3 ? 1 : 2;
+    float visibility;
+    if (SHADOW_FILTER == SHADOW_FILTER_PCF3X3 || SHADOW_FILTER == SHADOW_FILTER_PCF5X5) {
+        const int radius = SHADOW_FILTER == SHADOW_FILTER_PCF3X3 ? 1 : 2;
         float sum = 0.0;
         for (int y = -radius; y <= radius; ++y) {
             for (int x = -radius; x <= radius; ++x) {
                 sum += shadow_tap(caster, lookup, vec2(x, y));
             }
         }
-        return sum / float((2 * radius + 1) * (2 * radius + 1));
-    }
-    if (frame.shadow_filter == SHADOW_FILTER_POISSON16) {
+        visibility = sum / float((2 * radius + 1) * (2 * radius + 1));
+    } else if (SHADOW_FILTER == SHADOW_FILTER_POISSON16) {
         float angle = 6.28318530718 * interleaved_gradient_noise(gl_FragCoord.xy);
         mat2 rotation = mat2(cos(angle), sin(angle), -sin(angle), cos(angle));
         float sum = 0.0;
         for (int i = 0; i < 16; ++i) {
             sum += shadow_tap(caster, lookup, rotation * POISSON16[i] * POISSON_RADIUS_TEXELS);
         }
-        return sum / 16.0;
+        visibility = sum / 16.0;
+    } else {
+        visibility = shadow_tap(caster, lookup, vec2(0.0));
     }
-    return shadow_tap(caster, lookup, vec2(0.0));
+    return lookup.outside ? 1.0 : visibility;
 }
 
 // One fragment's shading: HDR radiance, the key light's shadow visibility, the shading normal,
@@ -187,37 +206,45 @@ struct Shaded {
 
 Shaded shade() {
     Shaded result;
-    // Everything that takes derivatives comes first, before the alpha test's discard.
-    vec3 n = shading_normal();
     vec3 geometric_normal = normalize(world_normal);
-    if ((draw.flags & DRAW_DOUBLE_SIDED) != 0u && !gl_FrontFacing) {
+    if (IS_DOUBLE_SIDED && !gl_FrontFacing) {
         geometric_normal = -geometric_normal;
     }
-    ShadowLookup lookups[MAX_SHADOW_CASTERS];
-    for (uint c = 0u; c < frame.shadow_casters; ++c) {
-        lookups[c] = shadow_lookup(frame.casters[c], world_position, geometric_normal);
+    // Everything that takes derivatives (explicitly, or implicitly in texture()) comes first,
+    // before the alpha test's discard.
+    bool needs_steps = RECEIVER_PLANE || HAS_NORMAL_TEXTURE;
+    vec3 dpdx = needs_steps ? dFdx(world_position) : vec3(0.0);
+    vec3 dpdy = needs_steps ? dFdy(world_position) : vec3(0.0);
+    vec3 n = shading_normal(geometric_normal, dpdx, dpdy);
+    vec4 base = draw.base_color_factor;
+    if (HAS_BASE_COLOR_TEXTURE) {
+        base *= texture(base_color_texture, uv);
     }
-    vec4 base = draw.base_color_factor * texture(base_color_texture, uv);
-    if ((draw.flags & DRAW_ALPHA_MASK) != 0u && base.a < draw.emissive.w) {
+    vec3 emission = draw.emissive.rgb;
+    if (HAS_EMISSIVE_TEXTURE) {
+        emission *= texture(emissive_texture, uv).rgb;
+    }
+    if (HAS_ALPHA_MASK && base.a < draw.emissive.w) {
         discard;
     }
-    vec3 emission = draw.emissive.rgb * texture(emissive_texture, uv).rgb;
-    int key_caster = frame.light_count > 0u ? lights[0].shadow_caster : -1;
-    float visibility = key_caster >= 0 ? shadow_visibility(key_caster, lookups[key_caster]) : 1.0;
-    result.visibility = visibility;
     result.normal = n;
+    result.visibility = 1.0;
     result.key_direct = vec3(0.0);
 
-    if (frame.toon_bands != TOON_OFF && frame.light_count > 0u) {
+    if (TOON != TOON_OFF) {
         vec3 to_light, incident;
         light_incidence(lights[0], world_position, to_light, incident);
-        float intensity = dot(to_light, n) * visibility;
-        if (frame.toon_bands == TOON_COURSE) {
+        int c = caster_of_light(0u);
+        if (c >= 0) {
+            result.visibility = shadow_visibility(c, shadow_lookup(forward.casters[c], world_position, geometric_normal, dpdx, dpdy));
+        }
+        float intensity = dot(to_light, n) * result.visibility;
+        if (TOON == TOON_COURSE) {
             result.radiance = course_toon_shade(intensity) * base.rgb + emission;
         } else {
-            float shade = banded_toon_shade(intensity, frame.toon_bands);
+            float shade = banded_toon_shade(intensity, TOON);
             vec3 lit = shade * base.rgb * lights[0].radiance / PI;
-            result.radiance = lit + frame.ambient_radiance.rgb * base.rgb + emission;
+            result.radiance = lit + forward.ambient_radiance.rgb * base.rgb + emission;
         }
         return result;
     }
@@ -231,32 +258,28 @@ Shaded shade() {
     // (n + 8) / (8π): the Blinn-Phong lobe normalised so that it conserves energy.
     float specular_norm = (shininess + 8.0) / (8.0 * PI);
 
-    vec3 radiance = frame.ambient_radiance.rgb * base.rgb + emission;
-    for (uint i = 0u; i < frame.light_count; ++i) {
+    vec3 radiance = forward.ambient_radiance.rgb * base.rgb + emission;
+    for (uint i = 0u; i < LIGHT_COUNT; ++i) {
         vec3 to_light, incident;
         light_incidence(lights[i], world_position, to_light, incident);
-        float n_dot_l = dot(n, to_light);
-        if (n_dot_l <= 0.0) {
-            continue;
-        }
+        // Lit sides only; max() instead of a branch, which lanes would take both ways anyway.
+        float n_dot_l = max(dot(n, to_light), 0.0);
         vec3 h = normalize(to_light + v);
         vec3 specular = f0 * specular_norm * pow(max(dot(n, h), 0.0), shininess);
-        vec3 contribution = (diffuse_albedo / PI + specular) * incident * n_dot_l;
+        vec3 contribution = n_dot_l > 0.0 ? (diffuse_albedo / PI + specular) * incident * n_dot_l : vec3(0.0);
+        float visibility = 1.0;
+        int c = caster_of_light(i);
+        if (c >= 0) {
+            visibility = shadow_visibility(c, shadow_lookup(forward.casters[c], world_position, geometric_normal, dpdx, dpdy));
+        }
         if (i == 0u) {
             result.key_direct = contribution;
-            contribution *= visibility;
-        } else if (lights[i].shadow_caster >= 0) {
-            int c = lights[i].shadow_caster;
-            contribution *= shadow_visibility(c, lookups[c]);
+            result.visibility = visibility;
         }
-        radiance += contribution;
+        radiance += contribution * visibility;
     }
     result.radiance = radiance;
     return result;
-}
-
-vec3 shaded_output(Shaded s) {
-    return frame.debug_view == DEBUG_VIEW_SHADOW_MASK ? vec3(s.visibility) : s.radiance;
 }
 
 #endif

@@ -3,18 +3,18 @@
 #ifndef GPU_TYPES_GLSL
 #define GPU_TYPES_GLSL
 
-// FrameUniforms.toon_bands: 0 = smooth shading, TOON_COURSE = the course's four fixed bands,
-// N >= 2 = N equal bands.
+// Toon shading (FORWARD_SPEC_TOON): 0 = smooth shading, TOON_COURSE = the course's four fixed
+// bands, N >= 2 = N equal bands.
 #define TOON_OFF 0
 #define TOON_COURSE -1
 
-// FrameUniforms.shadow_filter
+// FORWARD_SPEC_SHADOW_FILTER
 #define SHADOW_FILTER_NONE 0u
 #define SHADOW_FILTER_PCF3X3 1u
 #define SHADOW_FILTER_PCF5X5 2u
 #define SHADOW_FILTER_POISSON16 3u
 
-// FrameUniforms.debug_view
+// FORWARD_SPEC_DEBUG_VIEW
 #define DEBUG_VIEW_NONE 0u
 #define DEBUG_VIEW_SHADOW_MASK 1u
 
@@ -23,13 +23,56 @@
 #define LIGHT_POINT 1u
 #define LIGHT_SPOT 2u
 
-// DrawConstants.flags
-#define DRAW_NORMAL_TEXTURE 1u
-#define DRAW_ALPHA_MASK 2u
-#define DRAW_DOUBLE_SIDED 4u
+// FORWARD_SPEC_MATERIAL: what a draw's material uses (one pipeline variant per combination the
+// scene has).
+#define MATERIAL_BASE_COLOR_TEXTURE 1u
+#define MATERIAL_EMISSIVE_TEXTURE 2u
+#define MATERIAL_NORMAL_TEXTURE 4u
+#define MATERIAL_ALPHA_MASK 8u
+#define MATERIAL_DOUBLE_SIDED 16u
+
+// FORWARD_SPEC_OUTPUTS: what the forward pass writes besides HDR colour (what later passes or the
+// host read).
+#define OUTPUT_NORMALS 1u
+#define OUTPUT_VELOCITY 2u
+#define OUTPUT_ANALYSIS 4u
+
+// Specialization constant ids of the forward pass (both stages).
+#define FORWARD_SPEC_LIGHT_COUNT 0
+#define FORWARD_SPEC_LOCAL_LIGHTS 1
+#define FORWARD_SPEC_SPOT_LIGHTS 2
+#define FORWARD_SPEC_CASTER_LIGHTS 3
+#define FORWARD_SPEC_SHADOW_FILTER 4
+#define FORWARD_SPEC_RECEIVER_PLANE 5
+#define FORWARD_SPEC_TOON 6
+#define FORWARD_SPEC_DEBUG_VIEW 7
+#define FORWARD_SPEC_OUTPUTS 8
+#define FORWARD_SPEC_MATERIAL 9
 
 // Shadow maps: the key directional light and up to MAX_SHADOW_CASTERS − 1 spot lights.
 #define MAX_SHADOW_CASTERS 4
+
+// The frame slot's shared data (std140 uniform block, FRAME_SET): every pass may read it.
+struct FrameData {
+    mat4 clip_from_world;           // projection × view, with this frame's sub-pixel jitter
+    mat4 world_from_clip;           // its inverse: world positions from depth
+    mat4 view_from_world;
+    mat4 clip_from_view;            // reversed-Z projection, with jitter
+    mat4 view_from_clip;            // its inverse: view positions from depth
+    mat4 unjittered_clip_from_world; // this frame without jitter (velocity)
+    mat4 previous_clip_from_world;  // the previous frame's, without jitter (velocity)
+    vec4 camera_position;           // world space; w unused
+    vec2 extent;                    // pixels
+    vec2 jitter;                    // this frame's sub-pixel offset, pixels (0 without TAA)
+    float near;                     // view-space depth of the near and far planes
+    float far;
+    float time;                     // seconds since the renderer started
+    float dt;                       // seconds since the previous frame (0 on the first)
+    uint frame_index;
+    uint pad0;
+    uint pad1;
+    uint pad2;
+};
 
 // One shadow map's lookup (std140 array element, 80 bytes).
 struct ShadowCaster {
@@ -41,19 +84,13 @@ struct ShadowCaster {
     float pad1;
 };
 
-// Per-frame values of the forward pass (std140 uniform block).
-struct FrameUniforms {
-    mat4 clip_from_world;   // reversed-Z projection × view
-    vec4 camera_position;   // world space; w unused
+// Per-frame values of the forward pass (std140 uniform block, FORWARD_SET_PASS).
+struct ForwardUniforms {
     vec4 ambient_radiance;  // rgb: constant ambient term × base colour; w unused
-    uint light_count;
-    int toon_bands;
-    uint shadow_casters;    // how many of `casters` are in use
-    uint debug_view;        // DEBUG_VIEW_*
     float shadow_texel;     // 1 / shadow map size (uv units)
     float shadow_normal_offset; // texels the lookup moves along the normal
-    uint shadow_filter;     // SHADOW_FILTER_*
-    uint shadow_receiver_plane; // 1: per-tap depth from the receiver plane's slope
+    float pad0;
+    float pad1;
     ShadowCaster casters[MAX_SHADOW_CASTERS];
 };
 
@@ -66,7 +103,7 @@ struct GpuLight {
     vec3 direction;         // world space, the direction the light travels (directional, spot)
     float inner_cone_cos;
     float outer_cone_cos;
-    int shadow_caster;      // index into FrameUniforms.casters, −1 when the light casts none
+    float pad0;             // which lights cast is a specialization constant (CASTER_LIGHTS)
     float pad1;
     float pad2;
 };
@@ -79,7 +116,7 @@ struct DrawConstants {
     float metallic;
     float roughness;
     float normal_scale;
-    uint flags;
+    uint draw_index;        // index into the previous frame's transforms (velocity)
 };
 
 // Push constants of the shadow pass.
@@ -87,7 +124,7 @@ struct ShadowDrawConstants {
     mat4 light_clip_from_object;
 };
 
-// Tonemap operators and output encodings (TonemapConstants.op / .encode).
+// Tonemap operators and output encodings (specialization constants of tonemap.frag.glsl).
 #define TONEMAP_NONE 0u
 #define TONEMAP_REINHARD 1u
 #define TONEMAP_REINHARD_EXTENDED 2u
@@ -96,17 +133,20 @@ struct ShadowDrawConstants {
 #define TONEMAP_AGX 5u
 #define ENCODE_LINEAR 0u
 #define ENCODE_SRGB 1u
+#define TONEMAP_SPEC_OPERATOR 0
+#define TONEMAP_SPEC_ENCODE 1
+#define TONEMAP_SPEC_PATTERN 2
 
+// Push constants of the tonemap pass: what changes from frame to frame.
 struct TonemapConstants {
     float exposure_scale;   // 2^EV, computed on the CPU
-    uint op;
-    uint encode;
     float white;            // white point of extended Reinhard
-    uint pattern;           // 1: replace the image with the tearing test pattern
-    float pattern_offset;   // pixels the pattern's bars have moved
-    uint pad0;
-    uint pad1;
+    float pattern_offset;   // pixels the tearing pattern's bars have moved
+    float pad0;
 };
+
+// Specialization constant of resolve.frag.glsl: samples per pixel of the multisampled image.
+#define RESOLVE_SPEC_SAMPLES 0
 
 // Push constants of color_convert.comp.glsl.
 struct ColorConvertConstants {

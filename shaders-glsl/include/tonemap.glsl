@@ -1,6 +1,7 @@
 // Tone curves, finite for every f32 input (0, denormals, 65504, 1e30, +Inf; NaN and negatives
-// map to 0). Each rational curve is evaluated in powers of 1/x above x = 1, so huge inputs reach
-// the limit instead of Inf/Inf. CPU reference: src/color/tonemap.rs (f64), same constants.
+// map to 0). Each rational curve is evaluated in powers of 1/x above x = 1 (Hable: clamped where
+// it has reached its limit), so huge inputs reach the limit instead of Inf/Inf. CPU reference:
+// src/color/tonemap.rs (f64), same constants.
 #ifndef TONEMAP_GLSL
 #define TONEMAP_GLSL
 
@@ -38,17 +39,19 @@ float reinhard_extended(float x, float white) {
     return x > 1.0 ? (1.0 + x / w2) / (1.0 / x + 1.0) : x * (1.0 + x / w2) / (1.0 + x);
 }
 
-float hable_partial(float x) {
+// Above this input Hable's curve is within B(1 − C)/(A x) ≈ 1.2e-6 of its limit (its relative
+// slope), under the tests' 1e-5: inputs are clamped here and one form serves every x, without
+// the branch that llvmpipe would run both sides of. x² ≤ 1e12 stays far from f32's overflow.
+const float HABLE_MAX_INPUT = 1e6;
+
+vec3 hable_partial(vec3 x) {
     const float A = HABLE_A, B = HABLE_B, C = HABLE_C, D = HABLE_D, E = HABLE_E, F = HABLE_F;
-    if (x <= 1.0) {
-        return (x * (A * x + C * B) + D * E) / (x * (A * x + B) + D * F) - E / F;
-    }
-    float r = 1.0 / x;
-    return (A + r * (C * B + r * (D * E))) / (A + r * (B + r * (D * F))) - E / F;
+    x = min(x, vec3(HABLE_MAX_INPUT));
+    return (x * (A * x + C * B) + D * E) / (x * (A * x + B) + D * F) - E / F;
 }
 
-float hable(float x) {
-    return hable_partial(x) / hable_partial(HABLE_W);
+vec3 hable(vec3 x) {
+    return hable_partial(x) / hable_partial(vec3(HABLE_W)).x;
 }
 
 float aces(float x) {
@@ -90,7 +93,7 @@ vec3 tonemap_rgb(vec3 rgb, uint op, float white) {
     } else if (op == TONEMAP_REINHARD_EXTENDED) {
         y = vec3(reinhard_extended(rgb.r, white), reinhard_extended(rgb.g, white), reinhard_extended(rgb.b, white));
     } else if (op == TONEMAP_HABLE) {
-        y = vec3(hable(rgb.r), hable(rgb.g), hable(rgb.b));
+        y = hable(rgb);
     } else if (op == TONEMAP_ACES) {
         y = vec3(aces(rgb.r), aces(rgb.g), aces(rgb.b));
     } else if (op == TONEMAP_AGX) {
@@ -106,15 +109,9 @@ vec3 tonemap_rgb(vec3 rgb, uint op, float white) {
 // shows as a horizontal break in the bars.
 const float TEARING_BAR_PIXELS = 64.0;
 
-vec3 tearing_pattern(ivec2 pixel, TonemapConstants t) {
-    float phase = fract((float(pixel.x) + t.pattern_offset) / (2.0 * TEARING_BAR_PIXELS));
+vec3 tearing_pattern(ivec2 pixel, float offset) {
+    float phase = fract((float(pixel.x) + offset) / (2.0 * TEARING_BAR_PIXELS));
     return vec3(phase < 0.5 ? 1.0 : 0.05);
-}
-
-// Exposure, tone curve, then (optionally) the exact sRGB encoding.
-vec3 tonemap_display(vec3 hdr, TonemapConstants t) {
-    vec3 display = tonemap_rgb(hdr * t.exposure_scale, t.op, t.white);
-    return t.encode == ENCODE_SRGB ? srgb_encode(display) : display;
 }
 
 #endif

@@ -12,7 +12,7 @@ use avance::color::tonemap::{self, Operator, DEFAULT_REINHARD_WHITE};
 use avance::color::{convert, Conditions, Space, D50_XY, D65_XY};
 use avance::passes::color_convert::convert_on_gpu;
 use avance::passes::colorize::ColorizePass;
-use avance::passes::tonemap::{tonemap_values, TonemapSettings};
+use avance::passes::tonemap::{self as tonemap_pass, tonemap_values};
 use avance::plot::{self, Axis, Panel, Series, Style};
 use avance::vk::Context;
 
@@ -151,7 +151,7 @@ pub fn tonemap_command(args: &TonemapArgs, context: Option<&Context>) -> anyhow:
         .collect();
     let results: Vec<Vec<String>> = match context {
         Some(context) => {
-            let settings = TonemapSettings {
+            let settings = tonemap_pass::Params {
                 operator: op,
                 exposure_ev: args.exposure as f32,
                 white: args.white as f32,

@@ -369,6 +369,7 @@ pub fn latency(
         present_mode: modes[0],
         tearing: false,
         gpu_load_ms: args.gpu_load.filter(|&ms| ms > 0.0),
+        msaa: None,
         validation,
         device,
     };

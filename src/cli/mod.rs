@@ -1,13 +1,61 @@
-//! Sub-commands of the binary beyond render/bench/info: colour tools and reports.
+//! The binary's subcommands, one file each, and what they share: the effects' flags ([`args`]),
+//! the context's lifetime, scene loading, JSON output.
 
+pub mod args;
+pub mod bench;
 pub mod color;
+pub mod info;
 pub mod latency;
 pub mod presentation;
+pub mod render;
 pub mod report;
 pub mod sweep;
 pub mod view;
 
 use std::io::BufRead;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+
+use avance::scene::Scene;
+use avance::vk::{Context, ContextDesc};
+
+/// Runs `body` with a context and always tears the context down, even on error; an error when
+/// the validation layer reported any.
+pub fn with_context(
+    desc: &ContextDesc,
+    body: impl FnOnce(&Context) -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
+    let context = Context::new(desc)?;
+    let result = body(&context);
+    let validation = context.destroy();
+    result?;
+    if validation.errors > 0 {
+        anyhow::bail!(
+            "the validation layer reported {} errors and {} warnings (see the log above)",
+            validation.errors,
+            validation.warnings
+        );
+    }
+    Ok(())
+}
+
+pub fn default_scene_path() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/default.glb")
+}
+
+pub fn load_scene(args: &args::SceneArgs) -> anyhow::Result<Scene> {
+    let path = args.scene.clone().unwrap_or_else(default_scene_path);
+    Ok(avance::scene::gltf::load(&path)?)
+}
+
+pub fn create_parent(path: &Path) -> anyhow::Result<()> {
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent)
+            .with_context(|| format!("creating {}", parent.display()))?;
+    }
+    Ok(())
+}
 
 /// Reads whitespace-separated numbers, one row a line, each row with one of `counts` numbers.
 /// A malformed or empty line is an error naming its number: nothing is silently skipped.
@@ -54,12 +102,8 @@ pub fn format_f32(v: f32) -> String {
     }
 }
 
-pub fn write_json<T: serde::Serialize>(path: &std::path::Path, value: &T) -> anyhow::Result<()> {
-    use anyhow::Context as _;
-    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent)
-            .with_context(|| format!("creating {}", parent.display()))?;
-    }
+pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> anyhow::Result<()> {
+    create_parent(path)?;
     let text = serde_json::to_string_pretty(value)?;
     std::fs::write(path, text + "\n").with_context(|| format!("writing {}", path.display()))
 }

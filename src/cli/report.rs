@@ -14,7 +14,7 @@ use avance::color::{
 };
 use avance::passes::color_convert::ColorConvertPass;
 use avance::passes::colorize::ColorizePass;
-use avance::passes::tonemap::{tonemap_values, TonemapSettings};
+use avance::passes::tonemap::{self as tonemap_pass, tonemap_values};
 use avance::report::DeviceReport;
 use avance::vk::Context;
 
@@ -242,7 +242,7 @@ fn tonemap_section(context: &Context, md: &mut String) -> anyhow::Result<()> {
         "| curve | max abs(GPU − CPU) | all outputs in [0, 1] |\n| --- | ---: | --- |"
     )?;
     for op in Operator::ALL {
-        let settings = TonemapSettings {
+        let settings = tonemap_pass::Params {
             operator: op,
             exposure_ev: 0.0,
             white: DEFAULT_REINHARD_WHITE as f32,

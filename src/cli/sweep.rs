@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::Context as _;
 use clap::Args;
 
-use avance::frame::{DepthBias, Settings, ShadowFilter};
+use avance::frame::{Config, DepthBias, FrameParams, ShadowFilter};
 use avance::plot::{self, Axis, Panel, Series, Style};
 use avance::scene::Scene;
 use avance::sweep::{sweep_shadows, ShadowGrid, ShadowSweep};
@@ -85,11 +85,10 @@ fn grid_of(args: &SweepShadowArgs) -> anyhow::Result<ShadowGrid> {
 
 pub fn shadows(args: &SweepShadowArgs, scene: &Scene, context: &Context) -> anyhow::Result<()> {
     let grid = grid_of(args)?;
-    let settings = Settings {
+    let config = Config {
         width: args.width,
         height: args.height,
-        exposure_ev: 1.0,
-        ..Settings::default()
+        ..Config::default()
     };
     let total =
         grid.sizes.len() * grid.biases.len() * grid.normal_offsets.len() * grid.filters.len();
@@ -98,9 +97,14 @@ pub fn shadows(args: &SweepShadowArgs, scene: &Scene, context: &Context) -> anyh
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} rows, {elapsed} (eta {eta})")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    let sweep = sweep_shadows(context, scene, &settings, &grid, &mut |done, _| {
-        bar.set_position(done as u64)
-    })?;
+    let sweep = sweep_shadows(
+        context,
+        scene,
+        &config,
+        &FrameParams::default(),
+        &grid,
+        &mut |done, _| bar.set_position(done as u64),
+    )?;
     bar.finish_and_clear();
     print_table(&sweep);
     if let Some(path) = &args.json {

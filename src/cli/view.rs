@@ -18,7 +18,8 @@ use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::keyboard::{Key, NamedKey};
 use winit::window::{Window, WindowId};
 
-use avance::frame::{Renderer, Settings, Toon};
+use avance::frame::{Config, Renderer, Toon};
+use avance::passes::resolve;
 use avance::scene::Scene;
 use avance::vk::swapchain::{Acquired, PresentMode, Surface, Swapchain, SwapchainRequest};
 use avance::vk::{Context, ContextDesc};
@@ -49,6 +50,8 @@ pub struct ViewArgs {
     /// Write {present_mode_requested, present_mode, images, frames, recreations, validation}.
     #[arg(long)]
     json: Option<PathBuf>,
+    #[command(flatten)]
+    msaa: super::args::MsaaArgs,
 }
 
 impl ViewArgs {
@@ -217,6 +220,7 @@ impl App {
             present_mode: self.args.present_mode,
             tearing: self.args.pattern == "tearing",
             gpu_load_ms: None,
+            msaa: self.args.msaa.config(),
             validation: self.desc_validation,
             device: self.device.clone(),
         };
@@ -233,6 +237,7 @@ pub(super) struct WindowOptions {
     pub tearing: bool,
     /// Synthetic GPU work per frame, ms.
     pub gpu_load_ms: Option<f32>,
+    pub msaa: Option<resolve::Config>,
     pub validation: bool,
     pub device: avance::vk::DeviceSelector,
 }
@@ -283,17 +288,17 @@ impl State {
             _ => None,
         };
         let size = window.inner_size();
-        let settings = Settings {
+        let config = Config {
             width: size.width.max(1),
             height: size.height.max(1),
             frames_in_flight: options.frames_in_flight.max(1),
-            exposure_ev: 1.0,
-            tearing_pattern: options.tearing.then_some(0.0),
             gpu_load_ms: options.gpu_load_ms,
-            ..Settings::default()
+            msaa: options.msaa,
+            ..Config::default()
         };
-        let renderer = Renderer::new(&context, scene, settings)?;
-        let acquired = (0..settings.frames_in_flight)
+        let mut renderer = Renderer::new(&context, scene, config)?;
+        renderer.params.tonemap.tearing_pattern = options.tearing.then_some(0.0);
+        let acquired = (0..config.frames_in_flight)
             .map(|i| {
                 // SAFETY: valid create info on a live device.
                 let s = unsafe {
@@ -379,7 +384,7 @@ impl State {
         let device = &context.device;
         let renderer = self.renderer.as_mut().unwrap();
         let swapchain = self.swapchain.as_ref().unwrap();
-        if let Some(offset) = &mut renderer.settings.tearing_pattern {
+        if let Some(offset) = &mut renderer.params.tonemap.tearing_pattern {
             *offset = self.started.elapsed().as_secs_f32() * TEARING_PIXELS_PER_SECOND;
         }
         let (slot, stats) = renderer.begin_frame(device)?;
@@ -411,7 +416,7 @@ impl State {
             acquired: self.acquired[slot],
             rendered: swapchain.rendered[index as usize],
         };
-        renderer.submit_frame(device, slot, Some(&target))?;
+        renderer.submit_frame(context, slot, Some(&target))?;
         record.submit = now();
         if let (Some(presentation), Some(probe)) = (&mut self.presentation, probe.as_deref()) {
             presentation.request(probe.records.len());
@@ -536,7 +541,7 @@ impl ApplicationHandler for App {
                     }
                     Key::Character(c) if c == "t" => {
                         let renderer = state.renderer.as_mut().unwrap();
-                        renderer.settings.toon = if renderer.settings.toon == Toon::Off {
+                        renderer.params.toon = if renderer.params.toon == Toon::Off {
                             Toon::Course
                         } else {
                             Toon::Off

@@ -45,7 +45,7 @@ pub mod agx {
     pub const DISPLAY_GAMMA: f64 = 2.2;
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Operator {
     /// Clamp to [0, 1].

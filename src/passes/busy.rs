@@ -5,6 +5,8 @@ use ash::vk;
 use gpu_allocator::MemoryLocation;
 
 use crate::error::{Error, Result};
+use crate::graph::Use;
+use crate::passes::{Pass, Recording};
 use crate::shaders;
 use crate::vk::buffer::{as_bytes, Buffer};
 use crate::vk::commands::Commands;
@@ -84,8 +86,10 @@ impl BusyPass {
             commands.begin(device)?;
             timer.reset(device, commands.cmd);
             let scope = timer.begin(device, commands.cmd, "gpu_load");
-            self.record(device, commands.cmd);
-            timer.end(device, commands.cmd, scope);
+            self.dispatch(device, commands.cmd);
+            if let Some(scope) = scope {
+                timer.end(device, commands.cmd, scope);
+            }
             commands.submit_and_wait(device)?;
             Ok(timer
                 .results(device)?
@@ -99,7 +103,7 @@ impl BusyPass {
         result
     }
 
-    pub fn record(&self, device: &Device, cmd: vk::CommandBuffer) {
+    fn dispatch(&self, device: &Device, cmd: vk::CommandBuffer) {
         buffer_barrier(
             device,
             cmd,
@@ -116,8 +120,23 @@ impl BusyPass {
             [1, 1, 1],
         );
     }
+}
 
-    pub fn destroy(self, device: &Device) {
+impl Pass for BusyPass {
+    fn name(&self) -> &str {
+        "gpu_load"
+    }
+
+    /// No image: its only resource is its own sink buffer, guarded by its own barrier.
+    fn uses(&self) -> Vec<Use> {
+        Vec::new()
+    }
+
+    fn record(&self, r: &Recording) {
+        self.dispatch(r.device, r.cmd);
+    }
+
+    fn destroy(self: Box<Self>, device: &Device) {
         // SAFETY: the device is idle.
         unsafe { device.raw.destroy_descriptor_pool(self.pool, None) };
         self.sink.destroy(device);

@@ -141,7 +141,7 @@ impl ColorConvertPass {
             }
             let scope = timer
                 .as_mut()
-                .map(|t| t.begin(device, cmd, "color_convert"));
+                .and_then(|t| t.begin(device, cmd, "color_convert"));
             let groups = (values.len() as u32).div_ceil(WORKGROUP).max(1);
             self.kernel.dispatch(
                 device,

@@ -107,6 +107,7 @@ impl ColorizePass {
             extent,
             usage: vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
             mip_levels: 1,
+            samples: vk::SampleCountFlags::TYPE_1,
         };
         let input = uploader.image(&input_desc, &rgba, Access::ComputeSampledRead);
         uploader.finish()?;
@@ -120,6 +121,7 @@ impl ColorizePass {
                 extent,
                 usage: storage,
                 mip_levels: 1,
+                samples: vk::SampleCountFlags::TYPE_1,
             },
         )?;
         let mut luminance = Image::new(
@@ -130,6 +132,7 @@ impl ColorizePass {
                 extent,
                 usage: storage,
                 mip_levels: 1,
+                samples: vk::SampleCountFlags::TYPE_1,
             },
         )?;
         let pool = descriptor::pool(device, "colorize", 1, &bindings())?;
@@ -198,7 +201,9 @@ impl ColorizePass {
                 Contents::Discard,
                 "new image → colorize writes",
             );
-            let scope = timer.as_mut().map(|t| t.begin(device, cmd, "colorize"));
+            let scope = timer
+                .as_mut()
+                .and_then(|t| t.begin(device, cmd, "colorize"));
             let groups = [
                 extent.width.div_ceil(WORKGROUP),
                 extent.height.div_ceil(WORKGROUP),

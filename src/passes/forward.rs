@@ -1,171 +1,263 @@
 //! Forward pass (`forward.vert.glsl`, `forward.frag.glsl`): every draw of the scene into the HDR
-//! colour target (RGBA16F) with a reversed-Z D32 depth buffer.
+//! colour target (RGBA16F) with a reversed-Z D32 depth buffer, plus the outputs that later passes
+//! or the host read (view-space normals, screen-space velocity, the shadow analysis), each only
+//! when something reads it.
+//!
+//! **Pipelines hold only what they use.** The scene's lights and casters, the outputs and the
+//! debug view are specialization constants of every pipeline; each material combination of the
+//! scene (base colour texture, emissive texture, normal map, alpha mask, double-sided) is a
+//! variant; and this frame's toon mode, shadow filter and receiver-plane choice select a variant
+//! that is created on first use and kept. A material without a normal map pays nothing for
+//! tangent frames, a frame without receiver-plane bias takes no Jacobian inverse.
+//!
+//! **MSAA** (when the targets are multisampled): the draws write multisampled attachments that
+//! the rendering resolves at its end into single-sample targets: colour by average (or not at
+//! all, for a later weighted resolve pass), normals and velocity by average, depth from sample 0.
+//! Nothing after the resolve knows MSAA exists.
+
+use std::collections::HashMap;
 
 use ash::vk;
+use glam::{Mat4, Vec3};
 use gpu_allocator::MemoryLocation;
 
 use crate::error::{Result, VkResultExt};
 use crate::gpu_scene::{sampler, GpuScene};
 use crate::gpu_types::{
-    binding, DrawConstants, FrameUniforms, Vertex, DRAW_ALPHA_MASK, DRAW_DOUBLE_SIDED,
-    DRAW_NORMAL_TEXTURE, MAX_SHADOW_CASTERS,
+    binding, spec, DrawConstants, ForwardUniforms, ShadowCaster, Vertex, DEBUG_VIEW_NONE,
+    DEBUG_VIEW_SHADOW_MASK, MATERIAL_ALPHA_MASK, MATERIAL_BASE_COLOR_TEXTURE,
+    MATERIAL_DOUBLE_SIDED, MATERIAL_EMISSIVE_TEXTURE, MATERIAL_NORMAL_TEXTURE, MAX_SHADOW_CASTERS,
+    OUTPUT_ANALYSIS, OUTPUT_NORMALS, OUTPUT_VELOCITY, TOON_COURSE, TOON_OFF,
 };
-use crate::scene::{Draw, Material, SamplerDesc, Scene, Wrap};
+use crate::graph::{Graph, TargetId, Use};
+use crate::passes::{FrameInputs, Pass, Recording};
+use crate::scene::{LightKind, Material, SamplerDesc, Scene, Wrap};
 use crate::shaders;
 use crate::vk::buffer::{as_bytes, Buffer};
 use crate::vk::commands::Uploader;
 use crate::vk::descriptor::{self, Binding};
 use crate::vk::image::{Image, ImageDesc};
-use crate::vk::pipeline::{self, ClipY, GraphicsDesc, PipelineCache};
+use crate::vk::pipeline::{self, ClipY, GraphicsDesc, PipelineCache, Specialization};
 use crate::vk::shader;
 use crate::vk::sync::Access;
 use crate::vk::Device;
 
 pub const HDR_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
+pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+/// View-space normals as n · ½ + ½: 10 bits a component (≈ 0.1° steps), 4 bytes a pixel, and a
+/// linear encoding, so an MSAA average resolve gives the samples' mean normal.
+pub const NORMALS_FORMAT: vk::Format = vk::Format::A2B10G10R10_UNORM_PACK32;
+/// Velocity in pixels: half floats keep 1/1024 px near 0 and ~0.5 px at 1000 px of motion.
+pub const VELOCITY_FORMAT: vk::Format = vk::Format::R16G16_SFLOAT;
 /// Analysis outputs (world position; normal + shadow visibility): full f32 for exact positions.
 pub const ANALYSIS_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
-pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 /// Radiance where nothing is drawn: a dim blue, linear. Tests check background pixels hold it.
 pub const BACKGROUND_RADIANCE: [f32; 4] = [0.02, 0.03, 0.05, 1.0];
 /// Reversed-Z clears depth to the far plane, which is 0.
-const DEPTH_CLEAR: f32 = 0.0;
+pub const DEPTH_CLEAR: f32 = 0.0;
+/// Constant ambient radiance × base colour, so faces turned from every light are not pure black.
+pub const AMBIENT_RADIANCE: Vec3 = Vec3::new(0.03, 0.03, 0.035);
 
-/// One recorded draw: what differs between draws, prepared once at creation.
-struct DrawRecord {
-    constants: DrawConstants,
-    material_set: vk::DescriptorSet,
-    double_sided: bool,
-    first_index: u32,
-    index_count: u32,
-    vertex_offset: i32,
+/// Toon shading (`--toon`): off, the course's shader, or N equal bands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Toon {
+    Off,
+    Course,
+    Bands(u32),
 }
 
-/// 1×1 textures that stand in for absent material textures: white colour, flat normal; and a
-/// 1×1 depth image bound in the shadow-map slots no light uses (never sampled: no light's
-/// `shadow_caster` points there).
-struct Fallbacks {
-    white: Image,
-    flat_normal: Image,
-    shadow: Option<Image>,
-    sampler: vk::Sampler,
+impl std::str::FromStr for Toon {
+    type Err = String;
+    fn from_str(text: &str) -> std::result::Result<Toon, String> {
+        match text {
+            "off" | "0" => Ok(Toon::Off),
+            "course" => Ok(Toon::Course),
+            n => match n.parse::<u32>() {
+                Ok(bands) if (2..=256).contains(&bands) => Ok(Toon::Bands(bands)),
+                _ => Err(format!(
+                    "--toon takes 'off', 'course' or a band count from 2 to 256, not '{text}'"
+                )),
+            },
+        }
+    }
+}
+
+impl Toon {
+    fn gpu_code(self) -> i32 {
+        match self {
+            Toon::Off => TOON_OFF,
+            Toon::Course => TOON_COURSE,
+            Toon::Bands(n) => n as i32,
+        }
+    }
+}
+
+/// One output of the pass: the attachment the draws write and, when it is multisampled and
+/// something reads it, the single-sample target the rendering resolves it into.
+#[derive(Clone, Copy, Debug)]
+pub struct Output {
+    pub render: TargetId,
+    pub resolve: Option<TargetId>,
+}
+
+impl Output {
+    pub fn single(target: TargetId) -> Output {
+        Output {
+            render: target,
+            resolve: None,
+        }
+    }
+}
+
+/// The targets the pass writes; absent outputs are not written (their pipelines lack them).
+#[derive(Clone, Copy, Debug)]
+pub struct ForwardTargets {
+    pub hdr: Output,
+    pub depth: Output,
+    pub normals: Option<Output>,
+    pub velocity: Option<Output>,
+    /// World position, normal + visibility, key light's contribution (single-sample only).
+    pub analysis: Option<[TargetId; 3]>,
+    pub samples: vk::SampleCountFlags,
+}
+
+impl ForwardTargets {
+    /// The colour outputs in fragment output location order, packed as `forward.frag.glsl`
+    /// packs them: hdr, then whichever of normals, velocity and the analysis are present.
+    fn colour(&self) -> Vec<Output> {
+        let mut outputs = vec![self.hdr];
+        outputs.extend(self.normals);
+        outputs.extend(self.velocity);
+        outputs.extend(self.analysis.into_iter().flatten().map(Output::single));
+        outputs
+    }
+
+    fn outputs_code(&self) -> u32 {
+        let mut code = 0;
+        if self.normals.is_some() {
+            code |= OUTPUT_NORMALS;
+        }
+        if self.velocity.is_some() {
+            code |= OUTPUT_VELOCITY;
+        }
+        if self.analysis.is_some() {
+            code |= OUTPUT_ANALYSIS;
+        }
+        code
+    }
 }
 
 /// What the pass is created for.
-pub struct ForwardOptions<'a> {
+pub struct ForwardDesc<'a> {
     pub frames_in_flight: usize,
-    /// The shadow maps of the lights that cast, in caster order (at most MAX_SHADOW_CASTERS).
-    pub shadow_maps: Vec<&'a Image>,
-    /// Also write world positions and normal + visibility (`forward_analysis.frag.glsl`).
-    pub analysis: bool,
+    pub targets: ForwardTargets,
+    /// The shadow maps of the casting lights, in caster order, and which light each serves.
+    pub shadow_maps: Vec<(TargetId, usize)>,
+    /// Edge of every shadow map, texels.
+    pub shadow_size: u32,
+    /// The forward pass shows the key light's shadow mask instead of shading (`--debug
+    /// shadow-mask`).
+    pub shadow_mask: bool,
+    pub formats: &'a dyn Fn(TargetId) -> vk::Format,
 }
 
-/// The analysis outputs of `forward_analysis.frag.glsl`, each ANALYSIS_FORMAT.
-pub struct AnalysisImages {
-    /// World position, w = 1 where something is drawn (0 = background).
-    pub position: Image,
-    /// Shading normal, w = the key light's shadow-map visibility.
-    pub normal_visibility: Image,
-    /// The key light's contribution before visibility (rgb).
-    pub key_direct: Image,
+/// The settings a pipeline variant is specialized for that may change between frames.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+struct FrameVariant {
+    toon: i32,
+    filter: u32,
+    receiver_plane: bool,
 }
 
-impl AnalysisImages {
-    pub fn new(device: &Device, extent: vk::Extent2D) -> Result<AnalysisImages> {
-        let make = |name| {
-            Image::new(
-                device,
-                &ImageDesc {
-                    name,
-                    format: ANALYSIS_FORMAT,
-                    extent,
-                    usage: vk::ImageUsageFlags::COLOR_ATTACHMENT
-                        | vk::ImageUsageFlags::TRANSFER_SRC,
-                    mip_levels: 1,
-                },
-            )
-        };
-        Ok(AnalysisImages {
-            position: make("world_position")?,
-            normal_visibility: make("normal_visibility")?,
-            key_direct: make("key_direct")?,
-        })
-    }
-
-    pub fn images_mut(&mut self) -> [&mut Image; 3] {
-        [
-            &mut self.position,
-            &mut self.normal_visibility,
-            &mut self.key_direct,
-        ]
-    }
-
-    pub fn destroy(self, device: &Device) {
-        self.key_direct.destroy(device);
-        self.normal_visibility.destroy(device);
-        self.position.destroy(device);
-    }
+/// One recorded draw: what differs between draws, prepared once at creation.
+struct DrawRecord {
+    /// MATERIAL_* bits: which pipeline variant draws it.
+    material: u32,
+    constants: DrawConstants,
+    material_set: vk::DescriptorSet,
+    center: Vec3,
 }
 
-/// The images one recording draws into; `analysis` is present exactly when the pass was
-/// created with `analysis`.
-pub struct ForwardTargets<'a> {
-    pub hdr: &'a Image,
-    pub depth: &'a Image,
-    pub analysis: Option<&'a AnalysisImages>,
+/// One frame slot's buffers and set.
+struct SlotResources {
+    uniforms: Buffer,
+    /// The previous frame's transform of every draw (read only with the velocity output).
+    previous_transforms: Buffer,
+    set: vk::DescriptorSet,
+}
+
+/// 1×1 textures that stand in for absent material textures (never sampled: the variant without
+/// the texture does not read it, but every descriptor of a set must be valid), and a 1×1 depth
+/// image in the shadow-map slots no caster uses.
+struct Fallbacks {
+    white: Image,
+    flat_normal: Image,
+    shadow: Image,
+    sampler: vk::Sampler,
 }
 
 pub struct ForwardPass {
-    frame_set_layout: vk::DescriptorSetLayout,
+    targets: ForwardTargets,
+    shadow_maps: Vec<TargetId>,
+    /// 1 / shadow map edge: one texel in uv units.
+    shadow_texel: f32,
+    pass_set_layout: vk::DescriptorSetLayout,
     material_set_layout: vk::DescriptorSetLayout,
     layout: vk::PipelineLayout,
-    /// Back-face culled, for single-sided materials; `None` when no draw needs it.
-    culled: Option<vk::Pipeline>,
-    /// No culling, for double-sided materials; `None` when no draw needs it.
-    double_sided: Option<vk::Pipeline>,
+    vertex: vk::ShaderModule,
+    fragment: vk::ShaderModule,
+    /// The constants every pipeline of the pass shares (scene lights, casters, outputs, debug).
+    constants: Specialization,
+    color_formats: Vec<vk::Format>,
+    depth_format: vk::Format,
+    pipelines: HashMap<(u32, FrameVariant), vk::Pipeline>,
+    /// This frame's variant, chosen in `prepare`.
+    variant: FrameVariant,
     pool: vk::DescriptorPool,
-    /// One uniform buffer and frame set per frame in flight.
-    frame_uniforms: Vec<Buffer>,
-    frame_sets: Vec<vk::DescriptorSet>,
+    slots: Vec<SlotResources>,
     draws: Vec<DrawRecord>,
+    /// Draw order: by material variant, then front to back (early depth rejects more).
+    order: Vec<usize>,
     fallbacks: Fallbacks,
     /// Depth comparison (LESS_OR_EQUAL: lit where the receiver is not behind the occluder).
     shadow_sampler: vk::Sampler,
 }
 
-/// Descriptors per frame binding: the shadow maps are an array.
-fn frame_binding_counts() -> Vec<(Binding, u32)> {
-    frame_bindings()
-        .into_iter()
-        .map(|b| {
-            (
-                b,
-                if b.0 == binding::FORWARD_BINDING_SHADOW_MAP {
-                    MAX_SHADOW_CASTERS as u32
-                } else {
-                    1
-                },
-            )
-        })
-        .collect()
-}
-
-fn frame_bindings() -> [Binding; 3] {
+fn pass_bindings() -> [(Binding, u32); 4] {
     let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
     [
         (
-            binding::FORWARD_BINDING_FRAME_UNIFORMS,
-            vk::DescriptorType::UNIFORM_BUFFER,
-            stages,
+            (
+                binding::FORWARD_BINDING_UNIFORMS,
+                vk::DescriptorType::UNIFORM_BUFFER,
+                stages,
+            ),
+            1,
         ),
         (
-            binding::FORWARD_BINDING_LIGHTS,
-            vk::DescriptorType::STORAGE_BUFFER,
-            vk::ShaderStageFlags::FRAGMENT,
+            (
+                binding::FORWARD_BINDING_LIGHTS,
+                vk::DescriptorType::STORAGE_BUFFER,
+                vk::ShaderStageFlags::FRAGMENT,
+            ),
+            1,
         ),
         (
-            binding::FORWARD_BINDING_SHADOW_MAP,
-            vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-            vk::ShaderStageFlags::FRAGMENT,
+            (
+                binding::FORWARD_BINDING_SHADOW_MAP,
+                vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+                vk::ShaderStageFlags::FRAGMENT,
+            ),
+            MAX_SHADOW_CASTERS as u32,
+        ),
+        (
+            (
+                binding::FORWARD_BINDING_PREVIOUS_TRANSFORMS,
+                vk::DescriptorType::STORAGE_BUFFER,
+                vk::ShaderStageFlags::VERTEX,
+            ),
+            1,
         ),
     ]
 }
@@ -212,17 +304,68 @@ fn vertex_attributes() -> [vk::VertexInputAttributeDescription; 4] {
     ]
 }
 
+/// The MATERIAL_* bits of a material: the features its pipeline variant compiles in.
+fn material_code(material: &Material) -> u32 {
+    let mut code = 0;
+    if material.base_color_texture.is_some() {
+        code |= MATERIAL_BASE_COLOR_TEXTURE;
+    }
+    if material.emissive_texture.is_some() {
+        code |= MATERIAL_EMISSIVE_TEXTURE;
+    }
+    if material.normal_texture.is_some() {
+        code |= MATERIAL_NORMAL_TEXTURE;
+    }
+    if material.alpha_cutoff.is_some() {
+        code |= MATERIAL_ALPHA_MASK;
+    }
+    if material.double_sided {
+        code |= MATERIAL_DOUBLE_SIDED;
+    }
+    code
+}
+
+/// The constants every pipeline of the pass shares: what the scene's lights are, which cast
+/// (byte c of CASTER_LIGHTS: the light caster c serves; lights past 254 cannot cast), the
+/// outputs, the debug view.
+fn shared_constants(scene: &Scene, desc: &ForwardDesc) -> Specialization {
+    let local = scene
+        .lights
+        .iter()
+        .any(|l| l.kind != LightKind::Directional);
+    let spot = scene
+        .lights
+        .iter()
+        .any(|l| matches!(l.kind, LightKind::Spot { .. }));
+    let mut caster_lights = u32::MAX;
+    for (c, &(_, light)) in desc.shadow_maps.iter().enumerate() {
+        let light = light.min(0xfe) as u32;
+        caster_lights &= !(0xff << (8 * c));
+        caster_lights |= light << (8 * c);
+    }
+    let debug = match desc.shadow_mask {
+        true => DEBUG_VIEW_SHADOW_MASK,
+        false => DEBUG_VIEW_NONE,
+    };
+    Specialization::new()
+        .with(spec::FORWARD_SPEC_LIGHT_COUNT, scene.lights.len() as u32)
+        .with(spec::FORWARD_SPEC_LOCAL_LIGHTS, u32::from(local))
+        .with(spec::FORWARD_SPEC_SPOT_LIGHTS, u32::from(spot))
+        .with(spec::FORWARD_SPEC_CASTER_LIGHTS, caster_lights)
+        .with(spec::FORWARD_SPEC_DEBUG_VIEW, debug)
+        .with(spec::FORWARD_SPEC_OUTPUTS, desc.targets.outputs_code())
+}
+
 impl ForwardPass {
     pub fn new(
         device: &Device,
-        cache: &PipelineCache,
         scene: &Scene,
         gpu: &GpuScene,
-        options: &ForwardOptions,
+        frame_layout: vk::DescriptorSetLayout,
+        desc: &ForwardDesc,
     ) -> Result<ForwardPass> {
-        let frames_in_flight = options.frames_in_flight;
-        let frame_set_layout =
-            descriptor::set_layout_counted(device, "forward.frame", &frame_binding_counts())?;
+        let pass_set_layout =
+            descriptor::set_layout_counted(device, "forward.pass", &pass_bindings())?;
         let material_set_layout =
             descriptor::set_layout(device, "forward.material", &material_bindings())?;
         let push = [vk::PushConstantRange::default()
@@ -231,16 +374,17 @@ impl ForwardPass {
         let layout = pipeline::layout(
             device,
             "forward",
-            &[frame_set_layout, material_set_layout],
+            &[frame_layout, pass_set_layout, material_set_layout],
             &push,
         )?;
-        let (culled, double_sided) =
-            create_pipelines(device, cache, layout, scene, options.analysis)?;
+        let vertex = shader::module(device, &shaders::FORWARD_VERT)?;
+        let fragment = shader::module(device, &shaders::FORWARD_FRAG)?;
 
+        let frames = desc.frames_in_flight;
         let material_count = scene.materials.len() as u32;
         let mut pool_bindings: Vec<(Binding, u32)> = Vec::new();
-        for _ in 0..frames_in_flight {
-            pool_bindings.extend(frame_binding_counts());
+        for _ in 0..frames {
+            pool_bindings.extend(pass_bindings());
         }
         for _ in 0..material_count {
             pool_bindings.extend(material_bindings().map(|b| (b, 1)));
@@ -248,343 +392,428 @@ impl ForwardPass {
         let pool = descriptor::pool_counted(
             device,
             "forward",
-            material_count + frames_in_flight as u32,
+            material_count + frames as u32,
             &pool_bindings,
         )?;
-        let fallbacks = Fallbacks::new(device, options.shadow_maps.len() < MAX_SHADOW_CASTERS)?;
-        let shadow_sampler = shadow_sampler(device)?;
-        // Unused slots of the array hold the 1×1 placeholder: every descriptor must be valid.
-        let shadow_info: Vec<vk::DescriptorImageInfo> = (0..MAX_SHADOW_CASTERS)
-            .map(|i| {
-                let image = options
-                    .shadow_maps
-                    .get(i)
-                    .copied()
-                    .or(fallbacks.shadow.as_ref())
-                    .expect("a shadow map or its placeholder");
-                vk::DescriptorImageInfo {
-                    sampler: shadow_sampler,
-                    image_view: image.view,
-                    image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-                }
-            })
-            .collect();
-        let (frame_uniforms, frame_sets) = frame_resources(
-            device,
-            pool,
-            frame_set_layout,
-            gpu,
-            &shadow_info,
-            frames_in_flight,
-        )?;
+        let fallbacks = Fallbacks::new(device)?;
+        let slots = (0..frames)
+            .map(|i| slot_resources(device, pool, pass_set_layout, gpu, scene, i))
+            .collect::<Result<Vec<_>>>()?;
         let material_sets = (0..scene.materials.len())
             .map(|m| material_set(device, pool, material_set_layout, scene, gpu, &fallbacks, m))
             .collect::<Result<Vec<_>>>()?;
         let draws = scene
             .draws
             .iter()
-            .map(|draw| {
-                draw_record(
-                    draw,
-                    &scene.materials[draw.material],
-                    material_sets[draw.material],
-                )
+            .enumerate()
+            .map(|(index, draw)| {
+                let material = &scene.materials[draw.material];
+                DrawRecord {
+                    material: material_code(material),
+                    constants: draw_constants(material, index as u32),
+                    material_set: material_sets[draw.material],
+                    center: draw.bounds.center(),
+                }
             })
             .collect();
+        let format = |o: &Output| (desc.formats)(o.render);
         Ok(ForwardPass {
-            frame_set_layout,
+            targets: desc.targets,
+            shadow_maps: desc.shadow_maps.iter().map(|&(t, _)| t).collect(),
+            shadow_texel: 1.0 / desc.shadow_size.max(1) as f32,
+            pass_set_layout,
             material_set_layout,
             layout,
-            culled,
-            double_sided,
+            vertex,
+            fragment,
+            constants: shared_constants(scene, desc),
+            color_formats: desc.targets.colour().iter().map(format).collect(),
+            depth_format: (desc.formats)(desc.targets.depth.render),
+            pipelines: HashMap::new(),
+            variant: FrameVariant {
+                toon: TOON_OFF,
+                filter: 0,
+                receiver_plane: false,
+            },
             pool,
-            frame_uniforms,
-            frame_sets,
+            slots,
             draws,
+            order: Vec::new(),
             fallbacks,
-            shadow_sampler,
+            shadow_sampler: shadow_sampler(device)?,
         })
     }
 
-    /// Writes this frame's uniforms into the slot's buffer (its fence has been waited on).
-    pub fn update(&mut self, slot: usize, uniforms: &FrameUniforms) {
-        self.frame_uniforms[slot].write(0, as_bytes(std::slice::from_ref(uniforms)));
+    /// The pipeline for `material` × `variant`, created on first use.
+    fn pipeline(
+        &mut self,
+        device: &Device,
+        cache: &PipelineCache,
+        material: u32,
+        variant: FrameVariant,
+    ) -> Result<vk::Pipeline> {
+        if let Some(&pipeline) = self.pipelines.get(&(material, variant)) {
+            return Ok(pipeline);
+        }
+        let constants = self
+            .constants
+            .clone()
+            .with(spec::FORWARD_SPEC_MATERIAL, material)
+            .with(spec::FORWARD_SPEC_TOON, variant.toon as u32)
+            .with(spec::FORWARD_SPEC_SHADOW_FILTER, variant.filter)
+            .with(
+                spec::FORWARD_SPEC_RECEIVER_PLANE,
+                u32::from(variant.receiver_plane),
+            );
+        let vertex_bindings = [vk::VertexInputBindingDescription {
+            binding: 0,
+            stride: std::mem::size_of::<Vertex>() as u32,
+            input_rate: vk::VertexInputRate::VERTEX,
+        }];
+        let cull_mode = match material & MATERIAL_DOUBLE_SIDED {
+            0 => vk::CullModeFlags::BACK,
+            _ => vk::CullModeFlags::NONE,
+        };
+        let name = format!("forward[material {material:#x}, {variant:?}]");
+        let pipeline = pipeline::graphics(
+            device,
+            cache,
+            &GraphicsDesc {
+                name: &name,
+                layout: self.layout,
+                vertex: self.vertex,
+                fragment: Some(self.fragment),
+                vertex_bindings: &vertex_bindings,
+                vertex_attributes: &vertex_attributes(),
+                cull_mode,
+                color_formats: &self.color_formats,
+                depth_format: Some(self.depth_format),
+                depth_compare: pipeline::REVERSED_Z_COMPARE,
+                depth_bias: false,
+                samples: self.targets.samples,
+                specialization: Some(&constants),
+            },
+        )?;
+        self.pipelines.insert((material, variant), pipeline);
+        Ok(pipeline)
     }
 
-    /// Records the pass. Colour targets must be in ColorAttachmentWrite, `depth` in
-    /// DepthAttachmentReadWrite and the shadow map in FragmentSampledRead (the frame's barriers).
-    pub fn record(
+    /// The colour attachments of a recording, in output location order, and the depth
+    /// attachment, with their resolves.
+    fn attachments(
         &self,
-        device: &Device,
-        cmd: vk::CommandBuffer,
-        slot: usize,
-        gpu: &GpuScene,
-        targets: &ForwardTargets,
+        r: &Recording,
+    ) -> (
+        Vec<vk::RenderingAttachmentInfo<'static>>,
+        vk::RenderingAttachmentInfo<'static>,
     ) {
-        let (hdr, depth) = (targets.hdr, targets.depth);
-        let attachment = |image: &Image, clear: [f32; 4]| {
-            vk::RenderingAttachmentInfo::default()
-                .image_view(image.view)
-                .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-                .load_op(vk::AttachmentLoadOp::CLEAR)
-                .store_op(vk::AttachmentStoreOp::STORE)
-                .clear_value(vk::ClearValue {
-                    color: vk::ClearColorValue { float32: clear },
-                })
+        let resolved = |info: vk::RenderingAttachmentInfo<'static>,
+                        resolve: Option<TargetId>,
+                        mode,
+                        layout| {
+            match resolve {
+                Some(target) => info
+                    .resolve_mode(mode)
+                    .resolve_image_view(r.graph.image(target).view)
+                    .resolve_image_layout(layout),
+                None => info,
+            }
         };
-        let mut color = vec![attachment(hdr, BACKGROUND_RADIANCE)];
-        if let Some(analysis) = targets.analysis {
-            // w = 0 marks "nothing drawn".
-            for image in [
-                &analysis.position,
-                &analysis.normal_visibility,
-                &analysis.key_direct,
-            ] {
-                color.push(attachment(image, [0.0; 4]));
+        let colour = self
+            .targets
+            .colour()
+            .iter()
+            .map(|o| {
+                resolved(
+                    r.attachment(o.render),
+                    o.resolve,
+                    vk::ResolveModeFlags::AVERAGE,
+                    vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+                )
+            })
+            .collect();
+        let depth = self.targets.depth;
+        let depth = resolved(
+            r.attachment(depth.render),
+            depth.resolve,
+            vk::ResolveModeFlags::SAMPLE_ZERO,
+            vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+        );
+        (colour, depth)
+    }
+}
+
+impl Pass for ForwardPass {
+    fn name(&self) -> &str {
+        "forward"
+    }
+
+    fn uses(&self) -> Vec<Use> {
+        let mut uses: Vec<Use> = self
+            .shadow_maps
+            .iter()
+            .map(|&map| Use::read(map, Access::FragmentSampledRead))
+            .collect();
+        for output in self.targets.colour() {
+            let access = match output.resolve {
+                Some(_) => Access::MultisampleColorWrite,
+                None => Access::ColorAttachmentWrite,
+            };
+            uses.push(Use::write(output.render, access));
+            if let Some(resolve) = output.resolve {
+                uses.push(Use::write(resolve, Access::ColorAttachmentWrite));
             }
         }
-        // Nothing reads depth after this pass yet: DONT_CARE lets tilers skip the store.
-        let depth_attachment = vk::RenderingAttachmentInfo::default()
-            .image_view(depth.view)
-            .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
-            .load_op(vk::AttachmentLoadOp::CLEAR)
-            .store_op(vk::AttachmentStoreOp::DONT_CARE)
-            .clear_value(vk::ClearValue {
-                depth_stencil: vk::ClearDepthStencilValue {
-                    depth: DEPTH_CLEAR,
-                    stencil: 0,
-                },
-            });
-        let area = vk::Rect2D {
-            offset: vk::Offset2D::default(),
-            extent: hdr.extent,
+        let depth = self.targets.depth;
+        let access = match depth.resolve {
+            Some(_) => Access::MultisampleDepthReadWrite,
+            None => Access::DepthAttachmentReadWrite,
         };
+        uses.push(Use::write(depth.render, access));
+        if let Some(resolve) = depth.resolve {
+            uses.push(Use::write(resolve, Access::DepthResolveWrite));
+        }
+        uses
+    }
+
+    fn bind(&mut self, device: &Device, graph: &Graph) {
+        // Unused slots of the array hold the 1×1 placeholder: every descriptor must be valid.
+        let infos: Vec<vk::DescriptorImageInfo> = (0..MAX_SHADOW_CASTERS)
+            .map(|i| vk::DescriptorImageInfo {
+                sampler: self.shadow_sampler,
+                image_view: match self.shadow_maps.get(i) {
+                    Some(&map) => graph.image(map).view,
+                    None => self.fallbacks.shadow.view,
+                },
+                image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+            })
+            .collect();
+        for slot in &self.slots {
+            descriptor::write_images(
+                device,
+                slot.set,
+                binding::FORWARD_BINDING_SHADOW_MAP,
+                vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+                &infos,
+            );
+        }
+    }
+
+    fn prepare(
+        &mut self,
+        device: &Device,
+        cache: &PipelineCache,
+        inputs: &FrameInputs,
+    ) -> Result<()> {
+        let params = inputs.params;
+        let shadows = &params.shadows;
+        let uniforms = ForwardUniforms {
+            ambient_radiance: AMBIENT_RADIANCE.extend(0.0).to_array(),
+            shadow_texel: self.shadow_texel,
+            shadow_normal_offset: shadows.normal_offset,
+            casters: std::array::from_fn(|i| match inputs.casters.get(i) {
+                Some(c) => ShadowCaster {
+                    shadow_from_world: c.light_clip_from_world.to_cols_array_2d(),
+                    texel_scale: c.texel_scale,
+                    perspective: u32::from(c.perspective),
+                    ..ShadowCaster::default()
+                },
+                None => ShadowCaster::default(),
+            }),
+            ..ForwardUniforms::default()
+        };
+        let slot = &mut self.slots[inputs.slot];
+        slot.uniforms
+            .write(0, as_bytes(std::slice::from_ref(&uniforms)));
+        if self.targets.velocity.is_some() {
+            let previous: Vec<[[f32; 4]; 4]> = inputs
+                .previous_transforms
+                .iter()
+                .map(Mat4::to_cols_array_2d)
+                .collect();
+            slot.previous_transforms.write(0, as_bytes(&previous));
+        }
+        self.variant = FrameVariant {
+            toon: params.toon.gpu_code(),
+            filter: shadows.filter.gpu_code(),
+            receiver_plane: shadows.receiver_plane,
+        };
+        let mut materials: Vec<u32> = self.draws.iter().map(|d| d.material).collect();
+        materials.sort_unstable();
+        materials.dedup();
+        for material in materials {
+            self.pipeline(device, cache, material, self.variant)?;
+        }
+        // By variant (fewer pipeline binds), then front to back along the view direction.
+        let view = inputs.view.view_from_world;
+        let depth = |d: &DrawRecord| -view.transform_point3(d.center).z;
+        let mut order: Vec<usize> = (0..self.draws.len()).collect();
+        order.sort_by(|&a, &b| {
+            let (a, b) = (&self.draws[a], &self.draws[b]);
+            a.material
+                .cmp(&b.material)
+                .then(depth(a).total_cmp(&depth(b)))
+        });
+        self.order = order;
+        Ok(())
+    }
+
+    fn record(&self, r: &Recording) {
+        let (device, cmd) = (r.device, r.cmd);
+        let (colour, depth) = self.attachments(r);
+        let extent = r.graph.image(self.targets.hdr.render).extent;
         let rendering = vk::RenderingInfo::default()
-            .render_area(area)
+            .render_area(vk::Rect2D {
+                offset: vk::Offset2D::default(),
+                extent,
+            })
             .layer_count(1)
-            .color_attachments(&color)
-            .depth_attachment(&depth_attachment);
+            .color_attachments(&colour)
+            .depth_attachment(&depth);
         let raw = &device.raw;
-        // SAFETY (whole block): `cmd` is recording; every handle belongs to this device and stays
-        // alive until the frame's fence signals; the push-constant range matches the layout.
+        pipeline::begin_rendering(device, cmd, &rendering, extent, ClipY::Up);
+        r.scene.bind_geometry(device, cmd);
+        let sets = [r.frame_set, self.slots[r.inputs.slot].set];
+        // SAFETY: `cmd` is recording; the sets match the layout's first two set layouts.
         unsafe {
-            pipeline::begin_rendering(device, cmd, &rendering, hdr.extent, ClipY::Up);
-            gpu.bind_geometry(device, cmd);
-            for (pipeline, double_sided) in [(self.culled, false), (self.double_sided, true)] {
-                let Some(pipeline) = pipeline else { continue };
-                raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline);
+            raw.cmd_bind_descriptor_sets(
+                cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                self.layout,
+                binding::FRAME_SET,
+                &sets,
+                &[],
+            )
+        };
+        let mut bound = None;
+        for &index in &self.order {
+            let draw = &self.draws[index];
+            if bound != Some(draw.material) {
+                let pipeline = self.pipelines[&(draw.material, self.variant)];
+                // SAFETY: created in `prepare` for this frame's variant, with this layout.
+                unsafe { raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline) };
+                bound = Some(draw.material);
+            }
+            let constants = DrawConstants {
+                world_from_object: r.inputs.transforms[index].to_cols_array_2d(),
+                ..draw.constants
+            };
+            // SAFETY: the material set matches set FORWARD_SET_MATERIAL of the layout; the push
+            // range is the layout's.
+            unsafe {
                 raw.cmd_bind_descriptor_sets(
                     cmd,
                     vk::PipelineBindPoint::GRAPHICS,
                     self.layout,
-                    binding::FORWARD_SET_FRAME,
-                    &[self.frame_sets[slot]],
+                    binding::FORWARD_SET_MATERIAL,
+                    &[draw.material_set],
                     &[],
                 );
-                for draw in self.draws.iter().filter(|d| d.double_sided == double_sided) {
-                    raw.cmd_bind_descriptor_sets(
-                        cmd,
-                        vk::PipelineBindPoint::GRAPHICS,
-                        self.layout,
-                        binding::FORWARD_SET_MATERIAL,
-                        &[draw.material_set],
-                        &[],
-                    );
-                    raw.cmd_push_constants(
-                        cmd,
-                        self.layout,
-                        vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
-                        0,
-                        as_bytes(std::slice::from_ref(&draw.constants)),
-                    );
-                    raw.cmd_draw_indexed(
-                        cmd,
-                        draw.index_count,
-                        1,
-                        draw.first_index,
-                        draw.vertex_offset,
-                        0,
-                    );
-                }
+                raw.cmd_push_constants(
+                    cmd,
+                    self.layout,
+                    vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                    0,
+                    as_bytes(std::slice::from_ref(&constants)),
+                );
             }
-            raw.cmd_end_rendering(cmd);
+            r.scene.draws[index].record(device, cmd);
         }
+        // SAFETY: inside the rendering begun above.
+        unsafe { raw.cmd_end_rendering(cmd) };
     }
 
-    pub fn destroy(self, device: &Device) {
-        self.fallbacks.destroy(device);
-        // SAFETY: the device is idle.
-        unsafe { device.raw.destroy_sampler(self.shadow_sampler, None) };
-        for buffer in self.frame_uniforms {
-            buffer.destroy(device);
+    fn destroy(self: Box<Self>, device: &Device) {
+        let pass = *self;
+        pass.fallbacks.destroy(device);
+        for slot in pass.slots {
+            slot.uniforms.destroy(device);
+            slot.previous_transforms.destroy(device);
         }
         // SAFETY: the device is idle; sets are freed with their pool.
         unsafe {
-            device.raw.destroy_descriptor_pool(self.pool, None);
-            for pipeline in [self.culled, self.double_sided].into_iter().flatten() {
+            device.raw.destroy_sampler(pass.shadow_sampler, None);
+            device.raw.destroy_descriptor_pool(pass.pool, None);
+            for pipeline in pass.pipelines.into_values() {
                 device.raw.destroy_pipeline(pipeline, None);
             }
-            device.raw.destroy_pipeline_layout(self.layout, None);
+            device.raw.destroy_shader_module(pass.vertex, None);
+            device.raw.destroy_shader_module(pass.fragment, None);
+            device.raw.destroy_pipeline_layout(pass.layout, None);
             device
                 .raw
-                .destroy_descriptor_set_layout(self.material_set_layout, None);
+                .destroy_descriptor_set_layout(pass.material_set_layout, None);
             device
                 .raw
-                .destroy_descriptor_set_layout(self.frame_set_layout, None);
+                .destroy_descriptor_set_layout(pass.pass_set_layout, None);
         }
     }
 }
 
-/// The culled and double-sided pipelines, each only when some draw needs it.
-fn create_pipelines(
-    device: &Device,
-    cache: &PipelineCache,
-    layout: vk::PipelineLayout,
-    scene: &Scene,
-    analysis: bool,
-) -> Result<(Option<vk::Pipeline>, Option<vk::Pipeline>)> {
-    let uses_double_sided = scene
-        .draws
-        .iter()
-        .any(|d| scene.materials[d.material].double_sided);
-    let uses_culled = scene
-        .draws
-        .iter()
-        .any(|d| !scene.materials[d.material].double_sided);
-    let vertex = shader::module(device, &shaders::FORWARD_VERT)?;
-    let fragment_spirv = if analysis {
-        &shaders::FORWARD_ANALYSIS_FRAG
-    } else {
-        &shaders::FORWARD_FRAG
-    };
-    let fragment = shader::module(device, fragment_spirv)?;
-    let color_formats: &[vk::Format] = if analysis {
-        &[
-            HDR_FORMAT,
-            ANALYSIS_FORMAT,
-            ANALYSIS_FORMAT,
-            ANALYSIS_FORMAT,
-        ]
-    } else {
-        &[HDR_FORMAT]
-    };
-    let bindings = [vk::VertexInputBindingDescription {
-        binding: 0,
-        stride: std::mem::size_of::<Vertex>() as u32,
-        input_rate: vk::VertexInputRate::VERTEX,
-    }];
-    let attributes = vertex_attributes();
-    let make = |cull_mode, name| {
-        pipeline::graphics(
-            device,
-            cache,
-            &GraphicsDesc {
-                name,
-                layout,
-                vertex,
-                fragment: Some(fragment),
-                vertex_bindings: &bindings,
-                vertex_attributes: &attributes,
-                cull_mode,
-                color_formats,
-                depth_format: Some(DEPTH_FORMAT),
-                depth_compare: pipeline::REVERSED_Z_COMPARE,
-                depth_bias: false,
-            },
-        )
-    };
-    let culled = uses_culled
-        .then(|| make(vk::CullModeFlags::BACK, "forward.culled"))
-        .transpose();
-    let double_sided = uses_double_sided
-        .then(|| make(vk::CullModeFlags::NONE, "forward.double_sided"))
-        .transpose();
-    // SAFETY: modules are no longer needed once the pipelines exist (or failed).
-    unsafe {
-        device.raw.destroy_shader_module(vertex, None);
-        device.raw.destroy_shader_module(fragment, None);
-    }
-    Ok((culled?, double_sided?))
-}
-
-/// One host-visible uniform buffer and one frame descriptor set per frame in flight.
-fn frame_resources(
+/// One frame slot's uniform buffer, previous-transform buffer and pass set.
+fn slot_resources(
     device: &Device,
     pool: vk::DescriptorPool,
     layout: vk::DescriptorSetLayout,
     gpu: &GpuScene,
-    shadow: &[vk::DescriptorImageInfo],
-    frames_in_flight: usize,
-) -> Result<(Vec<Buffer>, Vec<vk::DescriptorSet>)> {
-    let mut buffers = Vec::new();
-    let mut sets = Vec::new();
-    for slot in 0..frames_in_flight {
-        let name = format!("frame_uniforms[{slot}]");
-        let size = std::mem::size_of::<FrameUniforms>() as u64;
-        let buffer = Buffer::new(
-            device,
-            &name,
-            size,
-            vk::BufferUsageFlags::UNIFORM_BUFFER,
-            MemoryLocation::CpuToGpu,
-        )?;
-        let set = descriptor::allocate(device, pool, layout, &name)?;
-        descriptor::write_buffer(
-            device,
-            set,
-            binding::FORWARD_BINDING_FRAME_UNIFORMS,
+    scene: &Scene,
+    slot: usize,
+) -> Result<SlotResources> {
+    let name = format!("forward[{slot}]");
+    let uniforms = Buffer::new(
+        device,
+        &format!("{name}.uniforms"),
+        std::mem::size_of::<ForwardUniforms>() as u64,
+        vk::BufferUsageFlags::UNIFORM_BUFFER,
+        MemoryLocation::CpuToGpu,
+    )?;
+    let previous_transforms = Buffer::new(
+        device,
+        &format!("{name}.previous_transforms"),
+        (scene.draws.len() * std::mem::size_of::<[[f32; 4]; 4]>()) as u64,
+        vk::BufferUsageFlags::STORAGE_BUFFER,
+        MemoryLocation::CpuToGpu,
+    )?;
+    let set = descriptor::allocate(device, pool, layout, &name)?;
+    let buffers = [
+        (
+            binding::FORWARD_BINDING_UNIFORMS,
             vk::DescriptorType::UNIFORM_BUFFER,
-            buffer.raw,
-        );
-        descriptor::write_buffer(
-            device,
-            set,
+            uniforms.raw,
+        ),
+        (
             binding::FORWARD_BINDING_LIGHTS,
             vk::DescriptorType::STORAGE_BUFFER,
             gpu.light_buffer.raw,
-        );
-        descriptor::write_images(
-            device,
-            set,
-            binding::FORWARD_BINDING_SHADOW_MAP,
-            vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-            shadow,
-        );
-        buffers.push(buffer);
-        sets.push(set);
+        ),
+        (
+            binding::FORWARD_BINDING_PREVIOUS_TRANSFORMS,
+            vk::DescriptorType::STORAGE_BUFFER,
+            previous_transforms.raw,
+        ),
+    ];
+    for (binding, kind, buffer) in buffers {
+        descriptor::write_buffer(device, set, binding, kind, buffer);
     }
-    Ok((buffers, sets))
+    Ok(SlotResources {
+        uniforms,
+        previous_transforms,
+        set,
+    })
 }
 
-fn draw_record(draw: &Draw, material: &Material, material_set: vk::DescriptorSet) -> DrawRecord {
-    let mut flags = 0;
-    if material.normal_texture.is_some() {
-        flags |= DRAW_NORMAL_TEXTURE;
-    }
-    if material.alpha_cutoff.is_some() {
-        flags |= DRAW_ALPHA_MASK;
-    }
-    if material.double_sided {
-        flags |= DRAW_DOUBLE_SIDED;
-    }
-    DrawRecord {
-        constants: DrawConstants {
-            world_from_object: draw.world_from_object.to_cols_array_2d(),
-            base_color_factor: material.base_color_factor.to_array(),
-            emissive: material
-                .emissive
-                .extend(material.alpha_cutoff.unwrap_or(0.0))
-                .to_array(),
-            metallic: material.metallic,
-            roughness: material.roughness,
-            normal_scale: material.normal_scale,
-            flags,
-        },
-        material_set,
-        double_sided: material.double_sided,
-        first_index: draw.first_index,
-        index_count: draw.index_count,
-        vertex_offset: draw.vertex_offset,
+fn draw_constants(material: &Material, draw_index: u32) -> DrawConstants {
+    DrawConstants {
+        world_from_object: Mat4::IDENTITY.to_cols_array_2d(),
+        base_color_factor: material.base_color_factor.to_array(),
+        emissive: material
+            .emissive
+            .extend(material.alpha_cutoff.unwrap_or(0.0))
+            .to_array(),
+        metallic: material.metallic,
+        roughness: material.roughness,
+        normal_scale: material.normal_scale,
+        draw_index,
     }
 }
 
@@ -611,28 +840,29 @@ fn material_set(
             image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
         },
     };
-    let kind = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
-    descriptor::write_image(
-        device,
-        set,
-        binding::FORWARD_BINDING_BASE_COLOR,
-        kind,
-        info(material.base_color_texture, &fallbacks.white),
-    );
-    descriptor::write_image(
-        device,
-        set,
-        binding::FORWARD_BINDING_EMISSIVE,
-        kind,
-        info(material.emissive_texture, &fallbacks.white),
-    );
-    descriptor::write_image(
-        device,
-        set,
-        binding::FORWARD_BINDING_NORMAL,
-        kind,
-        info(material.normal_texture, &fallbacks.flat_normal),
-    );
+    let textures = [
+        (
+            binding::FORWARD_BINDING_BASE_COLOR,
+            info(material.base_color_texture, &fallbacks.white),
+        ),
+        (
+            binding::FORWARD_BINDING_EMISSIVE,
+            info(material.emissive_texture, &fallbacks.white),
+        ),
+        (
+            binding::FORWARD_BINDING_NORMAL,
+            info(material.normal_texture, &fallbacks.flat_normal),
+        ),
+    ];
+    for (binding, info) in textures {
+        descriptor::write_image(
+            device,
+            set,
+            binding,
+            vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+            info,
+        );
+    }
     Ok(set)
 }
 
@@ -655,50 +885,38 @@ fn shadow_sampler(device: &Device) -> Result<vk::Sampler> {
 }
 
 impl Fallbacks {
-    fn new(device: &Device, shadow: bool) -> Result<Fallbacks> {
+    fn new(device: &Device) -> Result<Fallbacks> {
         let mut uploader = Uploader::new(device)?;
         let one = vk::Extent2D {
             width: 1,
             height: 1,
         };
         let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
+        let desc = |name, format| ImageDesc {
+            name,
+            format,
+            extent: one,
+            usage,
+            mip_levels: 1,
+            samples: vk::SampleCountFlags::TYPE_1,
+        };
+        let sampled = Access::FragmentSampledRead;
         let white = uploader.image(
-            &ImageDesc {
-                name: "fallback_white",
-                format: vk::Format::R8G8B8A8_SRGB,
-                extent: one,
-                usage,
-                mip_levels: 1,
-            },
+            &desc("fallback_white", vk::Format::R8G8B8A8_SRGB),
             &[255; 4],
-            Access::FragmentSampledRead,
+            sampled,
         )?;
         // (0.5, 0.5, 1) in [0, 1] encodes the tangent-space normal (0, 0, 1).
         let flat_normal = uploader.image(
-            &ImageDesc {
-                name: "fallback_flat_normal",
-                format: vk::Format::R8G8B8A8_UNORM,
-                extent: one,
-                usage,
-                mip_levels: 1,
-            },
+            &desc("fallback_flat_normal", vk::Format::R8G8B8A8_UNORM),
             &[128, 128, 255, 255],
-            Access::FragmentSampledRead,
+            sampled,
         )?;
-        let shadow = match shadow {
-            true => Some(uploader.image(
-                &ImageDesc {
-                    name: "fallback_shadow_map",
-                    format: vk::Format::D32_SFLOAT,
-                    extent: one,
-                    usage,
-                    mip_levels: 1,
-                },
-                &1.0f32.to_le_bytes(),
-                Access::FragmentSampledRead,
-            )?),
-            false => None,
-        };
+        let shadow = uploader.image(
+            &desc("fallback_shadow_map", vk::Format::D32_SFLOAT),
+            &1.0f32.to_le_bytes(),
+            sampled,
+        )?;
         uploader.finish()?;
         let sampler = sampler(
             device,
@@ -723,8 +941,6 @@ impl Fallbacks {
         unsafe { device.raw.destroy_sampler(self.sampler, None) };
         self.white.destroy(device);
         self.flat_normal.destroy(device);
-        if let Some(shadow) = self.shadow {
-            shadow.destroy(device);
-        }
+        self.shadow.destroy(device);
     }
 }

@@ -1,10 +1,95 @@
-//! One pass per file, named like its shaders. A pass owns its pipeline, layout and descriptors,
-//! records into a command buffer it is given, and states the access it needs of its inputs and
-//! outputs; the frame ([`crate::frame`]) places the barriers between passes.
+//! One pass per file, named like its shaders. A pass owns its pipelines, layouts and descriptors,
+//! declares what it reads and writes ([`Pass::uses`]), and records into a command buffer it is
+//! given; the frame graph ([`crate::graph`]) allocates the targets and places the barriers, and
+//! [`crate::frame`] lists the passes in GPU order.
+//!
+//! Each effect keeps its creation-time configuration in its own file (`Option<Config>` in the
+//! frame's [`crate::frame::Config`]: present means on) and its per-frame parameters in a separate
+//! struct of [`crate::frame::FrameParams`], read at each frame's recording.
 
 pub mod busy;
 pub mod color_convert;
 pub mod colorize;
+pub mod copy;
 pub mod forward;
+pub mod resolve;
 pub mod shadow;
 pub mod tonemap;
+
+use ash::vk;
+use glam::Mat4;
+
+use crate::error::Result;
+use crate::frame::FrameParams;
+use crate::gpu_scene::GpuScene;
+use crate::graph::{Graph, Use};
+use crate::scene::camera::View;
+use crate::scene::shadow::ShadowFrustum;
+use crate::vk::pipeline::PipelineCache;
+use crate::vk::Device;
+
+/// What the CPU knows of the frame being recorded; every pass sees the same.
+pub struct FrameInputs<'a> {
+    pub view: &'a View,
+    pub params: &'a FrameParams,
+    /// The fitted frusta of the shadow casters, in caster order.
+    pub casters: &'a [ShadowFrustum],
+    /// Each draw's world transform this frame and in the previous frame (object motion).
+    pub transforms: &'a [Mat4],
+    pub previous_transforms: &'a [Mat4],
+    /// The frame slot being recorded (which per-slot buffers are free to write).
+    pub slot: usize,
+}
+
+/// Everything a pass records with.
+pub struct Recording<'a> {
+    pub device: &'a Device,
+    pub cmd: vk::CommandBuffer,
+    pub graph: &'a Graph,
+    /// This pass's index in the graph (for its attachments' planned load/store ops).
+    pub pass: usize,
+    /// The slot's shared frame set (`FRAME_SET`: view, projection, their inverses, the previous
+    /// frame's `clip_from_world`, jitter, time).
+    pub frame_set: vk::DescriptorSet,
+    pub scene: &'a GpuScene,
+    pub inputs: &'a FrameInputs<'a>,
+}
+
+impl Recording<'_> {
+    /// The rendering attachment of `target` in this pass (view, layout, planned load/store ops).
+    pub fn attachment(
+        &self,
+        target: crate::graph::TargetId,
+    ) -> vk::RenderingAttachmentInfo<'static> {
+        self.graph.attachment(self.pass, target)
+    }
+}
+
+/// A pass of the frame.
+pub trait Pass {
+    /// The name of the pass everywhere: timing label, debug label, JSON key.
+    fn name(&self) -> &str;
+
+    /// What the pass reads and writes, in GPU order within the pass.
+    fn uses(&self) -> Vec<Use>;
+
+    /// Points the pass's descriptors at the graph's images: after the graph allocates them and
+    /// after each resize (the device is idle then).
+    fn bind(&mut self, _device: &Device, _graph: &Graph) {}
+
+    /// CPU work before recording: per-slot uniforms, the pipeline variant this frame's parameters
+    /// ask for (created on first use and kept).
+    fn prepare(
+        &mut self,
+        _device: &Device,
+        _cache: &PipelineCache,
+        _inputs: &FrameInputs,
+    ) -> Result<()> {
+        Ok(())
+    }
+
+    /// Records the pass; the graph has recorded its barriers.
+    fn record(&self, recording: &Recording);
+
+    fn destroy(self: Box<Self>, device: &Device);
+}

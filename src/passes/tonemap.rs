@@ -1,39 +1,51 @@
-//! Tonemap pass: exposure, tone curve and display encoding, HDR → display image.
+//! Tonemap pass (`fullscreen.vert.glsl` + `tonemap.frag.glsl`): exposure, tone curve and display
+//! encoding, HDR → display image.
 //!
-//! Two forms, because the difference is a lesson:
-//! - [`DisplayEncoding::Shader`] (`tonemap.comp.glsl`): a compute shader applies the exact sRGB
-//!   curve itself and stores into a UNORM storage image (storage images cannot be `_SRGB`).
-//! - [`DisplayEncoding::Hardware`] (`fullscreen.vert.glsl` + `tonemap.frag.glsl`): a fragment
-//!   shader writes display-linear values to an `_SRGB` colour attachment and the hardware encodes.
+//! Where the sRGB encoding happens is a lesson, so both forms exist:
+//! - [`DisplayEncoding::Shader`]: the shader applies the exact sRGB curve and writes a UNORM
+//!   target;
+//! - [`DisplayEncoding::Hardware`]: the shader writes display-linear values to an `_SRGB` target
+//!   and the hardware encodes them when it stores.
 //!
-//! Only the form in use is created.
+//! A fragment pass rather than a compute shader: on lavapipe a colour-attachment store measured
+//! faster than a storage-image store (README, "Speed"). The operator, the encoding and the
+//! tearing pattern are specialization constants; each combination a frame asks for is created on
+//! first use and kept.
+
+use std::collections::HashMap;
 
 use ash::vk;
 
-use crate::color::tonemap::Operator;
+use crate::color::tonemap::{Operator, DEFAULT_REINHARD_WHITE};
 use crate::error::Result;
 use crate::gpu_scene::sampler;
-use crate::gpu_types::{binding, TonemapConstants, ENCODE_LINEAR, ENCODE_SRGB};
+use crate::gpu_types::{binding, spec, TonemapConstants, ENCODE_LINEAR, ENCODE_SRGB};
+use crate::graph::{TargetId, Use};
+use crate::passes::{Pass, Recording};
 use crate::scene::{SamplerDesc, Wrap};
 use crate::shaders;
 use crate::vk::buffer::as_bytes;
 use crate::vk::descriptor::{self, Binding};
 use crate::vk::image::Image;
-use crate::vk::pipeline::{self, ClipY, GraphicsDesc, PipelineCache};
+use crate::vk::pipeline::{self, ClipY, PipelineCache, Specialization};
 use crate::vk::shader;
 use crate::vk::sync::Access;
-use crate::vk::Device;
+use crate::vk::{Context, Device};
+
+/// Exposure in stops when none is given: +1 EV, Uncharted 2's exposure bias of 2, which puts
+/// HDR 1.0 at 0.67 display-linear on Hable's curve (0.46 at 0 EV). The one default, used by the
+/// library, the CLI and the viewer.
+pub const DEFAULT_EXPOSURE_EV: f32 = 1.0;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum DisplayEncoding {
-    /// The compute shader applies IEC 61966-2-1 and writes R8G8B8A8_UNORM (or any storage
-    /// format it is given, for analysis).
+    /// The shader applies IEC 61966-2-1 and writes R8G8B8A8_UNORM.
     Shader,
-    /// The fragment shader writes linear values; an R8G8B8A8_SRGB attachment encodes them.
+    /// The shader writes linear values; an R8G8B8A8_SRGB attachment encodes them.
     Hardware,
-    /// The compute shader writes display-linear values, no encoding (analysis, `avance tonemap`).
-    /// Not a display target: not offered on the command line.
+    /// Display-linear values, no encoding, in RGBA32F (analysis). Not a display target: not
+    /// offered on the command line.
     #[value(skip)]
     Linear,
 }
@@ -47,250 +59,189 @@ impl DisplayEncoding {
         }
     }
 
-    pub fn display_usage(self) -> vk::ImageUsageFlags {
-        match self {
-            DisplayEncoding::Shader | DisplayEncoding::Linear => vk::ImageUsageFlags::STORAGE,
-            DisplayEncoding::Hardware => vk::ImageUsageFlags::COLOR_ATTACHMENT,
-        }
+    fn encodes_in_shader(self) -> bool {
+        self == DisplayEncoding::Shader
     }
 }
 
-/// What one frame asks of the pass.
-#[derive(Clone, Copy, Debug)]
-pub struct TonemapSettings {
+/// What may change from one frame to the next.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Params {
     pub operator: Operator,
     /// Exposure in stops: the HDR value is multiplied by 2^EV.
     pub exposure_ev: f32,
     /// White point of extended Reinhard (linear, after exposure).
     pub white: f32,
     /// Draw the tearing test pattern, its bars moved by this many pixels, instead of the image.
+    #[serde(skip)]
     pub tearing_pattern: Option<f32>,
 }
 
-pub struct TonemapPass {
-    pub encoding: DisplayEncoding,
+impl Default for Params {
+    fn default() -> Params {
+        Params {
+            operator: Operator::Hable,
+            exposure_ev: DEFAULT_EXPOSURE_EV,
+            white: DEFAULT_REINHARD_WHITE as f32,
+            tearing_pattern: None,
+        }
+    }
+}
+
+impl Params {
+    fn constants(&self) -> TonemapConstants {
+        TonemapConstants {
+            exposure_scale: f64::from(self.exposure_ev).exp2() as f32,
+            white: self.white,
+            pattern_offset: self.tearing_pattern.unwrap_or(0.0),
+            pad0: 0.0,
+        }
+    }
+}
+
+fn bindings() -> [Binding; 1] {
+    [(
+        binding::TONEMAP_BINDING_HDR,
+        vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+        vk::ShaderStageFlags::FRAGMENT,
+    )]
+}
+
+/// The pipelines, layout and set of the tonemap shader, usable on any pair of images (the frame's
+/// pass, and `avance tonemap --gpu`).
+pub struct TonemapKernel {
+    encode_srgb: bool,
+    format: vk::Format,
     set_layout: vk::DescriptorSetLayout,
     layout: vk::PipelineLayout,
-    pipeline: vk::Pipeline,
+    vertex: vk::ShaderModule,
+    fragment: vk::ShaderModule,
+    pipelines: HashMap<(Operator, bool), vk::Pipeline>,
     pool: vk::DescriptorPool,
     set: vk::DescriptorSet,
-    /// Nearest, clamped: the shaders read texels with texelFetch, never filter.
+    /// Nearest, clamped: the shader reads texels with texelFetch, never filters.
     sampler: vk::Sampler,
 }
 
-fn bindings(encoding: DisplayEncoding) -> Vec<Binding> {
-    match encoding {
-        DisplayEncoding::Shader | DisplayEncoding::Linear => vec![
-            (
-                binding::TONEMAP_BINDING_HDR,
-                vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-                vk::ShaderStageFlags::COMPUTE,
-            ),
-            (
-                binding::TONEMAP_BINDING_DISPLAY,
-                vk::DescriptorType::STORAGE_IMAGE,
-                vk::ShaderStageFlags::COMPUTE,
-            ),
-        ],
-        DisplayEncoding::Hardware => vec![(
-            binding::TONEMAP_BINDING_HDR,
-            vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-            vk::ShaderStageFlags::FRAGMENT,
-        )],
-    }
-}
-
-/// Workgroup edge of `tonemap.comp.glsl` (local_size_x = local_size_y = 8).
-const WORKGROUP: u32 = 8;
-
-impl TonemapPass {
+impl TonemapKernel {
+    /// Writes `format` targets, encoding sRGB in the shader when `encode_srgb`.
     pub fn new(
         device: &Device,
-        cache: &PipelineCache,
-        encoding: DisplayEncoding,
-    ) -> Result<TonemapPass> {
-        let bindings = bindings(encoding);
-        let set_layout = descriptor::set_layout(device, "tonemap", &bindings)?;
-        let stage = match encoding {
-            DisplayEncoding::Shader | DisplayEncoding::Linear => vk::ShaderStageFlags::COMPUTE,
-            DisplayEncoding::Hardware => vk::ShaderStageFlags::FRAGMENT,
-        };
+        frame_layout: vk::DescriptorSetLayout,
+        encode_srgb: bool,
+        format: vk::Format,
+    ) -> Result<TonemapKernel> {
+        let set_layout = descriptor::set_layout(device, "tonemap", &bindings())?;
         let push = [vk::PushConstantRange::default()
-            .stage_flags(stage)
+            .stage_flags(vk::ShaderStageFlags::FRAGMENT)
             .size(std::mem::size_of::<TonemapConstants>() as u32)];
-        let layout = pipeline::layout(device, "tonemap", &[set_layout], &push)?;
-        let pipeline = match encoding {
-            DisplayEncoding::Shader | DisplayEncoding::Linear => {
-                let module = shader::module(device, &shaders::TONEMAP_COMP)?;
-                let pipeline = pipeline::compute(device, cache, "tonemap", layout, module);
-                // SAFETY: the module is not needed once the pipeline exists (or failed).
-                unsafe { device.raw.destroy_shader_module(module, None) };
-                pipeline?
-            }
-            DisplayEncoding::Hardware => {
-                let vertex = shader::module(device, &shaders::FULLSCREEN_VERT)?;
-                let fragment = shader::module(device, &shaders::TONEMAP_FRAG)?;
-                let pipeline = pipeline::graphics(
-                    device,
-                    cache,
-                    &GraphicsDesc {
-                        name: "tonemap",
-                        layout,
-                        vertex,
-                        fragment: Some(fragment),
-                        vertex_bindings: &[],
-                        vertex_attributes: &[],
-                        cull_mode: vk::CullModeFlags::NONE,
-                        color_formats: &[encoding.display_format()],
-                        depth_format: None,
-                        depth_compare: vk::CompareOp::ALWAYS,
-                        depth_bias: false,
-                    },
-                );
-                // SAFETY: as above.
-                unsafe {
-                    device.raw.destroy_shader_module(vertex, None);
-                    device.raw.destroy_shader_module(fragment, None);
-                }
-                pipeline?
-            }
-        };
-        let pool = descriptor::pool(device, "tonemap", 1, &bindings)?;
+        let layout = pipeline::layout(device, "tonemap", &[frame_layout, set_layout], &push)?;
+        let pool = descriptor::pool(device, "tonemap", 1, &bindings())?;
         let set = descriptor::allocate(device, pool, set_layout, "tonemap")?;
-        let sampler = sampler(
-            device,
-            &SamplerDesc {
-                mag_linear: false,
-                min_linear: false,
-                mipmap_linear: None,
-                wrap_u: Wrap::ClampToEdge,
-                wrap_v: Wrap::ClampToEdge,
-            },
-        )?;
-        Ok(TonemapPass {
-            encoding,
+        Ok(TonemapKernel {
+            encode_srgb,
+            format,
             set_layout,
             layout,
-            pipeline,
+            vertex: shader::module(device, &shaders::FULLSCREEN_VERT)?,
+            fragment: shader::module(device, &shaders::TONEMAP_FRAG)?,
+            pipelines: HashMap::new(),
             pool,
             set,
-            sampler,
+            sampler: sampler(
+                device,
+                &SamplerDesc {
+                    mag_linear: false,
+                    min_linear: false,
+                    mipmap_linear: None,
+                    wrap_u: Wrap::ClampToEdge,
+                    wrap_v: Wrap::ClampToEdge,
+                },
+            )?,
         })
     }
 
-    /// Points the pass at its input and output. The set must not be in use (call before the first
-    /// frame, or after the device is idle when targets are recreated).
-    pub fn bind(&self, device: &Device, hdr: &Image, display: &Image) {
-        let hdr_info = vk::DescriptorImageInfo {
-            sampler: self.sampler,
-            image_view: hdr.view,
-            image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-        };
+    /// Points the kernel at its input. The set must not be in use (before the first frame, or
+    /// with the device idle).
+    pub fn bind(&self, device: &Device, hdr: &Image) {
         descriptor::write_image(
             device,
             self.set,
             binding::TONEMAP_BINDING_HDR,
             vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-            hdr_info,
+            vk::DescriptorImageInfo {
+                sampler: self.sampler,
+                image_view: hdr.view,
+                image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+            },
         );
-        if self.encoding != DisplayEncoding::Hardware {
-            let display_info = vk::DescriptorImageInfo {
-                sampler: vk::Sampler::null(),
-                image_view: display.view,
-                image_layout: vk::ImageLayout::GENERAL,
-            };
-            descriptor::write_image(
-                device,
-                self.set,
-                binding::TONEMAP_BINDING_DISPLAY,
-                vk::DescriptorType::STORAGE_IMAGE,
-                display_info,
-            );
-        }
     }
 
-    /// The input (as bound) must be in ComputeSampledRead / FragmentSampledRead and `display` in
-    /// ComputeStorageWrite / ColorAttachmentWrite, per [`TonemapPass::input_access`] and
-    /// [`TonemapPass::output_access`].
+    /// The pipeline of `operator` (or of the tearing pattern), created on first use.
+    pub fn prepare(
+        &mut self,
+        device: &Device,
+        cache: &PipelineCache,
+        params: &Params,
+    ) -> Result<()> {
+        let key = (params.operator, params.tearing_pattern.is_some());
+        if self.pipelines.contains_key(&key) {
+            return Ok(());
+        }
+        let encode = match self.encode_srgb {
+            true => ENCODE_SRGB,
+            false => ENCODE_LINEAR,
+        };
+        let constants = Specialization::new()
+            .with(spec::TONEMAP_SPEC_OPERATOR, params.operator.gpu_code())
+            .with(spec::TONEMAP_SPEC_ENCODE, encode)
+            .with(spec::TONEMAP_SPEC_PATTERN, u32::from(key.1));
+        let name = format!(
+            "tonemap[{:?}{}]",
+            key.0,
+            if key.1 { ", pattern" } else { "" }
+        );
+        let pipeline = pipeline::fullscreen(
+            device,
+            cache,
+            &name,
+            self.layout,
+            self.vertex,
+            self.fragment,
+            self.format,
+            &constants,
+        )?;
+        self.pipelines.insert(key, pipeline);
+        Ok(())
+    }
+
+    /// Draws into `display` (an attachment whose view covers `extent`) with the pipeline
+    /// [`TonemapKernel::prepare`] made for `params`.
     pub fn record(
         &self,
         device: &Device,
         cmd: vk::CommandBuffer,
-        display: &Image,
-        settings: &TonemapSettings,
+        display: vk::RenderingAttachmentInfo,
+        extent: vk::Extent2D,
+        params: &Params,
     ) {
-        let constants = TonemapConstants {
-            exposure_scale: (f64::from(settings.exposure_ev)).exp2() as f32,
-            op: settings.operator.gpu_code(),
-            encode: match self.encoding {
-                DisplayEncoding::Shader => ENCODE_SRGB,
-                DisplayEncoding::Hardware | DisplayEncoding::Linear => ENCODE_LINEAR,
-            },
-            white: settings.white,
-            pattern: u32::from(settings.tearing_pattern.is_some()),
-            pattern_offset: settings.tearing_pattern.unwrap_or(0.0),
-            pad0: 0,
-            pad1: 0,
-        };
-        let bytes = as_bytes(std::slice::from_ref(&constants));
-        let raw = &device.raw;
-        match self.encoding {
-            DisplayEncoding::Shader | DisplayEncoding::Linear => {
-                let groups_x = display.extent.width.div_ceil(WORKGROUP);
-                let groups_y = display.extent.height.div_ceil(WORKGROUP);
-                // SAFETY: `cmd` is recording; the set is bound to live images in the layouts
-                // named above; the push range matches the layout.
-                unsafe {
-                    raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline);
-                    raw.cmd_bind_descriptor_sets(
-                        cmd,
-                        vk::PipelineBindPoint::COMPUTE,
-                        self.layout,
-                        binding::TONEMAP_SET,
-                        &[self.set],
-                        &[],
-                    );
-                    raw.cmd_push_constants(
-                        cmd,
-                        self.layout,
-                        vk::ShaderStageFlags::COMPUTE,
-                        0,
-                        bytes,
-                    );
-                    raw.cmd_dispatch(cmd, groups_x, groups_y, 1);
-                }
-            }
-            DisplayEncoding::Hardware => self.record_fragment(device, cmd, display, bytes),
-        }
-    }
-
-    fn record_fragment(
-        &self,
-        device: &Device,
-        cmd: vk::CommandBuffer,
-        display: &Image,
-        constants: &[u8],
-    ) {
-        // Every pixel is written by the fullscreen triangle: nothing to load or clear.
-        let color = [vk::RenderingAttachmentInfo::default()
-            .image_view(display.view)
-            .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-            .load_op(vk::AttachmentLoadOp::DONT_CARE)
-            .store_op(vk::AttachmentStoreOp::STORE)];
-        let area = vk::Rect2D {
-            offset: vk::Offset2D::default(),
-            extent: display.extent,
-        };
+        let color = [display];
         let rendering = vk::RenderingInfo::default()
-            .render_area(area)
+            .render_area(vk::Rect2D {
+                offset: vk::Offset2D::default(),
+                extent,
+            })
             .layer_count(1)
             .color_attachments(&color);
+        let pipeline = self.pipelines[&(params.operator, params.tearing_pattern.is_some())];
+        let constants = params.constants();
         let raw = &device.raw;
-        // SAFETY: as in `record`.
+        // y down: gl_FragCoord then addresses the HDR image's texels row by row.
+        pipeline::begin_rendering(device, cmd, &rendering, extent, ClipY::Down);
+        // SAFETY: `cmd` is recording inside the rendering; the set and push range match the
+        // layout; the pipeline was made for the attachment's format.
         unsafe {
-            // y down: gl_FragCoord then addresses the HDR image's texels row by row.
-            pipeline::begin_rendering(device, cmd, &rendering, display.extent, ClipY::Down);
-            raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline);
+            raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline);
             raw.cmd_bind_descriptor_sets(
                 cmd,
                 vk::PipelineBindPoint::GRAPHICS,
@@ -304,24 +255,10 @@ impl TonemapPass {
                 self.layout,
                 vk::ShaderStageFlags::FRAGMENT,
                 0,
-                constants,
+                as_bytes(std::slice::from_ref(&constants)),
             );
             raw.cmd_draw(cmd, 3, 1, 0, 0);
             raw.cmd_end_rendering(cmd);
-        }
-    }
-
-    pub fn input_access(&self) -> Access {
-        match self.encoding {
-            DisplayEncoding::Shader | DisplayEncoding::Linear => Access::ComputeSampledRead,
-            DisplayEncoding::Hardware => Access::FragmentSampledRead,
-        }
-    }
-
-    pub fn output_access(&self) -> Access {
-        match self.encoding {
-            DisplayEncoding::Shader | DisplayEncoding::Linear => Access::ComputeStorageWrite,
-            DisplayEncoding::Hardware => Access::ColorAttachmentWrite,
         }
     }
 
@@ -330,7 +267,11 @@ impl TonemapPass {
         unsafe {
             device.raw.destroy_sampler(self.sampler, None);
             device.raw.destroy_descriptor_pool(self.pool, None);
-            device.raw.destroy_pipeline(self.pipeline, None);
+            for pipeline in self.pipelines.into_values() {
+                device.raw.destroy_pipeline(pipeline, None);
+            }
+            device.raw.destroy_shader_module(self.vertex, None);
+            device.raw.destroy_shader_module(self.fragment, None);
             device.raw.destroy_pipeline_layout(self.layout, None);
             device
                 .raw
@@ -339,76 +280,205 @@ impl TonemapPass {
     }
 }
 
-/// Runs the compute form of the pass once over `values` and reads the results back: display-
-/// linear, or sRGB-encoded with `encode_srgb`. For `avance tonemap --gpu` and the colour report.
-pub fn tonemap_values(
-    context: &crate::vk::Context,
-    settings: &TonemapSettings,
+/// The frame's tonemap pass: `hdr` → `display`.
+pub struct TonemapPass {
+    kernel: TonemapKernel,
+    hdr: TargetId,
+    display: TargetId,
+}
+
+impl TonemapPass {
+    pub fn new(
+        device: &Device,
+        frame_layout: vk::DescriptorSetLayout,
+        encoding: DisplayEncoding,
+        hdr: TargetId,
+        display: TargetId,
+    ) -> Result<TonemapPass> {
+        Ok(TonemapPass {
+            kernel: TonemapKernel::new(
+                device,
+                frame_layout,
+                encoding.encodes_in_shader(),
+                encoding.display_format(),
+            )?,
+            hdr,
+            display,
+        })
+    }
+}
+
+impl Pass for TonemapPass {
+    fn name(&self) -> &str {
+        "tonemap"
+    }
+
+    fn uses(&self) -> Vec<Use> {
+        vec![
+            Use::read(self.hdr, Access::FragmentSampledRead),
+            // Every pixel is written by the fullscreen triangle: nothing to load or clear.
+            Use::write(self.display, Access::ColorAttachmentWrite),
+        ]
+    }
+
+    fn bind(&mut self, device: &Device, graph: &crate::graph::Graph) {
+        self.kernel.bind(device, graph.image(self.hdr));
+    }
+
+    fn prepare(
+        &mut self,
+        device: &Device,
+        cache: &PipelineCache,
+        inputs: &crate::passes::FrameInputs,
+    ) -> Result<()> {
+        self.kernel.prepare(device, cache, &inputs.params.tonemap)
+    }
+
+    fn record(&self, r: &Recording) {
+        let extent = r.graph.image(self.display).extent;
+        self.kernel.record(
+            r.device,
+            r.cmd,
+            r.attachment(self.display),
+            extent,
+            &r.inputs.params.tonemap,
+        );
+    }
+
+    fn destroy(self: Box<Self>, device: &Device) {
+        self.kernel.destroy(device);
+    }
+}
+
+/// Rows of a value grid: the values are folded into an image this wide.
+const VALUE_GRID_WIDTH: u32 = 256;
+
+/// Runs the tonemap shader once over `values` (one texel each, alpha 1) into a `format` image
+/// and returns its bytes, row by row (the grid is [`VALUE_GRID_WIDTH`] wide). For `avance
+/// tonemap --gpu`, the colour report and the tests.
+pub fn tonemap_texels(
+    context: &Context,
+    params: &Params,
     encode_srgb: bool,
+    format: vk::Format,
     values: &[[f32; 3]],
-) -> Result<Vec<[f32; 3]>> {
+) -> Result<Vec<u8>> {
+    let device = &context.device;
+    // The kernel's layout starts with the frame set; nothing here reads it, so it is empty.
+    let frame_layout = descriptor::set_layout(device, "tonemap_values.frame", &[])?;
+    let result = match TonemapKernel::new(device, frame_layout, encode_srgb, format) {
+        Ok(mut kernel) => {
+            let result = run_once(context, &mut kernel, params, format, values);
+            kernel.destroy(device);
+            result
+        }
+        Err(e) => Err(e),
+    };
+    // SAFETY: the kernel (and its pipeline layout) is gone and the device idle.
+    unsafe { device.raw.destroy_descriptor_set_layout(frame_layout, None) };
+    result
+}
+
+fn run_once(
+    context: &Context,
+    kernel: &mut TonemapKernel,
+    params: &Params,
+    format: vk::Format,
+    values: &[[f32; 3]],
+) -> Result<Vec<u8>> {
     use crate::vk::commands::{Commands, Uploader};
     use crate::vk::image::ImageDesc;
     use crate::vk::sync::{image_barrier, Contents};
-    /// Rows of the value grid: values.len() is folded into a WIDTH-wide image.
-    const WIDTH: u32 = 256;
     let device = &context.device;
-    let height = (values.len() as u32).div_ceil(WIDTH).max(1);
-    let mut texels = vec![[0f32; 4]; (WIDTH * height) as usize];
+    let height = (values.len() as u32).div_ceil(VALUE_GRID_WIDTH).max(1);
+    let mut texels = vec![[0f32; 4]; (VALUE_GRID_WIDTH * height) as usize];
     for (texel, v) in texels.iter_mut().zip(values) {
         *texel = [v[0], v[1], v[2], 1.0];
     }
     let extent = vk::Extent2D {
-        width: WIDTH,
+        width: VALUE_GRID_WIDTH,
         height,
     };
-    let format = vk::Format::R32G32B32A32_SFLOAT;
-    let mut uploader = Uploader::new(device)?;
-    let input_desc = ImageDesc {
-        name: "tonemap_values.input",
+    let desc = |name, format, usage| ImageDesc {
+        name,
         format,
         extent,
-        usage: vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
+        usage,
         mip_levels: 1,
+        samples: vk::SampleCountFlags::TYPE_1,
     };
-    let input = uploader.image(&input_desc, as_bytes(&texels), Access::ComputeSampledRead);
+    let mut uploader = Uploader::new(device)?;
+    let input = uploader.image(
+        &desc(
+            "tonemap_values.input",
+            vk::Format::R32G32B32A32_SFLOAT,
+            vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
+        ),
+        as_bytes(&texels),
+        Access::FragmentSampledRead,
+    );
     uploader.finish()?;
     let input = input?;
-    let output_desc = ImageDesc {
-        name: "tonemap_values.output",
-        format,
-        extent,
-        usage: vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::TRANSFER_SRC,
-        mip_levels: 1,
+    let output = Image::new(
+        device,
+        &desc(
+            "tonemap_values.output",
+            format,
+            vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+        ),
+    );
+    let mut output = match output {
+        Ok(output) => output,
+        Err(e) => {
+            input.destroy(device);
+            return Err(e);
+        }
     };
-    let mut output = Image::new(device, &output_desc)?;
-    let encoding = if encode_srgb {
-        DisplayEncoding::Shader
-    } else {
-        DisplayEncoding::Linear
-    };
-    let pass = TonemapPass::new(device, &context.pipeline_cache, encoding)?;
-    pass.bind(device, &input, &output);
-    let commands = Commands::new(device, "tonemap_values")?;
-    let result = (|| {
-        commands.begin(device)?;
-        image_barrier(
-            device,
-            commands.cmd,
-            &mut output,
-            Access::ComputeStorageWrite,
-            Contents::Discard,
-            "new image → tonemap writes",
-        );
-        pass.record(device, commands.cmd, &output, settings);
-        commands.submit_and_wait(device)?;
-        crate::vk::readback::read_image(device, &mut output)
-    })();
-    commands.destroy(device);
-    pass.destroy(device);
+    let commands = Commands::new(device, "tonemap_values");
+    let result = commands.and_then(|commands| {
+        let result = (|| {
+            kernel.bind(device, &input);
+            kernel.prepare(device, &context.pipeline_cache, params)?;
+            commands.begin(device)?;
+            image_barrier(
+                device,
+                commands.cmd,
+                &mut output,
+                Access::ColorAttachmentWrite,
+                Contents::Discard,
+                "new image → tonemap writes",
+            );
+            let attachment = vk::RenderingAttachmentInfo::default()
+                .image_view(output.view)
+                .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                .load_op(vk::AttachmentLoadOp::DONT_CARE)
+                .store_op(vk::AttachmentStoreOp::STORE);
+            kernel.record(device, commands.cmd, attachment, extent, params);
+            commands.submit_and_wait(device)?;
+            crate::vk::readback::read_image(device, &mut output)
+        })();
+        commands.destroy(device);
+        result
+    });
     output.destroy(device);
     input.destroy(device);
-    let bytes = result?;
+    result
+}
+
+/// [`tonemap_texels`] into RGBA32F: display-linear values, or sRGB-encoded with `encode_srgb`.
+pub fn tonemap_values(
+    context: &Context,
+    params: &Params,
+    encode_srgb: bool,
+    values: &[[f32; 3]],
+) -> Result<Vec<[f32; 3]>> {
+    let bytes = tonemap_texels(
+        context,
+        params,
+        encode_srgb,
+        vk::Format::R32G32B32A32_SFLOAT,
+        values,
+    )?;
     Ok(bytes
         .chunks_exact(16)
         .take(values.len())

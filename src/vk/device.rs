@@ -394,6 +394,28 @@ impl Device {
         let _ = unsafe { debug_utils.set_debug_utils_object_name(&info) };
     }
 
+    /// Opens a debug-utils label region in `cmd` (a pass, as RenderDoc and validation messages
+    /// show it). A no-op without the extension.
+    pub fn begin_label(&self, cmd: vk::CommandBuffer, name: &str) {
+        let Some(debug_utils) = &self.debug_utils else {
+            return;
+        };
+        let Ok(name) = std::ffi::CString::new(name) else {
+            return;
+        };
+        let label = vk::DebugUtilsLabelEXT::default().label_name(&name);
+        // SAFETY: `cmd` is recording.
+        unsafe { debug_utils.cmd_begin_debug_utils_label(cmd, &label) };
+    }
+
+    /// Closes the region [`Device::begin_label`] opened.
+    pub fn end_label(&self, cmd: vk::CommandBuffer) {
+        if let Some(debug_utils) = &self.debug_utils {
+            // SAFETY: `cmd` is recording, inside a label region.
+            unsafe { debug_utils.cmd_end_debug_utils_label(cmd) };
+        }
+    }
+
     pub fn wait_idle(&self) -> Result<()> {
         // SAFETY: no other thread records or submits on this device.
         unsafe { self.raw.device_wait_idle() }.call("vkDeviceWaitIdle")

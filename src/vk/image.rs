@@ -1,4 +1,6 @@
-//! 2D images with one view, their memory, debug name and current [`Access`] (for barriers).
+//! 2D images with a view of the whole mip chain (and one per level when there are several), their
+//! memory, debug name and current [`Access`] (for the barriers of images outside the frame graph:
+//! uploads, one-shot tools; the graph tracks its targets' states per mip level itself).
 
 use ash::vk;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
@@ -14,14 +16,23 @@ pub struct ImageDesc<'a> {
     pub extent: vk::Extent2D,
     pub usage: vk::ImageUsageFlags,
     pub mip_levels: u32,
+    /// Samples per pixel (`TYPE_1` except multisampled render targets).
+    pub samples: vk::SampleCountFlags,
 }
 
 pub struct Image {
     pub raw: vk::Image,
+    /// All mip levels (null for an image with transfer usage only).
     pub view: vk::ImageView,
+    /// One view per mip level when there are several (a pass writes one level and reads
+    /// another); empty for single-level images, whose `view` is that level.
+    pub level_views: Vec<vk::ImageView>,
     pub format: vk::Format,
     pub extent: vk::Extent2D,
     pub mip_levels: u32,
+    pub samples: vk::SampleCountFlags,
+    /// Bytes of device memory the image occupies (its memory requirements' size).
+    pub bytes: u64,
     pub aspect: vk::ImageAspectFlags,
     pub name: String,
     /// The last access recorded on this image: the source of its next barrier.
@@ -51,7 +62,7 @@ impl Image {
             })
             .mip_levels(desc.mip_levels)
             .array_layers(1)
-            .samples(vk::SampleCountFlags::TYPE_1)
+            .samples(desc.samples)
             .tiling(vk::ImageTiling::OPTIMAL)
             .usage(desc.usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE)
@@ -93,27 +104,68 @@ impl Image {
             .aspect_mask(aspect)
             .level_count(desc.mip_levels)
             .layer_count(1);
-        let view_info = vk::ImageViewCreateInfo::default()
-            .image(raw)
-            .view_type(vk::ImageViewType::TYPE_2D)
-            .format(desc.format)
-            .subresource_range(range);
-        // SAFETY: the image is bound to memory; the view's range lies inside it.
-        let view =
-            unsafe { device.raw.create_image_view(&view_info, None) }.call("vkCreateImageView")?;
+        let make_view = |range: vk::ImageSubresourceRange, name: &str| {
+            let view_info = vk::ImageViewCreateInfo::default()
+                .image(raw)
+                .view_type(vk::ImageViewType::TYPE_2D)
+                .format(desc.format)
+                .subresource_range(range);
+            // SAFETY: the image is bound to memory; the view's range lies inside it.
+            let view = unsafe { device.raw.create_image_view(&view_info, None) }
+                .call("vkCreateImageView")?;
+            device.set_name(view, name);
+            Ok::<_, Error>(view)
+        };
+        // An image only copied to and from (transfer usage alone) can have no view.
+        let viewable = desc.usage.intersects(
+            vk::ImageUsageFlags::SAMPLED
+                | vk::ImageUsageFlags::STORAGE
+                | vk::ImageUsageFlags::COLOR_ATTACHMENT
+                | vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+        );
+        let view = match viewable {
+            true => make_view(range, desc.name)?,
+            false => vk::ImageView::null(),
+        };
+        let mut level_views = Vec::new();
+        if viewable && desc.mip_levels > 1 {
+            for level in 0..desc.mip_levels {
+                let range = range.base_mip_level(level).level_count(1);
+                level_views.push(make_view(range, &format!("{}[mip {level}]", desc.name))?);
+            }
+        }
         device.set_name(raw, desc.name);
-        device.set_name(view, desc.name);
         Ok(Image {
             raw,
             view,
+            level_views,
             format: desc.format,
             extent: desc.extent,
             mip_levels: desc.mip_levels,
+            samples: desc.samples,
+            bytes: requirements.size,
             aspect,
             name: desc.name.to_string(),
             access: Access::Nothing,
             allocation,
         })
+    }
+
+    /// The view of mip `level` alone.
+    pub fn level_view(&self, level: u32) -> vk::ImageView {
+        if self.level_views.is_empty() {
+            self.view
+        } else {
+            self.level_views[level as usize]
+        }
+    }
+
+    /// The extent of mip `level` (each level halves, rounding down, to at least 1).
+    pub fn level_extent(&self, level: u32) -> vk::Extent2D {
+        vk::Extent2D {
+            width: (self.extent.width >> level).max(1),
+            height: (self.extent.height >> level).max(1),
+        }
     }
 
     pub fn full_range(&self) -> vk::ImageSubresourceRange {
@@ -141,7 +193,12 @@ impl Image {
     pub fn destroy(self, device: &Device) {
         // SAFETY: the caller guarantees the GPU no longer uses the image or its view.
         unsafe {
-            device.raw.destroy_image_view(self.view, None);
+            for view in self.level_views {
+                device.raw.destroy_image_view(view, None);
+            }
+            if self.view != vk::ImageView::null() {
+                device.raw.destroy_image_view(self.view, None);
+            }
             device.raw.destroy_image(self.raw, None);
         }
         if let Err(e) = device.allocator().free(self.allocation) {

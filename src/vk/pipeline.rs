@@ -26,6 +26,50 @@ pub struct GraphicsDesc<'a> {
     pub depth_compare: vk::CompareOp,
     /// Depth bias enabled, its values set per frame with `vkCmdSetDepthBias`.
     pub depth_bias: bool,
+    /// Rasterization samples (`TYPE_1` unless the pass renders to multisampled targets).
+    pub samples: vk::SampleCountFlags,
+    /// Constants both stages are specialized with (settings fixed for the pipeline's life).
+    pub specialization: Option<&'a Specialization>,
+}
+
+/// Specialization constants, all 32-bit (`uint`, `int`, `bool` as VkBool32): settings that are
+/// fixed for a pipeline become constants the driver folds, so code behind a disabled feature is
+/// compiled out instead of branched over at run time.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Specialization {
+    entries: Vec<(u32, u32)>,
+}
+
+impl Specialization {
+    pub fn new() -> Specialization {
+        Specialization::default()
+    }
+
+    /// `layout(constant_id = id)` gets `value` (a bool is 0 or 1, an int its two's complement).
+    pub fn with(mut self, id: u32, value: u32) -> Specialization {
+        self.entries.retain(|&(existing, _)| existing != id);
+        self.entries.push((id, value));
+        self
+    }
+
+    fn map(&self) -> (Vec<vk::SpecializationMapEntry>, Vec<u8>) {
+        let entries = self
+            .entries
+            .iter()
+            .enumerate()
+            .map(|(i, &(id, _))| vk::SpecializationMapEntry {
+                constant_id: id,
+                offset: (i * 4) as u32,
+                size: 4,
+            })
+            .collect();
+        let data = self
+            .entries
+            .iter()
+            .flat_map(|&(_, value)| value.to_le_bytes())
+            .collect();
+        (entries, data)
+    }
 }
 
 /// Reversed-Z: near maps to depth 1, far to 0, so nearer fragments have *greater* depth.
@@ -38,17 +82,23 @@ pub fn graphics(
     cache: &PipelineCache,
     desc: &GraphicsDesc,
 ) -> Result<vk::Pipeline> {
-    let mut stages = vec![vk::PipelineShaderStageCreateInfo::default()
-        .stage(vk::ShaderStageFlags::VERTEX)
-        .module(desc.vertex)
-        .name(c"main")];
+    let (map, data) = desc
+        .specialization
+        .map(Specialization::map)
+        .unwrap_or_default();
+    let specialization = vk::SpecializationInfo::default()
+        .map_entries(&map)
+        .data(&data);
+    let stage = |stage, module| {
+        vk::PipelineShaderStageCreateInfo::default()
+            .stage(stage)
+            .module(module)
+            .name(c"main")
+            .specialization_info(&specialization)
+    };
+    let mut stages = vec![stage(vk::ShaderStageFlags::VERTEX, desc.vertex)];
     if let Some(fragment) = desc.fragment {
-        stages.push(
-            vk::PipelineShaderStageCreateInfo::default()
-                .stage(vk::ShaderStageFlags::FRAGMENT)
-                .module(fragment)
-                .name(c"main"),
-        );
+        stages.push(stage(vk::ShaderStageFlags::FRAGMENT, fragment));
     }
     let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
         .vertex_binding_descriptions(desc.vertex_bindings)
@@ -65,8 +115,8 @@ pub fn graphics(
         .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
         .depth_bias_enable(desc.depth_bias)
         .line_width(1.0);
-    let multisample = vk::PipelineMultisampleStateCreateInfo::default()
-        .rasterization_samples(vk::SampleCountFlags::TYPE_1);
+    let multisample =
+        vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(desc.samples);
     let depth = vk::PipelineDepthStencilStateCreateInfo::default()
         .depth_test_enable(desc.depth_format.is_some())
         .depth_write_enable(desc.depth_format.is_some())
@@ -109,6 +159,40 @@ pub fn graphics(
     Ok(pipelines[0])
 }
 
+/// A fullscreen pass's pipeline: one triangle (`fullscreen.vert.glsl`, no vertex buffer) and a
+/// fragment shader writing one `format` attachment, no depth, no blending.
+#[allow(clippy::too_many_arguments)]
+pub fn fullscreen(
+    device: &Device,
+    cache: &PipelineCache,
+    name: &str,
+    layout: vk::PipelineLayout,
+    vertex: vk::ShaderModule,
+    fragment: vk::ShaderModule,
+    format: vk::Format,
+    specialization: &Specialization,
+) -> Result<vk::Pipeline> {
+    graphics(
+        device,
+        cache,
+        &GraphicsDesc {
+            name,
+            layout,
+            vertex,
+            fragment: Some(fragment),
+            vertex_bindings: &[],
+            vertex_attributes: &[],
+            cull_mode: vk::CullModeFlags::NONE,
+            color_formats: &[format],
+            depth_format: None,
+            depth_compare: vk::CompareOp::ALWAYS,
+            depth_bias: false,
+            samples: vk::SampleCountFlags::TYPE_1,
+            specialization: Some(specialization),
+        },
+    )
+}
+
 pub fn compute(
     device: &Device,
     cache: &PipelineCache,
@@ -116,10 +200,26 @@ pub fn compute(
     layout: vk::PipelineLayout,
     module: vk::ShaderModule,
 ) -> Result<vk::Pipeline> {
+    compute_specialized(device, cache, name, layout, module, &Specialization::new())
+}
+
+pub fn compute_specialized(
+    device: &Device,
+    cache: &PipelineCache,
+    name: &str,
+    layout: vk::PipelineLayout,
+    module: vk::ShaderModule,
+    specialization: &Specialization,
+) -> Result<vk::Pipeline> {
+    let (map, data) = specialization.map();
+    let specialization = vk::SpecializationInfo::default()
+        .map_entries(&map)
+        .data(&data);
     let stage = vk::PipelineShaderStageCreateInfo::default()
         .stage(vk::ShaderStageFlags::COMPUTE)
         .module(module)
-        .name(c"main");
+        .name(c"main")
+        .specialization_info(&specialization);
     let info = [vk::ComputePipelineCreateInfo::default()
         .stage(stage)
         .layout(layout)];

@@ -9,7 +9,7 @@ use crate::vk::buffer::Buffer;
 use crate::vk::commands::Commands;
 use crate::vk::device::Device;
 use crate::vk::image::Image;
-use crate::vk::sync::{buffer_barrier, image_barrier, Access, Contents};
+use crate::vk::sync::{buffer_barrier, image_barrier_from, Access};
 
 /// Bytes per texel of the colour formats avance reads back.
 pub fn texel_bytes(format: vk::Format) -> Option<u64> {
@@ -21,12 +21,34 @@ pub fn texel_bytes(format: vk::Format) -> Option<u64> {
         vk::Format::R16G16B16A16_SFLOAT => Some(8),
         vk::Format::R32G32B32A32_SFLOAT => Some(16),
         vk::Format::D32_SFLOAT | vk::Format::R32_SFLOAT => Some(4),
+        vk::Format::A2B10G10R10_UNORM_PACK32 | vk::Format::R16G16_SFLOAT => Some(4),
         _ => None,
     }
 }
 
 /// Mip level 0 of `image`, tightly packed, row by row from the top.
 pub fn read_image(device: &Device, image: &mut Image) -> Result<Vec<u8>> {
+    let from = std::mem::replace(&mut image.access, Access::TransferRead);
+    let image = &*image;
+    read_level0_with(device, image, |cmd| {
+        image_barrier_from(
+            device,
+            cmd,
+            image,
+            from,
+            Access::TransferRead,
+            "last writer → readback copy (RAW)",
+        )
+    })
+}
+
+/// Mip level 0 of `image`, after `to_transfer_read` has recorded the barrier that puts it in
+/// TransferRead (the frame graph records its own, from the state it tracks).
+pub fn read_level0_with(
+    device: &Device,
+    image: &Image,
+    to_transfer_read: impl FnOnce(vk::CommandBuffer),
+) -> Result<Vec<u8>> {
     let texel = texel_bytes(image.format).expect("read_image: format without a known texel size");
     let size = u64::from(image.extent.width) * u64::from(image.extent.height) * texel;
     let staging = Buffer::new(
@@ -40,14 +62,7 @@ pub fn read_image(device: &Device, image: &mut Image) -> Result<Vec<u8>> {
     let result = (|| {
         commands.begin(device)?;
         let cmd = commands.cmd;
-        image_barrier(
-            device,
-            cmd,
-            image,
-            Access::TransferRead,
-            Contents::Keep,
-            "last writer → readback copy (RAW)",
-        );
+        to_transfer_read(cmd);
         let region = [image.level0_copy()];
         // SAFETY: the buffer holds the whole level; the image is in TRANSFER_SRC_OPTIMAL.
         unsafe {

@@ -34,6 +34,8 @@ pub struct Reflection {
     member_offsets: HashMap<(u32, u32), u32>,
     sets: HashMap<u32, u32>,
     bindings: HashMap<u32, u32>,
+    /// specialization constant id → its `constant_id`
+    spec_ids: HashMap<u32, u32>,
     /// pointer type id → pointee type id
     pointees: HashMap<u32, u32>,
     /// variable id → pointer type id
@@ -47,6 +49,7 @@ const OP_TYPE_POINTER: u32 = 32;
 const OP_VARIABLE: u32 = 59;
 const OP_DECORATE: u32 = 71;
 const OP_MEMBER_DECORATE: u32 = 72;
+const DECORATION_SPEC_ID: u32 = 1;
 const DECORATION_BINDING: u32 = 33;
 const DECORATION_DESCRIPTOR_SET: u32 = 34;
 const DECORATION_OFFSET: u32 = 35;
@@ -84,6 +87,9 @@ pub fn reflect(words: &[u32]) -> Reflection {
             }
             (OP_VARIABLE, [pointer, id, ..]) => {
                 r.variables.insert(*id, *pointer);
+            }
+            (OP_DECORATE, [id, DECORATION_SPEC_ID, value]) => {
+                r.spec_ids.insert(*id, *value);
             }
             (OP_DECORATE, [id, DECORATION_BINDING, value]) => {
                 r.bindings.insert(*id, *value);
@@ -125,6 +131,14 @@ impl Reflection {
             }
         }
         None
+    }
+
+    /// The `constant_id` of the specialization constant named `name`.
+    pub fn spec_id(&self, name: &str) -> Option<u32> {
+        self.spec_ids
+            .iter()
+            .find(|(id, _)| self.names.get(id).is_some_and(|n| n == name))
+            .map(|(_, &constant_id)| constant_id)
     }
 
     /// `(set, binding)` of the resource whose variable, or whose block type, is named `name`.

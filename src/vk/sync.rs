@@ -15,9 +15,22 @@ pub enum Access {
     Nothing,
     TransferWrite,
     TransferRead,
+    /// Colour attachment writes, and the writes of a colour resolve into its resolve target
+    /// (resolves run in the colour-attachment-output stage).
     ColorAttachmentWrite,
+    /// A multisampled colour attachment that the rendering also resolves: written by the draws,
+    /// then read by the resolve at the end of the rendering.
+    MultisampleColorWrite,
     /// Depth test and write (reads and writes during the fragment tests).
     DepthAttachmentReadWrite,
+    /// A multisampled depth attachment that the rendering resolves: tested and written by the
+    /// draws, then read by the depth resolve, which runs in the colour-attachment-output stage
+    /// with colour-attachment accesses (the spec's render pass chapter, "multisample resolve
+    /// operations"; synchronization validation models it the same way).
+    MultisampleDepthReadWrite,
+    /// The single-sample target of a depth resolve. Conservative: both the colour-output stage
+    /// where resolves run and the late fragment tests.
+    DepthResolveWrite,
     FragmentSampledRead,
     ComputeSampledRead,
     ComputeStorageWrite,
@@ -41,8 +54,9 @@ pub(crate) fn state(
     use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
     match access {
         Access::Nothing => (S::NONE, A::NONE, L::UNDEFINED),
+        // Copies, blits and clears (vkCmdClearColorImage runs in the CLEAR stage).
         Access::TransferWrite => (
-            S::COPY | S::BLIT,
+            S::COPY | S::BLIT | S::CLEAR,
             A::TRANSFER_WRITE,
             L::TRANSFER_DST_OPTIMAL,
         ),
@@ -52,9 +66,26 @@ pub(crate) fn state(
             A::COLOR_ATTACHMENT_WRITE,
             L::COLOR_ATTACHMENT_OPTIMAL,
         ),
+        Access::MultisampleColorWrite => (
+            S::COLOR_ATTACHMENT_OUTPUT,
+            A::COLOR_ATTACHMENT_READ | A::COLOR_ATTACHMENT_WRITE,
+            L::COLOR_ATTACHMENT_OPTIMAL,
+        ),
         Access::DepthAttachmentReadWrite => (
             S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS,
             A::DEPTH_STENCIL_ATTACHMENT_READ | A::DEPTH_STENCIL_ATTACHMENT_WRITE,
+            L::DEPTH_ATTACHMENT_OPTIMAL,
+        ),
+        Access::MultisampleDepthReadWrite => (
+            S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS | S::COLOR_ATTACHMENT_OUTPUT,
+            A::DEPTH_STENCIL_ATTACHMENT_READ
+                | A::DEPTH_STENCIL_ATTACHMENT_WRITE
+                | A::COLOR_ATTACHMENT_READ,
+            L::DEPTH_ATTACHMENT_OPTIMAL,
+        ),
+        Access::DepthResolveWrite => (
+            S::COLOR_ATTACHMENT_OUTPUT | S::LATE_FRAGMENT_TESTS,
+            A::COLOR_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_WRITE,
             L::DEPTH_ATTACHMENT_OPTIMAL,
         ),
         Access::FragmentSampledRead => (
@@ -81,6 +112,50 @@ pub(crate) fn state(
             A::UNIFORM_READ | A::SHADER_STORAGE_READ,
             L::UNDEFINED,
         ),
+    }
+}
+
+impl Access {
+    /// Whether the access writes (a barrier after it guards against RAW and WAW hazards).
+    pub fn writes(self) -> bool {
+        matches!(
+            self,
+            Access::TransferWrite
+                | Access::ColorAttachmentWrite
+                | Access::MultisampleColorWrite
+                | Access::DepthAttachmentReadWrite
+                | Access::MultisampleDepthReadWrite
+                | Access::DepthResolveWrite
+                | Access::ComputeStorageWrite
+        )
+    }
+
+    /// Whether the access is an attachment of a rendering (it has load and store operations).
+    pub fn is_attachment(self) -> bool {
+        matches!(
+            self,
+            Access::ColorAttachmentWrite
+                | Access::MultisampleColorWrite
+                | Access::DepthAttachmentReadWrite
+                | Access::MultisampleDepthReadWrite
+                | Access::DepthResolveWrite
+        )
+    }
+
+    /// The image usage the access needs.
+    pub fn image_usage(self) -> vk::ImageUsageFlags {
+        use vk::ImageUsageFlags as U;
+        match self {
+            Access::TransferWrite => U::TRANSFER_DST,
+            Access::TransferRead => U::TRANSFER_SRC,
+            Access::ColorAttachmentWrite | Access::MultisampleColorWrite => U::COLOR_ATTACHMENT,
+            Access::DepthAttachmentReadWrite
+            | Access::MultisampleDepthReadWrite
+            | Access::DepthResolveWrite => U::DEPTH_STENCIL_ATTACHMENT,
+            Access::FragmentSampledRead | Access::ComputeSampledRead => U::SAMPLED,
+            Access::ComputeStorageWrite => U::STORAGE,
+            _ => U::empty(),
+        }
     }
 }
 
@@ -113,6 +188,28 @@ pub fn image_barrier(
         contents,
     );
     image.access = to;
+}
+
+/// Moves the whole of `image` from `from` to `to`, keeping its contents, when the caller tracks
+/// its state (a readback of an image whose `access` was already updated).
+pub fn image_barrier_from(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    image: &Image,
+    from: Access,
+    to: Access,
+    why: &str,
+) {
+    log::trace!("barrier {}: {from:?} → {to:?}: {why}", image.name);
+    record_image_barrier(
+        device,
+        cmd,
+        image,
+        image.full_range(),
+        from,
+        to,
+        Contents::Keep,
+    );
 }
 
 /// A buffer barrier from one access to another (buffers have no layout).
@@ -195,19 +292,49 @@ fn record_raw_barrier(
     } else {
         old_layout
     };
-    let barrier = [vk::ImageMemoryBarrier2::default()
-        .src_stage_mask(src_stage)
-        .src_access_mask(src_access)
-        .dst_stage_mask(dst_stage)
-        .dst_access_mask(dst_access)
-        .old_layout(old_layout)
-        .new_layout(new_layout)
+    let barrier = [raw_image_barrier(
+        image,
+        range,
+        (src_stage, src_access),
+        (dst_stage, dst_access),
+        (old_layout, new_layout),
+    )];
+    record_barriers(device, cmd, &barrier);
+}
+
+/// One image barrier from (stage, access, layout) to (stage, access, layout), for the frame graph,
+/// which derives both sides itself and records a pass's barriers in one batch.
+pub fn raw_image_barrier(
+    image: vk::Image,
+    range: vk::ImageSubresourceRange,
+    src: (vk::PipelineStageFlags2, vk::AccessFlags2),
+    dst: (vk::PipelineStageFlags2, vk::AccessFlags2),
+    layouts: (vk::ImageLayout, vk::ImageLayout),
+) -> vk::ImageMemoryBarrier2<'static> {
+    vk::ImageMemoryBarrier2::default()
+        .src_stage_mask(src.0)
+        .src_access_mask(src.1)
+        .dst_stage_mask(dst.0)
+        .dst_access_mask(dst.1)
+        .old_layout(layouts.0)
+        .new_layout(layouts.1)
         .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
         .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
         .image(image)
-        .subresource_range(range)];
-    let dependency = vk::DependencyInfo::default().image_memory_barriers(&barrier);
-    // SAFETY: `cmd` is recording; the image belongs to this device.
+        .subresource_range(range)
+}
+
+/// Records `barriers` as one `vkCmdPipelineBarrier2` (nothing when empty).
+pub fn record_barriers(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    barriers: &[vk::ImageMemoryBarrier2],
+) {
+    if barriers.is_empty() {
+        return;
+    }
+    let dependency = vk::DependencyInfo::default().image_memory_barriers(barriers);
+    // SAFETY: `cmd` is recording; every image belongs to this device.
     unsafe { device.raw.cmd_pipeline_barrier2(cmd, &dependency) };
 }
 

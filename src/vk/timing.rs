@@ -16,7 +16,7 @@ pub struct PassTime {
 pub struct GpuTimer {
     pool: vk::QueryPool,
     capacity: u32,
-    labels: Vec<&'static str>,
+    labels: Vec<String>,
     nanoseconds_per_tick: f64,
     valid_mask: u64,
 }
@@ -26,12 +26,12 @@ pub struct GpuTimer {
 pub struct Scope(u32);
 
 impl GpuTimer {
-    /// `max_passes`: how many passes one frame can time.
+    /// `max_passes`: how many passes one frame can time (the frame's pass count).
     pub fn new(device: &Device, name: &str, max_passes: u32) -> Result<Option<GpuTimer>> {
         if !device.features.timestamps {
             return Ok(None);
         }
-        let capacity = max_passes * 2;
+        let capacity = max_passes.max(1) * 2;
         let info = vk::QueryPoolCreateInfo::default()
             .query_type(vk::QueryType::TIMESTAMP)
             .query_count(capacity);
@@ -66,13 +66,15 @@ impl GpuTimer {
 
     // Both timestamps wait for ALL_COMMANDS: the pass's time then starts when everything before it
     // has finished and ends when it has, so pass times add up to the frame and do not overlap.
-    pub fn begin(&mut self, device: &Device, cmd: vk::CommandBuffer, label: &'static str) -> Scope {
+    // A scope beyond the capacity is not timed (None) rather than a panic: the capacity is the
+    // frame's pass count, so this only happens if a caller times more than it said it would.
+    pub fn begin(&mut self, device: &Device, cmd: vk::CommandBuffer, label: &str) -> Option<Scope> {
         let index = self.labels.len() as u32 * 2;
-        assert!(
-            index + 1 < self.capacity,
-            "GpuTimer: more passes than max_passes"
-        );
-        self.labels.push(label);
+        if index + 1 >= self.capacity {
+            log::warn!("GpuTimer: no query left for {label}; it is not timed");
+            return None;
+        }
+        self.labels.push(label.to_string());
         // SAFETY: the query was reset in `reset`.
         unsafe {
             device.raw.cmd_write_timestamp2(
@@ -82,7 +84,7 @@ impl GpuTimer {
                 index,
             )
         };
-        Scope(index)
+        Some(Scope(index))
     }
 
     pub fn end(&self, device: &Device, cmd: vk::CommandBuffer, scope: Scope) {

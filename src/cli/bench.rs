@@ -1,0 +1,100 @@
+//! `avance bench`: N frames with two in flight, per-pass GPU ms (median, p95) and CPU
+//! record+submit µs per frame. A benchmark, never a test.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use avance::frame::{Baseline, Config, FrameStats, Renderer};
+use avance::report::{self, BenchReport, DeviceReport, SettingsReport};
+use avance::vk::Context;
+
+use super::args::FrameArgs;
+use super::{load_scene, write_json};
+
+#[derive(Args)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    pub frame: FrameArgs,
+    #[arg(long, default_value_t = 100)]
+    pub frames: usize,
+    /// Also time a pass that measures the device: `copy` copies the HDR target into a same-size
+    /// image (the `copy` pass), the yardstick bandwidth-bound passes are stated against.
+    #[arg(long, value_enum)]
+    pub baseline: Option<Baseline>,
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+/// Frames rendered and discarded before a benchmark measures.
+const WARMUP_FRAMES: usize = 5;
+
+pub fn bench(context: &Context, args: &BenchArgs) -> anyhow::Result<()> {
+    anyhow::ensure!(args.frames > 0, "--frames must be at least 1");
+    let scene = load_scene(&args.frame.scene)?;
+    let device = &context.device;
+    let config = Config {
+        baseline: args.baseline,
+        ..args.frame.config()
+    };
+    let params = args.frame.params();
+    let mut renderer = Renderer::new(context, &scene, config)?;
+    renderer.params = params;
+    let result = (|| -> anyhow::Result<Vec<FrameStats>> {
+        let mut frames = Vec::with_capacity(args.frames + WARMUP_FRAMES);
+        for _ in 0..args.frames + WARMUP_FRAMES {
+            frames.extend(renderer.render(context)?);
+        }
+        frames.extend(renderer.finish(device)?);
+        Ok(frames.split_off(WARMUP_FRAMES))
+    })();
+    renderer.destroy(device)?;
+    let frames = result?;
+    let cpu: Vec<f64> = frames.iter().map(|f| f.cpu_record_us).collect();
+    let report = BenchReport {
+        device: DeviceReport::new(context),
+        settings: SettingsReport::new(&config, &params),
+        scene: scene.path.display().to_string(),
+        frames: frames.len(),
+        warmup_frames: WARMUP_FRAMES,
+        passes: report::summarize_passes(&frames),
+        cpu_record_submit_us: report::summarize(&cpu),
+        validation: context.validation_report(),
+    };
+    println!(
+        "{} frames at {}×{} on {} ({})",
+        report.frames, config.width, config.height, report.device.name, report.device.driver_info
+    );
+    let copy = report
+        .passes
+        .iter()
+        .find(|p| p.name == "copy")
+        .and_then(|p| p.gpu_ms)
+        .map(|s| s.median);
+    println!(
+        "{:<12} {:>12} {:>12} {:>10}",
+        "pass", "median ms", "p95 ms", "× copy"
+    );
+    for pass in &report.passes {
+        match pass.gpu_ms {
+            Some(s) => {
+                let ratio = copy.map_or(String::new(), |c| format!("{:.2}", s.median / c));
+                println!(
+                    "{:<12} {:>12.3} {:>12.3} {:>10}",
+                    pass.name, s.median, s.p95, ratio
+                );
+            }
+            None => println!("{:<12} {:>12} {:>12}", pass.name, "-", "-"),
+        }
+    }
+    if let Some(s) = report.cpu_record_submit_us {
+        println!(
+            "CPU record+submit: median {:.1} µs, p95 {:.1} µs",
+            s.median, s.p95
+        );
+    }
+    if let Some(path) = &args.json {
+        write_json(path, &report)?;
+    }
+    Ok(())
+}

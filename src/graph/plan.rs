@@ -1,0 +1,768 @@
+//! The graph's decisions, with no Vulkan calls: which targets some pass uses and the usage flags
+//! their uses need, each attachment's load and store operations, and the barrier each use needs
+//! given what the subresource went through before. [`super::Graph`] records what this decides;
+//! the tests at the bottom hold it to the RAW / WAR / WAW, read→same-read and per-mip rules.
+//!
+//! **The state of a subresource** (one mip level of one image) is its layout, the last write
+//! (who, which access, in which frame) and the reads since that write. A use then needs:
+//! - a read: nothing if the same access already read it since the write and the layout stays
+//!   (read→same-read); else a barrier from the write (RAW) that also waits for the earlier
+//!   readers (the first of them brought the layout transition, which the read must follow);
+//! - a write: a barrier from the readers since the last write (WAR; an execution dependency
+//!   suffices, the write was made visible to them already), or from the last write (WAW).
+//!
+//! States persist across frames, so the first barrier of a frame starts from whatever the last
+//! frame (or a readback) left, which is what makes targets shared by frames in flight safe on one
+//! queue.
+
+use std::ops::Range;
+use std::sync::Arc;
+
+use ash::vk;
+
+use crate::vk::sync::{state as access_state, Access, Contents};
+
+/// A target of the graph, by its index in the target table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct TargetId(pub usize);
+
+/// Which image of a history target (a ping-pong pair kept across frames) a use means.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    /// The image this frame writes (the only image of an ordinary target).
+    Current,
+    /// The image the previous frame wrote.
+    Previous,
+}
+
+/// Every mip level from `base_mip` on.
+pub const ALL_MIPS: u32 = u32::MAX;
+
+/// One use of a target by a pass: how it touches which mip levels, and whether the old contents
+/// matter.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Use {
+    pub target: TargetId,
+    pub access: Access,
+    pub base_mip: u32,
+    pub mip_count: u32,
+    pub contents: Contents,
+    pub side: Side,
+}
+
+impl Use {
+    /// Overwrites every texel of the mips used: old contents are discarded.
+    pub fn write(target: TargetId, access: Access) -> Use {
+        Use {
+            target,
+            access,
+            base_mip: 0,
+            mip_count: ALL_MIPS,
+            contents: Contents::Discard,
+            side: Side::Current,
+        }
+    }
+
+    /// Reads the current contents (or, with a write access, updates them in place).
+    pub fn read(target: TargetId, access: Access) -> Use {
+        Use {
+            contents: Contents::Keep,
+            ..Use::write(target, access)
+        }
+    }
+
+    /// Only mip `level`.
+    pub fn mip(self, level: u32) -> Use {
+        Use {
+            base_mip: level,
+            mip_count: 1,
+            ..self
+        }
+    }
+
+    /// The previous frame's image of a history target.
+    pub fn previous(self) -> Use {
+        Use {
+            side: Side::Previous,
+            ..self
+        }
+    }
+
+    pub fn reads(&self) -> bool {
+        self.contents == Contents::Keep
+    }
+
+    pub fn writes(&self) -> bool {
+        self.access.writes()
+    }
+
+    /// The mip levels used, of a target with `levels` levels.
+    pub fn mips(&self, levels: u32) -> Range<u32> {
+        let end = if self.mip_count == ALL_MIPS {
+            levels
+        } else {
+            self.base_mip.saturating_add(self.mip_count).min(levels)
+        };
+        self.base_mip.min(end)..end
+    }
+}
+
+/// A pass as the graph sees it: its name (timing label, debug label, JSON key) and its uses.
+#[derive(Clone, Debug)]
+pub struct PassDecl {
+    pub name: Arc<str>,
+    pub uses: Vec<Use>,
+}
+
+/// What the planner needs to know of a target.
+#[derive(Clone, Debug)]
+pub struct TargetShape {
+    pub name: String,
+    pub mips: u32,
+    pub history: bool,
+    /// Whether a discarding attachment write clears it (else its load op is DONT_CARE).
+    pub clears: bool,
+}
+
+/// Load and store operations of one attachment use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct AttachmentOps {
+    pub load: vk::AttachmentLoadOp,
+    pub store: vk::AttachmentStoreOp,
+}
+
+/// Everything the graph decides once, from the declarations.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    /// Per target, the usage its uses need; empty for a target no pass uses (not allocated).
+    pub usage: Vec<vk::ImageUsageFlags>,
+    /// Per pass, per use: load/store operations of attachment uses (None for other uses).
+    pub ops: Vec<Vec<Option<AttachmentOps>>>,
+}
+
+/// Plans `passes` (in GPU order) over `targets`; `exports` are read by the host after the frame.
+/// An error names the pass and target of a declaration that cannot work.
+pub fn plan(
+    targets: &[TargetShape],
+    passes: &[PassDecl],
+    exports: &[TargetId],
+) -> Result<Plan, String> {
+    let mut usage = vec![vk::ImageUsageFlags::empty(); targets.len()];
+    let mut written: Vec<Vec<Range<u32>>> = vec![Vec::new(); targets.len()];
+    for pass in passes {
+        for u in &pass.uses {
+            let shape = targets.get(u.target.0).ok_or_else(|| {
+                format!("pass {}: target {} does not exist", pass.name, u.target.0)
+            })?;
+            let mips = u.mips(shape.mips);
+            if mips.is_empty() {
+                return Err(format!(
+                    "pass {}: target {} has no mip {}",
+                    pass.name, shape.name, u.base_mip
+                ));
+            }
+            if u.side == Side::Previous && !shape.history {
+                return Err(format!(
+                    "pass {}: target {} is not a history target; it has no previous frame",
+                    pass.name, shape.name
+                ));
+            }
+            let earlier = &written[u.target.0];
+            let covered = mips.clone().all(|m| earlier.iter().any(|w| w.contains(&m)));
+            if u.reads() && u.side == Side::Current && !covered {
+                return Err(format!(
+                    "pass {}: reads target {} (mips {mips:?}) before any pass writes it this frame",
+                    pass.name, shape.name
+                ));
+            }
+            if u.writes() && u.side == Side::Current {
+                written[u.target.0].push(mips);
+            }
+            usage[u.target.0] |= u.access.image_usage();
+        }
+    }
+    for e in exports {
+        if usage.get(e.0).is_none_or(|u| u.is_empty()) {
+            let name = targets.get(e.0).map_or("?", |t| t.name.as_str());
+            return Err(format!("target {name} is exported but no pass writes it"));
+        }
+        usage[e.0] |= vk::ImageUsageFlags::TRANSFER_SRC;
+    }
+    let ops = passes
+        .iter()
+        .enumerate()
+        .map(|(p, pass)| {
+            pass.uses
+                .iter()
+                .map(|u| {
+                    u.access.is_attachment().then(|| AttachmentOps {
+                        load: match (u.contents, targets[u.target.0].clears) {
+                            (Contents::Keep, _) => vk::AttachmentLoadOp::LOAD,
+                            (Contents::Discard, true) => vk::AttachmentLoadOp::CLEAR,
+                            (Contents::Discard, false) => vk::AttachmentLoadOp::DONT_CARE,
+                        },
+                        store: match read_later(targets, passes, exports, p, u) {
+                            true => vk::AttachmentStoreOp::STORE,
+                            false => vk::AttachmentStoreOp::DONT_CARE,
+                        },
+                    })
+                })
+                .collect()
+        })
+        .collect();
+    Ok(Plan { usage, ops })
+}
+
+/// Whether what `u` (in pass `p`) leaves in its mips is read afterwards: by the first later use of
+/// the same image that overlaps them, by the host (an export), or, for a history target, by the
+/// next frame as its previous image.
+fn read_later(
+    targets: &[TargetShape],
+    passes: &[PassDecl],
+    exports: &[TargetId],
+    p: usize,
+    u: &Use,
+) -> bool {
+    let shape = &targets[u.target.0];
+    let mips = u.mips(shape.mips);
+    let overlaps = |other: &Use| {
+        let m = other.mips(shape.mips);
+        other.target == u.target && other.side == u.side && m.start < mips.end && mips.start < m.end
+    };
+    if let Some(next) = passes[p + 1..]
+        .iter()
+        .flat_map(|pass| &pass.uses)
+        .find(|other| overlaps(other))
+    {
+        return next.reads();
+    }
+    let read_next_frame = shape.history
+        && u.side == Side::Current
+        && passes
+            .iter()
+            .flat_map(|pass| &pass.uses)
+            .any(|other| other.target == u.target && other.side == Side::Previous && other.reads());
+    exports.contains(&u.target) || read_next_frame
+}
+
+/// Who touched a subresource: a pass (or the host's "readback", or "present") in some frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Party {
+    pub access: Access,
+    pub who: Arc<str>,
+    pub frame: u64,
+}
+
+/// What one mip level of one image went through since its last write.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SubresourceState {
+    pub layout: vk::ImageLayout,
+    pub writer: Option<Party>,
+    pub readers: Vec<Party>,
+}
+
+impl Default for SubresourceState {
+    /// A new image: undefined contents, never touched.
+    fn default() -> SubresourceState {
+        SubresourceState {
+            layout: vk::ImageLayout::UNDEFINED,
+            writer: None,
+            readers: Vec::new(),
+        }
+    }
+}
+
+/// The hazard a barrier guards against.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum Hazard {
+    /// Read after write.
+    #[serde(rename = "RAW")]
+    Raw,
+    /// Write after read.
+    #[serde(rename = "WAR")]
+    War,
+    /// Write after write.
+    #[serde(rename = "WAW")]
+    Waw,
+    /// A read that needs another layout than the earlier reads left (no data hazard).
+    #[serde(rename = "layout")]
+    Layout,
+    /// The first use of a new (or reallocated) image: a layout transition from UNDEFINED.
+    #[serde(rename = "first use")]
+    FirstUse,
+}
+
+impl std::fmt::Display for Hazard {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str(match self {
+            Hazard::Raw => "RAW",
+            Hazard::War => "WAR",
+            Hazard::Waw => "WAW",
+            Hazard::Layout => "layout",
+            Hazard::FirstUse => "first use",
+        })
+    }
+}
+
+/// One barrier: both scopes, both layouts, the hazard, and what it waits for.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BarrierPlan {
+    pub src: (vk::PipelineStageFlags2, vk::AccessFlags2),
+    pub dst: (vk::PipelineStageFlags2, vk::AccessFlags2),
+    pub old_layout: vk::ImageLayout,
+    pub new_layout: vk::ImageLayout,
+    pub hazard: Hazard,
+    /// The earlier accesses it orders `next` after (empty for a first use).
+    pub after: Vec<Party>,
+    pub next: Party,
+}
+
+impl BarrierPlan {
+    /// "forward ColorAttachmentWrite → tonemap FragmentSampledRead on hdr (RAW)", naming earlier
+    /// frames' passes as such.
+    pub fn reason(&self, target: &str) -> String {
+        let party = |p: &Party| {
+            let frame = match self.next.frame.saturating_sub(p.frame) {
+                0 => String::new(),
+                1 => "previous frame's ".into(),
+                n => format!("{n} frames earlier, "),
+            };
+            format!("{frame}{} {:?}", p.who, p.access)
+        };
+        let from = match self.after.is_empty() {
+            true => "nothing (new image)".to_string(),
+            false => self.after.iter().map(party).collect::<Vec<_>>().join(" + "),
+        };
+        format!(
+            "{from} → {} {:?} on {target} ({})",
+            self.next.who, self.next.access, self.hazard
+        )
+    }
+}
+
+/// The barrier `next` needs after `state` (None: read→same-read, nothing to do), and `state`
+/// updated to after it.
+pub fn transition(
+    state: &mut SubresourceState,
+    next: Party,
+    contents: Contents,
+) -> Option<BarrierPlan> {
+    let (dst_stage, mut dst_access, new_layout) = access_state(next.access);
+    if contents == Contents::Keep && next.access == Access::ColorAttachmentWrite {
+        // LOAD reads the attachment before the draws write it.
+        dst_access |= vk::AccessFlags2::COLOR_ATTACHMENT_READ;
+    }
+    let writes = next.access.writes();
+    let same_layout = state.layout == new_layout;
+    if !writes && same_layout && state.readers.iter().any(|r| r.access == next.access) {
+        return None;
+    }
+    let stage_access = |p: &Party| {
+        let (stage, access, _) = access_state(p.access);
+        (stage, access)
+    };
+    let stages = |parties: &[Party]| {
+        parties
+            .iter()
+            .fold(vk::PipelineStageFlags2::NONE, |s, p| s | stage_access(p).0)
+    };
+    let (src, hazard, after) = match (&state.writer, writes) {
+        _ if state.layout == vk::ImageLayout::UNDEFINED && state.writer.is_none() => (
+            (vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE),
+            Hazard::FirstUse,
+            state.readers.clone(),
+        ),
+        (_, true) if !state.readers.is_empty() => (
+            (stages(&state.readers), vk::AccessFlags2::NONE),
+            Hazard::War,
+            state.readers.clone(),
+        ),
+        (Some(writer), true) => (stage_access(writer), Hazard::Waw, vec![writer.clone()]),
+        (Some(writer), false) => {
+            // A read also waits for the earlier readers: the first of them came with the layout
+            // transition, which this read must follow too (an execution dependency on the writer
+            // alone would not order it after the transition), and a read that changes the
+            // layout rewrites the memory they read.
+            let (stage, access) = stage_access(writer);
+            let mut after = vec![writer.clone()];
+            after.extend(state.readers.iter().cloned());
+            let hazard = match state.readers.is_empty() || same_layout {
+                true => Hazard::Raw,
+                false => Hazard::Layout,
+            };
+            ((stage | stages(&state.readers), access), hazard, after)
+        }
+        (None, _) => (
+            (stages(&state.readers), vk::AccessFlags2::NONE),
+            Hazard::Layout,
+            state.readers.clone(),
+        ),
+    };
+    let old_layout = match contents {
+        Contents::Discard => vk::ImageLayout::UNDEFINED,
+        Contents::Keep => state.layout,
+    };
+    state.layout = new_layout;
+    if writes {
+        state.writer = Some(next.clone());
+        state.readers.clear();
+    } else {
+        if !same_layout {
+            state.readers.clear();
+        }
+        state.readers.push(next.clone());
+    }
+    Some(BarrierPlan {
+        src,
+        dst: (dst_stage, dst_access),
+        old_layout,
+        new_layout,
+        hazard,
+        after,
+        next,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn party(access: Access, who: &str, frame: u64) -> Party {
+        Party {
+            access,
+            who: who.into(),
+            frame,
+        }
+    }
+
+    fn shape(mips: u32) -> TargetShape {
+        TargetShape {
+            name: format!("t{mips}"),
+            mips,
+            history: false,
+            clears: true,
+        }
+    }
+
+    fn pass(name: &str, uses: Vec<Use>) -> PassDecl {
+        PassDecl {
+            name: name.into(),
+            uses,
+        }
+    }
+
+    /// forward writes colour, tonemap samples it: one RAW barrier with the producer's scope.
+    #[test]
+    fn read_after_write_waits_for_the_writer() {
+        let mut s = SubresourceState::default();
+        let first = transition(
+            &mut s,
+            party(Access::ColorAttachmentWrite, "forward", 1),
+            Contents::Discard,
+        )
+        .unwrap();
+        assert_eq!(first.hazard, Hazard::FirstUse);
+        assert_eq!(first.old_layout, vk::ImageLayout::UNDEFINED);
+        let b = transition(
+            &mut s,
+            party(Access::FragmentSampledRead, "tonemap", 1),
+            Contents::Keep,
+        )
+        .unwrap();
+        assert_eq!(b.hazard, Hazard::Raw);
+        assert_eq!(
+            b.src,
+            (
+                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+                vk::AccessFlags2::COLOR_ATTACHMENT_WRITE
+            )
+        );
+        assert_eq!(b.old_layout, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL);
+        assert_eq!(b.new_layout, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
+        assert_eq!(
+            b.reason("hdr"),
+            "forward ColorAttachmentWrite → tonemap FragmentSampledRead on hdr (RAW)"
+        );
+    }
+
+    /// The next frame's write after two different readers waits for both (WAR, no access mask).
+    #[test]
+    fn write_after_reads_waits_for_every_reader() {
+        let mut s = SubresourceState::default();
+        transition(
+            &mut s,
+            party(Access::DepthAttachmentReadWrite, "shadow", 1),
+            Contents::Discard,
+        );
+        transition(
+            &mut s,
+            party(Access::FragmentSampledRead, "forward", 1),
+            Contents::Keep,
+        );
+        transition(
+            &mut s,
+            party(Access::ComputeSampledRead, "ssao", 1),
+            Contents::Keep,
+        );
+        let b = transition(
+            &mut s,
+            party(Access::DepthAttachmentReadWrite, "shadow", 2),
+            Contents::Discard,
+        )
+        .unwrap();
+        assert_eq!(b.hazard, Hazard::War);
+        assert_eq!(
+            b.src,
+            (
+                vk::PipelineStageFlags2::FRAGMENT_SHADER | vk::PipelineStageFlags2::COMPUTE_SHADER,
+                vk::AccessFlags2::NONE
+            )
+        );
+        assert_eq!(b.old_layout, vk::ImageLayout::UNDEFINED, "discarded");
+        assert!(b
+            .reason("shadow_map")
+            .starts_with("previous frame's forward FragmentSampledRead + previous frame's ssao"));
+    }
+
+    #[test]
+    fn write_after_write_carries_the_write_access() {
+        let mut s = SubresourceState::default();
+        transition(
+            &mut s,
+            party(Access::ComputeStorageWrite, "a", 1),
+            Contents::Discard,
+        );
+        let b = transition(
+            &mut s,
+            party(Access::ColorAttachmentWrite, "b", 1),
+            Contents::Keep,
+        )
+        .unwrap();
+        assert_eq!(b.hazard, Hazard::Waw);
+        assert_eq!(
+            b.src,
+            (
+                vk::PipelineStageFlags2::COMPUTE_SHADER,
+                vk::AccessFlags2::SHADER_STORAGE_WRITE
+            )
+        );
+        assert_eq!(
+            b.old_layout,
+            vk::ImageLayout::GENERAL,
+            "kept contents keep the layout"
+        );
+    }
+
+    #[test]
+    fn read_then_same_read_needs_no_barrier() {
+        let mut s = SubresourceState::default();
+        transition(
+            &mut s,
+            party(Access::ColorAttachmentWrite, "forward", 1),
+            Contents::Discard,
+        );
+        assert!(transition(
+            &mut s,
+            party(Access::ComputeSampledRead, "bloom", 1),
+            Contents::Keep
+        )
+        .is_some());
+        assert_eq!(
+            transition(
+                &mut s,
+                party(Access::ComputeSampledRead, "dof", 1),
+                Contents::Keep
+            ),
+            None,
+            "read → same read is skipped"
+        );
+        // A different read stage still needs the writer's results made visible to it, and must
+        // come after the layout transition that bloom's barrier made.
+        let other = transition(
+            &mut s,
+            party(Access::FragmentSampledRead, "tonemap", 1),
+            Contents::Keep,
+        )
+        .unwrap();
+        assert_eq!(other.hazard, Hazard::Raw);
+        assert_eq!(
+            other.src,
+            (
+                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT
+                    | vk::PipelineStageFlags2::COMPUTE_SHADER,
+                vk::AccessFlags2::COLOR_ATTACHMENT_WRITE
+            )
+        );
+        // The skipped read needs no entry: a later writer waits for its stage through bloom's.
+        assert_eq!(s.readers.len(), 2);
+    }
+
+    /// A read that changes the layout waits for the readers of the old layout too.
+    #[test]
+    fn layout_change_between_reads_waits_for_the_readers() {
+        let mut s = SubresourceState::default();
+        transition(
+            &mut s,
+            party(Access::ColorAttachmentWrite, "tonemap", 1),
+            Contents::Discard,
+        );
+        transition(
+            &mut s,
+            party(Access::FragmentSampledRead, "overlay", 1),
+            Contents::Keep,
+        );
+        let b = transition(
+            &mut s,
+            party(Access::TransferRead, "readback", 1),
+            Contents::Keep,
+        )
+        .unwrap();
+        assert_eq!(b.hazard, Hazard::Layout);
+        assert!(b.src.0.contains(vk::PipelineStageFlags2::FRAGMENT_SHADER));
+        assert!(b
+            .src
+            .0
+            .contains(vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT));
+        assert_eq!(b.after.len(), 2);
+    }
+
+    /// A downsample chain: each level written from the one above, with its own state.
+    #[test]
+    fn mip_levels_keep_their_own_states() {
+        let mut levels = vec![SubresourceState::default(); 3];
+        transition(
+            &mut levels[0],
+            party(Access::ComputeStorageWrite, "bloom_down[0]", 1),
+            Contents::Discard,
+        );
+        let read0 = transition(
+            &mut levels[0],
+            party(Access::ComputeSampledRead, "bloom_down[1]", 1),
+            Contents::Keep,
+        )
+        .unwrap();
+        let write1 = transition(
+            &mut levels[1],
+            party(Access::ComputeStorageWrite, "bloom_down[1]", 1),
+            Contents::Discard,
+        )
+        .unwrap();
+        assert_eq!(read0.hazard, Hazard::Raw);
+        assert_eq!(write1.hazard, Hazard::FirstUse, "level 1 was untouched");
+        assert_eq!(levels[2], SubresourceState::default());
+        assert_eq!(levels[0].layout, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
+        assert_eq!(levels[1].layout, vk::ImageLayout::GENERAL);
+    }
+
+    #[test]
+    fn store_only_what_a_later_use_reads() {
+        let (hdr, depth, display) = (TargetId(0), TargetId(1), TargetId(2));
+        let forward = pass(
+            "forward",
+            vec![
+                Use::write(hdr, Access::ColorAttachmentWrite),
+                Use::write(depth, Access::DepthAttachmentReadWrite),
+            ],
+        );
+        let tonemap = pass(
+            "tonemap",
+            vec![
+                Use::read(hdr, Access::FragmentSampledRead),
+                Use::write(display, Access::ColorAttachmentWrite),
+            ],
+        );
+        let targets = vec![shape(1); 3];
+        let p = plan(&targets, &[forward.clone(), tonemap.clone()], &[display]).unwrap();
+        let ops = |pass: usize, u: usize| p.ops[pass][u].unwrap();
+        assert_eq!(
+            ops(0, 0).store,
+            vk::AttachmentStoreOp::STORE,
+            "hdr: tonemap reads it"
+        );
+        assert_eq!(
+            ops(0, 1).store,
+            vk::AttachmentStoreOp::DONT_CARE,
+            "depth: nobody reads it"
+        );
+        assert_eq!(ops(0, 0).load, vk::AttachmentLoadOp::CLEAR);
+        assert_eq!(
+            ops(1, 1).store,
+            vk::AttachmentStoreOp::STORE,
+            "display is exported"
+        );
+        assert_eq!(p.ops[1][0], None, "a sampled read has no attachment ops");
+        assert!(p.usage[0]
+            .contains(vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::SAMPLED));
+        assert_eq!(p.usage[1], vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT);
+        assert!(p.usage[2].contains(vk::ImageUsageFlags::TRANSFER_SRC));
+
+        // Once a pass samples depth, the forward pass stores it and depth becomes sampleable.
+        let ssao = pass("ssao", vec![Use::read(depth, Access::ComputeSampledRead)]);
+        let p = plan(&targets, &[forward, ssao, tonemap], &[display]).unwrap();
+        assert_eq!(p.ops[0][1].unwrap().store, vk::AttachmentStoreOp::STORE);
+        assert!(p.usage[1].contains(vk::ImageUsageFlags::SAMPLED));
+    }
+
+    /// A target that no enabled pass uses gets no usage: the graph allocates nothing for it.
+    #[test]
+    fn a_disabled_effect_allocates_nothing() {
+        let (hdr, normals, velocity) = (TargetId(0), TargetId(1), TargetId(2));
+        let forward = pass(
+            "forward",
+            vec![Use::write(hdr, Access::ColorAttachmentWrite)],
+        );
+        let p = plan(&vec![shape(1); 3], &[forward], &[hdr]).unwrap();
+        assert!(!p.usage[hdr.0].is_empty());
+        assert!(p.usage[normals.0].is_empty());
+        assert!(p.usage[velocity.0].is_empty());
+    }
+
+    #[test]
+    fn history_targets_are_stored_for_the_next_frame() {
+        let history = TargetId(0);
+        let targets = [TargetShape {
+            name: "history".into(),
+            mips: 1,
+            history: true,
+            clears: false,
+        }];
+        let taa = pass(
+            "taa",
+            vec![
+                Use::read(history, Access::FragmentSampledRead).previous(),
+                Use::write(history, Access::ColorAttachmentWrite),
+            ],
+        );
+        let p = plan(&targets, &[taa], &[]).unwrap();
+        assert_eq!(p.ops[0][1].unwrap().store, vk::AttachmentStoreOp::STORE);
+        assert_eq!(p.ops[0][1].unwrap().load, vk::AttachmentLoadOp::DONT_CARE);
+    }
+
+    #[test]
+    fn declarations_that_cannot_work_are_errors() {
+        let t = TargetId(0);
+        let read_first = pass("bloom", vec![Use::read(t, Access::ComputeSampledRead)]);
+        let e = plan(&[shape(1)], &[read_first], &[]).unwrap_err();
+        assert!(e.contains("before any pass writes it"), "{e}");
+        let previous = pass(
+            "taa",
+            vec![Use::read(t, Access::FragmentSampledRead).previous()],
+        );
+        assert!(plan(&[shape(1)], &[previous], &[])
+            .unwrap_err()
+            .contains("not a history target"));
+        let beyond = pass("x", vec![Use::write(t, Access::ComputeStorageWrite).mip(3)]);
+        assert!(plan(&[shape(2)], &[beyond], &[])
+            .unwrap_err()
+            .contains("no mip 3"));
+        // Writing mip 0 does not make mip 1 readable.
+        let chain = pass(
+            "down",
+            vec![
+                Use::write(t, Access::ComputeStorageWrite).mip(0),
+                Use::read(t, Access::ComputeSampledRead).mip(1),
+            ],
+        );
+        assert!(plan(&[shape(2)], &[chain], &[]).is_err());
+    }
+}
