@@ -1,0 +1,196 @@
+//! The frame graph on the device, under synchronization validation: a history target keeps the
+//! previous frame's contents and restarts on resize; a frame with every pass on, two frames in
+//! flight and a moving camera records no validation message; the graph of a frame lists what
+//! runs and allocates only what is used.
+
+mod common;
+
+use ash::vk;
+use glam::{Mat4, Vec3};
+
+use avance::frame::{Baseline, Config, DebugView, Renderer};
+use avance::graph::{Graph, PassDecl, TargetDesc, TargetTable, Use};
+use avance::passes::resolve::{self, MsaaResolve};
+use avance::scene::gltf::load;
+use avance::vk::commands::Commands;
+use avance::vk::sync::Access;
+
+/// `history` holds the frame number (cleared in by the "write" pass); the "keep" pass copies the
+/// previous frame's image into `out`, which the host reads: it must hold the previous number.
+#[test]
+fn a_history_target_holds_the_previous_frame_and_restarts_on_resize() {
+    let context = common::context();
+    let device = &context.device;
+    let mut table = TargetTable::default();
+    let history = table.add(TargetDesc::new("history", vk::Format::R32_SFLOAT).history());
+    let out = table.add(TargetDesc::new("out", vk::Format::R32_SFLOAT));
+    let passes = vec![
+        PassDecl {
+            name: "write".into(),
+            uses: vec![Use::write(history, Access::TransferWrite)],
+        },
+        PassDecl {
+            name: "keep".into(),
+            uses: vec![
+                Use::read(history, Access::TransferRead).previous(),
+                Use::write(out, Access::TransferWrite),
+            ],
+        },
+    ];
+    let extent = |w| vk::Extent2D {
+        width: w,
+        height: 4,
+    };
+    let mut graph = Graph::new(device, table, passes, vec![out], extent(8)).unwrap();
+    let commands = Commands::new(device, "history_test").unwrap();
+    let frame = |graph: &mut Graph, value: f32| -> Vec<f32> {
+        commands.begin(device).unwrap();
+        let cmd = commands.cmd;
+        graph.begin_frame();
+        graph.record_barriers(device, cmd, 0);
+        let range = [graph.image(history).full_range()];
+        let clear = vk::ClearColorValue {
+            float32: [value; 4],
+        };
+        // SAFETY: the image is in TRANSFER_DST_OPTIMAL (the graph's barrier).
+        unsafe {
+            device.raw.cmd_clear_color_image(
+                cmd,
+                graph.image(history).raw,
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &clear,
+                &range,
+            )
+        };
+        graph.record_barriers(device, cmd, 1);
+        let (source, target) = (graph.previous(history), graph.image(out));
+        let layers = vk::ImageSubresourceLayers::default()
+            .aspect_mask(vk::ImageAspectFlags::COLOR)
+            .layer_count(1);
+        let region = [vk::ImageCopy::default()
+            .src_subresource(layers)
+            .dst_subresource(layers)
+            .extent(vk::Extent3D {
+                width: target.extent.width,
+                height: target.extent.height,
+                depth: 1,
+            })];
+        // SAFETY: source in TRANSFER_SRC_OPTIMAL, target in TRANSFER_DST_OPTIMAL (the barriers).
+        unsafe {
+            device.raw.cmd_copy_image(
+                cmd,
+                source.raw,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                target.raw,
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &region,
+            )
+        };
+        commands.submit_and_wait(device).unwrap();
+        graph
+            .read(device, out)
+            .unwrap()
+            .chunks_exact(4)
+            .map(|b| f32::from_le_bytes(b.try_into().unwrap()))
+            .collect()
+    };
+    frame(&mut graph, 1.0);
+    assert!(!graph.history_valid(), "the first frame has no previous");
+    for value in [2.0, 3.0, 4.0] {
+        let kept = frame(&mut graph, value);
+        assert!(graph.history_valid());
+        assert!(
+            kept.iter().all(|&v| v == value - 1.0),
+            "frame {value} read {kept:?}, not the previous frame's {}",
+            value - 1.0
+        );
+    }
+    device.wait_idle().unwrap();
+    graph.resize(device, extent(16)).unwrap();
+    assert_eq!(graph.image(history).extent, extent(16));
+    frame(&mut graph, 5.0);
+    assert!(!graph.history_valid(), "a resize restarts the history");
+    let kept = frame(&mut graph, 6.0);
+    assert_eq!(kept.len(), 16 * 4);
+    assert!(
+        graph.history_valid() && kept.iter().all(|&v| v == 5.0),
+        "{kept:?}"
+    );
+    commands.destroy(device);
+    graph.destroy(device);
+    common::finish(context);
+}
+
+/// Every pass of the frame at once (shadow, gpu_load, multisampled forward with a resolved
+/// velocity output, weighted resolve, copy baseline, tonemap), two frames in flight, the camera
+/// and an object moving between frames: six frames without one validation message.
+#[test]
+fn every_pass_on_with_two_frames_in_flight_under_synchronization_validation() {
+    let context = common::context();
+    let scene = load(&common::default_scene()).unwrap();
+    let config = Config {
+        width: 160,
+        height: 90,
+        frames_in_flight: 2,
+        msaa: Some(resolve::Config {
+            samples: *avance::frame::supported_msaa(&context.device)
+                .last()
+                .unwrap(),
+            resolve: MsaaResolve::Weighted,
+        }),
+        debug: Some(DebugView::Velocity),
+        gpu_load_ms: Some(0.2),
+        baseline: Some(Baseline::Copy),
+        ..Config::default()
+    };
+    let mut renderer = Renderer::new(&context, &scene, config).unwrap();
+    let sphere = scene.draws.iter().position(|d| d.name == "sphere").unwrap();
+    let mut stats = Vec::new();
+    for frame in 0..6 {
+        let step = Vec3::new(0.05, 0.0, 0.02) * frame as f32;
+        renderer.view.view_from_world *= Mat4::from_translation(-step * 0.1);
+        renderer.set_draw_transform(
+            sphere,
+            Mat4::from_translation(step) * scene.draws[sphere].world_from_object,
+        );
+        stats.extend(renderer.render(&context).unwrap());
+    }
+    stats.extend(renderer.finish(&context.device).unwrap());
+    assert_eq!(stats.len(), 6);
+    let names: Vec<&str> = stats[5].passes.iter().map(|p| p.name.as_str()).collect();
+    let multisampled = config.msaa.unwrap().samples > 1;
+    let expected: &[&str] = match multisampled {
+        true => &[
+            "shadow", "gpu_load", "forward", "resolve", "copy", "tonemap",
+        ],
+        false => &["shadow", "gpu_load", "forward", "copy", "tonemap"],
+    };
+    assert_eq!(names, expected);
+    let velocity = renderer.read_velocity(&context.device).unwrap();
+    assert!(
+        velocity.iter().any(|v| v[0].abs() > 0.01),
+        "the camera and the sphere moved: some pixel must have a velocity"
+    );
+    let report = renderer.graph_report();
+    let targets: Vec<&str> = report.targets.iter().map(|t| t.name.as_str()).collect();
+    for needed in [
+        "hdr_msaa",
+        "depth_msaa",
+        "velocity_msaa",
+        "velocity",
+        "hdr",
+        "copy",
+    ] {
+        assert!(
+            targets.contains(&needed),
+            "{needed} not allocated: {targets:?}"
+        );
+    }
+    for unused in ["normals", "normals_msaa", "world_position"] {
+        assert!(!targets.contains(&unused), "{unused} allocated but unused");
+    }
+    // Depth is only tested in the forward pass: its multisampled image is never resolved.
+    assert!(!targets.contains(&"depth"), "{targets:?}");
+    renderer.destroy(&context.device).unwrap();
+    common::finish(context);
+}
