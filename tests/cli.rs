@@ -98,6 +98,26 @@ fn render_writes_png_exr_and_the_json_report() {
     assert_eq!(passes, ["shadow", "forward", "tonemap"]);
     assert!(report["passes"][0]["gpu_ms"].as_f64().unwrap() > 0.0);
     assert!(report["cpu_record_us"].as_f64().unwrap() > 0.0);
+    // The graph: the same passes, the allocated targets, the barriers of a frame.
+    let graph = &report["graph"];
+    let graph_passes: Vec<&str> = graph["passes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(graph_passes, passes);
+    assert_eq!(graph["passes"][2]["reads"], serde_json::json!(["hdr"]));
+    let targets: Vec<&str> = graph["targets"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(targets, ["hdr", "depth", "display", "shadow_map"]);
+    assert_eq!(graph["targets"][0]["width"], 96);
+    assert!(graph["targets"][0]["bytes"].as_u64().unwrap() >= 96 * 64 * 8);
+    assert!(graph["barriers"].as_u64().unwrap() >= 3);
     assert_eq!(
         report["validation"],
         serde_json::json!({"enabled": true, "errors": 0, "warnings": 0})
@@ -169,6 +189,20 @@ fn bad_sizes_and_flags_are_errors() {
         "maxImageDimension2D",
     );
     assert_clean_failure(&avance(&["render", "--toon", "1"]), "--toon");
+    for flag in [
+        "--exposure=nan",
+        "--exposure=inf",
+        "--exposure=-inf",
+        "--shadow-normal-offset=NaN",
+        "--shadow-bias=0,nan",
+    ] {
+        let name = flag.split('=').next().unwrap();
+        assert_clean_failure(&avance(&["render", flag]), name);
+    }
+    // Sample counts are powers of two: 3 is supported nowhere, and the error lists what is.
+    let three = avance(&["render", "--msaa", "3", "--out", out.to_str().unwrap()]);
+    assert_clean_failure(&three, "--msaa 3");
+    assert!(stderr(&three).contains("supports 1"), "{}", stderr(&three));
     assert_clean_failure(&avance(&["render", "--encoding", "linear"]), "--encoding");
     assert_clean_failure(
         &avance(&["render", "--device", "no such gpu"]),
@@ -228,6 +262,116 @@ fn bench_runs_and_reports_medians() {
     assert!(report["passes"][0]["gpu_ms"]["median"].as_f64().unwrap() > 0.0);
     assert!(report["cpu_record_submit_us"]["p95"].as_f64().unwrap() > 0.0);
     assert_eq!(report["validation"]["errors"], 0);
+}
+
+#[test]
+fn bench_baseline_copy_is_its_own_timed_pass() {
+    let json = scratch("bench-copy.json");
+    let output = avance(&[
+        "bench",
+        "--validate",
+        "--width",
+        "64",
+        "--height",
+        "48",
+        "--frames",
+        "3",
+        "--baseline",
+        "copy",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let passes: Vec<&str> = report["passes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(passes, ["shadow", "forward", "copy", "tonemap"]);
+    assert!(String::from_utf8_lossy(&output.stdout).contains("× copy"));
+}
+
+#[test]
+fn graph_prints_passes_targets_and_barriers() {
+    let json = scratch("graph.json");
+    let output = avance(&[
+        "graph",
+        "--validate",
+        "--width",
+        "64",
+        "--height",
+        "48",
+        "--debug",
+        "depth",
+        "--shadows",
+        "off",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    for expected in [
+        "1. forward",
+        "writes hdr, depth",
+        "2. tonemap",
+        "reads  hdr",
+        "barrier: forward ColorAttachmentWrite → tonemap FragmentSampledRead on hdr (RAW)",
+        "D32_SFLOAT",
+        "barriers a frame",
+    ] {
+        assert!(stdout.contains(expected), "no {expected:?} in: {stdout}");
+    }
+    assert!(!stdout.contains("shadow_map"), "shadows are off: {stdout}");
+    let graph: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_eq!(graph["passes"].as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn the_depth_normal_and_velocity_debug_views_write_images() {
+    let (depth, normals, velocity) = (
+        scratch("depth.png"),
+        scratch("normals.png"),
+        scratch("velocity.png"),
+    );
+    let run = |view: &str, out: &PathBuf, extra: &[&str]| {
+        let mut args = vec![
+            "render",
+            "--validate",
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "--debug",
+            view,
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let output = avance(&args);
+        assert!(output.status.success(), "{view}: {}", stderr(&output));
+        image::open(out).unwrap()
+    };
+    let depth = run("depth", &depth, &[]).into_luma8();
+    assert_eq!(depth.dimensions(), (64, 48));
+    assert_eq!(depth.get_pixel(0, 0).0[0], 255, "the background is white");
+    assert!(
+        depth.pixels().any(|p| p.0[0] < 128),
+        "near geometry is dark"
+    );
+    let normals = run("normals", &normals, &[]).into_rgb8();
+    let colours: std::collections::BTreeSet<[u8; 3]> = normals.pixels().map(|p| p.0).collect();
+    assert!(
+        colours.len() > 20,
+        "normals vary over the sphere: {}",
+        colours.len()
+    );
+    let velocity = run("velocity", &velocity, &["--move-camera", "0.2,0,0"]).into_rgb8();
+    assert!(
+        velocity.pixels().any(|p| p.0[0].abs_diff(128) > 32),
+        "a moving camera gives a visible velocity"
+    );
 }
 
 #[test]

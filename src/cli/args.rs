@@ -21,6 +21,15 @@ pub fn finite_f32(text: &str) -> Result<f32, String> {
     }
 }
 
+/// A finite number, in f64.
+pub fn finite_f64(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(_) => Err(format!("'{text}' is not a finite number")),
+        Err(_) => Err(format!("'{text}' is not a number")),
+    }
+}
+
 /// Three finite numbers, X,Y,Z.
 pub fn finite_vec3(text: &str) -> Result<glam::Vec3, String> {
     let parts: Vec<&str> = text.split(',').collect();

@@ -31,11 +31,11 @@ pub struct ConvertArgs {
     #[arg(long, default_value = "d65")]
     white: String,
     /// CIECAM02 adapting luminance L_A, cd/m².
-    #[arg(long, default_value_t = 63.66)]
+    #[arg(long, default_value_t = 63.66, value_parser = super::args::finite_f64)]
     la: f64,
     /// CIECAM02 background luminance factor Y_b, on the Y = 100 scale (the explicit white's own
     /// scale when --white X,Y,Z is given).
-    #[arg(long, default_value_t = 20.0)]
+    #[arg(long, default_value_t = 20.0, value_parser = super::args::finite_f64)]
     yb: f64,
     #[arg(long, value_enum, default_value_t = Surround::Average)]
     surround: Surround,
@@ -117,10 +117,10 @@ pub struct TonemapArgs {
     #[arg(long)]
     gpu: bool,
     /// Exposure in stops: inputs are multiplied by 2^EV first.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = super::args::finite_f64)]
     exposure: f64,
     /// White point of reinhard-extended (linear).
-    #[arg(long, default_value_t = DEFAULT_REINHARD_WHITE)]
+    #[arg(long, default_value_t = DEFAULT_REINHARD_WHITE, value_parser = super::args::finite_f64)]
     white: f64,
     /// Draw every curve, linear and log-x, into this PNG instead of reading stdin.
     #[arg(long)]

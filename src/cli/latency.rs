@@ -39,10 +39,10 @@ pub struct LatencyArgs {
     #[arg(long, default_value_t = 2)]
     frames_in_flight: usize,
     /// Synthetic CPU work per frame (the "simulation"), ms.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, value_parser = super::args::finite_f64)]
     cpu_load: f64,
     /// Synthetic GPU work per frame, ms (a calibrated compute dispatch before the forward pass).
-    #[arg(long)]
+    #[arg(long, value_parser = super::args::finite_f32)]
     gpu_load: Option<f32>,
     #[arg(long, default_value_t = 640)]
     width: u32,
