@@ -80,6 +80,8 @@ enum SweepCommand {
 enum ReportCommand {
     /// GPU-vs-CPU error and throughput of the colour conversions, pow 2.2 vs sRGB, colorize.
     Color(cli::report::ReportArgs),
+    /// What each term of the frame costs, on and off, with the copy baseline in every row.
+    Speed(cli::speed::SpeedArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -137,5 +139,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Report {
             command: ReportCommand::Color(args),
         } => with_context(&desc, |context| cli::report::color_report(&args, context)),
+        Command::Report {
+            command: ReportCommand::Speed(args),
+        } => with_context(&desc, |context| cli::speed::speed_report(&args, context)),
     }
 }

@@ -7,6 +7,7 @@ use clap::Args;
 
 use avance::frame::{Baseline, Config, FrameStats, Renderer};
 use avance::report::{self, BenchReport, DeviceReport, SettingsReport};
+use avance::scene::{LightKind, Scene};
 use avance::vk::Context;
 
 use super::args::FrameArgs;
@@ -22,34 +23,82 @@ pub struct BenchArgs {
     /// image (the `copy` pass), the yardstick bandwidth-bound passes are stated against.
     #[arg(long, value_enum)]
     pub baseline: Option<Baseline>,
+    /// Remove a feature from the loaded scene before rendering (repeatable), to time what it
+    /// costs against the same scene with it.
+    #[arg(long, value_enum)]
+    pub without: Vec<Feature>,
     #[arg(long)]
     pub json: Option<PathBuf>,
 }
 
+/// What `--without` removes from a scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Feature {
+    NormalMaps,
+    EmissiveTextures,
+    BaseColorTextures,
+    /// Alpha MASK materials become opaque.
+    AlphaMask,
+    /// Double-sided materials become single-sided (back faces culled).
+    DoubleSided,
+    /// Point and spot lights (directional lights stay).
+    LocalLights,
+}
+
+pub fn strip(scene: &mut Scene, feature: Feature) {
+    for m in &mut scene.materials {
+        match feature {
+            Feature::NormalMaps => m.normal_texture = None,
+            Feature::EmissiveTextures => m.emissive_texture = None,
+            Feature::BaseColorTextures => m.base_color_texture = None,
+            Feature::AlphaMask => m.alpha_cutoff = None,
+            Feature::DoubleSided => m.double_sided = false,
+            Feature::LocalLights => {}
+        }
+    }
+    if feature == Feature::LocalLights {
+        scene.lights.retain(|l| l.kind == LightKind::Directional);
+    }
+}
+
 /// Frames rendered and discarded before a benchmark measures.
-const WARMUP_FRAMES: usize = 5;
+pub const WARMUP_FRAMES: usize = 5;
+
+/// The stats of `frames` frames after [`WARMUP_FRAMES`], rendered with `config` and `params`.
+pub fn measure(
+    context: &Context,
+    scene: &Scene,
+    config: Config,
+    params: avance::frame::FrameParams,
+    frames: usize,
+) -> anyhow::Result<Vec<FrameStats>> {
+    let device = &context.device;
+    let mut renderer = Renderer::new(context, scene, config)?;
+    renderer.params = params;
+    let result = (|| -> anyhow::Result<Vec<FrameStats>> {
+        let mut stats = Vec::with_capacity(frames + WARMUP_FRAMES);
+        for _ in 0..frames + WARMUP_FRAMES {
+            stats.extend(renderer.render(context)?);
+        }
+        stats.extend(renderer.finish(device)?);
+        Ok(stats.split_off(WARMUP_FRAMES))
+    })();
+    renderer.destroy(device)?;
+    result
+}
 
 pub fn bench(context: &Context, args: &BenchArgs) -> anyhow::Result<()> {
     anyhow::ensure!(args.frames > 0, "--frames must be at least 1");
-    let scene = load_scene(&args.frame.scene)?;
-    let device = &context.device;
+    let mut scene = load_scene(&args.frame.scene)?;
+    for &feature in &args.without {
+        strip(&mut scene, feature);
+    }
     let config = Config {
         baseline: args.baseline,
         ..args.frame.config()
     };
     let params = args.frame.params();
-    let mut renderer = Renderer::new(context, &scene, config)?;
-    renderer.params = params;
-    let result = (|| -> anyhow::Result<Vec<FrameStats>> {
-        let mut frames = Vec::with_capacity(args.frames + WARMUP_FRAMES);
-        for _ in 0..args.frames + WARMUP_FRAMES {
-            frames.extend(renderer.render(context)?);
-        }
-        frames.extend(renderer.finish(device)?);
-        Ok(frames.split_off(WARMUP_FRAMES))
-    })();
-    renderer.destroy(device)?;
-    let frames = result?;
+    let frames = measure(context, &scene, config, params, args.frames)?;
     let cpu: Vec<f64> = frames.iter().map(|f| f.cpu_record_us).collect();
     let report = BenchReport {
         device: DeviceReport::new(context),

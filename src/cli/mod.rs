@@ -9,6 +9,7 @@ pub mod latency;
 pub mod presentation;
 pub mod render;
 pub mod report;
+pub mod speed;
 pub mod sweep;
 pub mod view;
 

@@ -1,5 +1,8 @@
 //! Writes `assets/default.glb` and `assets/face-grey.png`. The scene: a ground plane, a sphere, a box, a torus, an sRGB-textured box,
 //! an emissive orb far above 1.0 in HDR, a directional sun (KHR_lights_punctual) and a camera.
+//! Also the shadow lesson scenes and `assets/materials-lights.glb`, which uses every feature the
+//! forward pass specializes on (normal map, emissive texture, alpha mask, double-sided, point and
+//! spot lights), for the benchmarks of what each costs.
 //! Run with `cargo xtask assets`; the output is byte-for-byte reproducible.
 
 use std::f32::consts::{PI, TAU};
@@ -120,6 +123,63 @@ fn checker_png() -> Vec<u8> {
         .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
         .expect("PNG encoding to memory");
     png
+}
+
+/// 128×128 tangent-space normal map of round bumps (RGB = n · ½ + ½, linear data).
+fn bumps_png() -> Vec<u8> {
+    const SIZE: u32 = 128;
+    const CELL: f32 = 16.0;
+    let image = image::RgbaImage::from_fn(SIZE, SIZE, |x, y| {
+        // A hemisphere of radius 0.45 cells in every cell: its slope tilts the normal.
+        let cell = |c: u32| (c as f32 + 0.5) / CELL % 1.0 - 0.5;
+        let (dx, dy) = (cell(x), cell(y));
+        let r2 = (dx * dx + dy * dy) / (0.45 * 0.45);
+        let n = if r2 < 1.0 {
+            Vec3::new(dx, dy, 0.45 * (1.0 - r2).sqrt()).normalize()
+        } else {
+            Vec3::Z
+        };
+        let c = |v: f32| ((v * 0.5 + 0.5) * 255.0).round() as u8;
+        image::Rgba([c(n.x), c(n.y), c(n.z), 255])
+    });
+    png_bytes(&image)
+}
+
+/// 64×64 sRGB stripes for an emissive texture: warm bands over dark ones.
+fn stripes_png() -> Vec<u8> {
+    let image = image::RgbaImage::from_fn(64, 64, |x, _| match (x / 8) % 2 {
+        0 => image::Rgba([255, 180, 90, 255]),
+        _ => image::Rgba([30, 20, 10, 255]),
+    });
+    png_bytes(&image)
+}
+
+/// 64×64 fence: opaque bars, transparent (alpha 0) holes, for alpha MASK.
+fn fence_png() -> Vec<u8> {
+    let image = image::RgbaImage::from_fn(64, 64, |x, y| {
+        let bar = x % 16 < 4 || y % 16 < 4;
+        image::Rgba([200, 190, 170, if bar { 255 } else { 0 }])
+    });
+    png_bytes(&image)
+}
+
+fn png_bytes(image: &image::RgbaImage) -> Vec<u8> {
+    let mut png = Vec::new();
+    image
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .expect("PNG encoding to memory");
+    png
+}
+
+/// A single-sided quad in the xy plane facing +z, uv from the top left.
+fn quad(width: f32, height: f32) -> Mesh {
+    let mut m = Mesh::default();
+    for (s, t) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+        let p = Vec3::new(s * width * 0.5, t * height * 0.5, 0.0);
+        m.vertex(p, Vec3::Z, [(s + 1.0) * 0.5, (1.0 - t) * 0.5]);
+    }
+    m.indices.extend([0, 1, 2, 0, 2, 3]);
+    m
 }
 
 /// Accumulates the binary chunk and the JSON arrays that describe it.
@@ -368,11 +428,89 @@ fn main() {
     }
     std::fs::write(&out, &glb).unwrap_or_else(|e| panic!("{}: {e}", out.display()));
     println!("wrote {} ({} bytes)", out.display(), glb.len());
+    let path = out.with_file_name("materials-lights.glb");
+    let bytes = materials_lights_scene();
+    std::fs::write(&path, &bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    println!("wrote {} ({} bytes)", path.display(), bytes.len());
     for (name, bytes) in shadow_lesson_scenes() {
         let path = out.with_file_name(name);
         std::fs::write(&path, &bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         println!("wrote {} ({} bytes)", path.display(), bytes.len());
     }
+}
+
+/// The default scene's layout with every feature the forward pass specializes on: a
+/// normal-mapped ground (no TANGENT attribute: the shader builds a cotangent frame), an orb with
+/// an emissive texture, an alpha-masked fence, a double-sided leaf seen from behind, and a point
+/// and a spot light beside the sun (the spot light casts).
+fn materials_lights_scene() -> Vec<u8> {
+    let mut b = Builder::default();
+    let textures = [bumps_png(), stripes_png(), fence_png()].map(|png| b.view(&png, None));
+    let materials = vec![
+        json!({"name": "bumpy_ground", "normalTexture": {"index": 0, "scale": 1.0},
+               "pbrMetallicRoughness": {"baseColorFactor": [0.5, 0.5, 0.5, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.8}}),
+        material("course_pink", [1.0, 0.5, 0.5, 1.0], 0.0, 0.4),
+        json!({"name": "striped_ember", "pbrMetallicRoughness": {"baseColorFactor": [0.05, 0.05, 0.05, 1.0], "metallicFactor": 0.0},
+               "emissiveTexture": {"index": 1}, "emissiveFactor": [1.0, 1.0, 1.0],
+               "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 8.0}}}),
+        json!({"name": "fence", "alphaMode": "MASK", "alphaCutoff": 0.5,
+               "pbrMetallicRoughness": {"baseColorTexture": {"index": 2}, "metallicFactor": 0.0, "roughnessFactor": 0.7}}),
+        json!({"name": "leaf", "doubleSided": true,
+               "pbrMetallicRoughness": {"baseColorFactor": [0.3, 0.7, 0.2, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.6}}),
+        material("blue_plastic", [0.2, 0.35, 0.9, 1.0], 0.0, 0.3),
+    ];
+    let ground = b.mesh("ground", &cuboid(Vec3::new(12.0, 0.1, 12.0)), 0);
+    let sphere_mesh = b.mesh("sphere", &sphere(1.0, 32, 16), 1);
+    let orb = b.mesh("striped_orb", &sphere(0.6, 32, 16), 2);
+    let fence = b.mesh("fence", &quad(3.0, 1.5), 3);
+    let leaf = b.mesh("leaf", &quad(1.2, 1.2), 4);
+    let box_mesh = b.mesh("box", &cuboid(Vec3::splat(1.4)), 5);
+    let y = |degrees: f32| Quat::from_rotation_y(degrees.to_radians());
+    let nodes = vec![
+        node("ground", ground, Vec3::new(0.0, -0.05, 0.0), Quat::IDENTITY),
+        node(
+            "sphere",
+            sphere_mesh,
+            Vec3::new(-2.0, 1.0, 0.0),
+            Quat::IDENTITY,
+        ),
+        node("striped_orb", orb, Vec3::new(0.6, 1.2, 0.2), Quat::IDENTITY),
+        node("fence", fence, Vec3::new(0.3, 0.75, 2.6), y(10.0)),
+        // Turned away from the camera: only its back face is seen.
+        node("leaf", leaf, Vec3::new(2.6, 1.0, 1.2), y(200.0)),
+        node("box", box_mesh, Vec3::new(1.6, 0.7, -1.6), y(30.0)),
+        json!({"name": "sun", "rotation": facing(Vec3::new(0.3, -0.7, -0.65)).to_array(), "extensions": {"KHR_lights_punctual": {"light": 0}}}),
+        json!({"name": "lamp", "translation": [-1.0, 2.5, 2.0], "extensions": {"KHR_lights_punctual": {"light": 1}}}),
+        json!({"name": "spot", "translation": [2.0, 4.0, 0.5], "rotation": facing(Vec3::new(-0.3, -1.0, -0.2)).to_array(),
+               "extensions": {"KHR_lights_punctual": {"light": 2}}}),
+        json!({"name": "camera", "camera": 0, "translation": [4.6, 3.4, 6.8],
+               "rotation": facing(Vec3::new(0.0, 0.5, 0.0) - Vec3::new(4.6, 3.4, 6.8)).to_array()}),
+    ];
+    let gltf = json!({
+        "asset": {"version": "2.0", "generator": "avance tools/gen-assets"},
+        "extensionsUsed": ["KHR_lights_punctual", "KHR_materials_emissive_strength"],
+        "scene": 0,
+        "scenes": [{"name": "materials-lights", "nodes": (0..nodes.len()).collect::<Vec<_>>()}],
+        "nodes": nodes,
+        "meshes": b.meshes,
+        "materials": materials,
+        "textures": [{"source": 0, "sampler": 0}, {"source": 1, "sampler": 0}, {"source": 2, "sampler": 0}],
+        "samplers": [{"magFilter": 9729, "minFilter": 9987, "wrapS": 10497, "wrapT": 10497}],
+        "images": [
+            {"name": "bumps", "bufferView": textures[0], "mimeType": "image/png"},
+            {"name": "stripes", "bufferView": textures[1], "mimeType": "image/png"},
+            {"name": "fence", "bufferView": textures[2], "mimeType": "image/png"}],
+        "cameras": [{"type": "perspective", "perspective": {"yfov": 0.7, "znear": 0.1}}],
+        "extensions": {"KHR_lights_punctual": {"lights": [
+            {"name": "sun", "type": "directional", "color": [1.0, 0.96, 0.9], "intensity": 3.0},
+            {"name": "lamp", "type": "point", "color": [1.0, 0.8, 0.6], "intensity": 15.0, "range": 8.0},
+            {"name": "spot", "type": "spot", "color": [0.7, 0.8, 1.0], "intensity": 60.0,
+             "spot": {"innerConeAngle": 0.25, "outerConeAngle": 0.45}}]}},
+        "accessors": b.accessors,
+        "bufferViews": b.views,
+        "buffers": [{"byteLength": b.bin.len()}],
+    });
+    glb(&serde_json::to_vec(&gltf).unwrap(), &b.bin)
 }
 
 /// One untextured object of a lesson scene: mesh, material, position.

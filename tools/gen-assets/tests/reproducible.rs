@@ -14,6 +14,7 @@ fn the_committed_assets_match_the_generator() {
     for name in [
         "default.glb",
         "face-grey.png",
+        "materials-lights.glb",
         "shadow-grazing.glb",
         "shadow-thin-box.glb",
         "shadow-offscreen-caster.glb",
