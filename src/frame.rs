@@ -7,7 +7,7 @@
 //!    view-space normals, velocity, the shadow analysis), multisampled with `--msaa` and resolved
 //!    at the end of its rendering.
 //! 4. **resolve** — the weighted MSAA resolve (`--msaa-resolve weighted`).
-//! 5. **copy** — the copy baseline (`bench --baseline copy`).
+//! 5. **copy** — the copy baseline (`bench --baseline copy`): `hdr` into a same-size image.
 //! 6. **tonemap** — `hdr` → `display`: exposure, tone curve, sRGB encoding.
 //!
 //! The targets are declared once ([`declare_targets`]); the frame graph allocates those some pass
@@ -68,7 +68,7 @@ pub enum DebugView {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Baseline {
-    /// A compute copy of `hdr` into a same-size image (the `copy` pass).
+    /// A copy of `hdr` into a same-size image (the `copy` pass).
     Copy,
 }
 
@@ -213,6 +213,9 @@ impl FrameTargets {
         }
         if config.analysis {
             exports.extend(self.analysis);
+        }
+        if config.baseline == Some(Baseline::Copy) {
+            exports.push(self.copy);
         }
         exports
     }
@@ -665,8 +668,9 @@ impl Renderer {
         Ok(stats)
     }
 
-    /// Mip 0 of an exported target, after waiting for the frames in flight.
-    fn read(&mut self, device: &Device, target: TargetId) -> Result<Vec<u8>> {
+    /// Mip 0 of an exported target (the display, hdr, the debug view's, the analysis outputs,
+    /// the copy baseline's), tightly packed, after waiting for the frames in flight.
+    pub fn read(&mut self, device: &Device, target: TargetId) -> Result<Vec<u8>> {
         self.finish(device)?;
         self.graph.read(device, target)
     }
@@ -840,6 +844,7 @@ fn build_passes(
                 device,
                 cache,
                 frame_layout,
+                HDR_FORMAT,
                 targets.hdr,
                 targets.copy,
             )?));
@@ -887,7 +892,7 @@ fn build_passes(
                 .shadow_maps
                 .iter()
                 .zip(casters)
-                .map(|(&map, c)| (map, c.light))
+                .map(|(&map, c)| (map, c.light, c.frustum.perspective))
                 .collect(),
             shadow_size: config.shadows.map_or(1, |s| s.size),
             shadow_mask: config.debug == Some(DebugView::ShadowMask),

@@ -20,7 +20,6 @@ pub mod binding {
     pub const RESOLVE_BINDING_HDR: u32 = 0;
     pub const COPY_SET: u32 = 1;
     pub const COPY_BINDING_SOURCE: u32 = 0;
-    pub const COPY_BINDING_DESTINATION: u32 = 1;
     pub const COLOR_SET: u32 = 0;
     pub const COLOR_BINDING_INPUT: u32 = 0;
     pub const COLOR_BINDING_OUTPUT: u32 = 1;
@@ -67,6 +66,8 @@ pub mod spec {
     pub const FORWARD_SPEC_DEBUG_VIEW: u32 = 7;
     pub const FORWARD_SPEC_OUTPUTS: u32 = 8;
     pub const FORWARD_SPEC_MATERIAL: u32 = 9;
+    pub const FORWARD_SPEC_PERSPECTIVE_CASTERS: u32 = 10;
+    pub const FORWARD_SPEC_NORMAL_OFFSET: u32 = 11;
     pub const TONEMAP_SPEC_OPERATOR: u32 = 0;
     pub const TONEMAP_SPEC_ENCODE: u32 = 1;
     pub const TONEMAP_SPEC_PATTERN: u32 = 2;

@@ -194,3 +194,36 @@ fn every_pass_on_with_two_frames_in_flight_under_synchronization_validation() {
     renderer.destroy(&context.device).unwrap();
     common::finish(context);
 }
+
+/// The copy baseline is only a yardstick if it copies: its target equals `hdr` texel for texel,
+/// with one sample and with MSAA (where `hdr` is the rendering's resolve target).
+#[test]
+fn the_copy_baseline_copies_the_hdr_target() {
+    let context = common::context();
+    let scene = load(&common::default_scene()).unwrap();
+    let samples = *avance::frame::supported_msaa(&context.device)
+        .last()
+        .unwrap();
+    for msaa in [None, Some(samples).filter(|&s| s > 1)] {
+        let config = Config {
+            width: 96,
+            height: 64,
+            frames_in_flight: 1,
+            baseline: Some(Baseline::Copy),
+            msaa: msaa.map(|samples| resolve::Config {
+                samples,
+                resolve: MsaaResolve::Average,
+            }),
+            ..Config::default()
+        };
+        let mut renderer = Renderer::new(&context, &scene, config).unwrap();
+        renderer.render(&context).unwrap();
+        let targets = renderer.targets().clone();
+        let hdr = renderer.read(&context.device, targets.hdr).unwrap();
+        let copy = renderer.read(&context.device, targets.copy).unwrap();
+        renderer.destroy(&context.device).unwrap();
+        assert!(hdr.iter().any(|&b| b != 0), "an empty frame proves nothing");
+        assert!(hdr == copy, "msaa {msaa:?}: the copy differs from hdr");
+    }
+    common::finish(context);
+}

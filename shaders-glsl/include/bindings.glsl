@@ -30,7 +30,6 @@
 // copy baseline pass
 #define COPY_SET 1
 #define COPY_BINDING_SOURCE 0
-#define COPY_BINDING_DESTINATION 1
 
 // colour conversion pass (color_convert.comp.glsl) and colorize pass
 #define COLOR_SET 0
