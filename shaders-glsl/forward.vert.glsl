@@ -15,6 +15,7 @@ layout(location = 2) out vec2 out_uv;
 layout(location = 3) out vec4 out_world_tangent;
 layout(location = 4) out vec4 out_current_clip;
 layout(location = 5) out vec4 out_previous_clip;
+layout(location = FORWARD_LOCATION_SHADOW_CLIP) out vec4 out_shadow_clip[MAX_SHADOW_CASTERS];
 
 void main() {
     vec4 world = draw.world_from_object * vec4(in_position, 1.0);
@@ -27,6 +28,10 @@ void main() {
     out_uv = in_uv;
     out_world_tangent = HAS_NORMAL_TEXTURE ? vec4(m * in_tangent.xyz, in_tangent.w) : vec4(0.0);
     gl_Position = frame.clip_from_world * world;
+    for (uint c = 0u; c < uint(MAX_SHADOW_CASTERS); ++c) {
+        bool interpolated = caster_exists(c) && (PERSPECTIVE_CASTERS & (1u << c)) == 0u;
+        out_shadow_clip[c] = interpolated ? forward.casters[c].shadow_from_world * world : vec4(0.0);
+    }
     if (WRITES_VELOCITY) {
         vec4 previous_world = previous_world_from_object[draw.draw_index] * vec4(in_position, 1.0);
         out_current_clip = frame.unjittered_clip_from_world * world;

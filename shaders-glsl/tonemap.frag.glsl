@@ -1,7 +1,7 @@
 #version 460
 // Tonemap pass: HDR image → display image, one fragment per pixel of a fullscreen triangle.
-// Exposure, the tone curve, and the display encoding: the exact sRGB curve here (ENCODE_SRGB,
-// for a UNORM target), or none (ENCODE_LINEAR: an _SRGB target encodes in hardware, or an
+// Exposure, the tone curve, and the display encoding: the sRGB curve here (ENCODE_SRGB, for a
+// UNORM target; within 6e-7 of IEC 61966-2-1), or none (ENCODE_LINEAR: an _SRGB target encodes in hardware, or an
 // analysis target keeps display-linear values). The operator, the encoding and the tearing
 // pattern are specialization constants: one pipeline holds one curve, without a runtime branch
 // over the others.
@@ -27,5 +27,6 @@ void main() {
         vec3 hdr = texelFetch(hdr_image, pixel, 0).rgb;
         display = tonemap_rgb(hdr * tonemap.exposure_scale, OPERATOR, tonemap.white);
     }
-    display_color = vec4(ENCODE == ENCODE_SRGB ? srgb_encode(display) : display, 1.0);
+    // The curve's output is in [0, 1]: the encoding for that range (include/color.glsl).
+    display_color = vec4(ENCODE == ENCODE_SRGB ? srgb_encode_unit(display) : display, 1.0);
 }

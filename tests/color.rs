@@ -255,3 +255,22 @@ fn pow22_differs_from_srgb_most_in_the_shadows() {
     );
     assert!((color::srgb_decode(color::srgb_encode(0.2)) - 0.2).abs() < 1e-15);
 }
+
+/// The rational the tonemap shader evaluates for the sRGB power segment stays within 1e-7 of the
+/// exact curve on [0, 1] (its fit's maximum is 9.3e-8), is continuous at the toe and rises
+/// monotonically: 8-bit codes cannot flip.
+#[test]
+fn the_shaders_rational_srgb_curve_matches_iec_61966_2_1_on_0_to_1() {
+    let (mut worst, mut previous) = (0.0f64, -1.0f64);
+    for i in 0..=1_000_000 {
+        let c = i as f64 / 1e6;
+        let fast = color::srgb_encode_unit(c);
+        worst = worst.max((fast - color::srgb_encode(c)).abs());
+        assert!(fast >= previous, "not monotonic at {c}");
+        previous = fast;
+    }
+    for c in [0.0031308f64, 0.003130800001, 1.0] {
+        worst = worst.max((color::srgb_encode_unit(c) - color::srgb_encode(c)).abs());
+    }
+    assert!(worst < 1e-7, "rational sRGB differs by {worst:e}");
+}

@@ -234,14 +234,9 @@ fn rust_binding_numbers_match_the_glsl() {
         reflection(&shaders::RESOLVE_FRAG).binding("hdr_msaa"),
         Some((binding::RESOLVE_SET, binding::RESOLVE_BINDING_HDR))
     );
-    let copy = reflection(&shaders::COPY_COMP);
     assert_eq!(
-        copy.binding("source"),
+        reflection(&shaders::COPY_FRAG).binding("source"),
         Some((binding::COPY_SET, binding::COPY_BINDING_SOURCE))
-    );
-    assert_eq!(
-        copy.binding("destination"),
-        Some((binding::COPY_SET, binding::COPY_BINDING_DESTINATION))
     );
     let convert = reflection(&shaders::COLOR_CONVERT_COMP);
     assert_eq!(
@@ -288,6 +283,11 @@ fn specialization_constant_ids_match_the_glsl() {
         ("DEBUG_VIEW", spec::FORWARD_SPEC_DEBUG_VIEW),
         ("OUTPUTS", spec::FORWARD_SPEC_OUTPUTS),
         ("MATERIAL", spec::FORWARD_SPEC_MATERIAL),
+        (
+            "PERSPECTIVE_CASTERS",
+            spec::FORWARD_SPEC_PERSPECTIVE_CASTERS,
+        ),
+        ("NORMAL_OFFSET", spec::FORWARD_SPEC_NORMAL_OFFSET),
     ] {
         assert_eq!(fragment.spec_id(name), Some(id), "forward.frag {name}");
     }

@@ -126,6 +126,31 @@ fn no_bias_means_acne_a_large_bias_means_leaks() {
     );
 }
 
+/// PCF taps reach neighbouring texels, where the slope bias alone leaves acne; moving the lookup
+/// one texel along the normal removes much of it (the sweep's PCF rows use exactly that).
+/// Measured at 320×180 with a 1024² map: 0.182 % → 0.108 % acne; an offset that had no effect
+/// would give the same numbers, so 0.8× is the bound.
+#[test]
+fn a_normal_offset_removes_acne_of_pcf() {
+    let scene = asset("default.glb");
+    let without = measure(&scene, with((0.0, 1.0), 0.0, ShadowFilter::Pcf3x3));
+    let offset = measure(&scene, with((0.0, 1.0), 1.0, ShadowFilter::Pcf3x3));
+    let (a, b) = (
+        offset.classification.acne_pct(),
+        without.classification.acne_pct(),
+    );
+    assert!(
+        a < 0.8 * b,
+        "acne with a 1-texel normal offset {a:.3} %, without {b:.3} %"
+    );
+    assert!(
+        offset.flip < without.flip,
+        "FLIP against the ray-traced frame: {} with the offset, {} without",
+        offset.flip,
+        without.flip
+    );
+}
+
 #[test]
 fn peter_panning_shows_at_the_base_of_the_thin_box() {
     let scene = asset("shadow-thin-box.glb");

@@ -22,6 +22,15 @@ layout(constant_id = FORWARD_SPEC_TOON) const int TOON = TOON_OFF;
 layout(constant_id = FORWARD_SPEC_DEBUG_VIEW) const uint DEBUG_VIEW = DEBUG_VIEW_NONE;
 layout(constant_id = FORWARD_SPEC_OUTPUTS) const uint OUTPUTS = 0u;
 layout(constant_id = FORWARD_SPEC_MATERIAL) const uint MATERIAL = 0u;
+// Bit c: caster c is a spot light (perspective: divide by w). Orthographic casters skip it.
+layout(constant_id = FORWARD_SPEC_PERSPECTIVE_CASTERS) const uint PERSPECTIVE_CASTERS = 0u;
+// The shadow lookup moves along the normal (ForwardUniforms.shadow_normal_offset is not 0).
+layout(constant_id = FORWARD_SPEC_NORMAL_OFFSET) const bool NORMAL_OFFSET = false;
+
+// Whether shadow caster `c` exists (a constant where `c` is).
+bool caster_exists(uint c) {
+    return ((CASTER_LIGHTS >> (8u * c)) & 0xffu) != 0xffu;
+}
 
 const bool WRITES_NORMALS = (OUTPUTS & OUTPUT_NORMALS) != 0u;
 const bool WRITES_VELOCITY = (OUTPUTS & OUTPUT_VELOCITY) != 0u;
@@ -47,5 +56,15 @@ layout(set = FORWARD_SET_PASS, binding = FORWARD_BINDING_PREVIOUS_TRANSFORMS, st
     mat4 previous_world_from_object[];
 };
 layout(push_constant) uniform DrawPush { DrawConstants draw; };
+
+// Vertex → fragment: after the surface's world position, normal, uv and tangent, this and the
+// previous frame's unjittered clip positions (velocity), then each orthographic caster's light
+// clip position. Those are linear in the world position, so the rasterizer's perspective-correct
+// interpolation gives each fragment shadow_from_world × its position: one matrix product per
+// vertex instead of one per fragment. Not for spot lights: their depth z/w is 1 − a small
+// difference of two nearly equal terms, and interpolating z and w apart loses the few ULP that
+// tell a receiver from itself (the floor under a spot light shadowed itself); the fragment shader
+// multiplies its interpolated position instead.
+#define FORWARD_LOCATION_SHADOW_CLIP 6
 
 #endif

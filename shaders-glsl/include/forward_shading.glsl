@@ -17,6 +17,7 @@ layout(location = 2) in vec2 uv;
 layout(location = 3) in vec4 world_tangent;
 layout(location = 4) in vec4 current_clip;
 layout(location = 5) in vec4 previous_clip;
+layout(location = FORWARD_LOCATION_SHADOW_CLIP) in vec4 shadow_clip[MAX_SHADOW_CASTERS];
 
 const float PI = 3.14159265358979;
 // Specular reflectance at normal incidence of a dielectric (4 %, glTF's metallic-roughness model).
@@ -93,7 +94,7 @@ void light_incidence(GpuLight light, vec3 p, out vec3 to_light, out vec3 inciden
 // unrolled: CASTER_LIGHTS is one).
 int caster_of_light(uint i) {
     for (uint c = 0u; c < uint(MAX_SHADOW_CASTERS); ++c) {
-        if (((CASTER_LIGHTS >> (8u * c)) & 0xffu) == i) {
+        if (caster_exists(c) && ((CASTER_LIGHTS >> (8u * c)) & 0xffu) == i) {
             return int(c);
         }
     }
@@ -126,16 +127,22 @@ vec3 uvz_step(mat4 shadow_from_world, vec4 clip, vec3 dp) {
     return vec3(ndc.xy * 0.5, ndc.z);
 }
 
-ShadowLookup shadow_lookup(ShadowCaster caster, vec3 p, vec3 geometric_normal, vec3 dpdx, vec3 dpdy) {
+// The lookup of caster `c` for this fragment: its light clip position interpolated from the
+// vertices (orthographic casters) or from the fragment's world position (spot lights).
+ShadowLookup shadow_lookup(int c, vec3 geometric_normal, vec3 dpdx, vec3 dpdy) {
     ShadowLookup lookup;
-    // Normal offset: move the lookup point off the surface by K texels, which fights acne
-    // without moving the depth comparison. A spot light's texels grow with the distance (w).
-    float w = (caster.shadow_from_world * vec4(p, 1.0)).w;
-    float texels_to_world = caster.texel_scale * (caster.perspective != 0u ? max(w, 0.0) : 1.0);
-    vec3 offset_p = p + geometric_normal * (forward.shadow_normal_offset * texels_to_world);
-    vec4 clip = caster.shadow_from_world * vec4(offset_p, 1.0);
-    bool behind = clip.w <= 0.0;
-    vec3 ndc = clip.xyz / (behind ? 1.0 : clip.w);
+    ShadowCaster caster = forward.casters[c];
+    bool perspective = (PERSPECTIVE_CASTERS & (1u << uint(c))) != 0u;
+    vec4 clip = perspective ? caster.shadow_from_world * vec4(world_position, 1.0) : shadow_clip[c];
+    if (NORMAL_OFFSET) {
+        // Normal offset: move the lookup point off the surface by K texels, which fights acne
+        // without moving the depth comparison. A spot light's texels grow with the distance (w).
+        float texels_to_world = caster.texel_scale * (perspective ? max(clip.w, 0.0) : 1.0);
+        vec3 offset = geometric_normal * (forward.shadow_normal_offset * texels_to_world);
+        clip += caster.shadow_from_world * vec4(offset, 0.0);
+    }
+    bool behind = perspective && clip.w <= 0.0;
+    vec3 ndc = perspective ? clip.xyz / (behind ? 1.0 : clip.w) : clip.xyz;
     lookup.uvz = vec3(ndc.xy * 0.5 + 0.5, ndc.z);
     lookup.outside = behind || any(lessThan(lookup.uvz, vec3(0.0))) || any(greaterThan(lookup.uvz, vec3(1.0)));
     lookup.depth_slope = vec2(0.0);
@@ -236,7 +243,7 @@ Shaded shade() {
         light_incidence(lights[0], world_position, to_light, incident);
         int c = caster_of_light(0u);
         if (c >= 0) {
-            result.visibility = shadow_visibility(c, shadow_lookup(forward.casters[c], world_position, geometric_normal, dpdx, dpdy));
+            result.visibility = shadow_visibility(c, shadow_lookup(c, geometric_normal, dpdx, dpdy));
         }
         float intensity = dot(to_light, n) * result.visibility;
         if (TOON == TOON_COURSE) {
@@ -270,7 +277,7 @@ Shaded shade() {
         float visibility = 1.0;
         int c = caster_of_light(i);
         if (c >= 0) {
-            visibility = shadow_visibility(c, shadow_lookup(forward.casters[c], world_position, geometric_normal, dpdx, dpdy));
+            visibility = shadow_visibility(c, shadow_lookup(c, geometric_normal, dpdx, dpdy));
         }
         if (i == 0u) {
             result.key_direct = contribution;

@@ -48,6 +48,8 @@
 #define FORWARD_SPEC_DEBUG_VIEW 7
 #define FORWARD_SPEC_OUTPUTS 8
 #define FORWARD_SPEC_MATERIAL 9
+#define FORWARD_SPEC_PERSPECTIVE_CASTERS 10
+#define FORWARD_SPEC_NORMAL_OFFSET 11
 
 // Shadow maps: the key directional light and up to MAX_SHADOW_CASTERS − 1 spot lights.
 #define MAX_SHADOW_CASTERS 4
@@ -79,7 +81,8 @@ struct ShadowCaster {
     mat4 shadow_from_world; // world → clip of the light; (u, v, depth) = xyz / w · ½ + ½ in x, y
     float texel_scale;      // world size of one texel: constant (orthographic) or per unit of
                             // light-space depth (perspective)
-    uint perspective;       // 1: spot light (divide by w; texel size grows with depth)
+    uint perspective;       // 1: spot light (divide by w; texel size grows with depth); the shader
+                            // reads PERSPECTIVE_CASTERS, this is for the CPU side and debuggers
     float pad0;
     float pad1;
 };

@@ -44,14 +44,18 @@ float reinhard_extended(float x, float white) {
 // the branch that llvmpipe would run both sides of. x² ≤ 1e12 stays far from f32's overflow.
 const float HABLE_MAX_INPUT = 1e6;
 
+// F(x) = (x(Ax + CB) + DE) / (x(Ax + B) + DF) − E/F, with the − E/F folded into the numerator:
+// F(x) = x (A(1 − E/F) x + B(C − E/F)) / (x(Ax + B) + DF). The same function, exact at 0 where
+// the first form cancels two equal terms, and two operations shorter.
 vec3 hable_partial(vec3 x) {
     const float A = HABLE_A, B = HABLE_B, C = HABLE_C, D = HABLE_D, E = HABLE_E, F = HABLE_F;
     x = min(x, vec3(HABLE_MAX_INPUT));
-    return (x * (A * x + C * B) + D * E) / (x * (A * x + B) + D * F) - E / F;
+    return x * (A * (1.0 - E / F) * x + B * (C - E / F)) / (x * (A * x + B) + D * F);
 }
 
+// F(x) / F(W): the curve normalised so that the white point maps to 1.
 vec3 hable(vec3 x) {
-    return hable_partial(x) / hable_partial(vec3(HABLE_W)).x;
+    return hable_partial(x) * (1.0 / hable_partial(vec3(HABLE_W)).x);
 }
 
 float aces(float x) {

@@ -34,6 +34,37 @@ pub fn srgb_encode(c: f64) -> f64 {
     encoded.copysign(c)
 }
 
+/// The rational that `srgb_encode_unit` in `color.glsl` evaluates for x^(1/2.4): numerator and
+/// denominator coefficients in t = √x, lowest power first, a [4/4] minimax fit on
+/// [√0.0031308, 1] (Sanathanan–Koerner iterations with Lawson reweighting in f64).
+pub const SRGB_RATIONAL_NUMERATOR: [f64; 5] = [
+    3.677241453e-03,
+    2.074887653e+00,
+    4.379572249e+01,
+    1.439134510e+02,
+    6.950683368e+01,
+];
+pub const SRGB_RATIONAL_DENOMINATOR: [f64; 5] = [
+    1.0,
+    3.023034823e+01,
+    1.334802203e+02,
+    9.217001216e+01,
+    2.414015484e+00,
+];
+
+/// The sRGB encoding of `c` in [0, 1] as the shaders' tonemap output evaluates it: the exact
+/// toe, and the power segment through [`SRGB_RATIONAL_NUMERATOR`] / [`SRGB_RATIONAL_DENOMINATOR`]
+/// (a square root and nine multiply-adds instead of a pow's log2 and exp2). The twin of
+/// `srgb_encode_unit` in `color.glsl`; its distance to [`srgb_encode`] is tested.
+pub fn srgb_encode_unit(c: f64) -> f64 {
+    if c <= 0.0031308 {
+        return 12.92 * c.max(0.0);
+    }
+    let t = c.min(1.0).sqrt();
+    let horner = |k: &[f64; 5]| k.iter().rev().fold(0.0, |acc, &k| acc * t + k);
+    1.055 * horner(&SRGB_RATIONAL_NUMERATOR) / horner(&SRGB_RATIONAL_DENOMINATOR) - 0.055
+}
+
 /// IEC 61966-2-1 sRGB decoding (non-linear → linear), odd-symmetric like [`srgb_encode`].
 pub fn srgb_decode(v: f64) -> f64 {
     let a = v.abs();

@@ -6,8 +6,8 @@
 //! **Pipelines hold only what they use.** The scene's lights and casters, the outputs and the
 //! debug view are specialization constants of every pipeline; each material combination of the
 //! scene (base colour texture, emissive texture, normal map, alpha mask, double-sided) is a
-//! variant; and this frame's toon mode, shadow filter and receiver-plane choice select a variant
-//! that is created on first use and kept. A material without a normal map pays nothing for
+//! variant; and this frame's toon mode, shadow filter, receiver-plane and normal-offset choices
+//! select a variant that is created on first use and kept. A material without a normal map pays nothing for
 //! tangent frames, a frame without receiver-plane bias takes no Jacobian inverse.
 //!
 //! **MSAA** (when the targets are multisampled): the draws write multisampled attachments that
@@ -152,8 +152,9 @@ impl ForwardTargets {
 pub struct ForwardDesc<'a> {
     pub frames_in_flight: usize,
     pub targets: ForwardTargets,
-    /// The shadow maps of the casting lights, in caster order, and which light each serves.
-    pub shadow_maps: Vec<(TargetId, usize)>,
+    /// The shadow maps of the casting lights, in caster order: the map, the light it serves,
+    /// whether its projection is perspective (a spot light).
+    pub shadow_maps: Vec<(TargetId, usize, bool)>,
     /// Edge of every shadow map, texels.
     pub shadow_size: u32,
     /// The forward pass shows the key light's shadow mask instead of shading (`--debug
@@ -168,6 +169,7 @@ struct FrameVariant {
     toon: i32,
     filter: u32,
     receiver_plane: bool,
+    normal_offset: bool,
 }
 
 /// One recorded draw: what differs between draws, prepared once at creation.
@@ -338,10 +340,12 @@ fn shared_constants(scene: &Scene, desc: &ForwardDesc) -> Specialization {
         .iter()
         .any(|l| matches!(l.kind, LightKind::Spot { .. }));
     let mut caster_lights = u32::MAX;
-    for (c, &(_, light)) in desc.shadow_maps.iter().enumerate() {
+    let mut perspective_casters = 0;
+    for (c, &(_, light, perspective)) in desc.shadow_maps.iter().enumerate() {
         let light = light.min(0xfe) as u32;
         caster_lights &= !(0xff << (8 * c));
         caster_lights |= light << (8 * c);
+        perspective_casters |= u32::from(perspective) << c;
     }
     let debug = match desc.shadow_mask {
         true => DEBUG_VIEW_SHADOW_MASK,
@@ -352,6 +356,7 @@ fn shared_constants(scene: &Scene, desc: &ForwardDesc) -> Specialization {
         .with(spec::FORWARD_SPEC_LOCAL_LIGHTS, u32::from(local))
         .with(spec::FORWARD_SPEC_SPOT_LIGHTS, u32::from(spot))
         .with(spec::FORWARD_SPEC_CASTER_LIGHTS, caster_lights)
+        .with(spec::FORWARD_SPEC_PERSPECTIVE_CASTERS, perspective_casters)
         .with(spec::FORWARD_SPEC_DEBUG_VIEW, debug)
         .with(spec::FORWARD_SPEC_OUTPUTS, desc.targets.outputs_code())
 }
@@ -419,7 +424,7 @@ impl ForwardPass {
         let format = |o: &Output| (desc.formats)(o.render);
         Ok(ForwardPass {
             targets: desc.targets,
-            shadow_maps: desc.shadow_maps.iter().map(|&(t, _)| t).collect(),
+            shadow_maps: desc.shadow_maps.iter().map(|&(t, _, _)| t).collect(),
             shadow_texel: 1.0 / desc.shadow_size.max(1) as f32,
             pass_set_layout,
             material_set_layout,
@@ -434,6 +439,7 @@ impl ForwardPass {
                 toon: TOON_OFF,
                 filter: 0,
                 receiver_plane: false,
+                normal_offset: false,
             },
             pool,
             slots,
@@ -464,6 +470,10 @@ impl ForwardPass {
             .with(
                 spec::FORWARD_SPEC_RECEIVER_PLANE,
                 u32::from(variant.receiver_plane),
+            )
+            .with(
+                spec::FORWARD_SPEC_NORMAL_OFFSET,
+                u32::from(variant.normal_offset),
             );
         let vertex_bindings = [vk::VertexInputBindingDescription {
             binding: 0,
@@ -637,6 +647,7 @@ impl Pass for ForwardPass {
             toon: params.toon.gpu_code(),
             filter: shadows.filter.gpu_code(),
             receiver_plane: shadows.receiver_plane,
+            normal_offset: shadows.normal_offset != 0.0,
         };
         let mut materials: Vec<u32> = self.draws.iter().map(|d| d.material).collect();
         materials.sort_unstable();
