@@ -227,3 +227,72 @@ fn the_copy_baseline_copies_the_hdr_target() {
     }
     common::finish(context);
 }
+
+/// A mip chain is one target whose levels move on their own: a pass renders (clears) each level
+/// through its own view, the next level's pass transitions only that level, and validation with
+/// synchronization validation sees nothing wrong, frame after frame.
+#[test]
+fn mip_levels_are_rendered_through_their_own_views_with_their_own_barriers() {
+    let context = common::context();
+    let device = &context.device;
+    let mut table = TargetTable::default();
+    let chain = table.add(
+        TargetDesc::new("chain", vk::Format::R16G16B16A16_SFLOAT)
+            .mips(3)
+            .clear(avance::graph::Clear::Color([0.5; 4])),
+    );
+    let passes = (0..3)
+        .map(|level| PassDecl {
+            name: format!("level[{level}]").into(),
+            uses: vec![Use::write(chain, Access::ColorAttachmentWrite).mip(level)],
+        })
+        .collect();
+    let extent = vk::Extent2D {
+        width: 16,
+        height: 8,
+    };
+    let mut graph = Graph::new(device, table, passes, vec![chain], extent).unwrap();
+    let views: Vec<vk::ImageView> = (0..3).map(|l| graph.image(chain).level_view(l)).collect();
+    assert!(views[0] != views[1] && views[1] != views[2] && views[0] != graph.image(chain).view);
+    let commands = Commands::new(device, "mip_test").unwrap();
+    for _frame in 0..2 {
+        commands.begin(device).unwrap();
+        let cmd = commands.cmd;
+        graph.begin_frame();
+        for level in 0..3u32 {
+            graph.record_barriers(device, cmd, level as usize);
+            let target = [graph
+                .attachment(level as usize, chain)
+                .image_view(views[level as usize])];
+            let area = vk::Extent2D {
+                width: extent.width >> level,
+                height: extent.height >> level,
+            };
+            let rendering = vk::RenderingInfo::default()
+                .render_area(vk::Rect2D {
+                    offset: vk::Offset2D::default(),
+                    extent: area,
+                })
+                .layer_count(1)
+                .color_attachments(&target);
+            // SAFETY: the level is in COLOR_ATTACHMENT_OPTIMAL (the graph's barrier); the
+            // rendering only clears (its load op) and stores.
+            unsafe {
+                device.raw.cmd_begin_rendering(cmd, &rendering);
+                device.raw.cmd_end_rendering(cmd);
+            }
+        }
+        commands.submit_and_wait(device).unwrap();
+        let level0 = graph.read(device, chain).unwrap();
+        let first = half::f16::from_le_bytes([level0[0], level0[1]]).to_f32();
+        assert_eq!(first, 0.5, "level 0 holds its clear value");
+    }
+    let report = graph.report();
+    for (level, pass) in report.passes.iter().enumerate() {
+        assert_eq!(pass.writes, [format!("chain mip {level}")]);
+        assert_eq!(pass.barriers.len(), 1, "{}: {:?}", pass.name, pass.barriers);
+    }
+    commands.destroy(device);
+    graph.destroy(device);
+    common::finish(context);
+}

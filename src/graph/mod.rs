@@ -158,8 +158,6 @@ pub struct Graph {
     frame: u64,
     /// The frame count when history targets were last (re)allocated.
     history_epoch: u64,
-    /// Barriers recorded by the last frame's passes.
-    last_frame_barriers: usize,
 }
 
 /// What `render --json` and `avance graph` say of the frame.
@@ -224,7 +222,6 @@ impl Graph {
             extent,
             frame: 0,
             history_epoch: 0,
-            last_frame_barriers: 0,
         };
         if let Err(e) = graph.allocate(device, |_| true) {
             graph.destroy(device);
@@ -298,27 +295,12 @@ impl Graph {
     /// Starts a frame: history targets swap their images.
     pub fn begin_frame(&mut self) {
         self.frame += 1;
-        self.last_frame_barriers = 0;
-    }
-
-    /// Frames begun since creation.
-    pub fn frame(&self) -> u64 {
-        self.frame
     }
 
     /// Whether the previous images of history targets hold a frame's output (false on the first
     /// frame after creation or a resize, when they are undefined).
     pub fn history_valid(&self) -> bool {
         self.frame > self.history_epoch + 1
-    }
-
-    /// The passes as declared, in GPU order.
-    pub fn passes(&self) -> &[PassDecl] {
-        &self.passes
-    }
-
-    pub fn is_allocated(&self, target: TargetId) -> bool {
-        self.targets[target.0].is_some()
     }
 
     fn side_index(&self, target: TargetId, side: Side) -> usize {
@@ -405,7 +387,6 @@ impl Graph {
         let who = self.passes[pass].name.clone();
         let barriers: Vec<vk::ImageMemoryBarrier2> =
             uses.iter().flat_map(|u| self.transition(u, &who)).collect();
-        self.last_frame_barriers += barriers.len();
         record_barriers(device, cmd, &barriers);
     }
 
@@ -466,11 +447,6 @@ impl Graph {
             previous = Some((*level, b));
         }
         barriers
-    }
-
-    /// Image barriers the passes of the last frame recorded.
-    pub fn last_frame_barriers(&self) -> usize {
-        self.last_frame_barriers
     }
 
     /// Mip level 0 of `target` as the host sees it after the frames submitted so far: waits for

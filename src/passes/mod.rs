@@ -12,6 +12,7 @@ pub mod color_convert;
 pub mod colorize;
 pub mod copy;
 pub mod forward;
+pub mod fullscreen;
 pub mod resolve;
 pub mod shadow;
 pub mod tonemap;

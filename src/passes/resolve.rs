@@ -6,15 +6,12 @@
 use ash::vk;
 
 use crate::error::Result;
-use crate::gpu_scene::sampler;
 use crate::gpu_types::{binding, spec};
 use crate::graph::{Graph, TargetId, Use};
+use crate::passes::fullscreen::Fullscreen;
 use crate::passes::{Pass, Recording};
-use crate::scene::{SamplerDesc, Wrap};
 use crate::shaders;
-use crate::vk::descriptor::{self, Binding};
-use crate::vk::pipeline::{self, ClipY, PipelineCache, Specialization};
-use crate::vk::shader;
+use crate::vk::pipeline::{PipelineCache, Specialization};
 use crate::vk::sync::Access;
 use crate::vk::Device;
 
@@ -35,24 +32,11 @@ pub struct Config {
     pub resolve: MsaaResolve,
 }
 
-fn bindings() -> [Binding; 1] {
-    [(
-        binding::RESOLVE_BINDING_HDR,
-        vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-        vk::ShaderStageFlags::FRAGMENT,
-    )]
-}
-
 pub struct ResolvePass {
     hdr_msaa: TargetId,
     hdr: TargetId,
-    set_layout: vk::DescriptorSetLayout,
-    layout: vk::PipelineLayout,
+    fullscreen: Fullscreen,
     pipeline: vk::Pipeline,
-    pool: vk::DescriptorPool,
-    set: vk::DescriptorSet,
-    /// Unused by texelFetch on a multisampled image, but a combined image sampler needs one.
-    sampler: vk::Sampler,
 }
 
 impl ResolvePass {
@@ -66,41 +50,27 @@ impl ResolvePass {
         hdr_msaa: TargetId,
         hdr: TargetId,
     ) -> Result<ResolvePass> {
-        let set_layout = descriptor::set_layout(device, "resolve", &bindings())?;
-        let layout = pipeline::layout(device, "resolve", &[frame_layout, set_layout], &[])?;
-        let vertex = shader::module(device, &shaders::FULLSCREEN_VERT)?;
-        let fragment = shader::module(device, &shaders::RESOLVE_FRAG)?;
-        let constants = Specialization::new().with(spec::RESOLVE_SPEC_SAMPLES, samples);
-        let pipeline = pipeline::fullscreen(
-            device, cache, "resolve", layout, vertex, fragment, format, &constants,
-        );
-        // SAFETY: the modules are not needed once the pipeline exists (or failed).
-        unsafe {
-            device.raw.destroy_shader_module(vertex, None);
-            device.raw.destroy_shader_module(fragment, None);
-        }
-        let pool = descriptor::pool(device, "resolve", 1, &bindings())?;
-        let set = descriptor::allocate(device, pool, set_layout, "resolve")?;
-        let sampler = sampler(
+        let fullscreen = Fullscreen::new(
             device,
-            &SamplerDesc {
-                mag_linear: false,
-                min_linear: false,
-                mipmap_linear: None,
-                wrap_u: Wrap::ClampToEdge,
-                wrap_v: Wrap::ClampToEdge,
-            },
+            "resolve",
+            frame_layout,
+            &shaders::RESOLVE_FRAG,
+            (binding::RESOLVE_SET, binding::RESOLVE_BINDING_HDR),
+            0,
         )?;
-        Ok(ResolvePass {
-            hdr_msaa,
-            hdr,
-            set_layout,
-            layout,
-            pipeline: pipeline?,
-            pool,
-            set,
-            sampler,
-        })
+        let constants = Specialization::new().with(spec::RESOLVE_SPEC_SAMPLES, samples);
+        match fullscreen.pipeline(device, cache, "resolve", format, &constants) {
+            Ok(pipeline) => Ok(ResolvePass {
+                hdr_msaa,
+                hdr,
+                fullscreen,
+                pipeline,
+            }),
+            Err(e) => {
+                fullscreen.destroy(device);
+                Err(e)
+            }
+        }
     }
 }
 
@@ -117,59 +87,19 @@ impl Pass for ResolvePass {
     }
 
     fn bind(&mut self, device: &Device, graph: &Graph) {
-        descriptor::write_image(
-            device,
-            self.set,
-            binding::RESOLVE_BINDING_HDR,
-            vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-            vk::DescriptorImageInfo {
-                sampler: self.sampler,
-                image_view: graph.image(self.hdr_msaa).view,
-                image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-            },
-        );
+        self.fullscreen.bind(device, graph.image(self.hdr_msaa));
     }
 
     fn record(&self, r: &Recording) {
-        let (device, cmd) = (r.device, r.cmd);
         let extent = r.graph.image(self.hdr).extent;
-        let color = [r.attachment(self.hdr)];
-        let rendering = vk::RenderingInfo::default()
-            .render_area(vk::Rect2D {
-                offset: vk::Offset2D::default(),
-                extent,
-            })
-            .layer_count(1)
-            .color_attachments(&color);
-        pipeline::begin_rendering(device, cmd, &rendering, extent, ClipY::Down);
-        // SAFETY: `cmd` is recording inside the rendering; the set matches the layout.
-        unsafe {
-            device
-                .raw
-                .cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline);
-            device.raw.cmd_bind_descriptor_sets(
-                cmd,
-                vk::PipelineBindPoint::GRAPHICS,
-                self.layout,
-                binding::RESOLVE_SET,
-                &[self.set],
-                &[],
-            );
-            device.raw.cmd_draw(cmd, 3, 1, 0, 0);
-            device.raw.cmd_end_rendering(cmd);
-        }
+        let target = r.attachment(self.hdr);
+        self.fullscreen
+            .record(r.device, r.cmd, self.pipeline, target, extent, &[]);
     }
 
     fn destroy(self: Box<Self>, device: &Device) {
         // SAFETY: the device is idle.
-        unsafe {
-            device.raw.destroy_sampler(self.sampler, None);
-            device.raw.destroy_descriptor_pool(self.pool, None);
-            device.raw.destroy_pipeline(self.pipeline, None);
-            device.raw.destroy_pipeline_layout(self.layout, None);
-            device
-                .raw
-                .destroy_descriptor_set_layout(self.set_layout, None);
-        }
+        unsafe { device.raw.destroy_pipeline(self.pipeline, None) };
+        self.fullscreen.destroy(device);
     }
 }

@@ -18,17 +18,15 @@ use ash::vk;
 
 use crate::color::tonemap::{Operator, DEFAULT_REINHARD_WHITE};
 use crate::error::Result;
-use crate::gpu_scene::sampler;
 use crate::gpu_types::{binding, spec, TonemapConstants, ENCODE_LINEAR, ENCODE_SRGB};
 use crate::graph::{TargetId, Use};
+use crate::passes::fullscreen::Fullscreen;
 use crate::passes::{Pass, Recording};
-use crate::scene::{SamplerDesc, Wrap};
 use crate::shaders;
 use crate::vk::buffer::as_bytes;
-use crate::vk::descriptor::{self, Binding};
+use crate::vk::descriptor;
 use crate::vk::image::Image;
-use crate::vk::pipeline::{self, ClipY, PipelineCache, Specialization};
-use crate::vk::shader;
+use crate::vk::pipeline::{PipelineCache, Specialization};
 use crate::vk::sync::Access;
 use crate::vk::{Context, Device};
 
@@ -99,28 +97,13 @@ impl Params {
     }
 }
 
-fn bindings() -> [Binding; 1] {
-    [(
-        binding::TONEMAP_BINDING_HDR,
-        vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-        vk::ShaderStageFlags::FRAGMENT,
-    )]
-}
-
-/// The pipelines, layout and set of the tonemap shader, usable on any pair of images (the frame's
-/// pass, and `avance tonemap --gpu`).
+/// The pipelines of the tonemap shader over any pair of images (the frame's pass, and `avance
+/// tonemap --gpu`).
 pub struct TonemapKernel {
     encode_srgb: bool,
     format: vk::Format,
-    set_layout: vk::DescriptorSetLayout,
-    layout: vk::PipelineLayout,
-    vertex: vk::ShaderModule,
-    fragment: vk::ShaderModule,
+    fullscreen: Fullscreen,
     pipelines: HashMap<(Operator, bool), vk::Pipeline>,
-    pool: vk::DescriptorPool,
-    set: vk::DescriptorSet,
-    /// Nearest, clamped: the shader reads texels with texelFetch, never filters.
-    sampler: vk::Sampler,
 }
 
 impl TonemapKernel {
@@ -131,50 +114,24 @@ impl TonemapKernel {
         encode_srgb: bool,
         format: vk::Format,
     ) -> Result<TonemapKernel> {
-        let set_layout = descriptor::set_layout(device, "tonemap", &bindings())?;
-        let push = [vk::PushConstantRange::default()
-            .stage_flags(vk::ShaderStageFlags::FRAGMENT)
-            .size(std::mem::size_of::<TonemapConstants>() as u32)];
-        let layout = pipeline::layout(device, "tonemap", &[frame_layout, set_layout], &push)?;
-        let pool = descriptor::pool(device, "tonemap", 1, &bindings())?;
-        let set = descriptor::allocate(device, pool, set_layout, "tonemap")?;
         Ok(TonemapKernel {
             encode_srgb,
             format,
-            set_layout,
-            layout,
-            vertex: shader::module(device, &shaders::FULLSCREEN_VERT)?,
-            fragment: shader::module(device, &shaders::TONEMAP_FRAG)?,
-            pipelines: HashMap::new(),
-            pool,
-            set,
-            sampler: sampler(
+            fullscreen: Fullscreen::new(
                 device,
-                &SamplerDesc {
-                    mag_linear: false,
-                    min_linear: false,
-                    mipmap_linear: None,
-                    wrap_u: Wrap::ClampToEdge,
-                    wrap_v: Wrap::ClampToEdge,
-                },
+                "tonemap",
+                frame_layout,
+                &shaders::TONEMAP_FRAG,
+                (binding::TONEMAP_SET, binding::TONEMAP_BINDING_HDR),
+                std::mem::size_of::<TonemapConstants>() as u32,
             )?,
+            pipelines: HashMap::new(),
         })
     }
 
-    /// Points the kernel at its input. The set must not be in use (before the first frame, or
-    /// with the device idle).
+    /// Points the kernel at its input (the device idle, or before the first frame).
     pub fn bind(&self, device: &Device, hdr: &Image) {
-        descriptor::write_image(
-            device,
-            self.set,
-            binding::TONEMAP_BINDING_HDR,
-            vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-            vk::DescriptorImageInfo {
-                sampler: self.sampler,
-                image_view: hdr.view,
-                image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-            },
-        );
+        self.fullscreen.bind(device, hdr);
     }
 
     /// The pipeline of `operator` (or of the tearing pattern), created on first use.
@@ -201,16 +158,9 @@ impl TonemapKernel {
             key.0,
             if key.1 { ", pattern" } else { "" }
         );
-        let pipeline = pipeline::fullscreen(
-            device,
-            cache,
-            &name,
-            self.layout,
-            self.vertex,
-            self.fragment,
-            self.format,
-            &constants,
-        )?;
+        let pipeline = self
+            .fullscreen
+            .pipeline(device, cache, &name, self.format, &constants)?;
         self.pipelines.insert(key, pipeline);
         Ok(())
     }
@@ -225,58 +175,24 @@ impl TonemapKernel {
         extent: vk::Extent2D,
         params: &Params,
     ) {
-        let color = [display];
-        let rendering = vk::RenderingInfo::default()
-            .render_area(vk::Rect2D {
-                offset: vk::Offset2D::default(),
-                extent,
-            })
-            .layer_count(1)
-            .color_attachments(&color);
         let pipeline = self.pipelines[&(params.operator, params.tearing_pattern.is_some())];
         let constants = params.constants();
-        let raw = &device.raw;
-        // y down: gl_FragCoord then addresses the HDR image's texels row by row.
-        pipeline::begin_rendering(device, cmd, &rendering, extent, ClipY::Down);
-        // SAFETY: `cmd` is recording inside the rendering; the set and push range match the
-        // layout; the pipeline was made for the attachment's format.
-        unsafe {
-            raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline);
-            raw.cmd_bind_descriptor_sets(
-                cmd,
-                vk::PipelineBindPoint::GRAPHICS,
-                self.layout,
-                binding::TONEMAP_SET,
-                &[self.set],
-                &[],
-            );
-            raw.cmd_push_constants(
-                cmd,
-                self.layout,
-                vk::ShaderStageFlags::FRAGMENT,
-                0,
-                as_bytes(std::slice::from_ref(&constants)),
-            );
-            raw.cmd_draw(cmd, 3, 1, 0, 0);
-            raw.cmd_end_rendering(cmd);
-        }
+        self.fullscreen.record(
+            device,
+            cmd,
+            pipeline,
+            display,
+            extent,
+            as_bytes(std::slice::from_ref(&constants)),
+        );
     }
 
     pub fn destroy(self, device: &Device) {
-        // SAFETY: the device is idle.
-        unsafe {
-            device.raw.destroy_sampler(self.sampler, None);
-            device.raw.destroy_descriptor_pool(self.pool, None);
-            for pipeline in self.pipelines.into_values() {
-                device.raw.destroy_pipeline(pipeline, None);
-            }
-            device.raw.destroy_shader_module(self.vertex, None);
-            device.raw.destroy_shader_module(self.fragment, None);
-            device.raw.destroy_pipeline_layout(self.layout, None);
-            device
-                .raw
-                .destroy_descriptor_set_layout(self.set_layout, None);
+        for pipeline in self.pipelines.into_values() {
+            // SAFETY: the device is idle.
+            unsafe { device.raw.destroy_pipeline(pipeline, None) };
         }
+        self.fullscreen.destroy(device);
     }
 }
 

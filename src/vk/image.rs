@@ -160,14 +160,6 @@ impl Image {
         }
     }
 
-    /// The extent of mip `level` (each level halves, rounding down, to at least 1).
-    pub fn level_extent(&self, level: u32) -> vk::Extent2D {
-        vk::Extent2D {
-            width: (self.extent.width >> level).max(1),
-            height: (self.extent.height >> level).max(1),
-        }
-    }
-
     pub fn full_range(&self) -> vk::ImageSubresourceRange {
         vk::ImageSubresourceRange::default()
             .aspect_mask(self.aspect)
