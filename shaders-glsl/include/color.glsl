@@ -57,7 +57,8 @@ vec3 srgb_encode(vec3 c) {
     return vec3(srgb_encode(c.r), srgb_encode(c.g), srgb_encode(c.b));
 }
 
-// The sRGB encoding of display-linear values in [0, 1] (a tonemap's output): the exact toe, and
+// The sRGB encoding of display-linear values in [0, 1] (a tonemap's output, which the caller
+// clamps there): the exact toe, and
 // x^(1/2.4) as a [4/4] minimax rational in t = √x fitted on [√0.0031308, 1] — max error 9.3e-8
 // (f64), 5.8e-7 after f32 evaluation and 1.055 g − 0.055, under the ~1e-6 a 3-ULP pow is allowed
 // (Vulkan precision rules). A square root, nine multiply-adds and a division instead of pow's
@@ -69,11 +70,11 @@ const float SRGB_Q1 = 3.023034823e+01, SRGB_Q2 = 1.334802203e+02, SRGB_Q3 = 9.21
 const float SRGB_Q4 = 2.414015484e+00;
 
 vec3 srgb_encode_unit(vec3 x) {
-    vec3 t = sqrt(clamp(x, 0.0, 1.0));
+    vec3 t = sqrt(x);
     vec3 numerator = (((SRGB_P4 * t + SRGB_P3) * t + SRGB_P2) * t + SRGB_P1) * t + SRGB_P0;
     vec3 denominator = (((SRGB_Q4 * t + SRGB_Q3) * t + SRGB_Q2) * t + SRGB_Q1) * t + 1.0;
     vec3 curve = 1.055 * (numerator / denominator) - 0.055;
-    return mix(curve, 12.92 * max(x, 0.0), lessThanEqual(x, vec3(0.0031308)));
+    return mix(curve, 12.92 * x, lessThanEqual(x, vec3(0.0031308)));
 }
 
 float srgb_decode(float v) {

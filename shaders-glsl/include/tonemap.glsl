@@ -105,6 +105,11 @@ vec3 tonemap_rgb(vec3 rgb, uint op, float white) {
         const float F32_MAX = 3.402823466e38;
         y = agx(min(rgb, vec3(F32_MAX)));
     }
+    // Hable's curve of a sanitized input is finite and non-negative (its denominator is at
+    // least DF > 0): it only needs the upper clamp.
+    if (op == TONEMAP_HABLE) {
+        return min(y, vec3(1.0));
+    }
     y = vec3(sanitize(y.r), sanitize(y.g), sanitize(y.b));
     return clamp(y, 0.0, 1.0);
 }
