@@ -355,70 +355,22 @@ impl Renderer {
         let view = camera::fit(scene.camera.as_ref(), &scene.bounds, aspect);
         let casters = casters(scene, &view, config.shadows);
         let gpu = GpuScene::upload(device, scene)?;
-        let slots = match Slots::new(device, config.frames_in_flight) {
+        let mut slots = match Slots::new(device, config.frames_in_flight) {
             Ok(slots) => slots,
             Err(e) => {
                 gpu.destroy(device);
                 return Err(e);
             }
         };
-        let mut passes: Vec<Box<dyn Pass>> = Vec::new();
-        let (table, targets) = declare_targets(&config, casters.len());
-        let built = build_passes(
-            context,
-            scene,
-            &gpu,
-            &config,
-            &casters,
-            &targets,
-            slots.set_layout,
-            &mut passes,
-        );
-        let graph = built.and_then(|()| {
-            let declarations = passes
-                .iter()
-                .map(|p| crate::graph::PassDecl {
-                    name: p.name().into(),
-                    uses: p.uses(),
-                })
-                .collect();
-            let extent = vk::Extent2D {
-                width: config.width,
-                height: config.height,
-            };
-            Graph::new(
-                device,
-                table,
-                declarations,
-                targets.exports(&config),
-                extent,
-            )
-        });
-        let mut slots = slots;
-        let graph =
-            graph.and_then(
-                |graph| match slots.create_timers(device, passes.len() as u32) {
-                    Ok(()) => Ok(graph),
-                    Err(e) => {
-                        graph.destroy(device);
-                        Err(e)
-                    }
-                },
-            );
-        let graph = match graph {
-            Ok(graph) => graph,
-            Err(e) => {
-                for pass in passes {
-                    pass.destroy(device);
+        let (targets, passes, graph) =
+            match build_frame(context, scene, &gpu, &config, &casters, &mut slots) {
+                Ok(frame) => frame,
+                Err(e) => {
+                    slots.destroy(device);
+                    gpu.destroy(device);
+                    return Err(e);
                 }
-                slots.destroy(device);
-                gpu.destroy(device);
-                return Err(e);
-            }
-        };
-        for pass in &mut passes {
-            pass.bind(device, &graph);
-        }
+            };
         let transforms: Vec<Mat4> = scene.draws.iter().map(|d| d.world_from_object).collect();
         Ok(Renderer {
             config,
@@ -497,21 +449,7 @@ impl Renderer {
     ) -> Result<()> {
         let device = &context.device;
         let start = Instant::now();
-        let clock = FrameClock {
-            frame_index: self.frame_index as u32,
-            time: start.duration_since(self.started).as_secs_f32(),
-            dt: self
-                .last_submit
-                .map_or(0.0, |t| start.duration_since(t).as_secs_f32()),
-        };
-        let data = frame_data(
-            &self.view,
-            self.previous_clip_from_world,
-            self.params.jitter,
-            self.graph.extent(),
-            &clock,
-        );
-        self.slots.slots[slot].write(&data);
+        self.write_frame_data(slot, start);
         let frusta: Vec<ShadowFrustum> = self.casters.iter().map(|c| c.frustum).collect();
         let inputs = FrameInputs {
             view: &self.view,
@@ -555,18 +493,7 @@ impl Renderer {
         match present {
             None => frame.commands.submit(device)?,
             Some(target) => {
-                self.graph.record_use(
-                    device,
-                    cmd,
-                    Use::read(self.targets.display, Access::TransferRead),
-                    "present blit",
-                );
-                record_present_blit(device, cmd, self.graph.image(self.targets.display), target);
-                frame.commands.submit_with(
-                    device,
-                    &[(target.acquired, vk::PipelineStageFlags2::BLIT)],
-                    &[target.rendered],
-                )?;
+                present_frame(device, &mut self.graph, self.targets.display, frame, target)?
             }
         }
         frame.in_flight = Some(start.elapsed().as_secs_f64() * 1e6);
@@ -574,6 +501,25 @@ impl Renderer {
         self.previous_transforms.clone_from(&self.transforms);
         self.last_submit = Some(start);
         Ok(())
+    }
+
+    /// Writes the shared data of the frame recorded in `slot` at `now`.
+    fn write_frame_data(&mut self, slot: usize, now: Instant) {
+        let clock = FrameClock {
+            frame_index: self.frame_index as u32,
+            time: now.duration_since(self.started).as_secs_f32(),
+            dt: self
+                .last_submit
+                .map_or(0.0, |t| now.duration_since(t).as_secs_f32()),
+        };
+        let data = frame_data(
+            &self.view,
+            self.previous_clip_from_world,
+            self.params.jitter,
+            self.graph.extent(),
+            &clock,
+        );
+        self.slots.slots[slot].write(&data);
     }
 
     /// New targets (and camera aspect, and fitted key-light frustum) for a new size.
@@ -796,75 +742,159 @@ pub fn decode_normal(texel: u32) -> [f32; 3] {
     }
 }
 
-/// Creates the passes in GPU order into `passes` (the table of contents). Passes after the
-/// forward pass are made first, so that the forward pass writes exactly the outputs they read.
-#[allow(clippy::too_many_arguments)]
-fn build_passes(
+/// What the passes of a frame are made from.
+struct Parts<'a> {
+    context: &'a Context,
+    scene: &'a Scene,
+    gpu: &'a GpuScene,
+    config: &'a Config,
+    casters: &'a [Caster],
+    targets: &'a FrameTargets,
+    table: &'a TargetTable,
+    frame_layout: vk::DescriptorSetLayout,
+}
+
+/// A built frame: its targets, its passes in GPU order, the graph over them.
+type BuiltFrame = (FrameTargets, Vec<Box<dyn Pass>>, Graph);
+
+/// The frame's targets, its passes in GPU order and the graph over them, the passes bound to the
+/// graph's images and the slots' timers sized for them. On an error, what it made is destroyed.
+fn build_frame(
     context: &Context,
     scene: &Scene,
     gpu: &GpuScene,
     config: &Config,
     casters: &[Caster],
-    targets: &FrameTargets,
-    frame_layout: vk::DescriptorSetLayout,
-    passes: &mut Vec<Box<dyn Pass>>,
-) -> Result<()> {
+    slots: &mut Slots,
+) -> Result<BuiltFrame> {
     let device = &context.device;
-    let cache = &context.pipeline_cache;
+    let (table, targets) = declare_targets(config, casters.len());
+    let parts = Parts {
+        context,
+        scene,
+        gpu,
+        config,
+        casters,
+        targets: &targets,
+        table: &table,
+        frame_layout: slots.set_layout,
+    };
+    let mut passes: Vec<Box<dyn Pass>> = Vec::new();
+    let graph = build_passes(&parts, &mut passes)
+        .and_then(|()| {
+            let declarations = passes
+                .iter()
+                .map(|p| crate::graph::PassDecl {
+                    name: p.name().into(),
+                    uses: p.uses(),
+                })
+                .collect();
+            let extent = vk::Extent2D {
+                width: config.width,
+                height: config.height,
+            };
+            Graph::new(
+                device,
+                table.clone(),
+                declarations,
+                targets.exports(config),
+                extent,
+            )
+        })
+        .and_then(
+            |graph| match slots.create_timers(device, passes.len() as u32) {
+                Ok(()) => Ok(graph),
+                Err(e) => {
+                    graph.destroy(device);
+                    Err(e)
+                }
+            },
+        );
+    match graph {
+        Ok(graph) => {
+            for pass in &mut passes {
+                pass.bind(device, &graph);
+            }
+            Ok((targets, passes, graph))
+        }
+        Err(e) => {
+            destroy_all(device, passes);
+            Err(e)
+        }
+    }
+}
+
+fn destroy_all(device: &Device, passes: Vec<Box<dyn Pass>>) {
+    for pass in passes {
+        pass.destroy(device);
+    }
+}
+
+/// Creates the passes in GPU order into `passes` (the table of contents). The passes after the
+/// forward pass are made first, so that the forward pass writes exactly the outputs they read.
+fn build_passes(parts: &Parts, passes: &mut Vec<Box<dyn Pass>>) -> Result<()> {
+    let (context, config, targets) = (parts.context, parts.config, parts.targets);
+    let device = &context.device;
     // 1. shadow, one pass per casting light
     for (index, &map) in targets.shadow_maps.iter().enumerate() {
-        passes.push(Box::new(ShadowPass::new(
+        let pass = ShadowPass::new(
             device,
-            cache,
-            frame_layout,
+            &context.pipeline_cache,
+            parts.frame_layout,
             index,
             map,
-        )?));
+        );
+        passes.push(Box::new(pass?));
     }
     // 2. synthetic load (latency lab only)
     if let Some(ms) = config.gpu_load_ms {
         passes.push(Box::new(BusyPass::new(context, f64::from(ms))?));
     }
     // 4–6, made before the forward pass that feeds them
-    let mut after: Vec<Box<dyn Pass>> = Vec::new();
-    let result = (|| -> Result<()> {
-        if let Some(msaa) = config.msaa.filter(|m| m.resolve == MsaaResolve::Weighted) {
-            after.push(Box::new(ResolvePass::new(
-                device,
-                cache,
-                frame_layout,
-                msaa.samples,
-                HDR_FORMAT,
-                targets.hdr_msaa,
-                targets.hdr,
-            )?));
-        }
-        if config.baseline == Some(Baseline::Copy) {
-            after.push(Box::new(CopyPass::new(
-                device,
-                cache,
-                frame_layout,
-                HDR_FORMAT,
-                targets.hdr,
-                targets.copy,
-            )?));
-        }
-        after.push(Box::new(TonemapPass::new(
-            device,
-            frame_layout,
-            config.encoding,
-            targets.hdr,
-            targets.display,
-        )?));
-        Ok(())
-    })();
-    if let Err(e) = result {
-        for pass in after {
-            pass.destroy(device);
-        }
+    let mut after = Vec::new();
+    if let Err(e) = passes_after_forward(parts, &mut after) {
+        destroy_all(device, after);
         return Err(e);
     }
     // 3. forward, writing what the later passes and the host read
+    match forward_pass(parts, &after) {
+        Ok(forward) => passes.push(Box::new(forward)),
+        Err(e) => {
+            destroy_all(device, after);
+            return Err(e);
+        }
+    }
+    passes.extend(after);
+    Ok(())
+}
+
+/// 4. resolve (weighted MSAA), 5. copy (the baseline), 6. tonemap.
+fn passes_after_forward(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result<()> {
+    let (device, cache) = (&parts.context.device, &parts.context.pipeline_cache);
+    let (config, targets, layout) = (parts.config, parts.targets, parts.frame_layout);
+    if let Some(msaa) = config.msaa.filter(|m| m.resolve == MsaaResolve::Weighted) {
+        let (source, hdr) = (targets.hdr_msaa, targets.hdr);
+        let pass = ResolvePass::new(device, cache, layout, msaa.samples, HDR_FORMAT, source, hdr);
+        after.push(Box::new(pass?));
+    }
+    if config.baseline == Some(Baseline::Copy) {
+        let pass = CopyPass::new(device, cache, layout, HDR_FORMAT, targets.hdr, targets.copy);
+        after.push(Box::new(pass?));
+    }
+    let tonemap = TonemapPass::new(
+        device,
+        layout,
+        config.encoding,
+        targets.hdr,
+        targets.display,
+    );
+    after.push(Box::new(tonemap?));
+    Ok(())
+}
+
+/// 3. The forward pass, with the outputs that `after` (the passes it feeds) or the host read.
+fn forward_pass(parts: &Parts, after: &[Box<dyn Pass>]) -> Result<ForwardPass> {
+    let (config, targets) = (parts.config, parts.targets);
     let exports = targets.exports(config);
     let reads: Vec<TargetId> = after
         .iter()
@@ -873,43 +903,26 @@ fn build_passes(
         .map(|u| u.target)
         .collect();
     let wanted = |t: TargetId| exports.contains(&t) || reads.contains(&t);
-    let formats = |t: TargetId| match t {
-        t if t == targets.depth || t == targets.depth_msaa => DEPTH_FORMAT,
-        t if t == targets.normals || t == targets.normals_msaa => NORMALS_FORMAT,
-        t if t == targets.velocity || t == targets.velocity_msaa => VELOCITY_FORMAT,
-        t if targets.analysis.contains(&t) => ANALYSIS_FORMAT,
-        _ => HDR_FORMAT,
-    };
-    let forward = ForwardPass::new(
-        device,
-        scene,
-        gpu,
-        frame_layout,
+    let formats = |t: TargetId| parts.table.desc(t).format;
+    ForwardPass::new(
+        &parts.context.device,
+        parts.scene,
+        parts.gpu,
+        parts.frame_layout,
         &ForwardDesc {
             frames_in_flight: config.frames_in_flight,
             targets: targets.forward(config, &wanted),
             shadow_maps: targets
                 .shadow_maps
                 .iter()
-                .zip(casters)
+                .zip(parts.casters)
                 .map(|(&map, c)| (map, c.light, c.frustum.perspective))
                 .collect(),
             shadow_size: config.shadows.map_or(1, |s| s.size),
             shadow_mask: config.debug == Some(DebugView::ShadowMask),
             formats: &formats,
         },
-    );
-    match forward {
-        Ok(forward) => passes.push(Box::new(forward)),
-        Err(e) => {
-            for pass in after {
-                pass.destroy(device);
-            }
-            return Err(e);
-        }
-    }
-    passes.extend(after);
-    Ok(())
+    )
 }
 
 /// A swapchain image to present the frame into: written after `acquired` signals; `rendered`
@@ -919,6 +932,30 @@ pub struct PresentTarget {
     pub extent: vk::Extent2D,
     pub acquired: vk::Semaphore,
     pub rendered: vk::Semaphore,
+}
+
+/// Ends `frame` with the blit of `display` into the acquired swapchain image and submits it:
+/// waiting for the acquire at the blit, signalling the image's present semaphore.
+fn present_frame(
+    device: &Device,
+    graph: &mut Graph,
+    display: TargetId,
+    frame: &crate::slot::Slot,
+    target: &PresentTarget,
+) -> Result<()> {
+    let cmd = frame.commands.cmd;
+    graph.record_use(
+        device,
+        cmd,
+        Use::read(display, Access::TransferRead),
+        "present blit",
+    );
+    record_present_blit(device, cmd, graph.image(display), target);
+    frame.commands.submit_with(
+        device,
+        &[(target.acquired, vk::PipelineStageFlags2::BLIT)],
+        &[target.rendered],
+    )
 }
 
 /// Copies the display image (in TransferRead) into the swapchain image: a blit, which converts

@@ -340,42 +340,40 @@ impl BarrierPlan {
     }
 }
 
-/// The barrier `next` needs after `state` (None: read→same-read, nothing to do), and `state`
-/// updated to after it.
-pub fn transition(
-    state: &mut SubresourceState,
-    next: Party,
-    contents: Contents,
-) -> Option<BarrierPlan> {
-    let (dst_stage, mut dst_access, new_layout) = access_state(next.access);
-    if contents == Contents::Keep && next.access == Access::ColorAttachmentWrite {
-        // LOAD reads the attachment before the draws write it.
-        dst_access |= vk::AccessFlags2::COLOR_ATTACHMENT_READ;
-    }
-    let writes = next.access.writes();
-    let same_layout = state.layout == new_layout;
-    if !writes && same_layout && state.readers.iter().any(|r| r.access == next.access) {
-        return None;
-    }
-    let stage_access = |p: &Party| {
-        let (stage, access, _) = access_state(p.access);
-        (stage, access)
-    };
-    let stages = |parties: &[Party]| {
-        parties
-            .iter()
-            .fold(vk::PipelineStageFlags2::NONE, |s, p| s | stage_access(p).0)
-    };
-    let (src, hazard, after) = match (&state.writer, writes) {
+fn stage_access(p: &Party) -> (vk::PipelineStageFlags2, vk::AccessFlags2) {
+    let (stage, access, _) = access_state(p.access);
+    (stage, access)
+}
+
+fn stages(parties: &[Party]) -> vk::PipelineStageFlags2 {
+    parties
+        .iter()
+        .fold(vk::PipelineStageFlags2::NONE, |s, p| s | stage_access(p).0)
+}
+
+/// What a barrier after `state` waits for (its first scope), the hazard, and the accesses it
+/// orders the next one after, for a next access that `writes` and keeps the layout or not.
+fn source_scope(
+    state: &SubresourceState,
+    writes: bool,
+    same_layout: bool,
+) -> (
+    (vk::PipelineStageFlags2, vk::AccessFlags2),
+    Hazard,
+    Vec<Party>,
+) {
+    let after_readers = || state.readers.clone();
+    match (&state.writer, writes) {
         _ if state.layout == vk::ImageLayout::UNDEFINED && state.writer.is_none() => (
             (vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE),
             Hazard::FirstUse,
-            state.readers.clone(),
+            after_readers(),
         ),
+        // The readers saw the write already: an execution dependency on them suffices.
         (_, true) if !state.readers.is_empty() => (
             (stages(&state.readers), vk::AccessFlags2::NONE),
             Hazard::War,
-            state.readers.clone(),
+            after_readers(),
         ),
         (Some(writer), true) => (stage_access(writer), Hazard::Waw, vec![writer.clone()]),
         (Some(writer), false) => {
@@ -395,9 +393,29 @@ pub fn transition(
         (None, _) => (
             (stages(&state.readers), vk::AccessFlags2::NONE),
             Hazard::Layout,
-            state.readers.clone(),
+            after_readers(),
         ),
-    };
+    }
+}
+
+/// The barrier `next` needs after `state` (None: read→same-read, nothing to do), and `state`
+/// updated to after it.
+pub fn transition(
+    state: &mut SubresourceState,
+    next: Party,
+    contents: Contents,
+) -> Option<BarrierPlan> {
+    let (dst_stage, mut dst_access, new_layout) = access_state(next.access);
+    if contents == Contents::Keep && next.access == Access::ColorAttachmentWrite {
+        // LOAD reads the attachment before the draws write it.
+        dst_access |= vk::AccessFlags2::COLOR_ATTACHMENT_READ;
+    }
+    let writes = next.access.writes();
+    let same_layout = state.layout == new_layout;
+    if !writes && same_layout && state.readers.iter().any(|r| r.access == next.access) {
+        return None;
+    }
+    let (src, hazard, after) = source_scope(state, writes, same_layout);
     let old_layout = match contents {
         Contents::Discard => vk::ImageLayout::UNDEFINED,
         Contents::Keep => state.layout,
