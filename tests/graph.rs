@@ -236,8 +236,10 @@ fn mip_levels_are_rendered_through_their_own_views_with_their_own_barriers() {
     let context = common::context();
     let device = &context.device;
     let mut table = TargetTable::default();
+    // At half the frame's resolution, as a reduced-resolution effect's chain would be.
     let chain = table.add(
         TargetDesc::new("chain", vk::Format::R16G16B16A16_SFLOAT)
+            .size(avance::graph::TargetSize::Divided(2))
             .mips(3)
             .clear(avance::graph::Clear::Color([0.5; 4])),
     );
@@ -247,11 +249,14 @@ fn mip_levels_are_rendered_through_their_own_views_with_their_own_barriers() {
             uses: vec![Use::write(chain, Access::ColorAttachmentWrite).mip(level)],
         })
         .collect();
-    let extent = vk::Extent2D {
-        width: 16,
-        height: 8,
+    let frame = vk::Extent2D {
+        width: 31,
+        height: 16,
     };
-    let mut graph = Graph::new(device, table, passes, vec![chain], extent).unwrap();
+    let mut graph = Graph::new(device, table, passes, vec![chain], frame).unwrap();
+    // ÷ 2, rounded up.
+    let extent = graph.image(chain).extent;
+    assert_eq!((extent.width, extent.height), (16, 8));
     let views: Vec<vk::ImageView> = (0..3).map(|l| graph.image(chain).level_view(l)).collect();
     assert!(views[0] != views[1] && views[1] != views[2] && views[0] != graph.image(chain).view);
     let commands = Commands::new(device, "mip_test").unwrap();
