@@ -1,6 +1,7 @@
 //! `avance view` in a real X11 window (a private Xvfb), validation on: every present mode the
 //! server offers, and a storm of resizes that must recreate the swapchain without a message.
 
+mod common;
 mod window;
 
 use std::process::{Command, Output};
@@ -268,8 +269,17 @@ fn under_weston_fifo_is_throttled_and_queues_more_than_mailbox() {
     );
 }
 
+/// Resizes reallocate every frame-sized target of the graph, the multisampled ones included: the
+/// window runs at the device's largest sample count with the weighted resolve.
 #[test]
 fn under_weston_the_window_survives_resizes() {
+    let context = common::context();
+    let samples = avance::frame::supported_msaa(&context.device)
+        .last()
+        .copied()
+        .unwrap_or(1)
+        .to_string();
+    common::finish(context);
     let weston = window::Weston::start();
     let json = weston.runtime_dir.join("view.json");
     let output = Command::new(env!("CARGO_BIN_EXE_avance"))
@@ -286,6 +296,10 @@ fn under_weston_the_window_survives_resizes() {
             "200",
             "--height",
             "120",
+            "--msaa",
+            &samples,
+            "--msaa-resolve",
+            "weighted",
             "--json",
             json.to_str().unwrap(),
         ])
