@@ -1,7 +1,7 @@
 //! The frame as a table of contents: the passes in GPU order, each present only when its effect
 //! is on ([`Renderer::new`] lists them).
 //!
-//! 1. **shadow**, shadow[1]… — one per casting light: the scene's depth into its shadow map.
+//! 1. **shadow**, `shadow[1]`… — one per casting light: the scene's depth into its shadow map.
 //! 2. **gpu_load** — synthetic compute work (the latency lab's `--gpu-load`).
 //! 3. **forward** — the scene into `hdr`, with the outputs later passes or the host read (depth,
 //!    view-space normals, velocity, the shadow analysis), multisampled with `--msaa` and resolved
@@ -10,7 +10,7 @@
 //! 5. **copy** — the copy baseline (`bench --baseline copy`): `hdr` into a same-size image.
 //! 6. **tonemap** — `hdr` → `display`: exposure, tone curve, sRGB encoding.
 //!
-//! The targets are declared once ([`declare_targets`]); the frame graph allocates those some pass
+//! The targets are declared once (`declare_targets`); the frame graph allocates those some pass
 //! uses, chooses their load/store ops and records every barrier ([`crate::graph`]). Creation-time
 //! choices are a [`Config`], each effect's in its own pass file; what may change between frames
 //! is [`FrameParams`], read when each frame is recorded.

@@ -6,24 +6,26 @@
 //! **Ownership.** [`vk::Context`] owns the instance, the device (with gpu-allocator) and the
 //! pipeline cache. Every Vulkan wrapper has `new(&Device, …) -> Result<Self>` and
 //! `destroy(self, &Device)`: taking `self` makes a double destroy a compile error. A
-//! [`frame::Renderer`] owns the uploaded scene ([`gpu_scene::GpuScene`]), the passes, the render
-//! targets and the per-frame slots, and destroys them in reverse order after the device is idle.
+//! [`frame::Renderer`] owns the uploaded scene ([`gpu_scene::GpuScene`]), the passes, the frame
+//! graph with its targets ([`graph::Graph`]) and the per-frame slots ([`slot`]), and destroys them
+//! in reverse order after the device is idle.
 //!
 //! **Frames in flight.** Each slot has its own command pool and buffer, fence, timestamp query
-//! pool and uniform buffer. Recording a slot first waits for that slot's fence (its previous
-//! frame), reads its timestamps, and only then rewrites its uniforms: the CPU never touches memory
-//! the GPU may still read.
+//! pool and shared uniform data (`FrameData`). Recording a slot first waits for that slot's fence
+//! (its previous frame), reads its timestamps, and only then rewrites its uniforms: the CPU never
+//! touches memory the GPU may still read.
 //!
-//! **Synchronization.** One queue, submission order, and `vkCmdPipelineBarrier2` between passes.
-//! A pass states the [`vk::sync::Access`] it needs of each image; images remember their last
-//! access, so a barrier is always "last access → next access" from one table, with a `why` string
-//! (producer, consumer, hazard) that `RUST_LOG=trace` prints. Uploads end with barriers to their
-//! first consumer. Validation (with synchronization validation) runs in every test and fails it
-//! on any message.
+//! **Synchronization.** One queue, submission order, and one batched `vkCmdPipelineBarrier2`
+//! before each pass. A pass declares the [`vk::sync::Access`] it needs of each target; the graph
+//! tracks every mip level's state across frames and derives each barrier ("last accesses → next
+//! access", from one table) with its reason (producer, consumer, hazard), which `RUST_LOG=trace`
+//! prints. Uploads end with barriers to their first consumer. Validation (with synchronization
+//! validation) runs in every test and fails it on any message.
 //!
 //! **Passes.** One file per pass under [`passes`], named like its shaders. A pass owns its
-//! pipeline, layout and descriptors, creates only the pipelines the scene and settings use, and
-//! records into a command buffer it is given; [`frame`] orders the passes and times each one.
+//! pipelines, layout and descriptors, specializes them to what the scene and settings use, and
+//! records into a command buffer it is given; [`frame`] lists the passes in GPU order and times
+//! each one.
 //!
 //! **Errors.** [`error::Error`] names the Vulkan call, path or feature; the binary prints it on
 //! one line and exits non-zero.

@@ -118,7 +118,7 @@ impl ShadowFilter {
     }
 }
 
-/// The target of caster `index`'s map ("shadow_map", then "shadow_map[1]", …).
+/// The target of caster `index`'s map (`shadow_map`, then `shadow_map[1]`, …).
 pub fn map_target(index: usize, size: u32) -> TargetDesc {
     let name = match index {
         0 => "shadow_map".to_string(),

@@ -270,7 +270,7 @@ impl Pass for TonemapPass {
 const VALUE_GRID_WIDTH: u32 = 256;
 
 /// Runs the tonemap shader once over `values` (one texel each, alpha 1) into a `format` image
-/// and returns its bytes, row by row (the grid is [`VALUE_GRID_WIDTH`] wide). For `avance
+/// and returns its bytes, row by row (the grid is `VALUE_GRID_WIDTH` (256) wide). For `avance
 /// tonemap --gpu`, the colour report and the tests.
 pub fn tonemap_texels(
     context: &Context,

@@ -2,7 +2,7 @@
 //!
 //! Built top-down by splitting at the median centroid along the longest axis of the centroids'
 //! box: simple, O(n log n), and good enough for scenes of thousands of triangles; leaves hold up
-//! to [`LEAF_SIZE`] triangles. Rays use the slab test and Möller–Trumbore (1997).
+//! to `LEAF_SIZE` triangles. Rays use the slab test and Möller–Trumbore (1997).
 
 use glam::Vec3;
 
