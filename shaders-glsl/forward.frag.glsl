@@ -7,6 +7,7 @@
 // in include/forward_shading.glsl.
 
 #include "include/forward_shading.glsl"
+#include "include/post.glsl"
 
 // Every output is declared; those past the pipeline's attachment count are discarded.
 layout(location = 0) out vec4 out_hdr;
@@ -38,7 +39,10 @@ vec2 pixel_of(vec4 clip) {
 
 void main() {
     Shaded s = shade();
-    out_hdr = vec4(DEBUG_VIEW == DEBUG_VIEW_SHADOW_MASK ? vec3(s.visibility) : s.radiance, 1.0);
+    // Clamped at the largest half float: an emissive of 1e6 stores 65504, never +Inf
+    // (include/post.glsl).
+    vec3 radiance = min(s.radiance, vec3(HDR_LIMIT));
+    out_hdr = vec4(DEBUG_VIEW == DEBUG_VIEW_SHADOW_MASK ? vec3(s.visibility) : radiance, 1.0);
     if (WRITES_NORMALS) {
         // View-space shading normal, n · ½ + ½ (A2B10G10R10_UNORM: it averages sensibly under an
         // MSAA resolve; decode with normalize(2c − 1)).

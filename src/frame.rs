@@ -8,7 +8,17 @@
 //!    at the end of its rendering.
 //! 4. **resolve** — the weighted MSAA resolve (`--msaa-resolve weighted`).
 //! 5. **copy** — the copy baseline (`bench --baseline copy`): `hdr` into a same-size image.
-//! 6. **tonemap** — `hdr` → `display`: exposure, tone curve, sRGB encoding.
+//! 6. **exposure_histogram**, **exposure** — auto exposure (`--exposure auto`): the log-luminance
+//!    histogram of `hdr`, then the metered, clamped, adapted EV in the persistent `exposure`
+//!    buffer.
+//! 7. **bloom_…** — `--bloom mip` (`bloom_down[i]`, `bloom_up[i]`, `bloom_composite`) or
+//!    `--bloom course` (`bloom_bright`, `bloom_blur_h`, `bloom_blur_v`, `bloom_composite`).
+//! 8. **vignette** — `--vignette natural|artistic`.
+//! 9. **fisheye** — `--fisheye MODEL,FOV`: the warp of the wider pinhole frame rendered for it.
+//! 10. **tonemap** — the post chain's output → `display`: exposure, tone curve, sRGB encoding.
+//!
+//! With `Config::hdr_input` an **upload** pass writes `hdr` from host texels instead of passes
+//! 1–3, so the post chain can be run on chosen images (the hard cases, references).
 //!
 //! The targets are declared once (`declare_targets`); the frame graph allocates those some pass
 //! uses, chooses their load/store ops and records every barrier ([`crate::graph`]). Creation-time
@@ -28,8 +38,13 @@ use crate::error::{Error, Result};
 use crate::gpu_scene::GpuScene;
 use crate::gpu_types::MAX_SHADOW_CASTERS;
 use crate::graph::{Clear, Graph, GraphReport, TargetDesc, TargetId, TargetTable, Use};
+use crate::passes::bloom::{self, BLOOM_FORMAT};
 use crate::passes::busy::BusyPass;
 use crate::passes::copy::CopyPass;
+use crate::passes::exposure::{self, ExposurePass, HistogramPass};
+use crate::passes::fisheye;
+use crate::passes::upload::UploadPass;
+use crate::passes::vignette;
 use crate::passes::forward::{
     ForwardDesc, ForwardPass, ForwardTargets, Output, ANALYSIS_FORMAT, DEPTH_CLEAR, DEPTH_FORMAT,
     HDR_FORMAT, NORMALS_FORMAT, VELOCITY_FORMAT,
@@ -90,6 +105,14 @@ pub struct Config {
     /// Synthetic GPU work per frame, ms (the latency lab's `--gpu-load`).
     pub gpu_load_ms: Option<f32>,
     pub baseline: Option<Baseline>,
+    /// Auto exposure (the histogram's range); None: the fixed `tonemap.exposure_ev`.
+    pub exposure: Option<exposure::Config>,
+    pub bloom: Option<bloom::Config>,
+    pub vignette: Option<vignette::Mode>,
+    pub fisheye: Option<fisheye::Config>,
+    /// The frame's `hdr` comes from the host ([`Renderer::set_hdr_input`]) instead of the scene:
+    /// no shadow or forward pass.
+    pub hdr_input: bool,
 }
 
 impl Default for Config {
@@ -105,6 +128,14 @@ impl Default for Config {
             analysis: false,
             gpu_load_ms: None,
             baseline: None,
+            exposure: None,
+            bloom: Some(bloom::Config {
+                method: bloom::Method::Mip,
+                levels: bloom::DEFAULT_LEVELS,
+            }),
+            vignette: None,
+            fisheye: None,
+            hdr_input: false,
         }
     }
 }
@@ -117,6 +148,9 @@ pub struct FrameParams {
     pub toon: Toon,
     pub shadows: shadow::Params,
     pub tonemap: tonemap::Params,
+    pub exposure: exposure::Params,
+    pub bloom: bloom::Params,
+    pub vignette: vignette::Params,
     /// Sub-pixel offset of the projection, pixels (what TAA will set; 0 otherwise).
     #[serde(skip)]
     pub jitter: Vec2,
@@ -128,6 +162,9 @@ impl Default for FrameParams {
             toon: Toon::Off,
             shadows: shadow::Params::default(),
             tonemap: tonemap::Params::default(),
+            exposure: exposure::Params::default(),
+            bloom: bloom::Params::default(),
+            vignette: vignette::Params::default(),
             jitter: Vec2::ZERO,
         }
     }
@@ -152,6 +189,12 @@ pub struct FrameTargets {
     /// Where the copy baseline writes.
     pub copy: TargetId,
     pub shadow_maps: Vec<TargetId>,
+    /// The auto exposure's buffers.
+    pub exposure_histogram: TargetId,
+    pub exposure: TargetId,
+    pub bloom: bloom::Targets,
+    pub vignette: TargetId,
+    pub fisheye: TargetId,
 }
 
 /// The frame's target table. The forward pass's render targets clear (with MSAA, the
@@ -172,6 +215,7 @@ fn declare_targets(config: &Config, casters: usize) -> (TargetTable, FrameTarget
         }
     };
     let multi = |name, format, clear| TargetDesc::new(name, format).samples(samples).clear(clear);
+    let bloom_targets = bloom::declare(&mut table, config.bloom);
     let mut add = |desc| table.add(desc);
     let targets = FrameTargets {
         hdr: add(single("hdr", HDR_FORMAT, background)),
@@ -188,6 +232,11 @@ fn declare_targets(config: &Config, casters: usize) -> (TargetTable, FrameTarget
         velocity_msaa: add(multi("velocity_msaa", VELOCITY_FORMAT, nothing)),
         copy: add(TargetDesc::new("copy", HDR_FORMAT)),
         shadow_maps: Vec::new(),
+        exposure_histogram: add(exposure::histogram_target()),
+        exposure: add(exposure::state_target()),
+        bloom: bloom_targets,
+        vignette: add(TargetDesc::new("vignette_out", BLOOM_FORMAT)),
+        fisheye: add(TargetDesc::new("fisheye_out", BLOOM_FORMAT)),
     };
     let mut targets = targets;
     let size = config.shadows.map_or(0, |s| s.size);
@@ -204,6 +253,10 @@ impl FrameTargets {
     /// and what `--debug` or the analysis asks for.
     fn exports(&self, config: &Config) -> Vec<TargetId> {
         let mut exports = vec![self.display, self.hdr];
+        let post = self.post_output(config);
+        if post != self.hdr {
+            exports.push(post);
+        }
         match config.debug {
             Some(DebugView::ShadowMap) => exports.extend(self.shadow_maps.first()),
             Some(DebugView::Depth) => exports.push(self.depth),
@@ -218,6 +271,21 @@ impl FrameTargets {
             exports.push(self.copy);
         }
         exports
+    }
+
+    /// What the tonemap reads: the last post pass's output, or `hdr` without a post pass.
+    pub fn post_output(&self, config: &Config) -> TargetId {
+        let mut output = self.hdr;
+        if config.bloom.is_some() {
+            output = self.bloom.output;
+        }
+        if config.vignette.is_some() {
+            output = self.vignette;
+        }
+        if config.fisheye.is_some() {
+            output = self.fisheye;
+        }
+        output
     }
 
     /// The forward pass's outputs: each optional one only when `wanted` (a later pass or the host
@@ -291,6 +359,18 @@ pub struct Renderer {
     frame_index: usize,
     started: Instant,
     last_submit: Option<Instant>,
+    hdr_input: Option<Vec<[f32; 4]>>,
+}
+
+/// `view` as the frame renders it under `config` (see [`Renderer::render_view`]).
+fn render_view(config: &Config, view: &View) -> View {
+    match config.fisheye {
+        Some(f) => {
+            let aspect = config.width as f32 / config.height as f32;
+            camera::with_yfov(view, f.source_yfov(config.width, config.height), aspect)
+        }
+        None => *view,
+    }
 }
 
 /// The sample counts the device can render with both colour and depth, as numbers.
@@ -338,6 +418,17 @@ fn check_config(device: &Device, config: &Config) -> Result<()> {
             ));
         }
     }
+    if let Some(b) = config.bloom.filter(|b| b.method == bloom::Method::Mip) {
+        bloom::check(&b, config.width, config.height)?;
+    }
+    if let Some(f) = config.fisheye {
+        fisheye::check(&f, config.width)?;
+    }
+    if config.hdr_input && (config.msaa.is_some() || config.analysis || config.debug.is_some()) {
+        return Err(Error::InvalidArgument(
+            "an HDR input replaces the scene's passes: no MSAA, analysis or debug view".into(),
+        ));
+    }
     Ok(())
 }
 
@@ -353,7 +444,10 @@ impl Renderer {
         };
         let aspect = config.width as f32 / config.height as f32;
         let view = camera::fit(scene.camera.as_ref(), &scene.bounds, aspect);
-        let casters = casters(scene, &view, config.shadows);
+        let casters = match config.hdr_input {
+            true => Vec::new(),
+            false => casters(scene, &render_view(&config, &view), config.shadows),
+        };
         let gpu = GpuScene::upload(device, scene)?;
         let mut slots = match Slots::new(device, config.frames_in_flight) {
             Ok(slots) => slots,
@@ -388,7 +482,20 @@ impl Renderer {
             frame_index: 0,
             started: Instant::now(),
             last_submit: None,
+            hdr_input: None,
         })
+    }
+
+    /// The texels the `upload` pass writes into `hdr` each frame (`Config::hdr_input`): RGBA,
+    /// row-major from the top, one per pixel.
+    pub fn set_hdr_input(&mut self, texels: Vec<[f32; 4]>) {
+        self.hdr_input = Some(texels);
+    }
+
+    /// The camera the frame renders with: [`Renderer::view`], its field widened for the fisheye
+    /// warp when that is on.
+    pub fn render_view(&self) -> View {
+        render_view(&self.config, &self.view)
     }
 
     pub fn config(&self) -> &Config {
@@ -449,15 +556,23 @@ impl Renderer {
     ) -> Result<()> {
         let device = &context.device;
         let start = Instant::now();
-        self.write_frame_data(slot, start);
+        let view = self.render_view();
+        self.write_frame_data(slot, start, &view);
         let frusta: Vec<ShadowFrustum> = self.casters.iter().map(|c| c.frustum).collect();
+        let extent = self.graph.extent();
         let inputs = FrameInputs {
-            view: &self.view,
+            view: &view,
             params: &self.params,
             casters: &frusta,
             transforms: &self.transforms,
             previous_transforms: &self.previous_transforms,
             slot,
+            extent,
+            aspect: extent.width as f32 / extent.height as f32,
+            dt: self
+                .last_submit
+                .map_or(0.0, |t| start.duration_since(t).as_secs_f32()),
+            hdr_input: self.hdr_input.as_deref(),
         };
         for pass in &mut self.passes {
             pass.prepare(device, &context.pipeline_cache, &inputs)?;
@@ -497,14 +612,14 @@ impl Renderer {
             }
         }
         frame.in_flight = Some(start.elapsed().as_secs_f64() * 1e6);
-        self.previous_clip_from_world = Some(self.view.clip_from_world());
+        self.previous_clip_from_world = Some(view.clip_from_world());
         self.previous_transforms.clone_from(&self.transforms);
         self.last_submit = Some(start);
         Ok(())
     }
 
     /// Writes the shared data of the frame recorded in `slot` at `now`.
-    fn write_frame_data(&mut self, slot: usize, now: Instant) {
+    fn write_frame_data(&mut self, slot: usize, now: Instant, view: &View) {
         let clock = FrameClock {
             frame_index: self.frame_index as u32,
             time: now.duration_since(self.started).as_secs_f32(),
@@ -513,7 +628,7 @@ impl Renderer {
                 .map_or(0.0, |t| now.duration_since(t).as_secs_f32()),
         };
         let data = frame_data(
-            &self.view,
+            view,
             self.previous_clip_from_world,
             self.params.jitter,
             self.graph.extent(),
@@ -634,14 +749,23 @@ impl Renderer {
     /// The linear HDR image, RGBA, row-major from the top.
     pub fn read_hdr(&mut self, device: &Device) -> Result<Vec<[f32; 4]>> {
         let bytes = self.read(device, self.targets.hdr)?;
-        Ok(bytes
-            .chunks_exact(8)
-            .map(|texel| {
-                let channel =
-                    |i: usize| half::f16::from_le_bytes([texel[2 * i], texel[2 * i + 1]]).to_f32();
-                [channel(0), channel(1), channel(2), channel(3)]
-            })
-            .collect())
+        Ok(halves(&bytes))
+    }
+
+    /// What the tonemap reads: the post chain's output (`hdr` itself without a post pass).
+    pub fn read_post(&mut self, device: &Device) -> Result<Vec<[f32; 4]>> {
+        let bytes = self.read(device, self.targets.post_output(&self.config))?;
+        Ok(halves(&bytes))
+    }
+
+    /// The exposure state after the frames submitted so far (None without auto exposure).
+    pub fn read_exposure(&mut self, device: &Device) -> Result<Option<exposure::Metered>> {
+        if self.config.exposure.is_none() {
+            return Ok(None);
+        }
+        self.finish(device)?;
+        let bytes = self.graph.read_buffer(device, self.targets.exposure)?;
+        Ok(Some(exposure::decode_state(&bytes)))
     }
 
     fn require_debug(&self, view: DebugView) -> Result<()> {
@@ -722,6 +846,18 @@ impl Renderer {
         self.gpu.destroy(device);
         Ok(())
     }
+}
+
+/// RGBA16F texels as f32.
+fn halves(bytes: &[u8]) -> Vec<[f32; 4]> {
+    bytes
+        .chunks_exact(8)
+        .map(|texel| {
+            let channel =
+                |i: usize| half::f16::from_le_bytes([texel[2 * i], texel[2 * i + 1]]).to_f32();
+            [channel(0), channel(1), channel(2), channel(3)]
+        })
+        .collect()
 }
 
 fn f32s(bytes: &[u8]) -> Vec<f32> {
@@ -835,6 +971,15 @@ fn destroy_all(device: &Device, passes: Vec<Box<dyn Pass>>) {
 fn build_passes(parts: &Parts, passes: &mut Vec<Box<dyn Pass>>) -> Result<()> {
     let (context, config, targets) = (parts.context, parts.config, parts.targets);
     let device = &context.device;
+    if config.hdr_input {
+        let extent = vk::Extent2D {
+            width: config.width,
+            height: config.height,
+        };
+        let upload = UploadPass::new(device, config.frames_in_flight, targets.hdr, extent)?;
+        passes.push(Box::new(upload));
+        return passes_after_forward(parts, passes);
+    }
     // 1. shadow, one pass per casting light
     for (index, &map) in targets.shadow_maps.iter().enumerate() {
         let pass = ShadowPass::new(
@@ -868,7 +1013,7 @@ fn build_passes(parts: &Parts, passes: &mut Vec<Box<dyn Pass>>) -> Result<()> {
     Ok(())
 }
 
-/// 4. resolve (weighted MSAA), 5. copy (the baseline), 6. tonemap.
+/// 4. resolve (weighted MSAA), 5. copy (the baseline), 6–9. the post chain, 10. tonemap.
 fn passes_after_forward(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result<()> {
     let (device, cache) = (&parts.context.device, &parts.context.pipeline_cache);
     let (config, targets, layout) = (parts.config, parts.targets, parts.frame_layout);
@@ -881,12 +1026,38 @@ fn passes_after_forward(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result
         let pass = CopyPass::new(device, cache, layout, HDR_FORMAT, targets.hdr, targets.copy);
         after.push(Box::new(pass?));
     }
+    let table = parts.table;
+    if let Some(exposure) = config.exposure {
+        let (histogram, state) = (targets.exposure_histogram, targets.exposure);
+        let pass = HistogramPass::new(device, cache, exposure, targets.hdr, histogram);
+        after.push(Box::new(pass?));
+        after.push(Box::new(ExposurePass::new(
+            device, cache, exposure, histogram, state,
+        )?));
+    }
+    let mut source = targets.hdr;
+    if let Some(b) = config.bloom {
+        let chain = bloom::passes(device, cache, layout, table, b, targets.bloom, source)?;
+        after.extend(chain.into_iter().map(|p| Box::new(p) as Box<dyn Pass>));
+        source = targets.bloom.output;
+    }
+    if let Some(mode) = config.vignette {
+        let pass = vignette::pass(device, cache, layout, table, mode, source, targets.vignette);
+        after.push(Box::new(pass?));
+        source = targets.vignette;
+    }
+    if let Some(f) = config.fisheye {
+        let pass = fisheye::pass(device, cache, layout, table, f, source, targets.fisheye);
+        after.push(Box::new(pass?));
+        source = targets.fisheye;
+    }
     let tonemap = TonemapPass::new(
         device,
         layout,
         config.encoding,
-        targets.hdr,
+        source,
         targets.display,
+        config.exposure.map(|_| targets.exposure),
     );
     after.push(Box::new(tonemap?));
     Ok(())

@@ -16,6 +16,14 @@ pub mod binding {
     pub const FORWARD_BINDING_NORMAL: u32 = 2;
     pub const TONEMAP_SET: u32 = 1;
     pub const TONEMAP_BINDING_HDR: u32 = 0;
+    pub const TONEMAP_BINDING_EXPOSURE: u32 = 1;
+    pub const EXPOSURE_SET: u32 = 0;
+    pub const EXPOSURE_BINDING_HDR: u32 = 0;
+    pub const EXPOSURE_BINDING_HISTOGRAM: u32 = 1;
+    pub const EXPOSURE_BINDING_STATE: u32 = 2;
+    pub const POST_SET: u32 = 1;
+    pub const POST_BINDING_SOURCE: u32 = 0;
+    pub const POST_BINDING_SECOND: u32 = 1;
     pub const RESOLVE_SET: u32 = 1;
     pub const RESOLVE_BINDING_HDR: u32 = 0;
     pub const COPY_SET: u32 = 1;
@@ -72,6 +80,113 @@ pub mod spec {
     pub const TONEMAP_SPEC_ENCODE: u32 = 1;
     pub const TONEMAP_SPEC_PATTERN: u32 = 2;
     pub const RESOLVE_SPEC_SAMPLES: u32 = 0;
+    pub const BLOOM_SPEC_KARIS: u32 = 0;
+    pub const BLOOM_SPEC_COMPOSITE: u32 = 1;
+}
+
+/// Bins of the exposure histogram (`EXPOSURE_BINS`).
+pub const EXPOSURE_BINS: usize = 128;
+/// Workgroup edge of the histogram pass (`EXPOSURE_GROUP`).
+pub const EXPOSURE_GROUP: u32 = 16;
+pub const BLOOM_MIP: u32 = 0;
+pub const BLOOM_COURSE: u32 = 1;
+pub const VIGNETTE_NATURAL: u32 = 0;
+pub const VIGNETTE_ARTISTIC: u32 = 1;
+pub const FISHEYE_EQUIDISTANT: u32 = 0;
+pub const FISHEYE_EQUISOLID: u32 = 1;
+pub const FISHEYE_STEREOGRAPHIC: u32 = 2;
+pub const FISHEYE_ORTHOGRAPHIC: u32 = 3;
+
+/// std430 histogram buffer of the exposure passes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct ExposureHistogram {
+    pub bins: [u32; EXPOSURE_BINS],
+    pub non_finite: u32,
+    pub pad0: u32,
+    pub pad1: u32,
+    pub pad2: u32,
+}
+
+/// std430 exposure state, persistent across frames.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct ExposureState {
+    pub ev: f32,
+    pub target_ev: f32,
+    pub scene_ev: f32,
+    pub initialised: u32,
+    pub finite: u32,
+    pub non_finite: u32,
+    pub pad0: u32,
+    pub pad1: u32,
+    pub histogram: [u32; EXPOSURE_BINS],
+}
+
+/// Push constants of `exposure_histogram.comp.glsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct HistogramConstants {
+    pub min_log2: f32,
+    pub max_log2: f32,
+    pub width: u32,
+    pub height: u32,
+}
+
+/// Push constants of `exposure.comp.glsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ExposureConstants {
+    pub min_log2: f32,
+    pub max_log2: f32,
+    pub low: f32,
+    pub high: f32,
+    pub compensation: f32,
+    pub min_ev: f32,
+    pub max_ev: f32,
+    pub dt: f32,
+    pub tau_brighter: f32,
+    pub tau_darker: f32,
+    pub instant: u32,
+    pub pad0: u32,
+}
+
+/// Push constants of the bloom passes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BloomConstants {
+    pub weight: f32,
+    pub threshold: f32,
+    pub knee: f32,
+    pub sigma: f32,
+    pub radius: i32,
+    pub horizontal: i32,
+    pub pad0: f32,
+    pub pad1: f32,
+}
+
+/// Push constants of `vignette.frag.glsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct VignetteConstants {
+    pub mode: u32,
+    pub intensity: f32,
+    pub smoothness: f32,
+    pub roundness: f32,
+    pub tan_half_x: f32,
+    pub tan_half_y: f32,
+    pub pad0: f32,
+    pub pad1: f32,
+}
+
+/// Push constants of `fisheye.frag.glsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct FisheyeConstants {
+    pub model: u32,
+    pub focal_px: f32,
+    pub tan_x: f32,
+    pub tan_y: f32,
 }
 
 pub const ENCODE_LINEAR: u32 = 0;

@@ -122,8 +122,9 @@ fn a_history_target_holds_the_previous_frame_and_restarts_on_resize() {
 }
 
 /// Every pass of the frame at once (shadow, gpu_load, multisampled forward with a resolved
-/// velocity output, weighted resolve, copy baseline, tonemap), two frames in flight, the camera
-/// and an object moving between frames: six frames without one validation message.
+/// velocity output, weighted resolve, copy baseline, the whole post chain with its persistent
+/// exposure buffers, tonemap), two frames in flight, the camera and an object moving between
+/// frames: six frames without one validation message.
 #[test]
 fn every_pass_on_with_two_frames_in_flight_under_synchronization_validation() {
     let context = common::context();
@@ -141,6 +142,16 @@ fn every_pass_on_with_two_frames_in_flight_under_synchronization_validation() {
         debug: Some(DebugView::Velocity),
         gpu_load_ms: Some(0.2),
         baseline: Some(Baseline::Copy),
+        exposure: Some(avance::passes::exposure::Config::default()),
+        bloom: Some(avance::passes::bloom::Config {
+            method: avance::passes::bloom::Method::Mip,
+            levels: 2,
+        }),
+        vignette: Some(avance::passes::vignette::Mode::Natural),
+        fisheye: Some(avance::passes::fisheye::Config {
+            model: avance::passes::fisheye::Model::Equidistant,
+            fov_degrees: 120.0,
+        }),
         ..Config::default()
     };
     let mut renderer = Renderer::new(&context, &scene, config).unwrap();
@@ -159,13 +170,26 @@ fn every_pass_on_with_two_frames_in_flight_under_synchronization_validation() {
     assert_eq!(stats.len(), 6);
     let names: Vec<&str> = stats[5].passes.iter().map(|p| p.name.as_str()).collect();
     let multisampled = config.msaa.unwrap().samples > 1;
-    let expected: &[&str] = match multisampled {
-        true => &[
-            "shadow", "gpu_load", "forward", "resolve", "copy", "tonemap",
-        ],
-        false => &["shadow", "gpu_load", "forward", "copy", "tonemap"],
-    };
+    let post = [
+        "exposure_histogram",
+        "exposure",
+        "bloom_down[0]",
+        "bloom_down[1]",
+        "bloom_up[0]",
+        "bloom_composite",
+        "vignette",
+        "fisheye",
+        "tonemap",
+    ];
+    let mut expected = vec!["shadow", "gpu_load", "forward"];
+    if multisampled {
+        expected.push("resolve");
+    }
+    expected.push("copy");
+    expected.extend(post);
     assert_eq!(names, expected);
+    let exposure = renderer.read_exposure(&context.device).unwrap().unwrap();
+    assert!(exposure.ev.is_finite() && exposure.finite == 160 * 90);
     let velocity = renderer.read_velocity(&context.device).unwrap();
     assert!(
         velocity.iter().any(|v| v[0].abs() > 0.01),

@@ -6,7 +6,9 @@ mod common;
 use avance::field_offsets;
 use avance::gpu_types::{
     binding, spec, ColorConvertConstants, ColorizeConstants, DrawConstants, ForwardUniforms,
-    FrameData, GpuLight, ShadowCaster, ShadowDrawConstants, TonemapConstants,
+    FrameData, GpuLight, ShadowCaster, ShadowDrawConstants, TonemapConstants, BloomConstants,
+    ExposureConstants, ExposureHistogram, ExposureState, FisheyeConstants, HistogramConstants,
+    VignetteConstants,
 };
 use avance::shaders;
 use avance::vk::shader::{module, reflect, words, Reflection};
@@ -162,6 +164,99 @@ fn rust_structs_match_the_glsl_layouts() {
             pad0
         }),
     );
+    let exposure = reflection(&shaders::EXPOSURE_COMP);
+    assert_layout(
+        &reflection(&shaders::EXPOSURE_HISTOGRAM_COMP),
+        "ExposureHistogram",
+        field_offsets!(ExposureHistogram {
+            bins,
+            non_finite,
+            pad0,
+            pad1,
+            pad2
+        }),
+    );
+    assert_layout(
+        &reflection(&shaders::EXPOSURE_HISTOGRAM_COMP),
+        "HistogramConstants",
+        field_offsets!(HistogramConstants {
+            min_log2,
+            max_log2,
+            width,
+            height
+        }),
+    );
+    assert_layout(
+        &exposure,
+        "ExposureState",
+        field_offsets!(ExposureState {
+            ev,
+            target_ev,
+            scene_ev,
+            initialised,
+            finite,
+            non_finite,
+            pad0,
+            pad1,
+            histogram
+        }),
+    );
+    assert_layout(
+        &exposure,
+        "ExposureConstants",
+        field_offsets!(ExposureConstants {
+            min_log2,
+            max_log2,
+            low,
+            high,
+            compensation,
+            min_ev,
+            max_ev,
+            dt,
+            tau_brighter,
+            tau_darker,
+            instant,
+            pad0
+        }),
+    );
+    assert_layout(
+        &reflection(&shaders::BLOOM_BLUR_FRAG),
+        "BloomConstants",
+        field_offsets!(BloomConstants {
+            weight,
+            threshold,
+            knee,
+            sigma,
+            radius,
+            horizontal,
+            pad0,
+            pad1
+        }),
+    );
+    assert_layout(
+        &reflection(&shaders::VIGNETTE_FRAG),
+        "VignetteConstants",
+        field_offsets!(VignetteConstants {
+            mode,
+            intensity,
+            smoothness,
+            roundness,
+            tan_half_x,
+            tan_half_y,
+            pad0,
+            pad1
+        }),
+    );
+    assert_layout(
+        &reflection(&shaders::FISHEYE_FRAG),
+        "FisheyeConstants",
+        field_offsets!(FisheyeConstants {
+            model,
+            focal_px,
+            tan_x,
+            tan_y
+        }),
+    );
     assert_layout(
         &reflection(&shaders::COLOR_CONVERT_COMP),
         "ColorConvertConstants",
@@ -265,6 +360,33 @@ fn rust_binding_numbers_match_the_glsl() {
         fragment_tonemap.binding("hdr_image"),
         Some((binding::TONEMAP_SET, binding::TONEMAP_BINDING_HDR))
     );
+    let auto = reflection(&shaders::TONEMAP_AUTO_FRAG);
+    assert_eq!(
+        auto.binding("ExposureBlock"),
+        Some((binding::TONEMAP_SET, binding::TONEMAP_BINDING_EXPOSURE))
+    );
+    let histogram = reflection(&shaders::EXPOSURE_HISTOGRAM_COMP);
+    assert_eq!(
+        histogram.binding("hdr_image"),
+        Some((binding::EXPOSURE_SET, binding::EXPOSURE_BINDING_HDR))
+    );
+    assert_eq!(
+        histogram.binding("HistogramBlock"),
+        Some((binding::EXPOSURE_SET, binding::EXPOSURE_BINDING_HISTOGRAM))
+    );
+    assert_eq!(
+        reflection(&shaders::EXPOSURE_COMP).binding("StateBlock"),
+        Some((binding::EXPOSURE_SET, binding::EXPOSURE_BINDING_STATE))
+    );
+    let up = reflection(&shaders::BLOOM_UP_FRAG);
+    assert_eq!(
+        up.binding("coarser"),
+        Some((binding::POST_SET, binding::POST_BINDING_SOURCE))
+    );
+    assert_eq!(
+        up.binding("level"),
+        Some((binding::POST_SET, binding::POST_BINDING_SECOND))
+    );
 }
 
 /// The Rust ids of the specialization constants are the GLSL `constant_id`s.
@@ -306,5 +428,13 @@ fn specialization_constant_ids_match_the_glsl() {
     assert_eq!(
         reflection(&shaders::RESOLVE_FRAG).spec_id("SAMPLES"),
         Some(spec::RESOLVE_SPEC_SAMPLES)
+    );
+    assert_eq!(
+        reflection(&shaders::BLOOM_DOWN_FRAG).spec_id("KARIS"),
+        Some(spec::BLOOM_SPEC_KARIS)
+    );
+    assert_eq!(
+        reflection(&shaders::BLOOM_COMPOSITE_FRAG).spec_id("COMPOSITE"),
+        Some(spec::BLOOM_SPEC_COMPOSITE)
     );
 }

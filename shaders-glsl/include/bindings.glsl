@@ -19,9 +19,21 @@
 #define FORWARD_BINDING_EMISSIVE 1
 #define FORWARD_BINDING_NORMAL 2
 
-// tonemap pass
+// tonemap pass (tonemap.frag.glsl; tonemap_auto.frag.glsl also reads the exposure state)
 #define TONEMAP_SET 1
 #define TONEMAP_BINDING_HDR 0
+#define TONEMAP_BINDING_EXPOSURE 1
+
+// exposure passes (compute, their own set 0)
+#define EXPOSURE_SET 0
+#define EXPOSURE_BINDING_HDR 0
+#define EXPOSURE_BINDING_HISTOGRAM 1
+#define EXPOSURE_BINDING_STATE 2
+
+// the fragment passes of the post chain (bloom, vignette, fisheye): their set after the frame's
+#define POST_SET 1
+#define POST_BINDING_SOURCE 0
+#define POST_BINDING_SECOND 1
 
 // weighted MSAA resolve pass
 #define RESOLVE_SET 1

@@ -148,6 +148,105 @@ struct TonemapConstants {
     float pad0;
 };
 
+// ---- the post chain (exposure, bloom, vignette, fisheye) --------------------------------------
+
+// Bins of the log-luminance histogram (exposure_histogram.comp.glsl): one invocation of the
+// exposure pass per bin. 128 bins over the default 32-EV range are 1/4 EV each.
+#define EXPOSURE_BINS 128
+// Workgroup edge of the histogram pass (16×16 invocations, one texel each).
+#define EXPOSURE_GROUP 16
+
+// The histogram, in a persistent storage buffer: the histogram pass adds to it, the exposure
+// pass reads it and clears it for the next frame.
+struct ExposureHistogram {
+    uint bins[EXPOSURE_BINS];
+    uint non_finite;        // NaN or ±Inf texels: excluded from the bins, counted here
+    uint pad0;
+    uint pad1;
+    uint pad2;
+};
+
+// The exposure state, persistent from frame to frame; the tonemap reads `ev`.
+struct ExposureState {
+    float ev;               // the adapted exposure, stops
+    float target_ev;        // what this frame's histogram asks for, stops
+    float scene_ev;         // mean log2 luminance of the percentile window
+    uint initialised;       // 0 until a frame has set ev (the first frame applies its target)
+    uint finite;            // texels in the bins this frame
+    uint non_finite;        // texels excluded this frame
+    uint pad0;
+    uint pad1;
+    uint histogram[EXPOSURE_BINS]; // this frame's bins (the histogram buffer is cleared)
+};
+
+// Push constants of exposure_histogram.comp.glsl.
+struct HistogramConstants {
+    float min_log2;         // log2 luminance of bin 0's lower edge (darker texels go to bin 0)
+    float max_log2;         // upper edge of the last bin (brighter texels go to the last bin)
+    uint width;
+    uint height;
+};
+
+// Push constants of exposure.comp.glsl.
+struct ExposureConstants {
+    float min_log2;         // the histogram's range, as above
+    float max_log2;
+    float low;              // the percentile window, fractions of the finite texels
+    float high;
+    float compensation;     // stops added to the metered exposure
+    float min_ev;           // the exposure's clamp
+    float max_ev;
+    float dt;               // seconds since the previous frame
+    float tau_brighter;     // adaptation time constant towards a brighter scene, seconds
+    float tau_darker;       // towards a darker scene
+    uint instant;           // 1: apply the target at once (a still)
+    uint pad0;
+};
+
+// Push constants of the bloom passes (bloom_*.frag.glsl).
+struct BloomConstants {
+    float weight;           // bloom_up: weight of the coarser level; composite: intensity
+    float threshold;        // course bright pass: brightness threshold (linear HDR)
+    float knee;             // course bright pass: soft knee half-width
+    float sigma;            // course blur: σ in texels of the half-resolution image
+    int radius;             // course blur: taps on each side
+    int horizontal;         // course blur: 1 horizontal, 0 vertical
+    float pad0;
+    float pad1;
+};
+
+// Specialization constants of the bloom shaders.
+#define BLOOM_SPEC_KARIS 0          // bloom_down: the firefly-safe first level
+#define BLOOM_SPEC_COMPOSITE 1      // bloom_composite: BLOOM_MIP or BLOOM_COURSE
+#define BLOOM_MIP 0u
+#define BLOOM_COURSE 1u
+
+// Push constants of vignette.frag.glsl.
+struct VignetteConstants {
+    uint mode;              // VIGNETTE_NATURAL or VIGNETTE_ARTISTIC
+    float intensity;        // artistic: darkening at the edge midpoints
+    float smoothness;       // artistic: exponent of the falloff
+    float roundness;        // artistic: 1 circular, 0 follows the frame's aspect
+    float tan_half_x;       // natural: tangent of the rendered frame's half field, horizontal
+    float tan_half_y;       // and vertical
+    float pad0;
+    float pad1;
+};
+#define VIGNETTE_NATURAL 0u
+#define VIGNETTE_ARTISTIC 1u
+
+// Push constants of fisheye.frag.glsl.
+struct FisheyeConstants {
+    uint model;             // FISHEYE_EQUIDISTANT …
+    float focal_px;         // f of the mapping, output pixels
+    float tan_x;            // the pinhole source's half-field tangents
+    float tan_y;
+};
+#define FISHEYE_EQUIDISTANT 0u
+#define FISHEYE_EQUISOLID 1u
+#define FISHEYE_STEREOGRAPHIC 2u
+#define FISHEYE_ORTHOGRAPHIC 3u
+
 // Specialization constant of resolve.frag.glsl: samples per pixel of the multisampled image.
 #define RESOLVE_SPEC_SAMPLES 0
 

@@ -89,6 +89,7 @@ pub fn measure(
 
 pub fn bench(context: &Context, args: &BenchArgs) -> anyhow::Result<()> {
     anyhow::ensure!(args.frames > 0, "--frames must be at least 1");
+    args.frame.check()?;
     let mut scene = load_scene(&args.frame.scene)?;
     for &feature in &args.without {
         strip(&mut scene, feature);

@@ -372,6 +372,7 @@ pub fn latency(
         msaa: None,
         validation,
         device,
+        post: super::view::PostOptions::none(),
     };
     let mut app = LatencyApp {
         args,

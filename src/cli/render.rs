@@ -11,6 +11,7 @@ use avance::color::tonemap::Operator;
 use avance::frame::{Config, DebugView, FrameParams, FrameStats, Renderer};
 use avance::graph::GraphReport;
 use avance::report::{DeviceReport, RenderReport, SettingsReport};
+use avance::scene::camera_path::CameraPath;
 use avance::scene::Scene;
 use avance::vk::{Context, Device};
 
@@ -23,9 +24,23 @@ pub struct RenderArgs {
     pub frame: FrameArgs,
     #[arg(long, default_value = "out/render.png")]
     pub out: PathBuf,
-    /// Also write the linear HDR buffer (before exposure) as OpenEXR.
+    /// Also write a linear HDR image (before exposure) as OpenEXR: what the tonemap reads.
     #[arg(long)]
     pub exr: Option<PathBuf>,
+    /// Which HDR image --exr writes: the forward pass's, or the post chain's output (what the
+    /// tonemap reads; the forward pass's when no post pass is on).
+    #[arg(long, value_enum, default_value_t = ExrStage::Post)]
+    pub exr_stage: ExrStage,
+    /// Frames to render, the last one written; with --exposure auto they adapt (the first frame
+    /// applies its target at once; a single frame is a still, metered directly).
+    #[arg(long, default_value_t = 1)]
+    pub frames: u32,
+    /// Seconds between frames (exposure adaptation, camera path).
+    #[arg(long, default_value_t = 1.0 / 60.0, value_parser = super::args::finite_f32)]
+    pub dt: f32,
+    /// A camera path (JSON, README "Camera paths") the frames follow, frame i at time i·dt.
+    #[arg(long)]
+    pub camera_path: Option<PathBuf>,
     /// Write a JSON report (device, settings, passes, cpu_record_us, graph, validation).
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -37,6 +52,12 @@ pub struct RenderArgs {
     /// that `--debug velocity` shows camera motion.
     #[arg(long, value_parser = finite_vec3, allow_negative_numbers = true)]
     pub move_camera: Option<glam::Vec3>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ExrStage {
+    Forward,
+    Post,
 }
 
 #[derive(Args)]
@@ -66,15 +87,33 @@ fn settings(frame: &FrameArgs, debug: Option<DebugView>) -> (Config, FrameParams
     (config, params)
 }
 
+/// Moves the renderer's camera to the path's pose at `time`.
+fn follow(renderer: &mut Renderer, scene: &Scene, path: &CameraPath, time: f32) {
+    let yfov = renderer.view.yfov;
+    let camera = path.camera(time, yfov);
+    let aspect = renderer.config().width as f32 / renderer.config().height as f32;
+    renderer.view = avance::scene::camera::fit(Some(&camera), &scene.bounds, aspect);
+}
+
 pub fn render(context: &Context, args: &RenderArgs) -> anyhow::Result<()> {
+    args.frame.check()?;
+    anyhow::ensure!(args.frames >= 1, "--frames must be at least 1");
+    anyhow::ensure!(args.dt >= 0.0, "--dt cannot be negative");
+    let path = args.camera_path.as_deref().map(CameraPath::load).transpose()?;
     let scene = load_scene(&args.frame.scene)?;
     let device = &context.device;
-    let (config, params) = settings(&args.frame, args.debug);
+    let (config, mut params) = settings(&args.frame, args.debug);
+    params.exposure.dt = Some(args.dt);
+    params.exposure.instant = args.frames == 1;
     let mut renderer = Renderer::new(context, &scene, config)?;
     renderer.params = params;
     let result = (|| -> anyhow::Result<FrameStats> {
         // One frame first to warm the driver up: lavapipe (and others) compile pipelines on
-        // first use, which would otherwise count as the pass's GPU time.
+        // first use, which would otherwise count as the pass's GPU time. With several frames,
+        // the first of them is the warm-up.
+        if let Some(path) = &path {
+            follow(&mut renderer, &scene, path, 0.0);
+        }
         renderer.render(context)?;
         renderer.finish(device)?;
         if let Some(step) = args.move_camera {
@@ -82,15 +121,30 @@ pub fn render(context: &Context, args: &RenderArgs) -> anyhow::Result<()> {
             view.position += step;
             view.view_from_world *= glam::Mat4::from_translation(-step);
         }
-        renderer.render(context)?;
-        let stats = renderer
-            .finish(device)?
-            .pop()
-            .context("the frame produced no stats")?;
+        let mut stats = None;
+        for frame in 1..args.frames.max(2) {
+            if let Some(path) = &path {
+                follow(&mut renderer, &scene, path, frame as f32 * args.dt);
+            }
+            renderer.render(context)?;
+            stats = renderer.finish(device)?.pop().or(stats);
+        }
+        let stats = stats.context("the frame produced no stats")?;
         create_parent(&args.out)?;
         write_image(device, &mut renderer, args)?;
+        if let Some(state) = renderer.read_exposure(device)? {
+            println!(
+                "exposure: {:+.2} EV (target {:+.2}, metered log2 luminance {:.2}; {} texels, {} \
+                 non-finite)",
+                state.ev, state.target_ev, state.scene_ev, state.finite, state.non_finite
+            );
+        }
         if let Some(exr) = &args.exr {
-            let hdr: Vec<f32> = renderer.read_hdr(device)?.into_iter().flatten().collect();
+            let texels = match args.exr_stage {
+                ExrStage::Forward => renderer.read_hdr(device)?,
+                ExrStage::Post => renderer.read_post(device)?,
+            };
+            let hdr: Vec<f32> = texels.into_iter().flatten().collect();
             let image = image::Rgba32FImage::from_raw(config.width, config.height, hdr)
                 .context("HDR readback size")?;
             create_parent(exr)?;

@@ -52,6 +52,12 @@ pub struct ViewArgs {
     json: Option<PathBuf>,
     #[command(flatten)]
     msaa: super::args::MsaaArgs,
+    #[command(flatten)]
+    exposure: super::args::ExposureArgs,
+    #[command(flatten)]
+    bloom: super::args::BloomArgs,
+    #[command(flatten)]
+    lens: super::args::LensArgs,
 }
 
 impl ViewArgs {
@@ -223,7 +229,18 @@ impl App {
             msaa: self.args.msaa.config(),
             validation: self.desc_validation,
             device: self.device.clone(),
+            post: PostOptions {
+                exposure: self.args.exposure.config(),
+                bloom: self.args.bloom.config(),
+                vignette: self.args.lens.vignette(),
+                fisheye: self.args.lens.fisheye.map(|f| f.0),
+                exposure_params: self.args.exposure.params(),
+                bloom_params: self.args.bloom.params(),
+                vignette_params: self.args.lens.params(),
+                fixed_ev: self.args.exposure.fixed_ev(),
+            },
         };
+        self.args.exposure.check().map_err(anyhow::Error::msg)?;
         State::open(event_loop, &self.scene, &options)
     }
 }
@@ -240,6 +257,35 @@ pub(super) struct WindowOptions {
     pub msaa: Option<resolve::Config>,
     pub validation: bool,
     pub device: avance::vk::DeviceSelector,
+    pub post: PostOptions,
+}
+
+/// The post chain of a window's frames (the viewer's flags; the latency lab runs none).
+pub(super) struct PostOptions {
+    pub exposure: Option<avance::passes::exposure::Config>,
+    pub bloom: Option<avance::passes::bloom::Config>,
+    pub vignette: Option<avance::passes::vignette::Mode>,
+    pub fisheye: Option<avance::passes::fisheye::Config>,
+    pub exposure_params: avance::passes::exposure::Params,
+    pub bloom_params: avance::passes::bloom::Params,
+    pub vignette_params: avance::passes::vignette::Params,
+    pub fixed_ev: f32,
+}
+
+impl PostOptions {
+    /// No post pass: the tonemap reads the forward pass's image at the default exposure.
+    pub fn none() -> PostOptions {
+        PostOptions {
+            exposure: None,
+            bloom: None,
+            vignette: None,
+            fisheye: None,
+            exposure_params: Default::default(),
+            bloom_params: Default::default(),
+            vignette_params: Default::default(),
+            fixed_ev: avance::passes::tonemap::DEFAULT_EXPOSURE_EV,
+        }
+    }
 }
 
 impl State {
@@ -294,10 +340,18 @@ impl State {
             frames_in_flight: options.frames_in_flight.max(1),
             gpu_load_ms: options.gpu_load_ms,
             msaa: options.msaa,
+            exposure: options.post.exposure,
+            bloom: options.post.bloom,
+            vignette: options.post.vignette,
+            fisheye: options.post.fisheye,
             ..Config::default()
         };
         let mut renderer = Renderer::new(&context, scene, config)?;
         renderer.params.tonemap.tearing_pattern = options.tearing.then_some(0.0);
+        renderer.params.tonemap.exposure_ev = options.post.fixed_ev;
+        renderer.params.exposure = options.post.exposure_params;
+        renderer.params.bloom = options.post.bloom_params;
+        renderer.params.vignette = options.post.vignette_params;
         let acquired = (0..config.frames_in_flight)
             .map(|i| {
                 // SAFETY: valid create info on a live device.

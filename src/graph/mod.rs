@@ -21,6 +21,11 @@
 //! - **Shared by frames in flight.** Targets are shared by every frame slot. States persist across
 //!   frames on the one queue, so each frame's first barriers start from what the previous frame
 //!   (or a readback) left.
+//! - **Buffers** are targets too ([`TargetDesc::buffer`]): small host-visible storage buffers
+//!   (a histogram, the exposure state) whose uses get buffer barriers from the same states. A
+//!   *persistent* buffer keeps its contents from frame to frame (zeroed when allocated), so a
+//!   pass may read it before any pass of the frame writes it: state carried across frames (the
+//!   adapted exposure) without a history pair.
 //! - **Names.** Every image and view carries its target's name (`VK_EXT_debug_utils`), and the
 //!   frame labels each pass, so RenderDoc shows the graph with the code's names.
 
@@ -31,9 +36,13 @@ use std::sync::Arc;
 use ash::vk;
 
 use crate::error::{Error, Result};
+use crate::vk::buffer::Buffer;
+use crate::vk::commands::Commands;
 use crate::vk::image::{Image, ImageDesc};
 use crate::vk::readback::read_level0_with;
-use crate::vk::sync::{raw_image_barrier, record_barriers, Access, Contents};
+use crate::vk::sync::{
+    raw_buffer_barrier, raw_image_barrier, record_barriers, record_dependency, Access, Contents,
+};
 use crate::vk::Device;
 
 use plan::{AttachmentOps, Party, Plan, SubresourceState, TargetShape};
@@ -70,6 +79,10 @@ pub struct TargetDesc {
     pub history: bool,
     /// The clear value of a discarding attachment write (None: DONT_CARE).
     pub clear: Option<Clear>,
+    /// Some(bytes): a storage buffer of that size instead of an image.
+    pub bytes: Option<u64>,
+    /// Contents survive from frame to frame (buffers only; zeroed when allocated).
+    pub persistent: bool,
 }
 
 impl TargetDesc {
@@ -83,6 +96,27 @@ impl TargetDesc {
             samples: vk::SampleCountFlags::TYPE_1,
             history: false,
             clear: None,
+            bytes: None,
+            persistent: false,
+        }
+    }
+
+    /// A host-visible storage buffer of `bytes`, zeroed when allocated. It does not follow the
+    /// frame's size: a resize keeps it.
+    pub fn buffer(name: &str, bytes: u64) -> TargetDesc {
+        TargetDesc {
+            size: TargetSize::Fixed(vk::Extent2D::default()),
+            bytes: Some(bytes),
+            ..TargetDesc::new(name, vk::Format::UNDEFINED)
+        }
+    }
+
+    /// Keeps its contents across frames (see the design notes).
+    pub fn persistent(self) -> TargetDesc {
+        assert!(self.bytes.is_some(), "only buffers persist across frames");
+        TargetDesc {
+            persistent: true,
+            ..self
         }
     }
 
@@ -141,10 +175,23 @@ impl TargetTable {
     }
 }
 
-/// One allocated target: one image (two for history), and per image, per mip, its state.
+/// One allocated target: one image (two for history) or a buffer, and per image, per mip (one
+/// state for a buffer), its state.
 struct Allocated {
     images: Vec<Image>,
+    buffer: Option<Buffer>,
     states: Vec<Vec<SubresourceState>>,
+}
+
+/// The state of a target nothing has touched: an undefined image, or a buffer (no layout).
+fn fresh_state(desc: &TargetDesc) -> SubresourceState {
+    match desc.bytes {
+        Some(_) => SubresourceState {
+            layout: vk::ImageLayout::GENERAL,
+            ..SubresourceState::default()
+        },
+        None => SubresourceState::default(),
+    }
 }
 
 pub struct Graph {
@@ -209,6 +256,7 @@ impl Graph {
                 mips: t.mips,
                 history: t.history,
                 clears: t.clear.is_some(),
+                persistent: t.persistent,
             })
             .collect();
         let plan = plan::plan(&shapes, &passes, &exports)
@@ -234,13 +282,27 @@ impl Graph {
     fn allocate(&mut self, device: &Device, select: impl Fn(&TargetDesc) -> bool) -> Result<()> {
         for (index, desc) in self.table.targets.iter().enumerate() {
             let usage = self.plan.usage[index];
-            if usage.is_empty() || !select(desc) {
+            if !self.plan.used[index] || !select(desc) {
                 continue;
             }
             if let Some(old) = self.targets[index].take() {
-                for image in old.images {
-                    image.destroy(device);
-                }
+                old.destroy(device);
+            }
+            if let Some(bytes) = desc.bytes {
+                let mut buffer = Buffer::new(
+                    device,
+                    &desc.name,
+                    bytes,
+                    self.plan.buffer_usage[index],
+                    gpu_allocator::MemoryLocation::GpuToCpu,
+                )?;
+                buffer.write(0, &vec![0u8; bytes as usize]);
+                self.targets[index] = Some(Allocated {
+                    images: Vec::new(),
+                    buffer: Some(buffer),
+                    states: vec![vec![fresh_state(desc)]],
+                });
+                continue;
             }
             let extent = desc.extent(self.extent);
             let count = if desc.history { 2 } else { 1 };
@@ -272,7 +334,11 @@ impl Graph {
                 }
             }
             let states = vec![vec![SubresourceState::default(); desc.mips as usize]; count];
-            self.targets[index] = Some(Allocated { images, states });
+            self.targets[index] = Some(Allocated {
+                images,
+                buffer: None,
+                states,
+            });
         }
         Ok(())
     }
@@ -329,6 +395,13 @@ impl Graph {
         &self.allocated(target).images[self.side_index(target, Side::Current)]
     }
 
+    /// The buffer of a buffer target. Panics for a target no pass uses, or an image.
+    pub fn buffer(&self, target: TargetId) -> &Buffer {
+        self.allocated(target).buffer.as_ref().unwrap_or_else(|| {
+            panic!("target {} is an image", self.table.targets[target.0].name)
+        })
+    }
+
     /// The image of a history target that the previous frame wrote.
     pub fn previous(&self, target: TargetId) -> &Image {
         &self.allocated(target).images[self.side_index(target, Side::Previous)]
@@ -357,12 +430,18 @@ impl Graph {
         target: TargetId,
     ) -> vk::RenderingAttachmentInfo<'static> {
         let ops = self.attachment_ops(pass, target);
-        let access = self.passes[pass]
+        let u = self.passes[pass]
             .uses
             .iter()
             .find(|u| u.target == target && u.access.is_attachment())
-            .expect("found by attachment_ops")
-            .access;
+            .expect("found by attachment_ops");
+        let access = u.access;
+        let image = self.image(target);
+        // A mip chain's attachment is the one level the use names (a view of that level).
+        let view = match image.mip_levels {
+            1 => image.view,
+            _ => image.level_view(u.base_mip),
+        };
         let (_, _, layout) = crate::vk::sync::state(access);
         let clear = match self.table.targets[target.0].clear {
             Some(Clear::Color(rgba)) => vk::ClearValue {
@@ -374,7 +453,7 @@ impl Graph {
             None => vk::ClearValue::default(),
         };
         vk::RenderingAttachmentInfo::default()
-            .image_view(self.image(target).view)
+            .image_view(view)
             .image_layout(layout)
             .load_op(ops.load)
             .store_op(ops.store)
@@ -385,9 +464,42 @@ impl Graph {
     pub fn record_barriers(&mut self, device: &Device, cmd: vk::CommandBuffer, pass: usize) {
         let uses = self.passes[pass].uses.clone();
         let who = self.passes[pass].name.clone();
-        let barriers: Vec<vk::ImageMemoryBarrier2> =
-            uses.iter().flat_map(|u| self.transition(u, &who)).collect();
-        record_barriers(device, cmd, &barriers);
+        let mut images = Vec::new();
+        let mut buffers = Vec::new();
+        for u in &uses {
+            match self.table.targets[u.target.0].bytes {
+                Some(_) => buffers.extend(self.buffer_transition(u, &who)),
+                None => images.extend(self.transition(u, &who)),
+            }
+        }
+        record_dependency(device, cmd, &images, &buffers);
+    }
+
+    /// Updates the state of buffer use `u` and returns its barrier (None for a first use, or a
+    /// read after the same read).
+    fn buffer_transition(
+        &mut self,
+        u: &Use,
+        who: &Arc<str>,
+    ) -> Option<vk::BufferMemoryBarrier2<'static>> {
+        let frame = self.frame;
+        let name = self.table.targets[u.target.0].name.as_str();
+        let allocated = self.targets[u.target.0]
+            .as_mut()
+            .expect("a declared use's target is allocated");
+        let party = Party {
+            access: u.access,
+            who: who.clone(),
+            frame,
+        };
+        let state = &mut allocated.states[0][0];
+        let barrier = plan::transition(state, party, Contents::Keep);
+        // Buffers have no layout: whatever the access's table entry says, stay at "none".
+        state.layout = vk::ImageLayout::GENERAL;
+        let barrier = barrier.filter(|b| b.src.0 != vk::PipelineStageFlags2::NONE)?;
+        log::trace!("barrier: {}", barrier.reason(name));
+        let raw = allocated.buffer.as_ref().expect("a buffer target").raw;
+        Some(raw_buffer_barrier(raw, barrier.src, barrier.dst))
     }
 
     /// A use outside the declared passes (the host's readback, the blit into a window's image):
@@ -447,6 +559,22 @@ impl Graph {
             previous = Some((*level, b));
         }
         barriers
+    }
+
+    /// The contents of buffer `target` after the frames submitted so far (the caller waited for
+    /// them): one submission with the barrier that makes the GPU's writes visible to the host.
+    pub fn read_buffer(&mut self, device: &Device, target: TargetId) -> Result<Vec<u8>> {
+        let u = Use::read(target, Access::HostRead);
+        let barrier = self.buffer_transition(&u, &Arc::from("readback"));
+        let commands = Commands::new(device, "graph.read_buffer")?;
+        let result = (|| {
+            commands.begin(device)?;
+            record_dependency(device, commands.cmd, &[], barrier.as_slice());
+            commands.submit_and_wait(device)
+        })();
+        commands.destroy(device);
+        result?;
+        Ok(self.buffer(target).mapped().to_vec())
     }
 
     /// Mip level 0 of `target` as the host sees it after the frames submitted so far: waits for
@@ -509,6 +637,17 @@ impl Graph {
             .zip(&self.targets)
             .filter_map(|(desc, allocated)| {
                 let allocated = allocated.as_ref()?;
+                if let Some(buffer) = &allocated.buffer {
+                    return Some(TargetReport {
+                        name: desc.name.clone(),
+                        format: "buffer".into(),
+                        width: 0,
+                        height: 0,
+                        mips: 1,
+                        samples: 1,
+                        bytes: buffer.size,
+                    });
+                }
                 let image = &allocated.images[0];
                 Some(TargetReport {
                     name: desc.name.clone(),
@@ -535,11 +674,12 @@ impl Graph {
         let mut states: Vec<Vec<Vec<SubresourceState>>> = self
             .targets
             .iter()
-            .map(|t| {
+            .zip(&self.table.targets)
+            .map(|(t, desc)| {
                 t.as_ref().map_or(Vec::new(), |a| {
                     a.states
                         .iter()
-                        .map(|s| vec![SubresourceState::default(); s.len()])
+                        .map(|s| vec![fresh_state(desc); s.len()])
                         .collect()
                 })
             })
@@ -561,7 +701,19 @@ impl Graph {
                             frame,
                         };
                         let state = &mut states[u.target.0][side(u.target, u.side)][level as usize];
-                        if let Some(b) = plan::transition(state, party, u.contents) {
+                        let is_buffer = self.table.targets[u.target.0].bytes.is_some();
+                        let contents = match is_buffer {
+                            true => Contents::Keep,
+                            false => u.contents,
+                        };
+                        let barrier = plan::transition(state, party, contents);
+                        if is_buffer {
+                            state.layout = vk::ImageLayout::GENERAL;
+                        }
+                        let barrier = barrier.filter(|b| {
+                            !is_buffer || b.src.0 != vk::PipelineStageFlags2::NONE
+                        });
+                        if let Some(b) = barrier {
                             if frame == 2 {
                                 let name = &self.table.targets[u.target.0].name;
                                 reasons[p].push(b.reason(name));
@@ -585,9 +737,18 @@ impl Graph {
 
     pub fn destroy(self, device: &Device) {
         for allocated in self.targets.into_iter().flatten() {
-            for image in allocated.images {
-                image.destroy(device);
-            }
+            allocated.destroy(device);
+        }
+    }
+}
+
+impl Allocated {
+    fn destroy(self, device: &Device) {
+        for image in self.images {
+            image.destroy(device);
+        }
+        if let Some(buffer) = self.buffer {
+            buffer.destroy(device);
         }
     }
 }

@@ -122,6 +122,8 @@ pub struct TargetShape {
     pub history: bool,
     /// Whether a discarding attachment write clears it (else its load op is DONT_CARE).
     pub clears: bool,
+    /// Its contents survive frames: it may be read before this frame writes it.
+    pub persistent: bool,
 }
 
 /// Load and store operations of one attachment use.
@@ -134,8 +136,12 @@ pub struct AttachmentOps {
 /// Everything the graph decides once, from the declarations.
 #[derive(Clone, Debug)]
 pub struct Plan {
-    /// Per target, the usage its uses need; empty for a target no pass uses (not allocated).
+    /// Per target, whether some pass uses it (else it is not allocated).
+    pub used: Vec<bool>,
+    /// Per target, the image usage its uses need.
     pub usage: Vec<vk::ImageUsageFlags>,
+    /// Per target, the buffer usage its uses need (buffer targets).
+    pub buffer_usage: Vec<vk::BufferUsageFlags>,
     /// Per pass, per use: load/store operations of attachment uses (None for other uses).
     pub ops: Vec<Vec<Option<AttachmentOps>>>,
 }
@@ -148,6 +154,8 @@ pub fn plan(
     exports: &[TargetId],
 ) -> Result<Plan, String> {
     let mut usage = vec![vk::ImageUsageFlags::empty(); targets.len()];
+    let mut buffer_usage = vec![vk::BufferUsageFlags::empty(); targets.len()];
+    let mut used = vec![false; targets.len()];
     let mut written: Vec<Vec<Range<u32>>> = vec![Vec::new(); targets.len()];
     for pass in passes {
         for u in &pass.uses {
@@ -169,7 +177,7 @@ pub fn plan(
             }
             let earlier = &written[u.target.0];
             let covered = mips.clone().all(|m| earlier.iter().any(|w| w.contains(&m)));
-            if u.reads() && u.side == Side::Current && !covered {
+            if u.reads() && u.side == Side::Current && !covered && !shape.persistent {
                 return Err(format!(
                     "pass {}: reads target {} (mips {mips:?}) before any pass writes it this frame",
                     pass.name, shape.name
@@ -179,10 +187,12 @@ pub fn plan(
                 written[u.target.0].push(mips);
             }
             usage[u.target.0] |= u.access.image_usage();
+            buffer_usage[u.target.0] |= u.access.buffer_usage();
+            used[u.target.0] = true;
         }
     }
     for e in exports {
-        if usage.get(e.0).is_none_or(|u| u.is_empty()) {
+        if !used.get(e.0).copied().unwrap_or(false) {
             let name = targets.get(e.0).map_or("?", |t| t.name.as_str());
             return Err(format!("target {name} is exported but no pass writes it"));
         }
@@ -210,7 +220,12 @@ pub fn plan(
                 .collect()
         })
         .collect();
-    Ok(Plan { usage, ops })
+    Ok(Plan {
+        used,
+        usage,
+        buffer_usage,
+        ops,
+    })
 }
 
 /// Whether what `u` (in pass `p`) leaves in its mips is read afterwards: by the first later use of
@@ -459,6 +474,7 @@ mod tests {
             mips,
             history: false,
             clears: true,
+            persistent: false,
         }
     }
 
@@ -743,6 +759,7 @@ mod tests {
             mips: 1,
             history: true,
             clears: false,
+            persistent: false,
         }];
         let taa = pass(
             "taa",

@@ -1,7 +1,9 @@
-//! What every fullscreen pass shares (resolve, copy, tonemap): one triangle over the target
-//! (`fullscreen.vert.glsl`), a fragment shader that reads one image with texelFetch through its
-//! own set, and one colour attachment. Each pass keeps its own pipelines (specialized as it
-//! needs) and states its own uses.
+//! What every fullscreen pass shares (resolve, copy, tonemap, the post chain): one triangle over
+//! the target (`fullscreen.vert.glsl`), a fragment shader that reads its inputs through its own
+//! set, and one colour attachment. Inputs are images read with texelFetch (nearest sampler),
+//! images sampled with bilinear filtering (a linear, clamp-to-edge sampler: the bloom chain's
+//! taps, the fisheye warp), or storage buffers (the exposure state). Each pass keeps its own
+//! pipelines (specialized as it needs) and states its own uses.
 
 use ash::vk;
 
@@ -9,24 +11,46 @@ use crate::error::Result;
 use crate::gpu_scene::sampler;
 use crate::scene::{SamplerDesc, Wrap};
 use crate::shaders::{self, Spirv};
+use crate::vk::buffer::Buffer;
 use crate::vk::descriptor::{self, Binding};
 use crate::vk::image::Image;
 use crate::vk::pipeline::{self, ClipY, PipelineCache, Specialization};
 use crate::vk::shader;
 use crate::vk::Device;
 
+/// How a fullscreen shader reads one of its inputs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InputKind {
+    /// An image read with texelFetch (nearest, clamped).
+    Texels,
+    /// An image sampled with bilinear filtering, clamped to its edges.
+    Filtered,
+    /// A storage buffer.
+    Buffer,
+}
+
+/// What an input is bound to (in the order of the inputs).
+#[derive(Clone, Copy)]
+pub enum Bound<'a> {
+    /// An image view (a whole image's, or one mip level's) in SHADER_READ_ONLY_OPTIMAL.
+    View(vk::ImageView),
+    Buffer(&'a Buffer),
+}
+
 pub struct Fullscreen {
-    /// The pass's own set (after the frame's, `FRAME_SET`) and its input's binding in it.
+    /// The pass's own set (after the frame's, `FRAME_SET`) and its inputs' bindings in it.
     set_index: u32,
-    binding: u32,
+    inputs: Vec<(u32, InputKind)>,
     set_layout: vk::DescriptorSetLayout,
     pub layout: vk::PipelineLayout,
     vertex: vk::ShaderModule,
     fragment: vk::ShaderModule,
     pool: vk::DescriptorPool,
     set: vk::DescriptorSet,
-    /// Nearest, clamped: the shaders read texels with texelFetch, never filter.
+    /// Nearest, clamped: for texelFetch inputs.
     sampler: vk::Sampler,
+    /// Bilinear, clamped: for filtered inputs.
+    linear_sampler: vk::Sampler,
 }
 
 impl Fullscreen {
@@ -40,11 +64,37 @@ impl Fullscreen {
         (set_index, binding): (u32, u32),
         push_constant_bytes: u32,
     ) -> Result<Fullscreen> {
-        let bindings: [Binding; 1] = [(
-            binding,
-            vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-            vk::ShaderStageFlags::FRAGMENT,
-        )];
+        Fullscreen::with_inputs(
+            device,
+            name,
+            frame_layout,
+            fragment,
+            set_index,
+            &[(binding, InputKind::Texels)],
+            push_constant_bytes,
+        )
+    }
+
+    /// A fullscreen shader with several inputs: (binding, kind) in set `set_index`.
+    pub fn with_inputs(
+        device: &Device,
+        name: &str,
+        frame_layout: vk::DescriptorSetLayout,
+        fragment: &Spirv,
+        set_index: u32,
+        inputs: &[(u32, InputKind)],
+        push_constant_bytes: u32,
+    ) -> Result<Fullscreen> {
+        let bindings: Vec<Binding> = inputs
+            .iter()
+            .map(|&(binding, kind)| {
+                let kind = match kind {
+                    InputKind::Buffer => vk::DescriptorType::STORAGE_BUFFER,
+                    _ => vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+                };
+                (binding, kind, vk::ShaderStageFlags::FRAGMENT)
+            })
+            .collect();
         let set_layout = descriptor::set_layout(device, name, &bindings)?;
         let push = [vk::PushConstantRange::default()
             .stage_flags(vk::ShaderStageFlags::FRAGMENT)
@@ -56,25 +106,24 @@ impl Fullscreen {
         let layout = pipeline::layout(device, name, &[frame_layout, set_layout], push)?;
         let pool = descriptor::pool(device, name, 1, &bindings)?;
         let set = descriptor::allocate(device, pool, set_layout, name)?;
+        let clamped = |linear: bool| SamplerDesc {
+            mag_linear: linear,
+            min_linear: linear,
+            mipmap_linear: None,
+            wrap_u: Wrap::ClampToEdge,
+            wrap_v: Wrap::ClampToEdge,
+        };
         Ok(Fullscreen {
             set_index,
-            binding,
+            inputs: inputs.to_vec(),
             set_layout,
             layout,
             vertex: shader::module(device, &shaders::FULLSCREEN_VERT)?,
             fragment: shader::module(device, fragment)?,
             pool,
             set,
-            sampler: sampler(
-                device,
-                &SamplerDesc {
-                    mag_linear: false,
-                    min_linear: false,
-                    mipmap_linear: None,
-                    wrap_u: Wrap::ClampToEdge,
-                    wrap_v: Wrap::ClampToEdge,
-                },
-            )?,
+            sampler: sampler(device, &clamped(false))?,
+            linear_sampler: sampler(device, &clamped(true))?,
         })
     }
 
@@ -99,20 +148,44 @@ impl Fullscreen {
         )
     }
 
-    /// Points the input at `image`. The set must not be in use (before the first frame, or with
-    /// the device idle).
+    /// Points the (first) input at `image`. The set must not be in use (before the first frame,
+    /// or with the device idle).
     pub fn bind(&self, device: &Device, image: &Image) {
-        descriptor::write_image(
-            device,
-            self.set,
-            self.binding,
-            vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-            vk::DescriptorImageInfo {
-                sampler: self.sampler,
-                image_view: image.view,
-                image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-            },
-        );
+        self.bind_all(device, &[Bound::View(image.view)]);
+    }
+
+    /// Points each input, in order, at what `bound` gives.
+    pub fn bind_all(&self, device: &Device, bound: &[Bound]) {
+        assert_eq!(bound.len(), self.inputs.len(), "one binding per input");
+        for (&(binding, kind), bound) in self.inputs.iter().zip(bound) {
+            match (*bound, kind) {
+                (Bound::Buffer(buffer), InputKind::Buffer) => descriptor::write_buffer(
+                    device,
+                    self.set,
+                    binding,
+                    vk::DescriptorType::STORAGE_BUFFER,
+                    buffer.raw,
+                ),
+                (Bound::View(view), InputKind::Texels | InputKind::Filtered) => {
+                    let sampler = match kind {
+                        InputKind::Filtered => self.linear_sampler,
+                        _ => self.sampler,
+                    };
+                    descriptor::write_image(
+                        device,
+                        self.set,
+                        binding,
+                        vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+                        vk::DescriptorImageInfo {
+                            sampler,
+                            image_view: view,
+                            image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+                        },
+                    )
+                }
+                _ => panic!("input {binding} bound to the wrong kind of resource"),
+            }
+        }
     }
 
     /// Draws the triangle with `pipeline` into `target` (its view covers `extent`), pushing
@@ -167,6 +240,7 @@ impl Fullscreen {
         // SAFETY: the device is idle; the pass destroyed its pipelines first.
         unsafe {
             device.raw.destroy_sampler(self.sampler, None);
+            device.raw.destroy_sampler(self.linear_sampler, None);
             device.raw.destroy_descriptor_pool(self.pool, None);
             device.raw.destroy_shader_module(self.vertex, None);
             device.raw.destroy_shader_module(self.fragment, None);

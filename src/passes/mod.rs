@@ -7,15 +7,21 @@
 //! frame's [`crate::frame::Config`]: present means on) and its per-frame parameters in a separate
 //! struct of [`crate::frame::FrameParams`], read at each frame's recording.
 
+pub mod bloom;
 pub mod busy;
 pub mod color_convert;
 pub mod colorize;
 pub mod copy;
+pub mod exposure;
+pub mod fisheye;
 pub mod forward;
 pub mod fullscreen;
+pub mod post;
 pub mod resolve;
 pub mod shadow;
 pub mod tonemap;
+pub mod upload;
+pub mod vignette;
 
 use ash::vk;
 use glam::Mat4;
@@ -40,6 +46,14 @@ pub struct FrameInputs<'a> {
     pub previous_transforms: &'a [Mat4],
     /// The frame slot being recorded (which per-slot buffers are free to write).
     pub slot: usize,
+    /// The frame's extent and its aspect ratio (width / height).
+    pub extent: vk::Extent2D,
+    pub aspect: f32,
+    /// Seconds since the previous frame was submitted (0 for the first).
+    pub dt: f32,
+    /// The HDR image the `upload` pass writes instead of the forward pass (`Config::hdr_input`):
+    /// RGBA, row-major from the top.
+    pub hdr_input: Option<&'a [[f32; 4]]>,
 }
 
 /// Everything a pass records with.

@@ -20,10 +20,10 @@ use crate::color::tonemap::{Operator, DEFAULT_REINHARD_WHITE};
 use crate::error::Result;
 use crate::gpu_types::{binding, spec, TonemapConstants, ENCODE_LINEAR, ENCODE_SRGB};
 use crate::graph::{TargetId, Use};
-use crate::passes::fullscreen::Fullscreen;
+use crate::passes::fullscreen::{Bound, Fullscreen, InputKind};
 use crate::passes::{Pass, Recording};
 use crate::shaders;
-use crate::vk::buffer::as_bytes;
+use crate::vk::buffer::{as_bytes, Buffer};
 use crate::vk::descriptor;
 use crate::vk::image::Image;
 use crate::vk::pipeline::{PipelineCache, Specialization};
@@ -101,28 +101,42 @@ impl Params {
 /// tonemap --gpu`).
 pub struct TonemapKernel {
     encode_srgb: bool,
+    /// Reads the exposure pass's buffer (`tonemap_auto.frag.glsl`) instead of the push constant.
+    auto_exposure: bool,
     format: vk::Format,
     fullscreen: Fullscreen,
     pipelines: HashMap<(Operator, bool), vk::Pipeline>,
 }
 
 impl TonemapKernel {
-    /// Writes `format` targets, encoding sRGB in the shader when `encode_srgb`.
+    /// Writes `format` targets, encoding sRGB in the shader when `encode_srgb`; with
+    /// `auto_exposure`, the exposure comes from the exposure pass's buffer.
     pub fn new(
         device: &Device,
         frame_layout: vk::DescriptorSetLayout,
         encode_srgb: bool,
         format: vk::Format,
+        auto_exposure: bool,
     ) -> Result<TonemapKernel> {
+        let mut inputs = vec![(binding::TONEMAP_BINDING_HDR, InputKind::Texels)];
+        if auto_exposure {
+            inputs.push((binding::TONEMAP_BINDING_EXPOSURE, InputKind::Buffer));
+        }
+        let fragment = match auto_exposure {
+            true => &shaders::TONEMAP_AUTO_FRAG,
+            false => &shaders::TONEMAP_FRAG,
+        };
         Ok(TonemapKernel {
             encode_srgb,
+            auto_exposure,
             format,
-            fullscreen: Fullscreen::new(
+            fullscreen: Fullscreen::with_inputs(
                 device,
                 "tonemap",
                 frame_layout,
-                &shaders::TONEMAP_FRAG,
-                (binding::TONEMAP_SET, binding::TONEMAP_BINDING_HDR),
+                fragment,
+                binding::TONEMAP_SET,
+                &inputs,
                 std::mem::size_of::<TonemapConstants>() as u32,
             )?,
             pipelines: HashMap::new(),
@@ -131,7 +145,14 @@ impl TonemapKernel {
 
     /// Points the kernel at its input (the device idle, or before the first frame).
     pub fn bind(&self, device: &Device, hdr: &Image) {
+        assert!(!self.auto_exposure, "bind_with_exposure");
         self.fullscreen.bind(device, hdr);
+    }
+
+    /// Points the kernel at its input and the exposure buffer (auto exposure).
+    pub fn bind_with_exposure(&self, device: &Device, hdr: &Image, exposure: &Buffer) {
+        self.fullscreen
+            .bind_all(device, &[Bound::View(hdr.view), Bound::Buffer(exposure)]);
     }
 
     /// The pipeline of `operator` (or of the tearing pattern), created on first use.
@@ -196,11 +217,13 @@ impl TonemapKernel {
     }
 }
 
-/// The frame's tonemap pass: `hdr` → `display`.
+/// The frame's tonemap pass: `hdr` (the post chain's output) → `display`.
 pub struct TonemapPass {
     kernel: TonemapKernel,
     hdr: TargetId,
     display: TargetId,
+    /// The exposure buffer, with auto exposure.
+    exposure: Option<TargetId>,
 }
 
 impl TonemapPass {
@@ -210,6 +233,7 @@ impl TonemapPass {
         encoding: DisplayEncoding,
         hdr: TargetId,
         display: TargetId,
+        exposure: Option<TargetId>,
     ) -> Result<TonemapPass> {
         Ok(TonemapPass {
             kernel: TonemapKernel::new(
@@ -217,9 +241,11 @@ impl TonemapPass {
                 frame_layout,
                 encoding.encodes_in_shader(),
                 encoding.display_format(),
+                exposure.is_some(),
             )?,
             hdr,
             display,
+            exposure,
         })
     }
 }
@@ -230,15 +256,24 @@ impl Pass for TonemapPass {
     }
 
     fn uses(&self) -> Vec<Use> {
-        vec![
-            Use::read(self.hdr, Access::FragmentSampledRead),
-            // Every pixel is written by the fullscreen triangle: nothing to load or clear.
-            Use::write(self.display, Access::ColorAttachmentWrite),
-        ]
+        let mut uses = vec![Use::read(self.hdr, Access::FragmentSampledRead)];
+        if let Some(exposure) = self.exposure {
+            uses.push(Use::read(exposure, Access::FragmentBufferRead));
+        }
+        // Every pixel is written by the fullscreen triangle: nothing to load or clear.
+        uses.push(Use::write(self.display, Access::ColorAttachmentWrite));
+        uses
     }
 
     fn bind(&mut self, device: &Device, graph: &crate::graph::Graph) {
-        self.kernel.bind(device, graph.image(self.hdr));
+        match self.exposure {
+            Some(exposure) => self.kernel.bind_with_exposure(
+                device,
+                graph.image(self.hdr),
+                graph.buffer(exposure),
+            ),
+            None => self.kernel.bind(device, graph.image(self.hdr)),
+        }
     }
 
     fn prepare(
@@ -282,7 +317,7 @@ pub fn tonemap_texels(
     let device = &context.device;
     // The kernel's layout starts with the frame set; nothing here reads it, so it is empty.
     let frame_layout = descriptor::set_layout(device, "tonemap_values.frame", &[])?;
-    let result = match TonemapKernel::new(device, frame_layout, encode_srgb, format) {
+    let result = match TonemapKernel::new(device, frame_layout, encode_srgb, format, false) {
         Ok(mut kernel) => {
             let result = run_once(context, &mut kernel, params, format, values);
             kernel.destroy(device);

@@ -95,6 +95,16 @@ pub fn fit(camera: Option<&Camera>, bounds: &Aabb, aspect: f32) -> View {
     }
 }
 
+/// `view` with another vertical field of view (the fisheye's wider source frame), same depth
+/// range.
+pub fn with_yfov(view: &View, yfov: f32, aspect: f32) -> View {
+    View {
+        clip_from_view: reversed_z_perspective(yfov, aspect, view.near, view.far),
+        yfov,
+        ..*view
+    }
+}
+
 /// Perspective projection with depth 1 at `near` and 0 at `far`: glam's [0, 1]-depth projection
 /// with the two planes swapped.
 pub fn reversed_z_perspective(yfov: f32, aspect: f32, near: f32, far: f32) -> Mat4 {

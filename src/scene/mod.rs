@@ -2,6 +2,7 @@
 //! camera and its fitted depth range are in [`camera`].
 
 pub mod camera;
+pub mod camera_path;
 pub mod gltf;
 pub mod shadow;
 

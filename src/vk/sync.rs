@@ -40,6 +40,10 @@ pub enum Access {
     VertexInputRead,
     /// Uniform and storage buffers read by the vertex and fragment stages.
     ShaderBufferRead,
+    /// A storage buffer read and written by a compute shader (atomics, read-modify-write).
+    ComputeBufferReadWrite,
+    /// A storage buffer read by a fragment shader.
+    FragmentBufferRead,
     /// A swapchain image as vkAcquireNextImageKHR hands it over; the submission waits for the
     /// acquire semaphore at the blit stage, so the barrier's first scope is that stage.
     SwapchainAcquired,
@@ -112,6 +116,14 @@ pub(crate) fn state(
             A::UNIFORM_READ | A::SHADER_STORAGE_READ,
             L::UNDEFINED,
         ),
+        // Buffers have no layout; GENERAL stands for "none" so that the graph's per-subresource
+        // states never read a buffer as a new, undefined image.
+        Access::ComputeBufferReadWrite => (
+            S::COMPUTE_SHADER,
+            A::SHADER_STORAGE_READ | A::SHADER_STORAGE_WRITE,
+            L::GENERAL,
+        ),
+        Access::FragmentBufferRead => (S::FRAGMENT_SHADER, A::SHADER_STORAGE_READ, L::GENERAL),
     }
 }
 
@@ -127,6 +139,7 @@ impl Access {
                 | Access::MultisampleDepthReadWrite
                 | Access::DepthResolveWrite
                 | Access::ComputeStorageWrite
+                | Access::ComputeBufferReadWrite
         )
     }
 
@@ -154,6 +167,17 @@ impl Access {
             | Access::DepthResolveWrite => U::DEPTH_STENCIL_ATTACHMENT,
             Access::FragmentSampledRead | Access::ComputeSampledRead => U::SAMPLED,
             Access::ComputeStorageWrite => U::STORAGE,
+            _ => U::empty(),
+        }
+    }
+
+    /// The buffer usage the access needs (empty: not a buffer access).
+    pub fn buffer_usage(self) -> vk::BufferUsageFlags {
+        use vk::BufferUsageFlags as U;
+        match self {
+            Access::ComputeBufferReadWrite | Access::FragmentBufferRead => U::STORAGE_BUFFER,
+            Access::TransferRead => U::TRANSFER_SRC,
+            Access::TransferWrite => U::TRANSFER_DST,
             _ => U::empty(),
         }
     }
@@ -322,6 +346,42 @@ pub fn raw_image_barrier(
         .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
         .image(image)
         .subresource_range(range)
+}
+
+/// Records image and buffer barriers as one `vkCmdPipelineBarrier2` (nothing when both are
+/// empty).
+pub fn record_dependency(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    images: &[vk::ImageMemoryBarrier2],
+    buffers: &[vk::BufferMemoryBarrier2],
+) {
+    if images.is_empty() && buffers.is_empty() {
+        return;
+    }
+    let dependency = vk::DependencyInfo::default()
+        .image_memory_barriers(images)
+        .buffer_memory_barriers(buffers);
+    // SAFETY: `cmd` is recording; every image and buffer belongs to this device.
+    unsafe { device.raw.cmd_pipeline_barrier2(cmd, &dependency) };
+}
+
+/// A whole-buffer barrier between two (stage, access) scopes, for the frame graph.
+pub fn raw_buffer_barrier(
+    buffer: vk::Buffer,
+    src: (vk::PipelineStageFlags2, vk::AccessFlags2),
+    dst: (vk::PipelineStageFlags2, vk::AccessFlags2),
+) -> vk::BufferMemoryBarrier2<'static> {
+    vk::BufferMemoryBarrier2::default()
+        .src_stage_mask(src.0)
+        .src_access_mask(src.1)
+        .dst_stage_mask(dst.0)
+        .dst_access_mask(dst.1)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .buffer(buffer)
+        .offset(0)
+        .size(vk::WHOLE_SIZE)
 }
 
 /// Records `barriers` as one `vkCmdPipelineBarrier2` (nothing when empty).

@@ -3,6 +3,8 @@
 //! Also the shadow lesson scenes and `assets/materials-lights.glb`, which uses every feature the
 //! forward pass specializes on (normal map, emissive texture, alpha mask, double-sided, point and
 //! spot lights), for the benchmarks of what each costs.
+//! And `assets/tunnel.glb` with its camera path `assets/tunnel-path.json`, for auto exposure: a
+//! dark corridor whose exit opens onto a sunlit ground and a bright sky, walked through in 8 s.
 //! Run with `cargo xtask assets`; the output is byte-for-byte reproducible.
 
 use std::f32::consts::{PI, TAU};
@@ -432,7 +434,11 @@ fn main() {
     let bytes = materials_lights_scene();
     std::fs::write(&path, &bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     println!("wrote {} ({} bytes)", path.display(), bytes.len());
-    for (name, bytes) in shadow_lesson_scenes() {
+    let tunnel = [
+        ("tunnel.glb", tunnel_scene()),
+        ("tunnel-path.json", tunnel_path()),
+    ];
+    for (name, bytes) in shadow_lesson_scenes().into_iter().chain(tunnel) {
         let path = out.with_file_name(name);
         std::fs::write(&path, &bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         println!("wrote {} ({} bytes)", path.display(), bytes.len());
@@ -627,6 +633,158 @@ fn shadow_lesson_scenes() -> Vec<(&'static str, Vec<u8>)> {
         ("shadow-thin-box.glb", thin),
         ("shadow-offscreen-caster.glb", offscreen),
     ]
+}
+
+/// Inside width of the tunnel, metres (x from −1.25 to 1.25).
+const TUNNEL_WIDTH: f32 = 2.5;
+/// Inside height of the tunnel, metres (floor at y = 0).
+const TUNNEL_HEIGHT: f32 = 3.0;
+/// Length of the tunnel, metres: closed at z = 0, open onto the outside at z = −24.
+const TUNNEL_LENGTH: f32 = 24.0;
+/// Thickness of the tunnel's walls, floor and ceiling, metres.
+const TUNNEL_WALL: f32 = 0.3;
+/// Width (x) and length (z, from the exit onwards) of the sunlit ground outside, metres.
+const OUTSIDE_GROUND: [f32; 2] = [80.0, 36.0];
+/// Width and height of the sky backdrop, metres; it stands at the far end of the outside ground.
+const SKY_SIZE: [f32; 2] = [100.0, 40.0];
+/// Linear emissive colour of the sky backdrop.
+const SKY_COLOR: [f32; 3] = [0.6, 0.75, 1.0];
+/// KHR_materials_emissive_strength of the sky: radiance ≈ 6 against ≈ 0.01 inside the tunnel,
+/// about 9 EV (the sunlit ground, ≈ 0.15, about 4 EV).
+const SKY_STRENGTH: f32 = 8.0;
+/// The sun: lux, degrees above the horizon, degrees of its travel off +x towards −z. It crosses
+/// the tunnel from the side, away from the exit, so the walls and roof keep it out.
+const TUNNEL_SUN: (f32, f32, f32) = (3.0, 20.0, 20.0);
+/// The dim lamp 0.4 m under the ceiling halfway down the tunnel: candela, range in metres.
+const TUNNEL_LAMP: (f32, f32) = (4.0, 10.0);
+/// Eye height above the floor, metres.
+const EYE_HEIGHT: f32 = 1.6;
+/// The camera's start, metres along z: 1 m inside the tunnel's closed end.
+const WALK_START_Z: f32 = -1.0;
+/// Walking pace, metres per second, and walking time, seconds: 26 m, to 3 m past the exit.
+const WALK: (f32, f32) = (3.25, 8.0);
+/// Seconds the path then stands still outside.
+const WALK_HOLD: f32 = 2.0;
+/// How far ahead of the eye the camera looks, metres.
+const LOOK_AHEAD: f32 = 10.0;
+/// Vertical field of view of the tunnel camera and its path, degrees.
+const TUNNEL_YFOV_DEGREES: f32 = 60.0;
+
+/// The tunnel's slabs (boxes seen from inside: their inner faces face the corridor), the
+/// sunlit ground beyond the exit and the sky backdrop facing the tunnel.
+fn tunnel_objects() -> Vec<Object> {
+    let (w, h, l, t) = (TUNNEL_WIDTH, TUNNEL_HEIGHT, TUNNEL_LENGTH, TUNNEL_WALL);
+    let (side, middle) = ((w + t) * 0.5, -l * 0.5);
+    let [ground_width, ground_length] = OUTSIDE_GROUND;
+    let (slab, wall) = (Vec3::new(w + 2.0 * t, t, l), Vec3::new(t, h, l));
+    let (end, ground) = (
+        Vec3::new(w, h, t),
+        Vec3::new(ground_width, 0.1, ground_length),
+    );
+    let outside = Vec3::new(0.0, -0.05, -l - ground_length * 0.5);
+    // Name, size, material, centre.
+    let slabs = [
+        ("floor", slab, 1, Vec3::new(0.0, -t * 0.5, middle)),
+        ("ceiling", slab, 0, Vec3::new(0.0, h + t * 0.5, middle)),
+        ("left_wall", wall, 0, Vec3::new(-side, h * 0.5, middle)),
+        ("right_wall", wall, 0, Vec3::new(side, h * 0.5, middle)),
+        ("end_wall", end, 0, Vec3::new(0.0, h * 0.5, t * 0.5)),
+        ("outside_ground", ground, 2, outside),
+    ];
+    let mut objects: Vec<Object> = slabs
+        .into_iter()
+        .map(|(name, size, material, translation)| Object {
+            name,
+            mesh: cuboid(size),
+            material,
+            translation,
+        })
+        .collect();
+    // Its bottom edge 1 m below the ground, so no gap shows at the horizon.
+    let [sky_width, sky_height] = SKY_SIZE;
+    objects.push(Object {
+        name: "sky",
+        mesh: quad(sky_width, sky_height),
+        material: 3,
+        translation: Vec3::new(0.0, sky_height * 0.5 - 1.0, -l - ground_length),
+    });
+    objects
+}
+
+/// `assets/tunnel.glb`: a dark corridor whose far end opens onto a sunlit ground and a bright
+/// sky, and a camera inside looking at the exit, for auto exposure (dark, dazzled, adjusting).
+fn tunnel_scene() -> Vec<u8> {
+    let mut b = Builder::default();
+    let sky = json!({"name": "sky", "pbrMetallicRoughness": {"baseColorFactor": [0.0, 0.0, 0.0, 1.0], "metallicFactor": 0.0, "roughnessFactor": 1.0},
+                     "emissiveFactor": SKY_COLOR, "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": SKY_STRENGTH}}});
+    let materials = vec![
+        material("tunnel_concrete", [0.35, 0.35, 0.33, 1.0], 0.0, 0.9),
+        material("tunnel_floor", [0.25, 0.25, 0.25, 1.0], 0.0, 0.95),
+        material("sunlit_ground", [0.4, 0.45, 0.3, 1.0], 0.0, 0.9),
+        sky,
+    ];
+    let mut nodes = Vec::new();
+    for object in &tunnel_objects() {
+        let mesh = b.mesh(object.name, &object.mesh, object.material);
+        nodes.push(node(object.name, mesh, object.translation, Quat::IDENTITY));
+    }
+    let (lux, elevation, azimuth) = TUNNEL_SUN;
+    let (up, round) = (elevation.to_radians(), azimuth.to_radians());
+    let sun = Vec3::new(round.cos(), 0.0, -round.sin()) * up.cos() - Vec3::Y * up.sin();
+    let (candela, range) = TUNNEL_LAMP;
+    let lamp = Vec3::new(0.0, TUNNEL_HEIGHT - 0.4, -TUNNEL_LENGTH * 0.5);
+    let (eye, target) = tunnel_eye(0.0);
+    nodes.push(json!({"name": "sun", "rotation": facing(sun).to_array(), "extensions": {"KHR_lights_punctual": {"light": 0}}}));
+    nodes.push(json!({"name": "lamp", "translation": lamp.to_array(), "extensions": {"KHR_lights_punctual": {"light": 1}}}));
+    nodes.push(json!({"name": "camera", "camera": 0, "translation": eye.to_array(), "rotation": facing(target - eye).to_array()}));
+    let gltf = json!({
+        "asset": {"version": "2.0", "generator": "avance tools/gen-assets"},
+        "extensionsUsed": ["KHR_lights_punctual", "KHR_materials_emissive_strength"],
+        "scene": 0,
+        "scenes": [{"name": "tunnel", "nodes": (0..nodes.len()).collect::<Vec<_>>()}],
+        "nodes": nodes,
+        "meshes": b.meshes,
+        "materials": materials,
+        "cameras": [{"type": "perspective", "perspective": {"yfov": TUNNEL_YFOV_DEGREES.to_radians(), "znear": 0.1}}],
+        "extensions": {"KHR_lights_punctual": {"lights": [
+            {"name": "sun", "type": "directional", "color": [1.0, 0.96, 0.9], "intensity": lux},
+            {"name": "lamp", "type": "point", "color": [1.0, 0.85, 0.65], "intensity": candela, "range": range}]}},
+        "accessors": b.accessors,
+        "bufferViews": b.views,
+        "buffers": [{"byteLength": b.bin.len()}],
+    });
+    glb(&serde_json::to_vec(&gltf).unwrap(), &b.bin)
+}
+
+/// The walk's eye and target `seconds` after the start: down the tunnel's axis at walking pace,
+/// looking straight ahead, then standing still outside.
+fn tunnel_eye(seconds: f32) -> (Vec3, Vec3) {
+    let (pace, walk) = WALK;
+    let eye = Vec3::new(0.0, EYE_HEIGHT, WALK_START_Z - pace * seconds.min(walk));
+    (eye, eye - Vec3::Z * LOOK_AHEAD)
+}
+
+/// `v` as f64s that print as the f32s' shortest decimals (1.6, not 1.600000023841858).
+fn decimal(v: Vec3) -> [f64; 3] {
+    v.to_array().map(|x| x.to_string().parse().unwrap())
+}
+
+/// `assets/tunnel-path.json`: the camera path through the tunnel, a key a second (eye and target
+/// are interpolated linearly between keys), pretty-printed.
+fn tunnel_path() -> Vec<u8> {
+    let (_, walk) = WALK;
+    let seconds = (walk + WALK_HOLD) as u32;
+    let keys: Vec<Value> = (0..=seconds)
+        .filter(|&s| s as f32 <= walk || s == seconds)
+        .map(|s| {
+            let (eye, target) = tunnel_eye(s as f32);
+            json!({"time": s as f32, "eye": decimal(eye), "target": decimal(target)})
+        })
+        .collect();
+    let path = json!({"format": "avance camera path 1", "yfov_degrees": TUNNEL_YFOV_DEGREES, "keys": keys});
+    let mut text = serde_json::to_string_pretty(&path).unwrap();
+    text.push('\n');
+    text.into_bytes()
 }
 
 /// The GLB container (glTF 2.0 §4.4): header, JSON chunk padded with spaces, BIN chunk with zeros.

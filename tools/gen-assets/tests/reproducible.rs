@@ -18,6 +18,8 @@ fn the_committed_assets_match_the_generator() {
         "shadow-grazing.glb",
         "shadow-thin-box.glb",
         "shadow-offscreen-caster.glb",
+        "tunnel.glb",
+        "tunnel-path.json",
     ] {
         let fresh = std::fs::read(dir.join(name)).unwrap();
         let committed = std::fs::read(assets.join(name)).unwrap();

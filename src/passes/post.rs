@@ -1,0 +1,180 @@
+//! The fullscreen passes of the post chain (bloom, vignette, fisheye) share one shape: a
+//! fragment shader over one output (a whole image or one mip level), inputs read as texels or
+//! filtered, one pipeline made at creation, push constants computed from the frame's inputs.
+//! [`PostPass`] is that shape; each effect's file says which shader, inputs and constants.
+
+use ash::vk;
+
+use crate::error::Result;
+use crate::gpu_types::binding;
+use crate::graph::{Graph, TargetId, TargetTable, Use};
+use crate::passes::fullscreen::{Bound, Fullscreen, InputKind};
+use crate::passes::{FrameInputs, Pass, Recording};
+use crate::shaders::Spirv;
+use crate::vk::pipeline::{PipelineCache, Specialization};
+use crate::vk::sync::Access;
+use crate::vk::Device;
+
+/// One image a post pass reads: a target, one of its mip levels (None: the whole image, which
+/// must have one level), and how the shader reads it.
+#[derive(Clone, Copy, Debug)]
+pub struct Input {
+    pub target: TargetId,
+    pub mip: Option<u32>,
+    pub kind: InputKind,
+}
+
+impl Input {
+    pub fn texels(target: TargetId) -> Input {
+        Input {
+            target,
+            mip: None,
+            kind: InputKind::Texels,
+        }
+    }
+
+    pub fn filtered(target: TargetId) -> Input {
+        Input {
+            target,
+            mip: None,
+            kind: InputKind::Filtered,
+        }
+    }
+
+    pub fn mip(self, level: u32) -> Input {
+        Input {
+            mip: Some(level),
+            ..self
+        }
+    }
+}
+
+/// Push constants of one frame, from what the CPU knows of it.
+pub type Constants = Box<dyn Fn(&FrameInputs) -> Vec<u8>>;
+
+/// What a post pass is made of.
+pub struct PostDesc<'a> {
+    pub name: String,
+    pub fragment: &'a Spirv,
+    pub specialization: Specialization,
+    /// Bound at POST_BINDING_SOURCE, POST_BINDING_SECOND, … in order.
+    pub inputs: Vec<Input>,
+    pub output: TargetId,
+    pub output_mip: Option<u32>,
+    pub push_bytes: u32,
+    pub constants: Constants,
+}
+
+pub struct PostPass {
+    name: String,
+    fullscreen: Fullscreen,
+    pipeline: vk::Pipeline,
+    inputs: Vec<Input>,
+    output: TargetId,
+    output_mip: Option<u32>,
+    constants: Constants,
+}
+
+impl PostPass {
+    pub fn new(
+        device: &Device,
+        cache: &PipelineCache,
+        frame_layout: vk::DescriptorSetLayout,
+        table: &TargetTable,
+        desc: PostDesc,
+    ) -> Result<PostPass> {
+        let bindings: Vec<(u32, InputKind)> = desc
+            .inputs
+            .iter()
+            .enumerate()
+            .map(|(i, input)| (binding::POST_BINDING_SOURCE + i as u32, input.kind))
+            .collect();
+        let fullscreen = Fullscreen::with_inputs(
+            device,
+            &desc.name,
+            frame_layout,
+            desc.fragment,
+            binding::POST_SET,
+            &bindings,
+            desc.push_bytes,
+        )?;
+        let format = table.desc(desc.output).format;
+        let pipeline =
+            match fullscreen.pipeline(device, cache, &desc.name, format, &desc.specialization) {
+                Ok(pipeline) => pipeline,
+                Err(e) => {
+                    fullscreen.destroy(device);
+                    return Err(e);
+                }
+            };
+        Ok(PostPass {
+            name: desc.name,
+            fullscreen,
+            pipeline,
+            inputs: desc.inputs,
+            output: desc.output,
+            output_mip: desc.output_mip,
+            constants: desc.constants,
+        })
+    }
+}
+
+impl Pass for PostPass {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn uses(&self) -> Vec<Use> {
+        let mut uses: Vec<Use> = self
+            .inputs
+            .iter()
+            .map(|input| {
+                let u = Use::read(input.target, Access::FragmentSampledRead);
+                input.mip.map_or(u, |m| u.mip(m))
+            })
+            .collect();
+        // Every texel of the output is written by the fullscreen triangle.
+        let write = Use::write(self.output, Access::ColorAttachmentWrite);
+        uses.push(self.output_mip.map_or(write, |m| write.mip(m)));
+        uses
+    }
+
+    fn bind(&mut self, device: &Device, graph: &Graph) {
+        let bound: Vec<Bound> = self
+            .inputs
+            .iter()
+            .map(|input| {
+                let image = graph.image(input.target);
+                Bound::View(match input.mip {
+                    Some(m) => image.level_view(m),
+                    None => image.view,
+                })
+            })
+            .collect();
+        self.fullscreen.bind_all(device, &bound);
+    }
+
+    fn record(&self, r: &Recording) {
+        let image = r.graph.image(self.output);
+        let mip = self.output_mip.unwrap_or(0);
+        let extent = vk::Extent2D {
+            width: (image.extent.width >> mip).max(1),
+            height: (image.extent.height >> mip).max(1),
+        };
+        let constants = (self.constants)(r.inputs);
+        self.fullscreen.record(
+            r.device,
+            r.cmd,
+            self.pipeline,
+            r.attachment(self.output),
+            extent,
+            &constants,
+        );
+    }
+
+    fn destroy(self: Box<Self>, device: &Device) {
+        // SAFETY: the device is idle.
+        unsafe { device.raw.destroy_pipeline(self.pipeline, None) };
+        self.fullscreen.destroy(device);
+    }
+}
