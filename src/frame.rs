@@ -43,8 +43,6 @@ use crate::passes::busy::BusyPass;
 use crate::passes::copy::CopyPass;
 use crate::passes::exposure::{self, ExposurePass, HistogramPass};
 use crate::passes::fisheye;
-use crate::passes::upload::UploadPass;
-use crate::passes::vignette;
 use crate::passes::forward::{
     ForwardDesc, ForwardPass, ForwardTargets, Output, ANALYSIS_FORMAT, DEPTH_CLEAR, DEPTH_FORMAT,
     HDR_FORMAT, NORMALS_FORMAT, VELOCITY_FORMAT,
@@ -54,6 +52,8 @@ use crate::passes::resolve::{self, MsaaResolve, ResolvePass};
 use crate::passes::shadow::{self, ShadowPass};
 pub use crate::passes::shadow::{DepthBias, ShadowFilter};
 use crate::passes::tonemap::{self, DisplayEncoding, TonemapPass};
+use crate::passes::upload::UploadPass;
+use crate::passes::vignette;
 use crate::passes::{FrameInputs, Pass, Recording};
 use crate::scene::camera::{self, View};
 use crate::scene::shadow::{fit_directional, fit_spot, ShadowFrustum};
@@ -435,13 +435,18 @@ fn check_config(device: &Device, config: &Config) -> Result<()> {
 impl Renderer {
     pub fn new(context: &Context, scene: &Scene, config: Config) -> Result<Renderer> {
         let device = &context.device;
-        check_config(device, &config)?;
         let config = Config {
             frames_in_flight: config.frames_in_flight.max(1),
             // One sample is no multisampling.
             msaa: config.msaa.filter(|m| m.samples > 1),
+            // No more bloom levels than the frame has (a 32×32 frame's chain stops at 1×1).
+            bloom: config.bloom.map(|b| bloom::Config {
+                levels: b.levels.min(bloom::max_levels(config.width, config.height)),
+                ..b
+            }),
             ..config
         };
+        check_config(device, &config)?;
         let aspect = config.width as f32 / config.height as f32;
         let view = camera::fit(scene.camera.as_ref(), &scene.bounds, aspect);
         let casters = match config.hdr_input {

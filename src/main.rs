@@ -74,6 +74,9 @@ enum ColorCommand {
 enum SweepCommand {
     /// Shadow-map size × bias × normal offset × filter against the ray-traced truth.
     Shadows(cli::sweep::SweepShadowArgs),
+    /// Bloom: mip-chain depth and the course's blur σ, per resolution, against the exact
+    /// convolution each approximates.
+    Bloom(cli::sweep::SweepBloomArgs),
 }
 
 #[derive(Subcommand)]
@@ -135,6 +138,12 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         } => with_context(&desc, |context| {
             let scene = avance::scene::gltf::load(&args.scene_path(cli::default_scene_path()))?;
             cli::sweep::shadows(&args, &scene, context)
+        }),
+        Command::Sweep {
+            command: SweepCommand::Bloom(args),
+        } => with_context(&desc, |context| {
+            let scene = avance::scene::gltf::load(&args.scene_path(cli::default_scene_path()))?;
+            cli::sweep::bloom(&args, &scene, context)
         }),
         Command::Report {
             command: ReportCommand::Color(args),

@@ -156,6 +156,8 @@ pub struct BenchReport {
     pub warmup_frames: usize,
     pub passes: Vec<PassSummary>,
     pub cpu_record_submit_us: Option<Summary>,
+    /// Wall-clock ms per measured frame (throughput, including work timestamps miss).
+    pub frame_wall_ms: f64,
     pub validation: ValidationReport,
 }
 

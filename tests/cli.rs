@@ -58,6 +58,8 @@ fn render_writes_png_exr_and_the_json_report() {
         "64",
         "--toon",
         "4",
+        "--bloom",
+        "off",
         "--out",
         png.to_str().unwrap(),
         "--exr",
@@ -278,6 +280,8 @@ fn bench_baseline_copy_is_its_own_timed_pass() {
         "3",
         "--baseline",
         "copy",
+        "--bloom",
+        "off",
         "--json",
         json.to_str().unwrap(),
     ]);
@@ -496,4 +500,154 @@ fn sweep_shadows_writes_rows_best_and_a_plot() {
     assert!(image::open(&plot).is_ok());
     let bad = avance(&["sweep", "shadows", "--biases", "1;2"]);
     assert_clean_failure(&bad, "--biases");
+}
+
+/// The adapted exposure `render` prints ("exposure: +x.xx EV …").
+fn printed_ev(output: &Output) -> f32 {
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with("exposure: "))
+        .unwrap_or_else(|| panic!("no exposure line: {stdout}"));
+    line["exposure: ".len()..]
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap()
+}
+
+#[test]
+fn the_tunnel_walk_adapts_the_exposure_and_every_post_flag_renders() {
+    let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/tunnel.glb");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/tunnel-path.json");
+    let (png, exr, json) = (
+        scratch("tunnel.png"),
+        scratch("tunnel.exr"),
+        scratch("tunnel.json"),
+    );
+    let common = |frames: &str, dt: &str| {
+        avance(&[
+            "render",
+            "--validate",
+            "--scene",
+            scene.to_str().unwrap(),
+            "--width",
+            "96",
+            "--height",
+            "54",
+            "--exposure",
+            "auto",
+            "--camera-path",
+            path.to_str().unwrap(),
+            "--frames",
+            frames,
+            "--dt",
+            dt,
+            "--out",
+            png.to_str().unwrap(),
+        ])
+    };
+    // Inside the tunnel (a still at t = 0) the exposure opens up; walking out over 10 s it
+    // closes by stops, the bright exit having taken over the metering.
+    let inside = common("1", "0.1");
+    assert!(inside.status.success(), "{}", stderr(&inside));
+    let outside = common("21", "0.5");
+    assert!(outside.status.success(), "{}", stderr(&outside));
+    let (inside, outside) = (printed_ev(&inside), printed_ev(&outside));
+    assert!(
+        inside - outside > 3.0,
+        "inside {inside} EV, outside {outside} EV"
+    );
+    // Every post flag at once, the EXR of what the tonemap reads, pass names in the report.
+    let output = avance(&[
+        "render",
+        "--validate",
+        "--width",
+        "96",
+        "--height",
+        "54",
+        "--exposure",
+        "auto",
+        "--exposure-compensation",
+        "-0.5",
+        "--exposure-range",
+        "-4,4",
+        "--adapt-speed",
+        "0.2,1",
+        "--bloom",
+        "course",
+        "--bloom-sigma",
+        "4",
+        "--vignette",
+        "artistic",
+        "--fisheye",
+        "stereographic,150",
+        "--exr",
+        exr.to_str().unwrap(),
+        "--exr-stage",
+        "post",
+        "--json",
+        json.to_str().unwrap(),
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let ev = printed_ev(&output);
+    assert!(
+        (-4.0..=4.0).contains(&ev),
+        "the range clamps the exposure: {ev}"
+    );
+    let hdr = image::open(&exr).unwrap().into_rgba32f();
+    assert!(hdr.pixels().all(|p| p.0.iter().all(|c| c.is_finite())));
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let passes: Vec<&str> = report["passes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    for name in [
+        "exposure_histogram",
+        "exposure",
+        "bloom_bright",
+        "bloom_blur_h",
+        "bloom_blur_v",
+        "bloom_composite",
+        "vignette",
+        "fisheye",
+    ] {
+        assert!(passes.contains(&name), "{name} not in {passes:?}");
+    }
+}
+
+#[test]
+fn bad_post_flags_and_camera_paths_are_clear_errors() {
+    let missing = scratch("no-such-path.json");
+    let bad = scratch("bad-path.json");
+    std::fs::write(
+        &bad,
+        r#"{"format": "avance camera path 1", "keys": [{"time": 1, "eye": [0,0,1], "target": [0,0,0]}, {"time": 0.5, "eye": [0,0,2], "target": [0,0,0]}]}"#,
+    )
+    .unwrap();
+    let out = scratch("bad.png");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["render", "--width", "32", "--height", "32", "--out"];
+        args.push(out.to_str().unwrap());
+        args.extend_from_slice(extra);
+        avance(&args)
+    };
+    assert_clean_failure(&run(&["--fisheye", "orthographic,200"]), "orthographic");
+    assert_clean_failure(&run(&["--fisheye", "fish,90"]), "equidistant");
+    assert_clean_failure(&run(&["--exposure", "bright"]), "auto");
+    assert_clean_failure(&run(&["--exposure-range", "5,1"]), "MIN is above MAX");
+    assert_clean_failure(&run(&["--bloom-levels", "0"]), "--bloom-levels");
+    assert_clean_failure(
+        &run(&["--camera-path", missing.to_str().unwrap()]),
+        "no-such-path.json",
+    );
+    assert_clean_failure(
+        &run(&["--camera-path", bad.to_str().unwrap()]),
+        "times must increase",
+    );
 }

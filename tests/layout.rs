@@ -5,9 +5,9 @@ mod common;
 
 use avance::field_offsets;
 use avance::gpu_types::{
-    binding, spec, ColorConvertConstants, ColorizeConstants, DrawConstants, ForwardUniforms,
-    FrameData, GpuLight, ShadowCaster, ShadowDrawConstants, TonemapConstants, BloomConstants,
-    ExposureConstants, ExposureHistogram, ExposureState, FisheyeConstants, HistogramConstants,
+    binding, spec, BloomConstants, ColorConvertConstants, ColorizeConstants, DrawConstants,
+    ExposureConstants, ExposureHistogram, ExposureState, FisheyeConstants, ForwardUniforms,
+    FrameData, GpuLight, HistogramConstants, ShadowCaster, ShadowDrawConstants, TonemapConstants,
     VignetteConstants,
 };
 use avance::shaders;

@@ -110,7 +110,10 @@ fn the_exposure_matches_the_f64_reference_within_one_bin() {
     for (g, c) in state.histogram.iter().zip(&histogram.counts) {
         gpu_cdf += i64::from(*g);
         cpu_cdf += *c as i64;
-        assert!((gpu_cdf - cpu_cdf).abs() <= widest, "{gpu_cdf} vs {cpu_cdf}");
+        assert!(
+            (gpu_cdf - cpu_cdf).abs() <= widest,
+            "{gpu_cdf} vs {cpu_cdf}"
+        );
     }
     let width = bins().width();
     let target = target.unwrap();
@@ -119,7 +122,10 @@ fn the_exposure_matches_the_f64_reference_within_one_bin() {
         "GPU target {} vs f64 {target} (bin {width} EV)",
         state.target_ev
     );
-    assert_eq!(state.ev, state.target_ev, "a first frame applies its target");
+    assert_eq!(
+        state.ev, state.target_ev,
+        "a first frame applies its target"
+    );
     common::finish(context);
 }
 
@@ -133,7 +139,10 @@ fn exposure_hard_cases_black_firefly_non_finite() {
     let black = vec![[0.0f32, 0.0, 0.0, 1.0]; count];
     let state = metered(&context, &[(&black, 0.0)], params);
     assert_eq!(state.histogram[0] as usize, count);
-    assert_eq!(state.target_ev, hi, "a black frame opens the exposure to its maximum");
+    assert_eq!(
+        state.target_ev, hi,
+        "a black frame opens the exposure to its maximum"
+    );
     // One 1e6 firefly in a dark frame: the 50–95 % window leaves it out entirely.
     let dark = vec![[0.01f32, 0.01, 0.01, 1.0]; count];
     let mut firefly = dark.clone();
@@ -156,7 +165,12 @@ fn exposure_hard_cases_black_firefly_non_finite() {
     assert_eq!(state.finite as usize, count - 4);
     // Same window, four texels fewer: the same bin's centre (to f32 rounding of the mean).
     assert!(state.ev.is_finite(), "{}", state.ev);
-    assert!((state.target_ev - plain.target_ev).abs() < 1e-4, "{} vs {}", state.target_ev, plain.target_ev);
+    assert!(
+        (state.target_ev - plain.target_ev).abs() < 1e-4,
+        "{} vs {}",
+        state.target_ev,
+        plain.target_ev
+    );
     common::finish(context);
 }
 
@@ -183,7 +197,11 @@ fn adaptation_holds_at_dt_zero_and_arrives_after_ten_seconds() {
         f64::from(up),
         f64::from(down),
     );
-    assert!((f64::from(step.ev) - expected).abs() < 1e-4, "{} vs {expected}", step.ev);
+    assert!(
+        (f64::from(step.ev) - expected).abs() < 1e-4,
+        "{} vs {expected}",
+        step.ev
+    );
     // dt = 10 s (20 τ of light adaptation): arrived, without overshoot.
     let long = metered(&context, &[(&dark, 0.0), (&bright, 10.0)], params);
     assert!((long.ev - bright_ev).abs() < 1e-3 && long.ev >= bright_ev);
@@ -243,10 +261,7 @@ fn the_hard_case_corpus_leaves_no_non_finite_pixel_after_any_post_pass() {
     for method in [Method::Mip, Method::Course] {
         let config = input_config(|c| {
             c.exposure = Some(exposure::Config::default());
-            c.bloom = Some(bloom::Config {
-                method,
-                levels: 5,
-            });
+            c.bloom = Some(bloom::Config { method, levels: 5 });
             c.vignette = Some(Mode::Natural);
             c.fisheye = Some(fisheye);
         });
@@ -339,7 +354,10 @@ fn mip_bloom_is_its_cpu_twin_and_nearer_the_sum_of_gaussians_than_no_bloom() {
     let twin_error = rmse(&gpu, &twin) / mean;
     // Half-float rounding of each level (2^-11) and the Karis weights: a wrong tap, weight or
     // offset moves whole blocks' edges by tens of percent.
-    assert!(twin_error < 0.01, "GPU chain vs its f64 twin: RMSE {twin_error} of the mean");
+    assert!(
+        twin_error < 0.01,
+        "GPU chain vs its f64 twin: RMSE {twin_error} of the mean"
+    );
     let intensity = f64::from(bloom::DEFAULT_MIP_INTENSITY);
     // Against what it approximates: closer than leaving the image alone, and the energy kept.
     let texels = lights();
@@ -347,10 +365,16 @@ fn mip_bloom_is_its_cpu_twin_and_nearer_the_sum_of_gaussians_than_no_bloom() {
     let gpu = image(&bloomed(&context, Method::Mip, 5, None, &texels));
     let truth = reference_mip(&hdr, 5, intensity);
     let (error, untouched) = (rmse(&gpu, &truth), rmse(&hdr, &truth));
-    assert!(error < 0.5 * untouched, "bloom RMSE {error}, no bloom {untouched}");
+    assert!(
+        error < 0.5 * untouched,
+        "bloom RMSE {error}, no bloom {untouched}"
+    );
     let energy = |i: &Image| i.texels.iter().map(|t| t[0]).sum::<f64>();
     let kept = energy(&gpu) / energy(&hdr);
-    assert!((kept - 1.0).abs() < 0.02, "the mip bloom changed the energy by {kept}");
+    assert!(
+        (kept - 1.0).abs() < 0.02,
+        "the mip bloom changed the energy by {kept}"
+    );
     common::finish(context);
 }
 
@@ -369,7 +393,10 @@ fn course_bloom_approaches_the_blurred_bright_pass() {
         f64::from(p.intensity),
     );
     let (error, untouched) = (rmse(&gpu, &truth), rmse(&hdr, &truth));
-    assert!(error < 0.5 * untouched, "bloom RMSE {error}, no bloom {untouched}");
+    assert!(
+        error < 0.5 * untouched,
+        "bloom RMSE {error}, no bloom {untouched}"
+    );
     // The course's bloom adds light: more energy than the input.
     let energy = |i: &Image| i.texels.iter().map(|t| t[0]).sum::<f64>();
     assert!(energy(&gpu) > energy(&hdr));
@@ -411,10 +438,15 @@ fn each_fisheye_mapping_matches_its_f64_twin() {
         for (i, g) in gpu.iter().enumerate() {
             let (x, y) = (i % WIDTH as usize, i / WIDTH as usize);
             let black = g[0] == 0.0 && g[1] == 0.0;
-            match (twin.source_uv(WIDTH as usize, HEIGHT as usize, x, y, tan_x), black) {
+            match (
+                twin.source_uv(WIDTH as usize, HEIGHT as usize, x, y, tan_x),
+                black,
+            ) {
                 (Some((u, v)), false) => {
                     let c = source.bilinear(u * f64::from(WIDTH), v * f64::from(HEIGHT));
-                    let d = (f64::from(g[0]) - c[0]).abs().max((f64::from(g[1]) - c[1]).abs());
+                    let d = (f64::from(g[0]) - c[0])
+                        .abs()
+                        .max((f64::from(g[1]) - c[1]).abs());
                     worst = worst.max(d);
                 }
                 // f32 and f64 disagree on pixels that sit on the coverage's edge.
@@ -424,7 +456,10 @@ fn each_fisheye_mapping_matches_its_f64_twin() {
         }
         // A gradient of 1/160 per pixel (1/90 vertically): 0.006 is about half a pixel.
         assert!(worst < 0.006, "{model:?}: worst difference {worst}");
-        assert!(black_mismatch <= (WIDTH + HEIGHT) as usize, "{model:?}: {black_mismatch} pixels disagree on coverage");
+        assert!(
+            black_mismatch <= (WIDTH + HEIGHT) as usize,
+            "{model:?}: {black_mismatch} pixels disagree on coverage"
+        );
     }
     common::finish(context);
 }
@@ -449,12 +484,25 @@ fn vignetting_multiplies_by_its_f64_factor() {
                 (x + 0.5) / f64::from(WIDTH) * 2.0 - 1.0,
                 (y + 0.5) / f64::from(HEIGHT) * 2.0 - 1.0,
             );
-            let factor = vignette::factor(mode, &params, (f64::from(tx), f64::from(ty)), ndc, f64::from(aspect));
+            let factor = vignette::factor(
+                mode,
+                &params,
+                (f64::from(tx), f64::from(ty)),
+                ndc,
+                f64::from(aspect),
+            );
             // Half-float storage: 2^-11 relative.
-            assert!((f64::from(g[0]) - factor).abs() < 1e-3, "{mode:?} at {x},{y}: {} vs {factor}", g[0]);
+            assert!(
+                (f64::from(g[0]) - factor).abs() < 1e-3,
+                "{mode:?} at {x},{y}: {} vs {factor}",
+                g[0]
+            );
             darkest = darkest.min(g[0]);
         }
-        assert!(darkest < 0.8, "{mode:?}: the corners are not darker ({darkest})");
+        assert!(
+            darkest < 0.8,
+            "{mode:?}: the corners are not darker ({darkest})"
+        );
     }
     common::finish(context);
 }
@@ -468,7 +516,10 @@ fn an_emissive_of_a_million_stores_the_half_float_ceiling_not_infinity() {
             m.emissive *= 1e6;
         }
     }
-    assert!(scene.materials.iter().any(|m| m.emissive.max_element() > 1e5));
+    assert!(scene
+        .materials
+        .iter()
+        .any(|m| m.emissive.max_element() > 1e5));
     let config = Config {
         width: WIDTH,
         height: HEIGHT,
@@ -508,7 +559,9 @@ fn off_means_absent_and_each_pass_has_its_name() {
     };
     let (passes, targets) = names(base);
     assert_eq!(passes, ["shadow", "forward", "tonemap"]);
-    assert!(targets.iter().all(|t| !t.starts_with("bloom") && !t.starts_with("exposure")));
+    assert!(targets
+        .iter()
+        .all(|t| !t.starts_with("bloom") && !t.starts_with("exposure")));
     let (passes, targets) = names(Config {
         exposure: Some(exposure::Config::default()),
         bloom: Some(bloom::Config {
@@ -538,8 +591,17 @@ fn off_means_absent_and_each_pass_has_its_name() {
         "tonemap",
     ];
     assert_eq!(passes, expected);
-    for t in ["exposure_histogram", "exposure", "bloom_down", "bloom_up", "bloom_out"] {
-        assert!(targets.iter().any(|n| n == t), "{t} not allocated: {targets:?}");
+    for t in [
+        "exposure_histogram",
+        "exposure",
+        "bloom_down",
+        "bloom_up",
+        "bloom_out",
+    ] {
+        assert!(
+            targets.iter().any(|n| n == t),
+            "{t} not allocated: {targets:?}"
+        );
     }
     assert!(!targets.iter().any(|n| n.starts_with("bloom_half")));
     common::finish(context);

@@ -55,6 +55,8 @@ fn render_with(toon: Toon, encoding: DisplayEncoding, shadows: bool) -> Frame {
         encoding,
         frames_in_flight: 1,
         shadows: shadows.then(Default::default),
+        // The display is checked against the tonemapped forward image: no post pass between.
+        bloom: None,
         ..Config::default()
     };
     let device = &context.device;
@@ -270,6 +272,7 @@ fn a_gpu_load_is_its_own_timed_pass_and_only_when_asked() {
         height: 64,
         frames_in_flight: 1,
         gpu_load_ms: Some(1.0),
+        bloom: None,
         ..Config::default()
     };
     let mut renderer = Renderer::new(&context, &scene, config).unwrap();

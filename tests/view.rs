@@ -63,6 +63,45 @@ fn a_resize_storm_recreates_the_swapchain_silently() {
     );
 }
 
+/// The post chain live: auto exposure adapting on measured frame times, the course's bloom,
+/// natural vignetting and a fisheye warp, with resizes reallocating their targets (the
+/// persistent exposure buffers survive them).
+#[test]
+fn the_viewer_runs_the_post_chain_through_resizes_silently() {
+    let x = window::Xvfb::start();
+    let json = std::env::temp_dir().join(format!("avance-view-post-{}.json", std::process::id()));
+    let output = view(
+        &x.display,
+        &[
+            "--validate",
+            "--frames",
+            "16",
+            "--resize-storm",
+            "6",
+            "--exposure",
+            "auto",
+            "--bloom",
+            "course",
+            "--vignette",
+            "natural",
+            "--fisheye",
+            "equisolid,140",
+            "--width",
+            "240",
+            "--height",
+            "160",
+            "--json",
+            json.to_str().unwrap(),
+        ],
+    );
+    let r = report(&output, &json);
+    assert_eq!(r["frames"], 16);
+    assert_eq!(
+        r["validation"],
+        serde_json::json!({"enabled": true, "errors": 0, "warnings": 0})
+    );
+}
+
 #[test]
 fn every_present_mode_xvfb_offers_runs_silently() {
     let x = window::Xvfb::start();

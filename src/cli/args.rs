@@ -8,11 +8,11 @@ use clap::Args;
 
 use avance::color::tonemap::Operator;
 use avance::frame::{Config, FrameParams, Toon};
-use avance::passes::resolve::{self, MsaaResolve};
-use avance::passes::shadow::{self, DepthBias, ShadowFilter};
 use avance::passes::bloom;
 use avance::passes::exposure;
 use avance::passes::fisheye;
+use avance::passes::resolve::{self, MsaaResolve};
+use avance::passes::shadow::{self, DepthBias, ShadowFilter};
 use avance::passes::tonemap::{self, DisplayEncoding, DEFAULT_EXPOSURE_EV};
 use avance::passes::vignette;
 
@@ -108,7 +108,7 @@ pub struct ExposureArgs {
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = finite_f32)]
     pub exposure_compensation: f32,
     /// MIN,MAX: the metered exposure's clamp, stops (auto).
-    #[arg(long, value_parser = finite_pair, allow_negative_numbers = true, default_value = "-12,12")]
+    #[arg(long, value_parser = finite_pair, allow_hyphen_values = true, default_value = "-12,12")]
     pub exposure_range: (f32, f32),
     /// UP,DOWN: adaptation time constants in seconds, towards a brighter scene (UP: the eye
     /// adapting up to light, fast) and towards a darker one (DOWN: slower). 0 adapts at once.

@@ -72,16 +72,35 @@ pub fn measure(
     params: avance::frame::FrameParams,
     frames: usize,
 ) -> anyhow::Result<Vec<FrameStats>> {
+    Ok(measure_wall(context, scene, config, params, frames)?.0)
+}
+
+/// [`measure`], and the wall-clock ms per measured frame (first submit to last completion, over
+/// the frame count): with frames in flight it is the device's throughput, and it counts work
+/// that timestamps miss (on lavapipe, compute dispatches run outside their timestamps).
+pub fn measure_wall(
+    context: &Context,
+    scene: &Scene,
+    config: Config,
+    params: avance::frame::FrameParams,
+    frames: usize,
+) -> anyhow::Result<(Vec<FrameStats>, f64)> {
     let device = &context.device;
     let mut renderer = Renderer::new(context, scene, config)?;
     renderer.params = params;
-    let result = (|| -> anyhow::Result<Vec<FrameStats>> {
+    let result = (|| -> anyhow::Result<(Vec<FrameStats>, f64)> {
         let mut stats = Vec::with_capacity(frames + WARMUP_FRAMES);
-        for _ in 0..frames + WARMUP_FRAMES {
+        for _ in 0..WARMUP_FRAMES {
             stats.extend(renderer.render(context)?);
         }
         stats.extend(renderer.finish(device)?);
-        Ok(stats.split_off(WARMUP_FRAMES))
+        let start = std::time::Instant::now();
+        for _ in 0..frames {
+            stats.extend(renderer.render(context)?);
+        }
+        stats.extend(renderer.finish(device)?);
+        let wall_ms = start.elapsed().as_secs_f64() * 1e3 / frames.max(1) as f64;
+        Ok((stats.split_off(WARMUP_FRAMES), wall_ms))
     })();
     renderer.destroy(device)?;
     result
@@ -99,7 +118,7 @@ pub fn bench(context: &Context, args: &BenchArgs) -> anyhow::Result<()> {
         ..args.frame.config()
     };
     let params = args.frame.params();
-    let frames = measure(context, &scene, config, params, args.frames)?;
+    let (frames, wall_ms) = measure_wall(context, &scene, config, params, args.frames)?;
     let cpu: Vec<f64> = frames.iter().map(|f| f.cpu_record_us).collect();
     let report = BenchReport {
         device: DeviceReport::new(context),
@@ -109,6 +128,7 @@ pub fn bench(context: &Context, args: &BenchArgs) -> anyhow::Result<()> {
         warmup_frames: WARMUP_FRAMES,
         passes: report::summarize_passes(&frames),
         cpu_record_submit_us: report::summarize(&cpu),
+        frame_wall_ms: wall_ms,
         validation: context.validation_report(),
     };
     println!(
@@ -122,7 +142,7 @@ pub fn bench(context: &Context, args: &BenchArgs) -> anyhow::Result<()> {
         .and_then(|p| p.gpu_ms)
         .map(|s| s.median);
     println!(
-        "{:<12} {:>12} {:>12} {:>10}",
+        "{:<18} {:>12} {:>12} {:>10}",
         "pass", "median ms", "p95 ms", "× copy"
     );
     for pass in &report.passes {
@@ -130,13 +150,17 @@ pub fn bench(context: &Context, args: &BenchArgs) -> anyhow::Result<()> {
             Some(s) => {
                 let ratio = copy.map_or(String::new(), |c| format!("{:.2}", s.median / c));
                 println!(
-                    "{:<12} {:>12.3} {:>12.3} {:>10}",
+                    "{:<18} {:>12.3} {:>12.3} {:>10}",
                     pass.name, s.median, s.p95, ratio
                 );
             }
-            None => println!("{:<12} {:>12} {:>12}", pass.name, "-", "-"),
+            None => println!("{:<18} {:>12} {:>12}", pass.name, "-", "-"),
         }
     }
+    println!(
+        "wall clock: {wall_ms:.3} ms per frame (frames in flight: {})",
+        config.frames_in_flight
+    );
     if let Some(s) = report.cpu_record_submit_us {
         println!(
             "CPU record+submit: median {:.1} µs, p95 {:.1} µs",

@@ -73,11 +73,19 @@ pub struct GraphArgs {
 
 /// The configuration and parameters of a render: the flags, then what a debug view implies.
 fn settings(frame: &FrameArgs, debug: Option<DebugView>) -> (Config, FrameParams) {
-    let config = Config {
+    let mut config = Config {
         frames_in_flight: 1,
         debug,
         ..frame.config()
     };
+    if debug.is_some() {
+        // The image written is the debug target itself: the post chain would be wasted work (and
+        // would blur the shadow mask, which goes through the display image).
+        config.exposure = None;
+        config.bloom = None;
+        config.vignette = None;
+        config.fisheye = None;
+    }
     let mut params = frame.params();
     if debug == Some(DebugView::ShadowMask) {
         // The mask is a visibility in [0, 1]: no exposure, no curve (sRGB-encoded in the PNG).
@@ -99,7 +107,11 @@ pub fn render(context: &Context, args: &RenderArgs) -> anyhow::Result<()> {
     args.frame.check()?;
     anyhow::ensure!(args.frames >= 1, "--frames must be at least 1");
     anyhow::ensure!(args.dt >= 0.0, "--dt cannot be negative");
-    let path = args.camera_path.as_deref().map(CameraPath::load).transpose()?;
+    let path = args
+        .camera_path
+        .as_deref()
+        .map(CameraPath::load)
+        .transpose()?;
     let scene = load_scene(&args.frame.scene)?;
     let device = &context.device;
     let (config, mut params) = settings(&args.frame, args.debug);
@@ -324,17 +336,17 @@ pub fn print_graph(report: &GraphReport) {
 }
 
 pub fn print_table(stats: &FrameStats) {
-    println!("{:<12} {:>10}", "pass", "GPU ms");
+    println!("{:<18} {:>10}", "pass", "GPU ms");
     let mut total = 0.0;
     for pass in &stats.passes {
         match pass.gpu_ms {
             Some(ms) => {
                 total += ms;
-                println!("{:<12} {:>10.3}", pass.name, ms);
+                println!("{:<18} {:>10.3}", pass.name, ms);
             }
-            None => println!("{:<12} {:>10}", pass.name, "-"),
+            None => println!("{:<18} {:>10}", pass.name, "-"),
         }
     }
-    println!("{:<12} {:>10.3}", "total", total);
+    println!("{:<18} {:>10.3}", "total", total);
     println!("CPU record+submit: {:.1} µs", stats.cpu_record_us);
 }

@@ -397,9 +397,10 @@ impl Graph {
 
     /// The buffer of a buffer target. Panics for a target no pass uses, or an image.
     pub fn buffer(&self, target: TargetId) -> &Buffer {
-        self.allocated(target).buffer.as_ref().unwrap_or_else(|| {
-            panic!("target {} is an image", self.table.targets[target.0].name)
-        })
+        self.allocated(target)
+            .buffer
+            .as_ref()
+            .unwrap_or_else(|| panic!("target {} is an image", self.table.targets[target.0].name))
     }
 
     /// The image of a history target that the previous frame wrote.
@@ -710,9 +711,8 @@ impl Graph {
                         if is_buffer {
                             state.layout = vk::ImageLayout::GENERAL;
                         }
-                        let barrier = barrier.filter(|b| {
-                            !is_buffer || b.src.0 != vk::PipelineStageFlags2::NONE
-                        });
+                        let barrier = barrier
+                            .filter(|b| !is_buffer || b.src.0 != vk::PipelineStageFlags2::NONE);
                         if let Some(b) = barrier {
                             if frame == 2 {
                                 let name = &self.table.targets[u.target.0].name;

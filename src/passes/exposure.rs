@@ -149,7 +149,9 @@ pub fn decode_state(bytes: &[u8]) -> Metered {
         scene_ev: f32::from_bits(word(2)),
         finite: word(4),
         non_finite: word(5),
-        histogram: (0..EXPOSURE_BINS).map(|i| word(histogram_start + i)).collect(),
+        histogram: (0..EXPOSURE_BINS)
+            .map(|i| word(histogram_start + i))
+            .collect(),
     }
 }
 
@@ -282,7 +284,13 @@ impl Pass for HistogramPass {
             },
         );
         let histogram = graph.buffer(self.histogram).raw;
-        descriptor::write_buffer(device, set, binding::EXPOSURE_BINDING_HISTOGRAM, STORAGE, histogram);
+        descriptor::write_buffer(
+            device,
+            set,
+            binding::EXPOSURE_BINDING_HISTOGRAM,
+            STORAGE,
+            histogram,
+        );
     }
 
     fn record(&self, r: &Recording) {
@@ -363,8 +371,17 @@ impl Pass for ExposurePass {
 
     fn bind(&mut self, device: &Device, graph: &Graph) {
         let set = self.kernel.set;
-        let (histogram, state) = (graph.buffer(self.histogram).raw, graph.buffer(self.state).raw);
-        descriptor::write_buffer(device, set, binding::EXPOSURE_BINDING_HISTOGRAM, STORAGE, histogram);
+        let (histogram, state) = (
+            graph.buffer(self.histogram).raw,
+            graph.buffer(self.state).raw,
+        );
+        descriptor::write_buffer(
+            device,
+            set,
+            binding::EXPOSURE_BINDING_HISTOGRAM,
+            STORAGE,
+            histogram,
+        );
         descriptor::write_buffer(device, set, binding::EXPOSURE_BINDING_STATE, STORAGE, state);
     }
 

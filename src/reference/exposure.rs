@@ -120,7 +120,11 @@ pub fn target_ev(bins: &Bins, histogram: &Histogram, metering: &Metering) -> Opt
 /// One adaptation step: ev + (target − ev)(1 − e^(−dt/τ)), τ = `tau_brighter` when the target is
 /// lower (the scene got brighter), else `tau_darker`; τ ≤ 0 jumps to the target.
 pub fn adapt(ev: f64, target: f64, dt: f64, tau_brighter: f64, tau_darker: f64) -> f64 {
-    let tau = if target < ev { tau_brighter } else { tau_darker };
+    let tau = if target < ev {
+        tau_brighter
+    } else {
+        tau_darker
+    };
     let step = match tau <= 0.0 {
         true => 1.0,
         false => 1.0 - (-dt.max(0.0) / tau).exp(),

@@ -41,10 +41,16 @@ impl CameraPath {
             message,
         };
         let text = std::fs::read_to_string(path).map_err(|e| fail(format!("cannot read: {e}")))?;
-        let parsed: CameraPath = serde_json::from_str(&text)
-            .map_err(|e| fail(format!("not a camera path ({e}); see the README for the format")))?;
+        let parsed: CameraPath = serde_json::from_str(&text).map_err(|e| {
+            fail(format!(
+                "not a camera path ({e}); see the README for the format"
+            ))
+        })?;
         if parsed.format != FORMAT {
-            return Err(fail(format!("format is {:?}, expected {FORMAT:?}", parsed.format)));
+            return Err(fail(format!(
+                "format is {:?}, expected {FORMAT:?}",
+                parsed.format
+            )));
         }
         if parsed.keys.is_empty() {
             return Err(fail("no keys".into()));

@@ -1,5 +1,8 @@
 //! Parameter sweeps that report error against GPU time. Shadows: every combination of map size,
-//! depth bias, normal offset and filter, measured against the ray-traced truth.
+//! depth bias, normal offset and filter, measured against the ray-traced truth. Bloom:
+//! [`bloom`].
+
+pub mod bloom;
 
 use glam::Vec3;
 
@@ -105,7 +108,7 @@ impl Truth {
     }
 }
 
-fn median(mut values: Vec<f64>) -> Option<f64> {
+pub(crate) fn median(mut values: Vec<f64>) -> Option<f64> {
     if values.is_empty() {
         return None;
     }
