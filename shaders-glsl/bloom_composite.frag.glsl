@@ -1,7 +1,8 @@
 #version 460
 // Bloom, last step: the bloom onto the HDR image at full resolution.
-// - BLOOM_MIP: the accumulated chain's level 0 through the same 3×3 tent as the up steps,
-//   mixed in: (1 − intensity) · hdr + intensity · bloom. The mix keeps the image's energy.
+// - BLOOM_MIP: the accumulated chain's level 0, upsampled bilinearly (the up steps' tent at half
+//   resolution has smoothed it already; a tent here would cost nine fetches a pixel at full
+//   resolution for a blur 0.5 px² wider), mixed in: (1 − intensity) · hdr + intensity · bloom. The mix keeps the image's energy.
 // - BLOOM_COURSE: the course's additive composite of the blurred bright pass, read bilinearly:
 //   hdr + intensity · bloom (adds energy, as the course's version does).
 
@@ -17,21 +18,15 @@ layout(push_constant) uniform BloomPush { BloomConstants bloom; };
 layout(location = 0) out vec4 result;
 
 void main() {
-    vec2 size = vec2(textureSize(hdr_image, 0));
-    vec2 uv = gl_FragCoord.xy / size;
-    vec3 hdr = finite_hdr(texelFetch(hdr_image, ivec2(gl_FragCoord.xy), 0).rgb);
+    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    vec3 hdr = finite_hdr(texelFetch(hdr_image, pixel, 0).rgb);
     vec3 color;
     if (COMPOSITE == BLOOM_MIP) {
-        vec3 sum = vec3(0.0);
-        for (int y = -1; y <= 1; y++) {
-            for (int x = -1; x <= 1; x++) {
-                float weight = float((2 - abs(x)) * (2 - abs(y))) / 16.0;
-                sum += weight * textureLod(bloom_image, uv + vec2(x, y) / size, 0.0).rgb;
-            }
-        }
-        color = mix(hdr, sum, bloom.weight);
+        // A mix of finite values no larger than HDR_LIMIT stays within it.
+        color = mix(hdr, bilinear_upsample(bloom_image, pixel), bloom.weight);
     } else {
-        color = hdr + bloom.weight * textureLod(bloom_image, uv, 0.0).rgb;
+        vec2 uv = gl_FragCoord.xy / vec2(textureSize(hdr_image, 0));
+        color = min(hdr + bloom.weight * textureLod(bloom_image, uv, 0.0).rgb, vec3(HDR_LIMIT));
     }
-    result = vec4(finite_hdr(color), 1.0);
+    result = vec4(color, 1.0);
 }

@@ -15,22 +15,10 @@ layout(push_constant) uniform BloomPush { BloomConstants bloom; };
 
 layout(location = 0) out vec4 result;
 
-// The 3×3 tent over `image` around uv, taps `step` apart (in uv).
-vec3 tent(sampler2D image, vec2 uv, vec2 step) {
-    vec3 sum = vec3(0.0);
-    for (int y = -1; y <= 1; y++) {
-        for (int x = -1; x <= 1; x++) {
-            float weight = float((2 - abs(x)) * (2 - abs(y))) / 16.0;
-            sum += weight * textureLod(image, uv + vec2(x, y) * step, 0.0).rgb;
-        }
-    }
-    return sum;
-}
-
 void main() {
-    vec2 size = vec2(textureSize(level, 0));
-    vec2 uv = gl_FragCoord.xy / size;
-    vec3 up = tent(coarser, uv, 1.0 / size);
-    vec3 here = texelFetch(level, ivec2(gl_FragCoord.xy), 0).rgb;
-    result = vec4(finite_hdr(mix(here, up, bloom.weight)), 1.0);
+    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    vec3 up = tent_upsample(coarser, pixel);
+    vec3 here = texelFetch(level, pixel, 0).rgb;
+    // Both inputs are the chain's own, already finite and clamped; a mix cannot exceed them.
+    result = vec4(mix(here, up, bloom.weight), 1.0);
 }

@@ -34,4 +34,45 @@ uint exposure_bin(float lum, float min_log2, float max_log2) {
     return uint(clamp(t * float(EXPOSURE_BINS), 0.0, float(EXPOSURE_BINS - 1)));
 }
 
+// The bloom's 3×3 tent from a level of half the size, as the up steps and the composite use it:
+// taps one output texel apart, weights [1 2 1] ⊗ [1 2 1] / 16, each tap a bilinear sample of the
+// coarser image. The output texel's centre sits a quarter of a source texel off a source centre
+// (before it for even p, after it for odd p), so the nine bilinear taps fold into 3×3 source texels
+// with fixed weights: [5, 10, 1] / 16 per axis for even p, [1, 10, 5] / 16 for odd p. Nine texel
+// fetches instead of nine filtered samples (36 texel reads): the same filter, exactly.
+vec3 tent_upsample(sampler2D source, ivec2 pixel) {
+    ivec2 centre = pixel >> 1;
+    ivec2 last = textureSize(source, 0) - 1;
+    ivec2 odd = pixel & 1;
+    vec3 even_weights = vec3(5.0, 10.0, 1.0) / 16.0;
+    vec3 wx = odd.x == 0 ? even_weights : even_weights.zyx;
+    vec3 wy = odd.y == 0 ? even_weights : even_weights.zyx;
+    vec3 sum = vec3(0.0);
+    for (int y = -1; y <= 1; y++) {
+        int row = clamp(centre.y + y, 0, last.y);
+        vec3 line = vec3(0.0);
+        for (int x = -1; x <= 1; x++) {
+            ivec2 at = ivec2(clamp(centre.x + x, 0, last.x), row);
+            line += wx[x + 1] * texelFetch(source, at, 0).rgb;
+        }
+        sum += wy[y + 1] * line;
+    }
+    return sum;
+}
+
+// The composite's plain bilinear upsample from half the size, in four texel fetches: the output
+// centre is a quarter of a source texel before (even p) or after (odd p) a source centre, so the
+// weights are ¾ on that texel and ¼ on its neighbour on the other side, per axis (exactly what
+// a bilinear sample at the centre returns, clamped at the edges).
+vec3 bilinear_upsample(sampler2D source, ivec2 pixel) {
+    ivec2 centre = pixel >> 1;
+    ivec2 last = textureSize(source, 0) - 1;
+    ivec2 step = (pixel & 1) * 2 - 1;
+    ivec2 near = clamp(centre, ivec2(0), last);
+    ivec2 far = clamp(centre + step, ivec2(0), last);
+    vec3 top = 0.75 * texelFetch(source, near, 0).rgb + 0.25 * texelFetch(source, ivec2(far.x, near.y), 0).rgb;
+    vec3 bottom = 0.75 * texelFetch(source, ivec2(near.x, far.y), 0).rgb + 0.25 * texelFetch(source, far, 0).rgb;
+    return 0.75 * top + 0.25 * bottom;
+}
+
 #endif

@@ -5,7 +5,7 @@
 //!   does not blink), `bloom_up[N−2..=0]` walks back up with a 3×3 tent, averaging the levels, and
 //!   `bloom_composite` mixes the result in: (1 − intensity) · hdr + intensity · bloom. No
 //!   threshold: every pixel scatters a little, as a lens does, and the mix keeps the energy.
-//!   What it approximates: the mean of N Gaussians, σ_k = √(4^(k+1) − 1) pixels
+//!   What it approximates: the mean of N Gaussians, σ_k = √(4^(k+1) − 3/2) pixels
 //!   ([`crate::reference::bloom::mip_sigmas`] derives them from the filters' variances).
 //! - **course**: the course's version. `bloom_bright` keeps the bright parts (soft-knee
 //!   threshold) at half resolution, `bloom_blur_h` and `bloom_blur_v` blur them with a
@@ -172,8 +172,8 @@ fn mip_descs(levels: u32, t: Targets, hdr: TargetId) -> Vec<PostDesc<'static>> {
     let mut descs = Vec::new();
     for k in 0..levels {
         let source = match k {
-            0 => Input::filtered(hdr),
-            _ => Input::filtered(t.down).mip(k - 1),
+            0 => Input::texels(hdr),
+            _ => Input::texels(t.down).mip(k - 1),
         };
         descs.push(PostDesc {
             name: format!("bloom_down[{k}]"),
@@ -188,8 +188,8 @@ fn mip_descs(levels: u32, t: Targets, hdr: TargetId) -> Vec<PostDesc<'static>> {
     }
     for m in (0..levels.saturating_sub(1)).rev() {
         let coarser = match m + 2 == levels {
-            true => Input::filtered(t.down).mip(m + 1),
-            false => Input::filtered(t.up).mip(m + 1),
+            true => Input::texels(t.down).mip(m + 1),
+            false => Input::texels(t.up).mip(m + 1),
         };
         // Every level ends with weight 1/N: the coarser accumulation holds N − 1 − m of them.
         let weight = (levels - 1 - m) as f32 / (levels - m) as f32;
@@ -210,8 +210,8 @@ fn mip_descs(levels: u32, t: Targets, hdr: TargetId) -> Vec<PostDesc<'static>> {
         });
     }
     let bloom = match levels {
-        1 => Input::filtered(t.down).mip(0),
-        _ => Input::filtered(t.up).mip(0),
+        1 => Input::texels(t.down).mip(0),
+        _ => Input::texels(t.up).mip(0),
     };
     descs.push(composite(BLOOM_MIP, hdr, bloom, t.output));
     descs

@@ -31,7 +31,8 @@
 //!   coarser mip. It is mixed with the down chain's mip m as a running average,
 //!   `up_m = w·tent(up_{m+1}) + (1 − w)·down_m` with w = (N − 1 − m)/(N − m), so every level ends
 //!   with weight 1/N (the same as summing the levels and dividing by N).
-//! - **Composite**: the same tent from the accumulated mip 0 into full resolution (s = 1 px), and
+//! - **Composite**: a plain bilinear upsample of the accumulated mip 0 into full resolution
+//!   (s = 1 px; the tent at half resolution has smoothed it already), and
 //!   `final = (1 − i)·hdr + i·average`.
 //!
 //! The first down step can weight its five 4×4 boxes by 1/(1 + luma) (Karis 2013, the shader's
@@ -43,10 +44,10 @@
 //! and the composite. Variances of convolved kernels add (they are the variances of sums of
 //! independent offsets), so in full-resolution pixels², per axis,
 //!
-//! σ_k² = Σ_{m=0..=k} V_down·(2^m)² + Σ_{m=0..k} V_up·(2^(m+1))² + V_up·1²,
+//! σ_k² = Σ_{m=0..=k} V_down·(2^m)² + Σ_{m=0..k} V_up·(2^(m+1))² + V_composite·1²,
 //!
-//! with V_down (input texels²) and V_up (output texels²) the per-axis variances of the two steps'
-//! effective discrete kernels, both computed below from the tap lists. Across a resampling step
+//! with V_down (input texels²), V_up and V_composite (output texels²) the per-axis variances of
+//! the steps' effective discrete kernels, computed below from the tap lists. Across a resampling step
 //! the sum is exact for the impulse response's second moment averaged over the input's sub-texel
 //! phase; the tests check it against the simulated chain.
 //!
@@ -54,7 +55,8 @@
 //! actually get: they sit a quarter of a source texel off the source centres, giving weights
 //! 3/4 and 1/4 at ±1/2 and ±3/2 output texels, variance 3/4 — not the continuous triangle's
 //! (2)²/6 = 2/3, which would hold only for outputs uniformly spread between source centres.
-//! Hence V_up = 5/4, V_down = 7/4, and σ_k² = 4^(k+1) − 1 exactly. `reference_mip` is
+//! Hence V_up = 5/4, V_down = 7/4, V_composite = 3/4 (the bilinear weights alone), and
+//! σ_k² = 4^(k+1) − 3/2 exactly. `reference_mip` is
 //! `(1 − i)·hdr + i·(1/N)·Σ_k blur(hdr, σ_k)`; it has no threshold, as the mip bloom
 //! redistributes all of the energy.
 
@@ -340,16 +342,28 @@ pub fn up_filter_variance_texels() -> f64 {
     moments.iter().sum::<f64>() / moments.len() as f64
 }
 
+/// Per-axis variance, in output texels², of the composite's plain bilinear upsample: the
+/// quarter-phase weights ¾ and ¼ at ½ and 3/2 output texels, ¾.
+pub fn composite_variance_texels() -> f64 {
+    let weights = [(-0.5, 0.75), (1.5, 0.25)];
+    weights
+        .iter()
+        .map(|&(offset, weight)| weight * offset * offset)
+        .sum()
+}
+
 /// For each mip k < `levels`, the σ (full-resolution pixels) of the Gaussian its contribution
-/// approximates: σ_k² = Σ_{m≤k} V_down·4^m + Σ_{m<k} V_up·4^(m+1) + V_up (see the module doc).
+/// approximates: σ_k² = Σ_{m≤k} V_down·4^m + Σ_{m<k} V_up·4^(m+1) + V_composite (see the module
+/// doc).
 pub fn mip_sigmas(levels: usize) -> Vec<f64> {
     let down = down_filter_variance();
     let up = up_filter_variance_texels();
+    let composite = composite_variance_texels();
     (0..levels)
         .map(|level| {
             let down_sum: f64 = (0..=level).map(|m| down * 4f64.powi(m as i32)).sum();
             let up_sum: f64 = (0..level).map(|m| up * 4f64.powi(m as i32 + 1)).sum();
-            (down_sum + up_sum + up).sqrt()
+            (down_sum + up_sum + composite).sqrt()
         })
         .collect()
 }
@@ -411,10 +425,10 @@ pub fn down_step(source: &Image) -> Image {
 }
 
 /// One up step: the 3×3 tent of bilinear samples of `source`, taps one output texel apart, into
-/// an image of `width` × `height`; positions map through normalised coordinates, as on the GPU.
+/// an image of `width` × `height`. Output texel p's centre is at source position (p + ½) / 2 for
+/// every size (odd sizes too), as the GPU's texel-fetch tent (`tent_upsample`) assumes.
 pub fn up_step(source: &Image, width: usize, height: usize) -> Image {
-    let scale_x = source.width as f64 / width as f64;
-    let scale_y = source.height as f64 / height as f64;
+    let (scale_x, scale_y) = (0.5, 0.5);
     let mut output = Image::new(width, height);
     for y in 0..height {
         for x in 0..width {
@@ -438,7 +452,7 @@ pub fn up_step(source: &Image, width: usize, height: usize) -> Image {
 
 /// The GPU's mip-chain bloom computed texel by texel: N down steps, then from the coarsest the
 /// running average `up_m = w·up_step(up_{m+1}) + (1 − w)·down_m`, w = (N − 1 − m)/(N − m), and
-/// `(1 − intensity)·hdr + intensity·up_step(up_0)`. `levels = 0` returns the image unchanged.
+/// `(1 − intensity)·hdr + intensity·bilinear_step(up_0)`. `levels = 0` returns the image unchanged.
 pub fn simulate_mip_chain(hdr: &Image, levels: usize, intensity: f64) -> Image {
     if levels == 0 {
         return hdr.clone();
@@ -455,8 +469,20 @@ pub fn simulate_mip_chain(hdr: &Image, levels: usize, intensity: f64) -> Image {
         let upsampled = up_step(&accumulated, finer.width, finer.height);
         accumulated = blend(&finer, 1.0 - coarser_weight, &upsampled, coarser_weight);
     }
-    let composite = up_step(&accumulated, hdr.width, hdr.height);
+    let composite = bilinear_step(&accumulated, hdr.width, hdr.height);
     blend(hdr, 1.0 - intensity, &composite, intensity)
+}
+
+/// The composite's upsample: a bilinear sample of `source` at each output centre, (p + ½) / 2.
+pub fn bilinear_step(source: &Image, width: usize, height: usize) -> Image {
+    let mut output = Image::new(width, height);
+    for y in 0..height {
+        for x in 0..width {
+            let at = ((x as f64 + 0.5) * 0.5, (y as f64 + 0.5) * 0.5);
+            output.set(x, y, source.bilinear(at.0, at.1));
+        }
+    }
+    output
 }
 
 #[cfg(test)]
@@ -657,7 +683,7 @@ mod tests {
         let sigmas = mip_sigmas(8);
         for pair in sigmas.windows(2) {
             let ratio = pair[1] / pair[0];
-            assert!((1.95..2.25).contains(&ratio), "ratio {ratio}");
+            assert!((1.95..2.5).contains(&ratio), "ratio {ratio}");
         }
         let last = sigmas[7] / sigmas[6];
         assert!((last - 2.0).abs() < 0.01, "ratio tends to 2: {last}");
@@ -680,7 +706,11 @@ mod tests {
                 }
                 let mut current = mips.pop().unwrap();
                 while let Some(finer) = mips.pop() {
-                    current = up_step(&current, finer.width, finer.height);
+                    // The last step, into the full-resolution image, is the composite's.
+                    current = match mips.is_empty() {
+                        true => bilinear_step(&current, finer.width, finer.height),
+                        false => up_step(&current, finer.width, finer.height),
+                    };
                 }
                 assert!((energy(&current)[0] - 1.0).abs() < 1e-9);
                 mean_variance += second_moments(&current, x as f64 + 0.5, 0.5).0 / period as f64;

@@ -2,7 +2,7 @@
 //! its GPU time. The scene's HDR image is rendered once per resolution (no post pass); every row
 //! then runs only the bloom chain on exactly those half-float texels (the `upload` pass), so the
 //! GPU and the f64 reference ([`crate::reference::bloom`]) see the same input:
-//! - mip rows: the mean of N Gaussians of σ_k = √(4^(k+1) − 1) px, mixed in at the intensity;
+//! - mip rows: the mean of N Gaussians of σ_k = √(4^(k+1) − 3/2) px, mixed in at the intensity;
 //! - course rows: the bright pass of the full-resolution image blurred by a Gaussian of σ px, added.
 //!
 //! Error: RMSE of the linear HDR result, RMSE of the tonemapped display values (what the eye
