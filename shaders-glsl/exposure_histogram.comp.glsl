@@ -1,7 +1,10 @@
 #version 460
-// Exposure, step 1: the log-luminance histogram of the HDR image. One invocation per texel;
-// each 16×16 workgroup counts into shared memory, then adds its non-zero bins to the persistent
-// histogram buffer (one global atomic per bin per group, not per texel). NaN and ±Inf texels are
+// Exposure, step 1: the log-luminance histogram of the HDR image, metered on one texel per
+// stride × stride cell (the cell's centre; the stride keeps about 65536 texels, enough to meter
+// and a sixteenth of the atomics of a 720p frame: lavapipe runs shared-memory atomics lane by
+// lane). One invocation per metered texel; each 16×16 workgroup counts into shared memory, then
+// adds its non-zero bins to the persistent histogram buffer (one global atomic per bin per
+// group, not per texel). NaN and ±Inf texels are
 // counted apart and never binned. The exposure pass reads the bins and clears them.
 
 #include "include/bindings.glsl"
@@ -28,7 +31,7 @@ void main() {
         group_non_finite = 0u;
     }
     barrier();
-    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
+    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy * range.stride + range.stride / 2u);
     if (pixel.x < int(range.width) && pixel.y < int(range.height)) {
         vec3 c = texelFetch(hdr_image, pixel, 0).rgb;
         if (is_finite(c)) {

@@ -360,14 +360,24 @@ pub struct Renderer {
     started: Instant,
     last_submit: Option<Instant>,
     hdr_input: Option<Vec<[f32; 4]>>,
+    /// The fisheye source's vertical field at the current size.
+    fisheye_yfov: Option<f32>,
 }
 
-/// `view` as the frame renders it under `config` (see [`Renderer::render_view`]).
-fn render_view(config: &Config, view: &View) -> View {
-    match config.fisheye {
-        Some(f) => {
+/// The vertical field of the pinhole frame the fisheye warp needs at `config`'s size (a scan of
+/// the output's pixels: computed at creation and on resize, not per frame).
+fn fisheye_yfov(config: &Config) -> Option<f32> {
+    config
+        .fisheye
+        .map(|f| f.source_yfov(config.width, config.height))
+}
+
+/// `view` as the frame renders it: its field replaced by `yfov` (the fisheye's source).
+fn render_view(config: &Config, view: &View, yfov: Option<f32>) -> View {
+    match yfov {
+        Some(yfov) => {
             let aspect = config.width as f32 / config.height as f32;
-            camera::with_yfov(view, f.source_yfov(config.width, config.height), aspect)
+            camera::with_yfov(view, yfov, aspect)
         }
         None => *view,
     }
@@ -451,7 +461,10 @@ impl Renderer {
         let view = camera::fit(scene.camera.as_ref(), &scene.bounds, aspect);
         let casters = match config.hdr_input {
             true => Vec::new(),
-            false => casters(scene, &render_view(&config, &view), config.shadows),
+            false => {
+                let view = render_view(&config, &view, fisheye_yfov(&config));
+                casters(scene, &view, config.shadows)
+            }
         };
         let gpu = GpuScene::upload(device, scene)?;
         let mut slots = match Slots::new(device, config.frames_in_flight) {
@@ -488,6 +501,7 @@ impl Renderer {
             started: Instant::now(),
             last_submit: None,
             hdr_input: None,
+            fisheye_yfov: fisheye_yfov(&config),
         })
     }
 
@@ -500,7 +514,7 @@ impl Renderer {
     /// The camera the frame renders with: [`Renderer::view`], its field widened for the fisheye
     /// warp when that is on.
     pub fn render_view(&self) -> View {
-        render_view(&self.config, &self.view)
+        render_view(&self.config, &self.view, self.fisheye_yfov)
     }
 
     pub fn config(&self) -> &Config {
@@ -667,6 +681,7 @@ impl Renderer {
         }
         self.config.width = width;
         self.config.height = height;
+        self.fisheye_yfov = fisheye_yfov(&self.config);
         self.view = camera::fit(
             scene.camera.as_ref(),
             &scene.bounds,

@@ -131,6 +131,10 @@ pub struct HistogramConstants {
     pub max_log2: f32,
     pub width: u32,
     pub height: u32,
+    pub stride: u32,
+    pub pad0: u32,
+    pub pad1: u32,
+    pub pad2: u32,
 }
 
 /// Push constants of `exposure.comp.glsl`.

@@ -183,7 +183,11 @@ fn rust_structs_match_the_glsl_layouts() {
             min_log2,
             max_log2,
             width,
-            height
+            height,
+            stride,
+            pad0,
+            pad1,
+            pad2
         }),
     );
     assert_layout(

@@ -58,7 +58,16 @@ fn run(
 }
 
 fn metered(context: &Context, frames: &[(&[[f32; 4]], f32)], params: FrameParams) -> Metered {
-    let config = input_config(|c| c.exposure = Some(exposure::Config::default()));
+    metered_with(context, frames, params, exposure::Config::default())
+}
+
+fn metered_with(
+    context: &Context,
+    frames: &[(&[[f32; 4]], f32)],
+    params: FrameParams,
+    exposure: exposure::Config,
+) -> Metered {
+    let config = input_config(|c| c.exposure = Some(exposure));
     let mut renderer = run(context, config, params, frames);
     let state = renderer.read_exposure(&context.device).unwrap().unwrap();
     renderer.destroy(&context.device).unwrap();
@@ -83,24 +92,34 @@ fn bins() -> cpu::Bins {
 }
 
 /// What the CPU reference meters from `texels`, as the GPU stores them (half floats).
-fn reference(texels: &[[f32; 4]], params: &exposure::Params) -> (cpu::Histogram, Option<f64>) {
+fn reference(
+    texels: &[[f32; 4]],
+    params: &exposure::Params,
+    stride: u32,
+) -> (cpu::Histogram, Option<f64>) {
     let stored: Vec<[f32; 4]> = texels
         .iter()
         .map(|t| t.map(|c| half::f16::from_f32(c).to_f32()))
         .collect();
-    let histogram = cpu::histogram(&bins(), &stored);
+    let metered = exposure::metered_texels(&stored, WIDTH, HEIGHT, stride);
+    let histogram = cpu::histogram(&bins(), &metered);
     let target = cpu::target_ev(&bins(), &histogram, &params.metering());
     (histogram, target)
 }
 
-#[test]
-fn the_exposure_matches_the_f64_reference_within_one_bin() {
-    let context = common::context();
-    let texels = ramp();
-    let params = FrameParams::default();
-    let state = metered(&context, &[(&texels, 0.0)], params);
-    let (histogram, target) = reference(&texels, &params.exposure);
-    assert_eq!(u64::from(state.finite), histogram.finite());
+/// The GPU's metering of `texels` against the f64 reference's: counts, histogram, target.
+fn check_against_reference(
+    state: &Metered,
+    texels: &[[f32; 4]],
+    params: &FrameParams,
+    stride: u32,
+) {
+    let (histogram, target) = reference(texels, &params.exposure, stride);
+    assert_eq!(
+        u64::from(state.finite),
+        histogram.finite(),
+        "stride {stride}"
+    );
     assert_eq!(state.non_finite, 0);
     // Per bin within one texel's move across an edge: the cumulative counts never differ by
     // more than the texels of one bin.
@@ -119,13 +138,29 @@ fn the_exposure_matches_the_f64_reference_within_one_bin() {
     let target = target.unwrap();
     assert!(
         (f64::from(state.target_ev) - target).abs() <= width,
-        "GPU target {} vs f64 {target} (bin {width} EV)",
+        "GPU target {} vs f64 {target} (bin {width} EV, stride {stride})",
         state.target_ev
     );
     assert_eq!(
         state.ev, state.target_ev,
         "a first frame applies its target"
     );
+}
+
+#[test]
+fn the_exposure_matches_the_f64_reference_within_one_bin() {
+    let context = common::context();
+    let texels = ramp();
+    let params = FrameParams::default();
+    // Every texel (the stride a 160×90 frame gets), then one in 3×3 (what a 720p frame gets).
+    for stride in [1, 3] {
+        let config = exposure::Config {
+            stride: Some(stride),
+            ..exposure::Config::default()
+        };
+        let state = metered_with(&context, &[(&texels, 0.0)], params, config);
+        check_against_reference(&state, &texels, &params, stride);
+    }
     common::finish(context);
 }
 

@@ -185,6 +185,10 @@ struct HistogramConstants {
     float max_log2;         // upper edge of the last bin (brighter texels go to the last bin)
     uint width;
     uint height;
+    uint stride;            // one texel metered per stride × stride cell (its centre)
+    uint pad0;
+    uint pad1;
+    uint pad2;
 };
 
 // Push constants of exposure.comp.glsl.

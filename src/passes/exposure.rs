@@ -1,5 +1,5 @@
 //! Auto exposure: `exposure_histogram` (`exposure_histogram.comp.glsl`) counts the HDR image's
-//! log2 luminances into 128 bins, then `exposure` (`exposure.comp.glsl`) meters the 50–95 %
+//! log2 luminances into 128 bins (one texel per stride² cell, [`metering_stride`]), then `exposure` (`exposure.comp.glsl`) meters the 50–95 %
 //! window, maps it to middle grey, clamps and adapts; the tonemap reads the adapted EV from the
 //! exposure buffer (`tonemap_auto.frag.glsl`). Both buffers are persistent graph targets: the
 //! adapted exposure is the state a frame hands to the next.
@@ -47,6 +47,8 @@ pub const DEFAULT_ADAPT: (f32, f32) = (0.5, 2.0);
 pub struct Config {
     pub min_log2: f32,
     pub max_log2: f32,
+    /// Meter one texel per stride × stride cell; None: [`metering_stride`] of the frame.
+    pub stride: Option<u32>,
 }
 
 impl Default for Config {
@@ -54,6 +56,7 @@ impl Default for Config {
         Config {
             min_log2: DEFAULT_MIN_LOG2,
             max_log2: DEFAULT_MAX_LOG2,
+            stride: None,
         }
     }
 }
@@ -108,6 +111,32 @@ impl Params {
             max_ev: f64::from(self.range.1),
         }
     }
+}
+
+/// Texels the histogram meters at most (about): one per stride × stride cell is kept. 65536 is
+/// a 256² grid, far more than a camera's metering zones; a 720p frame meters one texel in 9.
+pub const METERED_TEXELS: u32 = 1 << 16;
+
+/// The histogram's stride for a `width`×`height` frame: the smallest whole stride that keeps at
+/// most about [`METERED_TEXELS`] texels (1 for frames up to 256×256).
+pub fn metering_stride(width: u32, height: u32) -> u32 {
+    let pixels = f64::from(width) * f64::from(height);
+    ((pixels / f64::from(METERED_TEXELS)).sqrt().floor() as u32).max(1)
+}
+
+/// The texels the histogram meters in a `width`×`height` image (row-major) with `stride`, for
+/// the CPU reference: each stride cell's centre.
+pub fn metered_texels(texels: &[[f32; 4]], width: u32, height: u32, stride: u32) -> Vec<[f32; 4]> {
+    let stride = stride.max(1);
+    let mut kept = Vec::new();
+    for y in (0..height.div_ceil(stride)).map(|j| j * stride + stride / 2) {
+        for x in (0..width.div_ceil(stride)).map(|i| i * stride + stride / 2) {
+            if x < width && y < height {
+                kept.push(texels[(y * width + x) as usize]);
+            }
+        }
+    }
+    kept
 }
 
 /// The two buffers of the exposure passes, as graph targets.
@@ -295,15 +324,24 @@ impl Pass for HistogramPass {
 
     fn record(&self, r: &Recording) {
         let extent = r.graph.image(self.hdr).extent;
+        let stride = self
+            .config
+            .stride
+            .unwrap_or_else(|| metering_stride(extent.width, extent.height))
+            .max(1);
         let constants = HistogramConstants {
             min_log2: self.config.min_log2,
             max_log2: self.config.max_log2,
             width: extent.width,
             height: extent.height,
+            stride,
+            pad0: 0,
+            pad1: 0,
+            pad2: 0,
         };
         let groups = [
-            extent.width.div_ceil(EXPOSURE_GROUP),
-            extent.height.div_ceil(EXPOSURE_GROUP),
+            extent.width.div_ceil(stride).div_ceil(EXPOSURE_GROUP),
+            extent.height.div_ceil(stride).div_ceil(EXPOSURE_GROUP),
             1,
         ];
         let bytes = as_bytes(std::slice::from_ref(&constants));
