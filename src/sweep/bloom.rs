@@ -19,8 +19,10 @@ use crate::vk::Context;
 
 use super::median;
 
-/// Frames timed per row (after one discarded); the GPU time is their median.
-const TIMED_FRAMES: usize = 3;
+/// Frames timed per row (after two discarded: the first compiles and warms up); the GPU time is
+/// their median. Lavapipe's per-frame times swing by ±20 %; seven frames steady the median.
+const TIMED_FRAMES: usize = 7;
+const DISCARDED_FRAMES: usize = 2;
 
 #[derive(Clone, Debug)]
 pub struct BloomGrid {
@@ -104,13 +106,13 @@ fn gpu_bloom(
     renderer.set_hdr_input(hdr.to_vec());
     let result = (|| {
         let mut stats = Vec::new();
-        for _ in 0..=TIMED_FRAMES {
+        for _ in 0..TIMED_FRAMES + DISCARDED_FRAMES {
             stats.extend(renderer.render(context)?);
         }
         stats.extend(renderer.finish(&context.device)?);
         let times: Vec<f64> = stats
             .iter()
-            .skip(1)
+            .skip(DISCARDED_FRAMES)
             .filter_map(|s| {
                 let bloom = s.passes.iter().filter(|p| p.name.starts_with("bloom_"));
                 bloom.map(|p| p.gpu_ms).sum::<Option<f64>>()

@@ -649,12 +649,14 @@ const OUTSIDE_GROUND: [f32; 2] = [80.0, 36.0];
 const SKY_SIZE: [f32; 2] = [100.0, 40.0];
 /// Linear emissive colour of the sky backdrop.
 const SKY_COLOR: [f32; 3] = [0.6, 0.75, 1.0];
-/// KHR_materials_emissive_strength of the sky: radiance ≈ 6 against ≈ 0.01 inside the tunnel,
-/// about 9 EV (the sunlit ground, ≈ 0.15, about 4 EV).
-const SKY_STRENGTH: f32 = 8.0;
+/// KHR_materials_emissive_strength of the sky: radiance ≈ 1.1, about 7 EV above the ≈ 0.01
+/// inside the tunnel and 2–3 EV above the sunlit ground (≈ 0.2), roughly the ratio of a clear
+/// sky to sunlit grass; a sky 40× the ground would meter the outside to the sky alone and leave
+/// the ground black.
+const SKY_STRENGTH: f32 = 1.5;
 /// The sun: lux, degrees above the horizon, degrees of its travel off +x towards −z. It crosses
 /// the tunnel from the side, away from the exit, so the walls and roof keep it out.
-const TUNNEL_SUN: (f32, f32, f32) = (3.0, 20.0, 20.0);
+const TUNNEL_SUN: (f32, f32, f32) = (3.0, 35.0, 20.0);
 /// The dim lamp 0.4 m under the ceiling halfway down the tunnel: candela, range in metres.
 const TUNNEL_LAMP: (f32, f32) = (4.0, 10.0);
 /// Eye height above the floor, metres.
