@@ -651,3 +651,48 @@ fn bad_post_flags_and_camera_paths_are_clear_errors() {
         "times must increase",
     );
 }
+
+#[test]
+fn bench_times_every_post_pass_under_validation() {
+    let json = scratch("bench-post.json");
+    let output = avance(&[
+        "bench",
+        "--validate",
+        "--width",
+        "64",
+        "--height",
+        "48",
+        "--frames",
+        "3",
+        "--exposure",
+        "auto",
+        "--vignette",
+        "natural",
+        "--fisheye",
+        "equidistant,180",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_eq!(report["validation"]["errors"], 0);
+    assert_eq!(report["validation"]["warnings"], 0);
+    assert!(report["frame_wall_ms"].as_f64().unwrap() > 0.0);
+    let passes: Vec<&str> = report["passes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    // 64×48: the half-resolution chain holds 6 levels (32×24 down to 1×1).
+    for name in [
+        "exposure_histogram",
+        "bloom_down[5]",
+        "bloom_up[0]",
+        "bloom_composite",
+        "vignette",
+        "fisheye",
+    ] {
+        assert!(passes.contains(&name), "{name} not in {passes:?}");
+    }
+}

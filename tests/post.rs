@@ -285,6 +285,60 @@ fn assert_finite(texels: &[[f32; 4]], what: &str) {
     assert_eq!(bad, 0, "{what}: {bad} non-finite or negative texels");
 }
 
+/// Each post effect alone on the corpus: a pass's own output, not only the chain's end.
+#[test]
+fn each_post_pass_alone_leaves_the_corpus_finite() {
+    let context = common::context();
+    let texels = corpus();
+    let fisheye = fisheye::Config {
+        model: Model::Orthographic,
+        fov_degrees: 170.0,
+    };
+    let alone: [(&str, Box<dyn Fn(&mut Config)>); 5] = [
+        (
+            "mip bloom",
+            Box::new(|c| {
+                c.bloom = Some(bloom::Config {
+                    method: Method::Mip,
+                    levels: 4,
+                })
+            }),
+        ),
+        (
+            "course bloom",
+            Box::new(|c| {
+                c.bloom = Some(bloom::Config {
+                    method: Method::Course,
+                    levels: 1,
+                })
+            }),
+        ),
+        ("vignette", Box::new(|c| c.vignette = Some(Mode::Artistic))),
+        ("fisheye", Box::new(move |c| c.fisheye = Some(fisheye))),
+        (
+            "exposure",
+            Box::new(|c| c.exposure = Some(exposure::Config::default())),
+        ),
+    ];
+    for (name, set) in alone {
+        let config = input_config(|c| set(c));
+        let mut renderer = run(&context, config, FrameParams::default(), &[(&texels, 0.0)]);
+        if name != "exposure" {
+            assert_finite(&renderer.read_post(&context.device).unwrap(), name);
+        }
+        // The display is 8-bit; the tonemap of what the pass left must not be NaN-black blocks:
+        // the corpus's dim background stays lit around every hard texel.
+        let display = renderer.read_display(&context.device).unwrap();
+        let dark = display.pixels().filter(|p| p.0[..3] == [0, 0, 0]).count();
+        // (The fisheye's uncovered corners are black by design: a 170° orthographic frame leaves
+        // about a tenth of a 16:9 image outside its circle.)
+        let pixels = (WIDTH * HEIGHT) as usize;
+        assert!(dark < pixels / 5, "{name}: {dark} of {pixels} pixels black");
+        renderer.destroy(&context.device).unwrap();
+    }
+    common::finish(context);
+}
+
 #[test]
 fn the_hard_case_corpus_leaves_no_non_finite_pixel_after_any_post_pass() {
     let context = common::context();
