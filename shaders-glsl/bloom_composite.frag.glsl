@@ -22,11 +22,12 @@ void main() {
     vec3 hdr = finite_hdr(texelFetch(hdr_image, pixel, 0).rgb);
     vec3 color;
     if (COMPOSITE == BLOOM_MIP) {
-        // A mix of finite values no larger than HDR_LIMIT stays within it.
-        color = mix(hdr, bilinear_upsample(bloom_image, pixel), bloom.weight);
+        // A mix of finite values within [0, HDR_LIMIT] stays within it for weights in [0, 1]; the
+        // clamp keeps other weights (a library caller's) from storing Inf or negatives.
+        color = clamp(mix(hdr, bilinear_upsample(bloom_image, pixel), bloom.weight), 0.0, HDR_LIMIT);
     } else {
         vec2 uv = gl_FragCoord.xy / vec2(textureSize(hdr_image, 0));
-        color = min(hdr + bloom.weight * textureLod(bloom_image, uv, 0.0).rgb, vec3(HDR_LIMIT));
+        color = clamp(hdr + bloom.weight * textureLod(bloom_image, uv, 0.0).rgb, 0.0, HDR_LIMIT);
     }
     result = vec4(color, 1.0);
 }

@@ -1,7 +1,7 @@
 #version 460
 // Exposure, step 1: the log-luminance histogram of the HDR image, metered on one texel per
-// stride × stride cell (the cell's centre; the stride keeps about 65536 texels, enough to meter
-// and a sixteenth of the atomics of a 720p frame: lavapipe runs shared-memory atomics lane by
+// stride × stride cell (the cell's centre; the stride keeps at least 65536 texels, enough to
+// meter, and cuts a 720p frame's atomics to a ninth: lavapipe runs shared-memory atomics lane by
 // lane). One invocation per metered texel; each 16×16 workgroup counts into shared memory, then
 // adds its non-zero bins to the persistent histogram buffer (one global atomic per bin per
 // group, not per texel). NaN and ±Inf texels are

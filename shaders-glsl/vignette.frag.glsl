@@ -6,7 +6,7 @@
 // - VIGNETTE_ARTISTIC: (1 − intensity · r²)^smoothness clamped at 0, r the distance from the
 //   centre in half-heights (roundness 1: circular) or in half-extents (roundness 0: the frame's
 //   ellipse), blended by roundness.
-// CPU twin: src/passes/vignette.rs (vignette_factor).
+// CPU twin: src/passes/vignette.rs (vignette::factor).
 
 #include "include/bindings.glsl"
 #include "include/post.glsl"
@@ -25,7 +25,8 @@ float factor(vec2 ndc, vec2 size) {
     vec2 round_ndc = vec2(ndc.x * size.x / size.y, ndc.y);
     vec2 d = mix(ndc, round_ndc, vignette.roundness);
     float falloff = clamp(1.0 - vignette.intensity * dot(d, d), 0.0, 1.0);
-    return pow(falloff, vignette.smoothness);
+    // pow(0, s) is undefined in GLSL for s ≤ 0 and 0 otherwise: 0 where the falloff ends.
+    return falloff > 0.0 ? pow(falloff, vignette.smoothness) : 0.0;
 }
 
 void main() {

@@ -362,6 +362,8 @@ pub struct Renderer {
     hdr_input: Option<Vec<[f32; 4]>>,
     /// The fisheye source's vertical field at the current size.
     fisheye_yfov: Option<f32>,
+    /// The bloom levels asked for (the chain has fewer when the frame is too small for them).
+    requested_bloom_levels: u32,
 }
 
 /// The vertical field of the pinhole frame the fisheye warp needs at `config`'s size (a scan of
@@ -445,6 +447,7 @@ fn check_config(device: &Device, config: &Config) -> Result<()> {
 impl Renderer {
     pub fn new(context: &Context, scene: &Scene, config: Config) -> Result<Renderer> {
         let device = &context.device;
+        let requested_bloom_levels = config.bloom.map_or(1, |b| b.levels);
         let config = Config {
             frames_in_flight: config.frames_in_flight.max(1),
             // One sample is no multisampling.
@@ -502,6 +505,7 @@ impl Renderer {
             last_submit: None,
             hdr_input: None,
             fisheye_yfov: fisheye_yfov(&config),
+            requested_bloom_levels,
         })
     }
 
@@ -667,42 +671,87 @@ impl Renderer {
         let device = &context.device;
         device.wait_idle()?;
         self.finish(device)?;
-        check_config(
-            device,
-            &Config {
-                width,
-                height,
-                ..self.config
-            },
-        )?;
-        self.graph.resize(device, vk::Extent2D { width, height })?;
-        for pass in &mut self.passes {
-            pass.bind(device, &self.graph);
+        // The bloom chain has as many levels as asked for, or as the new size holds.
+        let bloom = self.config.bloom.map(|b| bloom::Config {
+            levels: self
+                .requested_bloom_levels
+                .min(bloom::max_levels(width, height)),
+            ..b
+        });
+        let config = Config {
+            width,
+            height,
+            bloom,
+            ..self.config
+        };
+        check_config(device, &config)?;
+        if config.bloom != self.config.bloom {
+            // Another mip count: other targets and passes, so the frame is built anew.
+            self.rebuild(context, scene, &config)?;
+        } else {
+            self.graph.resize(device, vk::Extent2D { width, height })?;
+            for pass in &mut self.passes {
+                pass.bind(device, &self.graph);
+            }
         }
-        self.config.width = width;
-        self.config.height = height;
+        self.config = config;
         self.fisheye_yfov = fisheye_yfov(&self.config);
-        self.view = camera::fit(
+        let view = camera::fit(
             scene.camera.as_ref(),
             &scene.bounds,
             width as f32 / height as f32,
         );
+        self.set_view(scene, view);
         // The camera jumped: no motion between the last frame and the next.
         self.previous_clip_from_world = None;
-        if let Some(shadows) = self.config.shadows {
-            for caster in &mut self.casters {
-                if caster.light == 0 && !caster.frustum.perspective {
-                    if let Some(frustum) = fit_directional(
-                        &self.view,
-                        &scene.bounds,
-                        scene.lights[0].direction,
-                        shadows.size,
-                    ) {
-                        caster.frustum = frustum;
-                    }
+        Ok(())
+    }
+
+    /// Moves the camera and refits the key light's shadow frustum to what the frame will see
+    /// (the fisheye's wider frame included). Assigning [`Renderer::view`] directly keeps the
+    /// frustum fitted to the old view.
+    pub fn set_view(&mut self, scene: &Scene, view: View) {
+        self.view = view;
+        let Some(shadows) = self.config.shadows else {
+            return;
+        };
+        let seen = self.render_view();
+        for caster in &mut self.casters {
+            if caster.light == 0 && !caster.frustum.perspective {
+                if let Some(frustum) = fit_directional(
+                    &seen,
+                    &scene.bounds,
+                    scene.lights[0].direction,
+                    shadows.size,
+                ) {
+                    caster.frustum = frustum;
                 }
             }
         }
+    }
+
+    /// Builds the targets, passes and graph anew for `config` (the device idle), replacing the
+    /// old ones; persistent state (the exposure) starts over.
+    fn rebuild(&mut self, context: &Context, scene: &Scene, config: &Config) -> Result<()> {
+        let device = &context.device;
+        for slot in &mut self.slots.slots {
+            if let Some(timer) = slot.timer.take() {
+                timer.destroy(device);
+            }
+        }
+        let (targets, passes, graph) = build_frame(
+            context,
+            scene,
+            &self.gpu,
+            config,
+            &self.casters,
+            &mut self.slots,
+        )?;
+        let old_passes = std::mem::replace(&mut self.passes, passes);
+        let old_graph = std::mem::replace(&mut self.graph, graph);
+        old_graph.destroy(device);
+        destroy_all(device, old_passes);
+        self.targets = targets;
         Ok(())
     }
 

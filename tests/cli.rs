@@ -642,6 +642,35 @@ fn bad_post_flags_and_camera_paths_are_clear_errors() {
     assert_clean_failure(&run(&["--exposure", "bright"]), "auto");
     assert_clean_failure(&run(&["--exposure-range", "5,1"]), "MIN is above MAX");
     assert_clean_failure(&run(&["--bloom-levels", "0"]), "--bloom-levels");
+    assert_clean_failure(&run(&["--bloom-intensity", "2"]), "--bloom-intensity");
+    assert_clean_failure(
+        &run(&["--bloom", "course", "--bloom-sigma", "1e6"]),
+        "--bloom-sigma",
+    );
+    assert_clean_failure(
+        &run(&["--vignette", "artistic", "--vignette-smoothness", "0"]),
+        "--vignette-smoothness",
+    );
+    let up = scratch("up-path.json");
+    std::fs::write(
+        &up,
+        r#"{"format": "avance camera path 1", "keys": [{"time": 0, "eye": [0,0,0], "target": [0,5,0]}]}"#,
+    )
+    .unwrap();
+    assert_clean_failure(
+        &run(&["--camera-path", up.to_str().unwrap()]),
+        "straight up",
+    );
+    let fov = scratch("fov-path.json");
+    std::fs::write(
+        &fov,
+        r#"{"format": "avance camera path 1", "yfov_degrees": 0, "keys": [{"time": 0, "eye": [0,0,1], "target": [0,0,0]}]}"#,
+    )
+    .unwrap();
+    assert_clean_failure(
+        &run(&["--camera-path", fov.to_str().unwrap()]),
+        "yfov_degrees",
+    );
     assert_clean_failure(
         &run(&["--camera-path", missing.to_str().unwrap()]),
         "no-such-path.json",

@@ -467,6 +467,48 @@ fn mip_bloom_is_its_cpu_twin_and_nearer_the_sum_of_gaussians_than_no_bloom() {
     common::finish(context);
 }
 
+/// Odd sizes: the first level rounds up (97×55 → 49×28), its last column and row read the
+/// clamped edge, and the chain still equals its twin.
+#[test]
+fn mip_bloom_is_its_cpu_twin_at_odd_sizes() {
+    let context = common::context();
+    let (width, height) = (97u32, 55u32);
+    let texels: Vec<[f32; 4]> = (0..width * height)
+        .map(|i| match (i % width / 9 + i / width / 7) % 2 {
+            0 => [0.01, 0.01, 0.01, 1.0],
+            _ => [0.0, 0.0, 0.0, 1.0],
+        })
+        .collect();
+    let mut config = input_config(|c| {
+        c.bloom = Some(bloom::Config {
+            method: Method::Mip,
+            levels: 4,
+        })
+    });
+    (config.width, config.height) = (width, height);
+    let mut params = FrameParams::default();
+    params.bloom.intensity = 1.0;
+    let mut renderer = run(&context, config, params, &[(&texels, 0.0)]);
+    let gpu = renderer.read_post(&context.device).unwrap();
+    renderer.destroy(&context.device).unwrap();
+    let to_image = |t: &[[f32; 4]]| {
+        let mut image = Image::new(width as usize, height as usize);
+        image.texels = t
+            .iter()
+            .map(|t| [t[0], t[1], t[2]].map(f64::from))
+            .collect();
+        image
+    };
+    let twin = simulate_mip_chain(&to_image(&texels), 4, 1.0);
+    let mean = twin.texels.iter().map(|t| t[0]).sum::<f64>() / twin.texels.len() as f64;
+    let error = rmse(&to_image(&gpu), &twin) / mean;
+    assert!(
+        error < 0.01,
+        "GPU chain vs its f64 twin at {width}×{height}: RMSE {error} of the mean"
+    );
+    common::finish(context);
+}
+
 #[test]
 fn course_bloom_approaches_the_blurred_bright_pass() {
     let context = common::context();
@@ -623,6 +665,49 @@ fn an_emissive_of_a_million_stores_the_half_float_ceiling_not_infinity() {
     let brightest = hdr.iter().map(|t| t[0]).fold(0.0f32, f32::max);
     assert_eq!(brightest, 65504.0, "the emissive should reach the ceiling");
     assert_finite(&renderer.read_post(&context.device).unwrap(), "bloom");
+    renderer.destroy(&context.device).unwrap();
+    common::finish(context);
+}
+
+/// A window shrunk below what the bloom's levels need rebuilds the chain with fewer levels, and
+/// growing back restores them; the exposure's buffers and every pass stay valid throughout.
+#[test]
+fn resizing_below_the_bloom_chain_rebuilds_it() {
+    let context = common::context();
+    let scene = scene();
+    let config = Config {
+        width: WIDTH,
+        height: HEIGHT,
+        frames_in_flight: 2,
+        exposure: Some(exposure::Config::default()),
+        ..Config::default()
+    };
+    let mut renderer = Renderer::new(&context, &scene, config).unwrap();
+    let downs = |r: &Renderer| {
+        r.graph_report()
+            .passes
+            .iter()
+            .filter(|p| p.name.starts_with("bloom_down"))
+            .count()
+    };
+    assert_eq!(downs(&renderer), bloom::DEFAULT_LEVELS as usize);
+    for (w, h, levels) in [(24, 12, 4), (WIDTH, HEIGHT, bloom::DEFAULT_LEVELS)] {
+        renderer.render(&context).unwrap();
+        renderer.resize(&context, &scene, w, h).unwrap();
+        assert_eq!(downs(&renderer), levels as usize, "{w}×{h}");
+        for _ in 0..3 {
+            renderer.render(&context).unwrap();
+        }
+        let post = renderer.read_post(&context.device).unwrap();
+        assert_eq!(post.len(), (w * h) as usize);
+        assert_finite(&post, "after resize");
+        assert!(renderer
+            .read_exposure(&context.device)
+            .unwrap()
+            .unwrap()
+            .ev
+            .is_finite());
+    }
     renderer.destroy(&context.device).unwrap();
     common::finish(context);
 }

@@ -181,6 +181,35 @@ pub struct BloomArgs {
 }
 
 impl BloomArgs {
+    pub fn check(&self) -> Result<(), String> {
+        let intensity = self.params().intensity;
+        match self.bloom {
+            BloomArg::Mip if !(0.0..=1.0).contains(&intensity) => {
+                return Err(format!(
+                    "--bloom-intensity {intensity}: the mip bloom mixes, from 0 (none) to 1 (all bloom)"
+                ))
+            }
+            BloomArg::Course if intensity < 0.0 => {
+                return Err(format!("--bloom-intensity {intensity}: the course's bloom adds; it cannot be negative"))
+            }
+            _ => {}
+        }
+        if !(0.0..=bloom::MAX_SIGMA).contains(&self.bloom_sigma) {
+            return Err(format!(
+                "--bloom-sigma {}: σ is 0..={} pixels (wider than a frame blurs nothing more)",
+                self.bloom_sigma,
+                bloom::MAX_SIGMA
+            ));
+        }
+        if self.bloom_knee < 0.0 {
+            return Err(format!(
+                "--bloom-knee {}: the knee cannot be negative",
+                self.bloom_knee
+            ));
+        }
+        Ok(())
+    }
+
     pub fn config(&self) -> Option<bloom::Config> {
         let method = match self.bloom {
             BloomArg::Off => return None,
@@ -418,8 +447,15 @@ impl FrameArgs {
         }
     }
 
-    /// Checks what clap cannot (orderings between flags).
+    /// Checks what clap cannot (orderings between flags, ranges that depend on a mode).
     pub fn check(&self) -> anyhow::Result<()> {
-        self.exposure.check().map_err(anyhow::Error::msg)
+        self.exposure.check().map_err(anyhow::Error::msg)?;
+        self.bloom.check().map_err(anyhow::Error::msg)?;
+        anyhow::ensure!(
+            self.lens.vignette_smoothness > 0.0,
+            "--vignette-smoothness {}: the falloff's exponent must be positive",
+            self.lens.vignette_smoothness
+        );
+        Ok(())
     }
 }

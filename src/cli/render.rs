@@ -100,7 +100,8 @@ fn follow(renderer: &mut Renderer, scene: &Scene, path: &CameraPath, time: f32) 
     let yfov = renderer.view.yfov;
     let camera = path.camera(time, yfov);
     let aspect = renderer.config().width as f32 / renderer.config().height as f32;
-    renderer.view = avance::scene::camera::fit(Some(&camera), &scene.bounds, aspect);
+    let view = avance::scene::camera::fit(Some(&camera), &scene.bounds, aspect);
+    renderer.set_view(scene, view);
 }
 
 pub fn render(context: &Context, args: &RenderArgs) -> anyhow::Result<()> {

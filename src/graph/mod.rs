@@ -21,11 +21,12 @@
 //! - **Shared by frames in flight.** Targets are shared by every frame slot. States persist across
 //!   frames on the one queue, so each frame's first barriers start from what the previous frame
 //!   (or a readback) left.
-//! - **Buffers** are targets too ([`TargetDesc::buffer`]): small host-visible storage buffers
-//!   (a histogram, the exposure state) whose uses get buffer barriers from the same states. A
-//!   *persistent* buffer keeps its contents from frame to frame (zeroed when allocated), so a
-//!   pass may read it before any pass of the frame writes it: state carried across frames (the
-//!   adapted exposure) without a history pair.
+//! - **Buffers** are targets too ([`TargetDesc::buffer`]): small device-local storage buffers
+//!   (a histogram, the exposure state) whose uses get buffer barriers from the same states, and
+//!   that the host reads through a staging copy ([`Graph::read_buffer`]). A *persistent* buffer
+//!   keeps its contents from frame to frame (zeroed when allocated), so a pass may read it before
+//!   any pass of the frame writes it: state carried across frames (the adapted exposure) without
+//!   a history pair.
 //! - **Names.** Every image and view carries its target's name (`VK_EXT_debug_utils`), and the
 //!   frame labels each pass, so RenderDoc shows the graph with the code's names.
 
@@ -41,7 +42,8 @@ use crate::vk::commands::Commands;
 use crate::vk::image::{Image, ImageDesc};
 use crate::vk::readback::read_level0_with;
 use crate::vk::sync::{
-    raw_buffer_barrier, raw_image_barrier, record_barriers, record_dependency, Access, Contents,
+    buffer_barrier, raw_buffer_barrier, raw_image_barrier, record_barriers, record_dependency,
+    Access, Contents,
 };
 use crate::vk::Device;
 
@@ -289,18 +291,31 @@ impl Graph {
                 old.destroy(device);
             }
             if let Some(bytes) = desc.bytes {
-                let mut buffer = Buffer::new(
-                    device,
-                    &desc.name,
-                    bytes,
-                    self.plan.buffer_usage[index],
-                    gpu_allocator::MemoryLocation::GpuToCpu,
-                )?;
-                buffer.write(0, &vec![0u8; bytes as usize]);
+                // Device-local (a discrete GPU's atomics stay in its memory), zeroed by the GPU,
+                // readable through a copy.
+                let usage = self.plan.buffer_usage[index]
+                    | vk::BufferUsageFlags::TRANSFER_DST
+                    | vk::BufferUsageFlags::TRANSFER_SRC;
+                let location = gpu_allocator::MemoryLocation::GpuOnly;
+                let buffer = Buffer::new(device, &desc.name, bytes, usage, location)?;
+                if let Err(e) = zero(device, &buffer) {
+                    buffer.destroy(device);
+                    return Err(e);
+                }
+                // The fill is a transfer write the first use must wait for (a fence wait does
+                // not make device writes visible to later device reads; a barrier does).
+                let filled = SubresourceState {
+                    writer: Some(Party {
+                        access: Access::TransferWrite,
+                        who: "zero fill".into(),
+                        frame: self.frame,
+                    }),
+                    ..fresh_state(desc)
+                };
                 self.targets[index] = Some(Allocated {
                     images: Vec::new(),
                     buffer: Some(buffer),
-                    states: vec![vec![fresh_state(desc)]],
+                    states: vec![vec![filled]],
                 });
                 continue;
             }
@@ -562,20 +577,53 @@ impl Graph {
         barriers
     }
 
-    /// The contents of buffer `target` after the frames submitted so far (the caller waited for
-    /// them): one submission with the barrier that makes the GPU's writes visible to the host.
+    /// The contents of buffer `target` after the frames submitted so far: one submission that
+    /// copies it (after the barrier its state asks for) into a host-visible staging buffer, and a
+    /// wait.
     pub fn read_buffer(&mut self, device: &Device, target: TargetId) -> Result<Vec<u8>> {
-        let u = Use::read(target, Access::HostRead);
+        let u = Use::read(target, Access::TransferRead);
         let barrier = self.buffer_transition(&u, &Arc::from("readback"));
-        let commands = Commands::new(device, "graph.read_buffer")?;
+        let source = self.buffer(target);
+        let staging = Buffer::new(
+            device,
+            &format!("{}.readback", source.name),
+            source.size,
+            vk::BufferUsageFlags::TRANSFER_DST,
+            gpu_allocator::MemoryLocation::GpuToCpu,
+        )?;
+        let commands = match Commands::new(device, "graph.read_buffer") {
+            Ok(commands) => commands,
+            Err(e) => {
+                staging.destroy(device);
+                return Err(e);
+            }
+        };
         let result = (|| {
             commands.begin(device)?;
-            record_dependency(device, commands.cmd, &[], barrier.as_slice());
-            commands.submit_and_wait(device)
+            let cmd = commands.cmd;
+            record_dependency(device, cmd, &[], barrier.as_slice());
+            let region = [vk::BufferCopy::default().size(source.size)];
+            // SAFETY: both buffers hold `size` bytes; the barrier ordered the copy after the
+            // buffer's last GPU use.
+            unsafe {
+                device
+                    .raw
+                    .cmd_copy_buffer(cmd, source.raw, staging.raw, &region)
+            };
+            buffer_barrier(
+                device,
+                cmd,
+                &staging,
+                Access::TransferWrite,
+                Access::HostRead,
+                "readback copy → CPU reads the mapped buffer",
+            );
+            commands.submit_and_wait(device)?;
+            Ok(staging.mapped().to_vec())
         })();
         commands.destroy(device);
-        result?;
-        Ok(self.buffer(target).mapped().to_vec())
+        staging.destroy(device);
+        result
     }
 
     /// Mip level 0 of `target` as the host sees it after the frames submitted so far: waits for
@@ -740,6 +788,23 @@ impl Graph {
             allocated.destroy(device);
         }
     }
+}
+
+/// Fills a new buffer with zeros on the GPU (one submission and a wait: allocation time only).
+fn zero(device: &Device, buffer: &Buffer) -> Result<()> {
+    let commands = Commands::new(device, "graph.zero_buffer")?;
+    let result = (|| {
+        commands.begin(device)?;
+        // SAFETY: the buffer is new, TRANSFER_DST, and not in use.
+        unsafe {
+            device
+                .raw
+                .cmd_fill_buffer(commands.cmd, buffer.raw, 0, vk::WHOLE_SIZE, 0)
+        };
+        commands.submit_and_wait(device)
+    })();
+    commands.destroy(device);
+    result
 }
 
 impl Allocated {

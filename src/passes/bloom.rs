@@ -37,6 +37,9 @@ pub const DEFAULT_THRESHOLD: f32 = 1.0;
 pub const DEFAULT_KNEE: f32 = 0.5;
 /// σ of the course's Gaussian, full-resolution pixels.
 pub const DEFAULT_SIGMA: f32 = 8.0;
+/// The largest σ the CLI takes, full-resolution pixels: a 4K frame's width / 8; the taps are
+/// also capped at the half image's larger side, beyond which they re-read the clamped edge.
+pub const MAX_SIGMA: f32 = 512.0;
 /// The course's blur truncates its Gaussian at 3σ (0.27 % of the weight left out, renormalised).
 const BLUR_RADIUS_SIGMAS: f32 = 3.0;
 /// Format of the bloom's images: half floats, like the HDR target (every value clamped to
@@ -248,9 +251,11 @@ fn course_descs(t: Targets, hdr: TargetId) -> Vec<PostDesc<'static>> {
         constants: Box::new(move |inputs| {
             // σ in half-resolution texels.
             let sigma = (inputs.params.bloom.sigma * 0.5).max(0.0);
+            let half = inputs.extent.width.max(inputs.extent.height).div_ceil(2);
+            let radius = (sigma * BLUR_RADIUS_SIGMAS).ceil().min(half as f32);
             constants(BloomConstants {
                 sigma,
-                radius: (sigma * BLUR_RADIUS_SIGMAS).ceil() as i32,
+                radius: radius as i32,
                 horizontal: i32::from(horizontal),
                 ..BloomConstants::default()
             })

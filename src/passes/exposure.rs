@@ -113,12 +113,12 @@ impl Params {
     }
 }
 
-/// Texels the histogram meters at most (about): one per stride × stride cell is kept. 65536 is
-/// a 256² grid, far more than a camera's metering zones; a 720p frame meters one texel in 9.
+/// Texels the histogram meters at least: one per stride × stride cell is kept. 65536 is a 256²
+/// grid, far more than a camera's metering zones; a 720p frame meters one texel in 9 (102 400).
 pub const METERED_TEXELS: u32 = 1 << 16;
 
-/// The histogram's stride for a `width`×`height` frame: the smallest whole stride that keeps at
-/// most about [`METERED_TEXELS`] texels (1 for frames up to 256×256).
+/// The histogram's stride for a `width`×`height` frame: the largest whole stride that still
+/// keeps at least [`METERED_TEXELS`] texels (1 for frames up to 256×256 and a little beyond).
 pub fn metering_stride(width: u32, height: u32) -> u32 {
     let pixels = f64::from(width) * f64::from(height);
     ((pixels / f64::from(METERED_TEXELS)).sqrt().floor() as u32).max(1)

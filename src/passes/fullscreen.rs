@@ -1,8 +1,8 @@
 //! What every fullscreen pass shares (resolve, copy, tonemap, the post chain): one triangle over
 //! the target (`fullscreen.vert.glsl`), a fragment shader that reads its inputs through its own
 //! set, and one colour attachment. Inputs are images read with texelFetch (nearest sampler),
-//! images sampled with bilinear filtering (a linear, clamp-to-edge sampler: the bloom chain's
-//! taps, the fisheye warp), or storage buffers (the exposure state). Each pass keeps its own
+//! images sampled with bilinear filtering (a linear, clamp-to-edge sampler: the course bloom's
+//! bright pass and composite, the fisheye warp), or storage buffers (the exposure state). Each pass keeps its own
 //! pipelines (specialized as it needs) and states its own uses.
 
 use ash::vk;
@@ -95,7 +95,46 @@ impl Fullscreen {
                 (binding, kind, vk::ShaderStageFlags::FRAGMENT)
             })
             .collect();
-        let set_layout = descriptor::set_layout(device, name, &bindings)?;
+        // Made step by step into a value with null handles, so that a failure part-way destroys
+        // what was made (destroying a null handle is a no-op).
+        let mut made = Fullscreen {
+            set_index,
+            inputs: inputs.to_vec(),
+            set_layout: vk::DescriptorSetLayout::null(),
+            layout: vk::PipelineLayout::null(),
+            vertex: vk::ShaderModule::null(),
+            fragment: vk::ShaderModule::null(),
+            pool: vk::DescriptorPool::null(),
+            set: vk::DescriptorSet::null(),
+            sampler: vk::Sampler::null(),
+            linear_sampler: vk::Sampler::null(),
+        };
+        match made.create(
+            device,
+            name,
+            frame_layout,
+            fragment,
+            &bindings,
+            push_constant_bytes,
+        ) {
+            Ok(()) => Ok(made),
+            Err(e) => {
+                made.destroy(device);
+                Err(e)
+            }
+        }
+    }
+
+    fn create(
+        &mut self,
+        device: &Device,
+        name: &str,
+        frame_layout: vk::DescriptorSetLayout,
+        fragment: &Spirv,
+        bindings: &[Binding],
+        push_constant_bytes: u32,
+    ) -> Result<()> {
+        self.set_layout = descriptor::set_layout(device, name, bindings)?;
         let push = [vk::PushConstantRange::default()
             .stage_flags(vk::ShaderStageFlags::FRAGMENT)
             .size(push_constant_bytes)];
@@ -103,9 +142,9 @@ impl Fullscreen {
             0 => &[],
             _ => &push,
         };
-        let layout = pipeline::layout(device, name, &[frame_layout, set_layout], push)?;
-        let pool = descriptor::pool(device, name, 1, &bindings)?;
-        let set = descriptor::allocate(device, pool, set_layout, name)?;
+        self.layout = pipeline::layout(device, name, &[frame_layout, self.set_layout], push)?;
+        self.pool = descriptor::pool(device, name, 1, bindings)?;
+        self.set = descriptor::allocate(device, self.pool, self.set_layout, name)?;
         let clamped = |linear: bool| SamplerDesc {
             mag_linear: linear,
             min_linear: linear,
@@ -113,18 +152,11 @@ impl Fullscreen {
             wrap_u: Wrap::ClampToEdge,
             wrap_v: Wrap::ClampToEdge,
         };
-        Ok(Fullscreen {
-            set_index,
-            inputs: inputs.to_vec(),
-            set_layout,
-            layout,
-            vertex: shader::module(device, &shaders::FULLSCREEN_VERT)?,
-            fragment: shader::module(device, fragment)?,
-            pool,
-            set,
-            sampler: sampler(device, &clamped(false))?,
-            linear_sampler: sampler(device, &clamped(true))?,
-        })
+        self.vertex = shader::module(device, &shaders::FULLSCREEN_VERT)?;
+        self.fragment = shader::module(device, fragment)?;
+        self.sampler = sampler(device, &clamped(false))?;
+        self.linear_sampler = sampler(device, &clamped(true))?;
+        Ok(())
     }
 
     /// A pipeline writing a `format` attachment, the fragment shader specialized with `constants`.

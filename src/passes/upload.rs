@@ -45,19 +45,30 @@ impl UploadPass {
         Ok(pass)
     }
 
+    /// New staging buffers for the current extent, one per slot; the old ones stay if this fails.
     fn allocate(&mut self, device: &Device, slots: usize) -> Result<()> {
-        for old in self.staging.drain(..) {
-            old.destroy(device);
-        }
         let bytes = u64::from(self.extent.width) * u64::from(self.extent.height) * TEXEL_BYTES;
+        let mut made = Vec::with_capacity(slots);
         for slot in 0..slots {
-            self.staging.push(Buffer::new(
+            let buffer = Buffer::new(
                 device,
                 &format!("upload.staging[{slot}]"),
                 bytes,
                 vk::BufferUsageFlags::TRANSFER_SRC,
                 MemoryLocation::CpuToGpu,
-            )?);
+            );
+            match buffer {
+                Ok(buffer) => made.push(buffer),
+                Err(e) => {
+                    for buffer in made {
+                        buffer.destroy(device);
+                    }
+                    return Err(e);
+                }
+            }
+        }
+        for old in std::mem::replace(&mut self.staging, made) {
+            old.destroy(device);
         }
         Ok(())
     }
@@ -96,6 +107,7 @@ impl Pass for UploadPass {
         }
         let bytes = count as u64 * TEXEL_BYTES;
         if self.staging[inputs.slot].size < bytes {
+            // Only after a resize, with the device idle: no frame uses the old buffers.
             let slots = self.staging.len();
             self.allocate(device, slots)?;
         }

@@ -64,7 +64,10 @@ pub fn factor(
             let dx = ndc.0 * (1.0 + (aspect - 1.0) * roundness);
             let falloff =
                 (1.0 - f64::from(params.intensity) * (dx * dx + ndc.1 * ndc.1)).clamp(0.0, 1.0);
-            falloff.powf(f64::from(params.smoothness))
+            match falloff > 0.0 {
+                true => falloff.powf(f64::from(params.smoothness)),
+                false => 0.0,
+            }
         }
     }
 }

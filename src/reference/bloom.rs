@@ -399,12 +399,18 @@ pub fn reference_course(
     blend(hdr, 1.0, &gaussian_blur(&bright, sigma), intensity)
 }
 
-/// One down step: the 13-tap filter into an image of half the size (rounded down, at least 1).
-/// Output texel p's centre is the corner of source texels 2p and 2p + 1 (in texel coordinates,
-/// not normalised ones), as in the GPU's `bloom_down` shader, also for odd source sizes.
+/// One down step: the 13-tap filter into an image of half the size (rounded down, at least 1:
+/// Vulkan's mip sizes). Output texel p's centre is the corner of source texels 2p and 2p + 1 (in
+/// texel coordinates, not normalised ones), as in the GPU's `bloom_down` shader.
 pub fn down_step(source: &Image) -> Image {
     let width = (source.width / 2).max(1);
     let height = (source.height / 2).max(1);
+    down_step_to(source, width, height)
+}
+
+/// [`down_step`] into `width` × `height` (the first level of the GPU chain is the frame ÷ 2
+/// rounded *up*, its last column and row reading the clamped edge).
+pub fn down_step_to(source: &Image, width: usize, height: usize) -> Image {
     let mut output = Image::new(width, height);
     for y in 0..height {
         for x in 0..width {
@@ -457,7 +463,13 @@ pub fn simulate_mip_chain(hdr: &Image, levels: usize, intensity: f64) -> Image {
     if levels == 0 {
         return hdr.clone();
     }
-    let mut mips = vec![down_step(hdr)];
+    // The first level is the frame ÷ 2 rounded up (the graph's `Divided(2)`), the others halve
+    // as Vulkan's mip levels do.
+    let mut mips = vec![down_step_to(
+        hdr,
+        hdr.width.div_ceil(2).max(1),
+        hdr.height.div_ceil(2).max(1),
+    )];
     for _ in 1..levels {
         let next = down_step(mips.last().expect("at least one mip"));
         mips.push(next);

@@ -3,8 +3,6 @@
 //! `exposure.comp.glsl` do them. The GPU is held to this within one bin (its log2 is f32, so a
 //! texel within an ulp of a bin edge may land in the neighbouring bin).
 
-/// Rec. 709 luminance weights of linear sRGB (the Y row of the RGB → XYZ matrix).
-pub const LUMINANCE: [f64; 3] = [0.2126, 0.7152, 0.0722];
 /// The grey card: the metered luminance is mapped to this (Reinhard et al. 2002's key).
 pub const MIDDLE_GREY: f64 = 0.18;
 
@@ -51,8 +49,10 @@ impl Histogram {
     }
 }
 
+/// Rec. 709 relative luminance of linear sRGB: the Y row of the RGB → XYZ matrix from the
+/// primaries (0.212639, 0.715169, 0.072192), as `include/color.glsl` uses it.
 pub fn luminance(rgb: [f64; 3]) -> f64 {
-    rgb.iter().zip(LUMINANCE).map(|(c, w)| c * w).sum()
+    crate::color::luminance(rgb)
 }
 
 /// The histogram of `texels` (RGB; alpha ignored).

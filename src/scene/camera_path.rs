@@ -70,8 +70,20 @@ impl CameraPath {
             if !finite(&[key.time]) || !finite(&key.eye) || !finite(&key.target) {
                 return Err(fail(format!("key {i} has a non-finite number")));
             }
-            if Vec3::from(key.eye).distance(Vec3::from(key.target)) <= 0.0 {
+            let forward = Vec3::from(key.target) - Vec3::from(key.eye);
+            if forward.length() <= 0.0 {
                 return Err(fail(format!("key {i}: eye and target coincide")));
+            }
+            // The camera's up is +Y: a view straight up or down has no defined roll.
+            if forward.normalize().cross(Vec3::Y).length() < 1e-4 {
+                return Err(fail(format!(
+                    "key {i}: the camera looks straight up or down (its up is +Y)"
+                )));
+            }
+        }
+        if let Some(yfov) = parsed.yfov_degrees {
+            if !(yfov > 0.0 && yfov < 180.0) {
+                return Err(fail(format!("yfov_degrees {yfov} is outside (0, 180)")));
             }
         }
         Ok(parsed)
