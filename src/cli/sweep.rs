@@ -322,6 +322,19 @@ pub fn bloom(args: &SweepBloomArgs, scene: &Scene, context: &Context) -> anyhow:
     Ok(())
 }
 
+/// The points no other point beats on both cost (x) and error (y), by increasing cost.
+fn pareto_front(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut sorted = points.to_vec();
+    sorted.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let mut front: Vec<(f64, f64)> = Vec::new();
+    for p in sorted {
+        if front.last().is_none_or(|last| p.1 < last.1) {
+            front.push(p);
+        }
+    }
+    front
+}
+
 fn plot_bloom(
     path: &std::path::Path,
     sweep: &BloomSweep,
@@ -350,6 +363,11 @@ fn plot_bloom(
         !all.is_empty(),
         "--plot: no row has a GPU time (device without timestamps)"
     );
+    series.push(Series {
+        name: "Pareto front".into(),
+        points: pareto_front(&all),
+        style: Style::Line,
+    });
     let x1 = all.iter().fold(0.0f64, |hi, p| hi.max(p.0));
     let y1 = all.iter().fold(0.0f64, |hi, p| hi.max(p.1));
     plot::panels(
