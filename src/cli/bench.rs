@@ -64,18 +64,8 @@ pub fn strip(scene: &mut Scene, feature: Feature) {
 /// Frames rendered and discarded before a benchmark measures.
 pub const WARMUP_FRAMES: usize = 5;
 
-/// The stats of `frames` frames after [`WARMUP_FRAMES`], rendered with `config` and `params`.
-pub fn measure(
-    context: &Context,
-    scene: &Scene,
-    config: Config,
-    params: avance::frame::FrameParams,
-    frames: usize,
-) -> anyhow::Result<Vec<FrameStats>> {
-    Ok(measure_wall(context, scene, config, params, frames)?.0)
-}
-
-/// [`measure`], and the wall-clock ms per measured frame (first submit to last completion, over
+/// The stats of `frames` frames after [`WARMUP_FRAMES`], rendered with `config` and `params`,
+/// and the wall-clock ms per measured frame (first submit to last completion, over
 /// the frame count): with frames in flight it is the device's throughput, and it counts work
 /// that timestamps miss (on lavapipe, compute dispatches run outside their timestamps).
 pub fn measure_wall(

@@ -1,6 +1,8 @@
 //! `avance report speed`: what each term of the frame costs, on and off, in one run: every row
 //! renders with the copy baseline, so each pass is also stated as a multiple of a copy of the
-//! HDR target measured in the same row. Writes a markdown table (docs/speed-report.md).
+//! HDR target measured in the same row, and the wall-clock time per frame (which counts what
+//! lavapipe's timestamps miss: its compute dispatches). Rows run without the post chain unless
+//! they turn part of it on. Writes a markdown table (docs/speed-report.md).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -10,13 +12,17 @@ use clap::Args;
 
 use avance::color::tonemap::Operator;
 use avance::frame::{Baseline, Config, FrameParams, Toon};
+use avance::passes::bloom;
+use avance::passes::exposure;
+use avance::passes::fisheye;
 use avance::passes::resolve::{self, MsaaResolve};
 use avance::passes::shadow::ShadowFilter;
 use avance::passes::tonemap::DisplayEncoding;
+use avance::passes::vignette;
 use avance::report::{summarize_passes, DeviceReport};
 use avance::vk::Context;
 
-use super::bench::{measure, strip, Feature};
+use super::bench::{measure_wall, strip, Feature};
 
 #[derive(Args)]
 pub struct SpeedArgs {
@@ -122,6 +128,7 @@ fn rows(samples: u32) -> Vec<Row> {
             vec![Feature::LocalLights],
         ),
     ];
+    rows.extend(post_rows());
     if samples > 1 {
         rows.push(row("MSAA, average resolve", "--msaa N", |c, _| {
             c.msaa = Some(resolve::Config {
@@ -143,6 +150,41 @@ fn rows(samples: u32) -> Vec<Row> {
     rows
 }
 
+/// The post chain's rows: each effect on its own over the same frame.
+fn post_rows() -> Vec<Row> {
+    let row = |term, flags, change| Row {
+        term,
+        flags,
+        scene: "default.glb",
+        without: Vec::new(),
+        change,
+    };
+    vec![
+        row("mip bloom (the default frame)", "--bloom mip", |c, _| {
+            c.bloom = Config::default().bloom
+        }),
+        row("the course's bloom", "--bloom course", |c, p| {
+            c.bloom = Some(bloom::Config {
+                method: bloom::Method::Course,
+                levels: 1,
+            });
+            p.bloom = bloom::Params::default_for(bloom::Method::Course);
+        }),
+        row("auto exposure", "--exposure auto", |c, _| {
+            c.exposure = Some(exposure::Config::default())
+        }),
+        row("natural vignetting", "--vignette natural", |c, _| {
+            c.vignette = Some(vignette::Mode::Natural)
+        }),
+        row("fisheye", "--fisheye equisolid,160", |c, _| {
+            c.fisheye = Some(fisheye::Config {
+                model: fisheye::Model::Equisolid,
+                fov_degrees: 160.0,
+            })
+        }),
+    ]
+}
+
 pub fn speed_report(args: &SpeedArgs, context: &Context) -> anyhow::Result<()> {
     anyhow::ensure!(args.frames > 0, "--frames must be at least 1");
     let samples = *avance::frame::supported_msaa(&context.device)
@@ -155,9 +197,11 @@ pub fn speed_report(args: &SpeedArgs, context: &Context) -> anyhow::Result<()> {
     writeln!(
         md,
         "`avance report speed`: {}×{}, {} frames per row after {} warm-up frames, two in flight, \
-         on {} ({}, {}). Every row also runs the copy baseline (a compute copy of the HDR target), \
-         so each pass is given as a multiple of a copy measured in the same row. Medians of GPU \
-         ms from timestamps{}.\n",
+         on {} ({}, {}). Every row also runs the copy baseline (a fullscreen copy of the HDR \
+         target), so each pass is given as a multiple of a copy measured in the same row. Medians \
+         of GPU ms from timestamps{}; wall ms is the frame's wall-clock time (two frames in \
+         flight: the device's throughput, including compute work the timestamps miss). Rows run \
+         with `--bloom off` (no post pass) unless they turn an effect on.\n",
         args.width,
         args.height,
         args.frames,
@@ -174,8 +218,8 @@ pub fn speed_report(args: &SpeedArgs, context: &Context) -> anyhow::Result<()> {
     writeln!(md, "MSAA rows use {samples} samples.\n")?;
     writeln!(
         md,
-        "| term | flags | forward ms | × copy | tonemap ms | × copy | other passes ms | copy ms |\n\
-         | --- | --- | ---: | ---: | ---: | ---: | --- | ---: |"
+        "| term | flags | forward ms | × copy | tonemap ms | × copy | other passes ms | copy ms | wall ms |\n\
+         | --- | --- | ---: | ---: | ---: | ---: | --- | ---: | ---: |"
     )?;
     let rows = rows(samples);
     let bar = indicatif::ProgressBar::new(rows.len() as u64);
@@ -188,6 +232,7 @@ pub fn speed_report(args: &SpeedArgs, context: &Context) -> anyhow::Result<()> {
             width: args.width,
             height: args.height,
             baseline: Some(Baseline::Copy),
+            bloom: None,
             ..Config::default()
         };
         let mut params = FrameParams::default();
@@ -195,7 +240,7 @@ pub fn speed_report(args: &SpeedArgs, context: &Context) -> anyhow::Result<()> {
         if let Some(msaa) = &mut config.msaa {
             msaa.samples = samples;
         }
-        let frames = measure(context, &scene, config, params, args.frames)
+        let (frames, wall_ms) = measure_wall(context, &scene, config, params, args.frames)
             .with_context(|| format!("row {:?}", row.term))?;
         let passes = summarize_passes(&frames);
         let median = |name: &str| {
@@ -208,14 +253,28 @@ pub fn speed_report(args: &SpeedArgs, context: &Context) -> anyhow::Result<()> {
         let copy = median("copy").unwrap_or(f64::NAN);
         let ms = |v: Option<f64>| v.map_or("—".into(), |v| format!("{v:.2}"));
         let ratio = |v: Option<f64>| v.map_or("—".into(), |v| format!("{:.2}", v / copy));
-        let others: Vec<String> = passes
+        let mut others: Vec<String> = passes
             .iter()
             .filter(|p| !["forward", "tonemap", "copy"].contains(&p.name.as_str()))
+            .filter(|p| !p.name.starts_with("bloom_"))
             .filter_map(|p| Some(format!("{} {:.2}", p.name, p.gpu_ms?.median)))
             .collect();
+        let bloom: Vec<f64> = passes
+            .iter()
+            .filter(|p| p.name.starts_with("bloom_"))
+            .filter_map(|p| Some(p.gpu_ms?.median))
+            .collect();
+        if !bloom.is_empty() {
+            let sum: f64 = bloom.iter().sum();
+            others.push(format!(
+                "bloom ({} passes) {sum:.2} = {:.2}× copy",
+                bloom.len(),
+                sum / copy
+            ));
+        }
         writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} | {} | {:.2} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.1} |",
             row.term,
             match row.flags {
                 "" => "—".to_string(),
@@ -226,7 +285,8 @@ pub fn speed_report(args: &SpeedArgs, context: &Context) -> anyhow::Result<()> {
             ms(median("tonemap")),
             ratio(median("tonemap")),
             others.join(", "),
-            copy
+            copy,
+            wall_ms
         )?;
         bar.inc(1);
     }
