@@ -113,6 +113,10 @@ pub struct Config {
     /// The frame's `hdr` comes from the host ([`Renderer::set_hdr_input`]) instead of the scene:
     /// no shadow or forward pass.
     pub hdr_input: bool,
+    /// Keep the post chain's output as an image the host can read ([`Renderer::read_post`],
+    /// `--exr-stage post`). Without it, a bloom composite that only the tonemap reads is folded
+    /// into the tonemap.
+    pub keep_post: bool,
 }
 
 impl Default for Config {
@@ -136,8 +140,17 @@ impl Default for Config {
             vignette: None,
             fisheye: None,
             hdr_input: false,
+            keep_post: false,
         }
     }
+}
+
+/// Whether the tonemap folds the bloom's composite in (see [`Config::keep_post`]).
+fn folds_bloom(config: &Config) -> bool {
+    config.bloom.is_some()
+        && config.vignette.is_none()
+        && config.fisheye.is_none()
+        && !config.keep_post
 }
 
 /// What may change from one frame to the next; [`Renderer::params`] is read at each frame's
@@ -276,7 +289,7 @@ impl FrameTargets {
     /// What the tonemap reads: the last post pass's output, or `hdr` without a post pass.
     pub fn post_output(&self, config: &Config) -> TargetId {
         let mut output = self.hdr;
-        if config.bloom.is_some() {
+        if config.bloom.is_some() && !folds_bloom(config) {
             output = self.bloom.output;
         }
         if config.vignette.is_some() {
@@ -821,8 +834,17 @@ impl Renderer {
         Ok(halves(&bytes))
     }
 
-    /// What the tonemap reads: the post chain's output (`hdr` itself without a post pass).
+    /// What the tonemap reads: the post chain's output (`hdr` itself without a post pass). With a
+    /// bloom folded into the tonemap there is no such image: create the renderer with
+    /// `Config::keep_post`.
     pub fn read_post(&mut self, device: &Device) -> Result<Vec<[f32; 4]>> {
+        if folds_bloom(&self.config) {
+            return Err(Error::InvalidArgument(
+                "the bloom's composite is folded into the tonemap: create the renderer with \
+                 Config::keep_post to read the post chain's image"
+                    .into(),
+            ));
+        }
         let bytes = self.read(device, self.targets.post_output(&self.config))?;
         Ok(halves(&bytes))
     }
@@ -1105,10 +1127,23 @@ fn passes_after_forward(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result
         )?));
     }
     let mut source = targets.hdr;
+    let fold = folds_bloom(config);
     if let Some(b) = config.bloom {
-        let chain = bloom::passes(device, cache, layout, table, b, targets.bloom, source)?;
+        let (bloom_targets, composite) = (targets.bloom, !fold);
+        let chain = bloom::passes(
+            device,
+            cache,
+            layout,
+            table,
+            b,
+            bloom_targets,
+            source,
+            composite,
+        )?;
         after.extend(chain.into_iter().map(|p| Box::new(p) as Box<dyn Pass>));
-        source = targets.bloom.output;
+        if composite {
+            source = targets.bloom.output;
+        }
     }
     if let Some(mode) = config.vignette {
         let pass = vignette::pass(device, cache, layout, table, mode, source, targets.vignette);
@@ -1127,6 +1162,10 @@ fn passes_after_forward(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result
         source,
         targets.display,
         config.exposure.map(|_| targets.exposure),
+        config
+            .bloom
+            .filter(|_| fold)
+            .map(|b| (b.method, bloom::result(b, targets.bloom))),
     );
     after.push(Box::new(tonemap?));
     Ok(())

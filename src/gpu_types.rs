@@ -17,6 +17,7 @@ pub mod binding {
     pub const TONEMAP_SET: u32 = 1;
     pub const TONEMAP_BINDING_HDR: u32 = 0;
     pub const TONEMAP_BINDING_EXPOSURE: u32 = 1;
+    pub const TONEMAP_BINDING_BLOOM: u32 = 2;
     pub const EXPOSURE_SET: u32 = 0;
     pub const EXPOSURE_BINDING_HDR: u32 = 0;
     pub const EXPOSURE_BINDING_HISTOGRAM: u32 = 1;
@@ -79,6 +80,7 @@ pub mod spec {
     pub const TONEMAP_SPEC_OPERATOR: u32 = 0;
     pub const TONEMAP_SPEC_ENCODE: u32 = 1;
     pub const TONEMAP_SPEC_PATTERN: u32 = 2;
+    pub const TONEMAP_SPEC_BLOOM: u32 = 3;
     pub const RESOLVE_SPEC_SAMPLES: u32 = 0;
     pub const BLOOM_SPEC_KARIS: u32 = 0;
     pub const BLOOM_SPEC_COMPOSITE: u32 = 1;
@@ -289,7 +291,7 @@ pub struct TonemapConstants {
     pub exposure_scale: f32,
     pub white: f32,
     pub pattern_offset: f32,
-    pub pad0: f32,
+    pub bloom_weight: f32,
 }
 
 /// Push constants of `color_convert.comp.glsl`.

@@ -161,7 +161,7 @@ fn rust_structs_match_the_glsl_layouts() {
             exposure_scale,
             white,
             pattern_offset,
-            pad0
+            bloom_weight
         }),
     );
     let exposure = reflection(&shaders::EXPOSURE_COMP);

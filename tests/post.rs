@@ -29,6 +29,8 @@ fn input_config(post: impl FnOnce(&mut Config)) -> Config {
         hdr_input: true,
         shadows: None,
         bloom: None,
+        // The tests read the post chain's image.
+        keep_post: true,
         ..Config::default()
     };
     post(&mut config);
@@ -294,7 +296,7 @@ fn each_post_pass_alone_leaves_the_corpus_finite() {
         model: Model::Orthographic,
         fov_degrees: 170.0,
     };
-    let alone: [(&str, Box<dyn Fn(&mut Config)>); 5] = [
+    let alone: [(&str, Box<dyn Fn(&mut Config)>); 7] = [
         (
             "mip bloom",
             Box::new(|c| {
@@ -313,6 +315,26 @@ fn each_post_pass_alone_leaves_the_corpus_finite() {
                 })
             }),
         ),
+        (
+            "mip bloom folded into the tonemap",
+            Box::new(|c| {
+                c.keep_post = false;
+                c.bloom = Some(bloom::Config {
+                    method: Method::Mip,
+                    levels: 4,
+                })
+            }),
+        ),
+        (
+            "course bloom folded into the tonemap",
+            Box::new(|c| {
+                c.keep_post = false;
+                c.bloom = Some(bloom::Config {
+                    method: Method::Course,
+                    levels: 1,
+                })
+            }),
+        ),
         ("vignette", Box::new(|c| c.vignette = Some(Mode::Artistic))),
         ("fisheye", Box::new(move |c| c.fisheye = Some(fisheye))),
         (
@@ -323,7 +345,7 @@ fn each_post_pass_alone_leaves_the_corpus_finite() {
     for (name, set) in alone {
         let config = input_config(|c| set(c));
         let mut renderer = run(&context, config, FrameParams::default(), &[(&texels, 0.0)]);
-        if name != "exposure" {
+        if name != "exposure" && !name.contains("folded") {
             assert_finite(&renderer.read_post(&context.device).unwrap(), name);
         }
         // The display is 8-bit; the tonemap of what the pass left must not be NaN-black blocks:
@@ -656,6 +678,7 @@ fn an_emissive_of_a_million_stores_the_half_float_ceiling_not_infinity() {
         height: HEIGHT,
         frames_in_flight: 1,
         exposure: Some(exposure::Config::default()),
+        keep_post: true,
         ..Config::default()
     };
     let mut renderer = Renderer::new(&context, &scene, config).unwrap();
@@ -680,6 +703,7 @@ fn resizing_below_the_bloom_chain_rebuilds_it() {
         height: HEIGHT,
         frames_in_flight: 2,
         exposure: Some(exposure::Config::default()),
+        keep_post: true,
         ..Config::default()
     };
     let mut renderer = Renderer::new(&context, &scene, config).unwrap();
@@ -709,6 +733,64 @@ fn resizing_below_the_bloom_chain_rebuilds_it() {
             .is_finite());
     }
     renderer.destroy(&context.device).unwrap();
+    common::finish(context);
+}
+
+/// The bloom's composite folded into the tonemap (the default frame) gives the image the
+/// separate `bloom_composite` pass gives, within one 8-bit code (the separate pass stores its
+/// result as half floats first), and the folded frame has one pass and one target fewer.
+#[test]
+fn the_folded_bloom_composite_is_the_separate_one() {
+    let context = common::context();
+    let scene = scene();
+    let render = |keep_post: bool, method: Method| {
+        let config = Config {
+            width: WIDTH,
+            height: HEIGHT,
+            frames_in_flight: 1,
+            exposure: Some(exposure::Config::default()),
+            bloom: Some(bloom::Config { method, levels: 5 }),
+            keep_post,
+            ..Config::default()
+        };
+        let mut renderer = Renderer::new(&context, &scene, config).unwrap();
+        renderer.params.bloom = bloom::Params::default_for(method);
+        renderer.params.bloom.intensity *= 4.0;
+        renderer.render(&context).unwrap();
+        let display = renderer.read_display(&context.device).unwrap();
+        let report = renderer.graph_report();
+        if !keep_post {
+            assert!(
+                renderer.read_post(&context.device).is_err(),
+                "no post image when folded"
+            );
+        }
+        renderer.destroy(&context.device).unwrap();
+        let passes: Vec<String> = report.passes.into_iter().map(|p| p.name).collect();
+        let targets: Vec<String> = report.targets.into_iter().map(|t| t.name).collect();
+        (display, passes, targets)
+    };
+    for method in [Method::Mip, Method::Course] {
+        let (folded, folded_passes, folded_targets) = render(false, method);
+        let (separate, separate_passes, separate_targets) = render(true, method);
+        let worst = folded
+            .pixels()
+            .zip(separate.pixels())
+            .flat_map(|(a, b)| (0..3).map(move |c| a.0[c].abs_diff(b.0[c])))
+            .max()
+            .unwrap();
+        assert!(
+            worst <= 1,
+            "{method:?}: folded and separate differ by {worst} codes"
+        );
+        assert!(!folded_passes.iter().any(|p| p == "bloom_composite"));
+        assert!(separate_passes.iter().any(|p| p == "bloom_composite"));
+        assert!(
+            !folded_targets.iter().any(|t| t == "bloom_out"),
+            "{folded_targets:?}"
+        );
+        assert!(separate_targets.iter().any(|t| t == "bloom_out"));
+    }
     common::finish(context);
 }
 

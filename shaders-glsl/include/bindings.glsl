@@ -23,6 +23,7 @@
 #define TONEMAP_SET 1
 #define TONEMAP_BINDING_HDR 0
 #define TONEMAP_BINDING_EXPOSURE 1
+#define TONEMAP_BINDING_BLOOM 2
 
 // exposure passes (compute, their own set 0)
 #define EXPOSURE_SET 0

@@ -139,13 +139,14 @@ struct ShadowDrawConstants {
 #define TONEMAP_SPEC_OPERATOR 0
 #define TONEMAP_SPEC_ENCODE 1
 #define TONEMAP_SPEC_PATTERN 2
+#define TONEMAP_SPEC_BLOOM 3       // the folded bloom composite: BLOOM_MIP or BLOOM_COURSE
 
 // Push constants of the tonemap pass: what changes from frame to frame.
 struct TonemapConstants {
     float exposure_scale;   // 2^EV, computed on the CPU
     float white;            // white point of extended Reinhard
     float pattern_offset;   // pixels the tearing pattern's bars have moved
-    float pad0;
+    float bloom_weight;     // the folded bloom composite's intensity (tonemap_*bloom variants)
 };
 
 // ---- the post chain (exposure, bloom, vignette, fisheye) --------------------------------------

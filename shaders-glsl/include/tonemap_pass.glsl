@@ -1,16 +1,24 @@
-// The tonemap pass's fragment shader, included by tonemap.frag.glsl (exposure from the CPU) and
-// tonemap_auto.frag.glsl (AUTO_EXPOSURE: the exposure pass's adapted EV, read from its buffer).
-// Two modules rather than a specialization constant: a buffer the fixed-exposure pipeline never
-// reads is then not in its layout at all.
+// The tonemap pass's fragment shader, included by tonemap.frag.glsl (exposure from the CPU),
+// tonemap_auto.frag.glsl (AUTO_EXPOSURE: the exposure pass's adapted EV, read from its buffer)
+// and their _bloom twins (BLOOM: the bloom's composite folded in, when nothing but the tonemap
+// reads it: one full-resolution pass and image fewer). Modules rather than specialization
+// constants: a binding a pipeline never reads is then not in its layout at all.
 #ifndef TONEMAP_PASS_GLSL
 #define TONEMAP_PASS_GLSL
 
 #include "include/bindings.glsl"
 #include "include/tonemap.glsl"
+#ifdef BLOOM
+#include "include/post.glsl"
+#endif
 
 layout(constant_id = TONEMAP_SPEC_OPERATOR) const uint OPERATOR = TONEMAP_HABLE;
 layout(constant_id = TONEMAP_SPEC_ENCODE) const uint ENCODE = ENCODE_SRGB;
 layout(constant_id = TONEMAP_SPEC_PATTERN) const bool PATTERN = false;
+#ifdef BLOOM
+layout(constant_id = TONEMAP_SPEC_BLOOM) const uint BLOOM_COMPOSITE = BLOOM_MIP;
+layout(set = TONEMAP_SET, binding = TONEMAP_BINDING_BLOOM) uniform sampler2D bloom_image;
+#endif
 
 layout(set = TONEMAP_SET, binding = TONEMAP_BINDING_HDR) uniform sampler2D hdr_image;
 layout(push_constant) uniform TonemapPush { TonemapConstants tonemap; };
@@ -38,6 +46,16 @@ void main() {
         display = tearing_pattern(pixel, tonemap.pattern_offset);
     } else {
         vec3 hdr = texelFetch(hdr_image, pixel, 0).rgb;
+#ifdef BLOOM
+        // bloom_composite.frag.glsl's arithmetic, in place (same sanitising, same clamps).
+        hdr = finite_hdr(hdr);
+        if (BLOOM_COMPOSITE == BLOOM_MIP) {
+            hdr = clamp(mix(hdr, bilinear_upsample(bloom_image, pixel), tonemap.bloom_weight), 0.0, HDR_LIMIT);
+        } else {
+            vec2 uv = gl_FragCoord.xy / vec2(textureSize(hdr_image, 0));
+            hdr = clamp(hdr + tonemap.bloom_weight * textureLod(bloom_image, uv, 0.0).rgb, 0.0, HDR_LIMIT);
+        }
+#endif
         display = tonemap_rgb(hdr * exposure_scale(), OPERATOR, tonemap.white);
     }
     // The curve's output is in [0, 1]: the encoding for that range (include/color.glsl).

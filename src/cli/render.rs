@@ -72,12 +72,14 @@ pub struct GraphArgs {
 }
 
 /// The configuration and parameters of a render: the flags, then what a debug view implies.
-fn settings(frame: &FrameArgs, debug: Option<DebugView>) -> (Config, FrameParams) {
+fn settings(frame: &FrameArgs, debug: Option<DebugView>, keep_post: bool) -> (Config, FrameParams) {
     let mut config = Config {
         frames_in_flight: 1,
         debug,
         ..frame.config()
     };
+    // `--exr` of the post stage reads the post chain's image: keep it an image.
+    config.keep_post = keep_post;
     if debug.is_some() {
         // The image written is the debug target itself: the post chain would be wasted work (and
         // would blur the shadow mask, which goes through the display image).
@@ -115,7 +117,8 @@ pub fn render(context: &Context, args: &RenderArgs) -> anyhow::Result<()> {
         .transpose()?;
     let scene = load_scene(&args.frame.scene)?;
     let device = &context.device;
-    let (config, mut params) = settings(&args.frame, args.debug);
+    let keep_post = args.exr.is_some() && args.exr_stage == ExrStage::Post;
+    let (config, mut params) = settings(&args.frame, args.debug, keep_post);
     params.exposure.dt = Some(args.dt);
     params.exposure.instant = args.frames == 1;
     let mut renderer = Renderer::new(context, &scene, config)?;
@@ -287,7 +290,7 @@ fn velocity_image(width: u32, height: u32, velocity: &[[f32; 2]]) -> image::RgbI
 
 pub fn graph(context: &Context, args: &GraphArgs) -> anyhow::Result<()> {
     let scene: Scene = load_scene(&args.frame.scene)?;
-    let (config, _) = settings(&args.frame, args.debug);
+    let (config, _) = settings(&args.frame, args.debug, false);
     let renderer = Renderer::new(context, &scene, config)?;
     let report = renderer.graph_report();
     renderer.destroy(&context.device)?;

@@ -13,7 +13,10 @@
 //!   approximates: the bright pass convolved with a Gaussian of σ pixels.
 //!
 //! Fragment passes: on lavapipe a colour-attachment store is cheaper than a storage-image store,
-//! and each pass is timed by its own timestamps (README, "Speed").
+//! and each pass is timed by its own timestamps (README, "Speed"). When the tonemap is the only
+//! reader of the composite (no vignette or fisheye after it, and `Config::keep_post` off), the
+//! composite is folded into the tonemap (`tonemap_*bloom.frag.glsl`): one full-resolution pass
+//! and image fewer, the same arithmetic.
 
 use crate::error::{Error, Result};
 use crate::gpu_types::{spec, BloomConstants, BLOOM_COURSE, BLOOM_MIP};
@@ -142,7 +145,18 @@ fn constants(c: BloomConstants) -> Vec<u8> {
 
 const PUSH: u32 = std::mem::size_of::<BloomConstants>() as u32;
 
-/// Makes the chain's passes, in GPU order, reading `hdr`.
+/// The target whose mip 0 holds the finished bloom, which the composite reads.
+pub fn result(config: Config, targets: Targets) -> TargetId {
+    match (config.method, config.levels) {
+        (Method::Course, _) => targets.half[0],
+        (Method::Mip, 0 | 1) => targets.down,
+        (Method::Mip, _) => targets.up,
+    }
+}
+
+/// Makes the chain's passes, in GPU order, reading `hdr`; without `composite`, the last one
+/// (`bloom_composite`) is left to the tonemap, which folds it in.
+#[allow(clippy::too_many_arguments)]
 pub fn passes(
     device: &Device,
     cache: &PipelineCache,
@@ -151,11 +165,15 @@ pub fn passes(
     config: Config,
     targets: Targets,
     hdr: TargetId,
+    composite: bool,
 ) -> Result<Vec<PostPass>> {
-    let descs = match config.method {
+    let mut descs = match config.method {
         Method::Mip => mip_descs(config.levels.max(1), targets, hdr),
         Method::Course => course_descs(targets, hdr),
     };
+    if !composite {
+        descs.pop();
+    }
     let mut made = Vec::new();
     for desc in descs {
         match PostPass::new(device, cache, frame_layout, table, desc) {

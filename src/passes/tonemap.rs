@@ -18,8 +18,11 @@ use ash::vk;
 
 use crate::color::tonemap::{Operator, DEFAULT_REINHARD_WHITE};
 use crate::error::Result;
-use crate::gpu_types::{binding, spec, TonemapConstants, ENCODE_LINEAR, ENCODE_SRGB};
+use crate::gpu_types::{
+    binding, spec, TonemapConstants, BLOOM_COURSE, BLOOM_MIP, ENCODE_LINEAR, ENCODE_SRGB,
+};
 use crate::graph::{TargetId, Use};
+use crate::passes::bloom::Method;
 use crate::passes::fullscreen::{Bound, Fullscreen, InputKind};
 use crate::passes::{Pass, Recording};
 use crate::shaders;
@@ -92,7 +95,7 @@ impl Params {
             exposure_scale: f64::from(self.exposure_ev).exp2() as f32,
             white: self.white,
             pattern_offset: self.tearing_pattern.unwrap_or(0.0),
-            pad0: 0.0,
+            bloom_weight: 0.0,
         }
     }
 }
@@ -103,6 +106,8 @@ pub struct TonemapKernel {
     encode_srgb: bool,
     /// Reads the exposure pass's buffer (`tonemap_auto.frag.glsl`) instead of the push constant.
     auto_exposure: bool,
+    /// The bloom's composite folded in (`tonemap_*bloom.frag.glsl`): which one.
+    bloom: Option<Method>,
     format: vk::Format,
     fullscreen: Fullscreen,
     pipelines: HashMap<(Operator, bool), vk::Pipeline>,
@@ -110,25 +115,38 @@ pub struct TonemapKernel {
 
 impl TonemapKernel {
     /// Writes `format` targets, encoding sRGB in the shader when `encode_srgb`; with
-    /// `auto_exposure`, the exposure comes from the exposure pass's buffer.
+    /// `auto_exposure`, the exposure comes from the exposure pass's buffer; with `bloom`, the
+    /// bloom's composite of that method is applied first.
     pub fn new(
         device: &Device,
         frame_layout: vk::DescriptorSetLayout,
         encode_srgb: bool,
         format: vk::Format,
         auto_exposure: bool,
+        bloom: Option<Method>,
     ) -> Result<TonemapKernel> {
         let mut inputs = vec![(binding::TONEMAP_BINDING_HDR, InputKind::Texels)];
         if auto_exposure {
             inputs.push((binding::TONEMAP_BINDING_EXPOSURE, InputKind::Buffer));
         }
-        let fragment = match auto_exposure {
-            true => &shaders::TONEMAP_AUTO_FRAG,
-            false => &shaders::TONEMAP_FRAG,
+        match bloom {
+            // The mip composite reads texels with fixed weights; the course's samples bilinearly.
+            Some(Method::Mip) => inputs.push((binding::TONEMAP_BINDING_BLOOM, InputKind::Texels)),
+            Some(Method::Course) => {
+                inputs.push((binding::TONEMAP_BINDING_BLOOM, InputKind::Filtered))
+            }
+            None => {}
+        }
+        let fragment = match (auto_exposure, bloom.is_some()) {
+            (true, true) => &shaders::TONEMAP_AUTO_BLOOM_FRAG,
+            (true, false) => &shaders::TONEMAP_AUTO_FRAG,
+            (false, true) => &shaders::TONEMAP_BLOOM_FRAG,
+            (false, false) => &shaders::TONEMAP_FRAG,
         };
         Ok(TonemapKernel {
             encode_srgb,
             auto_exposure,
+            bloom,
             format,
             fullscreen: Fullscreen::with_inputs(
                 device,
@@ -145,14 +163,28 @@ impl TonemapKernel {
 
     /// Points the kernel at its input (the device idle, or before the first frame).
     pub fn bind(&self, device: &Device, hdr: &Image) {
-        assert!(!self.auto_exposure, "bind_with_exposure");
-        self.fullscreen.bind(device, hdr);
+        self.bind_all(device, hdr, None, None);
     }
 
-    /// Points the kernel at its input and the exposure buffer (auto exposure).
-    pub fn bind_with_exposure(&self, device: &Device, hdr: &Image, exposure: &Buffer) {
-        self.fullscreen
-            .bind_all(device, &[Bound::View(hdr.view), Bound::Buffer(exposure)]);
+    /// Points the kernel at its input, the exposure buffer (auto exposure) and the bloom's
+    /// level to composite (a view of one mip), each given exactly when the kernel reads it.
+    pub fn bind_all(
+        &self,
+        device: &Device,
+        hdr: &Image,
+        exposure: Option<&Buffer>,
+        bloom: Option<vk::ImageView>,
+    ) {
+        assert_eq!(
+            exposure.is_some(),
+            self.auto_exposure,
+            "the exposure buffer"
+        );
+        assert_eq!(bloom.is_some(), self.bloom.is_some(), "the bloom's level");
+        let mut bound = vec![Bound::View(hdr.view)];
+        bound.extend(exposure.map(Bound::Buffer));
+        bound.extend(bloom.map(Bound::View));
+        self.fullscreen.bind_all(device, &bound);
     }
 
     /// The pipeline of `operator` (or of the tearing pattern), created on first use.
@@ -170,10 +202,17 @@ impl TonemapKernel {
             true => ENCODE_SRGB,
             false => ENCODE_LINEAR,
         };
-        let constants = Specialization::new()
+        let mut constants = Specialization::new()
             .with(spec::TONEMAP_SPEC_OPERATOR, params.operator.gpu_code())
             .with(spec::TONEMAP_SPEC_ENCODE, encode)
             .with(spec::TONEMAP_SPEC_PATTERN, u32::from(key.1));
+        if let Some(method) = self.bloom {
+            let code = match method {
+                Method::Mip => BLOOM_MIP,
+                Method::Course => BLOOM_COURSE,
+            };
+            constants = constants.with(spec::TONEMAP_SPEC_BLOOM, code);
+        }
         let name = format!(
             "tonemap[{:?}{}]",
             key.0,
@@ -187,7 +226,8 @@ impl TonemapKernel {
     }
 
     /// Draws into `display` (an attachment whose view covers `extent`) with the pipeline
-    /// [`TonemapKernel::prepare`] made for `params`.
+    /// [`TonemapKernel::prepare`] made for `params`; `bloom_weight` is the folded composite's
+    /// intensity (unused without one).
     pub fn record(
         &self,
         device: &Device,
@@ -195,9 +235,13 @@ impl TonemapKernel {
         display: vk::RenderingAttachmentInfo,
         extent: vk::Extent2D,
         params: &Params,
+        bloom_weight: f32,
     ) {
         let pipeline = self.pipelines[&(params.operator, params.tearing_pattern.is_some())];
-        let constants = params.constants();
+        let constants = TonemapConstants {
+            bloom_weight,
+            ..params.constants()
+        };
         self.fullscreen.record(
             device,
             cmd,
@@ -224,6 +268,8 @@ pub struct TonemapPass {
     display: TargetId,
     /// The exposure buffer, with auto exposure.
     exposure: Option<TargetId>,
+    /// The bloom composited here: (method, the target whose mip 0 holds the bloom).
+    bloom: Option<(Method, TargetId)>,
 }
 
 impl TonemapPass {
@@ -234,6 +280,7 @@ impl TonemapPass {
         hdr: TargetId,
         display: TargetId,
         exposure: Option<TargetId>,
+        bloom: Option<(Method, TargetId)>,
     ) -> Result<TonemapPass> {
         Ok(TonemapPass {
             kernel: TonemapKernel::new(
@@ -242,10 +289,12 @@ impl TonemapPass {
                 encoding.encodes_in_shader(),
                 encoding.display_format(),
                 exposure.is_some(),
+                bloom.map(|b| b.0),
             )?,
             hdr,
             display,
             exposure,
+            bloom,
         })
     }
 }
@@ -260,20 +309,19 @@ impl Pass for TonemapPass {
         if let Some(exposure) = self.exposure {
             uses.push(Use::read(exposure, Access::FragmentBufferRead));
         }
+        if let Some((_, bloom)) = self.bloom {
+            uses.push(Use::read(bloom, Access::FragmentSampledRead).mip(0));
+        }
         // Every pixel is written by the fullscreen triangle: nothing to load or clear.
         uses.push(Use::write(self.display, Access::ColorAttachmentWrite));
         uses
     }
 
     fn bind(&mut self, device: &Device, graph: &crate::graph::Graph) {
-        match self.exposure {
-            Some(exposure) => self.kernel.bind_with_exposure(
-                device,
-                graph.image(self.hdr),
-                graph.buffer(exposure),
-            ),
-            None => self.kernel.bind(device, graph.image(self.hdr)),
-        }
+        let exposure = self.exposure.map(|e| graph.buffer(e));
+        let bloom = self.bloom.map(|(_, b)| graph.image(b).level_view(0));
+        self.kernel
+            .bind_all(device, graph.image(self.hdr), exposure, bloom);
     }
 
     fn prepare(
@@ -293,6 +341,7 @@ impl Pass for TonemapPass {
             r.attachment(self.display),
             extent,
             &r.inputs.params.tonemap,
+            r.inputs.params.bloom.intensity,
         );
     }
 
@@ -317,7 +366,7 @@ pub fn tonemap_texels(
     let device = &context.device;
     // The kernel's layout starts with the frame set; nothing here reads it, so it is empty.
     let frame_layout = descriptor::set_layout(device, "tonemap_values.frame", &[])?;
-    let result = match TonemapKernel::new(device, frame_layout, encode_srgb, format, false) {
+    let result = match TonemapKernel::new(device, frame_layout, encode_srgb, format, false, None) {
         Ok(mut kernel) => {
             let result = run_once(context, &mut kernel, params, format, values);
             kernel.destroy(device);
@@ -404,7 +453,7 @@ fn run_once(
                 .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
                 .load_op(vk::AttachmentLoadOp::DONT_CARE)
                 .store_op(vk::AttachmentStoreOp::STORE);
-            kernel.record(device, commands.cmd, attachment, extent, params);
+            kernel.record(device, commands.cmd, attachment, extent, params, 0.0);
             commands.submit_and_wait(device)?;
             crate::vk::readback::read_image(device, &mut output)
         })();

@@ -99,6 +99,7 @@ fn gpu_bloom(
         shadows: None,
         hdr_input: true,
         bloom: Some(config),
+        keep_post: true,
         ..Config::default()
     };
     let mut renderer = Renderer::new(context, scene, config)?;
