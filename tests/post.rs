@@ -296,7 +296,8 @@ fn each_post_pass_alone_leaves_the_corpus_finite() {
         model: Model::Orthographic,
         fov_degrees: 170.0,
     };
-    let alone: [(&str, Box<dyn Fn(&mut Config)>); 7] = [
+    type Setting = Box<dyn Fn(&mut Config)>;
+    let alone: [(&str, Setting); 7] = [
         (
             "mip bloom",
             Box::new(|c| {

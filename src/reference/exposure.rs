@@ -22,7 +22,7 @@ impl Bins {
     /// The bin of a finite luminance: zero, negative and darker ones in bin 0 (no log of 0),
     /// brighter ones in the last bin.
     pub fn bin(&self, luminance: f64) -> usize {
-        if !(luminance > self.min_log2.exp2()) {
+        if luminance.is_nan() || luminance <= self.min_log2.exp2() {
             return 0;
         }
         let t = (luminance.log2() - self.min_log2) / (self.max_log2 - self.min_log2);

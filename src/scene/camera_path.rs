@@ -56,7 +56,7 @@ impl CameraPath {
             return Err(fail("no keys".into()));
         }
         for (i, pair) in parsed.keys.windows(2).enumerate() {
-            if !(pair[1].time > pair[0].time) {
+            if pair[1].time.is_nan() || pair[1].time <= pair[0].time {
                 return Err(fail(format!(
                     "key {} (time {}) does not come after key {i} (time {}): times must increase",
                     i + 1,
