@@ -57,79 +57,135 @@ pub struct GpuScene {
     pub texture_samplers: Vec<usize>,
 }
 
-impl GpuScene {
-    pub fn upload(device: &Device, scene: &Scene) -> Result<GpuScene> {
-        let mut uploader = Uploader::new(device)?;
-        let vertex_buffer = uploader.buffer(
+/// What an upload has made so far: destroyed as a whole when a later step fails.
+#[derive(Default)]
+struct Made {
+    buffers: Vec<Buffer>,
+    textures: Vec<Image>,
+    samplers: Vec<vk::Sampler>,
+    texture_samplers: Vec<usize>,
+}
+
+impl Made {
+    fn destroy(self, device: &Device) {
+        for sampler in self.samplers {
+            // SAFETY: nothing was submitted that uses it.
+            unsafe { device.raw.destroy_sampler(sampler, None) };
+        }
+        for texture in self.textures {
+            texture.destroy(device);
+        }
+        for buffer in self.buffers {
+            buffer.destroy(device);
+        }
+    }
+}
+
+/// Refuses a texture larger than the device can hold, before anything is allocated.
+fn check_textures(device: &Device, scene: &Scene) -> Result<()> {
+    let max_dimension = device.properties.limits.max_image_dimension2_d;
+    for texture in &scene.textures {
+        if texture.width > max_dimension || texture.height > max_dimension {
+            return Err(Error::Scene {
+                path: scene.path.clone(),
+                message: format!(
+                    "texture {} is {}×{}, over the device limit of {max_dimension}",
+                    texture.name, texture.width, texture.height
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Records the scene's buffers and textures into `uploader`, keeping each in `made`.
+fn record_uploads(
+    device: &Device,
+    scene: &Scene,
+    uploader: &mut Uploader,
+    made: &mut Made,
+) -> Result<()> {
+    let lights: Vec<GpuLight> = scene.lights.iter().map(gpu_light).collect();
+    let buffers: [(&str, vk::BufferUsageFlags, &[u8], Access); 3] = [
+        (
             "vertex_buffer",
             vk::BufferUsageFlags::VERTEX_BUFFER,
             as_bytes(&scene.vertices),
             Access::VertexInputRead,
-        )?;
-        let index_buffer = uploader.buffer(
+        ),
+        (
             "index_buffer",
             vk::BufferUsageFlags::INDEX_BUFFER,
             as_bytes(&scene.indices),
             Access::VertexInputRead,
-        )?;
-        let lights: Vec<GpuLight> = scene.lights.iter().map(gpu_light).collect();
-        let light_buffer = uploader.buffer(
+        ),
+        (
             "light_buffer",
             vk::BufferUsageFlags::STORAGE_BUFFER,
             as_bytes(&lights),
             Access::ShaderBufferRead,
-        )?;
-        let max_dimension = device.properties.limits.max_image_dimension2_d;
-        let mut textures = Vec::new();
-        let mut sampler_slots: HashMap<SamplerDesc, usize> = HashMap::new();
-        let mut samplers = Vec::new();
-        let mut texture_samplers = Vec::new();
-        for texture in &scene.textures {
-            if texture.width > max_dimension || texture.height > max_dimension {
-                return Err(Error::Scene {
-                    path: scene.path.clone(),
-                    message: format!(
-                        "texture {} is {}×{}, over the device limit of {max_dimension}",
-                        texture.name, texture.width, texture.height
-                    ),
-                });
+        ),
+    ];
+    for (name, usage, bytes, consumer) in buffers {
+        made.buffers
+            .push(uploader.buffer(name, usage, bytes, consumer)?);
+    }
+    let mut sampler_slots: HashMap<SamplerDesc, usize> = HashMap::new();
+    for texture in &scene.textures {
+        let format = if texture.srgb {
+            vk::Format::R8G8B8A8_SRGB
+        } else {
+            vk::Format::R8G8B8A8_UNORM
+        };
+        let extent = vk::Extent2D {
+            width: texture.width,
+            height: texture.height,
+        };
+        let mip_levels = if texture.sampler.mipmap_linear.is_some() {
+            mip_levels_for(device, format, extent)
+        } else {
+            1
+        };
+        let desc = ImageDesc {
+            name: &texture.name,
+            format,
+            extent,
+            usage: vk::ImageUsageFlags::SAMPLED
+                | vk::ImageUsageFlags::TRANSFER_DST
+                | vk::ImageUsageFlags::TRANSFER_SRC,
+            mip_levels,
+            samples: vk::SampleCountFlags::TYPE_1,
+        };
+        made.textures
+            .push(uploader.image(&desc, &texture.pixels, Access::FragmentSampledRead)?);
+        let slot = match sampler_slots.get(&texture.sampler) {
+            Some(&slot) => slot,
+            None => {
+                made.samplers.push(sampler(device, &texture.sampler)?);
+                sampler_slots.insert(texture.sampler, made.samplers.len() - 1);
+                made.samplers.len() - 1
             }
-            let format = if texture.srgb {
-                vk::Format::R8G8B8A8_SRGB
-            } else {
-                vk::Format::R8G8B8A8_UNORM
-            };
-            let extent = vk::Extent2D {
-                width: texture.width,
-                height: texture.height,
-            };
-            let mip_levels = if texture.sampler.mipmap_linear.is_some() {
-                mip_levels_for(device, format, extent)
-            } else {
-                1
-            };
-            let desc = ImageDesc {
-                name: &texture.name,
-                format,
-                extent,
-                usage: vk::ImageUsageFlags::SAMPLED
-                    | vk::ImageUsageFlags::TRANSFER_DST
-                    | vk::ImageUsageFlags::TRANSFER_SRC,
-                mip_levels,
-                samples: vk::SampleCountFlags::TYPE_1,
-            };
-            textures.push(uploader.image(&desc, &texture.pixels, Access::FragmentSampledRead)?);
-            let slot = match sampler_slots.get(&texture.sampler) {
-                Some(&slot) => slot,
-                None => {
-                    samplers.push(sampler(device, &texture.sampler)?);
-                    sampler_slots.insert(texture.sampler, samplers.len() - 1);
-                    samplers.len() - 1
-                }
-            };
-            texture_samplers.push(slot);
+        };
+        made.texture_samplers.push(slot);
+    }
+    Ok(())
+}
+
+impl GpuScene {
+    /// Uploads the scene in one submission. On any error, what was made is destroyed.
+    pub fn upload(device: &Device, scene: &Scene) -> Result<GpuScene> {
+        check_textures(device, scene)?;
+        let mut uploader = Uploader::new(device)?;
+        let mut made = Made::default();
+        if let Err(e) = record_uploads(device, scene, &mut uploader, &mut made) {
+            uploader.abandon();
+            made.destroy(device);
+            return Err(e);
         }
-        uploader.finish()?;
+        if let Err(e) = uploader.finish() {
+            made.destroy(device);
+            return Err(e);
+        }
         let draws = scene
             .draws
             .iter()
@@ -139,15 +195,21 @@ impl GpuScene {
                 vertex_offset: d.vertex_offset,
             })
             .collect();
+        let mut buffers = made.buffers.into_iter();
+        let (vertex_buffer, index_buffer, light_buffer) = (
+            buffers.next().expect("three buffers"),
+            buffers.next().expect("three buffers"),
+            buffers.next().expect("three buffers"),
+        );
         Ok(GpuScene {
             draws,
             vertex_buffer,
             index_buffer,
             light_buffer,
-            light_count: lights.len() as u32,
-            textures,
-            samplers,
-            texture_samplers,
+            light_count: scene.lights.len() as u32,
+            textures: made.textures,
+            samplers: made.samplers,
+            texture_samplers: made.texture_samplers,
         })
     }
 

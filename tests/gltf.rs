@@ -165,3 +165,69 @@ fn a_missing_scene_file_names_the_path() {
         "{message}"
     );
 }
+
+/// CRC-32 (ISO 3309, as PNG chunks use it).
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut crc = !0u32;
+    for &b in bytes {
+        crc ^= u32::from(b);
+        for _ in 0..8 {
+            crc = if crc & 1 != 0 {
+                (crc >> 1) ^ 0xEDB8_8320
+            } else {
+                crc >> 1
+            };
+        }
+    }
+    !crc
+}
+
+/// A PNG of a few dozen bytes whose header declares `width`×`height` RGBA8 (and holds no pixels).
+fn lying_png(width: u32, height: u32) -> Vec<u8> {
+    let mut png = vec![0x89, b'P', b'N', b'G', 0x0D, 0x0A, 0x1A, 0x0A];
+    let mut chunk = |kind: &[u8; 4], data: &[u8]| {
+        png.extend((data.len() as u32).to_be_bytes());
+        let mut body = kind.to_vec();
+        body.extend_from_slice(data);
+        png.extend(&body);
+        png.extend(crc32(&body).to_be_bytes());
+    };
+    let mut header = width.to_be_bytes().to_vec();
+    header.extend(height.to_be_bytes());
+    header.extend([8, 6, 0, 0, 0]);
+    chunk(b"IHDR", &header);
+    // One IDAT (decoders read up to it for the header's metadata): an empty zlib stream, a
+    // final stored block of no bytes and the Adler-32 of nothing.
+    chunk(
+        b"IDAT",
+        &[
+            0x78, 0x01, 0x01, 0x00, 0x00, 0xFF, 0xFF, 0x00, 0x00, 0x00, 0x01,
+        ],
+    );
+    chunk(b"IEND", &[]);
+    png
+}
+
+#[test]
+fn an_image_that_declares_a_huge_size_is_refused_from_its_header() {
+    let path = write_case(
+        "huge",
+        &triangle_json(42, 3, r#", "material": 0"#),
+        &triangle_bin(2),
+    );
+    // The material's image is "missing.png": here it exists and lies (20000² RGBA8 = 1.6 GB).
+    std::fs::write(path.with_file_name("missing.png"), lying_png(20000, 20000)).unwrap();
+    let message = error_of(&path);
+    assert!(
+        message.contains("20000×20000") && message.contains("refused before decoding"),
+        "{message}"
+    );
+    // A header within the limit goes on to the decoder, which finds no pixels: an image error
+    // naming the file, not a refusal.
+    std::fs::write(path.with_file_name("missing.png"), lying_png(64, 64)).unwrap();
+    let message = error_of(&path);
+    assert!(
+        message.contains("missing.png") && !message.contains("refused"),
+        "{message}"
+    );
+}

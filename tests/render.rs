@@ -284,3 +284,31 @@ fn a_gpu_load_is_its_own_timed_pass_and_only_when_asked() {
     renderer.destroy(&context.device).unwrap();
     common::finish(context);
 }
+
+/// A texture over the device's limit is refused before the scene allocates anything, and a
+/// failed renderer leaves no allocation behind (gpu-allocator's live count is unchanged).
+#[test]
+fn a_scene_the_device_cannot_hold_leaves_no_allocation_behind() {
+    let context = common::context();
+    let mut scene = load(&common::default_scene()).unwrap();
+    let limit = context.device.properties.limits.max_image_dimension2_d;
+    scene.textures[0].width = limit + 1;
+    let before = context.device.live_allocations();
+    let config = Config {
+        width: 64,
+        height: 64,
+        frames_in_flight: 1,
+        ..Config::default()
+    };
+    let error = match Renderer::new(&context, &scene, config) {
+        Ok(_) => panic!("a texture over the device limit was accepted"),
+        Err(e) => e.to_string(),
+    };
+    assert!(error.contains("over the device limit"), "{error}");
+    assert_eq!(
+        context.device.live_allocations(),
+        before,
+        "the failed upload leaked"
+    );
+    common::finish(context);
+}

@@ -39,6 +39,7 @@ pub fn load(path: &Path) -> Result<Scene> {
         base,
         buffers: &buffers,
         images: HashMap::new(),
+        decoded_bytes: 0,
         texture_slots: HashMap::new(),
         scene: Scene {
             path: path.to_path_buf(),
@@ -164,12 +165,21 @@ fn percent_decode(uri: &str) -> String {
     String::from_utf8_lossy(&out).into_owned()
 }
 
+/// Largest texture edge a scene may declare, texels: 16384, the `maxImageDimension2D` of desktop
+/// GPUs and lavapipe (a device with less refuses the texture at upload, naming its limit).
+pub const MAX_TEXTURE_DIMENSION: u32 = 16384;
+/// Decoded texture memory a scene may take, bytes (RGBA8, summed over its images): 2 GiB, a
+/// 16384² texture and then some; a file that asks for more is refused before decoding.
+pub const MAX_TEXTURE_BYTES: u64 = 2 << 30;
+
 struct Loader<'a> {
     path: &'a Path,
     base: &'a Path,
     buffers: &'a [Vec<u8>],
     /// Decoded images by glTF image index.
     images: HashMap<usize, image::RgbaImage>,
+    /// RGBA8 bytes the images decoded so far take (against [`MAX_TEXTURE_BYTES`]).
+    decoded_bytes: u64,
     /// (image, sRGB?, sampler) → index into `scene.textures`.
     texture_slots: HashMap<(usize, bool, SamplerDesc), usize>,
     scene: Scene,
@@ -476,7 +486,7 @@ impl Loader<'_> {
         Ok(slot)
     }
 
-    fn decode_image(&self, image: &gltf::Image) -> Result<image::RgbaImage> {
+    fn decode_image(&mut self, image: &gltf::Image) -> Result<image::RgbaImage> {
         let (bytes, origin): (Vec<u8>, PathBuf) = match image.source() {
             gltf::image::Source::View { view, .. } => {
                 let buffer = &self.buffers[view.buffer().index()];
@@ -502,13 +512,68 @@ impl Loader<'_> {
                 (read_uri(uri, self.base, self.path)?, origin)
             }
         };
-        image::load_from_memory(&bytes)
-            .map(|decoded| decoded.to_rgba8())
-            .map_err(|source| Error::Image {
-                path: origin,
-                source,
-            })
+        let (width, height) = self.checked_size(image, &bytes, &origin)?;
+        let mut reader = image_reader(&bytes, &origin)?;
+        // The decoder is held to what the header said (a body larger than its header is an
+        // error, not an allocation).
+        let mut limits = image::Limits::default();
+        limits.max_image_width = Some(width);
+        limits.max_image_height = Some(height);
+        limits.max_alloc = Some(u64::from(width) * u64::from(height) * 16 + (1 << 20));
+        reader.limits(limits);
+        let decoded = reader.decode().map_err(|source| Error::Image {
+            path: origin,
+            source,
+        })?;
+        self.decoded_bytes += u64::from(width) * u64::from(height) * 4;
+        Ok(decoded.to_rgba8())
     }
+
+    /// The image's size from its header alone, refused (before any decode or allocation) when
+    /// an edge exceeds [`MAX_TEXTURE_DIMENSION`] or the scene's images would exceed
+    /// [`MAX_TEXTURE_BYTES`].
+    fn checked_size(&self, image: &gltf::Image, bytes: &[u8], origin: &Path) -> Result<(u32, u32)> {
+        let (width, height) = image_reader(bytes, origin)?
+            .into_dimensions()
+            .map_err(|source| Error::Image {
+                path: origin.to_path_buf(),
+                source,
+            })?;
+        if width > MAX_TEXTURE_DIMENSION || height > MAX_TEXTURE_DIMENSION {
+            return Err(self.error(format!(
+                "image {} ({}) declares {width}×{height} texels, over the {MAX_TEXTURE_DIMENSION} \
+                 a texture edge may have: refused before decoding (resize the image)",
+                image.index(),
+                origin.display()
+            )));
+        }
+        let bytes_needed = u64::from(width) * u64::from(height) * 4;
+        if self.decoded_bytes + bytes_needed > MAX_TEXTURE_BYTES {
+            return Err(self.error(format!(
+                "image {} ({}) declares {width}×{height} texels: with the images before it, the \
+                 scene's textures would take {} MiB, over the {} MiB budget (MAX_TEXTURE_BYTES): \
+                 refused before decoding",
+                image.index(),
+                origin.display(),
+                (self.decoded_bytes + bytes_needed) >> 20,
+                MAX_TEXTURE_BYTES >> 20
+            )));
+        }
+        Ok((width, height))
+    }
+}
+
+/// A reader of an encoded image, its format guessed from its first bytes.
+fn image_reader<'b>(
+    bytes: &'b [u8],
+    origin: &Path,
+) -> Result<image::ImageReader<std::io::Cursor<&'b [u8]>>> {
+    image::ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|source| Error::Io {
+            path: origin.to_path_buf(),
+            source,
+        })
 }
 
 fn light_from(name: &str, light: &gltf::khr_lights_punctual::Light, world: Mat4) -> Light {

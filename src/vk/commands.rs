@@ -178,7 +178,13 @@ impl<'d> Uploader<'d> {
         if bytes.is_empty() {
             return Ok(buffer);
         }
-        let source = self.stage(name, bytes)?;
+        let source = match self.stage(name, bytes) {
+            Ok(source) => source,
+            Err(e) => {
+                buffer.destroy(device);
+                return Err(e);
+            }
+        };
         let region = [vk::BufferCopy::default().size(bytes.len() as u64)];
         // SAFETY: both buffers are at least `bytes.len()` long; the command buffer is recording.
         unsafe {
@@ -203,7 +209,13 @@ impl<'d> Uploader<'d> {
         let device = self.device;
         let cmd = self.commands.cmd;
         let mut image = Image::new(device, desc)?;
-        let source = self.stage(desc.name, pixels)?;
+        let source = match self.stage(desc.name, pixels) {
+            Ok(source) => source,
+            Err(e) => {
+                image.destroy(device);
+                return Err(e);
+            }
+        };
         image_barrier(
             device,
             cmd,
@@ -317,6 +329,15 @@ impl<'d> Uploader<'d> {
             unsafe { device.raw.cmd_blit_image2(cmd, &info) };
             (width, height) = (next_width, next_height);
         }
+    }
+
+    /// Gives up the uploads recorded so far (an error on the way): frees the staging buffers and
+    /// the command buffer without submitting. The destinations already made are the caller's.
+    pub fn abandon(self) {
+        for buffer in self.staging {
+            buffer.destroy(self.device);
+        }
+        self.commands.destroy(self.device);
     }
 
     pub fn finish(self) -> Result<()> {

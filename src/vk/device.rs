@@ -372,6 +372,11 @@ impl Device {
             .unwrap_or_default()
     }
 
+    /// Allocations gpu-allocator holds now (for leak tests: an error path must free what it made).
+    pub fn live_allocations(&self) -> usize {
+        self.allocator().generate_report().allocations.len()
+    }
+
     pub fn allocator(&self) -> std::sync::MutexGuard<'_, gpu_allocator::vulkan::Allocator> {
         self.allocator
             .lock()
