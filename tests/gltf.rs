@@ -231,3 +231,40 @@ fn an_image_that_declares_a_huge_size_is_refused_from_its_header() {
         "{message}"
     );
 }
+
+/// A triangle whose POSITION accessor is sparse: vertices 1 and 2 replaced by (2, 0, 0) and
+/// (0, 3, 0) over the base view; `sparse_indices` are the replaced vertices (u8).
+fn sparse_case(name: &str, sparse_indices: [u8; 2]) -> PathBuf {
+    let json = r#"{"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+  "nodes": [{"mesh": 0}],
+  "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+  "accessors": [
+    {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0,0,0], "max": [2,3,0],
+     "sparse": {"count": 2, "indices": {"bufferView": 2, "componentType": 5121}, "values": {"bufferView": 3}}},
+    {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}],
+  "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 6},
+                  {"buffer": 0, "byteOffset": 42, "byteLength": 2}, {"buffer": 0, "byteOffset": 44, "byteLength": 24}],
+  "buffers": [{"uri": "tri.bin", "byteLength": 68}]}"#;
+    let mut bin = triangle_bin(2);
+    bin.extend(sparse_indices);
+    for v in [2.0f32, 0.0, 0.0, 0.0, 3.0, 0.0] {
+        bin.extend(v.to_le_bytes());
+    }
+    write_case(name, json, &bin)
+}
+
+#[test]
+fn a_sparse_accessor_replaces_its_base_values() {
+    let scene = load(&sparse_case("sparse", [1, 2])).unwrap();
+    let positions: Vec<[f32; 3]> = scene.vertices.iter().map(|v| v.position).collect();
+    assert_eq!(
+        positions,
+        [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 3.0, 0.0]]
+    );
+    // Indices out of order would be skipped by the reader: a clear error instead.
+    let message = error_of(&sparse_case("sparse-unordered", [2, 1]));
+    assert!(
+        message.contains("sparse index 1 is 1") && message.contains("increase strictly"),
+        "{message}"
+    );
+}
