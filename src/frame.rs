@@ -475,6 +475,12 @@ impl Renderer {
         check_config(device, &config)?;
         let aspect = config.width as f32 / config.height as f32;
         let view = camera::fit(scene.camera.as_ref(), &scene.bounds, aspect);
+        if config.fisheye.is_some() && view.ymag.is_some() {
+            return Err(Error::InvalidArgument(format!(
+                "--fisheye warps a pinhole frame; {}'s camera is orthographic",
+                scene.path.display()
+            )));
+        }
         let casters = match config.hdr_input {
             true => Vec::new(),
             false => {

@@ -168,7 +168,18 @@ pub fn frame_data(
         view_from_clip: m(clip_from_view.inverse()),
         unjittered_clip_from_world: m(unjittered),
         previous_clip_from_world: m(previous.unwrap_or(unjittered)),
-        camera_position: view.position.extend(1.0).to_array(),
+        // w = 0 marks an orthographic view: xyz is then the direction towards the camera, the
+        // same for every point (forward_shading.glsl's view vector).
+        camera_position: match view.ymag {
+            None => view.position.extend(1.0).to_array(),
+            Some(_) => {
+                let towards = view
+                    .view_from_world
+                    .inverse()
+                    .transform_vector3(glam::Vec3::Z);
+                towards.normalize().extend(0.0).to_array()
+            }
+        },
         extent: [extent.width as f32, extent.height as f32],
         jitter: jitter.to_array(),
         near: view.near,

@@ -3,12 +3,26 @@
 
 use glam::{Mat4, Vec3};
 
-use avance::scene::camera::{fit, reversed_z_perspective};
+use avance::scene::camera::{fit, reversed_z_orthographic, reversed_z_perspective};
 use avance::scene::{Aabb, Camera};
 
 fn depth(projection: Mat4, view_depth: f32) -> f32 {
     let clip = projection * Vec3::new(0.0, 0.0, -view_depth).extend(1.0);
     clip.z / clip.w
+}
+
+#[test]
+fn the_orthographic_projection_is_reversed_z_linear_and_depth_free_in_x_y() {
+    let p = reversed_z_orthographic(2.0, 1.5, 0.25, 40.0);
+    assert!((depth(p, 0.25) - 1.0).abs() < 1e-6);
+    assert!(depth(p, 40.0).abs() < 1e-6);
+    let middle = depth(p, (0.25 + 40.0) / 2.0);
+    assert!((middle - 0.5).abs() < 1e-5, "linear in depth: {middle}");
+    // A point's x, y on screen do not depend on its depth; the edges are at ±ymag·aspect, ±ymag.
+    for d in [0.5, 10.0, 39.0] {
+        let clip = p * glam::Vec4::new(3.0, 2.0, -d, 1.0);
+        assert!((clip.x / clip.w - 1.0).abs() < 1e-6 && (clip.y / clip.w - 1.0).abs() < 1e-6);
+    }
 }
 
 #[test]
@@ -66,6 +80,7 @@ fn a_camera_inside_the_bounds_still_gets_a_valid_range() {
         world_from_view: Mat4::from_translation(Vec3::new(1.0, 2.0, 3.0)),
         yfov: 1.0,
         aspect_ratio: None,
+        ymag: None,
     };
     corners_inside(&bounds, Some(&camera));
 }

@@ -268,3 +268,61 @@ fn a_sparse_accessor_replaces_its_base_values() {
         "{message}"
     );
 }
+
+/// The triangle seen by an orthographic camera at `distance` on +z looking down −z, ymag 1.
+fn orthographic_case(name: &str, distance: f32) -> PathBuf {
+    let json = triangle_json(42, 3, "").replacen(
+        r#""nodes": [{"mesh": 0}]"#,
+        &format!(
+            r#""nodes": [{{"mesh": 0}}, {{"camera": 0, "translation": [0, 0, {distance}]}}],
+  "cameras": [{{"type": "orthographic", "orthographic": {{"xmag": 1, "ymag": 1, "znear": 0.01, "zfar": 1000}}}}]"#
+        ),
+        1,
+    );
+    let json = json.replacen(
+        r#""scenes": [{"nodes": [0]}]"#,
+        r#""scenes": [{"nodes": [0, 1]}]"#,
+        1,
+    );
+    write_case(name, &json, &triangle_bin(2))
+}
+
+#[test]
+fn an_orthographic_camera_loads_and_renders_the_same_at_any_distance() {
+    use avance::frame::{Config, Renderer};
+    let context = common::context();
+    let mut drawn = Vec::new();
+    for distance in [5.0f32, 50.0] {
+        let scene = load(&orthographic_case(&format!("ortho-{distance}"), distance)).unwrap();
+        let camera = scene
+            .camera
+            .as_ref()
+            .expect("the orthographic camera is kept");
+        assert_eq!(camera.ymag, Some(1.0));
+        let config = Config {
+            width: 64,
+            height: 64,
+            frames_in_flight: 1,
+            analysis: true,
+            bloom: None,
+            ..Config::default()
+        };
+        let mut renderer = Renderer::new(&context, &scene, config).unwrap();
+        assert_eq!(renderer.view.ymag, Some(1.0));
+        renderer.render(&context).unwrap();
+        let analysis = renderer.read_analysis(&context.device).unwrap().unwrap();
+        drawn.push(analysis.position.iter().filter(|p| p[3] == 1.0).count());
+        renderer.destroy(&context.device).unwrap();
+    }
+    // The view spans [−1, 1]² (ymag 1, square image); the triangle covers an eighth of it,
+    // whatever the distance (a perspective camera's coverage would shrink 100-fold).
+    let eighth = 64 * 64 / 8;
+    for &count in &drawn {
+        assert!(
+            count.abs_diff(eighth) <= 64,
+            "{count} pixels drawn, expected about {eighth}"
+        );
+    }
+    assert!(drawn[0].abs_diff(drawn[1]) <= 2, "{drawn:?}");
+    common::finish(context);
+}

@@ -229,6 +229,7 @@ fn a_camera_inside_the_scene_bounds_stays_finite() {
         world_from_view: Mat4::look_at_rh(eye, Vec3::new(-2.0, 0.8, 0.0), Vec3::Y).inverse(),
         yfov: 1.0,
         aspect_ratio: None,
+        ymag: None,
     });
     let measured = measure(&scene, Shadows::default());
     assert!(measured.hdr_finite && measured.classification.receivers > 0);

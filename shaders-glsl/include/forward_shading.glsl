@@ -256,7 +256,11 @@ Shaded shade() {
         return result;
     }
 
-    vec3 v = normalize(frame.camera_position.xyz - world_position);
+    // Towards the eye: from the point to the camera, or the camera's one direction for an
+    // orthographic view (camera_position.w = 0).
+    vec3 v = frame.camera_position.w == 0.0
+        ? normalize(frame.camera_position.xyz)
+        : normalize(frame.camera_position.xyz - world_position);
     vec3 diffuse_albedo = base.rgb * (1.0 - draw.metallic);
     vec3 f0 = mix(DIELECTRIC_F0, base.rgb, draw.metallic);
     float alpha = max(draw.roughness, MIN_ROUGHNESS);

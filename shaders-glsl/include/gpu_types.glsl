@@ -63,7 +63,7 @@ struct FrameData {
     mat4 view_from_clip;            // its inverse: view positions from depth
     mat4 unjittered_clip_from_world; // this frame without jitter (velocity)
     mat4 previous_clip_from_world;  // the previous frame's, without jitter (velocity)
-    vec4 camera_position;           // world space; w unused
+    vec4 camera_position;           // world space, w = 1; orthographic: towards the camera, w = 0
     vec2 extent;                    // pixels
     vec2 jitter;                    // this frame's sub-pixel offset, pixels (0 without TAA)
     float near;                     // view-space depth of the near and far planes

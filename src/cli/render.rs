@@ -99,8 +99,12 @@ fn settings(frame: &FrameArgs, debug: Option<DebugView>, keep_post: bool) -> (Co
 
 /// Moves the renderer's camera to the path's pose at `time`.
 fn follow(renderer: &mut Renderer, scene: &Scene, path: &CameraPath, time: f32) {
+    // An orthographic scene camera stays orthographic unless the path gives a field.
     let yfov = renderer.view.yfov;
-    let camera = path.camera(time, yfov);
+    let mut camera = path.camera(time, yfov);
+    if path.yfov_degrees.is_none() {
+        camera.ymag = renderer.view.ymag;
+    }
     let aspect = renderer.config().width as f32 / renderer.config().height as f32;
     let view = avance::scene::camera::fit(Some(&camera), &scene.bounds, aspect);
     renderer.set_view(scene, view);

@@ -3,7 +3,9 @@
 //!   (the off-axis angle θ of each pixel: tan θ = |(x tan(fov_x/2), y tan(fov_y/2))| in NDC);
 //! - **artistic**: (1 − intensity · r²)^smoothness, r from the centre, circular with roundness 1.
 //!
-//! It runs before the fisheye warp: the warp then carries each direction's cos⁴θ with it.
+//! It runs before the fisheye warp: the warp then carries each direction's cos⁴θ with it. An
+//! orthographic view has no off-axis angle (every ray is parallel): natural vignetting leaves it
+//! unchanged.
 
 use ash::vk;
 

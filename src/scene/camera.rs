@@ -28,7 +28,10 @@ pub struct View {
     pub clip_from_view: Mat4,
     pub near: f32,
     pub far: f32,
+    /// Vertical field of view, radians; 0 for an orthographic view.
     pub yfov: f32,
+    /// An orthographic view's half height, view units; None: perspective.
+    pub ymag: Option<f32>,
 }
 
 impl View {
@@ -63,6 +66,7 @@ pub fn fit(camera: Option<&Camera>, bounds: &Aabb, aspect: f32) -> View {
     } else {
         *bounds
     };
+    let ymag = camera.and_then(|c| c.ymag);
     let (view_from_world, yfov) = match camera {
         Some(camera) => (camera.world_from_view.inverse(), camera.yfov),
         None => {
@@ -85,14 +89,27 @@ pub fn fit(camera: Option<&Camera>, bounds: &Aabb, aspect: f32) -> View {
         1.0
     };
     let near = (nearest / DEPTH_RANGE_MARGIN).max(far * MIN_NEAR_FAR_RATIO);
+    let clip_from_view = match ymag {
+        Some(ymag) => reversed_z_orthographic(ymag, aspect, near, far),
+        None => reversed_z_perspective(yfov, aspect, near, far),
+    };
     View {
         position: view_from_world.inverse().transform_point3(Vec3::ZERO),
         view_from_world,
-        clip_from_view: reversed_z_perspective(yfov, aspect, near, far),
+        clip_from_view,
         near,
         far,
-        yfov,
+        yfov: if ymag.is_some() { 0.0 } else { yfov },
+        ymag,
     }
+}
+
+/// Orthographic projection of half height `ymag` (half width `ymag · aspect`) with depth 1 at
+/// `near` and 0 at `far`, linear in between: glam's [0, 1]-depth projection with the two planes
+/// swapped, as for the perspective one.
+pub fn reversed_z_orthographic(ymag: f32, aspect: f32, near: f32, far: f32) -> Mat4 {
+    let xmag = ymag * aspect;
+    Mat4::orthographic_rh(-xmag, xmag, -ymag, ymag, far, near)
 }
 
 /// `view` with another vertical field of view (the fisheye's wider source frame), same depth
@@ -101,6 +118,7 @@ pub fn with_yfov(view: &View, yfov: f32, aspect: f32) -> View {
     View {
         clip_from_view: reversed_z_perspective(yfov, aspect, view.near, view.far),
         yfov,
+        ymag: None,
         ..*view
     }
 }

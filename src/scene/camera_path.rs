@@ -112,6 +112,7 @@ impl CameraPath {
             world_from_view: Mat4::look_at_rh(eye, target, Vec3::Y).inverse(),
             yfov: self.yfov_degrees.map_or(yfov, f32::to_radians),
             aspect_ratio: None,
+            ymag: None,
         }
     }
 }

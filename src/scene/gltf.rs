@@ -233,13 +233,25 @@ impl Loader<'_> {
                     world_from_view: world,
                     yfov: p.yfov(),
                     aspect_ratio: p.aspect_ratio(),
+                    ymag: None,
                 });
             }
-            gltf::camera::Projection::Orthographic(_) => {
-                log::warn!(
-                    "{}: camera {name} is orthographic, which avance does not support; skipped",
-                    self.path.display()
-                );
+            gltf::camera::Projection::Orthographic(o) => {
+                if !(o.ymag().is_finite() && o.ymag() > 0.0) {
+                    log::warn!(
+                        "{}: orthographic camera {name} has ymag {}; skipped",
+                        self.path.display(),
+                        o.ymag()
+                    );
+                    return;
+                }
+                self.scene.camera = Some(Camera {
+                    name: name.to_string(),
+                    world_from_view: world,
+                    yfov: 0.0,
+                    aspect_ratio: Some(o.xmag() / o.ymag()),
+                    ymag: Some(o.ymag()),
+                });
             }
         }
     }

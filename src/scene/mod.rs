@@ -173,9 +173,12 @@ pub struct Light {
 pub struct Camera {
     pub name: String,
     pub world_from_view: Mat4,
-    /// Vertical field of view, radians.
+    /// Vertical field of view, radians (perspective cameras).
     pub yfov: f32,
     pub aspect_ratio: Option<f32>,
+    /// An orthographic camera's half height in view units (glTF `ymag`); None: perspective.
+    /// Its half width follows the image's aspect ratio, as a perspective camera's does.
+    pub ymag: Option<f32>,
 }
 
 pub struct Scene {
