@@ -10,6 +10,8 @@
 #include "include/bindings.glsl"
 #include "include/post.glsl"
 
+layout(constant_id = FISHEYE_SPEC_MODEL) const uint MODEL = FISHEYE_EQUIDISTANT;
+
 layout(set = POST_SET, binding = POST_BINDING_SOURCE) uniform sampler2D source;
 layout(push_constant) uniform FisheyePush { FisheyeConstants fisheye; };
 
@@ -19,11 +21,11 @@ const float HALF_PI = 1.5707963267948966;
 
 // θ for r/f, or −1 where the model maps no direction.
 float angle(float q) {
-    if (fisheye.model == FISHEYE_EQUIDISTANT) {
+    if (MODEL == FISHEYE_EQUIDISTANT) {
         return q;
-    } else if (fisheye.model == FISHEYE_EQUISOLID) {
+    } else if (MODEL == FISHEYE_EQUISOLID) {
         return q <= 2.0 ? 2.0 * asin(q * 0.5) : -1.0;
-    } else if (fisheye.model == FISHEYE_STEREOGRAPHIC) {
+    } else if (MODEL == FISHEYE_STEREOGRAPHIC) {
         return 2.0 * atan(q * 0.5);
     }
     return q <= 1.0 ? asin(q) : -1.0;

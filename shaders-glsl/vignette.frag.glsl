@@ -11,13 +11,15 @@
 #include "include/bindings.glsl"
 #include "include/post.glsl"
 
+layout(constant_id = VIGNETTE_SPEC_MODE) const uint MODE = VIGNETTE_NATURAL;
+
 layout(set = POST_SET, binding = POST_BINDING_SOURCE) uniform sampler2D source;
 layout(push_constant) uniform VignettePush { VignetteConstants vignette; };
 
 layout(location = 0) out vec4 result;
 
 float factor(vec2 ndc, vec2 size) {
-    if (vignette.mode == VIGNETTE_NATURAL) {
+    if (MODE == VIGNETTE_NATURAL) {
         vec2 slope = ndc * vec2(vignette.tan_half_x, vignette.tan_half_y);
         float sec2 = 1.0 + dot(slope, slope);
         return 1.0 / (sec2 * sec2);

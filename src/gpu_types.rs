@@ -84,6 +84,8 @@ pub mod spec {
     pub const RESOLVE_SPEC_SAMPLES: u32 = 0;
     pub const BLOOM_SPEC_KARIS: u32 = 0;
     pub const BLOOM_SPEC_COMPOSITE: u32 = 1;
+    pub const VIGNETTE_SPEC_MODE: u32 = 0;
+    pub const FISHEYE_SPEC_MODEL: u32 = 0;
 }
 
 /// Bins of the exposure histogram (`EXPOSURE_BINS`).
@@ -175,7 +177,6 @@ pub struct BloomConstants {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default)]
 pub struct VignetteConstants {
-    pub mode: u32,
     pub intensity: f32,
     pub smoothness: f32,
     pub roundness: f32,
@@ -183,16 +184,17 @@ pub struct VignetteConstants {
     pub tan_half_y: f32,
     pub pad0: f32,
     pub pad1: f32,
+    pub pad2: f32,
 }
 
 /// Push constants of `fisheye.frag.glsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default)]
 pub struct FisheyeConstants {
-    pub model: u32,
     pub focal_px: f32,
     pub tan_x: f32,
     pub tan_y: f32,
+    pub pad0: f32,
 }
 
 pub const ENCODE_LINEAR: u32 = 0;

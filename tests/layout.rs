@@ -241,24 +241,24 @@ fn rust_structs_match_the_glsl_layouts() {
         &reflection(&shaders::VIGNETTE_FRAG),
         "VignetteConstants",
         field_offsets!(VignetteConstants {
-            mode,
             intensity,
             smoothness,
             roundness,
             tan_half_x,
             tan_half_y,
             pad0,
-            pad1
+            pad1,
+            pad2
         }),
     );
     assert_layout(
         &reflection(&shaders::FISHEYE_FRAG),
         "FisheyeConstants",
         field_offsets!(FisheyeConstants {
-            model,
             focal_px,
             tan_x,
-            tan_y
+            tan_y,
+            pad0
         }),
     );
     assert_layout(
@@ -440,5 +440,13 @@ fn specialization_constant_ids_match_the_glsl() {
     assert_eq!(
         reflection(&shaders::BLOOM_COMPOSITE_FRAG).spec_id("COMPOSITE"),
         Some(spec::BLOOM_SPEC_COMPOSITE)
+    );
+    assert_eq!(
+        reflection(&shaders::VIGNETTE_FRAG).spec_id("MODE"),
+        Some(spec::VIGNETTE_SPEC_MODE)
+    );
+    assert_eq!(
+        reflection(&shaders::FISHEYE_FRAG).spec_id("MODEL"),
+        Some(spec::FISHEYE_SPEC_MODEL)
     );
 }

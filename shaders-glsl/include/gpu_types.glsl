@@ -228,7 +228,6 @@ struct BloomConstants {
 
 // Push constants of vignette.frag.glsl.
 struct VignetteConstants {
-    uint mode;              // VIGNETTE_NATURAL or VIGNETTE_ARTISTIC
     float intensity;        // artistic: darkening at the edge midpoints
     float smoothness;       // artistic: exponent of the falloff
     float roundness;        // artistic: 1 circular, 0 follows the frame's aspect
@@ -236,17 +235,23 @@ struct VignetteConstants {
     float tan_half_y;       // and vertical
     float pad0;
     float pad1;
+    float pad2;
 };
+// Specialization constant of vignette.frag.glsl: VIGNETTE_NATURAL or VIGNETTE_ARTISTIC (one
+// falloff per pipeline: llvmpipe pays for a runtime branch's both sides).
+#define VIGNETTE_SPEC_MODE 0
 #define VIGNETTE_NATURAL 0u
 #define VIGNETTE_ARTISTIC 1u
 
 // Push constants of fisheye.frag.glsl.
 struct FisheyeConstants {
-    uint model;             // FISHEYE_EQUIDISTANT …
     float focal_px;         // f of the mapping, output pixels
     float tan_x;            // the pinhole source's half-field tangents
     float tan_y;
+    float pad0;
 };
+// Specialization constant of fisheye.frag.glsl: the mapping (one per pipeline).
+#define FISHEYE_SPEC_MODEL 0
 #define FISHEYE_EQUIDISTANT 0u
 #define FISHEYE_EQUISOLID 1u
 #define FISHEYE_STEREOGRAPHIC 2u

@@ -21,9 +21,8 @@
 use crate::error::{Error, Result};
 use crate::gpu_types::{spec, BloomConstants, BLOOM_COURSE, BLOOM_MIP};
 use crate::graph::{TargetDesc, TargetId, TargetSize, TargetTable};
-use crate::passes::post::{Input, PostDesc, PostPass};
+use crate::passes::post::{Input, PostDesc, PostPass, Push};
 use crate::shaders;
-use crate::vk::buffer::as_bytes;
 use crate::vk::pipeline::{PipelineCache, Specialization};
 use crate::vk::Device;
 
@@ -139,8 +138,8 @@ pub fn check(config: &Config, width: u32, height: u32) -> Result<()> {
     Ok(())
 }
 
-fn constants(c: BloomConstants) -> Vec<u8> {
-    as_bytes(std::slice::from_ref(&c)).to_vec()
+fn constants(c: BloomConstants) -> Push {
+    Push::of(&c)
 }
 
 const PUSH: u32 = std::mem::size_of::<BloomConstants>() as u32;
@@ -204,7 +203,7 @@ fn mip_descs(levels: u32, t: Targets, hdr: TargetId) -> Vec<PostDesc<'static>> {
             output: t.down,
             output_mip: Some(k),
             push_bytes: 0,
-            constants: Box::new(|_| Vec::new()),
+            constants: Box::new(|_| Push::none()),
         });
     }
     for m in (0..levels.saturating_sub(1)).rev() {

@@ -14,14 +14,13 @@ use ash::vk;
 
 use crate::error::{Error, Result};
 use crate::gpu_types::{
-    FisheyeConstants, FISHEYE_EQUIDISTANT, FISHEYE_EQUISOLID, FISHEYE_ORTHOGRAPHIC,
+    spec, FisheyeConstants, FISHEYE_EQUIDISTANT, FISHEYE_EQUISOLID, FISHEYE_ORTHOGRAPHIC,
     FISHEYE_STEREOGRAPHIC,
 };
 use crate::graph::{TargetId, TargetTable};
-use crate::passes::post::{Input, PostDesc, PostPass};
+use crate::passes::post::{Input, PostDesc, PostPass, Push};
 pub use crate::reference::fisheye::{Fisheye, Model};
 use crate::shaders;
-use crate::vk::buffer::as_bytes;
 use crate::vk::pipeline::{PipelineCache, Specialization};
 use crate::vk::Device;
 
@@ -85,15 +84,20 @@ pub fn constants(config: &Config, width: u32, height: u32) -> FisheyeConstants {
     let fisheye = config.fisheye();
     let tan_x = fisheye.source_tan_x(width as usize, height as usize);
     FisheyeConstants {
-        model: match config.model {
-            Model::Equidistant => FISHEYE_EQUIDISTANT,
-            Model::Equisolid => FISHEYE_EQUISOLID,
-            Model::Stereographic => FISHEYE_STEREOGRAPHIC,
-            Model::Orthographic => FISHEYE_ORTHOGRAPHIC,
-        },
         focal_px: fisheye.focal_px(width as usize).unwrap_or(1.0) as f32,
         tan_x: tan_x as f32,
         tan_y: (tan_x * f64::from(height) / f64::from(width)) as f32,
+        pad0: 0.0,
+    }
+}
+
+/// The shader's specialization constant for `model`.
+fn model_code(model: Model) -> u32 {
+    match model {
+        Model::Equidistant => FISHEYE_EQUIDISTANT,
+        Model::Equisolid => FISHEYE_EQUISOLID,
+        Model::Stereographic => FISHEYE_STEREOGRAPHIC,
+        Model::Orthographic => FISHEYE_ORTHOGRAPHIC,
     }
 }
 
@@ -110,7 +114,8 @@ pub fn pass(
     let desc = PostDesc {
         name: "fisheye".into(),
         fragment: &shaders::FISHEYE_FRAG,
-        specialization: Specialization::new(),
+        specialization: Specialization::new()
+            .with(spec::FISHEYE_SPEC_MODEL, model_code(config.model)),
         inputs: vec![Input::filtered(source)],
         output,
         output_mip: None,
@@ -126,7 +131,7 @@ pub fn pass(
                     c
                 }
             };
-            as_bytes(std::slice::from_ref(&c)).to_vec()
+            Push::of(&c)
         }),
     };
     PostPass::new(device, cache, frame_layout, table, desc)

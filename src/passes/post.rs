@@ -11,6 +11,7 @@ use crate::graph::{Graph, TargetId, TargetTable, Use};
 use crate::passes::fullscreen::{Bound, Fullscreen, InputKind};
 use crate::passes::{FrameInputs, Pass, Recording};
 use crate::shaders::Spirv;
+use crate::vk::buffer::as_bytes;
 use crate::vk::pipeline::{PipelineCache, Specialization};
 use crate::vk::sync::Access;
 use crate::vk::Device;
@@ -50,7 +51,44 @@ impl Input {
 }
 
 /// Push constants of one frame, from what the CPU knows of it.
-pub type Constants = Box<dyn Fn(&FrameInputs) -> Vec<u8>>;
+pub type Constants = Box<dyn Fn(&FrameInputs) -> Push>;
+
+/// Largest push-constant block a post pass has, bytes (`BloomConstants`, `VignetteConstants`).
+const PUSH_CAPACITY: usize = 32;
+
+/// One pass's push constants by value: no allocation per pass and frame.
+#[derive(Clone, Copy)]
+pub struct Push {
+    bytes: [u8; PUSH_CAPACITY],
+    len: usize,
+}
+
+impl Push {
+    /// No push constants (a layout without a push range).
+    pub fn none() -> Push {
+        Push {
+            bytes: [0; PUSH_CAPACITY],
+            len: 0,
+        }
+    }
+
+    /// The bytes of one `#[repr(C)]` GPU struct.
+    pub fn of<T: Copy>(value: &T) -> Push {
+        let source = as_bytes(std::slice::from_ref(value));
+        assert!(
+            source.len() <= PUSH_CAPACITY,
+            "push constants over {PUSH_CAPACITY} bytes"
+        );
+        let mut push = Push::none();
+        push.bytes[..source.len()].copy_from_slice(source);
+        push.len = source.len();
+        push
+    }
+
+    pub fn bytes(&self) -> &[u8] {
+        &self.bytes[..self.len]
+    }
+}
 
 /// What a post pass is made of.
 pub struct PostDesc<'a> {
@@ -168,7 +206,7 @@ impl Pass for PostPass {
             self.pipeline,
             r.attachment(self.output),
             extent,
-            &constants,
+            constants.bytes(),
         );
     }
 

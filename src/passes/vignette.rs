@@ -10,11 +10,10 @@
 use ash::vk;
 
 use crate::error::Result;
-use crate::gpu_types::{VignetteConstants, VIGNETTE_ARTISTIC, VIGNETTE_NATURAL};
+use crate::gpu_types::{spec, VignetteConstants, VIGNETTE_ARTISTIC, VIGNETTE_NATURAL};
 use crate::graph::{TargetId, TargetTable};
-use crate::passes::post::{Input, PostDesc, PostPass};
+use crate::passes::post::{Input, PostDesc, PostPass, Push};
 use crate::shaders;
-use crate::vk::buffer::as_bytes;
 use crate::vk::pipeline::{PipelineCache, Specialization};
 use crate::vk::Device;
 
@@ -96,7 +95,7 @@ pub fn pass(
     let desc = PostDesc {
         name: "vignette".into(),
         fragment: &shaders::VIGNETTE_FRAG,
-        specialization: Specialization::new(),
+        specialization: Specialization::new().with(spec::VIGNETTE_SPEC_MODE, code),
         inputs: vec![Input::texels(source)],
         output,
         output_mip: None,
@@ -105,7 +104,6 @@ pub fn pass(
             let p = &inputs.params.vignette;
             let (tan_half_x, tan_half_y) = tan_half(inputs.view.yfov, inputs.aspect);
             let c = VignetteConstants {
-                mode: code,
                 intensity: p.intensity,
                 smoothness: p.smoothness,
                 roundness: p.roundness,
@@ -113,8 +111,9 @@ pub fn pass(
                 tan_half_y,
                 pad0: 0.0,
                 pad1: 0.0,
+                pad2: 0.0,
             };
-            as_bytes(std::slice::from_ref(&c)).to_vec()
+            Push::of(&c)
         }),
     };
     PostPass::new(device, cache, frame_layout, table, desc)
