@@ -46,14 +46,18 @@ struct Row {
     change: fn(&mut Config, &mut FrameParams),
 }
 
-fn rows(samples: u32) -> Vec<Row> {
-    let row = |term, flags, change| Row {
+/// A row of the default scene: `change` turns its term on.
+fn row(term: &'static str, flags: &'static str, change: fn(&mut Config, &mut FrameParams)) -> Row {
+    Row {
         term,
         flags,
         scene: "default.glb",
         without: Vec::new(),
         change,
-    };
+    }
+}
+
+fn rows(samples: u32) -> Vec<Row> {
     let features = |term, flags, without: Vec<Feature>| Row {
         term,
         flags,
@@ -152,13 +156,6 @@ fn rows(samples: u32) -> Vec<Row> {
 
 /// The post chain's rows: each effect on its own over the same frame.
 fn post_rows() -> Vec<Row> {
-    let row = |term, flags, change| Row {
-        term,
-        flags,
-        scene: "default.glb",
-        without: Vec::new(),
-        change,
-    };
     vec![
         row("mip bloom (the default frame)", "--bloom mip", |c, _| {
             c.bloom = Config::default().bloom

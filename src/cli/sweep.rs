@@ -94,11 +94,7 @@ pub fn shadows(args: &SweepShadowArgs, scene: &Scene, context: &Context) -> anyh
     };
     let total =
         grid.sizes.len() * grid.biases.len() * grid.normal_offsets.len() * grid.filters.len();
-    let bar = indicatif::ProgressBar::new(total as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} rows, {elapsed} (eta {eta})")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
+    let bar = progress_bar(total);
     let sweep = sweep_shadows(
         context,
         scene,
@@ -116,6 +112,16 @@ pub fn shadows(args: &SweepShadowArgs, scene: &Scene, context: &Context) -> anyh
         plot_sweep(path, &sweep, &grid.sizes)?;
     }
     Ok(())
+}
+
+/// A sweep's progress bar over `total` rows.
+fn progress_bar(total: usize) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(total as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} rows, {elapsed} (eta {eta})")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
 }
 
 fn ms(v: Option<f64>) -> String {
@@ -277,11 +283,7 @@ fn bloom_grid(args: &SweepBloomArgs) -> anyhow::Result<BloomGrid> {
 pub fn bloom(args: &SweepBloomArgs, scene: &Scene, context: &Context) -> anyhow::Result<()> {
     let grid = bloom_grid(args)?;
     let total = grid.sizes.len() * (grid.levels.len() + grid.sigmas.len());
-    let bar = indicatif::ProgressBar::new(total as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} rows, {elapsed} (eta {eta})")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
+    let bar = progress_bar(total);
     let sweep = sweep_bloom(
         context,
         scene,

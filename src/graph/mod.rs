@@ -40,10 +40,9 @@ use crate::error::{Error, Result};
 use crate::vk::buffer::Buffer;
 use crate::vk::commands::Commands;
 use crate::vk::image::{Image, ImageDesc};
-use crate::vk::readback::read_level0_with;
+use crate::vk::readback::{read_level0_with, read_through_staging};
 use crate::vk::sync::{
-    buffer_barrier, raw_buffer_barrier, raw_image_barrier, record_barriers, record_dependency,
-    Access, Contents,
+    raw_buffer_barrier, raw_image_barrier, record_barriers, record_dependency, Access, Contents,
 };
 use crate::vk::Device;
 
@@ -584,23 +583,7 @@ impl Graph {
         let u = Use::read(target, Access::TransferRead);
         let barrier = self.buffer_transition(&u, &Arc::from("readback"));
         let source = self.buffer(target);
-        let staging = Buffer::new(
-            device,
-            &format!("{}.readback", source.name),
-            source.size,
-            vk::BufferUsageFlags::TRANSFER_DST,
-            gpu_allocator::MemoryLocation::GpuToCpu,
-        )?;
-        let commands = match Commands::new(device, "graph.read_buffer") {
-            Ok(commands) => commands,
-            Err(e) => {
-                staging.destroy(device);
-                return Err(e);
-            }
-        };
-        let result = (|| {
-            commands.begin(device)?;
-            let cmd = commands.cmd;
+        read_through_staging(device, &source.name, source.size, |cmd, staging| {
             record_dependency(device, cmd, &[], barrier.as_slice());
             let region = [vk::BufferCopy::default().size(source.size)];
             // SAFETY: both buffers hold `size` bytes; the barrier ordered the copy after the
@@ -608,22 +591,9 @@ impl Graph {
             unsafe {
                 device
                     .raw
-                    .cmd_copy_buffer(cmd, source.raw, staging.raw, &region)
+                    .cmd_copy_buffer(cmd, source.raw, staging, &region)
             };
-            buffer_barrier(
-                device,
-                cmd,
-                &staging,
-                Access::TransferWrite,
-                Access::HostRead,
-                "readback copy → CPU reads the mapped buffer",
-            );
-            commands.submit_and_wait(device)?;
-            Ok(staging.mapped().to_vec())
-        })();
-        commands.destroy(device);
-        staging.destroy(device);
-        result
+        })
     }
 
     /// Mip level 0 of `target` as the host sees it after the frames submitted so far: waits for

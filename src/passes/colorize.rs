@@ -7,7 +7,7 @@ use crate::color::colorize::Method;
 use crate::error::Result;
 use crate::gpu_scene::sampler;
 use crate::gpu_types::{binding, ColorizeConstants};
-use crate::scene::{SamplerDesc, Wrap};
+use crate::scene::SamplerDesc;
 use crate::shaders;
 use crate::vk::buffer::as_bytes;
 use crate::vk::commands::{Commands, Uploader};
@@ -69,13 +69,7 @@ impl ColorizePass {
             &bindings(),
             size,
         )?;
-        let nearest = SamplerDesc {
-            mag_linear: false,
-            min_linear: false,
-            mipmap_linear: None,
-            wrap_u: Wrap::ClampToEdge,
-            wrap_v: Wrap::ClampToEdge,
-        };
+        let nearest = SamplerDesc::clamped(false);
         let sampler = match sampler(device, &nearest) {
             Ok(sampler) => sampler,
             Err(e) => {

@@ -19,7 +19,7 @@ use crate::gpu_types::{
 use crate::graph::{Graph, TargetDesc, TargetId, Use};
 use crate::passes::{Pass, Recording};
 use crate::reference::exposure::{Bins, Metering};
-use crate::scene::{SamplerDesc, Wrap};
+use crate::scene::SamplerDesc;
 use crate::shaders;
 use crate::vk::buffer::as_bytes;
 use crate::vk::descriptor::{self, Binding};
@@ -263,13 +263,7 @@ impl HistogramPass {
             &bindings,
             size,
         )?;
-        let nearest = SamplerDesc {
-            mag_linear: false,
-            min_linear: false,
-            mipmap_linear: None,
-            wrap_u: Wrap::ClampToEdge,
-            wrap_v: Wrap::ClampToEdge,
-        };
+        let nearest = SamplerDesc::clamped(false);
         let sampler = match sampler(device, &nearest) {
             Ok(s) => s,
             Err(e) => {

@@ -9,7 +9,7 @@ use ash::vk;
 
 use crate::error::Result;
 use crate::gpu_scene::sampler;
-use crate::scene::{SamplerDesc, Wrap};
+use crate::scene::SamplerDesc;
 use crate::shaders::{self, Spirv};
 use crate::vk::buffer::Buffer;
 use crate::vk::descriptor::{self, Binding};
@@ -145,17 +145,10 @@ impl Fullscreen {
         self.layout = pipeline::layout(device, name, &[frame_layout, self.set_layout], push)?;
         self.pool = descriptor::pool(device, name, 1, bindings)?;
         self.set = descriptor::allocate(device, self.pool, self.set_layout, name)?;
-        let clamped = |linear: bool| SamplerDesc {
-            mag_linear: linear,
-            min_linear: linear,
-            mipmap_linear: None,
-            wrap_u: Wrap::ClampToEdge,
-            wrap_v: Wrap::ClampToEdge,
-        };
         self.vertex = shader::module(device, &shaders::FULLSCREEN_VERT)?;
         self.fragment = shader::module(device, fragment)?;
-        self.sampler = sampler(device, &clamped(false))?;
-        self.linear_sampler = sampler(device, &clamped(true))?;
+        self.sampler = sampler(device, &SamplerDesc::clamped(false))?;
+        self.linear_sampler = sampler(device, &SamplerDesc::clamped(true))?;
         Ok(())
     }
 

@@ -76,6 +76,19 @@ pub struct SamplerDesc {
     pub wrap_v: Wrap,
 }
 
+impl SamplerDesc {
+    /// A full-screen pass's sampler: no mips, clamped to the edges, bilinear or nearest.
+    pub fn clamped(linear: bool) -> SamplerDesc {
+        SamplerDesc {
+            mag_linear: linear,
+            min_linear: linear,
+            mipmap_linear: None,
+            wrap_u: Wrap::ClampToEdge,
+            wrap_v: Wrap::ClampToEdge,
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Wrap {
     Repeat,

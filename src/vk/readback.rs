@@ -51,17 +51,7 @@ pub fn read_level0_with(
 ) -> Result<Vec<u8>> {
     let texel = texel_bytes(image.format).expect("read_image: format without a known texel size");
     let size = u64::from(image.extent.width) * u64::from(image.extent.height) * texel;
-    let staging = Buffer::new(
-        device,
-        &format!("{}.readback", image.name),
-        size,
-        vk::BufferUsageFlags::TRANSFER_DST,
-        MemoryLocation::GpuToCpu,
-    )?;
-    let commands = Commands::new(device, "readback")?;
-    let result = (|| {
-        commands.begin(device)?;
-        let cmd = commands.cmd;
+    read_through_staging(device, &image.name, size, |cmd, staging| {
         to_transfer_read(cmd);
         let region = [image.level0_copy()];
         // SAFETY: the buffer holds the whole level; the image is in TRANSFER_SRC_OPTIMAL.
@@ -70,10 +60,40 @@ pub fn read_level0_with(
                 cmd,
                 image.raw,
                 vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                staging.raw,
+                staging,
                 &region,
             )
         };
+    })
+}
+
+/// `size` bytes the GPU copies into a host-visible staging buffer: `copy` records the barrier
+/// its source needs and the copy into the given buffer; one submission and a wait, then the
+/// staging bytes. What it made is freed on every path.
+pub fn read_through_staging(
+    device: &Device,
+    name: &str,
+    size: u64,
+    copy: impl FnOnce(vk::CommandBuffer, vk::Buffer),
+) -> Result<Vec<u8>> {
+    let staging = Buffer::new(
+        device,
+        &format!("{name}.readback"),
+        size,
+        vk::BufferUsageFlags::TRANSFER_DST,
+        MemoryLocation::GpuToCpu,
+    )?;
+    let commands = match Commands::new(device, "readback") {
+        Ok(commands) => commands,
+        Err(e) => {
+            staging.destroy(device);
+            return Err(e);
+        }
+    };
+    let result = (|| {
+        commands.begin(device)?;
+        let cmd = commands.cmd;
+        copy(cmd, staging.raw);
         buffer_barrier(
             device,
             cmd,
