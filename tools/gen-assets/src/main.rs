@@ -57,7 +57,10 @@ fn torus(major: f32, minor: f32, segments: u32, sides: u32) -> Mesh {
     let mut m = Mesh::default();
     for side in 0..=sides {
         let v = side as f32 / sides as f32;
-        let psi = v * TAU;
+        // ψ runs downwards from the outer equator (as the sphere's θ does), so that the grid's
+        // triangles are counter-clockwise seen from outside: an upward ψ wound them inwards and
+        // back-face culling showed the tube's far inner side.
+        let psi = -v * TAU;
         for segment in 0..=segments {
             let u = segment as f32 / segments as f32;
             let phi = u * TAU;
@@ -438,7 +441,10 @@ fn main() {
         ("tunnel.glb", tunnel_scene()),
         ("tunnel-path.json", tunnel_path()),
     ];
-    for (name, bytes) in shadow_lesson_scenes().into_iter().chain(tunnel) {
+    let lessons = shadow_lesson_scenes()
+        .into_iter()
+        .chain(ssao_lesson_scenes());
+    for (name, bytes) in lessons.chain(tunnel) {
         let path = out.with_file_name(name);
         std::fs::write(&path, &bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         println!("wrote {} ({} bytes)", path.display(), bytes.len());
@@ -633,6 +639,57 @@ fn shadow_lesson_scenes() -> Vec<(&'static str, Vec<u8>)> {
         ("shadow-thin-box.glb", thin),
         ("shadow-offscreen-caster.glb", offscreen),
     ]
+}
+
+/// The scenes of the SSAO tests (at the default radius of 0.5 m).
+fn ssao_lesson_scenes() -> Vec<(&'static str, Vec<u8>)> {
+    // Two 2 m walls meeting the ground at a corner (x = z = −1.9 on their inner faces), seen
+    // from the open side: the corner, the wall–ground creases and, in front, ground more than
+    // 2 m from any wall.
+    let corner = lesson_scene(
+        vec![
+            Object {
+                name: "back_wall",
+                mesh: cuboid(Vec3::new(4.0, 2.0, 0.2)),
+                material: 2,
+                translation: Vec3::new(0.0, 1.0, -2.0),
+            },
+            Object {
+                name: "side_wall",
+                mesh: cuboid(Vec3::new(0.2, 2.0, 4.0)),
+                material: 1,
+                translation: Vec3::new(-2.0, 1.0, 0.0),
+            },
+        ],
+        Vec3::new(0.4, -0.8, -0.45),
+        Vec3::new(2.6, 2.4, 3.2),
+        Vec3::new(-0.8, 0.4, -0.8),
+        0.9,
+    );
+    // A sphere of radius 0.6 floating 3.9 m in front of a wall, 1 m above the ground: every
+    // depth discontinuity around it is far deeper than the radius, so the wall behind it must
+    // stay open (no halo).
+    let halo = lesson_scene(
+        vec![
+            Object {
+                name: "wall",
+                mesh: cuboid(Vec3::new(10.0, 6.0, 0.2)),
+                material: 2,
+                translation: Vec3::new(0.0, 3.0, -3.0),
+            },
+            Object {
+                name: "sphere",
+                mesh: sphere(0.6, 32, 16),
+                material: 1,
+                translation: Vec3::new(0.0, 1.6, 1.0),
+            },
+        ],
+        Vec3::new(0.3, -0.8, -0.5),
+        Vec3::new(0.0, 1.8, 5.0),
+        Vec3::new(0.0, 1.8, -3.0),
+        0.7,
+    );
+    vec![("ssao-corner.glb", corner), ("ssao-halo.glb", halo)]
 }
 
 /// Inside width of the tunnel, metres (x from −1.25 to 1.25).

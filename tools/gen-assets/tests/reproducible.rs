@@ -18,6 +18,8 @@ fn the_committed_assets_match_the_generator() {
         "shadow-grazing.glb",
         "shadow-thin-box.glb",
         "shadow-offscreen-caster.glb",
+        "ssao-corner.glb",
+        "ssao-halo.glb",
         "tunnel.glb",
         "tunnel-path.json",
     ] {
