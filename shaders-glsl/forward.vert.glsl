@@ -16,6 +16,11 @@ layout(location = 3) out vec4 out_world_tangent;
 layout(location = 4) out vec4 out_current_clip;
 layout(location = 5) out vec4 out_previous_clip;
 layout(location = FORWARD_LOCATION_SHADOW_CLIP) out vec4 out_shadow_clip[MAX_SHADOW_CASTERS];
+// The depth prepass computes gl_Position by the same expression, also precise (no fused or
+// reordered operation in what feeds it), so both give the same bits and the forward pass's EQUAL
+// depth test over the prepass's depth passes exactly where it drew. (`invariant gl_Position`
+// says the same, but glslang puts it on a block member, which Mesa's SPIR-V reader warns of.)
+precise gl_Position;
 
 void main() {
     vec4 world = draw.world_from_object * vec4(in_position, 1.0);

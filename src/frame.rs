@@ -3,6 +3,9 @@
 //!
 //! 1. **shadow**, `shadow[1]`… — one per casting light: the scene's depth into its shadow map.
 //! 2. **gpu_load** — synthetic compute work (the latency lab's `--gpu-load`).
+//! 3. **prepass**, **ssao**, **ssao_blur** — with `--ssao`: depth and view-space normals of every
+//!    draw, the ambient occlusion from them, its blur; the forward pass then tests EQUAL against
+//!    the prepass's depth and multiplies its ambient term by the AO.
 //! 3. **forward** — the scene into `hdr`, with the outputs later passes or the host read (depth,
 //!    view-space normals, velocity, the shadow analysis), multisampled with `--msaa` and resolved
 //!    at the end of its rendering.
@@ -47,10 +50,12 @@ use crate::passes::forward::{
     ForwardDesc, ForwardPass, ForwardTargets, Output, ANALYSIS_FORMAT, DEPTH_CLEAR, DEPTH_FORMAT,
     HDR_FORMAT, NORMALS_FORMAT, VELOCITY_FORMAT,
 };
-pub use crate::passes::forward::{Toon, BACKGROUND_RADIANCE};
+pub use crate::passes::forward::{Toon, AMBIENT_RADIANCE, BACKGROUND_RADIANCE};
+use crate::passes::prepass::{PrepassPass, PrepassTargets};
 use crate::passes::resolve::{self, MsaaResolve, ResolvePass};
 use crate::passes::shadow::{self, ShadowPass};
 pub use crate::passes::shadow::{DepthBias, ShadowFilter};
+use crate::passes::ssao;
 use crate::passes::tonemap::{self, DisplayEncoding, TonemapPass};
 use crate::passes::upload::UploadPass;
 use crate::passes::vignette;
@@ -77,6 +82,8 @@ pub enum DebugView {
     Normals,
     /// Screen-space velocity in pixels (read back).
     Velocity,
+    /// The SSAO passes' output, 1 open to 0 occluded (read back; needs `--ssao`).
+    Ao,
 }
 
 /// A pass that measures the device rather than drawing (`bench --baseline`).
@@ -110,6 +117,8 @@ pub struct Config {
     pub bloom: Option<bloom::Config>,
     pub vignette: Option<vignette::Mode>,
     pub fisheye: Option<fisheye::Config>,
+    /// Screen-space ambient occlusion of the ambient term (with a depth prepass).
+    pub ssao: Option<ssao::Config>,
     /// The frame's `hdr` comes from the host ([`Renderer::set_hdr_input`]) instead of the scene:
     /// no shadow or forward pass.
     pub hdr_input: bool,
@@ -139,6 +148,7 @@ impl Default for Config {
             }),
             vignette: None,
             fisheye: None,
+            ssao: None,
             hdr_input: false,
             keep_post: false,
         }
@@ -164,6 +174,7 @@ pub struct FrameParams {
     pub exposure: exposure::Params,
     pub bloom: bloom::Params,
     pub vignette: vignette::Params,
+    pub ssao: ssao::Params,
     /// Sub-pixel offset of the projection, pixels (what TAA will set; 0 otherwise).
     #[serde(skip)]
     pub jitter: Vec2,
@@ -178,6 +189,7 @@ impl Default for FrameParams {
             exposure: exposure::Params::default(),
             bloom: bloom::Params::default(),
             vignette: vignette::Params::default(),
+            ssao: ssao::Params::default(),
             jitter: Vec2::ZERO,
         }
     }
@@ -208,6 +220,7 @@ pub struct FrameTargets {
     pub bloom: bloom::Targets,
     pub vignette: TargetId,
     pub fisheye: TargetId,
+    pub ssao: ssao::Targets,
 }
 
 /// The frame's target table. The forward pass's render targets clear (with MSAA, the
@@ -229,6 +242,7 @@ fn declare_targets(config: &Config, casters: usize) -> (TargetTable, FrameTarget
     };
     let multi = |name, format, clear| TargetDesc::new(name, format).samples(samples).clear(clear);
     let bloom_targets = bloom::declare(&mut table, config.bloom);
+    let ssao_targets = ssao::declare(&mut table, config.ssao);
     let mut add = |desc| table.add(desc);
     let targets = FrameTargets {
         hdr: add(single("hdr", HDR_FORMAT, background)),
@@ -250,6 +264,7 @@ fn declare_targets(config: &Config, casters: usize) -> (TargetTable, FrameTarget
         bloom: bloom_targets,
         vignette: add(TargetDesc::new("vignette_out", BLOOM_FORMAT)),
         fisheye: add(TargetDesc::new("fisheye_out", BLOOM_FORMAT)),
+        ssao: ssao_targets,
     };
     let mut targets = targets;
     let size = config.shadows.map_or(0, |s| s.size);
@@ -275,6 +290,7 @@ impl FrameTargets {
             Some(DebugView::Depth) => exports.push(self.depth),
             Some(DebugView::Normals) => exports.push(self.normals),
             Some(DebugView::Velocity) => exports.push(self.velocity),
+            Some(DebugView::Ao) => exports.extend(config.ssao.map(|c| self.ssao.output(&c))),
             Some(DebugView::ShadowMask) | None => {}
         }
         if config.analysis {
@@ -315,15 +331,53 @@ impl FrameTargets {
             Some(m) if m.resolve == MsaaResolve::Weighted => Output::single(self.hdr_msaa),
             _ => output(self.hdr, self.hdr_msaa),
         };
+        let samples = config.msaa.map_or(vk::SampleCountFlags::TYPE_1, |m| {
+            vk::SampleCountFlags::from_raw(m.samples)
+        });
+        // After a prepass the depth is there to test against, resolved already, and the normals
+        // are the prepass's.
+        let prepassed = config.ssao.is_some();
         ForwardTargets {
             hdr,
-            depth: output(self.depth, self.depth_msaa),
-            normals: wanted(self.normals).then(|| output(self.normals, self.normals_msaa)),
+            depth: match prepassed {
+                true => Output::single(self.prepass(config).depth.render),
+                false => output(self.depth, self.depth_msaa),
+            },
+            normals: (wanted(self.normals) && !prepassed)
+                .then(|| output(self.normals, self.normals_msaa)),
             velocity: wanted(self.velocity).then(|| output(self.velocity, self.velocity_msaa)),
             analysis: config.analysis.then_some(self.analysis),
-            samples: config.msaa.map_or(vk::SampleCountFlags::TYPE_1, |m| {
-                vk::SampleCountFlags::from_raw(m.samples)
-            }),
+            samples,
+            prepassed,
+            ao: config.ssao.map(|c| (self.ssao.output(&c), c.half())),
+        }
+    }
+
+    /// The depth prepass's outputs: depth and normals, resolved to single-sample for the SSAO
+    /// passes under MSAA.
+    fn prepass(&self, config: &Config) -> PrepassTargets {
+        let (depth, normals, samples) = match config.msaa {
+            None => (
+                Output::single(self.depth),
+                Output::single(self.normals),
+                vk::SampleCountFlags::TYPE_1,
+            ),
+            Some(m) => (
+                Output {
+                    render: self.depth_msaa,
+                    resolve: Some(self.depth),
+                },
+                Output {
+                    render: self.normals_msaa,
+                    resolve: Some(self.normals),
+                },
+                vk::SampleCountFlags::from_raw(m.samples),
+            ),
+        };
+        PrepassTargets {
+            depth,
+            normals,
+            samples,
         }
     }
 }
@@ -448,6 +502,19 @@ fn check_config(device: &Device, config: &Config) -> Result<()> {
     }
     if let Some(f) = config.fisheye {
         fisheye::check(&f, config.width)?;
+    }
+    if let Some(s) = config.ssao {
+        s.check()?;
+    }
+    if config.debug == Some(DebugView::Ao) && config.ssao.is_none() {
+        return Err(Error::InvalidArgument(
+            "--debug ao shows the SSAO passes' output: turn them on with --ssao".into(),
+        ));
+    }
+    if config.hdr_input && config.ssao.is_some() {
+        return Err(Error::InvalidArgument(
+            "an HDR input replaces the scene's passes: SSAO needs the scene's depth".into(),
+        ));
     }
     if config.hdr_input && (config.msaa.is_some() || config.analysis || config.debug.is_some()) {
         return Err(Error::InvalidArgument(
@@ -914,6 +981,31 @@ impl Renderer {
             .collect())
     }
 
+    /// The SSAO passes' output (`DebugView::Ao`): visibility (1 open, 0 occluded) and view
+    /// depth per texel, at the passes' resolution (half the frame's, rounded up, at half).
+    pub fn read_ao(&mut self, device: &Device) -> Result<ssao::AoImage> {
+        self.require_debug(DebugView::Ao)?;
+        let config = self
+            .config
+            .ssao
+            .expect("--debug ao is refused without --ssao");
+        let target = self.targets.ssao.output(&config);
+        let bytes = self.read(device, target)?;
+        let extent = self.graph.image(target).extent;
+        let channel = |c: usize| -> Vec<f32> {
+            bytes
+                .chunks_exact(4)
+                .map(|t| half::f16::from_le_bytes([t[2 * c], t[2 * c + 1]]).to_f32())
+                .collect()
+        };
+        Ok(ssao::AoImage {
+            width: extent.width,
+            height: extent.height,
+            visibility: channel(0),
+            depth: channel(1),
+        })
+    }
+
     /// The analysis outputs, when the renderer was created with `analysis`.
     pub fn read_analysis(&mut self, device: &Device) -> Result<Option<Analysis>> {
         if !self.config.analysis {
@@ -1091,6 +1183,33 @@ fn build_passes(parts: &Parts, passes: &mut Vec<Box<dyn Pass>>) -> Result<()> {
     // 2. synthetic load (latency lab only)
     if let Some(ms) = config.gpu_load_ms {
         passes.push(Box::new(BusyPass::new(context, f64::from(ms))?));
+    }
+    // 3. depth prepass and SSAO, before the forward pass that reads the AO
+    if let Some(ssao_config) = config.ssao {
+        let table = parts.table;
+        let prepass = parts.targets.prepass(config);
+        let pass = PrepassPass::new(
+            device,
+            &context.pipeline_cache,
+            parts.scene,
+            parts.gpu,
+            parts.frame_layout,
+            prepass,
+            table.desc(prepass.depth.render).format,
+            table.desc(prepass.normals.render).format,
+        );
+        passes.push(Box::new(pass?));
+        let chain = ssao::passes(
+            device,
+            &context.pipeline_cache,
+            parts.frame_layout,
+            table,
+            ssao_config,
+            targets.ssao,
+            targets.depth,
+            targets.normals,
+        )?;
+        passes.extend(chain.into_iter().map(|p| Box::new(p) as Box<dyn Pass>));
     }
     // 4–6, made before the forward pass that feeds them
     let mut after = Vec::new();

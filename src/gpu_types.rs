@@ -10,6 +10,7 @@ pub mod binding {
     pub const FORWARD_BINDING_LIGHTS: u32 = 1;
     pub const FORWARD_BINDING_SHADOW_MAP: u32 = 2;
     pub const FORWARD_BINDING_PREVIOUS_TRANSFORMS: u32 = 3;
+    pub const FORWARD_BINDING_AO: u32 = 4;
     pub const FORWARD_SET_MATERIAL: u32 = 2;
     pub const FORWARD_BINDING_BASE_COLOR: u32 = 0;
     pub const FORWARD_BINDING_EMISSIVE: u32 = 1;
@@ -86,7 +87,25 @@ pub mod spec {
     pub const BLOOM_SPEC_COMPOSITE: u32 = 1;
     pub const VIGNETTE_SPEC_MODE: u32 = 0;
     pub const FISHEYE_SPEC_MODEL: u32 = 0;
+    pub const FORWARD_SPEC_AO: u32 = 12;
+    pub const SSAO_SPEC_METHOD: u32 = 0;
+    pub const SSAO_SPEC_SAMPLES: u32 = 1;
+    pub const SSAO_SPEC_NOISE: u32 = 2;
+    pub const SSAO_SPEC_HALF: u32 = 3;
+    pub const SSAO_BLUR_SPEC_MODE: u32 = 0;
+    pub const SSAO_BLUR_SPEC_HALF: u32 = 1;
 }
+
+pub const AO_OFF: u32 = 0;
+pub const AO_FULL: u32 = 1;
+pub const AO_HALF: u32 = 2;
+pub const SSAO_CRYSIS: u32 = 0;
+pub const SSAO_HEMISPHERE: u32 = 1;
+pub const SSAO_HORIZON: u32 = 2;
+pub const SSAO_BLUR_BOX: u32 = 0;
+pub const SSAO_BLUR_BILATERAL: u32 = 1;
+/// View depth the SSAO passes store where nothing is drawn (`SSAO_BACKGROUND_DEPTH`).
+pub const SSAO_BACKGROUND_DEPTH: f32 = 65504.0;
 
 /// Bins of the exposure histogram (`EXPOSURE_BINS`).
 pub const EXPOSURE_BINS: usize = 128;
@@ -185,6 +204,16 @@ pub struct VignetteConstants {
     pub pad0: f32,
     pub pad1: f32,
     pub pad2: f32,
+}
+
+/// Push constants of `ssao.frag.glsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SsaoConstants {
+    pub radius: f32,
+    pub bias: f32,
+    pub pad0: f32,
+    pub pad1: f32,
 }
 
 /// Push constants of `fisheye.frag.glsl`.

@@ -77,6 +77,8 @@ enum SweepCommand {
     /// Bloom: mip-chain depth and the course's blur σ, per resolution, against the exact
     /// convolution each approximates.
     Bloom(cli::sweep::SweepBloomArgs),
+    /// SSAO: estimator × samples × noise × blur × resolution against ray-traced AO.
+    Ssao(cli::sweep::SweepSsaoArgs),
 }
 
 #[derive(Subcommand)]
@@ -144,6 +146,12 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         } => with_context(&desc, |context| {
             let scene = avance::scene::gltf::load(&args.scene_path(cli::default_scene_path()))?;
             cli::sweep::bloom(&args, &scene, context)
+        }),
+        Command::Sweep {
+            command: SweepCommand::Ssao(args),
+        } => with_context(&desc, |context| {
+            let scene = avance::scene::gltf::load(&args.scene_path(cli::default_scene_path()))?;
+            cli::sweep::ssao(&args, &scene, context)
         }),
         Command::Report {
             command: ReportCommand::Color(args),

@@ -7,8 +7,8 @@ use avance::field_offsets;
 use avance::gpu_types::{
     binding, spec, BloomConstants, ColorConvertConstants, ColorizeConstants, DrawConstants,
     ExposureConstants, ExposureHistogram, ExposureState, FisheyeConstants, ForwardUniforms,
-    FrameData, GpuLight, HistogramConstants, ShadowCaster, ShadowDrawConstants, TonemapConstants,
-    VignetteConstants,
+    FrameData, GpuLight, HistogramConstants, ShadowCaster, ShadowDrawConstants, SsaoConstants,
+    TonemapConstants, VignetteConstants,
 };
 use avance::shaders;
 use avance::vk::shader::{module, reflect, words, Reflection};
@@ -262,6 +262,16 @@ fn rust_structs_match_the_glsl_layouts() {
         }),
     );
     assert_layout(
+        &reflection(&shaders::SSAO_FRAG),
+        "SsaoConstants",
+        field_offsets!(SsaoConstants {
+            radius,
+            bias,
+            pad0,
+            pad1
+        }),
+    );
+    assert_layout(
         &reflection(&shaders::COLOR_CONVERT_COMP),
         "ColorConvertConstants",
         field_offsets!(ColorConvertConstants {
@@ -382,6 +392,30 @@ fn rust_binding_numbers_match_the_glsl() {
         reflection(&shaders::EXPOSURE_COMP).binding("StateBlock"),
         Some((binding::EXPOSURE_SET, binding::EXPOSURE_BINDING_STATE))
     );
+    assert_eq!(
+        fragment.binding("ambient_occlusion_texture"),
+        pass(binding::FORWARD_BINDING_AO)
+    );
+    let prepass = reflection(&shaders::PREPASS_FRAG);
+    assert_eq!(prepass.binding("FrameBlock"), frame);
+    assert_eq!(
+        prepass.binding("normal_texture"),
+        material(binding::FORWARD_BINDING_NORMAL)
+    );
+    assert_eq!(
+        prepass.binding("base_color_texture"),
+        material(binding::FORWARD_BINDING_BASE_COLOR)
+    );
+    let ssao = reflection(&shaders::SSAO_FRAG);
+    assert_eq!(ssao.binding("FrameBlock"), frame);
+    assert_eq!(
+        ssao.binding("depth_texture"),
+        Some((binding::POST_SET, binding::POST_BINDING_SOURCE))
+    );
+    assert_eq!(
+        ssao.binding("normal_texture"),
+        Some((binding::POST_SET, binding::POST_BINDING_SECOND))
+    );
     let up = reflection(&shaders::BLOOM_UP_FRAG);
     assert_eq!(
         up.binding("coarser"),
@@ -414,6 +448,7 @@ fn specialization_constant_ids_match_the_glsl() {
             spec::FORWARD_SPEC_PERSPECTIVE_CASTERS,
         ),
         ("NORMAL_OFFSET", spec::FORWARD_SPEC_NORMAL_OFFSET),
+        ("AO_SOURCE", spec::FORWARD_SPEC_AO),
     ] {
         assert_eq!(fragment.spec_id(name), Some(id), "forward.frag {name}");
     }
@@ -448,5 +483,21 @@ fn specialization_constant_ids_match_the_glsl() {
     assert_eq!(
         reflection(&shaders::FISHEYE_FRAG).spec_id("MODEL"),
         Some(spec::FISHEYE_SPEC_MODEL)
+    );
+    let ssao = reflection(&shaders::SSAO_FRAG);
+    for (name, id) in [
+        ("METHOD", spec::SSAO_SPEC_METHOD),
+        ("SAMPLES", spec::SSAO_SPEC_SAMPLES),
+        ("NOISE", spec::SSAO_SPEC_NOISE),
+        ("HALF", spec::SSAO_SPEC_HALF),
+    ] {
+        assert_eq!(ssao.spec_id(name), Some(id), "ssao.frag {name}");
+    }
+    let blur = reflection(&shaders::SSAO_BLUR_FRAG);
+    assert_eq!(blur.spec_id("MODE"), Some(spec::SSAO_BLUR_SPEC_MODE));
+    assert_eq!(blur.spec_id("HALF"), Some(spec::SSAO_BLUR_SPEC_HALF));
+    assert_eq!(
+        reflection(&shaders::PREPASS_FRAG).spec_id("MATERIAL"),
+        Some(spec::FORWARD_SPEC_MATERIAL)
     );
 }

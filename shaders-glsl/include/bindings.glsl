@@ -14,10 +14,14 @@
 #define FORWARD_BINDING_LIGHTS 1
 #define FORWARD_BINDING_SHADOW_MAP 2
 #define FORWARD_BINDING_PREVIOUS_TRANSFORMS 3
+#define FORWARD_BINDING_AO 4
 #define FORWARD_SET_MATERIAL 2
 #define FORWARD_BINDING_BASE_COLOR 0
 #define FORWARD_BINDING_EMISSIVE 1
 #define FORWARD_BINDING_NORMAL 2
+
+// depth prepass (with SSAO): the frame's set and the forward pass's material set at
+// FORWARD_SET_MATERIAL; its set FORWARD_SET_PASS is empty.
 
 // tonemap pass (tonemap.frag.glsl; tonemap_auto.frag.glsl also reads the exposure state)
 #define TONEMAP_SET 1

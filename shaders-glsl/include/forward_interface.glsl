@@ -26,6 +26,8 @@ layout(constant_id = FORWARD_SPEC_MATERIAL) const uint MATERIAL = 0u;
 layout(constant_id = FORWARD_SPEC_PERSPECTIVE_CASTERS) const uint PERSPECTIVE_CASTERS = 0u;
 // The shadow lookup moves along the normal (ForwardUniforms.shadow_normal_offset is not 0).
 layout(constant_id = FORWARD_SPEC_NORMAL_OFFSET) const bool NORMAL_OFFSET = false;
+// The ambient term's occlusion: AO_OFF, AO_FULL or AO_HALF (the SSAO passes ran before).
+layout(constant_id = FORWARD_SPEC_AO) const uint AO_SOURCE = AO_OFF;
 
 // Whether shadow caster `c` exists (a constant where `c` is).
 bool caster_exists(uint c) {
@@ -55,6 +57,8 @@ layout(set = FORWARD_SET_PASS, binding = FORWARD_BINDING_SHADOW_MAP) uniform sam
 layout(set = FORWARD_SET_PASS, binding = FORWARD_BINDING_PREVIOUS_TRANSFORMS, std430) readonly buffer PreviousTransformBlock {
     mat4 previous_world_from_object[];
 };
+// The SSAO passes' output: (ambient visibility, view-space depth) per texel (RG16F).
+layout(set = FORWARD_SET_PASS, binding = FORWARD_BINDING_AO) uniform sampler2D ambient_occlusion_texture;
 layout(push_constant) uniform DrawPush { DrawConstants draw; };
 
 // Vertex → fragment: after the surface's world position, normal, uv and tangent, this and the

@@ -5,16 +5,8 @@
 #ifndef FORWARD_SHADING_GLSL
 #define FORWARD_SHADING_GLSL
 
-#include "include/forward_interface.glsl"
+#include "include/forward_surface.glsl"
 
-layout(set = FORWARD_SET_MATERIAL, binding = FORWARD_BINDING_BASE_COLOR) uniform sampler2D base_color_texture;
-layout(set = FORWARD_SET_MATERIAL, binding = FORWARD_BINDING_EMISSIVE) uniform sampler2D emissive_texture;
-layout(set = FORWARD_SET_MATERIAL, binding = FORWARD_BINDING_NORMAL) uniform sampler2D normal_texture;
-
-layout(location = 0) in vec3 world_position;
-layout(location = 1) in vec3 world_normal;
-layout(location = 2) in vec2 uv;
-layout(location = 3) in vec4 world_tangent;
 layout(location = 4) in vec4 current_clip;
 layout(location = 5) in vec4 previous_clip;
 layout(location = FORWARD_LOCATION_SHADOW_CLIP) in vec4 shadow_clip[MAX_SHADOW_CASTERS];
@@ -24,6 +16,9 @@ const float PI = 3.14159265358979;
 const vec3 DIELECTRIC_F0 = vec3(0.04);
 // Roughness is clamped so that the Blinn-Phong exponent stays finite (2/α² − 2 ≤ ~1.6e5).
 const float MIN_ROUGHNESS = 0.05;
+// The half-resolution AO upsample's depth tolerance: a texel 1 % of the depth away weighs half
+// as much as one at the same depth (weights 1 / (ε + |Δz| / z)).
+const float AO_UPSAMPLE_EPSILON = 0.01;
 
 // The course's toon shader: thresholds on dot(lightDir, normal) and its four shades,
 // (1, 0.6, 0.4, 0.2) × the base colour.
@@ -38,31 +33,6 @@ float course_toon_shade(float intensity) {
 float banded_toon_shade(float intensity, int bands) {
     float band = clamp(floor(max(intensity, 0.0) * float(bands)), 0.0, float(bands - 1));
     return (band + 1.0) / float(bands);
-}
-
-// The shading normal: the geometric normal (flipped on back faces of double-sided materials),
-// bent by the normal map where the material has one.
-vec3 shading_normal(vec3 n, vec3 dpdx, vec3 dpdy) {
-    if (!HAS_NORMAL_TEXTURE) {
-        return n;
-    }
-    vec3 t, b;
-    if (world_tangent.w != 0.0) {
-        t = normalize(world_tangent.xyz - n * dot(n, world_tangent.xyz));
-        b = cross(n, t) * world_tangent.w;
-    } else {
-        // No TANGENT attribute: a cotangent frame from screen-space derivatives of position and uv.
-        vec2 duv1 = dFdx(uv), duv2 = dFdy(uv);
-        vec3 dp2perp = cross(dpdy, n), dp1perp = cross(n, dpdx);
-        t = dp2perp * duv1.x + dp1perp * duv2.x;
-        b = dp2perp * duv1.y + dp1perp * duv2.y;
-        float scale = inversesqrt(max(max(dot(t, t), dot(b, b)), 1e-20));
-        t *= scale;
-        b *= scale;
-    }
-    vec3 tangent_normal = texture(normal_texture, uv).xyz * 2.0 - 1.0;
-    tangent_normal.xy *= draw.normal_scale;
-    return normalize(mat3(t, b, n) * tangent_normal);
 }
 
 // Direction towards the light and the light's radiance arriving at `p` (before the cosine).
@@ -201,6 +171,40 @@ float shadow_visibility(int caster, ShadowLookup lookup) {
     return lookup.outside ? 1.0 : visibility;
 }
 
+// The ambient term's visibility at this fragment, from the SSAO passes (1 without them). Full
+// resolution: this pixel's texel. Half resolution: the four half-resolution texels around the
+// pixel's centre, bilinear weights times a depth similarity (a joint bilateral upsample, Kopf
+// et al. 2007), so a foreground edge does not take the background's occlusion or the reverse.
+float ambient_visibility() {
+    if (AO_SOURCE == AO_OFF) {
+        return 1.0;
+    }
+    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    if (AO_SOURCE == AO_FULL) {
+        // Clamped: without a blur the horizon estimator's per-pixel value can exceed 1.
+        return clamp(texelFetch(ambient_occlusion_texture, pixel, 0).r, 0.0, 1.0);
+    }
+    float depth = -(frame.view_from_world * vec4(world_position, 1.0)).z;
+    // Half-resolution texel i is full pixel 2i (ssao.frag.glsl): in texel units the pixel
+    // centre p + ½ is at p / 2, on texel p / 2 for even p and halfway to the next for odd p.
+    // CPU twin: ssao::AoImage::at_frame.
+    vec2 at = (gl_FragCoord.xy - 0.5) * 0.5;
+    ivec2 base = ivec2(floor(at));
+    vec2 f = at - vec2(base);
+    ivec2 last = textureSize(ambient_occlusion_texture, 0) - 1;
+    float sum = 0.0, weights = 0.0;
+    for (int i = 0; i < 4; ++i) {
+        ivec2 offset = ivec2(i & 1, i >> 1);
+        vec2 texel = texelFetch(ambient_occlusion_texture, clamp(base + offset, ivec2(0), last), 0).rg;
+        vec2 axis = mix(1.0 - f, f, vec2(offset));
+        float similarity = 1.0 / (AO_UPSAMPLE_EPSILON + abs(texel.g - depth) / max(depth, 1e-6));
+        float w = axis.x * axis.y * similarity;
+        sum += w * texel.r;
+        weights += w;
+    }
+    return clamp(sum / weights, 0.0, 1.0);
+}
+
 // One fragment's shading: HDR radiance, the key light's shadow visibility, the shading normal,
 // and the key light's contribution before visibility (radiance is linear in visibility, so an
 // analysis can swap in another visibility: radiance + (v' − v) · key_direct).
@@ -251,7 +255,7 @@ Shaded shade() {
         } else {
             float shade = banded_toon_shade(intensity, TOON);
             vec3 lit = shade * base.rgb * lights[0].radiance / PI;
-            result.radiance = lit + forward.ambient_radiance.rgb * base.rgb + emission;
+            result.radiance = lit + forward.ambient_radiance.rgb * base.rgb * ambient_visibility() + emission;
         }
         return result;
     }
@@ -269,7 +273,7 @@ Shaded shade() {
     // (n + 8) / (8π): the Blinn-Phong lobe normalised so that it conserves energy.
     float specular_norm = (shininess + 8.0) / (8.0 * PI);
 
-    vec3 radiance = forward.ambient_radiance.rgb * base.rgb + emission;
+    vec3 radiance = forward.ambient_radiance.rgb * base.rgb * ambient_visibility() + emission;
     for (uint i = 0u; i < LIGHT_COUNT; ++i) {
         vec3 to_light, incident;
         light_incidence(lights[i], world_position, to_light, incident);

@@ -50,6 +50,12 @@
 #define FORWARD_SPEC_MATERIAL 9
 #define FORWARD_SPEC_PERSPECTIVE_CASTERS 10
 #define FORWARD_SPEC_NORMAL_OFFSET 11
+#define FORWARD_SPEC_AO 12
+
+// FORWARD_SPEC_AO: where the ambient term's occlusion comes from (the SSAO passes' output).
+#define AO_OFF 0u   // no SSAO: the ambient term is unoccluded
+#define AO_FULL 1u  // one AO texel per pixel
+#define AO_HALF 2u  // half resolution: a depth-aware upsample of the 2×2 nearest texels
 
 // Shadow maps: the key directional light and up to MAX_SHADOW_CASTERS − 1 spot lights.
 #define MAX_SHADOW_CASTERS 4
@@ -256,6 +262,29 @@ struct FisheyeConstants {
 #define FISHEYE_EQUISOLID 1u
 #define FISHEYE_STEREOGRAPHIC 2u
 #define FISHEYE_ORTHOGRAPHIC 3u
+
+// Push constants of ssao.frag.glsl.
+struct SsaoConstants {
+    float radius;           // the occlusion radius R, view (= world) units
+    float bias;             // crysis, hemisphere: depth a sample must be behind the surface, units
+    float pad0;
+    float pad1;
+};
+// Specialization constants of ssao.frag.glsl (the estimator, its sample count, the rotation
+// noise, half resolution) and ssao_blur.frag.glsl (the filter, half resolution).
+#define SSAO_SPEC_METHOD 0
+#define SSAO_SPEC_SAMPLES 1
+#define SSAO_SPEC_NOISE 2
+#define SSAO_SPEC_HALF 3
+#define SSAO_BLUR_SPEC_MODE 0
+#define SSAO_BLUR_SPEC_HALF 1
+#define SSAO_CRYSIS 0u
+#define SSAO_HEMISPHERE 1u
+#define SSAO_HORIZON 2u
+#define SSAO_BLUR_BOX 0u
+#define SSAO_BLUR_BILATERAL 1u
+// View depth stored where nothing is drawn (the largest half float: "infinitely far").
+#define SSAO_BACKGROUND_DEPTH 65504.0
 
 // Specialization constant of resolve.frag.glsl: samples per pixel of the multisampled image.
 #define RESOLVE_SPEC_SAMPLES 0

@@ -13,6 +13,7 @@ use avance::passes::exposure;
 use avance::passes::fisheye;
 use avance::passes::resolve::{self, MsaaResolve};
 use avance::passes::shadow::{self, DepthBias, ShadowFilter};
+use avance::passes::ssao;
 use avance::passes::tonemap::{self, DisplayEncoding, DEFAULT_EXPOSURE_EV};
 use avance::passes::vignette;
 
@@ -398,6 +399,94 @@ impl MsaaArgs {
     }
 }
 
+/// `--ssao`: off, or the estimator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum SsaoArg {
+    Off,
+    Crysis,
+    Hemisphere,
+    Horizon,
+}
+
+/// Screen-space ambient occlusion (README "SSAO"): it multiplies the ambient term only.
+#[derive(Args, Clone, Debug)]
+pub struct SsaoArgs {
+    /// Ambient occlusion of the ambient term: 'off', 'crysis' (sphere kernel, depth only),
+    /// 'hemisphere' (normal-oriented kernel, range check) or 'horizon' (GTAO-like); a bare
+    /// --ssao is horizon.
+    #[arg(long, value_enum, default_value_t = SsaoArg::Off, num_args = 0..=1,
+          default_missing_value = "horizon")]
+    pub ssao: SsaoArg,
+    /// Depth taps per pixel (horizon: slices × 2 sides × up to 4 steps).
+    #[arg(long, default_value_t = ssao::DEFAULT_SAMPLES)]
+    pub ssao_samples: u32,
+    /// The 4×4 rotation noise that turns banding into noise.
+    #[arg(long, value_enum, default_value_t = Switch::On)]
+    pub ssao_noise: Switch,
+    /// The blur after the estimator: none, box (4×4 mean) or bilateral (depth- and
+    /// normal-aware).
+    #[arg(long, value_enum, default_value_t = ssao::Blur::Bilateral)]
+    pub ssao_blur: ssao::Blur,
+    /// Occlusion radius, world units: occluders farther than this do not count.
+    #[arg(long, default_value_t = ssao::DEFAULT_RADIUS, value_parser = finite_f32)]
+    pub ssao_radius: f32,
+    /// The estimator's resolution: half (upsampled by depth in the forward pass), or full.
+    #[arg(long, value_enum, default_value_t = ssao::Resolution::Half)]
+    pub ssao_resolution: ssao::Resolution,
+    /// Crysis and hemisphere: how far behind the stored surface a sample must be to count as
+    /// occluded, world units.
+    #[arg(long, default_value_t = ssao::DEFAULT_BIAS, value_parser = finite_f32)]
+    pub ssao_bias: f32,
+}
+
+impl SsaoArgs {
+    pub fn config(&self) -> Option<ssao::Config> {
+        let method = match self.ssao {
+            SsaoArg::Off => return None,
+            SsaoArg::Crysis => ssao::Method::Crysis,
+            SsaoArg::Hemisphere => ssao::Method::Hemisphere,
+            SsaoArg::Horizon => ssao::Method::Horizon,
+        };
+        Some(ssao::Config {
+            method,
+            samples: self.ssao_samples,
+            noise: self.ssao_noise == Switch::On,
+            blur: self.ssao_blur,
+            resolution: self.ssao_resolution,
+        })
+    }
+
+    pub fn params(&self) -> ssao::Params {
+        ssao::Params {
+            radius: self.ssao_radius,
+            bias: self.ssao_bias,
+        }
+    }
+
+    pub fn check(&self) -> Result<(), String> {
+        if self.ssao_radius <= 0.0 {
+            return Err(format!(
+                "--ssao-radius {}: the occlusion radius must be positive (world units)",
+                self.ssao_radius
+            ));
+        }
+        if self.ssao_bias < 0.0 {
+            return Err(format!(
+                "--ssao-bias {}: the depth bias cannot be negative",
+                self.ssao_bias
+            ));
+        }
+        if self.ssao_samples == 0 || self.ssao_samples > ssao::MAX_SAMPLES {
+            return Err(format!(
+                "--ssao-samples {}: from 1 to {} depth taps per pixel",
+                self.ssao_samples,
+                ssao::MAX_SAMPLES
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// Every flag of the frame: the scene, the size and each effect's.
 #[derive(Args, Clone, Debug)]
 pub struct FrameArgs {
@@ -417,6 +506,8 @@ pub struct FrameArgs {
     pub bloom: BloomArgs,
     #[command(flatten)]
     pub lens: LensArgs,
+    #[command(flatten)]
+    pub ssao: SsaoArgs,
 }
 
 impl FrameArgs {
@@ -431,6 +522,7 @@ impl FrameArgs {
             bloom: self.bloom.config(),
             vignette: self.lens.vignette(),
             fisheye: self.lens.fisheye.map(|f| f.0),
+            ssao: self.ssao.config(),
             ..Config::default()
         }
     }
@@ -443,6 +535,7 @@ impl FrameArgs {
             exposure: self.exposure.params(),
             bloom: self.bloom.params(),
             vignette: self.lens.params(),
+            ssao: self.ssao.params(),
             ..FrameParams::default()
         }
     }
@@ -451,6 +544,7 @@ impl FrameArgs {
     pub fn check(&self) -> anyhow::Result<()> {
         self.exposure.check().map_err(anyhow::Error::msg)?;
         self.bloom.check().map_err(anyhow::Error::msg)?;
+        self.ssao.check().map_err(anyhow::Error::msg)?;
         anyhow::ensure!(
             self.lens.vignette_smoothness > 0.0,
             "--vignette-smoothness {}: the falloff's exponent must be positive",

@@ -45,7 +45,7 @@ pub struct RenderArgs {
     #[arg(long)]
     pub json: Option<PathBuf>,
     /// Write a debug view instead of the final image: the light's depth map, the shadow mask,
-    /// the depth buffer, view-space normals or velocity.
+    /// the depth buffer, view-space normals, velocity or the AO buffer (with --ssao).
     #[arg(long, value_enum)]
     pub debug: Option<DebugView>,
     /// Move the camera by X,Y,Z (world units) between the warm-up frame and the written one, so
@@ -216,11 +216,25 @@ fn write_image(device: &Device, renderer: &mut Renderer, args: &RenderArgs) -> a
         Some(DebugView::Velocity) => {
             velocity_image(width, height, &renderer.read_velocity(device)?).into()
         }
+        Some(DebugView::Ao) => {
+            let ao = renderer.read_ao(device)?;
+            ao_image(ao.width, ao.height, &ao.visibility).into()
+        }
         Some(DebugView::ShadowMask) | None => renderer.read_display(device)?.into(),
     };
     image
         .save(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))
+}
+
+/// The AO buffer as grey, linear: 255 open, 0 fully occluded (not stretched, so two settings'
+/// pictures compare). At its own resolution (half the frame's with `--ssao-resolution half`).
+fn ao_image(width: u32, height: u32, ao: &[f32]) -> image::GrayImage {
+    let pixels = ao
+        .iter()
+        .map(|&v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
+        .collect();
+    image::GrayImage::from_raw(width, height, pixels).expect("width × height AO values")
 }
 
 /// The shadow map as grey: the depths that hold geometry stretched over 0–254 (the far-plane

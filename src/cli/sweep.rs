@@ -1,4 +1,4 @@
-//! `avance sweep shadows` and `avance sweep bloom`: error against GPU time over settings, with a
+//! `avance sweep shadows`, `avance sweep bloom` and `avance sweep ssao`: error against GPU time over settings, with a
 //! progress bar, a table, JSON rows and a Pareto plot.
 
 use std::path::PathBuf;
@@ -7,9 +7,12 @@ use anyhow::Context as _;
 use clap::Args;
 
 use avance::frame::{Config, DepthBias, FrameParams, ShadowFilter};
+use avance::passes::ssao::{self, Blur, Method, Resolution};
 use avance::plot::{self, Axis, Panel, Series, Style};
+use avance::reference::ao::DEFAULT_RAYS;
 use avance::scene::Scene;
 use avance::sweep::bloom::{sweep_bloom, BloomGrid, BloomSweep};
+use avance::sweep::ssao::{sweep_ssao, SsaoGrid, SsaoRow, SsaoSweep};
 use avance::sweep::{sweep_shadows, ShadowGrid, ShadowSweep};
 use avance::vk::Context;
 
@@ -378,6 +381,273 @@ fn plot_bloom(
             title: "bloom: FLIP against the exact convolution, against GPU time",
             x_label: "bloom passes GPU ms",
             y_label: "mean FLIP",
+            x: Axis::Linear(0.0, x1 * 1.05),
+            y: (0.0, y1 * 1.05),
+            series: &series,
+        }],
+    )?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+#[derive(Args)]
+pub struct SweepSsaoArgs {
+    /// glTF scene; the default scene when omitted.
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    #[arg(long, default_value_t = 320)]
+    width: u32,
+    #[arg(long, default_value_t = 180)]
+    height: u32,
+    /// Estimators, comma-separated: crysis, hemisphere, horizon.
+    #[arg(long, default_value = "crysis,hemisphere,horizon")]
+    methods: String,
+    /// Depth taps per pixel, comma-separated.
+    #[arg(long, default_value = "4,8,16,32,64")]
+    samples: String,
+    /// Rotation noise, comma-separated: on, off.
+    #[arg(long, default_value = "on,off")]
+    noise: String,
+    /// Blurs, comma-separated: none, box, bilateral.
+    #[arg(long, default_value = "none,box,bilateral")]
+    blurs: String,
+    /// Resolutions, comma-separated: full, half.
+    #[arg(long, default_value = "full,half")]
+    resolutions: String,
+    /// Occlusion radius, world units (the truth's too).
+    #[arg(long, default_value_t = ssao::DEFAULT_RADIUS)]
+    radius: f32,
+    /// Rays per pixel of the ray-traced truth.
+    #[arg(long, default_value_t = DEFAULT_RAYS)]
+    rays: u32,
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// RMSE against GPU ms, one series per estimator, and the Pareto front.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Write the truth and every row's AO as grey PNGs into this folder (255 open; background
+    /// black), and the truth's difference to each row as ROW-error.png (grey 128 = exact).
+    #[arg(long)]
+    images: Option<PathBuf>,
+}
+
+impl SweepSsaoArgs {
+    pub fn scene_path(&self, default: PathBuf) -> PathBuf {
+        self.scene.clone().unwrap_or(default)
+    }
+}
+
+fn ssao_grid(args: &SweepSsaoArgs) -> anyhow::Result<SsaoGrid> {
+    use clap::ValueEnum;
+    fn value<T: ValueEnum>(t: &str) -> Option<T> {
+        T::from_str(t, true).ok()
+    }
+    Ok(SsaoGrid {
+        methods: list(&args.methods, ',', "--methods", value::<Method>)?,
+        samples: list(&args.samples, ',', "--samples", |t| {
+            t.parse::<u32>()
+                .ok()
+                .filter(|&n| (1..=ssao::MAX_SAMPLES).contains(&n))
+        })?,
+        noise: list(&args.noise, ',', "--noise", |t| match t {
+            "on" => Some(true),
+            "off" => Some(false),
+            _ => None,
+        })?,
+        blurs: list(&args.blurs, ',', "--blurs", value::<Blur>)?,
+        resolutions: list(&args.resolutions, ',', "--resolutions", value::<Resolution>)?,
+        rays: args.rays.max(1),
+    })
+}
+
+fn ssao_row_label(r: &SsaoRow) -> String {
+    format!(
+        "{} {} noise {} blur {} {}",
+        r.method,
+        r.samples,
+        if r.noise { "on" } else { "off" },
+        r.blur,
+        r.resolution
+    )
+}
+
+pub fn ssao(args: &SweepSsaoArgs, scene: &Scene, context: &Context) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        args.width > 0 && args.height > 0,
+        "--width and --height must be positive"
+    );
+    anyhow::ensure!(
+        args.radius.is_finite() && args.radius > 0.0,
+        "--radius {}: the occlusion radius must be positive",
+        args.radius
+    );
+    let grid = ssao_grid(args)?;
+    let bar = progress_bar(grid.len());
+    let base = Config {
+        width: args.width,
+        height: args.height,
+        ..Config::default()
+    };
+    let mut params = FrameParams::default();
+    params.ssao.radius = args.radius;
+    bar.set_message("ray tracing the truth");
+    if let Some(dir) = &args.images {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let (w, h) = (args.width, args.height);
+    let mut truth: Option<Vec<Option<f32>>> = None;
+    let mut failed: Option<anyhow::Error> = None;
+    let mut images = |name: &str, values: &[Option<f32>]| {
+        let Some(dir) = &args.images else { return };
+        let grey = |v: Option<f32>| v.map_or(0, |v| (v.clamp(0.0, 1.0) * 255.0).round() as u8);
+        let mut write = |file: String, pixels: Vec<u8>| {
+            let path = dir.join(file);
+            let saved = image::GrayImage::from_raw(w, h, pixels)
+                .expect("one value per pixel")
+                .save(&path)
+                .with_context(|| format!("writing {}", path.display()));
+            if let Err(e) = saved {
+                failed.get_or_insert(e);
+            }
+        };
+        write(
+            format!("{name}.png"),
+            values.iter().map(|&v| grey(v)).collect(),
+        );
+        match &truth {
+            None => truth = Some(values.to_vec()),
+            Some(t) => {
+                // Twice the difference around mid-grey: darker where SSAO occludes too much.
+                let diff = t
+                    .iter()
+                    .zip(values)
+                    .map(|(t, v)| match (t, v) {
+                        (Some(t), Some(v)) => {
+                            ((v - t) * 2.0 * 127.5 + 127.5).clamp(0.0, 255.0) as u8
+                        }
+                        _ => 128,
+                    })
+                    .collect();
+                write(format!("{name}-error.png"), diff);
+            }
+        }
+    };
+    let sweep = sweep_ssao(
+        context,
+        scene,
+        &base,
+        &params,
+        &grid,
+        &mut |done, _| bar.set_position(done as u64),
+        &mut images,
+    )?;
+    if let Some(e) = failed {
+        return Err(e);
+    }
+    bar.finish_and_clear();
+    println!(
+        "{} at {}×{}: {} pixels, R = {}, truth {} rays/pixel",
+        sweep.scene, sweep.width, sweep.height, sweep.pixels, sweep.radius, sweep.rays
+    );
+    println!(
+        "{:>10} {:>7} {:>5} {:>9} {:>5} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7}",
+        "method",
+        "samples",
+        "noise",
+        "blur",
+        "res",
+        "GPU ms",
+        "prepass",
+        "RMSE",
+        "MAE",
+        "bias",
+        "banding"
+    );
+    for r in &sweep.rows {
+        println!(
+            "{:>10} {:>7} {:>5} {:>9} {:>5} {:>8} {:>8} {:>7.4} {:>7.4} {:>7.4} {:>7.4}",
+            r.method,
+            r.samples,
+            if r.noise { "on" } else { "off" },
+            r.blur,
+            r.resolution,
+            ms(r.gpu_ms),
+            ms(r.prepass_ms),
+            r.rmse,
+            r.mae,
+            r.bias,
+            r.banding
+        );
+    }
+    println!("Pareto front (GPU ms, RMSE):");
+    for r in &sweep.pareto {
+        println!("  {:>8} {:.4}  {}", ms(r.gpu_ms), r.rmse, ssao_row_label(r));
+    }
+    let goal = &sweep.goal;
+    match (&goal.classic, &goal.winner) {
+        (Some(c), Some(w)) => println!(
+            "goal (≤ 16 samples, RMSE ≤ the classic 64-sample hemisphere's {:.4} at {} ms): {} \
+             — {} at {} ms, RMSE {:.4}",
+            c.rmse,
+            ms(c.gpu_ms),
+            if goal.met { "met" } else { "not met" },
+            ssao_row_label(w),
+            ms(w.gpu_ms),
+            w.rmse
+        ),
+        (Some(c), None) => println!(
+            "goal not met: no ≤ 16-sample row reaches the classic's RMSE {:.4}",
+            c.rmse
+        ),
+        _ => println!("goal: the grid lacks the classic row (hemisphere 64, noise on, box, full)"),
+    }
+    if let Some(path) = &args.json {
+        super::write_json(path, &sweep)?;
+    }
+    if let Some(path) = &args.plot {
+        plot_ssao(path, &sweep)?;
+    }
+    Ok(())
+}
+
+fn plot_ssao(path: &std::path::Path, sweep: &SsaoSweep) -> anyhow::Result<()> {
+    let mut series = Vec::new();
+    for method in ["crysis", "hemisphere", "horizon"] {
+        let points: Vec<(f64, f64)> = sweep
+            .rows
+            .iter()
+            .filter(|r| r.method == method)
+            .filter_map(|r| Some((r.gpu_ms?, r.rmse)))
+            .collect();
+        if !points.is_empty() {
+            series.push(Series {
+                name: method.into(),
+                points,
+                style: Style::Points,
+            });
+        }
+    }
+    let all: Vec<(f64, f64)> = series
+        .iter()
+        .flat_map(|s| s.points.iter().copied())
+        .collect();
+    anyhow::ensure!(
+        !all.is_empty(),
+        "--plot: no row has a GPU time (device without timestamps)"
+    );
+    series.push(Series {
+        name: "Pareto front".into(),
+        points: pareto_front(&all),
+        style: Style::Line,
+    });
+    let x1 = all.iter().fold(0.0f64, |hi, p| hi.max(p.0));
+    let y1 = all.iter().fold(0.0f64, |hi, p| hi.max(p.1));
+    plot::panels(
+        path,
+        &[Panel {
+            title: "SSAO: RMSE against ray-traced AO, against GPU time",
+            x_label: "ssao + ssao_blur GPU ms",
+            y_label: "RMSE",
             x: Axis::Linear(0.0, x1 * 1.05),
             y: (0.0, y1 * 1.05),
             series: &series,

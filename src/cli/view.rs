@@ -58,6 +58,8 @@ pub struct ViewArgs {
     bloom: super::args::BloomArgs,
     #[command(flatten)]
     lens: super::args::LensArgs,
+    #[command(flatten)]
+    ssao: super::args::SsaoArgs,
 }
 
 impl ViewArgs {
@@ -238,9 +240,12 @@ impl App {
                 bloom_params: self.args.bloom.params(),
                 vignette_params: self.args.lens.params(),
                 fixed_ev: self.args.exposure.fixed_ev(),
+                ssao: self.args.ssao.config(),
+                ssao_params: self.args.ssao.params(),
             },
         };
         self.args.exposure.check().map_err(anyhow::Error::msg)?;
+        self.args.ssao.check().map_err(anyhow::Error::msg)?;
         State::open(event_loop, &self.scene, &options)
     }
 }
@@ -270,6 +275,9 @@ pub(super) struct PostOptions {
     pub bloom_params: avance::passes::bloom::Params,
     pub vignette_params: avance::passes::vignette::Params,
     pub fixed_ev: f32,
+    /// SSAO before the forward pass (the prepass included).
+    pub ssao: Option<avance::passes::ssao::Config>,
+    pub ssao_params: avance::passes::ssao::Params,
 }
 
 impl PostOptions {
@@ -284,6 +292,8 @@ impl PostOptions {
             bloom_params: Default::default(),
             vignette_params: Default::default(),
             fixed_ev: avance::passes::tonemap::DEFAULT_EXPOSURE_EV,
+            ssao: None,
+            ssao_params: Default::default(),
         }
     }
 }
@@ -344,6 +354,7 @@ impl State {
             bloom: options.post.bloom,
             vignette: options.post.vignette,
             fisheye: options.post.fisheye,
+            ssao: options.post.ssao,
             ..Config::default()
         };
         let mut renderer = Renderer::new(&context, scene, config)?;
@@ -352,6 +363,7 @@ impl State {
         renderer.params.exposure = options.post.exposure_params;
         renderer.params.bloom = options.post.bloom_params;
         renderer.params.vignette = options.post.vignette_params;
+        renderer.params.ssao = options.post.ssao_params;
         let acquired = (0..config.frames_in_flight)
             .map(|i| {
                 // SAFETY: valid create info on a live device.

@@ -24,8 +24,8 @@ use gpu_allocator::MemoryLocation;
 use crate::error::{Result, VkResultExt};
 use crate::gpu_scene::{sampler, GpuScene};
 use crate::gpu_types::{
-    binding, spec, DrawConstants, ForwardUniforms, ShadowCaster, Vertex, DEBUG_VIEW_NONE,
-    DEBUG_VIEW_SHADOW_MASK, MATERIAL_ALPHA_MASK, MATERIAL_BASE_COLOR_TEXTURE,
+    binding, spec, DrawConstants, ForwardUniforms, ShadowCaster, Vertex, AO_FULL, AO_HALF, AO_OFF,
+    DEBUG_VIEW_NONE, DEBUG_VIEW_SHADOW_MASK, MATERIAL_ALPHA_MASK, MATERIAL_BASE_COLOR_TEXTURE,
     MATERIAL_DOUBLE_SIDED, MATERIAL_EMISSIVE_TEXTURE, MATERIAL_NORMAL_TEXTURE, MAX_SHADOW_CASTERS,
     OUTPUT_ANALYSIS, OUTPUT_NORMALS, OUTPUT_VELOCITY, TOON_COURSE, TOON_OFF,
 };
@@ -120,6 +120,11 @@ pub struct ForwardTargets {
     /// World position, normal + visibility, key light's contribution (single-sample only).
     pub analysis: Option<[TargetId; 3]>,
     pub samples: vk::SampleCountFlags,
+    /// The depth prepass laid `depth.render` down: the pass tests EQUAL against it without
+    /// writing (each pixel shaded once), and `depth` has no resolve here (the prepass resolved).
+    pub prepassed: bool,
+    /// The SSAO passes' output the ambient term reads, and whether it is half resolution.
+    pub ao: Option<(TargetId, bool)>,
 }
 
 impl ForwardTargets {
@@ -145,6 +150,14 @@ impl ForwardTargets {
             code |= OUTPUT_ANALYSIS;
         }
         code
+    }
+
+    fn ao_code(&self) -> u32 {
+        match self.ao {
+            None => AO_OFF,
+            Some((_, false)) => AO_FULL,
+            Some((_, true)) => AO_HALF,
+        }
     }
 }
 
@@ -192,7 +205,7 @@ struct SlotResources {
 /// 1×1 textures that stand in for absent material textures (never sampled: the variant without
 /// the texture does not read it, but every descriptor of a set must be valid), and a 1×1 depth
 /// image in the shadow-map slots no caster uses.
-struct Fallbacks {
+pub(crate) struct Fallbacks {
     white: Image,
     flat_normal: Image,
     shadow: Image,
@@ -226,7 +239,7 @@ pub struct ForwardPass {
     shadow_sampler: vk::Sampler,
 }
 
-fn pass_bindings() -> [(Binding, u32); 4] {
+fn pass_bindings() -> [(Binding, u32); 5] {
     let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
     [
         (
@@ -261,10 +274,18 @@ fn pass_bindings() -> [(Binding, u32); 4] {
             ),
             1,
         ),
+        (
+            (
+                binding::FORWARD_BINDING_AO,
+                vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+                vk::ShaderStageFlags::FRAGMENT,
+            ),
+            1,
+        ),
     ]
 }
 
-fn material_bindings() -> [Binding; 3] {
+pub(crate) fn material_bindings() -> [Binding; 3] {
     let sampled = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
     let fragment = vk::ShaderStageFlags::FRAGMENT;
     [
@@ -275,7 +296,7 @@ fn material_bindings() -> [Binding; 3] {
 }
 
 /// Locations 0–3 of `forward.vert.glsl`, interleaved in one [`Vertex`] buffer.
-fn vertex_attributes() -> [vk::VertexInputAttributeDescription; 4] {
+pub(crate) fn vertex_attributes() -> [vk::VertexInputAttributeDescription; 4] {
     let attribute = |location, format, offset: usize| vk::VertexInputAttributeDescription {
         location,
         binding: 0,
@@ -307,7 +328,7 @@ fn vertex_attributes() -> [vk::VertexInputAttributeDescription; 4] {
 }
 
 /// The MATERIAL_* bits of a material: the features its pipeline variant compiles in.
-fn material_code(material: &Material) -> u32 {
+pub(crate) fn material_code(material: &Material) -> u32 {
     let mut code = 0;
     if material.base_color_texture.is_some() {
         code |= MATERIAL_BASE_COLOR_TEXTURE;
@@ -359,6 +380,7 @@ fn shared_constants(scene: &Scene, desc: &ForwardDesc) -> Specialization {
         .with(spec::FORWARD_SPEC_PERSPECTIVE_CASTERS, perspective_casters)
         .with(spec::FORWARD_SPEC_DEBUG_VIEW, debug)
         .with(spec::FORWARD_SPEC_OUTPUTS, desc.targets.outputs_code())
+        .with(spec::FORWARD_SPEC_AO, desc.targets.ao_code())
 }
 
 impl ForwardPass {
@@ -498,7 +520,12 @@ impl ForwardPass {
                 cull_mode,
                 color_formats: &self.color_formats,
                 depth_format: Some(self.depth_format),
-                depth_compare: pipeline::REVERSED_Z_COMPARE,
+                // Over the prepass's depth: only the fragment that laid it down passes.
+                depth_compare: match self.targets.prepassed {
+                    true => vk::CompareOp::EQUAL,
+                    false => pipeline::REVERSED_Z_COMPARE,
+                },
+                depth_write: !self.targets.prepassed,
                 depth_bias: false,
                 samples: self.targets.samples,
                 specialization: Some(&constants),
@@ -579,7 +606,13 @@ impl Pass for ForwardPass {
             Some(_) => Access::MultisampleDepthReadWrite,
             None => Access::DepthAttachmentReadWrite,
         };
-        uses.push(Use::write(depth.render, access));
+        match self.targets.prepassed {
+            true => uses.push(Use::read(depth.render, Access::DepthAttachmentRead)),
+            false => uses.push(Use::write(depth.render, access)),
+        }
+        if let Some((ao, _)) = self.targets.ao {
+            uses.push(Use::read(ao, Access::FragmentSampledRead));
+        }
         if let Some(resolve) = depth.resolve {
             uses.push(Use::write(resolve, Access::DepthResolveWrite));
         }
@@ -605,6 +638,22 @@ impl Pass for ForwardPass {
                 binding::FORWARD_BINDING_SHADOW_MAP,
                 vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
                 &infos,
+            );
+            // Without SSAO the shader never reads it, but the descriptor must be valid.
+            let ao = vk::DescriptorImageInfo {
+                sampler: self.fallbacks.sampler,
+                image_view: match self.targets.ao {
+                    Some((ao, _)) => graph.image(ao).view,
+                    None => self.fallbacks.white.view,
+                },
+                image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+            };
+            descriptor::write_image(
+                device,
+                slot.set,
+                binding::FORWARD_BINDING_AO,
+                vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+                ao,
             );
         }
     }
@@ -813,7 +862,7 @@ fn slot_resources(
     })
 }
 
-fn draw_constants(material: &Material, draw_index: u32) -> DrawConstants {
+pub(crate) fn draw_constants(material: &Material, draw_index: u32) -> DrawConstants {
     DrawConstants {
         world_from_object: Mat4::IDENTITY.to_cols_array_2d(),
         base_color_factor: material.base_color_factor.to_array(),
@@ -828,7 +877,7 @@ fn draw_constants(material: &Material, draw_index: u32) -> DrawConstants {
     }
 }
 
-fn material_set(
+pub(crate) fn material_set(
     device: &Device,
     pool: vk::DescriptorPool,
     layout: vk::DescriptorSetLayout,
@@ -896,7 +945,7 @@ fn shadow_sampler(device: &Device) -> Result<vk::Sampler> {
 }
 
 impl Fallbacks {
-    fn new(device: &Device) -> Result<Fallbacks> {
+    pub(crate) fn new(device: &Device) -> Result<Fallbacks> {
         let mut uploader = Uploader::new(device)?;
         let one = vk::Extent2D {
             width: 1,
@@ -947,7 +996,7 @@ impl Fallbacks {
         })
     }
 
-    fn destroy(self, device: &Device) {
+    pub(crate) fn destroy(self, device: &Device) {
         // SAFETY: the device is idle.
         unsafe { device.raw.destroy_sampler(self.sampler, None) };
         self.white.destroy(device);

@@ -200,6 +200,18 @@ impl Pass for PostPass {
             height: (image.extent.height >> mip).max(1),
         };
         let constants = (self.constants)(r.inputs);
+        // The frame's set too (view, projection and their inverses): the SSAO passes read it.
+        // SAFETY: `cmd` is recording; set FRAME_SET of the layout is the frame's set layout.
+        unsafe {
+            r.device.raw.cmd_bind_descriptor_sets(
+                r.cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                self.fullscreen.layout,
+                binding::FRAME_SET,
+                &[r.frame_set],
+                &[],
+            )
+        };
         self.fullscreen.record(
             r.device,
             r.cmd,

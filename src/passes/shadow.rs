@@ -192,6 +192,7 @@ impl ShadowPass {
                 color_formats: &[],
                 depth_format: Some(SHADOW_FORMAT),
                 depth_compare: vk::CompareOp::LESS,
+                depth_write: true,
                 depth_bias: true,
                 samples: vk::SampleCountFlags::TYPE_1,
                 specialization: None,

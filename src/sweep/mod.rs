@@ -3,6 +3,7 @@
 //! [`bloom`].
 
 pub mod bloom;
+pub mod ssao;
 
 use glam::Vec3;
 

@@ -24,6 +24,8 @@ pub struct GraphicsDesc<'a> {
     pub depth_format: Option<vk::Format>,
     /// [`REVERSED_Z_COMPARE`] for camera passes; LESS for the shadow map's standard depth.
     pub depth_compare: vk::CompareOp,
+    /// Whether passing fragments write depth (false: test only, over a prepass's depth).
+    pub depth_write: bool,
     /// Depth bias enabled, its values set per frame with `vkCmdSetDepthBias`.
     pub depth_bias: bool,
     /// Rasterization samples (`TYPE_1` unless the pass renders to multisampled targets).
@@ -119,7 +121,7 @@ pub fn graphics(
         vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(desc.samples);
     let depth = vk::PipelineDepthStencilStateCreateInfo::default()
         .depth_test_enable(desc.depth_format.is_some())
-        .depth_write_enable(desc.depth_format.is_some())
+        .depth_write_enable(desc.depth_format.is_some() && desc.depth_write)
         .depth_compare_op(desc.depth_compare);
     let attachments: Vec<vk::PipelineColorBlendAttachmentState> = desc
         .color_formats
@@ -186,6 +188,7 @@ pub fn fullscreen(
             color_formats: &[format],
             depth_format: None,
             depth_compare: vk::CompareOp::ALWAYS,
+            depth_write: false,
             depth_bias: false,
             samples: vk::SampleCountFlags::TYPE_1,
             specialization: Some(specialization),

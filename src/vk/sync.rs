@@ -23,6 +23,9 @@ pub enum Access {
     MultisampleColorWrite,
     /// Depth test and write (reads and writes during the fragment tests).
     DepthAttachmentReadWrite,
+    /// Depth test without writes, in the read-only depth layout: a pass that draws over the depth
+    /// a prepass laid down (the forward pass after the SSAO prepass).
+    DepthAttachmentRead,
     /// A multisampled depth attachment that the rendering resolves: tested and written by the
     /// draws, then read by the depth resolve, which runs in the colour-attachment-output stage
     /// with colour-attachment accesses (the spec's render pass chapter, "multisample resolve
@@ -79,6 +82,11 @@ pub(crate) fn state(
             S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS,
             A::DEPTH_STENCIL_ATTACHMENT_READ | A::DEPTH_STENCIL_ATTACHMENT_WRITE,
             L::DEPTH_ATTACHMENT_OPTIMAL,
+        ),
+        Access::DepthAttachmentRead => (
+            S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS,
+            A::DEPTH_STENCIL_ATTACHMENT_READ,
+            L::DEPTH_READ_ONLY_OPTIMAL,
         ),
         Access::MultisampleDepthReadWrite => (
             S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS | S::COLOR_ATTACHMENT_OUTPUT,
@@ -150,6 +158,7 @@ impl Access {
             Access::ColorAttachmentWrite
                 | Access::MultisampleColorWrite
                 | Access::DepthAttachmentReadWrite
+                | Access::DepthAttachmentRead
                 | Access::MultisampleDepthReadWrite
                 | Access::DepthResolveWrite
         )
@@ -163,6 +172,7 @@ impl Access {
             Access::TransferRead => U::TRANSFER_SRC,
             Access::ColorAttachmentWrite | Access::MultisampleColorWrite => U::COLOR_ATTACHMENT,
             Access::DepthAttachmentReadWrite
+            | Access::DepthAttachmentRead
             | Access::MultisampleDepthReadWrite
             | Access::DepthResolveWrite => U::DEPTH_STENCIL_ATTACHMENT,
             Access::FragmentSampledRead | Access::ComputeSampledRead => U::SAMPLED,
