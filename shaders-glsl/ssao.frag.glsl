@@ -181,9 +181,12 @@ float horizon(vec3 p, vec3 n, vec2 pixel, float rotation, float jitter) {
             continue;
         }
         float cos_n = clamp(dot(projected, v) / projected_length, -1.0, 1.0);
-        float gamma = (dot(ortho, projected) >= 0.0 ? 1.0 : -1.0) * acos(cos_n);
-        // Horizon cosines on the +direction and −direction sides, starting at the tangent plane.
-        float low_plus = cos(gamma + 0.5 * PI), low_minus = cos(gamma - 0.5 * PI);
+        float side_sign = dot(ortho, projected) >= 0.0 ? 1.0 : -1.0;
+        float gamma = side_sign * acos(cos_n);
+        float sin_n = side_sign * sqrt(1.0 - cos_n * cos_n);
+        // Horizon cosines on the +direction and −direction sides, starting at the tangent plane:
+        // cos(γ ± π/2) = ∓sin γ.
+        float low_plus = -sin_n, low_minus = sin_n;
         float h_plus = low_plus, h_minus = low_minus;
         for (uint j = 0u; j < HORIZON_STEPS; ++j) {
             float t = (float(j) + jitter) / float(HORIZON_STEPS);
@@ -209,7 +212,6 @@ float horizon(vec3 p, vec3 n, vec2 pixel, float rotation, float jitter) {
         // normal, then the cosine-weighted arc between them (Jimenez et al., eq. 10).
         float h1 = gamma + clamp(acos(h_plus) - gamma, -0.5 * PI, 0.5 * PI);
         float h0 = gamma + clamp(-acos(h_minus) - gamma, -0.5 * PI, 0.5 * PI);
-        float sin_n = sin(gamma);
         float arc0 = cos_n + 2.0 * h0 * sin_n - cos(2.0 * h0 - gamma);
         float arc1 = cos_n + 2.0 * h1 * sin_n - cos(2.0 * h1 - gamma);
         visibility += projected_length * 0.25 * (arc0 + arc1);

@@ -725,3 +725,124 @@ fn bench_times_every_post_pass_under_validation() {
         assert!(passes.contains(&name), "{name} not in {passes:?}");
     }
 }
+
+#[test]
+fn sweep_ssao_writes_rows_the_front_the_goal_and_pictures() {
+    let (json, plot, images) = (
+        scratch("ssao.json"),
+        scratch("ssao.png"),
+        scratch("ssao-images"),
+    );
+    let output = avance(&[
+        "sweep",
+        "ssao",
+        "--validate",
+        "--width",
+        "96",
+        "--height",
+        "54",
+        "--methods",
+        "hemisphere,horizon",
+        "--samples",
+        "16,64",
+        "--noise",
+        "on",
+        "--blurs",
+        "box",
+        "--resolutions",
+        "full",
+        "--rays",
+        "16",
+        "--json",
+        json.to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
+        "--images",
+        images.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let rows = report["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 4);
+    for key in [
+        "method",
+        "samples",
+        "noise",
+        "blur",
+        "resolution",
+        "gpu_ms",
+        "prepass_ms",
+        "rmse",
+        "mae",
+        "bias",
+        "banding",
+    ] {
+        assert!(!rows[0][key].is_null(), "row lacks {key}: {}", rows[0]);
+    }
+    // The front is sorted by cost with falling error, and the classic row is the goal's yardstick.
+    let front = report["pareto"].as_array().unwrap();
+    assert!(!front.is_empty());
+    for pair in front.windows(2) {
+        assert!(pair[0]["gpu_ms"].as_f64() <= pair[1]["gpu_ms"].as_f64());
+        assert!(pair[0]["rmse"].as_f64() > pair[1]["rmse"].as_f64());
+    }
+    let classic = &report["goal"]["classic"];
+    assert_eq!(
+        (classic["method"].as_str(), classic["samples"].as_u64()),
+        (Some("hemisphere"), Some(64))
+    );
+    assert!(image::open(&plot).is_ok());
+    let truth = image::open(images.join("truth.png")).unwrap();
+    assert_eq!((truth.width(), truth.height()), (96, 54));
+    assert!(images.join("horizon-16-noise-box-full-error.png").exists());
+    let bad = avance(&["sweep", "ssao", "--blurs", "gaussian"]);
+    assert_clean_failure(&bad, "--blurs");
+}
+
+#[test]
+fn the_ao_debug_view_writes_the_buffer_and_bad_ssao_flags_are_errors() {
+    let png = scratch("ao.png");
+    let output = avance(&[
+        "render",
+        "--validate",
+        "--width",
+        "160",
+        "--height",
+        "90",
+        "--ssao",
+        "--debug",
+        "ao",
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let ao = image::open(&png).unwrap().to_luma8();
+    assert_eq!(ao.dimensions(), (80, 45), "half resolution by default");
+    // Contact shadows under the objects, open ground elsewhere.
+    let (lo, hi) = ao
+        .pixels()
+        .fold((255, 0), |(lo, hi), p| (lo.min(p[0]), hi.max(p[0])));
+    assert!(hi == 255 && lo < 160, "AO from {lo} to {hi}");
+    let table = String::from_utf8_lossy(&output.stdout).into_owned();
+    for pass in ["prepass", "ssao", "ssao_blur", "forward"] {
+        assert!(
+            table
+                .lines()
+                .any(|l| l.split_whitespace().next() == Some(pass)),
+            "{pass} missing from the timing table: {table}"
+        );
+    }
+    assert_clean_failure(&avance(&["render", "--debug", "ao"]), "--ssao");
+    assert_clean_failure(
+        &avance(&["render", "--ssao", "--ssao-samples", "0"]),
+        "--ssao-samples",
+    );
+    assert_clean_failure(
+        &avance(&["render", "--ssao", "--ssao-radius", "-1"]),
+        "--ssao-radius",
+    );
+    assert_clean_failure(
+        &avance(&["render", "--ssao", "--ssao-radius", "nan"]),
+        "nan",
+    );
+}

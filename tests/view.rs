@@ -64,8 +64,9 @@ fn a_resize_storm_recreates_the_swapchain_silently() {
 }
 
 /// The post chain live: auto exposure adapting on measured frame times, the course's bloom,
-/// natural vignetting and a fisheye warp, with resizes reallocating their targets (the
-/// persistent exposure buffers survive them).
+/// natural vignetting, a fisheye warp and SSAO (its prepass, half-resolution targets and the
+/// forward pass's AO descriptor), with resizes reallocating their targets (the persistent
+/// exposure buffers survive them).
 #[test]
 fn the_viewer_runs_the_post_chain_through_resizes_silently() {
     let x = window::Xvfb::start();
@@ -86,6 +87,8 @@ fn the_viewer_runs_the_post_chain_through_resizes_silently() {
             "natural",
             "--fisheye",
             "equisolid,140",
+            "--ssao",
+            "horizon",
             "--width",
             "240",
             "--height",

@@ -428,14 +428,16 @@ pub struct SsaoArgs {
     #[arg(long, value_enum, default_value_t = ssao::Blur::Bilateral)]
     pub ssao_blur: ssao::Blur,
     /// Occlusion radius, world units: occluders farther than this do not count.
-    #[arg(long, default_value_t = ssao::DEFAULT_RADIUS, value_parser = finite_f32)]
+    #[arg(long, default_value_t = ssao::DEFAULT_RADIUS, value_parser = finite_f32,
+          allow_negative_numbers = true)]
     pub ssao_radius: f32,
     /// The estimator's resolution: half (upsampled by depth in the forward pass), or full.
     #[arg(long, value_enum, default_value_t = ssao::Resolution::Half)]
     pub ssao_resolution: ssao::Resolution,
     /// Crysis and hemisphere: how far behind the stored surface a sample must be to count as
     /// occluded, world units.
-    #[arg(long, default_value_t = ssao::DEFAULT_BIAS, value_parser = finite_f32)]
+    #[arg(long, default_value_t = ssao::DEFAULT_BIAS, value_parser = finite_f32,
+          allow_negative_numbers = true)]
     pub ssao_bias: f32,
 }
 

@@ -6,12 +6,16 @@
 //! so a half-resolution row is judged after its depth-aware upsample):
 //! - `rmse`, `mae`: root-mean-square and mean absolute difference to the truth;
 //! - `bias`: the mean signed difference (> 0: too open);
-//! - `banding`: the RMS of the error's structure between 8 and 32 pixels, the error box-filtered
-//!   over 8×8 minus the same over 32×32 (both over drawn pixels only). The 8×8 mean removes
-//!   what a 4×4 rotation pattern leaves per pixel (its mean is the smooth estimate), so noise
-//!   contributes little; the 32×32 mean removes the slowly varying bias. What remains is error
-//!   that changes over a few to a few tens of pixels and stays there: the contour bands of a
-//!   kernel that is the same at every pixel, halos along silhouettes.
+//! - `banding`: the RMS of the error's structure between 4 and 8 pixels: the error
+//!   box-filtered over 4×4 minus the same over 8×8 (both over drawn pixels only). The 4×4 mean
+//!   is exactly the rotation noise's tile, so the noise, whose 16 rotations it averages, leaves
+//!   little there; the 8×8 mean keeps what varies more slowly than 8 pixels, the estimator's
+//!   bias around contacts (R = 0.5 m is about 15 pixels at 320×180 in the default view). What
+//!   remains is error that steps within a few pixels and stays: the contours of a kernel that
+//!   is the same at every pixel (each of its N samples switching on at its own distance), halos
+//!   along silhouettes. It cannot separate those steps from the estimator's own error structure
+//!   at the same scale, so a banded and a noisy row of one estimator differ by 10–30 % here,
+//!   not by a factor; the pictures in the README show the difference the number summarises.
 //!
 //! `gpu_ms` is the `ssao` and `ssao_blur` passes' median time; `prepass_ms` the depth prepass's
 //! (which SSAO needs and the forward pass's EQUAL test partly pays back).
@@ -28,9 +32,10 @@ use crate::vk::Context;
 
 /// Frames timed per row (after one untimed frame that compiles the pipelines).
 const TIMED_FRAMES: usize = 5;
-/// The banding measure's two box widths, pixels (see the module notes).
-const BANDING_FINE: usize = 8;
-const BANDING_COARSE: usize = 32;
+/// The banding measure's two box widths, pixels (see the module notes): the rotation tile and
+/// twice it.
+const BANDING_FINE: usize = 4;
+const BANDING_COARSE: usize = 8;
 
 /// The ray-traced AO of one view and each pixel's view depth (None: nothing drawn).
 pub struct AoTruth {
