@@ -264,3 +264,47 @@ fn a_scene_scaled_by_1e4_keeps_its_shadows() {
         "scaled {c:?} vs {reference:?}"
     );
 }
+
+/// Acne as its own objective (issue: no visible acne): at the defaults, acne inside lit regions
+/// (specks and stripes more than two pixels from any true shadow) on the default scene and the
+/// three lesson scenes, at 320×180 with the default 2048² map, stays at a handful of pixels
+/// (3, 3, 0 and 0 at 1280×720: single pixels on the terminator line, where n·l ≈ 0 makes lit and
+/// shadowed look alike), while the old default (slope 1, no normal offset) leaves many times
+/// that on the default scene, most of it the low-poly spheres' terminator.
+#[test]
+fn the_defaults_leave_no_acne_inside_lit_regions() {
+    let mut worst = Vec::new();
+    for name in [
+        "default.glb",
+        "shadow-grazing.glb",
+        "shadow-thin-box.glb",
+        "shadow-offscreen-caster.glb",
+    ] {
+        let c = measure(&asset(name), Shadows::default()).classification;
+        worst.push((name, c.acne_pixels, c.acne_clusters, c.leak_pct()));
+    }
+    for &(name, pixels, clusters, leak) in &worst {
+        assert!(
+            pixels <= 3 && clusters <= 3 && leak < 0.2,
+            "{name}: {pixels} acne pixels in {clusters} clusters, {leak:.3} % leaks ({worst:?})"
+        );
+    }
+    let old = Shadows {
+        params: shadow::Params {
+            bias: DepthBias {
+                constant: 0.0,
+                slope: 1.0,
+            },
+            normal_offset: 0.0,
+            ..shadow::Params::default()
+        },
+        ..Shadows::default()
+    };
+    let before = measure(&asset("default.glb"), old).classification;
+    assert!(
+        before.acne_pixels > 10 * worst[0].1.max(1),
+        "the old default: {} acne pixels, the new: {}",
+        before.acne_pixels,
+        worst[0].1
+    );
+}

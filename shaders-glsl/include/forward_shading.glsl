@@ -105,10 +105,18 @@ ShadowLookup shadow_lookup(int c, vec3 geometric_normal, vec3 dpdx, vec3 dpdy) {
     bool perspective = (PERSPECTIVE_CASTERS & (1u << uint(c))) != 0u;
     vec4 clip = perspective ? caster.shadow_from_world * vec4(world_position, 1.0) : shadow_clip[c];
     if (NORMAL_OFFSET) {
-        // Normal offset: move the lookup point off the surface by K texels, which fights acne
-        // without moving the depth comparison. A spot light's texels grow with the distance (w).
+        // Normal offset: move the lookup point off the surface by K texels × sin θ (θ between
+        // the geometric normal and the light), which fights acne without moving the depth
+        // comparison. The error it answers, the map's texel footprint along the surface, grows
+        // with sin θ: nothing on a face the light hits square on (where an offset only shifts
+        // contact shadows and makes leaks), K texels at the terminator (where a low-poly mesh's
+        // facets shadow its lit side). A spot light's texels grow with the distance (w).
         float texels_to_world = caster.texel_scale * (perspective ? max(clip.w, 0.0) : 1.0);
-        vec3 offset = geometric_normal * (forward.shadow_normal_offset * texels_to_world);
+        GpuLight light = lights[(CASTER_LIGHTS >> (8u * uint(c))) & 0xffu];
+        vec3 to_light = perspective ? normalize(light.position - world_position) : -light.direction;
+        float n_dot_l = clamp(dot(geometric_normal, to_light), 0.0, 1.0);
+        float scale = sqrt(1.0 - n_dot_l * n_dot_l);
+        vec3 offset = geometric_normal * (forward.shadow_normal_offset * texels_to_world * scale);
         clip += caster.shadow_from_world * vec4(offset, 0.0);
     }
     bool behind = perspective && clip.w <= 0.0;

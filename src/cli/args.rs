@@ -326,7 +326,8 @@ pub struct ShadowArgs {
     /// Depth bias CONSTANT,SLOPE (vkCmdSetDepthBias units).
     #[arg(long, value_parser = parse_bias, default_value_t = BiasArg(shadow::DEFAULT_SHADOW_BIAS))]
     pub shadow_bias: BiasArg,
-    /// Normal offset, in shadow-map texels.
+    /// Normal offset, in shadow-map texels at a grazing light (× sin θ, θ between the surface
+    /// normal and the light: none where the light falls square on).
     #[arg(long, default_value_t = shadow::DEFAULT_NORMAL_OFFSET, allow_negative_numbers = true, value_parser = finite_f32)]
     pub shadow_normal_offset: f32,
     /// Shadow filter.

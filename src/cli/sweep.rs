@@ -7,6 +7,7 @@ use anyhow::Context as _;
 use clap::Args;
 
 use avance::frame::{Config, DepthBias, FrameParams, ShadowFilter};
+use avance::passes::shadow;
 use avance::passes::ssao::{self, Blur, Method, Resolution};
 use avance::plot::{self, Axis, Panel, Series, Style};
 use avance::reference::ao::DEFAULT_RAYS;
@@ -40,6 +41,15 @@ pub struct SweepShadowArgs {
     /// Receiver-plane depth bias for every row.
     #[arg(long)]
     receiver_plane: bool,
+    /// Evaluate the render defaults alone (map size, bias, normal offset, filter): one row;
+    /// the grid flags are ignored.
+    #[arg(long)]
+    at_defaults: bool,
+    /// For a one-row sweep (--at-defaults, or one value per list): write its classification as
+    /// a PNG (lit white, shadowed grey, acne inside lit regions red, at boundaries yellow, leaks
+    /// blue, no receiver black).
+    #[arg(long)]
+    map: Option<PathBuf>,
     #[arg(long)]
     json: Option<PathBuf>,
     /// Error against GPU ms, one colour per size (a Pareto view).
@@ -68,6 +78,16 @@ fn list<T>(
 }
 
 fn grid_of(args: &SweepShadowArgs) -> anyhow::Result<ShadowGrid> {
+    if args.at_defaults {
+        let p = shadow::Params::default();
+        return Ok(ShadowGrid {
+            sizes: vec![shadow::Config::default().size],
+            biases: vec![p.bias],
+            normal_offsets: vec![p.normal_offset],
+            filters: vec![p.filter],
+            receiver_plane: p.receiver_plane,
+        });
+    }
     let finite = |t: &str| t.parse::<f32>().ok().filter(|v| v.is_finite());
     Ok(ShadowGrid {
         sizes: list(&args.sizes, ',', "--sizes", |t| {
@@ -108,6 +128,25 @@ pub fn shadows(args: &SweepShadowArgs, scene: &Scene, context: &Context) -> anyh
     )?;
     bar.finish_and_clear();
     print_table(&sweep);
+    if let Some(path) = &args.map {
+        anyhow::ensure!(
+            total == 1,
+            "--map draws one row: use --at-defaults or one value per list"
+        );
+        let params = shadow::Params {
+            bias: grid.biases[0],
+            normal_offset: grid.normal_offsets[0],
+            filter: grid.filters[0],
+            receiver_plane: grid.receiver_plane,
+        };
+        let config = Config {
+            shadows: Some(shadow::Config {
+                size: grid.sizes[0],
+            }),
+            ..config
+        };
+        write_map(context, scene, &config, &params, path)?;
+    }
     if let Some(path) = &args.json {
         super::write_json(path, &sweep)?;
     }
@@ -131,13 +170,46 @@ fn ms(v: Option<f64>) -> String {
     v.map_or("-".into(), |v| format!("{v:.2}"))
 }
 
+/// The defaults' classification map of `scene` under `base` (see `--map`).
+fn write_map(
+    context: &Context,
+    scene: &Scene,
+    base: &Config,
+    params: &shadow::Params,
+    path: &std::path::Path,
+) -> anyhow::Result<()> {
+    let config = Config {
+        analysis: true,
+        frames_in_flight: 1,
+        ..*base
+    };
+    let mut renderer = avance::frame::Renderer::new(context, scene, config)?;
+    renderer.params.shadows = *params;
+    let analysis = renderer
+        .render(context)
+        .and_then(|_| renderer.finish(&context.device))
+        .and_then(|_| renderer.read_analysis(&context.device));
+    renderer.destroy(&context.device)?;
+    let analysis = analysis?.expect("created with analysis");
+    let truth = avance::sweep::Truth::new(scene, &analysis)?;
+    let width = base.width as usize;
+    let pixels =
+        avance::reference::shadows::classification_map(&truth.visibility, &analysis, width);
+    image::RgbImage::from_raw(base.width, base.height, pixels)
+        .expect("one pixel per receiver")
+        .save(path)
+        .with_context(|| format!("writing {}", path.display()))?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
 fn print_table(sweep: &ShadowSweep) {
     println!(
         "{} at {}×{}: {} receivers, {} truly shadowed",
         sweep.scene, sweep.width, sweep.height, sweep.receivers, sweep.truly_shadowed
     );
     println!(
-        "{:>5} {:>8} {:>6} {:>6} {:>9} {:>8} {:>7} {:>7} {:>7} {:>7}",
+        "{:>5} {:>8} {:>6} {:>6} {:>9} {:>8} {:>7} {:>7} {:>7} {:>7} {:>6} {:>8} {:>6} {:>6}",
         "size",
         "constant",
         "slope",
@@ -147,11 +219,15 @@ fn print_table(sweep: &ShadowSweep) {
         "acne%",
         "leak%",
         "wrong%",
-        "FLIP"
+        "FLIP",
+        "specks",
+        "clusters",
+        "leaks",
+        "edges"
     );
     for r in &sweep.rows {
         println!(
-            "{:>5} {:>8} {:>6} {:>6} {:>9} {:>8} {:>7.3} {:>7.3} {:>7.3} {:>7.4}",
+            "{:>5} {:>8} {:>6} {:>6} {:>9} {:>8} {:>7.3} {:>7.3} {:>7.3} {:>7.4} {:>6} {:>8} {:>6} {:>6}",
             r.size,
             r.bias_constant,
             r.bias_slope,
@@ -161,7 +237,11 @@ fn print_table(sweep: &ShadowSweep) {
             r.acne_pct,
             r.leak_pct,
             r.misclassified_pct,
-            r.flip_mean
+            r.flip_mean,
+            r.acne_pixels,
+            r.acne_clusters,
+            r.leak_pixels,
+            r.edge_pixels
         );
     }
     println!("best per size (lowest misclassified %):");

@@ -1,4 +1,5 @@
-//! A bounding volume hierarchy over the scene's world-space triangles, for any-hit shadow rays.
+//! A bounding volume hierarchy over the scene's world-space triangles, for any-hit shadow rays
+//! and closest-hit queries (which triangle a point lies on).
 //!
 //! Built top-down by splitting at the median centroid along the longest axis of the centroids'
 //! box: simple, O(n log n), and good enough for scenes of thousands of triangles; leaves hold up
@@ -24,6 +25,41 @@ struct Node {
 pub struct Bvh {
     nodes: Vec<Node>,
     triangles: Vec<[Vec3; 3]>,
+    /// Each stored triangle's index in the list the BVH was built from.
+    ids: Vec<u32>,
+}
+
+/// The nearest triangle a ray meets: its index in the list the BVH was built from, the ray
+/// parameter, and the barycentric coordinates (u, v) of the hit (weights of vertices 1 and 2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    pub triangle: usize,
+    pub t: f32,
+    pub u: f32,
+    pub v: f32,
+}
+
+/// Every triangle's three vertex normals, in world space (the cofactor of each draw's
+/// transform, normalised), in the order of [`scene_triangles`].
+pub fn scene_vertex_normals(scene: &Scene) -> Vec<[Vec3; 3]> {
+    let mut normals = Vec::new();
+    for draw in &scene.draws {
+        let m = glam::Mat3::from_mat4(draw.world_from_object);
+        let cofactor = glam::Mat3::from_cols(
+            m.y_axis.cross(m.z_axis),
+            m.z_axis.cross(m.x_axis),
+            m.x_axis.cross(m.y_axis),
+        );
+        let indices = &scene.indices
+            [draw.first_index as usize..(draw.first_index + draw.index_count) as usize];
+        for t in indices.chunks_exact(3) {
+            normals.push([0, 1, 2].map(|k| {
+                let vertex = &scene.vertices[(draw.vertex_offset + t[k] as i32) as usize];
+                (cofactor * Vec3::from(vertex.normal)).normalize_or_zero()
+            }));
+        }
+    }
+    normals
 }
 
 /// Every triangle of every draw, in world space.
@@ -44,7 +80,7 @@ pub fn scene_triangles(scene: &Scene) -> Vec<[Vec3; 3]> {
 }
 
 impl Bvh {
-    pub fn new(mut triangles: Vec<[Vec3; 3]>) -> Bvh {
+    pub fn new(triangles: Vec<[Vec3; 3]>) -> Bvh {
         let mut nodes = Vec::with_capacity(2 * triangles.len() / LEAF_SIZE + 1);
         nodes.push(Node {
             min: Vec3::ZERO,
@@ -53,8 +89,54 @@ impl Bvh {
             count: 0,
         });
         let count = triangles.len();
-        build(&mut nodes, &mut triangles, 0, 0, count);
-        Bvh { nodes, triangles }
+        let mut tagged: Vec<([Vec3; 3], u32)> = triangles
+            .into_iter()
+            .enumerate()
+            .map(|(i, t)| (t, i as u32))
+            .collect();
+        build(&mut nodes, &mut tagged, 0, 0, count);
+        let (triangles, ids) = tagged.into_iter().unzip();
+        Bvh {
+            nodes,
+            triangles,
+            ids,
+        }
+    }
+
+    /// The nearest triangle on the ray `origin + t·direction`, 0 < t < `t_max`.
+    pub fn closest(&self, origin: Vec3, direction: Vec3, t_max: f32) -> Option<Hit> {
+        let inverse = direction.recip();
+        let mut stack = [0u32; 64];
+        let mut top = usize::from(!self.triangles.is_empty());
+        let mut best: Option<Hit> = None;
+        let mut limit = t_max;
+        while top > 0 {
+            top -= 1;
+            let node = self.nodes[stack[top] as usize];
+            if !slab_hit(node.min, node.max, origin, inverse, limit) {
+                continue;
+            }
+            if node.count > 0 {
+                for k in node.first as usize..(node.first + node.count) as usize {
+                    if let Some((t, u, v)) = intersect(&self.triangles[k], origin, direction) {
+                        if t < limit {
+                            limit = t;
+                            best = Some(Hit {
+                                triangle: self.ids[k] as usize,
+                                t,
+                                u,
+                                v,
+                            });
+                        }
+                    }
+                }
+            } else if top + 2 <= stack.len() {
+                stack[top] = node.first;
+                stack[top + 1] = node.first + 1;
+                top += 2;
+            }
+        }
+        best
     }
 
     /// Whether anything lies on the ray `origin + t·direction`, 0 < t < `t_max`.
@@ -89,8 +171,8 @@ impl Bvh {
     }
 }
 
-fn bounds(triangles: &[[Vec3; 3]]) -> (Vec3, Vec3) {
-    triangles.iter().flatten().fold(
+fn bounds(triangles: &[([Vec3; 3], u32)]) -> (Vec3, Vec3) {
+    triangles.iter().flat_map(|(t, _)| t).fold(
         (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
         |(lo, hi), p| (lo.min(*p), hi.max(*p)),
     )
@@ -98,7 +180,7 @@ fn bounds(triangles: &[[Vec3; 3]]) -> (Vec3, Vec3) {
 
 fn build(
     nodes: &mut Vec<Node>,
-    triangles: &mut [[Vec3; 3]],
+    triangles: &mut [([Vec3; 3], u32)],
     index: usize,
     first: usize,
     count: usize,
@@ -116,7 +198,7 @@ fn build(
     let centroid = |t: &[Vec3; 3]| (t[0] + t[1] + t[2]) / 3.0;
     let (cmin, cmax) = triangles[first..first + count].iter().fold(
         (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
-        |(lo, hi), t| {
+        |(lo, hi), (t, _)| {
             let c = centroid(t);
             (lo.min(c), hi.max(c))
         },
@@ -130,8 +212,9 @@ fn build(
         2
     };
     let half = count / 2;
-    triangles[first..first + count]
-        .select_nth_unstable_by(half, |a, b| centroid(a)[axis].total_cmp(&centroid(b)[axis]));
+    triangles[first..first + count].select_nth_unstable_by(half, |a, b| {
+        centroid(&a.0)[axis].total_cmp(&centroid(&b.0)[axis])
+    });
     let left = nodes.len();
     nodes.push(Node {
         min,
@@ -162,6 +245,30 @@ fn slab_hit(min: Vec3, max: Vec3, origin: Vec3, inverse: Vec3, t_max: f32) -> bo
     let near = t0.min(t1).max_element().max(0.0);
     let far = t0.max(t1).min_element().min(t_max);
     near <= far
+}
+
+/// Möller–Trumbore: (t, u, v) of a hit at t > 0, on either face.
+fn intersect(t: &[Vec3; 3], origin: Vec3, direction: Vec3) -> Option<(f32, f32, f32)> {
+    let e1 = t[1] - t[0];
+    let e2 = t[2] - t[0];
+    let p = direction.cross(e2);
+    let det = e1.dot(p);
+    if det.abs() < 1e-20 {
+        return None;
+    }
+    let inverse = 1.0 / det;
+    let s = origin - t[0];
+    let u = s.dot(p) * inverse;
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let q = s.cross(e1);
+    let v = direction.dot(q) * inverse;
+    if v < 0.0 || u + v > 1.0 {
+        return None;
+    }
+    let distance = e2.dot(q) * inverse;
+    (distance > 0.0).then_some((distance, u, v))
 }
 
 /// Möller–Trumbore; hits with 0 < t < t_max count, on either face.

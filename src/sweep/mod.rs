@@ -10,9 +10,9 @@ use glam::Vec3;
 use crate::error::{Error, Result};
 use crate::frame::{Analysis, Config, DepthBias, FrameParams, Renderer, ShadowFilter};
 use crate::passes::shadow;
-use crate::reference::bvh::{scene_triangles, Bvh};
+use crate::reference::bvh::Bvh;
 use crate::reference::shadows::{
-    classify, display_rgb8, flip_mean, truth_hdr, truth_visibility, Classification,
+    classify, display_rgb8, flip_mean, truth_hdr, truth_visibility, Classification, Surfaces,
 };
 use crate::scene::{LightKind, Scene};
 use crate::vk::Context;
@@ -45,6 +45,12 @@ pub struct ShadowRow {
     pub leak_pct: f64,
     pub misclassified_pct: f64,
     pub flip_mean: f64,
+    /// Acne inside lit regions (pixels, 8-connected clusters), leaks, and acne at boundaries
+    /// ([`Classification`]).
+    pub acne_pixels: usize,
+    pub acne_clusters: usize,
+    pub leak_pixels: usize,
+    pub edge_pixels: usize,
 }
 
 #[derive(Clone, Debug, serde::Serialize)]
@@ -82,10 +88,12 @@ impl Truth {
                 path: scene.path.clone(),
                 message: "the shadow truth needs a directional key light".into(),
             })?;
-        let bvh = Bvh::new(scene_triangles(scene));
+        let surfaces = Surfaces::of(scene);
+        let bvh = Bvh::new(surfaces.positions.clone());
         let to_light: Vec3 = -key.direction;
+        let radius = scene.bounds.radius();
         Ok(Truth {
-            visibility: truth_visibility(&bvh, analysis, to_light, scene.bounds.radius()),
+            visibility: truth_visibility(&bvh, analysis, to_light, radius, Some(&surfaces)),
         })
     }
 
@@ -96,7 +104,8 @@ impl Truth {
             Error::InvalidArgument("the renderer was created without analysis outputs".into())
         })?;
         let hdr = renderer.read_hdr(device)?;
-        let classification = classify(&self.visibility, &analysis);
+        let width = renderer.config().width as usize;
+        let classification = classify(&self.visibility, &analysis, width);
         let truth_image = truth_hdr(&hdr, &analysis, &self.visibility);
         let (width, height) = (renderer.config().width, renderer.config().height);
         let tonemap = renderer.params.tonemap;
@@ -201,6 +210,10 @@ pub fn sweep_shadows(
                             leak_pct: c.leak_pct(),
                             misclassified_pct: c.misclassified_pct(),
                             flip_mean: error.flip_mean,
+                            acne_pixels: c.acne_pixels,
+                            acne_clusters: c.acne_clusters,
+                            leak_pixels: c.leak_pixels,
+                            edge_pixels: c.edge_pixels,
                         });
                         progress(rows.len(), total);
                     }
