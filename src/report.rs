@@ -55,6 +55,16 @@ pub struct SettingsReport {
     pub debug: Option<DebugView>,
     pub analysis: bool,
     pub baseline: Option<Baseline>,
+    /// None with SSAO off.
+    pub ssao: Option<SsaoReport>,
+}
+
+#[derive(Serialize)]
+pub struct SsaoReport {
+    #[serde(flatten)]
+    pub config: crate::passes::ssao::Config,
+    #[serde(flatten)]
+    pub params: crate::passes::ssao::Params,
 }
 
 #[derive(Serialize)]
@@ -100,6 +110,10 @@ impl SettingsReport {
             debug: config.debug,
             analysis: config.analysis,
             baseline: config.baseline,
+            ssao: config.ssao.map(|config| SsaoReport {
+                config,
+                params: params.ssao,
+            }),
         }
     }
 }
