@@ -42,6 +42,11 @@ fn main() -> ExitCode {
         Some("deps") => install_packages(),
         Some("test") => install_packages().and_then(|()| test(&args[1..])),
         Some("demo") => install_packages().and_then(|()| demo(&args[1..])),
+        // Rewrites tests/golden/*.png from the current renders (README, "Golden images").
+        Some("bless") => install_packages().and_then(|()| {
+            std::env::set_var("AVANCE_BLESS", "1");
+            cargo(&["test", "--locked", "--test", "golden"])
+        }),
         Some("assets") => cargo(&[
             "run",
             "--release",
@@ -52,7 +57,7 @@ fn main() -> ExitCode {
             "assets/default.glb",
         ]),
         _ => Err(
-            "usage: cargo xtask deps | test [cargo test args] | demo [avance render args] | assets"
+            "usage: cargo xtask deps | test [cargo test args] | demo [avance render args] | assets | bless"
                 .into(),
         ),
     };
