@@ -42,7 +42,10 @@ void main() {
     // Clamped at the largest half float: an emissive of 1e6 stores 65504, never +Inf
     // (include/post.glsl).
     vec3 radiance = min(s.radiance, vec3(HDR_LIMIT));
-    out_hdr = vec4(DEBUG_VIEW == DEBUG_VIEW_SHADOW_MASK ? vec3(s.visibility) : radiance, 1.0);
+    // Alpha: 1, or for a blended material its coverage, which the blend state composites with
+    // ("over": radiance · α + behind · (1 − α)); the other outputs are masked off for it.
+    float alpha = IS_BLENDED ? clamp(s.alpha, 0.0, 1.0) : 1.0;
+    out_hdr = vec4(DEBUG_VIEW == DEBUG_VIEW_SHADOW_MASK ? vec3(s.visibility) : radiance, alpha);
     if (WRITES_NORMALS) {
         // View-space shading normal, n · ½ + ½ (A2B10G10R10_UNORM: it averages sensibly under an
         // MSAA resolve; decode with normalize(2c − 1)).

@@ -1177,6 +1177,8 @@ fn build_passes(parts: &Parts, passes: &mut Vec<Box<dyn Pass>>) -> Result<()> {
             parts.frame_layout,
             index,
             map,
+            parts.scene,
+            parts.gpu,
         );
         passes.push(Box::new(pass?));
     }

@@ -11,6 +11,7 @@ pub mod binding {
     pub const FORWARD_BINDING_SHADOW_MAP: u32 = 2;
     pub const FORWARD_BINDING_PREVIOUS_TRANSFORMS: u32 = 3;
     pub const FORWARD_BINDING_AO: u32 = 4;
+    pub const SHADOW_SET_MATERIAL: u32 = 1;
     pub const FORWARD_SET_MATERIAL: u32 = 2;
     pub const FORWARD_BINDING_BASE_COLOR: u32 = 0;
     pub const FORWARD_BINDING_EMISSIVE: u32 = 1;
@@ -59,6 +60,7 @@ pub const MATERIAL_EMISSIVE_TEXTURE: u32 = 2;
 pub const MATERIAL_NORMAL_TEXTURE: u32 = 4;
 pub const MATERIAL_ALPHA_MASK: u32 = 8;
 pub const MATERIAL_DOUBLE_SIDED: u32 = 16;
+pub const MATERIAL_BLEND: u32 = 32;
 
 pub const OUTPUT_NORMALS: u32 = 1;
 pub const OUTPUT_VELOCITY: u32 = 2;
@@ -284,6 +286,10 @@ pub struct ShadowCaster {
 #[derive(Clone, Copy, Debug, Default)]
 pub struct ShadowDrawConstants {
     pub light_clip_from_object: [[f32; 4]; 4],
+    pub alpha_factor: f32,
+    pub alpha_cutoff: f32,
+    pub pad0: f32,
+    pub pad1: f32,
 }
 
 /// std430 element of the light buffer.

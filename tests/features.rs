@@ -228,3 +228,125 @@ fn a_spot_light_casts_a_shadow() {
         ratio(&without)
     );
 }
+
+/// Three copies of the quad, each with its own material: `nodes` (JSON, node i uses mesh i)
+/// and `materials` (three), under a light (JSON) or none.
+fn layered_json(nodes: &str, materials: &str, lights: &str) -> String {
+    let b64 = |bytes: &[u8]| base64::engine::general_purpose::STANDARD.encode(bytes);
+    let bin = quad_bytes();
+    let mesh = |m: usize| {
+        format!(
+            r#"{{"primitives": [{{"attributes": {{"POSITION": 0, "TEXCOORD_0": 1}}, "indices": 2, "material": {m}}}]}}"#
+        )
+    };
+    format!(
+        r#"{{"asset": {{"version": "2.0"}}, "extensionsUsed": ["KHR_lights_punctual"], "scene": 0,
+  "scenes": [{{"nodes": [0, 1, 2, 3{light_index}]}}],
+  "nodes": [{nodes}, {{"camera": 0, "translation": [0, 5, 0], "rotation": [-0.70710677, 0, 0, 0.70710677]}}{light_node}],
+  "cameras": [{{"type": "perspective", "perspective": {{"yfov": 0.9, "znear": 0.1}}}}],
+  "extensions": {{"KHR_lights_punctual": {{"lights": [{lights}]}}}},
+  "meshes": [{m0}, {m1}, {m2}],
+  "materials": [{materials}],
+  "textures": [{{"source": 0, "sampler": 0}}],
+  "samplers": [{{"magFilter": 9728, "minFilter": 9728, "wrapS": 33071, "wrapT": 33071}}],
+  "images": [{{"uri": "data:image/png;base64,{png}"}}],
+  "accessors": [
+    {{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-2, 0, -2], "max": [2, 0, 2]}},
+    {{"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"}},
+    {{"bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR"}}],
+  "bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": 48}}, {{"buffer": 0, "byteOffset": 48, "byteLength": 32}},
+                  {{"buffer": 0, "byteOffset": 80, "byteLength": 12}}],
+  "buffers": [{{"uri": "data:application/octet-stream;base64,{bin}", "byteLength": {len}}}]}}"#,
+        light_index = if lights.is_empty() { "" } else { ", 4" },
+        light_node = if lights.is_empty() {
+            String::new()
+        } else {
+            // Travelling down and towards −z at 45°: shadows fall 1 m towards −z per metre of
+            // height.
+            r#", {"name": "sun", "rotation": [-0.38268343, 0, 0, 0.9238795], "extensions": {"KHR_lights_punctual": {"light": 0}}}"#.into()
+        },
+        m0 = mesh(0),
+        m1 = mesh(1),
+        m2 = mesh(2),
+        png = b64(&mask_png()),
+        bin = b64(&bin),
+        len = bin.len()
+    )
+}
+
+/// Alpha BLEND: two half-transparent emissive quads over an emissive floor, listed near first;
+/// drawn back to front, the near one composites over the far one ("over", α = ½ each). Base
+/// colours are black, so each surface's radiance is its emission exactly.
+#[test]
+fn blended_primitives_composite_back_to_front_over_the_opaque_ones() {
+    let emissive = |rgb: &str, blend: bool| {
+        let mode = if blend {
+            r#""alphaMode": "BLEND", "#
+        } else {
+            ""
+        };
+        format!(
+            r#"{{{mode}"doubleSided": true, "emissiveFactor": [{rgb}],
+               "pbrMetallicRoughness": {{"baseColorFactor": [0, 0, 0, 0.5], "metallicFactor": 0.0}}}}"#
+        )
+    };
+    let materials = [
+        emissive("1, 0, 0", true),
+        emissive("0, 1, 0", true),
+        emissive("0, 0, 1", false),
+    ]
+    .join(", ");
+    let nodes = r#"{"mesh": 0, "translation": [0.5, 0.4, 0], "scale": [0.5, 1, 0.5]},
+                   {"mesh": 1, "translation": [0, 0.2, 0], "scale": [0.5, 1, 0.5]},
+                   {"mesh": 2}"#;
+    // A light of intensity 0: no default sun, so no specular term on the black surfaces.
+    let dark = r#"{"type": "point", "intensity": 0.0}"#;
+    let rendered = render(&layered_json(nodes, &materials, dark), "blend");
+    let both = rendered.at(Vec3::new(0.1, 0.3, 0.1));
+    // floor (0, 0, 1); green over it: (0, ½, ½); red over that: (½, ¼, ¼). Drawn in file order
+    // the result would be (¼, ½, ¼).
+    let expected = [0.5, 0.25, 0.25];
+    for c in 0..3 {
+        assert!(
+            (both[c] - expected[c]).abs() < 0.01,
+            "{both:?}, expected {expected:?}"
+        );
+    }
+    let floor_only = rendered.at(Vec3::new(-1.7, 0.0, 1.7));
+    assert!(
+        (floor_only[2] - 1.0).abs() < 0.01 && floor_only[0] < 0.01,
+        "{floor_only:?}"
+    );
+}
+
+/// Alpha MASK casters cast their cut-out: a quad whose texture is opaque on its −x half and cut
+/// on its +x half, 1 m above a lit floor, shadows the floor under its opaque half only.
+#[test]
+fn an_alpha_mask_caster_casts_the_shadow_of_its_cut_out() {
+    let lambert = r#"{"doubleSided": true, "pbrMetallicRoughness": {"metallicFactor": 0.0, "roughnessFactor": 1.0}}"#;
+    let masked = r#"{"doubleSided": true, "alphaMode": "MASK", "alphaCutoff": 0.5,
+        "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}, "metallicFactor": 0.0, "roughnessFactor": 1.0}}"#;
+    let materials = [lambert, masked, lambert].join(", ");
+    // Mesh 2 (a second floor copy) far away, so that all three meshes exist.
+    let nodes = r#"{"mesh": 0},
+                   {"mesh": 1, "translation": [0, 1, 0], "scale": [0.25, 1, 0.25]},
+                   {"mesh": 2, "translation": [40, 0, 0]}"#;
+    let sun = r#"{"type": "directional", "intensity": 3.0}"#;
+    let rendered = render(&layered_json(nodes, &materials, sun), "mask-shadow");
+    // The occluder spans x, z ∈ [−0.5, 0.5] at y = 1; the 45° sun moves its shadow by −1 m in z.
+    let (under_opaque, under_cut) = (Vec3::new(-0.25, 0.0, -1.0), Vec3::new(0.25, 0.0, -1.0));
+    let open = Vec3::new(-0.25, 0.0, 1.2);
+    let lum = |p| common::luminance(rendered.at(p));
+    assert!(
+        lum(under_opaque) < 0.3 * lum(open),
+        "no shadow under the opaque half: {} against {}",
+        lum(under_opaque),
+        lum(open)
+    );
+    assert!(
+        lum(under_cut) > 0.8 * lum(open),
+        "the cut-out half casts: {} against {}",
+        lum(under_cut),
+        lum(open)
+    );
+}

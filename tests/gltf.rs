@@ -326,3 +326,23 @@ fn an_orthographic_camera_loads_and_renders_the_same_at_any_distance() {
     assert!(drawn[0].abs_diff(drawn[1]) <= 2, "{drawn:?}");
     common::finish(context);
 }
+
+/// An extension the file requires and avance does not read is an error naming it; one it only
+/// uses is drawn without (a warning).
+#[test]
+fn an_unsupported_required_extension_is_a_clear_error() {
+    let json = triangle_json(42, 3, "").replacen(
+        r#""asset": {"version": "2.0"},"#,
+        r#""asset": {"version": "2.0"}, "extensionsUsed": ["KHR_draco_mesh_compression"],
+           "extensionsRequired": ["KHR_draco_mesh_compression"],"#,
+        1,
+    );
+    let message = error_of(&write_case("required", &json, &triangle_bin(2)));
+    assert!(message.contains("KHR_draco_mesh_compression"), "{message}");
+    let used = triangle_json(42, 3, "").replacen(
+        r#""asset": {"version": "2.0"},"#,
+        r#""asset": {"version": "2.0"}, "extensionsUsed": ["KHR_texture_transform"],"#,
+        1,
+    );
+    assert!(load(&write_case("used", &used, &triangle_bin(2))).is_ok());
+}

@@ -151,7 +151,11 @@ fn rust_structs_match_the_glsl_layouts() {
         &reflection(&shaders::SHADOW_VERT),
         "ShadowDrawConstants",
         field_offsets!(ShadowDrawConstants {
-            light_clip_from_object
+            light_clip_from_object,
+            alpha_factor,
+            alpha_cutoff,
+            pad0,
+            pad1
         }),
     );
     assert_layout(

@@ -20,6 +20,9 @@
 #define FORWARD_BINDING_EMISSIVE 1
 #define FORWARD_BINDING_NORMAL 2
 
+// shadow pass: the frame's set, then (alpha-MASK casters) the forward pass's material set layout
+#define SHADOW_SET_MATERIAL 1
+
 // depth prepass (with SSAO): the frame's set and the forward pass's material set at
 // FORWARD_SET_MATERIAL; its set FORWARD_SET_PASS is empty.
 

@@ -218,6 +218,7 @@ float ambient_visibility() {
 // analysis can swap in another visibility: radiance + (v' − v) · key_direct).
 struct Shaded {
     vec3 radiance;
+    float alpha;            // the base colour's alpha (blended materials' coverage)
     float visibility;
     vec3 normal;
     vec3 key_direct;
@@ -247,6 +248,7 @@ Shaded shade() {
         discard;
     }
     result.normal = n;
+    result.alpha = base.a;
     result.visibility = 1.0;
     result.key_direct = vec3(0.0);
 

@@ -30,6 +30,7 @@
 #define MATERIAL_NORMAL_TEXTURE 4u
 #define MATERIAL_ALPHA_MASK 8u
 #define MATERIAL_DOUBLE_SIDED 16u
+#define MATERIAL_BLEND 32u          // alpha mode BLEND: blended over the opaque draws, no depth write
 
 // FORWARD_SPEC_OUTPUTS: what the forward pass writes besides HDR colour (what later passes or the
 // host read).
@@ -131,6 +132,10 @@ struct DrawConstants {
 // Push constants of the shadow pass.
 struct ShadowDrawConstants {
     mat4 light_clip_from_object;
+    float alpha_factor;     // alpha-MASK casters: the base colour factor's alpha
+    float alpha_cutoff;     // alpha-MASK casters: coverage below this is cut out
+    float pad0;
+    float pad1;
 };
 
 // Tonemap operators and output encodings (specialization constants of tonemap.frag.glsl).

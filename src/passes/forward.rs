@@ -26,8 +26,8 @@ use crate::gpu_scene::{sampler, GpuScene};
 use crate::gpu_types::{
     binding, spec, DrawConstants, ForwardUniforms, ShadowCaster, Vertex, AO_FULL, AO_HALF, AO_OFF,
     DEBUG_VIEW_NONE, DEBUG_VIEW_SHADOW_MASK, MATERIAL_ALPHA_MASK, MATERIAL_BASE_COLOR_TEXTURE,
-    MATERIAL_DOUBLE_SIDED, MATERIAL_EMISSIVE_TEXTURE, MATERIAL_NORMAL_TEXTURE, MAX_SHADOW_CASTERS,
-    OUTPUT_ANALYSIS, OUTPUT_NORMALS, OUTPUT_VELOCITY, TOON_COURSE, TOON_OFF,
+    MATERIAL_BLEND, MATERIAL_DOUBLE_SIDED, MATERIAL_EMISSIVE_TEXTURE, MATERIAL_NORMAL_TEXTURE,
+    MAX_SHADOW_CASTERS, OUTPUT_ANALYSIS, OUTPUT_NORMALS, OUTPUT_VELOCITY, TOON_COURSE, TOON_OFF,
 };
 use crate::graph::{Graph, TargetId, Use};
 use crate::passes::{FrameInputs, Pass, Recording};
@@ -345,6 +345,9 @@ pub(crate) fn material_code(material: &Material) -> u32 {
     if material.double_sided {
         code |= MATERIAL_DOUBLE_SIDED;
     }
+    if material.blend {
+        code |= MATERIAL_BLEND;
+    }
     code
 }
 
@@ -506,6 +509,7 @@ impl ForwardPass {
             0 => vk::CullModeFlags::BACK,
             _ => vk::CullModeFlags::NONE,
         };
+        let blended = material & MATERIAL_BLEND != 0;
         let name = format!("forward[material {material:#x}, {variant:?}]");
         let pipeline = pipeline::graphics(
             device,
@@ -520,13 +524,15 @@ impl ForwardPass {
                 cull_mode,
                 color_formats: &self.color_formats,
                 depth_format: Some(self.depth_format),
-                // Over the prepass's depth: only the fragment that laid it down passes.
-                depth_compare: match self.targets.prepassed {
-                    true => vk::CompareOp::EQUAL,
-                    false => pipeline::REVERSED_Z_COMPARE,
+                // Over the prepass's depth: only the fragment that laid it down passes. Blended
+                // draws (not in the prepass) test against the opaque depth and write none.
+                depth_compare: match (self.targets.prepassed, blended) {
+                    (true, false) => vk::CompareOp::EQUAL,
+                    _ => pipeline::REVERSED_Z_COMPARE,
                 },
-                depth_write: !self.targets.prepassed,
+                depth_write: !self.targets.prepassed && !blended,
                 depth_bias: false,
+                blend: blended,
                 samples: self.targets.samples,
                 specialization: Some(&constants),
             },
@@ -704,15 +710,24 @@ impl Pass for ForwardPass {
         for material in materials {
             self.pipeline(device, cache, material, self.variant)?;
         }
-        // By variant (fewer pipeline binds), then front to back along the view direction.
+        // Opaque draws by variant (fewer pipeline binds), then front to back along the view
+        // direction (early depth rejects more); then the blended ones back to front, each
+        // primitive composited over what is behind it (sorted by its bounds' centre: two
+        // blended primitives that interpenetrate are not sorted per triangle).
         let view = inputs.view.view_from_world;
         let depth = |d: &DrawRecord| -view.transform_point3(d.center).z;
+        let blended = |d: &DrawRecord| d.material & MATERIAL_BLEND != 0;
         let mut order: Vec<usize> = (0..self.draws.len()).collect();
         order.sort_by(|&a, &b| {
             let (a, b) = (&self.draws[a], &self.draws[b]);
-            a.material
-                .cmp(&b.material)
-                .then(depth(a).total_cmp(&depth(b)))
+            match (blended(a), blended(b)) {
+                (false, false) => a
+                    .material
+                    .cmp(&b.material)
+                    .then(depth(a).total_cmp(&depth(b))),
+                (true, true) => depth(b).total_cmp(&depth(a)),
+                (x, _) => x.cmp(&!x),
+            }
         });
         self.order = order;
         Ok(())

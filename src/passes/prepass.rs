@@ -5,7 +5,8 @@
 //! Its vertex shader computes `gl_Position` by the forward vertex shader's expression, both
 //! `precise` (no fused or reordered operation), so the forward pass can then test EQUAL against this depth without writing it:
 //! each pixel is shaded once, by the surface the prepass kept. Alpha-masked materials cut out
-//! here as in the forward pass; normal maps bend the normal as there, so `normals` is the same
+//! here as in the forward pass (alpha-BLEND draws are left out: they write no depth); normal maps
+//! bend the normal as there, so `normals` is the same
 //! target whichever pass writes it. With MSAA it renders the multisampled depth and normals and
 //! resolves them (depth from sample 0, normals by average) for the passes that read them.
 //!
@@ -19,7 +20,9 @@ use ash::vk;
 
 use crate::error::Result;
 use crate::gpu_scene::GpuScene;
-use crate::gpu_types::{binding, spec, DrawConstants, Vertex, MATERIAL_DOUBLE_SIDED};
+use crate::gpu_types::{
+    binding, spec, DrawConstants, Vertex, MATERIAL_BLEND, MATERIAL_DOUBLE_SIDED,
+};
 use crate::graph::{TargetId, Use};
 use crate::passes::forward::{
     draw_constants, material_bindings, material_code, material_set, vertex_attributes, Fallbacks,
@@ -150,7 +153,7 @@ impl PrepassPass {
         let formats = (depth_format, normals_format);
         for index in 0..pass.draws.len() {
             let material = pass.draws[index].material;
-            if !pass.pipelines.contains_key(&material) {
+            if material & MATERIAL_BLEND == 0 && !pass.pipelines.contains_key(&material) {
                 match pass.pipeline(device, cache, material, formats) {
                     Ok(p) => {
                         pass.pipelines.insert(material, p);
@@ -198,6 +201,7 @@ impl PrepassPass {
                 depth_compare: pipeline::REVERSED_Z_COMPARE,
                 depth_write: true,
                 depth_bias: false,
+                blend: false,
                 samples: self.targets.samples,
                 specialization: Some(&constants),
             },
@@ -238,7 +242,10 @@ impl Pass for PrepassPass {
     ) -> Result<()> {
         let view = inputs.view.view_from_world;
         let depth = |d: &DrawRecord| -view.transform_point3(d.center).z;
-        let mut order: Vec<usize> = (0..self.draws.len()).collect();
+        // Blended draws are not in the prepass: they neither occlude nor receive AO.
+        let mut order: Vec<usize> = (0..self.draws.len())
+            .filter(|&i| self.draws[i].material & MATERIAL_BLEND == 0)
+            .collect();
         order.sort_by(|&a, &b| {
             let (a, b) = (&self.draws[a], &self.draws[b]);
             depth(a).total_cmp(&depth(b))

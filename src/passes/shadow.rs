@@ -1,19 +1,27 @@
-//! Shadow pass (`shadow.vert.glsl`, no fragment shader): the scene's depth from one casting light
-//! (the key directional light, or a spot light) into a D32 shadow map, with constant +
-//! slope-scaled depth bias. One pass per caster, each with its own map target.
+//! Shadow pass (`shadow.vert.glsl`; `shadow.frag.glsl` for alpha-MASK casters only): the scene's
+//! depth from one casting light (the key directional light, or a spot light) into a D32 shadow
+//! map, with constant + slope-scaled depth bias. One pass per caster, each with its own map
+//! target.
 //!
 //! Standard depth (0 at the light's side, LESS), not reversed-Z: the key light's projection is
 //! orthographic, so depth is linear in distance and reversing it buys no precision. Both faces are drawn (no
-//! culling), so open meshes and thin planes cast; alpha-MASK materials cast as solid.
+//! culling), so open meshes and thin planes cast. Alpha-MASK materials cast with their cut-out
+//! (the forward pass's alpha test in a fragment stage of their own pipeline); alpha-BLEND ones
+//! cast nothing (a shadow-map texel is all or nothing: a half-transparent caster would need a
+//! coloured or stochastic map).
 
 use ash::vk;
 
 use crate::error::Result;
+use crate::gpu_scene::GpuScene;
 use crate::gpu_types::{ShadowDrawConstants, Vertex, MAX_SHADOW_CASTERS};
 use crate::graph::{Clear, TargetDesc, TargetId, TargetSize, Use};
+use crate::passes::forward::{material_bindings, material_set, Fallbacks};
 use crate::passes::{Pass, Recording};
+use crate::scene::Scene;
 use crate::shaders;
 use crate::vk::buffer::as_bytes;
+use crate::vk::descriptor;
 use crate::vk::pipeline::{self, ClipY, GraphicsDesc, PipelineCache};
 use crate::vk::shader;
 use crate::vk::sync::Access;
@@ -150,48 +158,177 @@ pub struct DepthBias {
     pub slope: f32,
 }
 
+/// How one draw casts.
+#[derive(Clone, Copy)]
+enum Cast {
+    /// Depth only, no fragment stage.
+    Solid,
+    /// Alpha MASK: through the cut-out fragment stage, with its material set.
+    Masked {
+        set: vk::DescriptorSet,
+        alpha_factor: f32,
+        alpha_cutoff: f32,
+    },
+    /// Alpha BLEND: casts nothing (README, "Shadows").
+    None,
+}
+
 /// One caster's depth pass.
 pub struct ShadowPass {
     /// Which caster of the frame's list this pass renders.
     caster: usize,
+    material_set_layout: vk::DescriptorSetLayout,
     layout: vk::PipelineLayout,
-    pipeline: vk::Pipeline,
+    /// Opaque casters (no fragment stage), and alpha-MASK casters (`shadow.frag.glsl`) when the
+    /// scene has any.
+    solid: vk::Pipeline,
+    masked: Option<vk::Pipeline>,
+    pool: vk::DescriptorPool,
+    fallbacks: Option<Fallbacks>,
+    /// Per draw of the scene, in its order.
+    casts: Vec<Cast>,
     map: TargetId,
 }
 
 impl ShadowPass {
-    /// The pass of caster `caster`, rendering into `map` (a [`map_target`]).
+    /// The pass of caster `caster`, rendering `scene`'s draws into `map` (a [`map_target`]).
     pub fn new(
         device: &Device,
         cache: &PipelineCache,
         frame_layout: vk::DescriptorSetLayout,
         caster: usize,
         map: TargetId,
+        scene: &Scene,
+        gpu: &GpuScene,
     ) -> Result<ShadowPass> {
+        let material_set_layout =
+            descriptor::set_layout(device, "shadow.material", &material_bindings())?;
         let push = [vk::PushConstantRange::default()
-            .stage_flags(vk::ShaderStageFlags::VERTEX)
+            .stage_flags(vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT)
             .size(std::mem::size_of::<ShadowDrawConstants>() as u32)];
-        let layout = pipeline::layout(device, "shadow", &[frame_layout], &push)?;
+        let layout = pipeline::layout(
+            device,
+            "shadow",
+            &[frame_layout, material_set_layout],
+            &push,
+        )?;
+        let masked_materials: Vec<usize> = (0..scene.materials.len())
+            .filter(|&m| {
+                let material = &scene.materials[m];
+                material.alpha_cutoff.is_some() && !material.blend
+            })
+            .collect();
+        let count = masked_materials.len() as u32;
+        let pool_bindings: Vec<_> = (0..count)
+            .flat_map(|_| material_bindings().map(|b| (b, 1)))
+            .collect();
+        let pool = descriptor::pool_counted(device, "shadow", count.max(1), &pool_bindings)?;
+        let mut pass = ShadowPass {
+            caster,
+            material_set_layout,
+            layout,
+            solid: vk::Pipeline::null(),
+            masked: None,
+            pool,
+            fallbacks: None,
+            casts: Vec::new(),
+            map,
+        };
+        match pass.create(device, cache, scene, gpu, &masked_materials) {
+            Ok(()) => Ok(pass),
+            Err(e) => {
+                Box::new(pass).destroy(device);
+                Err(e)
+            }
+        }
+    }
+
+    /// The pipelines, the cut-out casters' material sets and the per-draw casts.
+    fn create(
+        &mut self,
+        device: &Device,
+        cache: &PipelineCache,
+        scene: &Scene,
+        gpu: &GpuScene,
+        masked_materials: &[usize],
+    ) -> Result<()> {
+        self.solid = self.pipeline(device, cache, None)?;
+        let mut sets = vec![None; scene.materials.len()];
+        if !masked_materials.is_empty() {
+            let fallbacks = self.fallbacks.insert(Fallbacks::new(device)?);
+            for &m in masked_materials {
+                let layout = self.material_set_layout;
+                sets[m] = Some(material_set(
+                    device, self.pool, layout, scene, gpu, fallbacks, m,
+                )?);
+            }
+            let fragment = shader::module(device, &shaders::SHADOW_FRAG)?;
+            let masked = self.pipeline(device, cache, Some(fragment));
+            // SAFETY: the module is not needed once the pipeline exists (or failed).
+            unsafe { device.raw.destroy_shader_module(fragment, None) };
+            self.masked = Some(masked?);
+        }
+        self.casts = scene
+            .draws
+            .iter()
+            .map(|draw| {
+                let material = &scene.materials[draw.material];
+                match (material.blend, sets[draw.material]) {
+                    (true, _) => Cast::None,
+                    (false, Some(set)) => Cast::Masked {
+                        set,
+                        alpha_factor: material.base_color_factor.w,
+                        alpha_cutoff: material.alpha_cutoff.unwrap_or(0.0),
+                    },
+                    (false, None) => Cast::Solid,
+                }
+            })
+            .collect();
+        Ok(())
+    }
+
+    /// The depth pipeline: without a fragment stage, or with the cut-out one.
+    fn pipeline(
+        &self,
+        device: &Device,
+        cache: &PipelineCache,
+        fragment: Option<vk::ShaderModule>,
+    ) -> Result<vk::Pipeline> {
         let vertex = shader::module(device, &shaders::SHADOW_VERT)?;
         let bindings = [vk::VertexInputBindingDescription {
             binding: 0,
             stride: std::mem::size_of::<Vertex>() as u32,
             input_rate: vk::VertexInputRate::VERTEX,
         }];
-        let attributes = [vk::VertexInputAttributeDescription {
-            location: 0,
+        let attribute = |location, format, offset: usize| vk::VertexInputAttributeDescription {
+            location,
             binding: 0,
-            format: vk::Format::R32G32B32_SFLOAT,
-            offset: std::mem::offset_of!(Vertex, position) as u32,
-        }];
+            format,
+            offset: offset as u32,
+        };
+        let attributes = [
+            attribute(
+                0,
+                vk::Format::R32G32B32_SFLOAT,
+                std::mem::offset_of!(Vertex, position),
+            ),
+            attribute(
+                2,
+                vk::Format::R32G32_SFLOAT,
+                std::mem::offset_of!(Vertex, uv),
+            ),
+        ];
         let pipeline = pipeline::graphics(
             device,
             cache,
             &GraphicsDesc {
-                name: "shadow",
-                layout,
+                name: match fragment {
+                    None => "shadow",
+                    Some(_) => "shadow[alpha mask]",
+                },
+                layout: self.layout,
                 vertex,
-                fragment: None,
+                fragment,
                 vertex_bindings: &bindings,
                 vertex_attributes: &attributes,
                 cull_mode: vk::CullModeFlags::NONE,
@@ -200,26 +337,14 @@ impl ShadowPass {
                 depth_compare: vk::CompareOp::LESS,
                 depth_write: true,
                 depth_bias: true,
+                blend: false,
                 samples: vk::SampleCountFlags::TYPE_1,
                 specialization: None,
             },
         );
         // SAFETY: the module is not needed once the pipeline exists (or failed).
         unsafe { device.raw.destroy_shader_module(vertex, None) };
-        let pipeline = match pipeline {
-            Ok(pipeline) => pipeline,
-            Err(e) => {
-                // SAFETY: nothing uses the layout yet.
-                unsafe { device.raw.destroy_pipeline_layout(layout, None) };
-                return Err(e);
-            }
-        };
-        Ok(ShadowPass {
-            caster,
-            layout,
-            pipeline,
-            map,
-        })
+        pipeline
     }
 }
 
@@ -249,38 +374,91 @@ impl Pass for ShadowPass {
         let raw = &device.raw;
         // y down: v = clip y · ½ + ½ then grows with the row, as texture v does.
         pipeline::begin_rendering(device, cmd, &rendering, extent, ClipY::Down);
-        // SAFETY: `cmd` is recording inside the rendering; the pipeline enables dynamic bias.
-        unsafe {
-            raw.cmd_set_depth_bias(cmd, bias.constant, 0.0, bias.slope);
-            raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline);
-        }
+        // SAFETY: `cmd` is recording inside the rendering; both pipelines enable dynamic bias.
+        unsafe { raw.cmd_set_depth_bias(cmd, bias.constant, 0.0, bias.slope) };
         r.scene.bind_geometry(device, cmd);
-        for (draw, world_from_object) in r.scene.draws.iter().zip(r.inputs.transforms) {
-            let constants = ShadowDrawConstants {
-                light_clip_from_object: (light_clip_from_world * *world_from_object)
-                    .to_cols_array_2d(),
+        // Solid casters first, then the cut-out ones (one pipeline bind each).
+        for masked in [false, true] {
+            let pipeline = match (masked, self.masked) {
+                (false, _) => self.solid,
+                (true, Some(p)) => p,
+                (true, None) => continue,
             };
-            // SAFETY: the push range matches the layout's.
-            unsafe {
-                raw.cmd_push_constants(
-                    cmd,
-                    self.layout,
-                    vk::ShaderStageFlags::VERTEX,
-                    0,
-                    as_bytes(std::slice::from_ref(&constants)),
-                )
-            };
-            draw.record(device, cmd);
+            // SAFETY: made for this layout and rendering.
+            unsafe { raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline) };
+            let draws = r
+                .scene
+                .draws
+                .iter()
+                .zip(r.inputs.transforms)
+                .zip(&self.casts);
+            for ((draw, world_from_object), cast) in draws {
+                let (alpha_factor, alpha_cutoff) = match (*cast, masked) {
+                    (Cast::Solid, false) => (1.0, 0.0),
+                    (
+                        Cast::Masked {
+                            set,
+                            alpha_factor,
+                            alpha_cutoff,
+                        },
+                        true,
+                    ) => {
+                        // SAFETY: the set matches SHADOW_SET_MATERIAL of the layout.
+                        unsafe {
+                            raw.cmd_bind_descriptor_sets(
+                                cmd,
+                                vk::PipelineBindPoint::GRAPHICS,
+                                self.layout,
+                                crate::gpu_types::binding::SHADOW_SET_MATERIAL,
+                                &[set],
+                                &[],
+                            )
+                        };
+                        (alpha_factor, alpha_cutoff)
+                    }
+                    _ => continue,
+                };
+                let constants = ShadowDrawConstants {
+                    light_clip_from_object: (light_clip_from_world * *world_from_object)
+                        .to_cols_array_2d(),
+                    alpha_factor,
+                    alpha_cutoff,
+                    ..ShadowDrawConstants::default()
+                };
+                // SAFETY: the push range matches the layout's.
+                unsafe {
+                    raw.cmd_push_constants(
+                        cmd,
+                        self.layout,
+                        vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                        0,
+                        as_bytes(std::slice::from_ref(&constants)),
+                    )
+                };
+                draw.record(device, cmd);
+            }
         }
         // SAFETY: inside the rendering begun above.
         unsafe { raw.cmd_end_rendering(cmd) };
     }
 
     fn destroy(self: Box<Self>, device: &Device) {
-        // SAFETY: the device is idle.
+        let pass = *self;
+        if let Some(fallbacks) = pass.fallbacks {
+            fallbacks.destroy(device);
+        }
+        // SAFETY: the device is idle; the sets are freed with their pool; a null pipeline (a
+        // failed creation) is ignored by vkDestroyPipeline.
         unsafe {
-            device.raw.destroy_pipeline(self.pipeline, None);
-            device.raw.destroy_pipeline_layout(self.layout, None);
+            device.raw.destroy_pipeline(pass.solid, None);
+            if let Some(masked) = pass.masked {
+                device.raw.destroy_pipeline(masked, None);
+            }
+            device.raw.destroy_descriptor_pool(pass.pool, None);
+            device.raw.destroy_pipeline_layout(pass.layout, None);
+            device
+                .raw
+                .destroy_descriptor_set_layout(pass.material_set_layout, None);
         }
     }
 }

@@ -39,11 +39,20 @@ pub struct Hit {
     pub v: f32,
 }
 
+/// The draws the truths trace: all but alpha-BLEND ones, which cast no shadow and are not in
+/// the depth buffer SSAO reads (the renderer leaves them out of both).
+fn opaque_draws(scene: &Scene) -> impl Iterator<Item = &crate::scene::Draw> {
+    scene
+        .draws
+        .iter()
+        .filter(|d| !scene.materials[d.material].blend)
+}
+
 /// Every triangle's three vertex normals, in world space (the cofactor of each draw's
 /// transform, normalised), in the order of [`scene_triangles`].
 pub fn scene_vertex_normals(scene: &Scene) -> Vec<[Vec3; 3]> {
     let mut normals = Vec::new();
-    for draw in &scene.draws {
+    for draw in opaque_draws(scene) {
         let m = glam::Mat3::from_mat4(draw.world_from_object);
         let cofactor = glam::Mat3::from_cols(
             m.y_axis.cross(m.z_axis),
@@ -62,10 +71,10 @@ pub fn scene_vertex_normals(scene: &Scene) -> Vec<[Vec3; 3]> {
     normals
 }
 
-/// Every triangle of every draw, in world space.
+/// Every triangle of every draw but the alpha-blended ones, in world space.
 pub fn scene_triangles(scene: &Scene) -> Vec<[Vec3; 3]> {
     let mut triangles = Vec::new();
-    for draw in &scene.draws {
+    for draw in opaque_draws(scene) {
         let indices = &scene.indices
             [draw.first_index as usize..(draw.first_index + draw.index_count) as usize];
         for t in indices.chunks_exact(3) {

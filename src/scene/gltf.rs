@@ -32,6 +32,7 @@ pub fn load(path: &Path) -> Result<Scene> {
     })?;
     let gltf =
         gltf::Gltf::from_slice(&bytes).map_err(|e| scene_error(format!("not valid glTF: {e}")))?;
+    check_extensions(&gltf.document, path)?;
     let base = path.parent().unwrap_or(Path::new("."));
     let buffers = load_buffers(&gltf.document, gltf.blob.as_deref(), base, path)?;
     let mut loader = Loader {
@@ -83,6 +84,34 @@ pub fn load(path: &Path) -> Result<Scene> {
         scene.lights.len()
     );
     Ok(scene)
+}
+
+/// The extensions the loader reads (README, "glTF support").
+pub const SUPPORTED_EXTENSIONS: &[&str] =
+    &["KHR_lights_punctual", "KHR_materials_emissive_strength"];
+
+/// A required extension the loader does not read is an error (the file says it cannot be drawn
+/// without it); a used one is a warning naming what is ignored.
+fn check_extensions(document: &gltf::Document, path: &Path) -> Result<()> {
+    let unsupported = |name: &&str| !SUPPORTED_EXTENSIONS.contains(name);
+    let required: Vec<&str> = document.extensions_required().filter(unsupported).collect();
+    if !required.is_empty() {
+        return Err(Error::Scene {
+            path: path.to_path_buf(),
+            message: format!(
+                "requires {}, which avance does not support (supported: {})",
+                required.join(", "),
+                SUPPORTED_EXTENSIONS.join(", ")
+            ),
+        });
+    }
+    for name in document.extensions_used().filter(unsupported) {
+        log::warn!(
+            "{}: uses {name}, which avance ignores (drawn without it)",
+            path.display()
+        );
+    }
+    Ok(())
 }
 
 fn load_buffers(
@@ -511,14 +540,9 @@ impl Loader<'_> {
         let alpha_cutoff = match material.alpha_mode() {
             gltf::material::AlphaMode::Opaque => None,
             gltf::material::AlphaMode::Mask => Some(material.alpha_cutoff().unwrap_or(0.5)),
-            gltf::material::AlphaMode::Blend => {
-                log::warn!(
-                    "{}: material {name} uses alpha mode BLEND; drawn as OPAQUE",
-                    self.path.display()
-                );
-                None
-            }
+            gltf::material::AlphaMode::Blend => None,
         };
+        let blend = material.alpha_mode() == gltf::material::AlphaMode::Blend;
         let strength = material.emissive_strength().unwrap_or(1.0);
         Ok(Material {
             name,
@@ -531,6 +555,7 @@ impl Loader<'_> {
             metallic: pbr.metallic_factor(),
             roughness: pbr.roughness_factor(),
             alpha_cutoff,
+            blend,
             double_sided: material.double_sided(),
         })
     }

@@ -122,6 +122,9 @@ pub struct Material {
     pub roughness: f32,
     /// Some(cutoff) for alpha mode MASK.
     pub alpha_cutoff: Option<f32>,
+    /// Alpha mode BLEND: drawn after the opaque draws, back to front, blended over them
+    /// without writing depth; it casts no shadow and is left out of the depth prepass.
+    pub blend: bool,
     pub double_sided: bool,
 }
 
@@ -139,6 +142,7 @@ impl Default for Material {
             metallic: 1.0,
             roughness: 1.0,
             alpha_cutoff: None,
+            blend: false,
             double_sided: false,
         }
     }

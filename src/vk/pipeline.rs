@@ -26,6 +26,10 @@ pub struct GraphicsDesc<'a> {
     pub depth_compare: vk::CompareOp,
     /// Whether passing fragments write depth (false: test only, over a prepass's depth).
     pub depth_write: bool,
+    /// Alpha blending "over" into colour attachment 0 (source alpha, one minus source alpha);
+    /// the other colour attachments are then not written (a transparent surface does not own
+    /// the normals or velocity of what is behind it). False: every attachment written as is.
+    pub blend: bool,
     /// Depth bias enabled, its values set per frame with `vkCmdSetDepthBias`.
     pub depth_bias: bool,
     /// Rasterization samples (`TYPE_1` unless the pass renders to multisampled targets).
@@ -126,9 +130,21 @@ pub fn graphics(
     let attachments: Vec<vk::PipelineColorBlendAttachmentState> = desc
         .color_formats
         .iter()
-        .map(|_| {
-            vk::PipelineColorBlendAttachmentState::default()
-                .color_write_mask(vk::ColorComponentFlags::RGBA)
+        .enumerate()
+        .map(|(i, _)| match (desc.blend, i) {
+            (false, _) => vk::PipelineColorBlendAttachmentState::default()
+                .color_write_mask(vk::ColorComponentFlags::RGBA),
+            (true, 0) => vk::PipelineColorBlendAttachmentState::default()
+                .blend_enable(true)
+                .src_color_blend_factor(vk::BlendFactor::SRC_ALPHA)
+                .dst_color_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
+                .color_blend_op(vk::BlendOp::ADD)
+                .src_alpha_blend_factor(vk::BlendFactor::ONE)
+                .dst_alpha_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
+                .alpha_blend_op(vk::BlendOp::ADD)
+                .color_write_mask(vk::ColorComponentFlags::RGBA),
+            (true, _) => vk::PipelineColorBlendAttachmentState::default()
+                .color_write_mask(vk::ColorComponentFlags::empty()),
         })
         .collect();
     let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&attachments);
@@ -190,6 +206,7 @@ pub fn fullscreen(
             depth_compare: vk::CompareOp::ALWAYS,
             depth_write: false,
             depth_bias: false,
+            blend: false,
             samples: vk::SampleCountFlags::TYPE_1,
             specialization: Some(specialization),
         },
