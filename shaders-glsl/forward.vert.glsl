@@ -7,11 +7,12 @@
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
 layout(location = 2) in vec2 in_uv;
+layout(location = 4) in vec2 in_uv1;
 layout(location = 3) in vec4 in_tangent; // w = handedness; w = 0 when the mesh has no tangents
 
 layout(location = 0) out vec3 out_world_position;
 layout(location = 1) out vec3 out_world_normal;
-layout(location = 2) out vec2 out_uv;
+layout(location = 2) out vec4 out_uv; // TEXCOORD_0, TEXCOORD_1
 layout(location = 3) out vec4 out_world_tangent;
 layout(location = 4) out vec4 out_current_clip;
 layout(location = 5) out vec4 out_previous_clip;
@@ -30,7 +31,7 @@ void main() {
     mat3 cofactor = mat3(cross(m[1], m[2]), cross(m[2], m[0]), cross(m[0], m[1]));
     out_world_position = world.xyz;
     out_world_normal = cofactor * in_normal;
-    out_uv = in_uv;
+    out_uv = vec4(in_uv, in_uv1);
     out_world_tangent = HAS_NORMAL_TEXTURE ? vec4(m * in_tangent.xyz, in_tangent.w) : vec4(0.0);
     gl_Position = frame.clip_from_world * world;
     for (uint c = 0u; c < uint(MAX_SHADOW_CASTERS); ++c) {

@@ -19,7 +19,7 @@ void main() {
     if (HAS_ALPHA_MASK) {
         float alpha = draw.base_color_factor.a;
         if (HAS_BASE_COLOR_TEXTURE) {
-            alpha *= texture(base_color_texture, uv).a;
+            alpha *= texture(base_color_texture, texture_uv(material_uv.base_color)).a;
         }
         if (alpha < draw.emissive.w) {
             discard;

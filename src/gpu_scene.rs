@@ -7,7 +7,7 @@ use ash::vk;
 use glam::Vec3;
 
 use crate::error::{Error, Result, VkResultExt};
-use crate::gpu_types::{GpuLight, LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_SPOT};
+use crate::gpu_types::{GpuLight, MaterialUv, LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_SPOT};
 use crate::scene::{LightKind, SamplerDesc, Scene, Wrap};
 use crate::vk::buffer::{as_bytes, Buffer};
 use crate::vk::commands::{mip_levels_for, Uploader};
@@ -51,6 +51,10 @@ pub struct GpuScene {
     pub index_buffer: Buffer,
     pub light_buffer: Buffer,
     pub light_count: u32,
+    /// Every material's [`MaterialUv`] block, `material_uv_stride` bytes apart (the device's
+    /// uniform-buffer offset alignment), bound per material set.
+    pub material_uv_buffer: Buffer,
+    pub material_uv_stride: u64,
     pub textures: Vec<Image>,
     /// `samplers[texture_samplers[i]]` samples `textures[i]`.
     pub samplers: Vec<vk::Sampler>,
@@ -81,6 +85,39 @@ impl Made {
     }
 }
 
+/// Bytes between two materials' [`MaterialUv`] blocks: its size rounded up to the device's
+/// minUniformBufferOffsetAlignment.
+fn material_uv_stride(device: &Device) -> u64 {
+    let size = std::mem::size_of::<MaterialUv>() as u64;
+    let alignment = device
+        .properties
+        .limits
+        .min_uniform_buffer_offset_alignment
+        .max(1);
+    size.div_ceil(alignment) * alignment
+}
+
+/// Every material's block at its stride (one block at least: a buffer cannot be empty).
+fn material_uv_bytes(scene: &Scene, stride: u64) -> Vec<u8> {
+    let rows = |map: &crate::scene::UvMap| {
+        let [a, b] = map.rows();
+        [[a[0], a[1], a[2], map.set as f32], [b[0], b[1], b[2], 0.0]]
+    };
+    let count = scene.materials.len().max(1);
+    let mut bytes = vec![0u8; count * stride as usize];
+    for (i, m) in scene.materials.iter().enumerate() {
+        let block = MaterialUv {
+            base_color: rows(&m.base_color_uv),
+            emissive: rows(&m.emissive_uv),
+            normal: rows(&m.normal_uv),
+        };
+        let at = i * stride as usize;
+        bytes[at..at + std::mem::size_of::<MaterialUv>()]
+            .copy_from_slice(as_bytes(std::slice::from_ref(&block)));
+    }
+    bytes
+}
+
 /// Refuses a texture larger than the device can hold, before anything is allocated.
 fn check_textures(device: &Device, scene: &Scene) -> Result<()> {
     let max_dimension = device.properties.limits.max_image_dimension2_d;
@@ -106,7 +143,8 @@ fn record_uploads(
     made: &mut Made,
 ) -> Result<()> {
     let lights: Vec<GpuLight> = scene.lights.iter().map(gpu_light).collect();
-    let buffers: [(&str, vk::BufferUsageFlags, &[u8], Access); 3] = [
+    let uvs = material_uv_bytes(scene, material_uv_stride(device));
+    let buffers: [(&str, vk::BufferUsageFlags, &[u8], Access); 4] = [
         (
             "vertex_buffer",
             vk::BufferUsageFlags::VERTEX_BUFFER,
@@ -123,6 +161,12 @@ fn record_uploads(
             "light_buffer",
             vk::BufferUsageFlags::STORAGE_BUFFER,
             as_bytes(&lights),
+            Access::ShaderBufferRead,
+        ),
+        (
+            "material_uv_buffer",
+            vk::BufferUsageFlags::UNIFORM_BUFFER,
+            &uvs,
             Access::ShaderBufferRead,
         ),
     ];
@@ -196,10 +240,11 @@ impl GpuScene {
             })
             .collect();
         let mut buffers = made.buffers.into_iter();
-        let (vertex_buffer, index_buffer, light_buffer) = (
-            buffers.next().expect("three buffers"),
-            buffers.next().expect("three buffers"),
-            buffers.next().expect("three buffers"),
+        let (vertex_buffer, index_buffer, light_buffer, material_uv_buffer) = (
+            buffers.next().expect("four buffers"),
+            buffers.next().expect("four buffers"),
+            buffers.next().expect("four buffers"),
+            buffers.next().expect("four buffers"),
         );
         Ok(GpuScene {
             draws,
@@ -207,6 +252,8 @@ impl GpuScene {
             index_buffer,
             light_buffer,
             light_count: scene.lights.len() as u32,
+            material_uv_buffer,
+            material_uv_stride: material_uv_stride(device),
             textures: made.textures,
             samplers: made.samplers,
             texture_samplers: made.texture_samplers,
@@ -235,6 +282,7 @@ impl GpuScene {
             texture.destroy(device);
         }
         self.light_buffer.destroy(device);
+        self.material_uv_buffer.destroy(device);
         self.index_buffer.destroy(device);
         self.vertex_buffer.destroy(device);
     }

@@ -16,6 +16,7 @@ pub mod binding {
     pub const FORWARD_BINDING_BASE_COLOR: u32 = 0;
     pub const FORWARD_BINDING_EMISSIVE: u32 = 1;
     pub const FORWARD_BINDING_NORMAL: u32 = 2;
+    pub const FORWARD_BINDING_UV: u32 = 3;
     pub const TONEMAP_SET: u32 = 1;
     pub const TONEMAP_BINDING_HDR: u32 = 0;
     pub const TONEMAP_BINDING_EXPOSURE: u32 = 1;
@@ -292,6 +293,16 @@ pub struct ShadowDrawConstants {
     pub pad1: f32,
 }
 
+/// std140 block of one material's texture coordinates (`MaterialUv`, `forward_surface.glsl`):
+/// per texture the two rows of its KHR_texture_transform matrix, row 0's w its TEXCOORD set.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct MaterialUv {
+    pub base_color: [[f32; 4]; 2],
+    pub emissive: [[f32; 4]; 2],
+    pub normal: [[f32; 4]; 2],
+}
+
 /// std430 element of the light buffer.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default)]
@@ -362,6 +373,8 @@ pub struct Vertex {
     pub uv: [f32; 2],
     /// xyz tangent, w handedness (±1); w = 0 when the mesh has no tangents.
     pub tangent: [f32; 4],
+    /// TEXCOORD_1 (0 when the mesh has none).
+    pub uv1: [f32; 2],
 }
 
 /// `(field, offset)` pairs of each twin, for `tests/layout.rs`.

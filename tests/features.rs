@@ -350,3 +350,84 @@ fn an_alpha_mask_caster_casts_the_shadow_of_its_cut_out() {
         lum(open)
     );
 }
+
+/// 2×1 RGBA PNG: left texel red, right texel green.
+fn red_green_png() -> Vec<u8> {
+    let image = image::RgbaImage::from_raw(2, 1, vec![255, 0, 0, 255, 0, 255, 0, 255]).unwrap();
+    let mut png = Vec::new();
+    image
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
+    png
+}
+
+/// The quad under the default sun with the red|green texture as its base colour: `texture` is
+/// the material's `baseColorTexture` object; TEXCOORD_1 is TEXCOORD_0 mirrored in u.
+fn textured_json(texture: &str) -> String {
+    let b64 = |bytes: &[u8]| base64::engine::general_purpose::STANDARD.encode(bytes);
+    let mut bin = quad_bytes();
+    let mirrored: [f32; 8] = [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0];
+    bin.extend(mirrored.iter().flat_map(|f| f.to_le_bytes()));
+    format!(
+        r#"{{"asset": {{"version": "2.0"}}, "extensionsUsed": ["KHR_texture_transform"], "scene": 0,
+  "scenes": [{{"nodes": [0, 1]}}],
+  "nodes": [{{"mesh": 0}}, {{"camera": 0, "translation": [0, 5, 0], "rotation": [-0.70710677, 0, 0, 0.70710677]}}],
+  "cameras": [{{"type": "perspective", "perspective": {{"yfov": 0.9, "znear": 0.1}}}}],
+  "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0, "TEXCOORD_0": 1, "TEXCOORD_1": 3}}, "indices": 2, "material": 0}}]}}],
+  "materials": [{{"doubleSided": true, "pbrMetallicRoughness": {{"baseColorTexture": {texture}, "metallicFactor": 0.0, "roughnessFactor": 1.0}}}}],
+  "textures": [{{"source": 0, "sampler": 0}}],
+  "samplers": [{{"magFilter": 9728, "minFilter": 9728, "wrapS": 33071, "wrapT": 33071}}],
+  "images": [{{"uri": "data:image/png;base64,{png}"}}],
+  "accessors": [
+    {{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-2, 0, -2], "max": [2, 0, 2]}},
+    {{"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"}},
+    {{"bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR"}},
+    {{"bufferView": 3, "componentType": 5126, "count": 4, "type": "VEC2"}}],
+  "bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": 48}}, {{"buffer": 0, "byteOffset": 48, "byteLength": 32}},
+                  {{"buffer": 0, "byteOffset": 80, "byteLength": 12}}, {{"buffer": 0, "byteOffset": 92, "byteLength": 32}}],
+  "buffers": [{{"uri": "data:application/octet-stream;base64,{bin}", "byteLength": {len}}}]}}"#,
+        png = b64(&red_green_png()),
+        bin = b64(&bin),
+        len = bin.len()
+    )
+}
+
+/// Which texel colours the quad at x = −1 (u = ¼) and x = +1 (u = ¾): 'r' or 'g'.
+fn sides(texture: &str, name: &str) -> (char, char) {
+    let rendered = render(&textured_json(texture), name);
+    let colour = |x: f32| {
+        let c = rendered.at(Vec3::new(x, 0.0, 0.0));
+        if c[0] > 2.0 * c[1] {
+            'r'
+        } else if c[1] > 2.0 * c[0] {
+            'g'
+        } else {
+            '?'
+        }
+    };
+    (colour(-1.0), colour(1.0))
+}
+
+/// KHR_texture_transform moves, rotates and scales a texture's coordinates, and a texture may
+/// read TEXCOORD_1: the red|green texture's halves land where each says.
+#[test]
+fn texture_transforms_and_the_second_uv_set_are_read() {
+    assert_eq!(sides(r#"{"index": 0}"#, "uv-plain"), ('r', 'g'));
+    // u' = u + ½: both halves sample the green texel (clamped past 1).
+    let offset = r#"{"index": 0, "extensions": {"KHR_texture_transform": {"offset": [0.5, 0]}}}"#;
+    assert_eq!(sides(offset, "uv-offset"), ('g', 'g'));
+    // u' = −u + 1 (scale −1, offset 1): mirrored.
+    let mirror = r#"{"index": 0, "extensions": {"KHR_texture_transform": {"offset": [1, 0], "scale": [-1, 1]}}}"#;
+    assert_eq!(sides(mirror, "uv-mirror"), ('g', 'r'));
+    // A rotation by π about the origin, then the offset (1, 1) back into [0, 1]²: mirrored too.
+    let rotated = r#"{"index": 0, "extensions": {"KHR_texture_transform": {"rotation": 3.14159265, "offset": [1, 1]}}}"#;
+    assert_eq!(sides(rotated, "uv-rotate"), ('g', 'r'));
+    // TEXCOORD_1 is TEXCOORD_0 mirrored; the extension's texCoord overrides the reference's.
+    assert_eq!(
+        sides(r#"{"index": 0, "texCoord": 1}"#, "uv-set1"),
+        ('g', 'r')
+    );
+    let back =
+        r#"{"index": 0, "texCoord": 1, "extensions": {"KHR_texture_transform": {"texCoord": 0}}}"#;
+    assert_eq!(sides(back, "uv-set-override"), ('r', 'g'));
+}

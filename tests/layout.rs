@@ -7,8 +7,8 @@ use avance::field_offsets;
 use avance::gpu_types::{
     binding, spec, BloomConstants, ColorConvertConstants, ColorizeConstants, DrawConstants,
     ExposureConstants, ExposureHistogram, ExposureState, FisheyeConstants, ForwardUniforms,
-    FrameData, GpuLight, HistogramConstants, ShadowCaster, ShadowDrawConstants, SsaoConstants,
-    TonemapConstants, VignetteConstants,
+    FrameData, GpuLight, HistogramConstants, MaterialUv, ShadowCaster, ShadowDrawConstants,
+    SsaoConstants, TonemapConstants, VignetteConstants,
 };
 use avance::shaders;
 use avance::vk::shader::{module, reflect, words, Reflection};
@@ -266,6 +266,15 @@ fn rust_structs_match_the_glsl_layouts() {
         }),
     );
     assert_layout(
+        &reflection(&shaders::FORWARD_FRAG),
+        "MaterialUv",
+        field_offsets!(MaterialUv {
+            base_color,
+            emissive,
+            normal
+        }),
+    );
+    assert_layout(
         &reflection(&shaders::SSAO_FRAG),
         "SsaoConstants",
         field_offsets!(SsaoConstants {
@@ -342,6 +351,14 @@ fn rust_binding_numbers_match_the_glsl() {
     assert_eq!(
         fragment.binding("normal_texture"),
         material(binding::FORWARD_BINDING_NORMAL)
+    );
+    assert_eq!(
+        fragment.binding("MaterialUvBlock"),
+        material(binding::FORWARD_BINDING_UV)
+    );
+    assert_eq!(
+        reflection(&shaders::SHADOW_FRAG).binding("MaterialUvBlock"),
+        Some((binding::SHADOW_SET_MATERIAL, binding::FORWARD_BINDING_UV))
     );
     assert_eq!(
         reflection(&shaders::RESOLVE_FRAG).binding("hdr_msaa"),

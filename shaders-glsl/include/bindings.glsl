@@ -19,6 +19,7 @@
 #define FORWARD_BINDING_BASE_COLOR 0
 #define FORWARD_BINDING_EMISSIVE 1
 #define FORWARD_BINDING_NORMAL 2
+#define FORWARD_BINDING_UV 3
 
 // shadow pass: the frame's set, then (alpha-MASK casters) the forward pass's material set layout
 #define SHADOW_SET_MATERIAL 1

@@ -238,11 +238,11 @@ Shaded shade() {
     vec3 n = shading_normal(geometric_normal, dpdx, dpdy);
     vec4 base = draw.base_color_factor;
     if (HAS_BASE_COLOR_TEXTURE) {
-        base *= texture(base_color_texture, uv);
+        base *= texture(base_color_texture, texture_uv(material_uv.base_color));
     }
     vec3 emission = draw.emissive.rgb;
     if (HAS_EMISSIVE_TEXTURE) {
-        emission *= texture(emissive_texture, uv).rgb;
+        emission *= texture(emissive_texture, texture_uv(material_uv.emissive)).rgb;
     }
     if (HAS_ALPHA_MASK && base.a < draw.emissive.w) {
         discard;

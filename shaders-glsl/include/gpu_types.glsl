@@ -94,6 +94,15 @@ struct ShadowCaster {
     float pad1;
 };
 
+// One material's texture coordinates (std140 uniform block of its material set): per texture
+// the two rows of its KHR_texture_transform matrix (uv' = T · R · S · uv) in xyz, and in row 0's
+// w the TEXCOORD set it reads (0 or 1).
+struct MaterialUv {
+    vec4 base_color[2];
+    vec4 emissive[2];
+    vec4 normal[2];
+};
+
 // Per-frame values of the forward pass (std140 uniform block, FORWARD_SET_PASS).
 struct ForwardUniforms {
     vec4 ambient_radiance;  // rgb: constant ambient term × base colour; w unused

@@ -285,18 +285,23 @@ fn pass_bindings() -> [(Binding, u32); 5] {
     ]
 }
 
-pub(crate) fn material_bindings() -> [Binding; 3] {
+pub(crate) fn material_bindings() -> [Binding; 4] {
     let sampled = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
     let fragment = vk::ShaderStageFlags::FRAGMENT;
     [
         (binding::FORWARD_BINDING_BASE_COLOR, sampled, fragment),
         (binding::FORWARD_BINDING_EMISSIVE, sampled, fragment),
         (binding::FORWARD_BINDING_NORMAL, sampled, fragment),
+        (
+            binding::FORWARD_BINDING_UV,
+            vk::DescriptorType::UNIFORM_BUFFER,
+            fragment,
+        ),
     ]
 }
 
-/// Locations 0–3 of `forward.vert.glsl`, interleaved in one [`Vertex`] buffer.
-pub(crate) fn vertex_attributes() -> [vk::VertexInputAttributeDescription; 4] {
+/// Locations 0–4 of `forward.vert.glsl`, interleaved in one [`Vertex`] buffer.
+pub(crate) fn vertex_attributes() -> [vk::VertexInputAttributeDescription; 5] {
     let attribute = |location, format, offset: usize| vk::VertexInputAttributeDescription {
         location,
         binding: 0,
@@ -323,6 +328,11 @@ pub(crate) fn vertex_attributes() -> [vk::VertexInputAttributeDescription; 4] {
             3,
             vk::Format::R32G32B32A32_SFLOAT,
             std::mem::offset_of!(Vertex, tangent),
+        ),
+        attribute(
+            4,
+            vk::Format::R32G32_SFLOAT,
+            std::mem::offset_of!(Vertex, uv1),
         ),
     ]
 }
@@ -938,6 +948,17 @@ pub(crate) fn material_set(
             info,
         );
     }
+    descriptor::write_buffer_range(
+        device,
+        set,
+        binding::FORWARD_BINDING_UV,
+        vk::DescriptorType::UNIFORM_BUFFER,
+        gpu.material_uv_buffer.raw,
+        (
+            index as u64 * gpu.material_uv_stride,
+            std::mem::size_of::<crate::gpu_types::MaterialUv>() as u64,
+        ),
+    );
     Ok(set)
 }
 

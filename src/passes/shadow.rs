@@ -317,6 +317,11 @@ impl ShadowPass {
                 vk::Format::R32G32_SFLOAT,
                 std::mem::offset_of!(Vertex, uv),
             ),
+            attribute(
+                4,
+                vk::Format::R32G32_SFLOAT,
+                std::mem::offset_of!(Vertex, uv1),
+            ),
         ];
         let pipeline = pipeline::graphics(
             device,

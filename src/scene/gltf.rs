@@ -6,7 +6,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use base64::Engine as _;
-use glam::{Mat4, Vec3, Vec4};
+use glam::{Mat4, Vec2, Vec3, Vec4};
 use gltf::accessor::{DataType, Dimensions};
 use gltf::mesh::Mode;
 use gltf::Semantic;
@@ -14,7 +14,7 @@ use gltf::Semantic;
 use crate::error::{Error, Result};
 use crate::gpu_types::Vertex;
 use crate::scene::{
-    Aabb, Camera, Draw, Light, LightKind, Material, SamplerDesc, Scene, Texture, Wrap,
+    Aabb, Camera, Draw, Light, LightKind, Material, SamplerDesc, Scene, Texture, UvMap, Wrap,
 };
 
 /// Node hierarchies deeper than this are treated as cyclic (glTF forbids cycles; a broken file
@@ -87,8 +87,11 @@ pub fn load(path: &Path) -> Result<Scene> {
 }
 
 /// The extensions the loader reads (README, "glTF support").
-pub const SUPPORTED_EXTENSIONS: &[&str] =
-    &["KHR_lights_punctual", "KHR_materials_emissive_strength"];
+pub const SUPPORTED_EXTENSIONS: &[&str] = &[
+    "KHR_lights_punctual",
+    "KHR_materials_emissive_strength",
+    "KHR_texture_transform",
+];
 
 /// A required extension the loader does not read is an error (the file says it cannot be drawn
 /// without it); a used one is a warning naming what is ignored.
@@ -434,13 +437,15 @@ impl Loader<'_> {
         if let Some(a) = primitive.get(&Semantic::Tangents) {
             self.check_accessor(&a, "TANGENT", &float, Dimensions::Vec4)?;
         }
-        if let Some(a) = primitive.get(&Semantic::TexCoords(0)) {
-            self.check_accessor(
-                &a,
-                "TEXCOORD_0",
-                &[DataType::F32, DataType::U8, DataType::U16],
-                Dimensions::Vec2,
-            )?;
+        for set in 0..2 {
+            if let Some(a) = primitive.get(&Semantic::TexCoords(set)) {
+                self.check_accessor(
+                    &a,
+                    &format!("TEXCOORD_{set}"),
+                    &[DataType::F32, DataType::U8, DataType::U16],
+                    Dimensions::Vec2,
+                )?;
+            }
         }
         if let Some(a) = primitive.indices() {
             self.check_accessor(
@@ -459,6 +464,7 @@ impl Loader<'_> {
             .unwrap_or_default();
         let normals: Option<Vec<[f32; 3]>> = reader.read_normals().map(Iterator::collect);
         let uvs: Option<Vec<[f32; 2]>> = reader.read_tex_coords(0).map(|t| t.into_f32().collect());
+        let uvs1: Option<Vec<[f32; 2]>> = reader.read_tex_coords(1).map(|t| t.into_f32().collect());
         let tangents: Option<Vec<[f32; 4]>> = reader.read_tangents().map(Iterator::collect);
         let count = positions.len();
         let mut indices: Vec<u32> = match reader.read_indices() {
@@ -488,6 +494,7 @@ impl Loader<'_> {
                 normal: normals.as_ref().map_or([0.0; 3], |n| n[i]),
                 uv: uvs.as_ref().map_or([0.0; 2], |t| t[i]),
                 tangent: tangents.as_ref().map_or([0.0; 4], |t| t[i]),
+                uv1: uvs1.as_ref().map_or([0.0; 2], |t| t[i]),
             })
             .collect();
         if normals.is_none() {
@@ -522,19 +529,27 @@ impl Loader<'_> {
             .name()
             .map(str::to_string)
             .unwrap_or_else(|| format!("material {}", material.index().unwrap_or(0)));
+        let (mut base_color_uv, mut emissive_uv, mut normal_uv) = Default::default();
         let base_color_texture = match pbr.base_color_texture() {
-            Some(info) => Some(self.texture(&info.texture(), info.tex_coord(), true)?),
+            Some(info) => {
+                base_color_uv = self.uv_map(&name, "baseColorTexture", &info);
+                Some(self.texture(&info.texture(), true)?)
+            }
             None => None,
         };
         let emissive_texture = match material.emissive_texture() {
-            Some(info) => Some(self.texture(&info.texture(), info.tex_coord(), true)?),
+            Some(info) => {
+                emissive_uv = self.uv_map(&name, "emissiveTexture", &info);
+                Some(self.texture(&info.texture(), true)?)
+            }
             None => None,
         };
         let (normal_texture, normal_scale) = match material.normal_texture() {
-            Some(info) => (
-                Some(self.texture(&info.texture(), info.tex_coord(), false)?),
-                info.scale(),
-            ),
+            Some(info) => {
+                let transform = info.extension_value("KHR_texture_transform");
+                normal_uv = self.parsed_uv_map(&name, "normalTexture", info.tex_coord(), transform);
+                (Some(self.texture(&info.texture(), false)?), info.scale())
+            }
             None => (None, 1.0),
         };
         let alpha_cutoff = match material.alpha_mode() {
@@ -552,6 +567,9 @@ impl Loader<'_> {
             emissive_texture,
             normal_texture,
             normal_scale,
+            base_color_uv,
+            emissive_uv,
+            normal_uv,
             metallic: pbr.metallic_factor(),
             roughness: pbr.roughness_factor(),
             alpha_cutoff,
@@ -560,14 +578,66 @@ impl Loader<'_> {
         })
     }
 
-    fn texture(&mut self, texture: &gltf::Texture, tex_coord: u32, srgb: bool) -> Result<usize> {
-        if tex_coord != 0 {
+    /// The coordinates a texture reference reads: its set, then `KHR_texture_transform`.
+    fn uv_map(&self, material: &str, what: &str, info: &gltf::texture::Info) -> UvMap {
+        let mut map = self.uv_set(material, what, info.tex_coord());
+        if let Some(t) = info.texture_transform() {
+            map.offset = Vec2::from(t.offset());
+            map.rotation = t.rotation();
+            map.scale = Vec2::from(t.scale());
+            if let Some(set) = t.tex_coord() {
+                map.set = self.uv_set(material, what, set).set;
+            }
+        }
+        map
+    }
+
+    /// The same from the extension's JSON (the normal texture, whose transform the gltf crate
+    /// does not parse): offset, rotation, scale and texCoord, each optional.
+    fn parsed_uv_map(
+        &self,
+        material: &str,
+        what: &str,
+        tex_coord: u32,
+        transform: Option<&serde_json::Value>,
+    ) -> UvMap {
+        let mut map = self.uv_set(material, what, tex_coord);
+        let Some(t) = transform else { return map };
+        let pair = |key: &str, default: Vec2| {
+            t.get(key)
+                .and_then(|v| v.as_array())
+                .and_then(|a| {
+                    Some(Vec2::new(
+                        a.first()?.as_f64()? as f32,
+                        a.get(1)?.as_f64()? as f32,
+                    ))
+                })
+                .unwrap_or(default)
+        };
+        map.offset = pair("offset", Vec2::ZERO);
+        map.scale = pair("scale", Vec2::ONE);
+        map.rotation = t.get("rotation").and_then(|v| v.as_f64()).unwrap_or(0.0) as f32;
+        if let Some(set) = t.get("texCoord").and_then(|v| v.as_u64()) {
+            map.set = self.uv_set(material, what, set as u32).set;
+        }
+        map
+    }
+
+    /// TEXCOORD_0 or _1; a higher set is read as TEXCOORD_0 with a warning.
+    fn uv_set(&self, material: &str, what: &str, set: u32) -> UvMap {
+        if set > 1 {
             log::warn!(
-                "{}: texture {} uses TEXCOORD_{tex_coord}; avance reads TEXCOORD_0",
-                self.path.display(),
-                texture.index()
+                "{}: material {material}'s {what} uses TEXCOORD_{set}; avance reads TEXCOORD_0 and _1, so it samples TEXCOORD_0",
+                self.path.display()
             );
         }
+        UvMap {
+            set: if set <= 1 { set } else { 0 },
+            ..UvMap::default()
+        }
+    }
+
+    fn texture(&mut self, texture: &gltf::Texture, srgb: bool) -> Result<usize> {
         let image_index = texture.source().index();
         let sampler = sampler_from(&texture.sampler());
         if let Some(&slot) = self.texture_slots.get(&(image_index, srgb, sampler)) {

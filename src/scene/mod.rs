@@ -108,6 +108,50 @@ pub struct Texture {
     pub sampler: SamplerDesc,
 }
 
+/// Which texture coordinates a texture reads and how they are transformed
+/// (`KHR_texture_transform`): uv' = T · R · S · uv, T the offset, R the rotation (radians,
+/// counter-clockwise as the extension defines it), S the scale.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UvMap {
+    /// TEXCOORD_0 or TEXCOORD_1.
+    pub set: u32,
+    pub offset: glam::Vec2,
+    pub rotation: f32,
+    pub scale: glam::Vec2,
+}
+
+impl Default for UvMap {
+    fn default() -> UvMap {
+        UvMap {
+            set: 0,
+            offset: glam::Vec2::ZERO,
+            rotation: 0.0,
+            scale: glam::Vec2::ONE,
+        }
+    }
+}
+
+impl UvMap {
+    /// The two rows of the affine 2×3 matrix T · R · S (the extension's matrix, row-major).
+    pub fn rows(&self) -> [[f32; 3]; 2] {
+        let (sin, cos) = self.rotation.sin_cos();
+        let (sx, sy) = (self.scale.x, self.scale.y);
+        [
+            [cos * sx, sin * sy, self.offset.x],
+            [-sin * sx, cos * sy, self.offset.y],
+        ]
+    }
+
+    /// `uv` (of this map's set) transformed.
+    pub fn apply(&self, uv: glam::Vec2) -> glam::Vec2 {
+        let [a, b] = self.rows();
+        glam::Vec2::new(
+            a[0] * uv.x + a[1] * uv.y + a[2],
+            b[0] * uv.x + b[1] * uv.y + b[2],
+        )
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct Material {
     pub name: String,
@@ -120,6 +164,10 @@ pub struct Material {
     pub normal_scale: f32,
     pub metallic: f32,
     pub roughness: f32,
+    /// The texture coordinates each texture reads.
+    pub base_color_uv: UvMap,
+    pub emissive_uv: UvMap,
+    pub normal_uv: UvMap,
     /// Some(cutoff) for alpha mode MASK.
     pub alpha_cutoff: Option<f32>,
     /// Alpha mode BLEND: drawn after the opaque draws, back to front, blended over them
@@ -141,6 +189,9 @@ impl Default for Material {
             normal_scale: 1.0,
             metallic: 1.0,
             roughness: 1.0,
+            base_color_uv: UvMap::default(),
+            emissive_uv: UvMap::default(),
+            normal_uv: UvMap::default(),
             alpha_cutoff: None,
             blend: false,
             double_sided: false,

@@ -144,3 +144,26 @@ pub fn write_buffer(
     // SAFETY: as in `write_images`.
     unsafe { device.raw.update_descriptor_sets(&write, &[]) };
 }
+
+/// Points `binding` of `set` at `range` bytes of `buffer` from `offset` (one block of a buffer
+/// that holds many, like the materials' texture-coordinate blocks).
+pub fn write_buffer_range(
+    device: &Device,
+    set: vk::DescriptorSet,
+    binding: u32,
+    kind: vk::DescriptorType,
+    buffer: vk::Buffer,
+    (offset, range): (u64, u64),
+) {
+    let infos = [vk::DescriptorBufferInfo::default()
+        .buffer(buffer)
+        .offset(offset)
+        .range(range)];
+    let write = [vk::WriteDescriptorSet::default()
+        .dst_set(set)
+        .dst_binding(binding)
+        .descriptor_type(kind)
+        .buffer_info(&infos)];
+    // SAFETY: as in `write_images`.
+    unsafe { device.raw.update_descriptor_sets(&write, &[]) };
+}
