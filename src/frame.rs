@@ -61,7 +61,7 @@ use crate::passes::upload::UploadPass;
 use crate::passes::vignette;
 use crate::passes::{FrameInputs, Pass, Recording};
 use crate::scene::camera::{self, View};
-use crate::scene::shadow::{fit_directional, fit_spot, ShadowFrustum};
+use crate::scene::shadow::{fit_directional, fit_point, fit_spot, ShadowFrustum};
 use crate::scene::{LightKind, Scene};
 use crate::slot::{frame_data, FrameClock, Slots};
 use crate::vk::sync::{foreign_image_barrier, Access, Contents};
@@ -225,7 +225,13 @@ pub struct FrameTargets {
 
 /// The frame's target table. The forward pass's render targets clear (with MSAA, the
 /// multisampled ones; their single-sample twins are resolve targets and need no clear).
-fn declare_targets(config: &Config, casters: usize) -> (TargetTable, FrameTargets) {
+/// Edge of a point light's cube faces for `--shadow-size` `size`: half of it (the 3 × 2 atlas
+/// of faces then holds 1.5 × size² texels, against size² for a directional or spot map).
+pub fn point_face(size: u32) -> u32 {
+    (size / 2).max(1)
+}
+
+fn declare_targets(config: &Config, casters: &[Caster]) -> (TargetTable, FrameTargets) {
     let mut table = TargetTable::default();
     let msaa = config.msaa.is_some();
     let samples = config.msaa.map_or(vk::SampleCountFlags::TYPE_1, |m| {
@@ -268,10 +274,10 @@ fn declare_targets(config: &Config, casters: usize) -> (TargetTable, FrameTarget
     };
     let mut targets = targets;
     let size = config.shadows.map_or(0, |s| s.size);
-    for index in 0..casters {
-        targets
-            .shadow_maps
-            .push(table.add(shadow::map_target(index, size)));
+    for (index, caster) in casters.iter().enumerate() {
+        let cube = caster.frustum.cube.is_some();
+        let target = shadow::map_target(index, size, cube.then(|| point_face(size)));
+        targets.shadow_maps.push(table.add(target));
     }
     (table, targets)
 }
@@ -1093,7 +1099,7 @@ fn build_frame(
     slots: &mut Slots,
 ) -> Result<BuiltFrame> {
     let device = &context.device;
-    let (table, targets) = declare_targets(config, casters.len());
+    let (table, targets) = declare_targets(config, casters);
     let parts = Parts {
         context,
         scene,
@@ -1322,7 +1328,10 @@ fn forward_pass(parts: &Parts, after: &[Box<dyn Pass>]) -> Result<ForwardPass> {
                 .shadow_maps
                 .iter()
                 .zip(parts.casters)
-                .map(|(&map, c)| (map, c.light, c.frustum.perspective))
+                .map(|(&map, c)| {
+                    let point = c.frustum.cube.is_some();
+                    (map, c.light, c.frustum.perspective, point)
+                })
                 .collect(),
             shadow_size: config.shadows.map_or(1, |s| s.size),
             shadow_mask: config.debug == Some(DebugView::ShadowMask),
@@ -1435,6 +1444,8 @@ fn casters(scene: &Scene, view: &View, shadows: Option<shadow::Config>) -> Vec<C
                 &scene.bounds,
                 shadows.size,
             ),
+            // Faces of half the map size: the 3 × 2 atlas holds 1.5× a map's texels.
+            LightKind::Point => fit_point(light.position, &scene.bounds, point_face(shadows.size)),
             _ => None,
         };
         if let Some(frustum) = frustum {

@@ -91,6 +91,7 @@ pub mod spec {
     pub const VIGNETTE_SPEC_MODE: u32 = 0;
     pub const FISHEYE_SPEC_MODEL: u32 = 0;
     pub const FORWARD_SPEC_AO: u32 = 12;
+    pub const FORWARD_SPEC_POINT_CASTERS: u32 = 13;
     pub const SSAO_SPEC_METHOD: u32 = 0;
     pub const SSAO_SPEC_SAMPLES: u32 = 1;
     pub const SSAO_SPEC_NOISE: u32 = 2;
@@ -278,8 +279,8 @@ pub struct ShadowCaster {
     pub shadow_from_world: [[f32; 4]; 4],
     pub texel_scale: f32,
     pub perspective: u32,
-    pub pad0: f32,
-    pub pad1: f32,
+    pub cube_near: f32,
+    pub cube_far: f32,
 }
 
 /// Push constants of one shadow-pass draw.

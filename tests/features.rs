@@ -431,3 +431,31 @@ fn texture_transforms_and_the_second_uv_set_are_read() {
         r#"{"index": 0, "texCoord": 1, "extensions": {"KHR_texture_transform": {"texCoord": 0}}}"#;
     assert_eq!(sides(back, "uv-set-override"), ('r', 'g'));
 }
+
+/// A point light casts through its cube (the six faces in one atlas): the occluder hung halfway
+/// between the lamp and the floor shadows the floor under it, with shadows on only; and a
+/// second occluder off to the side, seen through another face, casts too.
+#[test]
+fn a_point_light_casts_a_shadow_through_its_cube() {
+    let occluders = r#", {"mesh": 0, "translation": [0, 0.5, 0], "scale": [0.05, 1, 0.05]},
+                         {"mesh": 0, "translation": [1.0, 0.5, 0], "scale": [0.05, 1, 0.05]}"#;
+    let json = scene_json_with(r#"{"type": "point", "intensity": 4.0}"#, false, occluders)
+        .replace(r#""nodes": [0, 1, 2, 3]"#, r#""nodes": [0, 1, 2, 3, 4]"#);
+    let (with, without) = (
+        render_shadowed(&json, "point-shadow", true),
+        render_shadowed(&json, "point-no-shadow", false),
+    );
+    // Lamp at 1 m, occluders at 0.5 m spanning ±0.1 m: shadows twice as large on the floor,
+    // ±0.2 m under the first, and from 1.8 to 2.2 m for the second (x = 1 ± 0.1, doubled).
+    let lum = |r: &Rendered, x: f32| common::luminance(r.at(Vec3::new(x, 0.0, 0.0)));
+    for (shadowed, lit) in [(0.15, 0.5), (1.95, 1.5)] {
+        let (with_ratio, without_ratio) = (
+            lum(&with, shadowed) / lum(&with, lit),
+            lum(&without, shadowed) / lum(&without, lit),
+        );
+        assert!(
+            with_ratio < 0.3 * without_ratio,
+            "no shadow at x = {shadowed}: {with_ratio} with shadows, {without_ratio} without"
+        );
+    }
+}

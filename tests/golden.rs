@@ -108,6 +108,11 @@ const CASES: &[Case] = &[
         setup: nothing,
     },
     Case {
+        name: "shadow-point",
+        scene: "shadow-point.glb",
+        setup: nothing,
+    },
+    Case {
         name: "tunnel-auto-exposure",
         scene: "tunnel.glb",
         setup: |c, p| {

@@ -141,8 +141,8 @@ fn rust_structs_match_the_glsl_layouts() {
             shadow_from_world,
             texel_scale,
             perspective,
-            pad0,
-            pad1
+            cube_near,
+            cube_far
         }),
     );
     // std140 array stride of ShadowCaster: its size rounded up to 16.
@@ -470,6 +470,7 @@ fn specialization_constant_ids_match_the_glsl() {
         ),
         ("NORMAL_OFFSET", spec::FORWARD_SPEC_NORMAL_OFFSET),
         ("AO_SOURCE", spec::FORWARD_SPEC_AO),
+        ("POINT_CASTERS", spec::FORWARD_SPEC_POINT_CASTERS),
     ] {
         assert_eq!(fragment.spec_id(name), Some(id), "forward.frag {name}");
     }

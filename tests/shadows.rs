@@ -279,6 +279,7 @@ fn the_defaults_leave_no_acne_inside_lit_regions() {
         "shadow-grazing.glb",
         "shadow-thin-box.glb",
         "shadow-offscreen-caster.glb",
+        "shadow-point.glb",
     ] {
         let c = measure(&asset(name), Shadows::default()).classification;
         worst.push((name, c.acne_pixels, c.acne_clusters, c.leak_pct()));
@@ -306,5 +307,46 @@ fn the_defaults_leave_no_acne_inside_lit_regions() {
         "the old default: {} acne pixels, the new: {}",
         before.acne_pixels,
         worst[0].1
+    );
+}
+
+/// A point light casts through its cube map (six faces in a 3 × 2 atlas): against the rays to
+/// the lamp, the defaults misclassify a small fraction of the receivers (0.022 % at 1280×720 in
+/// the sweep; a small frame weighs edges more, so 0.5 %), and without bias the cube's faces
+/// are as acne-ridden as any map (38.8 % at 1280×720), which the test requires to be > 10×.
+#[test]
+fn a_point_light_casts_through_its_cube_as_the_truth_says() {
+    let scene = asset("shadow-point.glb");
+    assert_eq!(scene.lights[0].kind, avance::scene::LightKind::Point);
+    let default = measure(&scene, Shadows::default()).classification;
+    assert!(
+        default.truly_shadowed > 1000,
+        "the lamp's shadows are in view: {default:?}"
+    );
+    assert!(
+        default.misclassified_pct() < 0.5,
+        "the defaults misclassify {:.3} %: {default:?}",
+        default.misclassified_pct()
+    );
+    let unbiased = measure(
+        &scene,
+        Shadows {
+            params: shadow::Params {
+                bias: DepthBias {
+                    constant: 0.0,
+                    slope: 0.0,
+                },
+                normal_offset: 0.0,
+                ..shadow::Params::default()
+            },
+            ..Shadows::default()
+        },
+    )
+    .classification;
+    assert!(
+        unbiased.acne_pct() > 10.0 * default.acne_pct().max(0.01),
+        "unbiased {:.3} % acne, default {:.3} %",
+        unbiased.acne_pct(),
+        default.acne_pct()
     );
 }

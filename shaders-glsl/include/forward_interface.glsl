@@ -24,6 +24,9 @@ layout(constant_id = FORWARD_SPEC_OUTPUTS) const uint OUTPUTS = 0u;
 layout(constant_id = FORWARD_SPEC_MATERIAL) const uint MATERIAL = 0u;
 // Bit c: caster c is a spot light (perspective: divide by w). Orthographic casters skip it.
 layout(constant_id = FORWARD_SPEC_PERSPECTIVE_CASTERS) const uint PERSPECTIVE_CASTERS = 0u;
+// Bit c: caster c is a point light, its cube map a 3 × 2 atlas of faces (its PERSPECTIVE bit is
+// set too: no interpolated light clip position).
+layout(constant_id = FORWARD_SPEC_POINT_CASTERS) const uint POINT_CASTERS = 0u;
 // The shadow lookup moves along the normal (ForwardUniforms.shadow_normal_offset is not 0).
 layout(constant_id = FORWARD_SPEC_NORMAL_OFFSET) const bool NORMAL_OFFSET = false;
 // The ambient term's occlusion: AO_OFF, AO_FULL or AO_HALF (the SSAO passes ran before).

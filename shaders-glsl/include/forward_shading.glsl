@@ -86,7 +86,59 @@ struct ShadowLookup {
     vec3 uvz;
     bool outside;
     vec2 depth_slope;
+    // Point lights: the face's tile of the atlas (uv min, max, half a texel in), which the filter
+    // taps stay in, and one texel in uv.
+    vec4 tile;
+    vec2 texel;
 };
+
+bool is_point_caster(int c) {
+    return (POINT_CASTERS & (1u << uint(c))) != 0u;
+}
+
+// A point light's lookup: the cube face of the direction from the light (the major axis of
+// d = p − light, faces and (s, t) as src/scene/shadow.rs CUBE_FACES), the face's standard depth
+// far/(far − near) · (1 − near/w) for w = d's major component, and its tile of the 3 × 2 atlas.
+ShadowLookup cube_lookup(int c, vec3 geometric_normal) {
+    ShadowLookup lookup;
+    ShadowCaster caster = forward.casters[c];
+    GpuLight light = lights[(CASTER_LIGHTS >> (8u * uint(c))) & 0xffu];
+    vec3 d = world_position - light.position;
+    if (NORMAL_OFFSET) {
+        // As for the other casters: K texels × sin θ, a texel 2w / face size wide at w.
+        float n_dot_l = clamp(dot(geometric_normal, normalize(-d)), 0.0, 1.0);
+        float w = max(max(abs(d.x), abs(d.y)), abs(d.z));
+        float texels = forward.shadow_normal_offset * sqrt(1.0 - n_dot_l * n_dot_l);
+        d += geometric_normal * (texels * caster.texel_scale * w);
+    }
+    vec3 a = abs(d);
+    float w, face;
+    vec2 st;
+    if (a.x >= a.y && a.x >= a.z) {
+        w = a.x;
+        face = d.x > 0.0 ? 0.0 : 1.0;
+        st = vec2(d.x > 0.0 ? -d.z : d.z, -d.y);
+    } else if (a.y >= a.z) {
+        w = a.y;
+        face = d.y > 0.0 ? 2.0 : 3.0;
+        st = vec2(d.x, d.y > 0.0 ? d.z : -d.z);
+    } else {
+        w = a.z;
+        face = d.z > 0.0 ? 4.0 : 5.0;
+        st = vec2(d.z > 0.0 ? d.x : -d.x, -d.y);
+    }
+    w = max(w, 1e-20);
+    float n = caster.cube_near, f = caster.cube_far;
+    vec2 tile = vec2(mod(face, 3.0), floor(face / 3.0));
+    vec2 atlas = vec2(3.0, 2.0);
+    lookup.texel = 1.0 / vec2(textureSize(shadow_maps[c], 0));
+    lookup.uvz = vec3((tile + (st / w) * 0.5 + 0.5) / atlas, f / (f - n) * (1.0 - n / w));
+    lookup.tile = vec4(tile / atlas + 0.5 * lookup.texel, (tile + 1.0) / atlas - 0.5 * lookup.texel);
+    // Nearer than the near plane or past the far one: nothing was rendered there to cast.
+    lookup.outside = w <= n || lookup.uvz.z > 1.0;
+    lookup.depth_slope = vec2(0.0);
+    return lookup;
+}
 
 // The change of (u, v, depth) for a world-space step `dp` from the point whose light clip
 // position is `clip`: the derivative of the perspective divide (w is constant for orthographic
@@ -100,7 +152,12 @@ vec3 uvz_step(mat4 shadow_from_world, vec4 clip, vec3 dp) {
 // The lookup of caster `c` for this fragment: its light clip position interpolated from the
 // vertices (orthographic casters) or from the fragment's world position (spot lights).
 ShadowLookup shadow_lookup(int c, vec3 geometric_normal, vec3 dpdx, vec3 dpdy) {
+    if (is_point_caster(c)) {
+        return cube_lookup(c, geometric_normal);
+    }
     ShadowLookup lookup;
+    lookup.tile = vec4(0.0, 0.0, 1.0, 1.0);
+    lookup.texel = vec2(forward.shadow_texel);
     ShadowCaster caster = forward.casters[c];
     bool perspective = (PERSPECTIVE_CASTERS & (1u << uint(c))) != 0u;
     vec4 clip = perspective ? caster.shadow_from_world * vec4(world_position, 1.0) : shadow_clip[c];
@@ -138,13 +195,18 @@ ShadowLookup shadow_lookup(int c, vec3 geometric_normal, vec3 dpdx, vec3 dpdy) {
 }
 
 float shadow_tap(int caster, ShadowLookup lookup, vec2 offset_texels) {
-    vec2 offset = offset_texels * forward.shadow_texel;
+    vec2 offset = offset_texels * lookup.texel;
     float depth = lookup.uvz.z;
     if (RECEIVER_PLANE) {
         depth += dot(lookup.depth_slope, offset);
     }
+    vec2 at = lookup.uvz.xy + offset;
+    if (is_point_caster(caster)) {
+        // A tap past the face's edge would read the neighbouring face of the atlas.
+        at = clamp(at, lookup.tile.xy, lookup.tile.zw);
+    }
     // The comparison sampler returns 1 where depth ≤ the stored occluder depth: lit.
-    return texture(shadow_maps[caster], vec3(lookup.uvz.xy + offset, depth));
+    return texture(shadow_maps[caster], vec3(at, depth));
 }
 
 // Interleaved gradient noise (Jimenez 2014): a per-pixel rotation angle without a texture.

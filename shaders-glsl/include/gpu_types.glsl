@@ -52,6 +52,7 @@
 #define FORWARD_SPEC_PERSPECTIVE_CASTERS 10
 #define FORWARD_SPEC_NORMAL_OFFSET 11
 #define FORWARD_SPEC_AO 12
+#define FORWARD_SPEC_POINT_CASTERS 13
 
 // FORWARD_SPEC_AO: where the ambient term's occlusion comes from (the SSAO passes' output).
 #define AO_OFF 0u   // no SSAO: the ambient term is unoccluded
@@ -88,10 +89,11 @@ struct ShadowCaster {
     mat4 shadow_from_world; // world → clip of the light; (u, v, depth) = xyz / w · ½ + ½ in x, y
     float texel_scale;      // world size of one texel: constant (orthographic) or per unit of
                             // light-space depth (perspective)
-    uint perspective;       // 1: spot light (divide by w; texel size grows with depth); the shader
-                            // reads PERSPECTIVE_CASTERS, this is for the CPU side and debuggers
-    float pad0;
-    float pad1;
+    uint perspective;       // 1: spot light (divide by w; texel size grows with depth), 2: point
+                            // light; the shader reads PERSPECTIVE_CASTERS and POINT_CASTERS, this
+                            // is for the CPU side and debuggers
+    float cube_near;        // point lights: the cube's near and far planes (its faces' depth)
+    float cube_far;
 };
 
 // One material's texture coordinates (std140 uniform block of its material set): per texture

@@ -167,7 +167,7 @@ pub struct ForwardDesc<'a> {
     pub targets: ForwardTargets,
     /// The shadow maps of the casting lights, in caster order: the map, the light it serves,
     /// whether its projection is perspective (a spot light).
-    pub shadow_maps: Vec<(TargetId, usize, bool)>,
+    pub shadow_maps: Vec<(TargetId, usize, bool, bool)>,
     /// Edge of every shadow map, texels.
     pub shadow_size: u32,
     /// The forward pass shows the key light's shadow mask instead of shading (`--debug
@@ -374,8 +374,9 @@ fn shared_constants(scene: &Scene, desc: &ForwardDesc) -> Specialization {
         .iter()
         .any(|l| matches!(l.kind, LightKind::Spot { .. }));
     let mut caster_lights = u32::MAX;
-    let mut perspective_casters = 0;
-    for (c, &(_, light, perspective)) in desc.shadow_maps.iter().enumerate() {
+    let (mut perspective_casters, mut point_casters) = (0, 0);
+    for (c, &(_, light, perspective, point)) in desc.shadow_maps.iter().enumerate() {
+        point_casters |= u32::from(point) << c;
         let light = light.min(0xfe) as u32;
         caster_lights &= !(0xff << (8 * c));
         caster_lights |= light << (8 * c);
@@ -391,6 +392,7 @@ fn shared_constants(scene: &Scene, desc: &ForwardDesc) -> Specialization {
         .with(spec::FORWARD_SPEC_SPOT_LIGHTS, u32::from(spot))
         .with(spec::FORWARD_SPEC_CASTER_LIGHTS, caster_lights)
         .with(spec::FORWARD_SPEC_PERSPECTIVE_CASTERS, perspective_casters)
+        .with(spec::FORWARD_SPEC_POINT_CASTERS, point_casters)
         .with(spec::FORWARD_SPEC_DEBUG_VIEW, debug)
         .with(spec::FORWARD_SPEC_OUTPUTS, desc.targets.outputs_code())
         .with(spec::FORWARD_SPEC_AO, desc.targets.ao_code())
@@ -459,7 +461,7 @@ impl ForwardPass {
         let format = |o: &Output| (desc.formats)(o.render);
         Ok(ForwardPass {
             targets: desc.targets,
-            shadow_maps: desc.shadow_maps.iter().map(|&(t, _, _)| t).collect(),
+            shadow_maps: desc.shadow_maps.iter().map(|&(t, _, _, _)| t).collect(),
             shadow_texel: 1.0 / desc.shadow_size.max(1) as f32,
             pass_set_layout,
             material_set_layout,
@@ -690,8 +692,12 @@ impl Pass for ForwardPass {
                 Some(c) => ShadowCaster {
                     shadow_from_world: c.light_clip_from_world.to_cols_array_2d(),
                     texel_scale: c.texel_scale,
-                    perspective: u32::from(c.perspective),
-                    ..ShadowCaster::default()
+                    perspective: match c.cube {
+                        Some(_) => 2,
+                        None => u32::from(c.perspective),
+                    },
+                    cube_near: c.cube.map_or(0.0, |cube| cube.near),
+                    cube_far: c.cube.map_or(0.0, |cube| cube.far),
                 },
                 None => ShadowCaster::default(),
             }),

@@ -18,6 +18,7 @@ use crate::gpu_types::{ShadowDrawConstants, Vertex, MAX_SHADOW_CASTERS};
 use crate::graph::{Clear, TargetDesc, TargetId, TargetSize, Use};
 use crate::passes::forward::{material_bindings, material_set, Fallbacks};
 use crate::passes::{Pass, Recording};
+use crate::scene::shadow::cube_face_clip_from_world;
 use crate::scene::Scene;
 use crate::shaders;
 use crate::vk::buffer::as_bytes;
@@ -132,17 +133,25 @@ impl ShadowFilter {
     }
 }
 
-/// The target of caster `index`'s map (`shadow_map`, then `shadow_map[1]`, …).
-pub fn map_target(index: usize, size: u32) -> TargetDesc {
+/// The target of caster `index`'s map (`shadow_map`, then `shadow_map[1]`, …): `size`², or for
+/// a point light with faces of `cube_face` texels the 3 × 2 atlas of its six faces.
+pub fn map_target(index: usize, size: u32, cube_face: Option<u32>) -> TargetDesc {
     let name = match index {
         0 => "shadow_map".to_string(),
         i => format!("shadow_map[{i}]"),
     };
-    TargetDesc::new(&name, SHADOW_FORMAT)
-        .size(TargetSize::Fixed(vk::Extent2D {
+    let extent = match cube_face {
+        None => vk::Extent2D {
             width: size,
             height: size,
-        }))
+        },
+        Some(face) => vk::Extent2D {
+            width: 3 * face,
+            height: 2 * face,
+        },
+    };
+    TargetDesc::new(&name, SHADOW_FORMAT)
+        .size(TargetSize::Fixed(extent))
         .clear(Clear::Depth(SHADOW_CLEAR))
 }
 
@@ -287,6 +296,72 @@ impl ShadowPass {
         Ok(())
     }
 
+    /// Every casting draw with `light_clip_from_world`: the solid ones, then the cut-out ones
+    /// (one pipeline bind each).
+    fn record_draws(&self, r: &Recording, light_clip_from_world: glam::Mat4) {
+        let (device, cmd, raw) = (r.device, r.cmd, &r.device.raw);
+        for masked in [false, true] {
+            let pipeline = match (masked, self.masked) {
+                (false, _) => self.solid,
+                (true, Some(p)) => p,
+                (true, None) => continue,
+            };
+            // SAFETY: made for this layout and rendering.
+            unsafe { raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline) };
+            let draws = r
+                .scene
+                .draws
+                .iter()
+                .zip(r.inputs.transforms)
+                .zip(&self.casts);
+            for ((draw, world_from_object), cast) in draws {
+                let (alpha_factor, alpha_cutoff) = match (*cast, masked) {
+                    (Cast::Solid, false) => (1.0, 0.0),
+                    (
+                        Cast::Masked {
+                            set,
+                            alpha_factor,
+                            alpha_cutoff,
+                        },
+                        true,
+                    ) => {
+                        // SAFETY: the set matches SHADOW_SET_MATERIAL of the layout.
+                        unsafe {
+                            raw.cmd_bind_descriptor_sets(
+                                cmd,
+                                vk::PipelineBindPoint::GRAPHICS,
+                                self.layout,
+                                crate::gpu_types::binding::SHADOW_SET_MATERIAL,
+                                &[set],
+                                &[],
+                            )
+                        };
+                        (alpha_factor, alpha_cutoff)
+                    }
+                    _ => continue,
+                };
+                let constants = ShadowDrawConstants {
+                    light_clip_from_object: (light_clip_from_world * *world_from_object)
+                        .to_cols_array_2d(),
+                    alpha_factor,
+                    alpha_cutoff,
+                    ..ShadowDrawConstants::default()
+                };
+                // SAFETY: the push range matches the layout's.
+                unsafe {
+                    raw.cmd_push_constants(
+                        cmd,
+                        self.layout,
+                        vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                        0,
+                        as_bytes(std::slice::from_ref(&constants)),
+                    )
+                };
+                draw.record(device, cmd);
+            }
+        }
+    }
+
     /// The depth pipeline: without a fragment stage, or with the cut-out one.
     fn pipeline(
         &self,
@@ -364,7 +439,7 @@ impl Pass for ShadowPass {
 
     fn record(&self, r: &Recording) {
         let (device, cmd) = (r.device, r.cmd);
-        let light_clip_from_world = r.inputs.casters[self.caster].light_clip_from_world;
+        let frustum = &r.inputs.casters[self.caster];
         let bias = r.inputs.params.shadows.bias;
         let depth = r.attachment(self.map);
         let extent = r.graph.image(self.map).extent;
@@ -382,65 +457,37 @@ impl Pass for ShadowPass {
         // SAFETY: `cmd` is recording inside the rendering; both pipelines enable dynamic bias.
         unsafe { raw.cmd_set_depth_bias(cmd, bias.constant, 0.0, bias.slope) };
         r.scene.bind_geometry(device, cmd);
-        // Solid casters first, then the cut-out ones (one pipeline bind each).
-        for masked in [false, true] {
-            let pipeline = match (masked, self.masked) {
-                (false, _) => self.solid,
-                (true, Some(p)) => p,
-                (true, None) => continue,
-            };
-            // SAFETY: made for this layout and rendering.
-            unsafe { raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline) };
-            let draws = r
-                .scene
-                .draws
-                .iter()
-                .zip(r.inputs.transforms)
-                .zip(&self.casts);
-            for ((draw, world_from_object), cast) in draws {
-                let (alpha_factor, alpha_cutoff) = match (*cast, masked) {
-                    (Cast::Solid, false) => (1.0, 0.0),
-                    (
-                        Cast::Masked {
-                            set,
-                            alpha_factor,
-                            alpha_cutoff,
+        match frustum.cube {
+            None => self.record_draws(r, frustum.light_clip_from_world),
+            Some(cube) => {
+                // The six faces into their tiles of the atlas (one rendering, one clear).
+                let face = extent.width / 3;
+                for k in 0..6 {
+                    let tile = vk::Rect2D {
+                        offset: vk::Offset2D {
+                            x: (k % 3 * face) as i32,
+                            y: (k / 3 * face) as i32,
                         },
-                        true,
-                    ) => {
-                        // SAFETY: the set matches SHADOW_SET_MATERIAL of the layout.
-                        unsafe {
-                            raw.cmd_bind_descriptor_sets(
-                                cmd,
-                                vk::PipelineBindPoint::GRAPHICS,
-                                self.layout,
-                                crate::gpu_types::binding::SHADOW_SET_MATERIAL,
-                                &[set],
-                                &[],
-                            )
-                        };
-                        (alpha_factor, alpha_cutoff)
+                        extent: vk::Extent2D {
+                            width: face,
+                            height: face,
+                        },
+                    };
+                    let viewport = vk::Viewport {
+                        x: tile.offset.x as f32,
+                        y: tile.offset.y as f32,
+                        width: face as f32,
+                        height: face as f32,
+                        min_depth: 0.0,
+                        max_depth: 1.0,
+                    };
+                    // SAFETY: viewport and scissor are dynamic states of both pipelines.
+                    unsafe {
+                        raw.cmd_set_viewport(cmd, 0, &[viewport]);
+                        raw.cmd_set_scissor(cmd, 0, &[tile]);
                     }
-                    _ => continue,
-                };
-                let constants = ShadowDrawConstants {
-                    light_clip_from_object: (light_clip_from_world * *world_from_object)
-                        .to_cols_array_2d(),
-                    alpha_factor,
-                    alpha_cutoff,
-                    ..ShadowDrawConstants::default()
-                };
-                // SAFETY: the push range matches the layout's.
-                unsafe {
-                    raw.cmd_push_constants(
-                        cmd,
-                        self.layout,
-                        vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
-                        0,
-                        as_bytes(std::slice::from_ref(&constants)),
-                    )
-                };
-                draw.record(device, cmd);
+                    self.record_draws(r, cube_face_clip_from_world(&cube, k as usize));
+                }
             }
         }
         // SAFETY: inside the rendering begun above.

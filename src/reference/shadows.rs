@@ -65,29 +65,44 @@ impl Surfaces {
     }
 }
 
+/// Where the key light's rays go: along one direction (a directional light), or to a point (a
+/// point or spot light, the ray ending at it).
+#[derive(Clone, Copy, Debug)]
+pub enum LightRay {
+    /// Towards the light (−its travel direction).
+    Direction(Vec3),
+    Position(Vec3),
+}
+
 /// Per pixel: None when not a receiver, else whether the light truly reaches it (from the
 /// smooth surface's point when `surfaces` is given, else from the pixel's own point).
 pub fn truth_visibility(
     bvh: &Bvh,
     analysis: &Analysis,
-    to_light: Vec3,
+    light: LightRay,
     scene_radius: f32,
     surfaces: Option<&Surfaces>,
 ) -> Vec<Option<bool>> {
-    let to_light = to_light.normalize();
     let offset = scene_radius * RAY_OFFSET_FRACTION;
     let trace = |i: usize| -> Option<bool> {
         let p = analysis.position[i];
+        let mut point = Vec3::new(p[0], p[1], p[2]);
+        let (to_light, distance) = match light {
+            LightRay::Direction(d) => (d.normalize(), f32::INFINITY),
+            LightRay::Position(at) => ((at - point).normalize_or_zero(), (at - point).length()),
+        };
         let n = Vec3::from_slice(&analysis.normal_visibility[i][..3]);
         if p[3] <= 0.0 || n.dot(to_light) <= 0.0 {
             return None;
         }
         let n = n.normalize_or_zero();
-        let mut point = Vec3::new(p[0], p[1], p[2]);
         if let Some(s) = surfaces {
             point = s.smooth_point(bvh, point, n, offset);
         }
-        Some(!bvh.occluded(point + n * offset, to_light, f32::INFINITY))
+        // A ray to a point light stops short of it by the offset (the lamp's own geometry, if
+        // any, does not shadow it).
+        let t_max = (distance - offset).max(0.0);
+        Some(!bvh.occluded(point + n * offset, to_light, t_max))
     };
     let count = analysis.position.len();
     let threads = std::thread::available_parallelism()

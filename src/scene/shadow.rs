@@ -27,6 +27,82 @@ pub struct ShadowFrustum {
     pub perspective: bool,
     /// Depth extent of the frustum, world units.
     pub depth_range: f32,
+    /// A point light's cube: its six faces' near and far planes around `position`
+    /// ([`cube_face_clip_from_world`]); None for one-face maps.
+    pub cube: Option<Cube>,
+}
+
+/// A point light's cube map, stored as a 3 × 2 atlas of its faces in one 2D depth target (face
+/// k at column k mod 3, row k div 3): +x, −x, +y, −y, +z, −z.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cube {
+    pub position: Vec3,
+    pub near: f32,
+    pub far: f32,
+}
+
+/// Each face's (axis, right, up): a point at d from the light lands on the face whose axis is
+/// d's major component, at (s, t) = (d·right, d·up) / (d·axis) — the cube-map convention of the
+/// Vulkan spec (§16.5.4, "Cube map face selection"), which `forward_shading.glsl` repeats.
+pub const CUBE_FACES: [[Vec3; 3]; 6] = [
+    [Vec3::X, Vec3::NEG_Z, Vec3::NEG_Y],
+    [Vec3::NEG_X, Vec3::Z, Vec3::NEG_Y],
+    [Vec3::Y, Vec3::X, Vec3::Z],
+    [Vec3::NEG_Y, Vec3::X, Vec3::NEG_Z],
+    [Vec3::Z, Vec3::X, Vec3::NEG_Y],
+    [Vec3::NEG_Z, Vec3::NEG_X, Vec3::NEG_Y],
+];
+
+/// World → clip of cube face `face`: clip (x, y) = (d·right, d·up), w = d·axis (the distance
+/// along the face's axis), depth = far/(far − near) · (1 − near/w) (standard Z, LESS), for
+/// d = p − position.
+pub fn cube_face_clip_from_world(cube: &Cube, face: usize) -> Mat4 {
+    let [axis, right, up] = CUBE_FACES[face];
+    let (n, f) = (cube.near, cube.far);
+    let (a, b) = (f / (f - n), f * n / (f - n));
+    let row = |v: Vec3, w: f32| Vec4::new(v.x, v.y, v.z, w - v.dot(cube.position));
+    let z = Vec4::new(
+        axis.x * a,
+        axis.y * a,
+        axis.z * a,
+        -a * axis.dot(cube.position) - b,
+    );
+    // The four rows, transposed into glam's columns.
+    Mat4::from_cols(row(right, 0.0), row(up, 0.0), z, row(axis, 0.0)).transpose()
+}
+
+/// Smallest near/far ratio of a point light's cube (as a spot light's).
+const POINT_MIN_NEAR_FAR_RATIO: f32 = 1e-3;
+
+/// A point light's cube: far at the scene bound farthest from the light, near at the nearest
+/// (or far × 1e-3 when the light is inside the bounds). Faces of `size` texels.
+pub fn fit_point(position: Vec3, scene: &Aabb, size: u32) -> Option<ShadowFrustum> {
+    let far = scene
+        .corners()
+        .iter()
+        .map(|c| (*c - position).abs().max_element())
+        .fold(0.0f32, f32::max)
+        * (1.0 + DEPTH_MARGIN);
+    if far.is_nan() || far <= 0.0 {
+        return None;
+    }
+    let outside = (scene.min - position)
+        .max(position - scene.max)
+        .max(Vec3::ZERO);
+    let nearest = outside.max_element() * (1.0 - DEPTH_MARGIN);
+    let near = nearest.max(far * POINT_MIN_NEAR_FAR_RATIO);
+    Some(ShadowFrustum {
+        light_clip_from_world: Mat4::IDENTITY,
+        // A face spans 90°: at distance w along its axis a texel is 2 w / size wide.
+        texel_scale: 2.0 / size as f32,
+        perspective: true,
+        depth_range: far - near,
+        cube: Some(Cube {
+            position,
+            near,
+            far,
+        }),
+    })
 }
 
 /// The camera frustum's eight corners in world space.
@@ -98,6 +174,7 @@ pub fn fit_directional(
         texel_scale: (right - left).max(top - bottom) / size as f32,
         perspective: false,
         depth_range: far - near,
+        cube: None,
     })
 }
 
@@ -138,5 +215,6 @@ pub fn fit_spot(
         texel_scale: 2.0 * (fov * 0.5).tan() / size as f32,
         perspective: true,
         depth_range: far - near,
+        cube: None,
     })
 }

@@ -5,14 +5,13 @@
 pub mod bloom;
 pub mod ssao;
 
-use glam::Vec3;
-
 use crate::error::{Error, Result};
 use crate::frame::{Analysis, Config, DepthBias, FrameParams, Renderer, ShadowFilter};
 use crate::passes::shadow;
 use crate::reference::bvh::Bvh;
 use crate::reference::shadows::{
-    classify, display_rgb8, flip_mean, truth_hdr, truth_visibility, Classification, Surfaces,
+    classify, display_rgb8, flip_mean, truth_hdr, truth_visibility, Classification, LightRay,
+    Surfaces,
 };
 use crate::scene::{LightKind, Scene};
 use crate::vk::Context;
@@ -78,22 +77,22 @@ pub struct Truth {
 }
 
 impl Truth {
-    /// Ray-traces the key light's visibility for the pixels of `analysis`.
+    /// Ray-traces the key light's visibility for the pixels of `analysis`: towards a
+    /// directional key light, or to a point or spot one.
     pub fn new(scene: &Scene, analysis: &Analysis) -> Result<Truth> {
-        let key = scene
-            .lights
-            .first()
-            .filter(|l| l.kind == LightKind::Directional)
-            .ok_or_else(|| Error::Scene {
-                path: scene.path.clone(),
-                message: "the shadow truth needs a directional key light".into(),
-            })?;
+        let key = scene.lights.first().ok_or_else(|| Error::Scene {
+            path: scene.path.clone(),
+            message: "the shadow truth needs a key light".into(),
+        })?;
+        let light = match key.kind {
+            LightKind::Directional => LightRay::Direction(-key.direction),
+            LightKind::Point | LightKind::Spot { .. } => LightRay::Position(key.position),
+        };
         let surfaces = Surfaces::of(scene);
         let bvh = Bvh::new(surfaces.positions.clone());
-        let to_light: Vec3 = -key.direction;
         let radius = scene.bounds.radius();
         Ok(Truth {
-            visibility: truth_visibility(&bvh, analysis, to_light, radius, Some(&surfaces)),
+            visibility: truth_visibility(&bvh, analysis, light, radius, Some(&surfaces)),
         })
     }
 

@@ -536,6 +536,19 @@ struct Object {
 /// A scene with a ground plane, objects, a sun travelling along `sun` and a camera at `eye`
 /// looking at `target` with vertical field of view `yfov` (radians).
 fn lesson_scene(objects: Vec<Object>, sun: Vec3, eye: Vec3, target: Vec3, yfov: f32) -> Vec<u8> {
+    let light = json!({"name": "sun", "type": "directional", "intensity": 3.0});
+    let node = json!({"name": "sun", "rotation": facing(sun).to_array(), "extensions": {"KHR_lights_punctual": {"light": 0}}});
+    lesson_scene_lit(objects, (node, light), eye, target, yfov)
+}
+
+/// A lesson scene lit by one light: its node and its KHR_lights_punctual entry.
+fn lesson_scene_lit(
+    objects: Vec<Object>,
+    (light_node, light): (Value, Value),
+    eye: Vec3,
+    target: Vec3,
+    yfov: f32,
+) -> Vec<u8> {
     let mut b = Builder::default();
     let materials = vec![
         material("ground", [0.5, 0.5, 0.5, 1.0], 0.0, 0.9),
@@ -554,7 +567,7 @@ fn lesson_scene(objects: Vec<Object>, sun: Vec3, eye: Vec3, target: Vec3, yfov: 
         let mesh = b.mesh(object.name, &object.mesh, object.material);
         nodes.push(node(object.name, mesh, object.translation, Quat::IDENTITY));
     }
-    nodes.push(json!({"name": "sun", "rotation": facing(sun).to_array(), "extensions": {"KHR_lights_punctual": {"light": 0}}}));
+    nodes.push(light_node);
     nodes.push(json!({"name": "camera", "camera": 0, "translation": eye.to_array(), "rotation": facing(target - eye).to_array()}));
     let gltf = json!({
         "asset": {"version": "2.0", "generator": "avance tools/gen-assets"},
@@ -565,12 +578,45 @@ fn lesson_scene(objects: Vec<Object>, sun: Vec3, eye: Vec3, target: Vec3, yfov: 
         "meshes": b.meshes,
         "materials": materials,
         "cameras": [{"type": "perspective", "perspective": {"yfov": yfov, "znear": 0.1}}],
-        "extensions": {"KHR_lights_punctual": {"lights": [{"name": "sun", "type": "directional", "intensity": 3.0}]}},
+        "extensions": {"KHR_lights_punctual": {"lights": [light]}},
         "accessors": b.accessors,
         "bufferViews": b.views,
         "buffers": [{"byteLength": b.bin.len()}],
     });
     glb(&serde_json::to_vec(&gltf).unwrap(), &b.bin)
+}
+
+/// A point lamp 2.5 m above the ground among a box, a sphere and a pillar: their shadows fall
+/// outwards through several faces of its cube map (below the lamp, and to the sides).
+fn point_lesson_scene() -> Vec<u8> {
+    let lamp = json!({"name": "lamp", "translation": [0.0, 2.5, 0.0], "extensions": {"KHR_lights_punctual": {"light": 0}}});
+    let light = json!({"name": "lamp", "type": "point", "intensity": 25.0});
+    lesson_scene_lit(
+        vec![
+            Object {
+                name: "box",
+                mesh: cuboid(Vec3::splat(1.0)),
+                material: 2,
+                translation: Vec3::new(1.3, 0.5, 0.2),
+            },
+            Object {
+                name: "sphere",
+                mesh: sphere(0.5, 24, 12),
+                material: 1,
+                translation: Vec3::new(-1.3, 0.5, 0.6),
+            },
+            Object {
+                name: "pillar",
+                mesh: cuboid(Vec3::new(0.25, 1.8, 0.25)),
+                material: 2,
+                translation: Vec3::new(0.2, 0.9, -1.4),
+            },
+        ],
+        (lamp, light),
+        Vec3::new(3.5, 4.5, 5.5),
+        Vec3::new(0.0, 0.3, 0.0),
+        0.8,
+    )
 }
 
 /// The scenes of the shadow lesson (issue: bias, acne, peter panning, fitted frusta).
@@ -638,6 +684,7 @@ fn shadow_lesson_scenes() -> Vec<(&'static str, Vec<u8>)> {
         ("shadow-grazing.glb", grazing),
         ("shadow-thin-box.glb", thin),
         ("shadow-offscreen-caster.glb", offscreen),
+        ("shadow-point.glb", point_lesson_scene()),
     ]
 }
 

@@ -18,6 +18,7 @@ fn the_committed_assets_match_the_generator() {
         "shadow-grazing.glb",
         "shadow-thin-box.glb",
         "shadow-offscreen-caster.glb",
+        "shadow-point.glb",
         "ssao-corner.glb",
         "ssao-halo.glb",
         "tunnel.glb",
