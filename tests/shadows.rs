@@ -265,28 +265,28 @@ fn a_scene_scaled_by_1e4_keeps_its_shadows() {
     );
 }
 
-/// Acne as its own objective (issue: no visible acne): at the defaults, acne inside lit regions
-/// (specks and stripes more than two pixels from any true shadow) on the default scene and the
-/// three lesson scenes, at 320×180 with the default 2048² map, stays at a handful of pixels
-/// (3, 3, 0 and 0 at 1280×720: single pixels on the terminator line, where n·l ≈ 0 makes lit and
-/// shadowed look alike), while the old default (slope 1, no normal offset) leaves many times
-/// that on the default scene, most of it the low-poly spheres' terminator.
+/// Acne as its own objective (issue: no visible acne): at the defaults there is no acne inside
+/// lit regions (specks and stripes more than two pixels from any cast or attached shadow) on
+/// the default scene and the four lesson scenes, at 320×180 with the default 2048² map (none at
+/// 1280×720 either, visible or not), while the old default (slope 1, no normal offset) leaves
+/// specks on the default scene, most of them the low-poly spheres' terminator.
 #[test]
 fn the_defaults_leave_no_acne_inside_lit_regions() {
     let mut worst = Vec::new();
-    for name in [
+    let names = [
         "default.glb",
         "shadow-grazing.glb",
         "shadow-thin-box.glb",
         "shadow-offscreen-caster.glb",
         "shadow-point.glb",
-    ] {
+    ];
+    for name in names {
         let c = measure(&asset(name), Shadows::default()).classification;
         worst.push((name, c.acne_pixels, c.acne_clusters, c.leak_pct()));
     }
     for &(name, pixels, clusters, leak) in &worst {
         assert!(
-            pixels <= 3 && clusters <= 3 && leak < 0.2,
+            pixels == 0 && clusters == 0 && leak < 0.2,
             "{name}: {pixels} acne pixels in {clusters} clusters, {leak:.3} % leaks ({worst:?})"
         );
     }
@@ -301,17 +301,20 @@ fn the_defaults_leave_no_acne_inside_lit_regions() {
         },
         ..Shadows::default()
     };
-    let before = measure(&asset("default.glb"), old).classification;
+    // The old default's specks, over the same five scenes: 7 at this size (at 1280×720: 345, 30,
+    // 1, 240 and 831), so the measure does see acne where there is some.
+    let before: usize = names
+        .iter()
+        .map(|name| measure(&asset(name), old).classification.acne_pixels)
+        .sum();
     assert!(
-        before.acne_pixels > 10 * worst[0].1.max(1),
-        "the old default: {} acne pixels, the new: {}",
-        before.acne_pixels,
-        worst[0].1
+        before >= 5,
+        "the old default: {before} acne pixels, the new: none"
     );
 }
 
 /// A point light casts through its cube map (six faces in a 3 × 2 atlas): against the rays to
-/// the lamp, the defaults misclassify a small fraction of the receivers (0.022 % at 1280×720 in
+/// the lamp, the defaults misclassify a small fraction of the receivers (0.020 % at 1280×720 in
 /// the sweep; a small frame weighs edges more, so 0.5 %), and without bias the cube's faces
 /// are as acne-ridden as any map (38.8 % at 1280×720), which the test requires to be > 10×.
 #[test]

@@ -209,7 +209,7 @@ fn print_table(sweep: &ShadowSweep) {
         sweep.scene, sweep.width, sweep.height, sweep.receivers, sweep.truly_shadowed
     );
     println!(
-        "{:>5} {:>8} {:>6} {:>6} {:>9} {:>8} {:>7} {:>7} {:>7} {:>7} {:>6} {:>8} {:>6} {:>6}",
+        "{:>5} {:>8} {:>6} {:>6} {:>9} {:>8} {:>7} {:>7} {:>7} {:>7} {:>6} {:>8} {:>6} {:>6} {:>6}",
         "size",
         "constant",
         "slope",
@@ -222,12 +222,13 @@ fn print_table(sweep: &ShadowSweep) {
         "FLIP",
         "specks",
         "clusters",
+        "raw",
         "leaks",
         "edges"
     );
     for r in &sweep.rows {
         println!(
-            "{:>5} {:>8} {:>6} {:>6} {:>9} {:>8} {:>7.3} {:>7.3} {:>7.3} {:>7.4} {:>6} {:>8} {:>6} {:>6}",
+            "{:>5} {:>8} {:>6} {:>6} {:>9} {:>8} {:>7.3} {:>7.3} {:>7.3} {:>7.4} {:>6} {:>8} {:>6} {:>6} {:>6}",
             r.size,
             r.bias_constant,
             r.bias_slope,
@@ -240,6 +241,7 @@ fn print_table(sweep: &ShadowSweep) {
             r.flip_mean,
             r.acne_pixels,
             r.acne_clusters,
+            r.acne_pixels_raw,
             r.leak_pixels,
             r.edge_pixels
         );

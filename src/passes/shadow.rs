@@ -70,22 +70,22 @@ impl Default for Params {
 }
 
 /// Chosen for no visible acne (README, "Shadows"): acne inside lit regions is its own objective
-/// (`sweep shadows --at-defaults`: specks and clusters apart from leaks at boundaries). At 2048²
-/// and 1280×720, against the terminator-aware truth, slope bias 3 with a normal offset of 0.75
-/// texels × sin θ leaves 3 acne pixels on the default scene (819 at the old default, slope 1
-/// and no offset, most of them the terminator of the low-poly spheres), 3 on the grazing lesson,
-/// 0 on the thin box and the off-screen caster, with leaks of 0.027 % of the default scene's
-/// receivers (0.022 % before; the bound, 0.094 %). The depth bias' constant term is
-/// left at 0: in D32 units (≈ 6e-8 of the light's depth range) the sweep could not tell 500
-/// from 0. Filtering does not lower the error against a sharp sun.
+/// (`sweep shadows --at-defaults`: specks and clusters apart from leaks and boundary errors). At
+/// 2048² and 1280×720, against the terminator-aware truth, slope bias 5 with a normal offset of
+/// 0.5 texels × sin θ leaves no acne pixel on the default scene (392 at the old default, slope 1
+/// and no offset, most of them the low-poly spheres' terminator) nor on the four lesson scenes
+/// (grazing sun, thin box, off-screen caster, point lamp), with leaks of 0.044 % of the default
+/// scene's receivers (0.022 % before; the bound, 0.094 %). The depth bias' constant
+/// term is left at 0: in D32 units (≈ 6e-8 of the light's depth range) the sweep could not
+/// tell 500 from 0. Filtering does not lower the error against a sharp sun.
 pub const DEFAULT_SHADOW_FILTER: ShadowFilter = ShadowFilter::None;
 pub const DEFAULT_SHADOW_SIZE: u32 = 2048;
 pub const DEFAULT_SHADOW_BIAS: DepthBias = DepthBias {
     constant: 0.0,
-    slope: 3.0,
+    slope: 5.0,
 };
 /// Texels (× sin θ, see `forward_shading.glsl`).
-pub const DEFAULT_NORMAL_OFFSET: f32 = 0.75;
+pub const DEFAULT_NORMAL_OFFSET: f32 = 0.5;
 
 /// Shadow filters (`--pcf`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize)]

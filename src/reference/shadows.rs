@@ -130,11 +130,15 @@ pub struct Classification {
     pub leak: usize,
     /// Receivers the ray finds in shadow.
     pub truly_shadowed: usize,
-    /// Acne inside lit regions: lit receivers the map shadows with no truly shadowed receiver
-    /// within `BOUNDARY_PIXELS` (specks and stripes on lit faces, what a person sees).
+    /// Visible acne inside lit regions: lit receivers the map shadows with no truly shadowed
+    /// receiver within `BOUNDARY_PIXELS` (specks and stripes on lit faces), whose displayed
+    /// colour differs from the truth's by more than `VISIBLE_CODES` (a speck a person sees; at
+    /// the terminator, n·l ≈ 0 makes lit and shadowed display alike).
     pub acne_pixels: usize,
     /// Those pixels' 8-connected groups: one speck or one stripe each.
     pub acne_clusters: usize,
+    /// Acne inside lit regions, visible or not.
+    pub acne_pixels_raw: usize,
     /// Leaks: shadowed receivers the map lights (light through a contact, a detached shadow).
     pub leak_pixels: usize,
     /// Acne at shadow boundaries: lit receivers within `BOUNDARY_PIXELS` of a truly shadowed
@@ -164,13 +168,32 @@ impl Classification {
     }
 }
 
-/// A misclassified lit pixel this close (pixels, Chebyshev) to a truly shadowed one is a
-/// boundary error, not acne: shadow edges on the map's texel grid wander by a pixel or two.
+/// A misclassified lit pixel this close (pixels, Chebyshev) to a truly shadowed one, or to a
+/// surface turned from the light (an attached shadow: the terminator), is a boundary error, not
+/// acne: shadow edges on the map's texel grid wander by a pixel or two.
 pub const BOUNDARY_PIXELS: i64 = 2;
+/// A speck is visible when a channel of its displayed sRGB8 colour differs from the truth's by
+/// more than this many codes (one code is the display's own quantisation).
+pub const VISIBLE_CODES: u8 = 1;
+
+/// Per pixel, whether the displayed frames `reference` and `test` (sRGB8 RGB) differ visibly.
+pub fn visible_differences(reference: &[u8], test: &[u8]) -> Vec<bool> {
+    reference
+        .chunks_exact(3)
+        .zip(test.chunks_exact(3))
+        .map(|(a, b)| (0..3).any(|c| a[c].abs_diff(b[c]) > VISIBLE_CODES))
+        .collect()
+}
 
 /// The receivers of a `width`-wide frame classified against the truth: acne and leaks, and acne
-/// split into specks inside lit regions (pixels and clusters) and errors at shadow boundaries.
-pub fn classify(truth: &[Option<bool>], analysis: &Analysis, width: usize) -> Classification {
+/// split into specks inside lit regions (pixels and clusters; `visible`, when given, keeps only
+/// the specks whose displayed colour differs from the truth's) and errors at shadow boundaries.
+pub fn classify(
+    truth: &[Option<bool>],
+    analysis: &Analysis,
+    width: usize,
+    visible: Option<&[bool]>,
+) -> Classification {
     let mut c = Classification::default();
     let height = truth.len() / width.max(1);
     let mut speck = vec![false; truth.len()];
@@ -183,8 +206,8 @@ pub fn classify(truth: &[Option<bool>], analysis: &Analysis, width: usize) -> Cl
         c.leak += usize::from(!lit && map_lit);
         if lit && !map_lit {
             let (x, y) = ((i % width) as i64, (i / width) as i64);
-            let near_shadow =
-                neighbours(x, y, BOUNDARY_PIXELS, width, height).any(|j| truth[j] == Some(false));
+            let near_shadow = neighbours(x, y, BOUNDARY_PIXELS, width, height)
+                .any(|j| in_shadow(truth, analysis, j));
             match near_shadow {
                 true => c.edge_pixels += 1,
                 false => speck[i] = true,
@@ -192,6 +215,12 @@ pub fn classify(truth: &[Option<bool>], analysis: &Analysis, width: usize) -> Cl
         }
     }
     c.leak_pixels = c.leak;
+    c.acne_pixels_raw = speck.iter().filter(|&&s| s).count();
+    if let Some(visible) = visible {
+        for (s, &v) in speck.iter_mut().zip(visible) {
+            *s &= v;
+        }
+    }
     c.acne_pixels = speck.iter().filter(|&&s| s).count();
     c.acne_clusters = clusters(&speck, width, height);
     c
@@ -212,7 +241,7 @@ pub fn classification_map(truth: &[Option<bool>], analysis: &Analysis, width: us
             (Some(true), false) => {
                 let (x, y) = ((i % width) as i64, (i / width) as i64);
                 match neighbours(x, y, BOUNDARY_PIXELS, width, height)
-                    .any(|j| truth[j] == Some(false))
+                    .any(|j| in_shadow(truth, analysis, j))
                 {
                     true => [255, 200, 0],
                     false => [255, 0, 0],
@@ -222,6 +251,15 @@ pub fn classification_map(truth: &[Option<bool>], analysis: &Analysis, width: us
         out.extend(rgb);
     }
     out
+}
+
+/// Whether pixel `j` is dark in the truth: a shadowed receiver (cast shadow), or a drawn surface
+/// turned from the light (attached shadow: n·l ≤ 0, not a receiver). Both bound the lit regions.
+fn in_shadow(truth: &[Option<bool>], analysis: &Analysis, j: usize) -> bool {
+    match truth[j] {
+        Some(lit) => !lit,
+        None => analysis.position[j][3] > 0.0,
+    }
 }
 
 /// The pixel indices within Chebyshev distance `r` of (x, y), inside the frame.
@@ -338,10 +376,18 @@ mod tests {
             normal_visibility: visibility.iter().map(|&v| [0.0, 1.0, 0.0, v]).collect(),
             key_direct: vec![[0.0; 4]; w * h],
         };
-        let c = classify(&truth, &analysis, w);
+        let c = classify(&truth, &analysis, w, None);
         assert_eq!((c.acne, c.leak), (3, 1));
         assert_eq!((c.acne_pixels, c.acne_clusters), (2, 1), "{c:?}");
         assert_eq!((c.edge_pixels, c.leak_pixels), (1, 1), "{c:?}");
+        // Told which pixels differ visibly, only those specks count.
+        let mut visible = vec![false; w * h];
+        visible[0] = true;
+        let seen = classify(&truth, &analysis, w, Some(&visible));
+        assert_eq!(
+            (seen.acne_pixels, seen.acne_clusters, seen.acne_pixels_raw),
+            (1, 1, 2)
+        );
     }
 
     /// Hanika's lift: on a facet of a smooth mesh (vertex normals leaning outwards) the point

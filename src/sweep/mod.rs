@@ -10,8 +10,8 @@ use crate::frame::{Analysis, Config, DepthBias, FrameParams, Renderer, ShadowFil
 use crate::passes::shadow;
 use crate::reference::bvh::Bvh;
 use crate::reference::shadows::{
-    classify, display_rgb8, flip_mean, truth_hdr, truth_visibility, Classification, LightRay,
-    Surfaces,
+    classify, display_rgb8, flip_mean, truth_hdr, truth_visibility, visible_differences,
+    Classification, LightRay, Surfaces,
 };
 use crate::scene::{LightKind, Scene};
 use crate::vk::Context;
@@ -48,6 +48,7 @@ pub struct ShadowRow {
     /// ([`Classification`]).
     pub acne_pixels: usize,
     pub acne_clusters: usize,
+    pub acne_pixels_raw: usize,
     pub leak_pixels: usize,
     pub edge_pixels: usize,
 }
@@ -103,13 +104,13 @@ impl Truth {
             Error::InvalidArgument("the renderer was created without analysis outputs".into())
         })?;
         let hdr = renderer.read_hdr(device)?;
-        let width = renderer.config().width as usize;
-        let classification = classify(&self.visibility, &analysis, width);
         let truth_image = truth_hdr(&hdr, &analysis, &self.visibility);
         let (width, height) = (renderer.config().width, renderer.config().height);
         let tonemap = renderer.params.tonemap;
         let reference = display_rgb8(&truth_image, tonemap.operator, tonemap.exposure_ev);
         let test = display_rgb8(&hdr, tonemap.operator, tonemap.exposure_ev);
+        let visible = visible_differences(&reference, &test);
+        let classification = classify(&self.visibility, &analysis, width as usize, Some(&visible));
         Ok(FrameError {
             classification,
             flip_mean: flip_mean(&reference, &test, width, height),
@@ -211,6 +212,7 @@ pub fn sweep_shadows(
                             flip_mean: error.flip_mean,
                             acne_pixels: c.acne_pixels,
                             acne_clusters: c.acne_clusters,
+                            acne_pixels_raw: c.acne_pixels_raw,
                             leak_pixels: c.leak_pixels,
                             edge_pixels: c.edge_pixels,
                         });
