@@ -1425,8 +1425,9 @@ fn record_present_blit(
 }
 
 /// The casting lights: the key light if directional (its frustum fitted to the visible
-/// receivers), then spot lights (frustum = outer cone, depth fitted to the bounds), at most
-/// MAX_SHADOW_CASTERS. Point lights do not cast. None without shadows.
+/// receivers), spot lights (frustum = outer cone, depth fitted to the bounds) and point lights
+/// (a cube of six faces, near and far fitted to the bounds), at most MAX_SHADOW_CASTERS. None
+/// without shadows.
 fn casters(scene: &Scene, view: &View, shadows: Option<shadow::Config>) -> Vec<Caster> {
     let Some(shadows) = shadows else {
         return Vec::new();
