@@ -199,7 +199,8 @@ float horizon(vec3 p, vec3 n, vec2 pixel, float rotation, float jitter) {
                 }
                 vec3 d = stored - p;
                 float distance = length(d);
-                float c = dot(d, v) / max(distance, 1e-6);
+                // Clamped: rounding can put the cosine a hair past ±1, where acos is undefined.
+                float c = clamp(dot(d, v) / max(distance, 1e-6), -1.0, 1.0);
                 float weight = clamp(((1.0 + HORIZON_FALLOFF) * ssao.radius - distance) / (HORIZON_FALLOFF * ssao.radius), 0.0, 1.0);
                 if (side == 0) {
                     h_plus = max(h_plus, mix(low_plus, c, weight));

@@ -338,7 +338,10 @@ fn an_unsupported_required_extension_is_a_clear_error() {
         1,
     );
     let message = error_of(&write_case("required", &json, &triangle_bin(2)));
-    assert!(message.contains("KHR_draco_mesh_compression"), "{message}");
+    assert!(
+        message.contains("requires KHR_draco_mesh_compression, which avance does not support"),
+        "{message}"
+    );
     let used = triangle_json(42, 3, "").replacen(
         r#""asset": {"version": "2.0"},"#,
         r#""asset": {"version": "2.0"}, "extensionsUsed": ["KHR_texture_transform"],"#,

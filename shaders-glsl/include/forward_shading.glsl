@@ -246,7 +246,8 @@ float shadow_visibility(int caster, ShadowLookup lookup) {
 // pixel's centre, bilinear weights times a depth similarity (a joint bilateral upsample, Kopf
 // et al. 2007), so a foreground edge does not take the background's occlusion or the reverse.
 float ambient_visibility() {
-    if (AO_SOURCE == AO_OFF) {
+    // A blended surface is not in the prepass: the AO under it is what lies behind it.
+    if (AO_SOURCE == AO_OFF || IS_BLENDED) {
         return 1.0;
     }
     ivec2 pixel = ivec2(gl_FragCoord.xy);

@@ -211,9 +211,16 @@ pub fn plan(
                             (Contents::Discard, true) => vk::AttachmentLoadOp::CLEAR,
                             (Contents::Discard, false) => vk::AttachmentLoadOp::DONT_CARE,
                         },
-                        store: match read_later(targets, passes, exports, p, u) {
-                            true => vk::AttachmentStoreOp::STORE,
-                            false => vk::AttachmentStoreOp::DONT_CARE,
+                        // A read-only attachment (a depth test over a prepass) stores nothing:
+                        // STORE and DONT_CARE are both writes in the synchronization model,
+                        // NONE (Vulkan 1.3) leaves the contents untouched and unaccessed.
+                        store: match (
+                            u.access.writes(),
+                            read_later(targets, passes, exports, p, u),
+                        ) {
+                            (false, _) => vk::AttachmentStoreOp::NONE,
+                            (true, true) => vk::AttachmentStoreOp::STORE,
+                            (true, false) => vk::AttachmentStoreOp::DONT_CARE,
                         },
                     })
                 })

@@ -66,7 +66,7 @@ pub struct PrepassPass {
     draws: Vec<DrawRecord>,
     /// Front to back along this frame's view: the depth test rejects the most.
     order: Vec<usize>,
-    fallbacks: Fallbacks,
+    fallbacks: Option<Fallbacks>,
 }
 
 impl PrepassPass {
@@ -82,40 +82,67 @@ impl PrepassPass {
         depth_format: vk::Format,
         normals_format: vk::Format,
     ) -> Result<PrepassPass> {
-        let empty_set_layout = descriptor::set_layout(device, "prepass.empty", &[])?;
-        let material_set_layout =
+        // Null handles first: whatever a failing step leaves, `destroy` frees (a null handle is
+        // ignored by every vkDestroy*).
+        let mut pass = PrepassPass {
+            targets,
+            empty_set_layout: vk::DescriptorSetLayout::null(),
+            material_set_layout: vk::DescriptorSetLayout::null(),
+            layout: vk::PipelineLayout::null(),
+            vertex: vk::ShaderModule::null(),
+            fragment: vk::ShaderModule::null(),
+            pipelines: HashMap::new(),
+            pool: vk::DescriptorPool::null(),
+            draws: Vec::new(),
+            order: Vec::new(),
+            fallbacks: None,
+        };
+        let formats = (depth_format, normals_format);
+        match pass.create(device, cache, scene, gpu, frame_layout, formats) {
+            Ok(()) => Ok(pass),
+            Err(e) => {
+                Box::new(pass).destroy(device);
+                Err(e)
+            }
+        }
+    }
+
+    /// Layouts, modules, the material sets, the draws and one pipeline per material variant.
+    fn create(
+        &mut self,
+        device: &Device,
+        cache: &PipelineCache,
+        scene: &Scene,
+        gpu: &GpuScene,
+        frame_layout: vk::DescriptorSetLayout,
+        formats: (vk::Format, vk::Format),
+    ) -> Result<()> {
+        let pass = self;
+        pass.empty_set_layout = descriptor::set_layout(device, "prepass.empty", &[])?;
+        pass.material_set_layout =
             descriptor::set_layout(device, "prepass.material", &material_bindings())?;
         let push = [vk::PushConstantRange::default()
             .stage_flags(vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT)
             .size(std::mem::size_of::<DrawConstants>() as u32)];
-        let layout = pipeline::layout(
+        pass.layout = pipeline::layout(
             device,
             "prepass",
-            &[frame_layout, empty_set_layout, material_set_layout],
+            &[
+                frame_layout,
+                pass.empty_set_layout,
+                pass.material_set_layout,
+            ],
             &push,
         )?;
-        let vertex = shader::module(device, &shaders::PREPASS_VERT)?;
-        let fragment = shader::module(device, &shaders::PREPASS_FRAG)?;
+        pass.vertex = shader::module(device, &shaders::PREPASS_VERT)?;
+        pass.fragment = shader::module(device, &shaders::PREPASS_FRAG)?;
         let material_count = scene.materials.len() as u32;
         let pool_bindings: Vec<_> = (0..material_count)
             .flat_map(|_| material_bindings().map(|b| (b, 1)))
             .collect();
-        let pool =
+        pass.pool =
             descriptor::pool_counted(device, "prepass", material_count.max(1), &pool_bindings)?;
-        let fallbacks = Fallbacks::new(device)?;
-        let mut pass = PrepassPass {
-            targets,
-            empty_set_layout,
-            material_set_layout,
-            layout,
-            vertex,
-            fragment,
-            pipelines: HashMap::new(),
-            pool,
-            draws: Vec::new(),
-            order: Vec::new(),
-            fallbacks,
-        };
+        let fallbacks = pass.fallbacks.insert(Fallbacks::new(device)?);
         let sets = (0..scene.materials.len())
             .map(|m| {
                 material_set(
@@ -124,18 +151,11 @@ impl PrepassPass {
                     pass.material_set_layout,
                     scene,
                     gpu,
-                    &pass.fallbacks,
+                    fallbacks,
                     m,
                 )
             })
-            .collect::<Result<Vec<_>>>();
-        let sets = match sets {
-            Ok(sets) => sets,
-            Err(e) => {
-                Box::new(pass).destroy(device);
-                return Err(e);
-            }
-        };
+            .collect::<Result<Vec<_>>>()?;
         pass.draws = scene
             .draws
             .iter()
@@ -150,22 +170,14 @@ impl PrepassPass {
                 }
             })
             .collect();
-        let formats = (depth_format, normals_format);
         for index in 0..pass.draws.len() {
             let material = pass.draws[index].material;
             if material & MATERIAL_BLEND == 0 && !pass.pipelines.contains_key(&material) {
-                match pass.pipeline(device, cache, material, formats) {
-                    Ok(p) => {
-                        pass.pipelines.insert(material, p);
-                    }
-                    Err(e) => {
-                        Box::new(pass).destroy(device);
-                        return Err(e);
-                    }
-                }
+                let pipeline = pass.pipeline(device, cache, material, formats)?;
+                pass.pipelines.insert(material, pipeline);
             }
         }
-        Ok(pass)
+        Ok(())
     }
 
     fn pipeline(
@@ -347,7 +359,9 @@ impl Pass for PrepassPass {
 
     fn destroy(self: Box<Self>, device: &Device) {
         let pass = *self;
-        pass.fallbacks.destroy(device);
+        if let Some(fallbacks) = pass.fallbacks {
+            fallbacks.destroy(device);
+        }
         // SAFETY: the device is idle; the sets are freed with their pool.
         unsafe {
             for pipeline in pass.pipelines.into_values() {

@@ -210,17 +210,43 @@ impl ShadowPass {
         scene: &Scene,
         gpu: &GpuScene,
     ) -> Result<ShadowPass> {
-        let material_set_layout =
+        // Null handles first: whatever a failing step leaves, `destroy` frees.
+        let mut pass = ShadowPass {
+            caster,
+            material_set_layout: vk::DescriptorSetLayout::null(),
+            layout: vk::PipelineLayout::null(),
+            solid: vk::Pipeline::null(),
+            masked: None,
+            pool: vk::DescriptorPool::null(),
+            fallbacks: None,
+            casts: Vec::new(),
+            map,
+        };
+        match pass.create(device, cache, frame_layout, scene, gpu) {
+            Ok(()) => Ok(pass),
+            Err(e) => {
+                Box::new(pass).destroy(device);
+                Err(e)
+            }
+        }
+    }
+
+    /// The layouts, the pipelines, the cut-out casters' material sets and the per-draw casts.
+    fn create(
+        &mut self,
+        device: &Device,
+        cache: &PipelineCache,
+        frame_layout: vk::DescriptorSetLayout,
+        scene: &Scene,
+        gpu: &GpuScene,
+    ) -> Result<()> {
+        self.material_set_layout =
             descriptor::set_layout(device, "shadow.material", &material_bindings())?;
         let push = [vk::PushConstantRange::default()
             .stage_flags(vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT)
             .size(std::mem::size_of::<ShadowDrawConstants>() as u32)];
-        let layout = pipeline::layout(
-            device,
-            "shadow",
-            &[frame_layout, material_set_layout],
-            &push,
-        )?;
+        let sets = [frame_layout, self.material_set_layout];
+        self.layout = pipeline::layout(device, "shadow", &sets, &push)?;
         let masked_materials: Vec<usize> = (0..scene.materials.len())
             .filter(|&m| {
                 let material = &scene.materials[m];
@@ -231,41 +257,12 @@ impl ShadowPass {
         let pool_bindings: Vec<_> = (0..count)
             .flat_map(|_| material_bindings().map(|b| (b, 1)))
             .collect();
-        let pool = descriptor::pool_counted(device, "shadow", count.max(1), &pool_bindings)?;
-        let mut pass = ShadowPass {
-            caster,
-            material_set_layout,
-            layout,
-            solid: vk::Pipeline::null(),
-            masked: None,
-            pool,
-            fallbacks: None,
-            casts: Vec::new(),
-            map,
-        };
-        match pass.create(device, cache, scene, gpu, &masked_materials) {
-            Ok(()) => Ok(pass),
-            Err(e) => {
-                Box::new(pass).destroy(device);
-                Err(e)
-            }
-        }
-    }
-
-    /// The pipelines, the cut-out casters' material sets and the per-draw casts.
-    fn create(
-        &mut self,
-        device: &Device,
-        cache: &PipelineCache,
-        scene: &Scene,
-        gpu: &GpuScene,
-        masked_materials: &[usize],
-    ) -> Result<()> {
+        self.pool = descriptor::pool_counted(device, "shadow", count.max(1), &pool_bindings)?;
         self.solid = self.pipeline(device, cache, None)?;
         let mut sets = vec![None; scene.materials.len()];
         if !masked_materials.is_empty() {
             let fallbacks = self.fallbacks.insert(Fallbacks::new(device)?);
-            for &m in masked_materials {
+            for &m in &masked_materials {
                 let layout = self.material_set_layout;
                 sets[m] = Some(material_set(
                     device, self.pool, layout, scene, gpu, fallbacks, m,

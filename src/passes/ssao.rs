@@ -40,6 +40,9 @@ pub const DEFAULT_RADIUS: f32 = 0.5;
 /// The crysis and hemisphere estimators' depth bias by default, world units: 5 % of R, over
 /// the half-float and reconstruction error of a flat surface's own depth (~1e-3 at 10 m).
 pub const DEFAULT_BIAS: f32 = 0.025;
+/// The smallest occlusion radius the passes use, world units (a zero radius is 0/0 in the
+/// range check).
+const MIN_RADIUS: f32 = 1e-6;
 /// Depth taps per pixel by default (see [`Config::default`]).
 pub const DEFAULT_SAMPLES: u32 = 16;
 /// The most taps per pixel a pipeline unrolls.
@@ -227,8 +230,9 @@ pub fn passes(
         constants: Box::new(|inputs| {
             let p = inputs.params.ssao;
             Push::of(&SsaoConstants {
-                radius: p.radius,
-                bias: p.bias,
+                // A radius of 0 would divide 0 by 0 in the range check: a micrometre at least.
+                radius: p.radius.max(MIN_RADIUS),
+                bias: p.bias.max(0.0),
                 ..SsaoConstants::default()
             })
         }),

@@ -335,7 +335,6 @@ pub fn display_rgb8(hdr: &[[f32; 4]], operator: Operator, exposure_ev: f32) -> V
         .collect()
 }
 
-/// Mean FLIP error (NVIDIA's ꟻLIP, LDR) of `test` against `reference`, both sRGB8 RGB.
 /// NVIDIA ꟻLIP of two sRGB8 RGB images: the per-pixel error (0 identical … 1) and the error as
 /// a magma-coloured RGB8 picture.
 pub fn flip_error(reference: &[u8], test: &[u8], width: u32, height: u32) -> (Vec<f32>, Vec<u8>) {
@@ -346,6 +345,7 @@ pub fn flip_error(reference: &[u8], test: &[u8], width: u32, height: u32) -> (Ve
     (error.to_vec(), picture)
 }
 
+/// Mean FLIP error (NVIDIA's ꟻLIP, LDR) of `test` against `reference`, both sRGB8 RGB.
 pub fn flip_mean(reference: &[u8], test: &[u8], width: u32, height: u32) -> f64 {
     let reference = nv_flip::FlipImageRgb8::with_data(width, height, reference);
     let test = nv_flip::FlipImageRgb8::with_data(width, height, test);

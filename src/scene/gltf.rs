@@ -30,9 +30,17 @@ pub fn load(path: &Path) -> Result<Scene> {
         path: path.to_path_buf(),
         source,
     })?;
-    let gltf =
-        gltf::Gltf::from_slice(&bytes).map_err(|e| scene_error(format!("not valid glTF: {e}")))?;
-    check_extensions(&gltf.document, path)?;
+    // Parsed first without validation, so that an unsupported required extension is our error
+    // naming it (the gltf crate's validation refuses it with a message of its own); then
+    // validated.
+    let unvalidated = gltf::Gltf::from_slice_without_validation(&bytes)
+        .map_err(|e| scene_error(format!("not valid glTF: {e}")))?;
+    check_extensions(&unvalidated.document, path)?;
+    let gltf = gltf::Gltf {
+        document: gltf::Document::from_json(unvalidated.document.into_json())
+            .map_err(|e| scene_error(format!("not valid glTF: {e}")))?,
+        blob: unvalidated.blob,
+    };
     let base = path.parent().unwrap_or(Path::new("."));
     let buffers = load_buffers(&gltf.document, gltf.blob.as_deref(), base, path)?;
     let mut loader = Loader {
