@@ -846,3 +846,35 @@ fn the_ao_debug_view_writes_the_buffer_and_bad_ssao_flags_are_errors() {
         "nan",
     );
 }
+
+#[test]
+fn bench_scaling_fits_an_exponent_per_pass() {
+    let json = scratch("scaling.json");
+    let output = avance(&[
+        "bench",
+        "--validate",
+        "--frames",
+        "2",
+        "--bloom",
+        "off",
+        "--scaling",
+        "64x36,128x72",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_eq!(report["sizes"].as_array().unwrap().len(), 2);
+    let exponents = report["exponents"].as_array().unwrap();
+    for name in ["forward", "tonemap", "frame_wall"] {
+        let e = exponents.iter().find(|e| e["name"] == name).unwrap();
+        let k = e["exponent"].as_f64().unwrap();
+        assert!(k.is_finite() && k > -1.0 && k < 3.0, "{name}: {k}");
+    }
+    assert_eq!(
+        report["validation"],
+        serde_json::json!({"enabled": true, "errors": 0, "warnings": 0})
+    );
+    assert_clean_failure(&avance(&["bench", "--scaling", "64x36"]), "--scaling");
+    assert_clean_failure(&avance(&["bench", "--scaling", "64by36,1x1"]), "--scaling");
+}

@@ -27,8 +27,171 @@ pub struct BenchArgs {
     /// costs against the same scene with it.
     #[arg(long, value_enum)]
     pub without: Vec<Feature>,
+    /// Instead of one size, each of these (WxH, comma-separated): per-pass GPU ms at each and
+    /// the exponent of each pass's cost against the pixel count (1 = proportional).
+    #[arg(long)]
+    pub scaling: Option<String>,
     #[arg(long)]
     pub json: Option<PathBuf>,
+}
+
+/// One size of a `--scaling` run.
+#[derive(serde::Serialize)]
+struct ScalingSize {
+    width: u32,
+    height: u32,
+    pixels: u64,
+    /// Median GPU ms per pass (None: the device has no timestamps for it).
+    passes: Vec<(String, Option<f64>)>,
+    frame_wall_ms: f64,
+}
+
+/// The exponent k of cost ∝ pixels^k for one pass (or the frame's wall time).
+#[derive(serde::Serialize)]
+struct ScalingExponent {
+    name: String,
+    exponent: Option<f64>,
+}
+
+#[derive(serde::Serialize)]
+struct ScalingReport {
+    device: DeviceReport,
+    settings: SettingsReport,
+    scene: String,
+    frames: usize,
+    sizes: Vec<ScalingSize>,
+    exponents: Vec<ScalingExponent>,
+    validation: avance::vk::ValidationReport,
+}
+
+/// The least-squares slope of ln(y) against ln(x) (None with fewer than two positive points).
+fn log_log_slope(points: &[(f64, f64)]) -> Option<f64> {
+    let logs: Vec<(f64, f64)> = points
+        .iter()
+        .filter(|(x, y)| *x > 0.0 && *y > 0.0)
+        .map(|(x, y)| (x.ln(), y.ln()))
+        .collect();
+    if logs.len() < 2 {
+        return None;
+    }
+    let n = logs.len() as f64;
+    let (mx, my) = (
+        logs.iter().map(|p| p.0).sum::<f64>() / n,
+        logs.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let sxx: f64 = logs.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = logs.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    (sxx > 0.0).then(|| sxy / sxx)
+}
+
+fn parse_sizes(text: &str) -> anyhow::Result<Vec<(u32, u32)>> {
+    let sizes: Vec<(u32, u32)> = text
+        .split(',')
+        .map(|t| {
+            let parsed = t.trim().split_once('x').and_then(|(w, h)| {
+                let (w, h) = (w.parse::<u32>().ok()?, h.parse::<u32>().ok()?);
+                (w > 0 && h > 0).then_some((w, h))
+            });
+            parsed.ok_or_else(|| anyhow::anyhow!("--scaling: '{t}' is not WIDTHxHEIGHT"))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    anyhow::ensure!(
+        sizes.len() >= 2,
+        "--scaling needs at least two sizes to fit an exponent"
+    );
+    Ok(sizes)
+}
+
+/// `bench --scaling`: the same frame at each size, and each pass's exponent.
+fn scaling(context: &Context, args: &BenchArgs, scene: &Scene, text: &str) -> anyhow::Result<()> {
+    let sizes = parse_sizes(text)?;
+    let base = Config {
+        baseline: args.baseline,
+        ..args.frame.config()
+    };
+    let params = args.frame.params();
+    let mut measured = Vec::new();
+    for &(width, height) in &sizes {
+        let config = Config {
+            width,
+            height,
+            ..base
+        };
+        let (frames, wall_ms) = measure_wall(context, scene, config, params, args.frames)?;
+        let passes = report::summarize_passes(&frames)
+            .into_iter()
+            .map(|p| (p.name.clone(), p.gpu_ms.map(|s| s.median)))
+            .collect();
+        measured.push(ScalingSize {
+            width,
+            height,
+            pixels: u64::from(width) * u64::from(height),
+            passes,
+            frame_wall_ms: wall_ms,
+        });
+    }
+    // Passes in the order of the first size; a pass missing at some size is fitted over the
+    // sizes that have it.
+    let names: Vec<String> = measured[0].passes.iter().map(|p| p.0.clone()).collect();
+    let mut exponents: Vec<ScalingExponent> = names
+        .iter()
+        .map(|name| {
+            let points: Vec<(f64, f64)> = measured
+                .iter()
+                .filter_map(|s| {
+                    let ms = s.passes.iter().find(|p| &p.0 == name)?.1?;
+                    Some((s.pixels as f64, ms))
+                })
+                .collect();
+            ScalingExponent {
+                name: name.clone(),
+                exponent: log_log_slope(&points),
+            }
+        })
+        .collect();
+    let wall: Vec<(f64, f64)> = measured
+        .iter()
+        .map(|s| (s.pixels as f64, s.frame_wall_ms))
+        .collect();
+    exponents.push(ScalingExponent {
+        name: "frame_wall".into(),
+        exponent: log_log_slope(&wall),
+    });
+    print!("{:<18}", "pass");
+    for s in &measured {
+        print!(" {:>12}", format!("{}x{}", s.width, s.height));
+    }
+    println!(" {:>9}", "exponent");
+    for (i, name) in names
+        .iter()
+        .chain(std::iter::once(&"frame_wall".to_string()))
+        .enumerate()
+    {
+        print!("{name:<18}");
+        for s in &measured {
+            let ms = match name.as_str() {
+                "frame_wall" => Some(s.frame_wall_ms),
+                _ => s.passes.iter().find(|p| &p.0 == name).and_then(|p| p.1),
+            };
+            print!(" {:>12}", ms.map_or("-".into(), |v| format!("{v:.3}")));
+        }
+        let k = exponents[i].exponent;
+        println!(" {:>9}", k.map_or("-".into(), |k| format!("{k:.2}")));
+    }
+    println!("exponent: the slope of ln(ms) against ln(pixels), least squares (1 = proportional)");
+    let report = ScalingReport {
+        device: DeviceReport::new(context),
+        settings: SettingsReport::new(&base, &params),
+        scene: scene.path.display().to_string(),
+        frames: args.frames,
+        sizes: measured,
+        exponents,
+        validation: context.validation_report(),
+    };
+    if let Some(path) = &args.json {
+        write_json(path, &report)?;
+    }
+    Ok(())
 }
 
 /// What `--without` removes from a scene.
@@ -102,6 +265,9 @@ pub fn bench(context: &Context, args: &BenchArgs) -> anyhow::Result<()> {
     let mut scene = load_scene(&args.frame.scene)?;
     for &feature in &args.without {
         strip(&mut scene, feature);
+    }
+    if let Some(text) = &args.scaling {
+        return scaling(context, args, &scene, text);
     }
     let config = Config {
         baseline: args.baseline,
