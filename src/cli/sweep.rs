@@ -442,6 +442,21 @@ fn plot_bloom(
             });
         }
     }
+    plot_with_front(
+        path,
+        series,
+        "bloom: FLIP against the exact convolution, against GPU time",
+        ("bloom passes GPU ms", "mean FLIP"),
+    )
+}
+
+/// Plots `series` (error against GPU ms) with their Pareto front, both axes from 0.
+fn plot_with_front(
+    path: &std::path::Path,
+    mut series: Vec<Series>,
+    title: &str,
+    (x_label, y_label): (&str, &str),
+) -> anyhow::Result<()> {
     let all: Vec<(f64, f64)> = series
         .iter()
         .flat_map(|s| s.points.iter().copied())
@@ -460,9 +475,9 @@ fn plot_bloom(
     plot::panels(
         path,
         &[Panel {
-            title: "bloom: FLIP against the exact convolution, against GPU time",
-            x_label: "bloom passes GPU ms",
-            y_label: "mean FLIP",
+            title,
+            x_label,
+            y_label,
             x: Axis::Linear(0.0, x1 * 1.05),
             y: (0.0, y1 * 1.05),
             series: &series,
@@ -709,32 +724,10 @@ fn plot_ssao(path: &std::path::Path, sweep: &SsaoSweep) -> anyhow::Result<()> {
             });
         }
     }
-    let all: Vec<(f64, f64)> = series
-        .iter()
-        .flat_map(|s| s.points.iter().copied())
-        .collect();
-    anyhow::ensure!(
-        !all.is_empty(),
-        "--plot: no row has a GPU time (device without timestamps)"
-    );
-    series.push(Series {
-        name: "Pareto front".into(),
-        points: pareto_front(&all),
-        style: Style::Line,
-    });
-    let x1 = all.iter().fold(0.0f64, |hi, p| hi.max(p.0));
-    let y1 = all.iter().fold(0.0f64, |hi, p| hi.max(p.1));
-    plot::panels(
+    plot_with_front(
         path,
-        &[Panel {
-            title: "SSAO: RMSE against ray-traced AO, against GPU time",
-            x_label: "ssao + ssao_blur GPU ms",
-            y_label: "RMSE",
-            x: Axis::Linear(0.0, x1 * 1.05),
-            y: (0.0, y1 * 1.05),
-            series: &series,
-        }],
-    )?;
-    println!("wrote {}", path.display());
-    Ok(())
+        series,
+        "SSAO: RMSE against ray-traced AO, against GPU time",
+        ("ssao + ssao_blur GPU ms", "RMSE"),
+    )
 }

@@ -21,7 +21,7 @@
 use crate::error::{Error, Result};
 use crate::gpu_types::{spec, BloomConstants, BLOOM_COURSE, BLOOM_MIP};
 use crate::graph::{TargetDesc, TargetId, TargetSize, TargetTable};
-use crate::passes::post::{Input, PostDesc, PostPass, Push};
+use crate::passes::post::{self, Input, PostDesc, PostPass, Push};
 use crate::shaders;
 use crate::vk::pipeline::{PipelineCache, Specialization};
 use crate::vk::Device;
@@ -173,19 +173,7 @@ pub fn passes(
     if !composite {
         descs.pop();
     }
-    let mut made = Vec::new();
-    for desc in descs {
-        match PostPass::new(device, cache, frame_layout, table, desc) {
-            Ok(pass) => made.push(pass),
-            Err(e) => {
-                for pass in made {
-                    crate::passes::Pass::destroy(Box::new(pass), device);
-                }
-                return Err(e);
-            }
-        }
-    }
-    Ok(made)
+    post::make_all(device, cache, frame_layout, table, descs)
 }
 
 fn mip_descs(levels: u32, t: Targets, hdr: TargetId) -> Vec<PostDesc<'static>> {

@@ -108,6 +108,40 @@ impl Output {
             resolve: None,
         }
     }
+
+    /// The colour attachment of this output in `r`, resolved by average into its resolve target.
+    pub(crate) fn colour_attachment(&self, r: &Recording) -> vk::RenderingAttachmentInfo<'static> {
+        self.attachment(
+            r,
+            vk::ResolveModeFlags::AVERAGE,
+            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+        )
+    }
+
+    /// The depth attachment of this output in `r`, resolved from sample 0.
+    pub(crate) fn depth_attachment(&self, r: &Recording) -> vk::RenderingAttachmentInfo<'static> {
+        self.attachment(
+            r,
+            vk::ResolveModeFlags::SAMPLE_ZERO,
+            vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+        )
+    }
+
+    fn attachment(
+        &self,
+        r: &Recording,
+        mode: vk::ResolveModeFlags,
+        layout: vk::ImageLayout,
+    ) -> vk::RenderingAttachmentInfo<'static> {
+        let info = r.attachment(self.render);
+        match self.resolve {
+            Some(target) => info
+                .resolve_mode(mode)
+                .resolve_image_view(r.graph.image(target).view)
+                .resolve_image_layout(layout),
+            None => info,
+        }
+    }
 }
 
 /// The targets the pass writes; absent outputs are not written (their pipelines lack them).
@@ -185,13 +219,67 @@ struct FrameVariant {
     normal_offset: bool,
 }
 
-/// One recorded draw: what differs between draws, prepared once at creation.
-struct DrawRecord {
+/// One recorded draw: what differs between draws, prepared once at creation (the forward pass
+/// and the depth prepass, each with its own material sets).
+pub(crate) struct DrawRecord {
     /// MATERIAL_* bits: which pipeline variant draws it.
-    material: u32,
-    constants: DrawConstants,
-    material_set: vk::DescriptorSet,
-    center: Vec3,
+    pub material: u32,
+    pub constants: DrawConstants,
+    pub material_set: vk::DescriptorSet,
+    pub center: Vec3,
+}
+
+/// Every draw of `scene`, in its order, with `material_sets[m]` for material m.
+pub(crate) fn draw_records(scene: &Scene, material_sets: &[vk::DescriptorSet]) -> Vec<DrawRecord> {
+    scene
+        .draws
+        .iter()
+        .enumerate()
+        .map(|(index, draw)| {
+            let material = &scene.materials[draw.material];
+            DrawRecord {
+                material: material_code(material),
+                constants: draw_constants(material, index as u32),
+                material_set: material_sets[draw.material],
+                center: draw.bounds.center(),
+            }
+        })
+        .collect()
+}
+
+/// Records draw `index` (`draw`) with `layout`: its material set, its constants with this
+/// frame's transform, the draw call. The pipeline is bound by the caller.
+pub(crate) fn record_draw(
+    r: &Recording,
+    layout: vk::PipelineLayout,
+    draw: &DrawRecord,
+    index: usize,
+) {
+    let (raw, cmd) = (&r.device.raw, r.cmd);
+    let constants = DrawConstants {
+        world_from_object: r.inputs.transforms[index].to_cols_array_2d(),
+        ..draw.constants
+    };
+    // SAFETY: the material set matches set FORWARD_SET_MATERIAL of the layout; the push range
+    // is the layout's.
+    unsafe {
+        raw.cmd_bind_descriptor_sets(
+            cmd,
+            vk::PipelineBindPoint::GRAPHICS,
+            layout,
+            binding::FORWARD_SET_MATERIAL,
+            &[draw.material_set],
+            &[],
+        );
+        raw.cmd_push_constants(
+            cmd,
+            layout,
+            vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+            0,
+            as_bytes(std::slice::from_ref(&constants)),
+        );
+    }
+    r.scene.draws[index].record(r.device, cmd);
 }
 
 /// One frame slot's buffers and set.
@@ -444,20 +532,7 @@ impl ForwardPass {
         let material_sets = (0..scene.materials.len())
             .map(|m| material_set(device, pool, material_set_layout, scene, gpu, &fallbacks, m))
             .collect::<Result<Vec<_>>>()?;
-        let draws = scene
-            .draws
-            .iter()
-            .enumerate()
-            .map(|(index, draw)| {
-                let material = &scene.materials[draw.material];
-                DrawRecord {
-                    material: material_code(material),
-                    constants: draw_constants(material, index as u32),
-                    material_set: material_sets[draw.material],
-                    center: draw.bounds.center(),
-                }
-            })
-            .collect();
+        let draws = draw_records(scene, &material_sets);
         let format = |o: &Output| (desc.formats)(o.render);
         Ok(ForwardPass {
             targets: desc.targets,
@@ -562,39 +637,13 @@ impl ForwardPass {
         Vec<vk::RenderingAttachmentInfo<'static>>,
         vk::RenderingAttachmentInfo<'static>,
     ) {
-        let resolved = |info: vk::RenderingAttachmentInfo<'static>,
-                        resolve: Option<TargetId>,
-                        mode,
-                        layout| {
-            match resolve {
-                Some(target) => info
-                    .resolve_mode(mode)
-                    .resolve_image_view(r.graph.image(target).view)
-                    .resolve_image_layout(layout),
-                None => info,
-            }
-        };
         let colour = self
             .targets
             .colour()
             .iter()
-            .map(|o| {
-                resolved(
-                    r.attachment(o.render),
-                    o.resolve,
-                    vk::ResolveModeFlags::AVERAGE,
-                    vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-                )
-            })
+            .map(|o| o.colour_attachment(r))
             .collect();
-        let depth = self.targets.depth;
-        let depth = resolved(
-            r.attachment(depth.render),
-            depth.resolve,
-            vk::ResolveModeFlags::SAMPLE_ZERO,
-            vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
-        );
-        (colour, depth)
+        (colour, self.targets.depth.depth_attachment(r))
     }
 }
 
@@ -785,30 +834,7 @@ impl Pass for ForwardPass {
                 unsafe { raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline) };
                 bound = Some(draw.material);
             }
-            let constants = DrawConstants {
-                world_from_object: r.inputs.transforms[index].to_cols_array_2d(),
-                ..draw.constants
-            };
-            // SAFETY: the material set matches set FORWARD_SET_MATERIAL of the layout; the push
-            // range is the layout's.
-            unsafe {
-                raw.cmd_bind_descriptor_sets(
-                    cmd,
-                    vk::PipelineBindPoint::GRAPHICS,
-                    self.layout,
-                    binding::FORWARD_SET_MATERIAL,
-                    &[draw.material_set],
-                    &[],
-                );
-                raw.cmd_push_constants(
-                    cmd,
-                    self.layout,
-                    vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
-                    0,
-                    as_bytes(std::slice::from_ref(&constants)),
-                );
-            }
-            r.scene.draws[index].record(device, cmd);
+            record_draw(r, self.layout, draw, index);
         }
         // SAFETY: inside the rendering begun above.
         unsafe { raw.cmd_end_rendering(cmd) };

@@ -228,3 +228,26 @@ impl Pass for PostPass {
         self.fullscreen.destroy(device);
     }
 }
+
+/// One post pass per description, in order; on an error those already made are destroyed.
+pub fn make_all(
+    device: &Device,
+    cache: &PipelineCache,
+    frame_layout: vk::DescriptorSetLayout,
+    table: &TargetTable,
+    descs: Vec<PostDesc>,
+) -> Result<Vec<PostPass>> {
+    let mut made = Vec::new();
+    for desc in descs {
+        match PostPass::new(device, cache, frame_layout, table, desc) {
+            Ok(pass) => made.push(pass),
+            Err(e) => {
+                for pass in made {
+                    Box::new(pass).destroy(device);
+                }
+                return Err(e);
+            }
+        }
+    }
+    Ok(made)
+}

@@ -23,15 +23,14 @@ use crate::gpu_scene::GpuScene;
 use crate::gpu_types::{
     binding, spec, DrawConstants, Vertex, MATERIAL_BLEND, MATERIAL_DOUBLE_SIDED,
 };
-use crate::graph::{TargetId, Use};
+use crate::graph::Use;
 use crate::passes::forward::{
-    draw_constants, material_bindings, material_code, material_set, vertex_attributes, Fallbacks,
-    Output,
+    draw_records, material_bindings, material_set, record_draw, vertex_attributes, DrawRecord,
+    Fallbacks, Output,
 };
 use crate::passes::{FrameInputs, Pass, Recording};
 use crate::scene::Scene;
 use crate::shaders;
-use crate::vk::buffer::as_bytes;
 use crate::vk::descriptor;
 use crate::vk::pipeline::{self, ClipY, GraphicsDesc, PipelineCache, Specialization};
 use crate::vk::shader;
@@ -44,13 +43,6 @@ pub struct PrepassTargets {
     pub depth: Output,
     pub normals: Output,
     pub samples: vk::SampleCountFlags,
-}
-
-struct DrawRecord {
-    material: u32,
-    constants: DrawConstants,
-    material_set: vk::DescriptorSet,
-    center: glam::Vec3,
 }
 
 pub struct PrepassPass {
@@ -156,20 +148,7 @@ impl PrepassPass {
                 )
             })
             .collect::<Result<Vec<_>>>()?;
-        pass.draws = scene
-            .draws
-            .iter()
-            .enumerate()
-            .map(|(index, draw)| {
-                let material = &scene.materials[draw.material];
-                DrawRecord {
-                    material: material_code(material),
-                    constants: draw_constants(material, index as u32),
-                    material_set: sets[draw.material],
-                    center: draw.bounds.center(),
-                }
-            })
-            .collect();
+        pass.draws = draw_records(scene, &sets);
         for index in 0..pass.draws.len() {
             let material = pass.draws[index].material;
             if material & MATERIAL_BLEND == 0 && !pass.pipelines.contains_key(&material) {
@@ -268,29 +247,9 @@ impl Pass for PrepassPass {
 
     fn record(&self, r: &Recording) {
         let (device, cmd) = (r.device, r.cmd);
-        let resolved = |target: TargetId, resolve: Option<TargetId>, mode, layout| {
-            let info = r.attachment(target);
-            match resolve {
-                Some(t) => info
-                    .resolve_mode(mode)
-                    .resolve_image_view(r.graph.image(t).view)
-                    .resolve_image_layout(layout),
-                None => info,
-            }
-        };
         let (depth, normals) = (self.targets.depth, self.targets.normals);
-        let colour = [resolved(
-            normals.render,
-            normals.resolve,
-            vk::ResolveModeFlags::AVERAGE,
-            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-        )];
-        let depth_info = resolved(
-            depth.render,
-            depth.resolve,
-            vk::ResolveModeFlags::SAMPLE_ZERO,
-            vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
-        );
+        let colour = [normals.colour_attachment(r)];
+        let depth_info = depth.depth_attachment(r);
         let extent = r.graph.image(depth.render).extent;
         let rendering = vk::RenderingInfo::default()
             .render_area(vk::Rect2D {
@@ -328,30 +287,7 @@ impl Pass for PrepassPass {
                 };
                 bound = Some(draw.material);
             }
-            let constants = DrawConstants {
-                world_from_object: r.inputs.transforms[index].to_cols_array_2d(),
-                ..draw.constants
-            };
-            // SAFETY: the material set matches FORWARD_SET_MATERIAL of the layout; the push
-            // range is the layout's.
-            unsafe {
-                raw.cmd_bind_descriptor_sets(
-                    cmd,
-                    vk::PipelineBindPoint::GRAPHICS,
-                    self.layout,
-                    binding::FORWARD_SET_MATERIAL,
-                    &[draw.material_set],
-                    &[],
-                );
-                raw.cmd_push_constants(
-                    cmd,
-                    self.layout,
-                    vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
-                    0,
-                    as_bytes(std::slice::from_ref(&constants)),
-                );
-            }
-            r.scene.draws[index].record(device, cmd);
+            record_draw(r, self.layout, draw, index);
         }
         // SAFETY: inside the rendering begun above.
         unsafe { raw.cmd_end_rendering(cmd) };

@@ -26,7 +26,7 @@ use crate::gpu_types::{
     SSAO_HORIZON,
 };
 use crate::graph::{TargetDesc, TargetId, TargetSize, TargetTable};
-use crate::passes::post::{Input, PostDesc, PostPass, Push};
+use crate::passes::post::{self, Input, PostDesc, PostPass, Push};
 use crate::shaders;
 use crate::vk::pipeline::{PipelineCache, Specialization};
 use crate::vk::Device;
@@ -237,15 +237,9 @@ pub fn passes(
             })
         }),
     };
-    let mut passes = vec![PostPass::new(
-        device,
-        cache,
-        frame_layout,
-        table,
-        estimator,
-    )?];
+    let mut descs = vec![estimator];
     let mode = match config.blur {
-        Blur::None => return Ok(passes),
+        Blur::None => return post::make_all(device, cache, frame_layout, table, descs),
         Blur::Box => SSAO_BLUR_BOX,
         Blur::Bilateral => SSAO_BLUR_BILATERAL,
     };
@@ -261,16 +255,8 @@ pub fn passes(
         push_bytes: 0,
         constants: Box::new(|_| Push::none()),
     };
-    match PostPass::new(device, cache, frame_layout, table, blur) {
-        Ok(pass) => passes.push(pass),
-        Err(e) => {
-            for pass in passes {
-                crate::passes::Pass::destroy(Box::new(pass), device);
-            }
-            return Err(e);
-        }
-    }
-    Ok(passes)
+    descs.push(blur);
+    post::make_all(device, cache, frame_layout, table, descs)
 }
 
 /// The half-resolution upsample's depth tolerance (`AO_UPSAMPLE_EPSILON` of

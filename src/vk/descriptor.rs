@@ -133,16 +133,7 @@ pub fn write_buffer(
     kind: vk::DescriptorType,
     buffer: vk::Buffer,
 ) {
-    let infos = [vk::DescriptorBufferInfo::default()
-        .buffer(buffer)
-        .range(vk::WHOLE_SIZE)];
-    let write = [vk::WriteDescriptorSet::default()
-        .dst_set(set)
-        .dst_binding(binding)
-        .descriptor_type(kind)
-        .buffer_info(&infos)];
-    // SAFETY: as in `write_images`.
-    unsafe { device.raw.update_descriptor_sets(&write, &[]) };
+    write_buffer_range(device, set, binding, kind, buffer, (0, vk::WHOLE_SIZE));
 }
 
 /// Points `binding` of `set` at `range` bytes of `buffer` from `offset` (one block of a buffer
