@@ -10,6 +10,8 @@
 //!    view-space normals, velocity, the shadow analysis), multisampled with `--msaa` and resolved
 //!    at the end of its rendering.
 //! 4. **resolve** — the weighted MSAA resolve (`--msaa-resolve weighted`).
+//! 4. **taa** — `--aa taa|msaa-taa`: the jittered frame blended into its reprojected history;
+//!    the post chain reads its output (`taa_out`) instead of `hdr`.
 //! 5. **copy** — the copy baseline (`bench --baseline copy`): `hdr` into a same-size image.
 //! 6. **exposure_histogram**, **exposure** — auto exposure (`--exposure auto`): the log-luminance
 //!    histogram of `hdr`, then the metered, clamped, adapted EV in the persistent `exposure`
@@ -19,6 +21,7 @@
 //! 8. **vignette** — `--vignette natural|artistic`.
 //! 9. **fisheye** — `--fisheye MODEL,FOV`: the warp of the wider pinhole frame rendered for it.
 //! 10. **tonemap** — the post chain's output → `display`: exposure, tone curve, sRGB encoding.
+//! 11. **fxaa** — `--aa fxaa`: the tonemap writes `ldr` instead, and FXAA writes `display`.
 //!
 //! With `Config::hdr_input` an **upload** pass writes `hdr` from host texels instead of passes
 //! 1–3, so the post chain can be run on chosen images (the hard cases, references).
@@ -46,6 +49,7 @@ use crate::passes::busy::BusyPass;
 use crate::passes::copy::CopyPass;
 use crate::passes::exposure::{self, ExposurePass, HistogramPass};
 use crate::passes::fisheye;
+use crate::passes::fxaa;
 use crate::passes::forward::{
     ForwardDesc, ForwardPass, ForwardTargets, Output, ANALYSIS_FORMAT, DEPTH_CLEAR, DEPTH_FORMAT,
     HDR_FORMAT, NORMALS_FORMAT, VELOCITY_FORMAT,
@@ -56,6 +60,7 @@ use crate::passes::resolve::{self, MsaaResolve, ResolvePass};
 use crate::passes::shadow::{self, ShadowPass};
 pub use crate::passes::shadow::{DepthBias, ShadowFilter};
 use crate::passes::ssao;
+use crate::passes::taa::{self, TaaPass};
 use crate::passes::tonemap::{self, DisplayEncoding, TonemapPass};
 use crate::passes::upload::UploadPass;
 use crate::passes::vignette;
@@ -119,6 +124,10 @@ pub struct Config {
     pub fisheye: Option<fisheye::Config>,
     /// Screen-space ambient occlusion of the ambient term (with a depth prepass).
     pub ssao: Option<ssao::Config>,
+    /// FXAA on the tonemapped image.
+    pub fxaa: bool,
+    /// Temporal anti-aliasing: jittered frames accumulated into a reprojected history.
+    pub taa: Option<taa::Config>,
     /// The frame's `hdr` comes from the host ([`Renderer::set_hdr_input`]) instead of the scene:
     /// no shadow or forward pass.
     pub hdr_input: bool,
@@ -149,6 +158,8 @@ impl Default for Config {
             vignette: None,
             fisheye: None,
             ssao: None,
+            fxaa: false,
+            taa: None,
             hdr_input: false,
             keep_post: false,
         }
@@ -175,7 +186,10 @@ pub struct FrameParams {
     pub bloom: bloom::Params,
     pub vignette: vignette::Params,
     pub ssao: ssao::Params,
-    /// Sub-pixel offset of the projection, pixels (what TAA will set; 0 otherwise).
+    pub fxaa: fxaa::Params,
+    pub taa: taa::Params,
+    /// Sub-pixel offset of the projection, pixels: TAA sets it each frame (Halton (2, 3));
+    /// 0 otherwise.
     #[serde(skip)]
     pub jitter: Vec2,
 }
@@ -190,6 +204,8 @@ impl Default for FrameParams {
             bloom: bloom::Params::default(),
             vignette: vignette::Params::default(),
             ssao: ssao::Params::default(),
+            fxaa: fxaa::Params::default(),
+            taa: taa::Params::default(),
             jitter: Vec2::ZERO,
         }
     }
@@ -221,6 +237,9 @@ pub struct FrameTargets {
     pub vignette: TargetId,
     pub fisheye: TargetId,
     pub ssao: ssao::Targets,
+    /// The tonemap's output when FXAA reads it.
+    pub ldr: TargetId,
+    pub taa: taa::Targets,
 }
 
 /// The frame's target table. The forward pass's render targets clear (with MSAA, the
@@ -249,6 +268,7 @@ fn declare_targets(config: &Config, casters: &[Caster]) -> (TargetTable, FrameTa
     let multi = |name, format, clear| TargetDesc::new(name, format).samples(samples).clear(clear);
     let bloom_targets = bloom::declare(&mut table, config.bloom);
     let ssao_targets = ssao::declare(&mut table, config.ssao);
+    let taa_targets = taa::declare(&mut table);
     let mut add = |desc| table.add(desc);
     let targets = FrameTargets {
         hdr: add(single("hdr", HDR_FORMAT, background)),
@@ -271,6 +291,8 @@ fn declare_targets(config: &Config, casters: &[Caster]) -> (TargetTable, FrameTa
         vignette: add(TargetDesc::new("vignette_out", BLOOM_FORMAT)),
         fisheye: add(TargetDesc::new("fisheye_out", BLOOM_FORMAT)),
         ssao: ssao_targets,
+        ldr: add(fxaa::ldr_target()),
+        taa: taa_targets,
     };
     let mut targets = targets;
     let size = config.shadows.map_or(0, |s| s.size);
@@ -310,7 +332,7 @@ impl FrameTargets {
 
     /// What the tonemap reads: the last post pass's output, or `hdr` without a post pass.
     pub fn post_output(&self, config: &Config) -> TargetId {
-        let mut output = self.hdr;
+        let mut output = self.post_input(config);
         if config.bloom.is_some() && !folds_bloom(config) {
             output = self.bloom.output;
         }
@@ -321,6 +343,14 @@ impl FrameTargets {
             output = self.fisheye;
         }
         output
+    }
+
+    /// What the post chain starts from: TAA's output, or `hdr`.
+    pub fn post_input(&self, config: &Config) -> TargetId {
+        match config.taa {
+            Some(_) => self.taa.output,
+            None => self.hdr,
+        }
     }
 
     /// The forward pass's outputs: each optional one only when `wanted` (a later pass or the host
@@ -517,6 +547,12 @@ fn check_config(device: &Device, config: &Config) -> Result<()> {
             "--debug ao shows the SSAO passes' output: turn them on with --ssao".into(),
         ));
     }
+    if config.hdr_input && config.taa.is_some() {
+        return Err(Error::InvalidArgument(
+            "an HDR input replaces the scene's passes: TAA needs the scene's velocity and depth"
+                .into(),
+        ));
+    }
     if config.hdr_input && config.ssao.is_some() {
         return Err(Error::InvalidArgument(
             "an HDR input replaces the scene's passes: SSAO needs the scene's depth".into(),
@@ -632,6 +668,13 @@ impl Renderer {
         self.transforms[index] = world_from_object;
     }
 
+    /// A camera cut: the next frame keeps no history (TAA starts over) and no motion from the
+    /// last one.
+    pub fn cut(&mut self) {
+        self.graph.reset_history();
+        self.previous_clip_from_world = None;
+    }
+
     /// The key light's fitted shadow frustum, when it casts.
     pub fn shadow_frustum(&self) -> Option<&ShadowFrustum> {
         self.casters
@@ -672,6 +715,9 @@ impl Renderer {
         let device = &context.device;
         let start = Instant::now();
         let view = self.render_view();
+        if let Some(t) = self.config.taa {
+            self.params.jitter = taa::jitter(self.frame_index as u64, t.jitter_count);
+        }
         self.write_frame_data(slot, start, &view);
         let frusta: Vec<ShadowFrustum> = self.casters.iter().map(|c| c.frustum).collect();
         let extent = self.graph.extent();
@@ -1246,6 +1292,15 @@ fn passes_after_forward(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result
         let pass = ResolvePass::new(device, cache, layout, msaa.samples, HDR_FORMAT, source, hdr);
         after.push(Box::new(pass?));
     }
+    if let Some(taa_config) = config.taa {
+        let inputs = taa::Inputs {
+            hdr: targets.hdr,
+            velocity: targets.velocity,
+            depth: targets.depth,
+        };
+        let pass = TaaPass::new(device, cache, layout, taa_config, inputs, targets.taa);
+        after.push(Box::new(pass?));
+    }
     if config.baseline == Some(Baseline::Copy) {
         let pass = CopyPass::new(device, cache, layout, HDR_FORMAT, targets.hdr, targets.copy);
         after.push(Box::new(pass?));
@@ -1253,13 +1308,14 @@ fn passes_after_forward(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result
     let table = parts.table;
     if let Some(exposure) = config.exposure {
         let (histogram, state) = (targets.exposure_histogram, targets.exposure);
-        let pass = HistogramPass::new(device, cache, exposure, targets.hdr, histogram);
+        let source = targets.post_input(config);
+        let pass = HistogramPass::new(device, cache, exposure, source, histogram);
         after.push(Box::new(pass?));
         after.push(Box::new(ExposurePass::new(
             device, cache, exposure, histogram, state,
         )?));
     }
-    let mut source = targets.hdr;
+    let mut source = targets.post_input(config);
     let fold = folds_bloom(config);
     if let Some(b) = config.bloom {
         let (bloom_targets, composite) = (targets.bloom, !fold);
@@ -1288,12 +1344,17 @@ fn passes_after_forward(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result
         after.push(Box::new(pass?));
         source = targets.fisheye;
     }
+    // With FXAA the tonemap writes sRGB-encoded `ldr`, and FXAA the display in its encoding.
+    let (encoding, tonemapped) = match config.fxaa {
+        true => (DisplayEncoding::Shader, targets.ldr),
+        false => (config.encoding, targets.display),
+    };
     let tonemap = TonemapPass::new(
         device,
         layout,
-        config.encoding,
+        encoding,
         source,
-        targets.display,
+        tonemapped,
         config.exposure.map(|_| targets.exposure),
         config
             .bloom
@@ -1301,6 +1362,11 @@ fn passes_after_forward(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result
             .map(|b| (b.method, bloom::result(b, targets.bloom))),
     );
     after.push(Box::new(tonemap?));
+    if config.fxaa {
+        let (ldr, display) = (targets.ldr, targets.display);
+        let pass = fxaa::pass(device, cache, layout, table, config.encoding, ldr, display);
+        after.push(Box::new(pass?));
+    }
     Ok(())
 }
 

@@ -98,7 +98,14 @@ pub mod spec {
     pub const SSAO_SPEC_HALF: u32 = 3;
     pub const SSAO_BLUR_SPEC_MODE: u32 = 0;
     pub const SSAO_BLUR_SPEC_HALF: u32 = 1;
+    pub const FXAA_SPEC_OUTPUT: u32 = 0;
+    pub const TAA_SPEC_CLIP: u32 = 0;
 }
+
+pub const FXAA_OUTPUT_ENCODED: u32 = 0;
+pub const FXAA_OUTPUT_LINEAR: u32 = 1;
+pub const TAA_CLAMP: u32 = 0;
+pub const TAA_VARIANCE: u32 = 1;
 
 pub const AO_OFF: u32 = 0;
 pub const AO_FULL: u32 = 1;
@@ -208,6 +215,26 @@ pub struct VignetteConstants {
     pub pad0: f32,
     pub pad1: f32,
     pub pad2: f32,
+}
+
+/// Push constants of `fxaa.frag.glsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct FxaaConstants {
+    pub edge_threshold: f32,
+    pub edge_min: f32,
+    pub subpix: f32,
+    pub pad0: f32,
+}
+
+/// Push constants of `taa.frag.glsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct TaaConstants {
+    pub blend: f32,
+    pub clip_gamma: f32,
+    pub depth_tolerance: f32,
+    pub history_valid: u32,
 }
 
 /// Push constants of `ssao.frag.glsl`.

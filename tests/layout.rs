@@ -8,7 +8,7 @@ use avance::gpu_types::{
     binding, spec, BloomConstants, ColorConvertConstants, ColorizeConstants, DrawConstants,
     ExposureConstants, ExposureHistogram, ExposureState, FisheyeConstants, ForwardUniforms,
     FrameData, GpuLight, HistogramConstants, MaterialUv, ShadowCaster, ShadowDrawConstants,
-    SsaoConstants, TonemapConstants, VignetteConstants,
+    FxaaConstants, SsaoConstants, TaaConstants, TonemapConstants, VignetteConstants,
 };
 use avance::shaders;
 use avance::vk::shader::{module, reflect, words, Reflection};
@@ -275,6 +275,26 @@ fn rust_structs_match_the_glsl_layouts() {
         }),
     );
     assert_layout(
+        &reflection(&shaders::FXAA_FRAG),
+        "FxaaConstants",
+        field_offsets!(FxaaConstants {
+            edge_threshold,
+            edge_min,
+            subpix,
+            pad0
+        }),
+    );
+    assert_layout(
+        &reflection(&shaders::TAA_FRAG),
+        "TaaConstants",
+        field_offsets!(TaaConstants {
+            blend,
+            clip_gamma,
+            depth_tolerance,
+            history_valid
+        }),
+    );
+    assert_layout(
         &reflection(&shaders::SSAO_FRAG),
         "SsaoConstants",
         field_offsets!(SsaoConstants {
@@ -515,6 +535,14 @@ fn specialization_constant_ids_match_the_glsl() {
     ] {
         assert_eq!(ssao.spec_id(name), Some(id), "ssao.frag {name}");
     }
+    assert_eq!(
+        reflection(&shaders::FXAA_FRAG).spec_id("OUTPUT"),
+        Some(spec::FXAA_SPEC_OUTPUT)
+    );
+    assert_eq!(
+        reflection(&shaders::TAA_FRAG).spec_id("CLIP"),
+        Some(spec::TAA_SPEC_CLIP)
+    );
     let blur = reflection(&shaders::SSAO_BLUR_FRAG);
     assert_eq!(blur.spec_id("MODE"), Some(spec::SSAO_BLUR_SPEC_MODE));
     assert_eq!(blur.spec_id("HALF"), Some(spec::SSAO_BLUR_SPEC_HALF));

@@ -323,4 +323,28 @@ struct ColorizeConstants {
     uint pad0;
 };
 
+// Push constants of fxaa.frag.glsl (FXAA 3.11's quality settings).
+struct FxaaConstants {
+    float edge_threshold;   // local contrast below this × the brightest luma is not an edge
+    float edge_min;         // nor below this absolute luma range (dark areas)
+    float subpix;           // strength of the sub-pixel term, 0 off to 1
+    float pad0;
+};
+// Specialization constant of fxaa.frag.glsl: the display's encoding.
+#define FXAA_SPEC_OUTPUT 0
+#define FXAA_OUTPUT_ENCODED 0u
+#define FXAA_OUTPUT_LINEAR 1u
+
+// Push constants of taa.frag.glsl.
+struct TaaConstants {
+    float blend;            // the current frame's weight in the accumulation (exponential)
+    float clip_gamma;       // variance clip: the box is mean ± gamma · σ of the 3×3 neighbourhood
+    float depth_tolerance;  // disocclusion: history rejected past this relative depth change
+    uint history_valid;     // 0 after a resize, a camera cut or the first frame
+};
+// Specialization constant of taa.frag.glsl: how the history is held to the neighbourhood.
+#define TAA_SPEC_CLIP 0
+#define TAA_CLAMP 0u        // clamp to the 3×3 neighbourhood's min/max box (YCoCg)
+#define TAA_VARIANCE 1u     // clip towards the mean, box mean ± gamma σ (Salvi 2016)
+
 #endif

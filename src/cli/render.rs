@@ -32,7 +32,8 @@ pub struct RenderArgs {
     #[arg(long, value_enum, default_value_t = ExrStage::Post)]
     pub exr_stage: ExrStage,
     /// Frames to render, the last one written; with --exposure auto they adapt (the first frame
-    /// applies its target at once; a single frame is a still, metered directly).
+    /// applies its target at once; a single frame is a still, metered directly). With TAA the
+    /// first pose is rendered 32 times first, so that a still is the settled history.
     #[arg(long, default_value_t = 1)]
     pub frames: u32,
     /// Seconds between frames (exposure adaptation, camera path).
@@ -131,11 +132,18 @@ pub fn render(context: &Context, args: &RenderArgs) -> anyhow::Result<()> {
         // One frame first to warm the driver up: lavapipe (and others) compile pipelines on
         // first use, which would otherwise count as the pass's GPU time. With several frames,
         // the first of them is the warm-up.
+        // With TAA, the history settles on the first pose first (taa::SETTLE_FRAMES frames).
         if let Some(path) = &path {
             follow(&mut renderer, &scene, path, 0.0);
         }
-        renderer.render(context)?;
-        renderer.finish(device)?;
+        let warm_up = match config.taa {
+            Some(_) => avance::passes::taa::SETTLE_FRAMES,
+            None => 1,
+        };
+        for _ in 0..warm_up {
+            renderer.render(context)?;
+            renderer.finish(device)?;
+        }
         if let Some(step) = args.move_camera {
             let view = &mut renderer.view;
             view.position += step;

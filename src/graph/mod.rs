@@ -377,6 +377,11 @@ impl Graph {
         self.frame += 1;
     }
 
+    /// Drops the history: the next frame's [`Graph::history_valid`] is false (a camera cut).
+    pub fn reset_history(&mut self) {
+        self.history_epoch = self.frame;
+    }
+
     /// Whether the previous images of history targets hold a frame's output (false on the first
     /// frame after creation or a resize, when they are undefined).
     pub fn history_valid(&self) -> bool {

@@ -46,7 +46,9 @@ pub struct Fullscreen {
     vertex: vk::ShaderModule,
     fragment: vk::ShaderModule,
     pool: vk::DescriptorPool,
-    set: vk::DescriptorSet,
+    /// One set of the inputs, or several (a pass that reads a history target binds each frame
+    /// parity's images to its own set).
+    sets: Vec<vk::DescriptorSet>,
     /// Nearest, clamped: for texelFetch inputs.
     sampler: vk::Sampler,
     /// Bilinear, clamped: for filtered inputs.
@@ -85,6 +87,30 @@ impl Fullscreen {
         inputs: &[(u32, InputKind)],
         push_constant_bytes: u32,
     ) -> Result<Fullscreen> {
+        Fullscreen::with_sets(
+            device,
+            name,
+            frame_layout,
+            fragment,
+            set_index,
+            inputs,
+            push_constant_bytes,
+            1,
+        )
+    }
+
+    /// As [`Fullscreen::with_inputs`], with `set_count` sets of the inputs.
+    #[allow(clippy::too_many_arguments)]
+    pub fn with_sets(
+        device: &Device,
+        name: &str,
+        frame_layout: vk::DescriptorSetLayout,
+        fragment: &Spirv,
+        set_index: u32,
+        inputs: &[(u32, InputKind)],
+        push_constant_bytes: u32,
+        set_count: u32,
+    ) -> Result<Fullscreen> {
         let bindings: Vec<Binding> = inputs
             .iter()
             .map(|&(binding, kind)| {
@@ -105,7 +131,7 @@ impl Fullscreen {
             vertex: vk::ShaderModule::null(),
             fragment: vk::ShaderModule::null(),
             pool: vk::DescriptorPool::null(),
-            set: vk::DescriptorSet::null(),
+            sets: Vec::new(),
             sampler: vk::Sampler::null(),
             linear_sampler: vk::Sampler::null(),
         };
@@ -116,6 +142,7 @@ impl Fullscreen {
             fragment,
             &bindings,
             push_constant_bytes,
+            set_count,
         ) {
             Ok(()) => Ok(made),
             Err(e) => {
@@ -133,6 +160,7 @@ impl Fullscreen {
         fragment: &Spirv,
         bindings: &[Binding],
         push_constant_bytes: u32,
+        set_count: u32,
     ) -> Result<()> {
         self.set_layout = descriptor::set_layout(device, name, bindings)?;
         let push = [vk::PushConstantRange::default()
@@ -143,8 +171,11 @@ impl Fullscreen {
             _ => &push,
         };
         self.layout = pipeline::layout(device, name, &[frame_layout, self.set_layout], push)?;
-        self.pool = descriptor::pool(device, name, 1, bindings)?;
-        self.set = descriptor::allocate(device, self.pool, self.set_layout, name)?;
+        self.pool = descriptor::pool(device, name, set_count, bindings)?;
+        for _ in 0..set_count {
+            let set = descriptor::allocate(device, self.pool, self.set_layout, name)?;
+            self.sets.push(set);
+        }
         self.vertex = shader::module(device, &shaders::FULLSCREEN_VERT)?;
         self.fragment = shader::module(device, fragment)?;
         self.sampler = sampler(device, &SamplerDesc::clamped(false))?;
@@ -161,6 +192,18 @@ impl Fullscreen {
         format: vk::Format,
         constants: &Specialization,
     ) -> Result<vk::Pipeline> {
+        self.pipeline_formats(device, cache, name, &[format], constants)
+    }
+
+    /// A pipeline writing one attachment per format (locations 0, 1, … in order).
+    pub fn pipeline_formats(
+        &self,
+        device: &Device,
+        cache: &PipelineCache,
+        name: &str,
+        formats: &[vk::Format],
+        constants: &Specialization,
+    ) -> Result<vk::Pipeline> {
         pipeline::fullscreen(
             device,
             cache,
@@ -168,7 +211,7 @@ impl Fullscreen {
             self.layout,
             self.vertex,
             self.fragment,
-            format,
+            formats,
             constants,
         )
     }
@@ -181,12 +224,17 @@ impl Fullscreen {
 
     /// Points each input, in order, at what `bound` gives.
     pub fn bind_all(&self, device: &Device, bound: &[Bound]) {
+        self.bind_set(device, 0, bound);
+    }
+
+    /// Points each input of set `index` at what `bound` gives.
+    pub fn bind_set(&self, device: &Device, index: usize, bound: &[Bound]) {
         assert_eq!(bound.len(), self.inputs.len(), "one binding per input");
         for (&(binding, kind), bound) in self.inputs.iter().zip(bound) {
             match (*bound, kind) {
                 (Bound::Buffer(buffer), InputKind::Buffer) => descriptor::write_buffer(
                     device,
-                    self.set,
+                    self.sets[index],
                     binding,
                     vk::DescriptorType::STORAGE_BUFFER,
                     buffer.raw,
@@ -198,7 +246,7 @@ impl Fullscreen {
                     };
                     descriptor::write_image(
                         device,
-                        self.set,
+                        self.sets[index],
                         binding,
                         vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
                         vk::DescriptorImageInfo {
@@ -224,14 +272,28 @@ impl Fullscreen {
         extent: vk::Extent2D,
         constants: &[u8],
     ) {
-        let color = [target];
+        self.record_set(device, cmd, pipeline, 0, &[target], extent, constants);
+    }
+
+    /// Draws the triangle with `pipeline` into `targets` (locations 0, 1, …) with set `set`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn record_set(
+        &self,
+        device: &Device,
+        cmd: vk::CommandBuffer,
+        pipeline: vk::Pipeline,
+        set: usize,
+        targets: &[vk::RenderingAttachmentInfo],
+        extent: vk::Extent2D,
+        constants: &[u8],
+    ) {
         let rendering = vk::RenderingInfo::default()
             .render_area(vk::Rect2D {
                 offset: vk::Offset2D::default(),
                 extent,
             })
             .layer_count(1)
-            .color_attachments(&color);
+            .color_attachments(targets);
         let raw = &device.raw;
         // y down: gl_FragCoord then addresses the input's texels row by row.
         pipeline::begin_rendering(device, cmd, &rendering, extent, ClipY::Down);
@@ -244,7 +306,7 @@ impl Fullscreen {
                 vk::PipelineBindPoint::GRAPHICS,
                 self.layout,
                 self.set_index,
-                &[self.set],
+                &[self.sets[set]],
                 &[],
             );
             if !constants.is_empty() {

@@ -187,7 +187,7 @@ pub fn fullscreen(
     layout: vk::PipelineLayout,
     vertex: vk::ShaderModule,
     fragment: vk::ShaderModule,
-    format: vk::Format,
+    formats: &[vk::Format],
     specialization: &Specialization,
 ) -> Result<vk::Pipeline> {
     graphics(
@@ -201,7 +201,7 @@ pub fn fullscreen(
             vertex_bindings: &[],
             vertex_attributes: &[],
             cull_mode: vk::CullModeFlags::NONE,
-            color_formats: &[format],
+            color_formats: formats,
             depth_format: None,
             depth_compare: vk::CompareOp::ALWAYS,
             depth_write: false,

@@ -1,0 +1,177 @@
+#version 460
+// Temporal anti-aliasing: each frame is rendered with a Halton (2, 3) sub-pixel jitter of the
+// projection, and this pass accumulates the frames into a history (Karis 2014, "High Quality
+// Temporal Supersampling"; Salvi 2016, "An Excursion in Temporal Supersampling").
+// 1. Reprojection: the pixel's velocity (screen pixels moved since the previous frame, from the
+//    unjittered projections) is taken from the nearest surface of its 3×3 neighbourhood
+//    (reversed-Z: the largest depth), so an edge's pixels move with the object in front; the
+//    history is sampled there with a 9-tap Catmull-Rom (as 5 bilinear taps), which keeps it
+//    sharp under sub-pixel motion where a bilinear tap would blur it a little every frame.
+// 2. Disocclusion: the history's alpha holds the linear depth (view depth; an orthographic
+//    view's clip z) of each pixel's nearest 3×3 neighbour. Where the surface seen now was elsewhere than the history's
+//    at its reprojected place (relative difference above depth_tolerance), or the place is off
+//    screen, or the history is not valid, the history is dropped and the frame starts over.
+// 3. Neighbourhood: the history is held to the current 3×3 neighbourhood's colours in YCoCg,
+//    by a clamp to its min/max box (TAA_CLAMP) or a clip towards the mean within mean ± gamma σ
+//    (TAA_VARIANCE), so a colour the pixel can no longer be does not linger as a ghost.
+// 4. Accumulation: history · (1 − blend) + current · blend, in a tonemapped space
+//    (c / (1 + max(c))) so one bright sample does not dominate, then back to HDR.
+// Outputs: location 0 the resolved HDR image the post chain reads; location 1 the same colour
+// with the linear depth, the next frame's history.
+
+#include "include/bindings.glsl"
+#include "include/gpu_types.glsl"
+#include "include/post.glsl"
+
+layout(constant_id = TAA_SPEC_CLIP) const uint CLIP = TAA_VARIANCE;
+
+layout(set = FRAME_SET, binding = FRAME_BINDING_DATA, std140) uniform FrameBlock {
+    FrameData frame;
+};
+layout(set = POST_SET, binding = POST_BINDING_SOURCE) uniform sampler2D current;
+layout(set = POST_SET, binding = POST_BINDING_SECOND) uniform sampler2D velocity;
+layout(set = POST_SET, binding = 2) uniform sampler2D depth_texture;
+layout(set = POST_SET, binding = 3) uniform sampler2D history;
+layout(push_constant) uniform TaaPush { TaaConstants taa; };
+
+layout(location = 0) out vec4 resolved;
+layout(location = 1) out vec4 next_history;
+
+// What the history stores where nothing is drawn (reversed-Z depth 0: the far plane at infinity).
+const float BACKGROUND_DEPTH = 65504.0;
+
+vec3 to_ycocg(vec3 c) {
+    return vec3(0.25 * c.r + 0.5 * c.g + 0.25 * c.b, 0.5 * c.r - 0.5 * c.b, -0.25 * c.r + 0.5 * c.g - 0.25 * c.b);
+}
+
+vec3 from_ycocg(vec3 c) {
+    return vec3(c.x + c.y - c.z, c.x + c.z, c.x - c.y - c.z);
+}
+
+// Tonemapped weighting (Karis): bounded, invertible for max channel < 1.
+vec3 compress(vec3 c) {
+    return c / (1.0 + max(c.r, max(c.g, c.b)));
+}
+
+vec3 expand(vec3 c) {
+    return c / max(1.0 - max(c.r, max(c.g, c.b)), 1.0 / HDR_LIMIT);
+}
+
+// The linear depth the history stores for the surface at `pixel` of reversed-Z `depth`, as seen
+// by `clip_from_world` (this frame's or the previous frame's camera).
+float linear_depth(vec3 world, mat4 clip_from_world) {
+    vec4 clip = clip_from_world * vec4(world, 1.0);
+    return frame.camera_position.w == 0.0 ? clip.z : clip.w;
+}
+
+vec3 world_position(vec2 pixel_centre, float depth) {
+    vec2 ndc = vec2(pixel_centre.x / frame.extent.x * 2.0 - 1.0, 1.0 - pixel_centre.y / frame.extent.y * 2.0);
+    vec4 w = frame.world_from_clip * vec4(ndc, depth, 1.0);
+    return w.xyz / w.w;
+}
+
+// The history at `uv` through a Catmull-Rom filter, folded into 5 bilinear taps (the 4 corner
+// taps of the 4×4 kernel dropped: their weights are small and negative).
+vec4 history_catmull_rom(vec2 uv) {
+    vec2 size = vec2(textureSize(history, 0));
+    vec2 position = uv * size;
+    vec2 centre = floor(position - 0.5) + 0.5;
+    vec2 f = position - centre;
+    vec2 w0 = f * (-0.5 + f * (1.0 - 0.5 * f));
+    vec2 w1 = 1.0 + f * f * (-2.5 + 1.5 * f);
+    vec2 w2 = f * (0.5 + f * (2.0 - 1.5 * f));
+    vec2 w3 = f * f * (-0.5 + 0.5 * f);
+    vec2 w12 = w1 + w2;
+    vec2 offset12 = w2 / w12;
+    vec2 p0 = (centre - 1.0) / size;
+    vec2 p3 = (centre + 2.0) / size;
+    vec2 p12 = (centre + offset12) / size;
+    vec4 sum = vec4(0.0);
+    sum += textureLod(history, vec2(p12.x, p0.y), 0.0) * (w12.x * w0.y);
+    sum += textureLod(history, vec2(p0.x, p12.y), 0.0) * (w0.x * w12.y);
+    sum += textureLod(history, vec2(p12.x, p12.y), 0.0) * (w12.x * w12.y);
+    sum += textureLod(history, vec2(p3.x, p12.y), 0.0) * (w3.x * w12.y);
+    sum += textureLod(history, vec2(p12.x, p3.y), 0.0) * (w12.x * w3.y);
+    float total = w12.x * w0.y + w0.x * w12.y + w12.x * w12.y + w3.x * w12.y + w12.x * w3.y;
+    return sum / total;
+}
+
+// Clips `h` towards the box centre `c` until it is inside the box of half-extent `e`.
+vec3 clip_towards(vec3 h, vec3 c, vec3 e) {
+    vec3 d = h - c;
+    vec3 ratio = abs(d) / max(e, vec3(1e-6));
+    float m = max(ratio.x, max(ratio.y, ratio.z));
+    return m > 1.0 ? c + d / m : h;
+}
+
+void main() {
+    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    ivec2 last = textureSize(current, 0) - 1;
+    vec3 centre = finite_hdr(texelFetch(current, pixel, 0).rgb);
+
+    // 3×3 neighbourhood: colour moments and the nearest surface
+    vec3 mean = vec3(0.0);
+    vec3 square = vec3(0.0);
+    vec3 lo = vec3(1e30);
+    vec3 hi = vec3(-1e30);
+    float nearest = -1.0;
+    ivec2 nearest_at = pixel;
+    for (int y = -1; y <= 1; y++) {
+        for (int x = -1; x <= 1; x++) {
+            ivec2 at = clamp(pixel + ivec2(x, y), ivec2(0), last);
+            vec3 c = to_ycocg(compress(finite_hdr(texelFetch(current, at, 0).rgb)));
+            mean += c;
+            square += c * c;
+            lo = min(lo, c);
+            hi = max(hi, c);
+            float d = texelFetch(depth_texture, at, 0).r;
+            if (d > nearest) {
+                nearest = d;
+                nearest_at = at;
+            }
+        }
+    }
+    mean /= 9.0;
+    vec3 sigma = sqrt(max(square / 9.0 - mean * mean, vec3(0.0)));
+
+    // The linear depth of the neighbourhood's nearest surface now, and what it was for the
+    // previous camera. The nearest of 3×3 rather than the pixel's own: under jitter an edge
+    // pixel's own sample alternates between the surfaces on either side, which would read as a
+    // disocclusion every frame; its nearest neighbour stays the one in front.
+    float depth = nearest;
+    float depth_now = BACKGROUND_DEPTH;
+    float depth_before = BACKGROUND_DEPTH;
+    if (depth > 0.0) {
+        vec3 world = world_position(vec2(nearest_at) + 0.5, depth);
+        depth_now = linear_depth(world, frame.unjittered_clip_from_world);
+        depth_before = linear_depth(world, frame.previous_clip_from_world);
+    }
+    next_history.a = depth_now;
+
+    vec2 motion = texelFetch(velocity, nearest_at, 0).rg;
+    vec2 size = vec2(last + 1);
+    vec2 uv_before = (gl_FragCoord.xy - motion) / size;
+    bool on_screen = all(greaterThanEqual(uv_before, vec2(0.0))) && all(lessThanEqual(uv_before, vec2(1.0)));
+    vec3 colour = compress(centre);
+    if (taa.history_valid != 0u && on_screen) {
+        vec4 h = history_catmull_rom(uv_before);
+        // the history's depth without the filter's overshoot: the nearest texel's
+        float h_depth = texelFetch(history, clamp(ivec2(uv_before * size), ivec2(0), last), 0).a;
+        float reference = max(min(depth_before, h_depth), 1e-4);
+        bool same_surface = abs(h_depth - depth_before) <= taa.depth_tolerance * reference;
+        if (same_surface) {
+            vec3 past = to_ycocg(compress(finite_hdr(h.rgb)));
+            if (CLIP == TAA_CLAMP) {
+                past = clamp(past, lo, hi);
+            } else {
+                vec3 box_lo = max(lo, mean - taa.clip_gamma * sigma);
+                vec3 box_hi = min(hi, mean + taa.clip_gamma * sigma);
+                past = clip_towards(past, 0.5 * (box_lo + box_hi), 0.5 * (box_hi - box_lo));
+            }
+            colour = mix(from_ycocg(past), colour, taa.blend);
+        }
+    }
+    vec3 hdr = finite_hdr(expand(max(colour, vec3(0.0))));
+    resolved = vec4(hdr, 1.0);
+    next_history.rgb = hdr;
+}

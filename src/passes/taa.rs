@@ -1,0 +1,291 @@
+//! Temporal anti-aliasing (`taa.frag.glsl`). Each frame's projection is moved by a sub-pixel
+//! offset from the Halton (2, 3) sequence ([`jitter`]), and this pass, right after the forward
+//! pass (and the MSAA resolve, for `--aa msaa-taa`), blends the jittered frame into a history
+//! reprojected by the velocity target: over frames every pixel integrates its footprint, which
+//! is what a supersampled image does in one frame.
+//!
+//! - **Targets**: `taa_history`, a history pair (RGBA16F: colour and the pixel's linear depth,
+//!   for the disocclusion test), and `taa_out`, the resolved image the post chain reads instead
+//!   of `hdr`. The pass writes both at once (two colour attachments).
+//! - **Rejection**: history off screen, at another depth (disocclusion) or invalid (the first
+//!   frame, a resize, [`crate::frame::Renderer::cut`]) is dropped; the rest is held to the
+//!   neighbourhood (clamp or variance clip, [`Clip`]).
+//! - **Descriptor sets**: the history pair swaps every frame, so the pass keeps one set per
+//!   parity and records with the one whose history input is the previous frame's image.
+
+use ash::vk;
+use glam::Vec2;
+
+use crate::error::Result;
+use crate::gpu_types::{binding, spec, TaaConstants, TAA_CLAMP, TAA_VARIANCE};
+use crate::graph::{Graph, TargetDesc, TargetId, Use};
+use crate::passes::forward::HDR_FORMAT;
+use crate::passes::fullscreen::{Bound, Fullscreen, InputKind};
+use crate::passes::{Pass, Recording};
+use crate::shaders;
+use crate::vk::pipeline::{PipelineCache, Specialization};
+use crate::vk::sync::Access;
+use crate::vk::Device;
+
+/// How the history is held to the current frame's 3×3 neighbourhood (YCoCg).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Clip {
+    /// Clamp to the neighbourhood's min/max box.
+    Clamp,
+    /// Clip towards the mean, within mean ± gamma σ (tighter: less ghosting, a little more
+    /// flicker).
+    Variance,
+}
+
+/// Creation-time settings.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Config {
+    pub clip: Clip,
+    /// Jitter positions before the sequence repeats (Halton (2, 3), indices 1…n).
+    pub jitter_count: u32,
+}
+
+impl Default for Config {
+    fn default() -> Config {
+        Config {
+            clip: Clip::Variance,
+            jitter_count: 16,
+        }
+    }
+}
+
+/// Per-frame settings.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Params {
+    /// The current frame's weight (exponential moving average; 0.1 ≈ the last 10 frames).
+    pub blend: f32,
+    /// Variance clip: the box is mean ± gamma σ.
+    pub clip_gamma: f32,
+    /// Relative change of linear depth past which the history is another surface.
+    pub depth_tolerance: f32,
+}
+
+impl Default for Params {
+    fn default() -> Params {
+        Params {
+            blend: 0.1,
+            clip_gamma: 1.0,
+            depth_tolerance: 0.05,
+        }
+    }
+}
+
+/// Frames a still with TAA renders before it is written: the history's weight falls to
+/// (1 − 0.1)^32 ≈ 3 % of where it started, and two jitter cycles of 16 are covered.
+pub const SETTLE_FRAMES: u32 = 32;
+
+/// The radical inverse of `index` in `base` (the Halton sequence's coordinate).
+pub fn halton(mut index: u32, base: u32) -> f32 {
+    let mut result = 0.0f64;
+    let mut scale = 1.0f64 / f64::from(base);
+    while index > 0 {
+        result += scale * f64::from(index % base);
+        index /= base;
+        scale /= f64::from(base);
+    }
+    result as f32
+}
+
+/// The sub-pixel offset of frame `frame` (pixels, in [−½, ½)²): Halton (2, 3) point
+/// 1 + frame mod `count` (index 0 is the origin, a corner of every stratum), centred.
+pub fn jitter(frame: u64, count: u32) -> Vec2 {
+    let index = (frame % u64::from(count.max(1))) as u32 + 1;
+    Vec2::new(halton(index, 2) - 0.5, halton(index, 3) - 0.5)
+}
+
+/// The pass's targets.
+#[derive(Clone, Copy, Debug)]
+pub struct Targets {
+    pub history: TargetId,
+    pub output: TargetId,
+}
+
+pub fn declare(table: &mut crate::graph::TargetTable) -> Targets {
+    Targets {
+        history: table.add(TargetDesc::new("taa_history", HDR_FORMAT).history()),
+        output: table.add(TargetDesc::new("taa_out", HDR_FORMAT)),
+    }
+}
+
+/// What the pass reads: the jittered frame, its velocity and depth (single-sample).
+#[derive(Clone, Copy, Debug)]
+pub struct Inputs {
+    pub hdr: TargetId,
+    pub velocity: TargetId,
+    pub depth: TargetId,
+}
+
+pub struct TaaPass {
+    fullscreen: Fullscreen,
+    pipeline: vk::Pipeline,
+    inputs: Inputs,
+    targets: Targets,
+    /// The history image each set reads, so that a frame picks the set of its parity.
+    history_views: [vk::ImageView; 2],
+}
+
+impl TaaPass {
+    pub fn new(
+        device: &Device,
+        cache: &PipelineCache,
+        frame_layout: vk::DescriptorSetLayout,
+        config: Config,
+        inputs: Inputs,
+        targets: Targets,
+    ) -> Result<TaaPass> {
+        let bindings = [
+            (binding::POST_BINDING_SOURCE, InputKind::Texels),
+            (binding::POST_BINDING_SECOND, InputKind::Texels),
+            (2, InputKind::Texels),
+            (3, InputKind::Filtered),
+        ];
+        let fullscreen = Fullscreen::with_sets(
+            device,
+            "taa",
+            frame_layout,
+            &shaders::TAA_FRAG,
+            binding::POST_SET,
+            &bindings,
+            std::mem::size_of::<TaaConstants>() as u32,
+            2,
+        )?;
+        let clip = match config.clip {
+            Clip::Clamp => TAA_CLAMP,
+            Clip::Variance => TAA_VARIANCE,
+        };
+        let specialization = Specialization::new().with(spec::TAA_SPEC_CLIP, clip);
+        let formats = [HDR_FORMAT, HDR_FORMAT];
+        let pipeline =
+            match fullscreen.pipeline_formats(device, cache, "taa", &formats, &specialization) {
+                Ok(p) => p,
+                Err(e) => {
+                    fullscreen.destroy(device);
+                    return Err(e);
+                }
+            };
+        Ok(TaaPass {
+            fullscreen,
+            pipeline,
+            inputs,
+            targets,
+            history_views: [vk::ImageView::null(); 2],
+        })
+    }
+}
+
+impl Pass for TaaPass {
+    fn name(&self) -> &str {
+        "taa"
+    }
+
+    fn uses(&self) -> Vec<Use> {
+        let read = |t| Use::read(t, Access::FragmentSampledRead);
+        vec![
+            read(self.inputs.hdr),
+            read(self.inputs.velocity),
+            read(self.inputs.depth),
+            read(self.targets.history).previous(),
+            Use::write(self.targets.output, Access::ColorAttachmentWrite),
+            Use::write(self.targets.history, Access::ColorAttachmentWrite),
+        ]
+    }
+
+    fn bind(&mut self, device: &Device, graph: &Graph) {
+        // One set reads the image the next frame calls previous, the other the one after.
+        let pair = [
+            graph.previous(self.targets.history).view,
+            graph.image(self.targets.history).view,
+        ];
+        for (set, &history) in pair.iter().enumerate() {
+            let bound = [
+                Bound::View(graph.image(self.inputs.hdr).view),
+                Bound::View(graph.image(self.inputs.velocity).view),
+                Bound::View(graph.image(self.inputs.depth).view),
+                Bound::View(history),
+            ];
+            self.fullscreen.bind_set(device, set, &bound);
+        }
+        self.history_views = pair;
+    }
+
+    fn record(&self, r: &Recording) {
+        let previous = r.graph.previous(self.targets.history).view;
+        let set = usize::from(self.history_views[0] != previous);
+        let p = &r.inputs.params.taa;
+        let constants = TaaConstants {
+            blend: p.blend,
+            clip_gamma: p.clip_gamma,
+            depth_tolerance: p.depth_tolerance,
+            history_valid: u32::from(r.graph.history_valid()),
+        };
+        // SAFETY: `cmd` is recording; set FRAME_SET of the layout is the frame's set layout.
+        unsafe {
+            r.device.raw.cmd_bind_descriptor_sets(
+                r.cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                self.fullscreen.layout,
+                binding::FRAME_SET,
+                &[r.frame_set],
+                &[],
+            )
+        };
+        let attachments = [
+            r.attachment(self.targets.output),
+            r.attachment(self.targets.history),
+        ];
+        self.fullscreen.record_set(
+            r.device,
+            r.cmd,
+            self.pipeline,
+            set,
+            &attachments,
+            r.graph.extent(),
+            crate::vk::buffer::as_bytes(std::slice::from_ref(&constants)),
+        );
+    }
+
+    fn destroy(self: Box<Self>, device: &Device) {
+        // SAFETY: the device is idle.
+        unsafe { device.raw.destroy_pipeline(self.pipeline, None) };
+        self.fullscreen.destroy(device);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn halton_is_the_radical_inverse() {
+        assert_eq!(halton(1, 2), 0.5);
+        assert_eq!(halton(2, 2), 0.25);
+        assert_eq!(halton(3, 2), 0.75);
+        assert!((halton(1, 3) - 1.0 / 3.0).abs() < 1e-7);
+        assert!((halton(5, 3) - 7.0 / 9.0).abs() < 1e-7);
+    }
+
+    /// 16 jitters lie in the pixel, fill each quarter of x exactly (base 2), each quarter of y
+    /// to within one (base 3), and average near the pixel's centre.
+    #[test]
+    fn sixteen_jitters_spread_over_the_pixel() {
+        let (mut xs, mut ys) = ([0u32; 4], [0u32; 4]);
+        let mut sum = Vec2::ZERO;
+        for frame in 0..16 {
+            let j = jitter(frame, 16);
+            assert!(j.x >= -0.5 && j.x < 0.5 && j.y >= -0.5 && j.y < 0.5, "{j}");
+            xs[((j.x + 0.5) * 4.0) as usize] += 1;
+            ys[((j.y + 0.5) * 4.0) as usize] += 1;
+            sum += j;
+        }
+        assert_eq!(xs, [4; 4]);
+        assert!(ys.iter().all(|&c| (3..=5).contains(&c)), "{ys:?}");
+        assert!((sum / 16.0).length() < 0.07, "{}", sum / 16.0);
+        assert_eq!(jitter(3, 16), jitter(19, 16));
+    }
+}
