@@ -716,7 +716,9 @@ impl Renderer {
         let start = Instant::now();
         let view = self.render_view();
         if let Some(t) = self.config.taa {
-            self.params.jitter = taa::jitter(self.frame_index as u64, t.jitter_count);
+            let samples = self.config.msaa.map_or(1, |m| m.samples);
+            self.params.jitter = taa::jitter(self.frame_index as u64, t.jitter_count)
+                * taa::jitter_scale(samples);
         }
         self.write_frame_data(slot, start, &view);
         let frusta: Vec<ShadowFrustum> = self.casters.iter().map(|c| c.frustum).collect();

@@ -79,6 +79,9 @@ enum SweepCommand {
     Bloom(cli::sweep::SweepBloomArgs),
     /// SSAO: estimator × samples × noise × blur × resolution against ray-traced AO.
     Ssao(cli::sweep::SweepSsaoArgs),
+    /// Anti-aliasing: none, MSAA, FXAA, TAA, MSAA + TAA against a 16-sample supersampled
+    /// reference (whole image, edges, stability, ghosting).
+    Aa(cli::sweep::SweepAaArgs),
 }
 
 #[derive(Subcommand)]
@@ -152,6 +155,12 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         } => with_context(&desc, |context| {
             let scene = avance::scene::gltf::load(&args.scene_path(cli::default_scene_path()))?;
             cli::sweep::ssao(&args, &scene, context)
+        }),
+        Command::Sweep {
+            command: SweepCommand::Aa(args),
+        } => with_context(&desc, |context| {
+            let scene = avance::scene::gltf::load(&args.scene_path(cli::default_scene_path()))?;
+            cli::sweep::aa(&args, &scene, context)
         }),
         Command::Report {
             command: ReportCommand::Color(args),

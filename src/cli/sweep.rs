@@ -12,6 +12,7 @@ use avance::passes::ssao::{self, Blur, Method, Resolution};
 use avance::plot::{self, Axis, Panel, Series, Style};
 use avance::reference::ao::DEFAULT_RAYS;
 use avance::scene::Scene;
+use avance::sweep::aa::{self as aa_sweep, sweep_aa, AaSweep};
 use avance::sweep::bloom::{sweep_bloom, BloomGrid, BloomSweep};
 use avance::sweep::ssao::{sweep_ssao, SsaoGrid, SsaoRow, SsaoSweep};
 use avance::sweep::{sweep_shadows, ShadowGrid, ShadowSweep};
@@ -729,5 +730,115 @@ fn plot_ssao(path: &std::path::Path, sweep: &SsaoSweep) -> anyhow::Result<()> {
         series,
         "SSAO: RMSE against ray-traced AO, against GPU time",
         ("ssao + ssao_blur GPU ms", "RMSE"),
+    )
+}
+
+#[derive(Args)]
+pub struct SweepAaArgs {
+    /// glTF scene; the default scene when omitted.
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    #[arg(long, default_value_t = 320)]
+    width: u32,
+    #[arg(long, default_value_t = 180)]
+    height: u32,
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Edge RMSE against GPU ms, one point per method, and the Pareto front.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+}
+
+impl SweepAaArgs {
+    pub fn scene_path(&self, default: PathBuf) -> PathBuf {
+        self.scene.clone().unwrap_or(default)
+    }
+}
+
+fn aa_row_label(r: &aa_sweep::AaRow) -> String {
+    match (r.taa_clip, r.taa_jitter) {
+        (Some(clip), Some(jitter)) => format!("{} {clip:?} {jitter}", r.method).to_lowercase(),
+        _ => r.method.clone(),
+    }
+}
+
+pub fn aa(args: &SweepAaArgs, scene: &Scene, context: &Context) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        args.width > 0 && args.height > 0,
+        "--width and --height must be positive"
+    );
+    let methods = aa_sweep::default_methods(&avance::frame::supported_msaa(&context.device));
+    let bar = progress_bar(methods.len() + 2);
+    let base = Config {
+        width: args.width,
+        height: args.height,
+        ..Config::default()
+    };
+    bar.set_message("supersampled references");
+    let sweep = sweep_aa(
+        context,
+        scene,
+        &base,
+        &FrameParams::default(),
+        &methods,
+        &mut |done, _| bar.set_position(done as u64),
+    )?;
+    bar.finish_and_clear();
+    println!(
+        "{} at {}×{}: reference {}×{} samples per pixel, {} edge pixels; {} moves ({} pixels \
+         left or entered)",
+        sweep.scene,
+        sweep.width,
+        sweep.height,
+        sweep.supersample,
+        sweep.supersample,
+        sweep.edge_pixels,
+        sweep.moving,
+        sweep.ghost_pixels
+    );
+    println!(
+        "{:>22} {:>8} {:>8} {:>7} {:>7} {:>9} {:>9} {:>9} {:>8}",
+        "method", "GPU ms", "+ms", "RMSE", "FLIP", "edge RMSE", "edge FLIP", "stability", "ghosting"
+    );
+    for r in &sweep.rows {
+        println!(
+            "{:>22} {:>8} {:>8} {:>7.4} {:>7.4} {:>9.4} {:>9.4} {:>9.3} {:>8.4}",
+            aa_row_label(r),
+            ms(r.gpu_ms),
+            ms(r.extra_ms),
+            r.rmse,
+            r.flip_mean,
+            r.edge_rmse,
+            r.edge_flip,
+            r.stability,
+            r.ghosting_rmse
+        );
+    }
+    if let Some(path) = &args.json {
+        super::write_json(path, &sweep)?;
+    }
+    if let Some(path) = &args.plot {
+        plot_aa(path, &sweep)?;
+    }
+    Ok(())
+}
+
+fn plot_aa(path: &std::path::Path, sweep: &AaSweep) -> anyhow::Result<()> {
+    let series = sweep
+        .rows
+        .iter()
+        .filter_map(|r| {
+            Some(Series {
+                name: aa_row_label(r),
+                points: vec![(r.gpu_ms?, r.edge_rmse)],
+                style: Style::Points,
+            })
+        })
+        .collect();
+    plot_with_front(
+        path,
+        series,
+        "Anti-aliasing: edge RMSE against a 16-sample supersampled reference",
+        ("frame GPU ms", "edge RMSE"),
     )
 }

@@ -2,6 +2,7 @@
 //! depth bias, normal offset and filter, measured against the ray-traced truth. Bloom:
 //! [`bloom`].
 
+pub mod aa;
 pub mod bloom;
 pub mod ssao;
 

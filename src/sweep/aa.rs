@@ -1,0 +1,448 @@
+//! `avance sweep aa`: each anti-aliasing method against a supersampled reference.
+//!
+//! - **Reference**: the same frame without AA at 4× the width and height (16 samples per pixel on
+//!   a 4 × 4 ordered grid), each 4 × 4 block box-filtered in linear light (sRGB-decoded display
+//!   values averaged, then encoded again). Bloom, auto exposure and the lens effects are off in
+//!   every row and in the reference, so that the error is the edges' alone.
+//! - **Edge pixels** ("silhouettes"): pixels where two neighbouring reference sub-samples see
+//!   different surfaces: background and geometry, or view depths more than 5 % apart.
+//! - **Error**: RMSE of the display values (sRGB-encoded, 0…1, RGB) and mean FLIP, over the
+//!   whole image and over the edge pixels.
+//! - **Stability**: the mean absolute change between consecutive frames of a static scene with a
+//!   static camera, in 8-bit codes (TAA's jitter makes its frames differ; the rest are constant).
+//! - **Ghosting**: one object moves (2 % of the scene's extent per frame, for 8 frames, after the
+//!   history settled); the RMSE of the last frame against the reference of the final pose over
+//!   the pixels the object left or entered (where the references of the first and the last pose
+//!   differ).
+
+use glam::{Mat4, Vec3};
+
+use crate::error::{Error, Result};
+use crate::frame::{Config, DebugView, FrameParams, FrameStats, Renderer};
+use crate::passes::resolve;
+use crate::passes::taa;
+use crate::reference::shadows::flip_error;
+use crate::scene::Scene;
+use crate::sweep::median;
+use crate::vk::Context;
+
+/// Sub-samples per axis of the reference.
+pub const SUPERSAMPLE: u32 = 4;
+/// Frames measured for the GPU time and the stability, after the warm-up or the settling.
+const MEASURED_FRAMES: usize = 8;
+/// Frames the object moves for the ghosting measure.
+const MOVING_FRAMES: usize = 8;
+/// Per frame, the moving object's step as a fraction of the scene's bounding-box diagonal.
+const STEP_FRACTION: f32 = 0.02;
+
+/// One way of anti-aliasing.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Method {
+    /// Samples per pixel of the forward pass (1: none).
+    pub msaa: u32,
+    pub fxaa: bool,
+    pub taa: Option<taa::Config>,
+}
+
+impl Method {
+    pub const NONE: Method = Method {
+        msaa: 1,
+        fxaa: false,
+        taa: None,
+    };
+
+    /// The `--aa` name of the method (with `msaa N` for plain multisampling).
+    pub fn name(&self) -> String {
+        match (self.taa, self.fxaa, self.msaa) {
+            (Some(_), _, 1) => "taa".into(),
+            (Some(_), _, _) => "msaa-taa".into(),
+            (None, true, 1) => "fxaa".into(),
+            (None, true, n) => format!("msaa{n}+fxaa"),
+            (None, false, 1) => "none".into(),
+            (None, false, n) => format!("msaa{n}"),
+        }
+    }
+
+    fn config(&self, base: &Config) -> Config {
+        Config {
+            msaa: (self.msaa > 1).then_some(resolve::Config {
+                samples: self.msaa,
+                resolve: resolve::MsaaResolve::Average,
+            }),
+            fxaa: self.fxaa,
+            taa: self.taa,
+            ..*base
+        }
+    }
+}
+
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct AaRow {
+    pub method: String,
+    pub msaa: u32,
+    pub taa_clip: Option<taa::Clip>,
+    pub taa_jitter: Option<u32>,
+    /// The whole frame's GPU time (sum of its passes), median.
+    pub gpu_ms: Option<f64>,
+    /// The frame's GPU time over the no-AA row's (what the method costs).
+    pub extra_ms: Option<f64>,
+    pub rmse: f64,
+    pub flip_mean: f64,
+    pub edge_rmse: f64,
+    pub edge_flip: f64,
+    /// Mean absolute change between consecutive frames, 8-bit codes.
+    pub stability: f64,
+    pub ghosting_rmse: f64,
+}
+
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct AaSweep {
+    pub scene: String,
+    pub width: u32,
+    pub height: u32,
+    pub supersample: u32,
+    pub edge_pixels: usize,
+    pub ghost_pixels: usize,
+    /// The draw that moves for the ghosting measure.
+    pub moving: String,
+    pub rows: Vec<AaRow>,
+}
+
+/// The methods `sweep aa` compares: none, MSAA at each supported count, FXAA (alone and on 4×),
+/// TAA with each clip, TAA with 8 and 16 jitters, MSAA + TAA.
+pub fn default_methods(msaa_counts: &[u32]) -> Vec<Method> {
+    let mut methods = vec![Method::NONE];
+    for &n in msaa_counts.iter().filter(|&&n| n > 1) {
+        methods.push(Method { msaa: n, ..Method::NONE });
+    }
+    methods.push(Method { fxaa: true, ..Method::NONE });
+    let taa = |clip, jitter_count| {
+        Some(taa::Config {
+            clip,
+            jitter_count,
+        })
+    };
+    let four = msaa_counts.contains(&4);
+    if four {
+        methods.push(Method {
+            msaa: 4,
+            fxaa: true,
+            taa: None,
+        });
+    }
+    for (clip, jitter) in [
+        (taa::Clip::Variance, 16),
+        (taa::Clip::Clamp, 16),
+        (taa::Clip::Variance, 8),
+    ] {
+        methods.push(Method {
+            taa: taa(clip, jitter),
+            ..Method::NONE
+        });
+    }
+    if four {
+        methods.push(Method {
+            msaa: 4,
+            taa: taa(taa::Clip::Variance, 16),
+            ..Method::NONE
+        });
+    }
+    methods
+}
+
+/// The display image as sRGB-encoded RGB values in 0…1.
+fn display_rgb(image: &image::RgbaImage) -> Vec<[f32; 3]> {
+    image
+        .pixels()
+        .map(|p| [p[0], p[1], p[2]].map(|c| f32::from(c) / 255.0))
+        .collect()
+}
+
+/// The supersampled reference at `base`'s size: one frame at SUPERSAMPLE× the size, without AA,
+/// box-filtered in linear light. Also the edge mask from its depth.
+pub struct Reference {
+    pub width: u32,
+    pub height: u32,
+    pub rgb: Vec<[f32; 3]>,
+    pub edges: Vec<bool>,
+}
+
+impl Reference {
+    /// Renders the reference of `scene` with `transforms` (None: the file's).
+    pub fn new(
+        context: &Context,
+        scene: &Scene,
+        base: &Config,
+        params: &FrameParams,
+        moved: Option<(usize, Mat4)>,
+    ) -> Result<Reference> {
+        let (w, h) = (base.width, base.height);
+        let s = SUPERSAMPLE;
+        let config = Config {
+            width: w * s,
+            height: h * s,
+            debug: Some(DebugView::Depth),
+            ..Method::NONE.config(base)
+        };
+        let mut renderer = Renderer::new(context, scene, config)?;
+        renderer.params = *params;
+        let mut run = || -> Result<(image::RgbaImage, Vec<f32>)> {
+            if let Some((index, transform)) = moved {
+                renderer.set_draw_transform(index, transform);
+            }
+            renderer.render(context)?;
+            renderer.finish(&context.device)?;
+            let display = renderer.read_display(&context.device)?;
+            let depth = renderer.read_depth(&context.device)?;
+            Ok((display, depth))
+        };
+        let result = run();
+        renderer.destroy(&context.device)?;
+        let (display, depth) = result?;
+        let big = display_rgb(&display);
+        let (bw, n) = ((w * s) as usize, (s * s) as f64);
+        let mut rgb = Vec::with_capacity((w * h) as usize);
+        let mut edges = Vec::with_capacity((w * h) as usize);
+        for y in 0..h as usize {
+            for x in 0..w as usize {
+                let mut sum = [0.0f64; 3];
+                let mut edge = false;
+                let at = |sx: usize, sy: usize| (y * s as usize + sy) * bw + x * s as usize + sx;
+                for sy in 0..s as usize {
+                    for sx in 0..s as usize {
+                        let i = at(sx, sy);
+                        for (c, v) in sum.iter_mut().zip(big[i]) {
+                            *c += crate::color::srgb_decode(f64::from(v));
+                        }
+                        // A jump between neighbouring sub-samples, not a steep but smooth
+                        // surface (grazing ground spans a wide depth range in one pixel).
+                        let right = (sx + 1 < s as usize).then(|| at(sx + 1, sy));
+                        let below = (sy + 1 < s as usize).then(|| at(sx, sy + 1));
+                        for j in right.into_iter().chain(below) {
+                            edge |= discontinuous(depth[i], depth[j]);
+                        }
+                    }
+                }
+                rgb.push(sum.map(|c| crate::color::srgb_encode(c / n) as f32));
+                edges.push(edge);
+            }
+        }
+        Ok(Reference {
+            width: w,
+            height: h,
+            rgb,
+            edges,
+        })
+    }
+}
+
+/// Two neighbouring reversed-Z depths on different surfaces: background (0) against geometry,
+/// or view depths more than 5 % apart (reversed-Z depth is proportional to 1 / view depth).
+fn discontinuous(a: f32, b: f32) -> bool {
+    let (lo, hi) = (a.min(b), a.max(b));
+    (lo <= 0.0 && hi > 0.0) || (lo > 0.0 && hi / lo > 1.05)
+}
+
+fn rmse(a: &[[f32; 3]], b: &[[f32; 3]], mask: &dyn Fn(usize) -> bool) -> f64 {
+    let (mut sum, mut n) = (0.0f64, 0usize);
+    for (_, (p, q)) in a.iter().zip(b).enumerate().filter(|(i, _)| mask(*i)) {
+        for c in 0..3 {
+            let d = f64::from(p[c] - q[c]);
+            sum += d * d;
+        }
+        n += 3;
+    }
+    if n == 0 {
+        return 0.0;
+    }
+    (sum / n as f64).sqrt()
+}
+
+fn rgb8(rgb: &[[f32; 3]]) -> Vec<u8> {
+    rgb.iter()
+        .flat_map(|p| p.map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8))
+        .collect()
+}
+
+/// The draw that moves for the ghosting measure: the first that is not the largest (the
+/// ground, in the project's scenes), by world-space bounding-box diagonal.
+pub fn moving_draw(scene: &Scene) -> Option<usize> {
+    let diagonal = |i: usize| {
+        let d = &scene.draws[i];
+        let a = d.world_from_object.transform_point3(d.bounds.min);
+        let b = d.world_from_object.transform_point3(d.bounds.max);
+        (b - a).length()
+    };
+    let largest = (0..scene.draws.len()).max_by(|&a, &b| diagonal(a).total_cmp(&diagonal(b)))?;
+    (0..scene.draws.len()).find(|&i| i != largest)
+}
+
+/// The moving draw's transform after `frame` steps.
+fn moved(scene: &Scene, index: usize, frame: usize) -> Mat4 {
+    let step = STEP_FRACTION * (scene.bounds.max - scene.bounds.min).length();
+    let offset = Vec3::new(step * frame as f32, 0.0, 0.0);
+    Mat4::from_translation(offset) * scene.draws[index].world_from_object
+}
+
+fn frame_ms(stats: &[FrameStats]) -> Option<f64> {
+    let totals: Vec<f64> = stats
+        .iter()
+        .filter_map(|s| {
+            let times: Vec<f64> = s.passes.iter().filter_map(|p| p.gpu_ms).collect();
+            (!times.is_empty()).then(|| times.iter().sum())
+        })
+        .collect();
+    median(totals)
+}
+
+/// What one method's frames give: GPU ms, the last static frame, the stability and the last
+/// frame of the moving object.
+struct Measured {
+    gpu_ms: Option<f64>,
+    still: Vec<[f32; 3]>,
+    stability: f64,
+    moving: Vec<[f32; 3]>,
+}
+
+fn run_method(
+    context: &Context,
+    scene: &Scene,
+    base: &Config,
+    params: &FrameParams,
+    method: &Method,
+    moving: usize,
+) -> Result<Measured> {
+    let device = &context.device;
+    let mut renderer = Renderer::new(context, scene, method.config(base))?;
+    renderer.params = *params;
+    let settle = match method.taa {
+        Some(_) => taa::SETTLE_FRAMES as usize,
+        None => 2,
+    };
+    let mut run = || -> Result<Measured> {
+        for _ in 0..settle {
+            renderer.render(context)?;
+            renderer.finish(device)?;
+        }
+        let mut stats = Vec::new();
+        let mut frames = Vec::new();
+        for _ in 0..MEASURED_FRAMES {
+            renderer.render(context)?;
+            stats.extend(renderer.finish(device)?);
+            frames.push(display_rgb(&renderer.read_display(device)?));
+        }
+        let mut change = 0.0f64;
+        for pair in frames.windows(2) {
+            let sum: f64 = pair[0]
+                .iter()
+                .zip(&pair[1])
+                .map(|(a, b)| (0..3).map(|c| f64::from((a[c] - b[c]).abs())).sum::<f64>())
+                .sum();
+            change += sum * 255.0 / (3 * pair[0].len()) as f64;
+        }
+        let stability = change / (frames.len() - 1) as f64;
+        for frame in 1..=MOVING_FRAMES {
+            renderer.set_draw_transform(moving, moved(scene, moving, frame));
+            renderer.render(context)?;
+            renderer.finish(device)?;
+        }
+        let moving = display_rgb(&renderer.read_display(device)?);
+        Ok(Measured {
+            gpu_ms: frame_ms(&stats),
+            still: frames.pop().expect("measured frames"),
+            stability,
+            moving,
+        })
+    };
+    let result = run();
+    renderer.destroy(device)?;
+    result
+}
+
+/// Every method of `methods` on `scene` at `base`'s size; `progress(done, total)` after each.
+pub fn sweep_aa(
+    context: &Context,
+    scene: &Scene,
+    base: &Config,
+    params: &FrameParams,
+    methods: &[Method],
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<AaSweep> {
+    let base = Config {
+        frames_in_flight: 1,
+        exposure: None,
+        bloom: None,
+        vignette: None,
+        fisheye: None,
+        ssao: None,
+        debug: None,
+        analysis: false,
+        msaa: None,
+        fxaa: false,
+        taa: None,
+        ..*base
+    };
+    let moving = moving_draw(scene).ok_or_else(|| {
+        Error::InvalidArgument(format!(
+            "{}: the ghosting measure moves a second draw; the scene has one",
+            scene.path.display()
+        ))
+    })?;
+    let total = methods.len() + 2;
+    let still = Reference::new(context, scene, &base, params, None)?;
+    progress(1, total);
+    let moved_to = moved(scene, moving, MOVING_FRAMES);
+    let after = Reference::new(context, scene, &base, params, Some((moving, moved_to)))?;
+    progress(2, total);
+    let ghost: Vec<bool> = still
+        .rgb
+        .iter()
+        .zip(&after.rgb)
+        .map(|(a, b)| (0..3).any(|c| (a[c] - b[c]).abs() > 4.0 / 255.0))
+        .collect();
+    let (w, h) = (base.width, base.height);
+    let reference8 = rgb8(&still.rgb);
+    let mut rows: Vec<AaRow> = Vec::with_capacity(methods.len());
+    for method in methods {
+        let m = run_method(context, scene, &base, params, method, moving)?;
+        let (flip, _) = flip_error(&reference8, &rgb8(&m.still), w, h);
+        let edge_count = still.edges.iter().filter(|&&e| e).count().max(1);
+        let edge_flip = flip
+            .iter()
+            .zip(&still.edges)
+            .filter(|(_, &e)| e)
+            .map(|(f, _)| f64::from(*f))
+            .sum::<f64>()
+            / edge_count as f64;
+        let none_ms = rows.first().and_then(|r| r.gpu_ms);
+        rows.push(AaRow {
+            method: method.name(),
+            msaa: method.msaa,
+            taa_clip: method.taa.map(|t| t.clip),
+            taa_jitter: method.taa.map(|t| t.jitter_count),
+            gpu_ms: m.gpu_ms,
+            extra_ms: match (m.gpu_ms, none_ms, *method == Method::NONE) {
+                (Some(t), Some(n), false) => Some(t - n),
+                (Some(_), _, true) => Some(0.0),
+                _ => None,
+            },
+            rmse: rmse(&still.rgb, &m.still, &|_| true),
+            flip_mean: flip.iter().map(|&f| f64::from(f)).sum::<f64>() / flip.len() as f64,
+            edge_rmse: rmse(&still.rgb, &m.still, &|i| still.edges[i]),
+            edge_flip,
+            stability: m.stability,
+            ghosting_rmse: rmse(&after.rgb, &m.moving, &|i| ghost[i]),
+        });
+        progress(rows.len() + 2, total);
+    }
+    Ok(AaSweep {
+        scene: scene.path.display().to_string(),
+        width: w,
+        height: h,
+        supersample: SUPERSAMPLE,
+        edge_pixels: still.edges.iter().filter(|&&e| e).count(),
+        ghost_pixels: ghost.iter().filter(|&&g| g).count(),
+        moving: scene.draws[moving].name.clone(),
+        rows,
+    })
+}
