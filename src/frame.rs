@@ -49,12 +49,12 @@ use crate::passes::busy::BusyPass;
 use crate::passes::copy::CopyPass;
 use crate::passes::exposure::{self, ExposurePass, HistogramPass};
 use crate::passes::fisheye;
-use crate::passes::fxaa;
 use crate::passes::forward::{
     ForwardDesc, ForwardPass, ForwardTargets, Output, ANALYSIS_FORMAT, DEPTH_CLEAR, DEPTH_FORMAT,
     HDR_FORMAT, NORMALS_FORMAT, VELOCITY_FORMAT,
 };
 pub use crate::passes::forward::{Toon, AMBIENT_RADIANCE, BACKGROUND_RADIANCE};
+use crate::passes::fxaa;
 use crate::passes::prepass::{PrepassPass, PrepassTargets};
 use crate::passes::resolve::{self, MsaaResolve, ResolvePass};
 use crate::passes::shadow::{self, ShadowPass};
@@ -717,8 +717,8 @@ impl Renderer {
         let view = self.render_view();
         if let Some(t) = self.config.taa {
             let samples = self.config.msaa.map_or(1, |m| m.samples);
-            self.params.jitter = taa::jitter(self.frame_index as u64, t.jitter_count)
-                * taa::jitter_scale(samples);
+            self.params.jitter =
+                taa::jitter(self.frame_index as u64, t.jitter_count) * taa::jitter_scale(samples);
         }
         self.write_frame_data(slot, start, &view);
         let frusta: Vec<ShadowFrustum> = self.casters.iter().map(|c| c.frustum).collect();

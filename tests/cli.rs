@@ -878,3 +878,75 @@ fn bench_scaling_fits_an_exponent_per_pass() {
     assert_clean_failure(&avance(&["bench", "--scaling", "64x36"]), "--scaling");
     assert_clean_failure(&avance(&["bench", "--scaling", "64by36,1x1"]), "--scaling");
 }
+
+#[test]
+fn every_aa_flag_renders_and_sweep_aa_writes_rows_and_a_plot() {
+    let out = scratch("aa.png");
+    for aa in ["none", "fxaa", "taa", "msaa-taa"] {
+        let output = avance(&[
+            "render",
+            "--validate",
+            "--width",
+            "64",
+            "--height",
+            "36",
+            "--aa",
+            aa,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(output.status.success(), "--aa {aa}: {}", stderr(&output));
+        let printed = String::from_utf8_lossy(&output.stdout).to_string();
+        match aa {
+            "fxaa" => assert!(printed.contains("fxaa"), "{printed}"),
+            "taa" | "msaa-taa" => assert!(printed.contains("taa"), "{printed}"),
+            _ => assert!(
+                !printed.contains("fxaa") && !printed.contains("taa"),
+                "{printed}"
+            ),
+        }
+    }
+    let run = |extra: &[&str]| {
+        let mut args = vec!["render", "--width", "32", "--height", "32", "--out"];
+        args.push(out.to_str().unwrap());
+        args.extend_from_slice(extra);
+        avance(&args)
+    };
+    assert_clean_failure(&run(&["--aa", "smaa"]), "fxaa");
+    assert_clean_failure(&run(&["--aa", "taa", "--taa-blend", "0"]), "--taa-blend");
+    assert_clean_failure(
+        &run(&["--aa", "fxaa", "--fxaa-subpix", "2"]),
+        "--fxaa-subpix",
+    );
+    let (json, plot) = (scratch("aa-sweep.json"), scratch("aa-sweep.png"));
+    let output = avance(&[
+        "sweep",
+        "aa",
+        "--validate",
+        "--width",
+        "64",
+        "--height",
+        "36",
+        "--json",
+        json.to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let rows = report["rows"].as_array().unwrap();
+    assert!(rows.len() >= 4, "{rows:?}");
+    assert_eq!(rows[0]["method"], "none");
+    for key in [
+        "gpu_ms",
+        "rmse",
+        "flip_mean",
+        "edge_rmse",
+        "edge_flip",
+        "stability",
+        "ghosting_rmse",
+    ] {
+        assert!(rows.iter().all(|r| r[key].is_number()), "a row lacks {key}");
+    }
+    assert!(image::open(&plot).is_ok());
+}

@@ -7,8 +7,8 @@ use avance::field_offsets;
 use avance::gpu_types::{
     binding, spec, BloomConstants, ColorConvertConstants, ColorizeConstants, DrawConstants,
     ExposureConstants, ExposureHistogram, ExposureState, FisheyeConstants, ForwardUniforms,
-    FrameData, GpuLight, HistogramConstants, MaterialUv, ShadowCaster, ShadowDrawConstants,
-    FxaaConstants, SsaoConstants, TaaConstants, TonemapConstants, VignetteConstants,
+    FrameData, FxaaConstants, GpuLight, HistogramConstants, MaterialUv, ShadowCaster,
+    ShadowDrawConstants, SsaoConstants, TaaConstants, TonemapConstants, VignetteConstants,
 };
 use avance::shaders;
 use avance::vk::shader::{module, reflect, words, Reflection};

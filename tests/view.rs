@@ -105,6 +105,41 @@ fn the_viewer_runs_the_post_chain_through_resizes_silently() {
     );
 }
 
+/// FXAA and TAA live, through resizes (TAA's history pair is reallocated and starts over).
+#[test]
+fn the_viewer_runs_fxaa_and_taa_through_resizes_silently() {
+    let x = window::Xvfb::start();
+    for aa in ["fxaa", "taa"] {
+        let json =
+            std::env::temp_dir().join(format!("avance-view-{aa}-{}.json", std::process::id()));
+        let output = view(
+            &x.display,
+            &[
+                "--validate",
+                "--frames",
+                "12",
+                "--resize-storm",
+                "4",
+                "--aa",
+                aa,
+                "--width",
+                "200",
+                "--height",
+                "120",
+                "--json",
+                json.to_str().unwrap(),
+            ],
+        );
+        let r = report(&output, &json);
+        assert_eq!(r["frames"], 12, "--aa {aa}");
+        assert_eq!(
+            r["validation"],
+            serde_json::json!({"enabled": true, "errors": 0, "warnings": 0}),
+            "--aa {aa}"
+        );
+    }
+}
+
 #[test]
 fn every_present_mode_xvfb_offers_runs_silently() {
     let x = window::Xvfb::start();

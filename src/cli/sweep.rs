@@ -798,7 +798,15 @@ pub fn aa(args: &SweepAaArgs, scene: &Scene, context: &Context) -> anyhow::Resul
     );
     println!(
         "{:>22} {:>8} {:>8} {:>7} {:>7} {:>9} {:>9} {:>9} {:>8}",
-        "method", "GPU ms", "+ms", "RMSE", "FLIP", "edge RMSE", "edge FLIP", "stability", "ghosting"
+        "method",
+        "GPU ms",
+        "+ms",
+        "RMSE",
+        "FLIP",
+        "edge RMSE",
+        "edge FLIP",
+        "stability",
+        "ghosting"
     );
     for r in &sweep.rows {
         println!(

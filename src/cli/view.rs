@@ -242,10 +242,15 @@ impl App {
                 fixed_ev: self.args.exposure.fixed_ev(),
                 ssao: self.args.ssao.config(),
                 ssao_params: self.args.ssao.params(),
+                fxaa: self.args.msaa.fxaa(),
+                taa: self.args.msaa.taa(),
+                fxaa_params: self.args.msaa.fxaa_params(),
+                taa_params: self.args.msaa.taa_params(),
             },
         };
         self.args.exposure.check().map_err(anyhow::Error::msg)?;
         self.args.ssao.check().map_err(anyhow::Error::msg)?;
+        self.args.msaa.check().map_err(anyhow::Error::msg)?;
         State::open(event_loop, &self.scene, &options)
     }
 }
@@ -278,6 +283,11 @@ pub(super) struct PostOptions {
     /// SSAO before the forward pass (the prepass included).
     pub ssao: Option<avance::passes::ssao::Config>,
     pub ssao_params: avance::passes::ssao::Params,
+    /// Anti-aliasing after the tonemap (FXAA) or after the forward pass (TAA).
+    pub fxaa: bool,
+    pub taa: Option<avance::passes::taa::Config>,
+    pub fxaa_params: avance::passes::fxaa::Params,
+    pub taa_params: avance::passes::taa::Params,
 }
 
 impl PostOptions {
@@ -294,6 +304,10 @@ impl PostOptions {
             fixed_ev: avance::passes::tonemap::DEFAULT_EXPOSURE_EV,
             ssao: None,
             ssao_params: Default::default(),
+            fxaa: false,
+            taa: None,
+            fxaa_params: Default::default(),
+            taa_params: Default::default(),
         }
     }
 }
@@ -355,6 +369,8 @@ impl State {
             vignette: options.post.vignette,
             fisheye: options.post.fisheye,
             ssao: options.post.ssao,
+            fxaa: options.post.fxaa,
+            taa: options.post.taa,
             ..Config::default()
         };
         let mut renderer = Renderer::new(&context, scene, config)?;
@@ -364,6 +380,8 @@ impl State {
         renderer.params.bloom = options.post.bloom_params;
         renderer.params.vignette = options.post.vignette_params;
         renderer.params.ssao = options.post.ssao_params;
+        renderer.params.fxaa = options.post.fxaa_params;
+        renderer.params.taa = options.post.taa_params;
         let acquired = (0..config.frames_in_flight)
             .map(|i| {
                 // SAFETY: valid create info on a live device.

@@ -113,15 +113,16 @@ pub struct AaSweep {
 pub fn default_methods(msaa_counts: &[u32]) -> Vec<Method> {
     let mut methods = vec![Method::NONE];
     for &n in msaa_counts.iter().filter(|&&n| n > 1) {
-        methods.push(Method { msaa: n, ..Method::NONE });
+        methods.push(Method {
+            msaa: n,
+            ..Method::NONE
+        });
     }
-    methods.push(Method { fxaa: true, ..Method::NONE });
-    let taa = |clip, jitter_count| {
-        Some(taa::Config {
-            clip,
-            jitter_count,
-        })
-    };
+    methods.push(Method {
+        fxaa: true,
+        ..Method::NONE
+    });
+    let taa = |clip, jitter_count| Some(taa::Config { clip, jitter_count });
     let four = msaa_counts.contains(&4);
     if four {
         methods.push(Method {

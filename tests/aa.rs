@@ -1,0 +1,260 @@
+//! Anti-aliasing against a 16-sample supersampled reference (160×90, validation on): every
+//! method lowers the edge error below no AA; FXAA leaves flat regions alone; TAA converges on a
+//! static frame and drops the history where an object left; each method adds nothing when off.
+
+mod common;
+
+use avance::frame::{Config, FrameParams, Renderer};
+use avance::passes::taa;
+use avance::scene::gltf::load;
+use avance::sweep::aa::{moving_draw, sweep_aa, Method};
+
+const WIDTH: u32 = 160;
+const HEIGHT: u32 = 90;
+
+fn base() -> Config {
+    Config {
+        width: WIDTH,
+        height: HEIGHT,
+        frames_in_flight: 1,
+        bloom: None,
+        ..Config::default()
+    }
+}
+
+fn taa_method(msaa: u32) -> Method {
+    Method {
+        msaa,
+        fxaa: false,
+        taa: Some(taa::Config::default()),
+    }
+}
+
+/// Edge RMSE at 160×90 (`avance sweep aa --width 160 --height 90`, lavapipe): none 0.132, 4×
+/// MSAA 0.073, FXAA 0.099, TAA 0.045, MSAA + TAA 0.052. Each method must beat none by a margin
+/// (0.85×, TAA 0.5×); TAA frames differ under jitter, the others not at all.
+#[test]
+fn every_method_lowers_the_edge_error() {
+    let context = common::context();
+    let scene = load(&common::default_scene()).unwrap();
+    let four = avance::frame::supported_msaa(&context.device).contains(&4);
+    let mut methods = vec![
+        Method::NONE,
+        Method {
+            fxaa: true,
+            ..Method::NONE
+        },
+        taa_method(1),
+    ];
+    if four {
+        methods.push(Method {
+            msaa: 4,
+            ..Method::NONE
+        });
+        methods.push(taa_method(4));
+    }
+    let sweep = sweep_aa(
+        &context,
+        &scene,
+        &base(),
+        &FrameParams::default(),
+        &methods,
+        &mut |_, _| {},
+    )
+    .unwrap();
+    assert!(sweep.edge_pixels > 100, "{} edge pixels", sweep.edge_pixels);
+    let none = &sweep.rows[0];
+    for row in &sweep.rows[1..] {
+        assert!(
+            row.edge_rmse < 0.85 * none.edge_rmse,
+            "{}: edge RMSE {:.4} against none's {:.4}",
+            row.method,
+            row.edge_rmse,
+            none.edge_rmse
+        );
+        assert!(row.rmse < none.rmse, "{}: RMSE {:.4}", row.method, row.rmse);
+    }
+    let taa_row = sweep.rows.iter().find(|r| r.method == "taa").unwrap();
+    assert!(
+        taa_row.edge_rmse < 0.5 * none.edge_rmse,
+        "TAA edge RMSE {:.4} against none's {:.4}",
+        taa_row.edge_rmse,
+        none.edge_rmse
+    );
+    // Converged: what changes between frames is the last jitter's share, well under a code on
+    // average (measured 0.28), while the non-temporal methods repeat their frame exactly.
+    assert!(
+        taa_row.stability < 1.0,
+        "TAA changes {:.3} codes",
+        taa_row.stability
+    );
+    for row in sweep.rows.iter().filter(|r| r.taa_clip.is_none()) {
+        assert_eq!(row.stability, 0.0, "{} changes between frames", row.method);
+    }
+    common::finish(context);
+}
+
+fn render_display(context: &avance::vk::Context, config: Config, frames: u32) -> image::RgbaImage {
+    let scene = load(&common::default_scene()).unwrap();
+    let mut renderer = Renderer::new(context, &scene, config).unwrap();
+    for _ in 0..frames {
+        renderer.render(context).unwrap();
+        renderer.finish(&context.device).unwrap();
+    }
+    let image = renderer.read_display(&context.device).unwrap();
+    renderer.destroy(&context.device).unwrap();
+    image
+}
+
+fn luma(p: &image::Rgba<u8>) -> f32 {
+    (0.299 * f32::from(p[0]) + 0.587 * f32::from(p[1]) + 0.114 * f32::from(p[2])) / 255.0
+}
+
+/// Where the 3×3 neighbourhood's luma range is under FXAA's absolute threshold (flat sky,
+/// flat ground), FXAA returns the pixel exactly; it does change some edge pixels.
+#[test]
+fn fxaa_leaves_a_flat_interior_unchanged() {
+    let context = common::context();
+    let plain = render_display(&context, base(), 1);
+    let fxaa = render_display(
+        &context,
+        Config {
+            fxaa: true,
+            ..base()
+        },
+        1,
+    );
+    let threshold = avance::passes::fxaa::Params::default().edge_min;
+    let (mut flat, mut changed_edges) = (0, 0);
+    for y in 1..HEIGHT - 1 {
+        for x in 1..WIDTH - 1 {
+            let around: Vec<f32> = (0..9)
+                .map(|k| luma(plain.get_pixel(x + k % 3 - 1, y + k / 3 - 1)))
+                .collect();
+            let range = around.iter().cloned().fold(f32::MIN, f32::max)
+                - around.iter().cloned().fold(f32::MAX, f32::min);
+            let (a, b) = (plain.get_pixel(x, y), fxaa.get_pixel(x, y));
+            if range < threshold {
+                flat += 1;
+                assert_eq!(a, b, "flat pixel ({x}, {y}) changed");
+            } else if a != b {
+                changed_edges += 1;
+            }
+        }
+    }
+    assert!(flat > (WIDTH * HEIGHT / 2) as usize, "{flat} flat pixels");
+    assert!(
+        changed_edges > 100,
+        "FXAA changed {changed_edges} edge pixels"
+    );
+    common::finish(context);
+}
+
+/// An object jumps away and stays: after 4 frames the pixels it left show what is behind it (no
+/// more than 1 % still nearer the object's colour, and within 3 codes on average of the same
+/// frame rendered without the object ever there).
+#[test]
+fn taa_drops_the_history_an_object_left() {
+    let context = common::context();
+    let scene = load(&common::default_scene()).unwrap();
+    let moving = moving_draw(&scene).unwrap();
+    let away = glam::Mat4::from_translation(glam::Vec3::new(0.0, 0.0, -40.0))
+        * scene.draws[moving].world_from_object;
+    let config = Config {
+        taa: Some(taa::Config::default()),
+        ..base()
+    };
+    let device = &context.device;
+    // Settled with the object in place, then moved away.
+    let mut renderer = Renderer::new(&context, &scene, config).unwrap();
+    let mut frames = |renderer: &mut Renderer, n: u32| {
+        for _ in 0..n {
+            renderer.render(&context).unwrap();
+            renderer.finish(device).unwrap();
+        }
+    };
+    frames(&mut renderer, taa::SETTLE_FRAMES);
+    let before = renderer.read_display(device).unwrap();
+    renderer.set_draw_transform(moving, away);
+    frames(&mut renderer, 4);
+    let after = renderer.read_display(device).unwrap();
+    renderer.destroy(device).unwrap();
+    // The same pose from the start, as many frames (the same jitter phase): no history of the
+    // object at all.
+    let mut clean = Renderer::new(&context, &scene, config).unwrap();
+    clean.set_draw_transform(moving, away);
+    frames(&mut clean, taa::SETTLE_FRAMES + 4);
+    let reference = clean.read_display(device).unwrap();
+    clean.destroy(device).unwrap();
+    let vacated: Vec<(u32, u32)> = (0..HEIGHT)
+        .flat_map(|y| (0..WIDTH).map(move |x| (x, y)))
+        .filter(|&(x, y)| {
+            (luma(before.get_pixel(x, y)) - luma(reference.get_pixel(x, y))).abs() > 0.05
+        })
+        .collect();
+    assert!(vacated.len() > 100, "{} vacated pixels", vacated.len());
+    // A ghost: a vacated pixel still nearer the object's colour than what is behind it. (A
+    // freshly disoccluded pixel's history restarts from one jittered frame, so edges there are
+    // not yet smooth after 4 frames: that is not a ghost, and the mean error stays small.)
+    let distance = |a: &image::Rgba<u8>, b: &image::Rgba<u8>| -> u32 {
+        (0..3).map(|c| u32::from(a[c].abs_diff(b[c]))).sum()
+    };
+    let ghosts = vacated
+        .iter()
+        .filter(|&&(x, y)| {
+            let a = after.get_pixel(x, y);
+            distance(a, before.get_pixel(x, y)) < distance(a, reference.get_pixel(x, y))
+        })
+        .count();
+    assert!(
+        ghosts * 100 <= vacated.len(),
+        "{ghosts} of {} vacated pixels look like the object that left",
+        vacated.len()
+    );
+    let mean = vacated
+        .iter()
+        .map(|&(x, y)| distance(after.get_pixel(x, y), reference.get_pixel(x, y)) as f64 / 3.0)
+        .sum::<f64>()
+        / vacated.len() as f64;
+    assert!(
+        mean < 3.0,
+        "vacated pixels differ by {mean:.2} codes on average"
+    );
+    common::finish(context);
+}
+
+/// Off means absent: no fxaa/taa pass, no ldr or taa target; on, they are there, and TAA's
+/// history is a history pair read by the pass that writes it.
+#[test]
+fn aa_off_adds_no_pass_and_no_target() {
+    let context = common::context();
+    let scene = load(&common::default_scene()).unwrap();
+    let report = |config: Config| {
+        let renderer = Renderer::new(&context, &scene, config).unwrap();
+        let report = renderer.graph_report();
+        renderer.destroy(&context.device).unwrap();
+        report
+    };
+    let off = report(base());
+    assert!(!off
+        .passes
+        .iter()
+        .any(|p| p.name == "fxaa" || p.name == "taa"));
+    assert!(!off
+        .targets
+        .iter()
+        .any(|t| t.name == "ldr" || t.name.starts_with("taa")));
+    let on = report(Config {
+        fxaa: true,
+        taa: Some(taa::Config::default()),
+        ..base()
+    });
+    let names: Vec<&str> = on.passes.iter().map(|p| p.name.as_str()).collect();
+    let at = |name: &str| names.iter().position(|n| *n == name).unwrap();
+    assert!(at("forward") < at("taa") && at("taa") < at("tonemap") && at("tonemap") < at("fxaa"));
+    let taa_pass = &on.passes[at("taa")];
+    assert!(taa_pass.reads.iter().any(|t| t == "velocity"));
+    assert!(taa_pass.writes.iter().any(|t| t == "taa_history"));
+    assert!(on.targets.iter().any(|t| t.name == "ldr"));
+    common::finish(context);
+}
