@@ -3,15 +3,18 @@
 // projection, and this pass accumulates the frames into a history (Karis 2014, "High Quality
 // Temporal Supersampling"; Salvi 2016, "An Excursion in Temporal Supersampling").
 // 1. Reprojection: the pixel's velocity (screen pixels moved since the previous frame, from the
-//    unjittered projections) is taken from the nearest surface of its 3×3 neighbourhood
-//    (reversed-Z: the largest depth), so an edge's pixels move with the object in front; the
-//    history is sampled there with a 9-tap Catmull-Rom (as 5 bilinear taps), which keeps it
-//    sharp under sub-pixel motion where a bilinear tap would blur it a little every frame.
+//    unjittered projections) is taken from the nearest surface of the pixel and its 4
+//    neighbours (reversed-Z: the largest depth), so an edge's pixels move with the object in
+//    front; the history is sampled there with a 9-tap Catmull-Rom (as 5 bilinear taps), which
+//    keeps it sharp under sub-pixel motion where a bilinear tap blurs it a little every frame,
+//    or with one bilinear tap (HISTORY).
 // 2. Disocclusion: the history's alpha holds the linear depth (view depth; an orthographic
-//    view's clip z) of each pixel's nearest 3×3 neighbour. Where the surface seen now was elsewhere than the history's
-//    at its reprojected place (relative difference above depth_tolerance), or the place is off
-//    screen, or the history is not valid, the history is dropped and the frame starts over.
-// 3. Neighbourhood: the history is held to the current 3×3 neighbourhood's colours in YCoCg,
+//    view's clip z) of the nearest surface of each pixel and its 4 neighbours. Where the
+//    surface seen now was elsewhere than the history's at its reprojected place (relative
+//    difference above depth_tolerance), or the place is off screen, or the history is not
+//    valid, the history is dropped and the frame starts over.
+// 3. Neighbourhood: the history is held to the current neighbourhood's colours (3×3, or the
+//    cross of 5: NEIGHBOURHOOD) in YCoCg,
 //    by a clamp to its min/max box (TAA_CLAMP) or a clip towards the mean within mean ± gamma σ
 //    (TAA_VARIANCE), so a colour the pixel can no longer be does not linger as a ghost.
 // 4. Accumulation: history · (1 − blend) + current · blend, in a tonemapped space
@@ -24,6 +27,10 @@
 #include "include/post.glsl"
 
 layout(constant_id = TAA_SPEC_CLIP) const uint CLIP = TAA_VARIANCE;
+// TAA_CATMULL_ROM: the history through a 5-tap Catmull-Rom; TAA_BILINEAR: one bilinear tap.
+layout(constant_id = TAA_SPEC_HISTORY) const uint HISTORY = TAA_CATMULL_ROM;
+// The colour neighbourhood: 3×3 (TAA_BOX) or the centre and its 4 neighbours (TAA_CROSS).
+layout(constant_id = TAA_SPEC_NEIGHBOURHOOD) const uint NEIGHBOURHOOD = TAA_BOX;
 
 layout(set = FRAME_SET, binding = FRAME_BINDING_DATA, std140) uniform FrameBlock {
     FrameData frame;
@@ -109,7 +116,8 @@ void main() {
     ivec2 last = textureSize(current, 0) - 1;
     vec3 centre = finite_hdr(texelFetch(current, pixel, 0).rgb);
 
-    // 3×3 neighbourhood: colour moments and the nearest surface
+    // Neighbourhood: colour moments (3×3 or the cross), and the nearest surface of the cross
+    // (the corners add little to the dilation and cost a texel fetch each, lavapipe's unit cost).
     vec3 mean = vec3(0.0);
     vec3 square = vec3(0.0);
     vec3 lo = vec3(1e30);
@@ -118,24 +126,30 @@ void main() {
     ivec2 nearest_at = pixel;
     for (int y = -1; y <= 1; y++) {
         for (int x = -1; x <= 1; x++) {
+            bool cross = x == 0 || y == 0;
             ivec2 at = clamp(pixel + ivec2(x, y), ivec2(0), last);
-            vec3 c = to_ycocg(compress(finite_hdr(texelFetch(current, at, 0).rgb)));
-            mean += c;
-            square += c * c;
-            lo = min(lo, c);
-            hi = max(hi, c);
-            float d = texelFetch(depth_texture, at, 0).r;
-            if (d > nearest) {
-                nearest = d;
-                nearest_at = at;
+            if (cross || NEIGHBOURHOOD == TAA_BOX) {
+                vec3 c = to_ycocg(compress(finite_hdr(texelFetch(current, at, 0).rgb)));
+                mean += c;
+                square += c * c;
+                lo = min(lo, c);
+                hi = max(hi, c);
+            }
+            if (cross) {
+                float d = texelFetch(depth_texture, at, 0).r;
+                if (d > nearest) {
+                    nearest = d;
+                    nearest_at = at;
+                }
             }
         }
     }
-    mean /= 9.0;
-    vec3 sigma = sqrt(max(square / 9.0 - mean * mean, vec3(0.0)));
+    const float TAPS = NEIGHBOURHOOD == TAA_BOX ? 9.0 : 5.0;
+    mean /= TAPS;
+    vec3 sigma = sqrt(max(square / TAPS - mean * mean, vec3(0.0)));
 
     // The linear depth of the neighbourhood's nearest surface now, and what it was for the
-    // previous camera. The nearest of 3×3 rather than the pixel's own: under jitter an edge
+    // previous camera. The nearest of the cross rather than the pixel's own: under jitter an edge
     // pixel's own sample alternates between the surfaces on either side, which would read as a
     // disocclusion every frame; its nearest neighbour stays the one in front.
     float depth = nearest;
@@ -154,7 +168,7 @@ void main() {
     bool on_screen = all(greaterThanEqual(uv_before, vec2(0.0))) && all(lessThanEqual(uv_before, vec2(1.0)));
     vec3 colour = compress(centre);
     if (taa.history_valid != 0u && on_screen) {
-        vec4 h = history_catmull_rom(uv_before);
+        vec4 h = HISTORY == TAA_CATMULL_ROM ? history_catmull_rom(uv_before) : textureLod(history, uv_before, 0.0);
         // the history's depth without the filter's overshoot: the nearest texel's
         float h_depth = texelFetch(history, clamp(ivec2(uv_before * size), ivec2(0), last), 0).a;
         float reference = max(min(depth_before, h_depth), 1e-4);

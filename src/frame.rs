@@ -125,7 +125,7 @@ pub struct Config {
     /// Screen-space ambient occlusion of the ambient term (with a depth prepass).
     pub ssao: Option<ssao::Config>,
     /// FXAA on the tonemapped image.
-    pub fxaa: bool,
+    pub fxaa: Option<fxaa::Config>,
     /// Temporal anti-aliasing: jittered frames accumulated into a reprojected history.
     pub taa: Option<taa::Config>,
     /// The frame's `hdr` comes from the host ([`Renderer::set_hdr_input`]) instead of the scene:
@@ -158,7 +158,7 @@ impl Default for Config {
             vignette: None,
             fisheye: None,
             ssao: None,
-            fxaa: false,
+            fxaa: None,
             taa: None,
             hdr_input: false,
             keep_post: false,
@@ -1348,8 +1348,8 @@ fn passes_after_forward(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result
     }
     // With FXAA the tonemap writes sRGB-encoded `ldr`, and FXAA the display in its encoding.
     let (encoding, tonemapped) = match config.fxaa {
-        true => (DisplayEncoding::Shader, targets.ldr),
-        false => (config.encoding, targets.display),
+        Some(_) => (DisplayEncoding::Shader, targets.ldr),
+        None => (config.encoding, targets.display),
     };
     let tonemap = TonemapPass::new(
         device,
@@ -1363,10 +1363,23 @@ fn passes_after_forward(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result
             .filter(|_| fold)
             .map(|b| (b.method, bloom::result(b, targets.bloom))),
     );
-    after.push(Box::new(tonemap?));
-    if config.fxaa {
+    let tonemap = match config.fxaa {
+        Some(_) => tonemap?.with_luma_alpha(),
+        None => tonemap?,
+    };
+    after.push(Box::new(tonemap));
+    if let Some(f) = config.fxaa {
         let (ldr, display) = (targets.ldr, targets.display);
-        let pass = fxaa::pass(device, cache, layout, table, config.encoding, ldr, display);
+        let pass = fxaa::pass(
+            device,
+            cache,
+            layout,
+            table,
+            f,
+            config.encoding,
+            ldr,
+            display,
+        );
         after.push(Box::new(pass?));
     }
     Ok(())

@@ -85,6 +85,7 @@ pub mod spec {
     pub const TONEMAP_SPEC_ENCODE: u32 = 1;
     pub const TONEMAP_SPEC_PATTERN: u32 = 2;
     pub const TONEMAP_SPEC_BLOOM: u32 = 3;
+    pub const TONEMAP_SPEC_LUMA: u32 = 4;
     pub const RESOLVE_SPEC_SAMPLES: u32 = 0;
     pub const BLOOM_SPEC_KARIS: u32 = 0;
     pub const BLOOM_SPEC_COMPOSITE: u32 = 1;
@@ -99,13 +100,23 @@ pub mod spec {
     pub const SSAO_BLUR_SPEC_MODE: u32 = 0;
     pub const SSAO_BLUR_SPEC_HALF: u32 = 1;
     pub const FXAA_SPEC_OUTPUT: u32 = 0;
+    pub const FXAA_SPEC_PRESET: u32 = 1;
     pub const TAA_SPEC_CLIP: u32 = 0;
+    pub const TAA_SPEC_HISTORY: u32 = 1;
+    pub const TAA_SPEC_NEIGHBOURHOOD: u32 = 2;
 }
 
 pub const FXAA_OUTPUT_ENCODED: u32 = 0;
 pub const FXAA_OUTPUT_LINEAR: u32 = 1;
+pub const FXAA_PRESET_10: u32 = 10;
+pub const FXAA_PRESET_12: u32 = 12;
+pub const FXAA_PRESET_39: u32 = 39;
 pub const TAA_CLAMP: u32 = 0;
 pub const TAA_VARIANCE: u32 = 1;
+pub const TAA_BILINEAR: u32 = 0;
+pub const TAA_CATMULL_ROM: u32 = 1;
+pub const TAA_CROSS: u32 = 0;
+pub const TAA_BOX: u32 = 1;
 
 pub const AO_OFF: u32 = 0;
 pub const AO_FULL: u32 = 1;

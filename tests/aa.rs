@@ -25,7 +25,7 @@ fn base() -> Config {
 fn taa_method(msaa: u32) -> Method {
     Method {
         msaa,
-        fxaa: false,
+        fxaa: None,
         taa: Some(taa::Config::default()),
     }
 }
@@ -41,7 +41,7 @@ fn every_method_lowers_the_edge_error() {
     let mut methods = vec![
         Method::NONE,
         Method {
-            fxaa: true,
+            fxaa: Some(Default::default()),
             ..Method::NONE
         },
         taa_method(1),
@@ -88,7 +88,7 @@ fn every_method_lowers_the_edge_error() {
         "TAA changes {:.3} codes",
         taa_row.stability
     );
-    for row in sweep.rows.iter().filter(|r| r.taa_clip.is_none()) {
+    for row in sweep.rows.iter().filter(|r| r.taa.is_none()) {
         assert_eq!(row.stability, 0.0, "{} changes between frames", row.method);
     }
     common::finish(context);
@@ -119,7 +119,7 @@ fn fxaa_leaves_a_flat_interior_unchanged() {
     let fxaa = render_display(
         &context,
         Config {
-            fxaa: true,
+            fxaa: Some(Default::default()),
             ..base()
         },
         1,
@@ -245,7 +245,7 @@ fn aa_off_adds_no_pass_and_no_target() {
         .iter()
         .any(|t| t.name == "ldr" || t.name.starts_with("taa")));
     let on = report(Config {
-        fxaa: true,
+        fxaa: Some(Default::default()),
         taa: Some(taa::Config::default()),
         ..base()
     });

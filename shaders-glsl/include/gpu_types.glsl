@@ -162,6 +162,7 @@ struct ShadowDrawConstants {
 #define TONEMAP_SPEC_ENCODE 1
 #define TONEMAP_SPEC_PATTERN 2
 #define TONEMAP_SPEC_BLOOM 3       // the folded bloom composite: BLOOM_MIP or BLOOM_COURSE
+#define TONEMAP_SPEC_LUMA 4        // alpha = luma of the encoded colour (FXAA reads it)
 
 // Push constants of the tonemap pass: what changes from frame to frame.
 struct TonemapConstants {
@@ -334,6 +335,10 @@ struct FxaaConstants {
 #define FXAA_SPEC_OUTPUT 0
 #define FXAA_OUTPUT_ENCODED 0u
 #define FXAA_OUTPUT_LINEAR 1u
+#define FXAA_SPEC_PRESET 1
+#define FXAA_PRESET_10 10u
+#define FXAA_PRESET_12 12u
+#define FXAA_PRESET_39 39u
 
 // Push constants of taa.frag.glsl.
 struct TaaConstants {
@@ -346,5 +351,11 @@ struct TaaConstants {
 #define TAA_SPEC_CLIP 0
 #define TAA_CLAMP 0u        // clamp to the 3×3 neighbourhood's min/max box (YCoCg)
 #define TAA_VARIANCE 1u     // clip towards the mean, box mean ± gamma σ (Salvi 2016)
+#define TAA_SPEC_HISTORY 1
+#define TAA_BILINEAR 0u
+#define TAA_CATMULL_ROM 1u
+#define TAA_SPEC_NEIGHBOURHOOD 2
+#define TAA_CROSS 0u
+#define TAA_BOX 1u
 
 #endif

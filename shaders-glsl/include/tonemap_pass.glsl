@@ -15,6 +15,8 @@
 layout(constant_id = TONEMAP_SPEC_OPERATOR) const uint OPERATOR = TONEMAP_HABLE;
 layout(constant_id = TONEMAP_SPEC_ENCODE) const uint ENCODE = ENCODE_SRGB;
 layout(constant_id = TONEMAP_SPEC_PATTERN) const bool PATTERN = false;
+// Alpha = the Rec. 601 luma of the sRGB-encoded colour, for FXAA's gathers (else 1).
+layout(constant_id = TONEMAP_SPEC_LUMA) const bool LUMA_ALPHA = false;
 #ifdef BLOOM
 layout(constant_id = TONEMAP_SPEC_BLOOM) const uint BLOOM_COMPOSITE = BLOOM_MIP;
 layout(set = TONEMAP_SET, binding = TONEMAP_BINDING_BLOOM) uniform sampler2D bloom_image;
@@ -59,7 +61,8 @@ void main() {
         display = tonemap_rgb(hdr * exposure_scale(), OPERATOR, tonemap.white);
     }
     // The curve's output is in [0, 1]: the encoding for that range (include/color.glsl).
-    display_color = vec4(ENCODE == ENCODE_SRGB ? srgb_encode_unit(display) : display, 1.0);
+    vec3 out_rgb = ENCODE == ENCODE_SRGB ? srgb_encode_unit(display) : display;
+    display_color = vec4(out_rgb, LUMA_ALPHA ? dot(clamp(out_rgb, 0.0, 1.0), vec3(0.299, 0.587, 0.114)) : 1.0);
 }
 
 #endif

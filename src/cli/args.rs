@@ -410,6 +410,9 @@ pub struct MsaaArgs {
     /// Post-process or temporal anti-aliasing.
     #[arg(long, value_enum, default_value_t = AaMethod::None)]
     pub aa: AaMethod,
+    /// FXAA: the quality preset (the edge search's steps).
+    #[arg(long, value_enum, default_value_t = fxaa::Config::default().preset)]
+    pub fxaa_preset: fxaa::Preset,
     /// FXAA: local contrast (× the brightest luma) below which a pixel is not an edge.
     #[arg(long, default_value_t = fxaa::Params::default().edge_threshold, value_parser = finite_f32)]
     pub fxaa_edge_threshold: f32,
@@ -425,6 +428,12 @@ pub struct MsaaArgs {
     /// TAA: how the history is held to the neighbourhood.
     #[arg(long, value_enum, default_value_t = taa::Config::default().clip)]
     pub taa_clip: taa::Clip,
+    /// TAA: how the history is read where the pixel was.
+    #[arg(long, value_enum, default_value_t = taa::Config::default().history)]
+    pub taa_history: taa::History,
+    /// TAA: the neighbours that bound the history's colour.
+    #[arg(long, value_enum, default_value_t = taa::Config::default().neighbourhood)]
+    pub taa_neighbourhood: taa::Neighbourhood,
     /// TAA variance clip: the box is mean ± GAMMA σ.
     #[arg(long, default_value_t = taa::Params::default().clip_gamma, value_parser = finite_f32)]
     pub taa_gamma: f32,
@@ -449,13 +458,17 @@ impl MsaaArgs {
         })
     }
 
-    pub fn fxaa(&self) -> bool {
-        self.aa == AaMethod::Fxaa
+    pub fn fxaa(&self) -> Option<fxaa::Config> {
+        (self.aa == AaMethod::Fxaa).then_some(fxaa::Config {
+            preset: self.fxaa_preset,
+        })
     }
 
     pub fn taa(&self) -> Option<taa::Config> {
         matches!(self.aa, AaMethod::Taa | AaMethod::MsaaTaa).then_some(taa::Config {
             clip: self.taa_clip,
+            history: self.taa_history,
+            neighbourhood: self.taa_neighbourhood,
             jitter_count: self.taa_jitter,
         })
     }

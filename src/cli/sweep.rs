@@ -756,10 +756,7 @@ impl SweepAaArgs {
 }
 
 fn aa_row_label(r: &aa_sweep::AaRow) -> String {
-    match (r.taa_clip, r.taa_jitter) {
-        (Some(clip), Some(jitter)) => format!("{} {clip:?} {jitter}", r.method).to_lowercase(),
-        _ => r.method.clone(),
-    }
+    r.label.clone()
 }
 
 pub fn aa(args: &SweepAaArgs, scene: &Scene, context: &Context) -> anyhow::Result<()> {
@@ -768,7 +765,7 @@ pub fn aa(args: &SweepAaArgs, scene: &Scene, context: &Context) -> anyhow::Resul
         "--width and --height must be positive"
     );
     let methods = aa_sweep::default_methods(&avance::frame::supported_msaa(&context.device));
-    let bar = progress_bar(methods.len() + 2);
+    let bar = progress_bar(methods.len() + 3);
     let base = Config {
         width: args.width,
         height: args.height,
@@ -810,7 +807,7 @@ pub fn aa(args: &SweepAaArgs, scene: &Scene, context: &Context) -> anyhow::Resul
     );
     for r in &sweep.rows {
         println!(
-            "{:>22} {:>8} {:>8} {:>7.4} {:>7.4} {:>9.4} {:>9.4} {:>9.3} {:>8.4}",
+            "{:>22} {:>8} {:>8} {:>7.4} {:>7.4} {:>9.4} {:>9.4} {:>9.3} {:>8.4} {:>7.4}",
             aa_row_label(r),
             ms(r.gpu_ms),
             ms(r.extra_ms),
@@ -819,7 +816,8 @@ pub fn aa(args: &SweepAaArgs, scene: &Scene, context: &Context) -> anyhow::Resul
             r.edge_rmse,
             r.edge_flip,
             r.stability,
-            r.ghosting_rmse
+            r.ghosting_rmse,
+            r.pan_rmse
         );
     }
     if let Some(path) = &args.json {

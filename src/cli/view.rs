@@ -284,7 +284,7 @@ pub(super) struct PostOptions {
     pub ssao: Option<avance::passes::ssao::Config>,
     pub ssao_params: avance::passes::ssao::Params,
     /// Anti-aliasing after the tonemap (FXAA) or after the forward pass (TAA).
-    pub fxaa: bool,
+    pub fxaa: Option<avance::passes::fxaa::Config>,
     pub taa: Option<avance::passes::taa::Config>,
     pub fxaa_params: avance::passes::fxaa::Params,
     pub taa_params: avance::passes::taa::Params,
@@ -304,7 +304,7 @@ impl PostOptions {
             fixed_ev: avance::passes::tonemap::DEFAULT_EXPOSURE_EV,
             ssao: None,
             ssao_params: Default::default(),
-            fxaa: false,
+            fxaa: None,
             taa: None,
             fxaa_params: Default::default(),
             taa_params: Default::default(),

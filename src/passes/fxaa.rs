@@ -9,7 +9,10 @@
 use ash::vk;
 
 use crate::error::Result;
-use crate::gpu_types::{spec, FxaaConstants, FXAA_OUTPUT_ENCODED, FXAA_OUTPUT_LINEAR};
+use crate::gpu_types::{
+    spec, FxaaConstants, FXAA_OUTPUT_ENCODED, FXAA_OUTPUT_LINEAR, FXAA_PRESET_10, FXAA_PRESET_12,
+    FXAA_PRESET_39,
+};
 use crate::graph::{TargetDesc, TargetId, TargetTable};
 use crate::passes::post::{Input, PostDesc, PostPass, Push};
 use crate::passes::tonemap::DisplayEncoding;
@@ -23,6 +26,37 @@ pub const LDR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 /// The tonemap's output when FXAA is on.
 pub fn ldr_target() -> TargetDesc {
     TargetDesc::new("ldr", LDR_FORMAT)
+}
+
+/// FXAA 3.11's quality presets: how far the edge search reaches in how many steps.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+pub enum Preset {
+    /// 3 steps (1.5, 3, 12 px): the cheapest.
+    #[value(name = "10")]
+    #[serde(rename = "10")]
+    P10,
+    /// 5 steps (1, 1.5, 2, 4, 12 px): FXAA's default.
+    #[value(name = "12")]
+    #[serde(rename = "12")]
+    P12,
+    /// 12 steps (1 px ×5, then 1.5, 2 ×4, 4, 8): long edges, one pixel at a time near the centre.
+    #[value(name = "39")]
+    #[serde(rename = "39")]
+    P39,
+}
+
+/// Creation-time settings (specialization constants).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Config {
+    pub preset: Preset,
+}
+
+impl Default for Config {
+    fn default() -> Config {
+        Config {
+            preset: Preset::P12,
+        }
+    }
 }
 
 /// FXAA 3.11's quality settings (per frame).
@@ -53,6 +87,7 @@ pub fn pass(
     cache: &PipelineCache,
     frame_layout: vk::DescriptorSetLayout,
     table: &TargetTable,
+    config: Config,
     encoding: DisplayEncoding,
     ldr: TargetId,
     display: TargetId,
@@ -61,10 +96,17 @@ pub fn pass(
         DisplayEncoding::Shader => FXAA_OUTPUT_ENCODED,
         DisplayEncoding::Hardware | DisplayEncoding::Linear => FXAA_OUTPUT_LINEAR,
     };
+    let preset = match config.preset {
+        Preset::P10 => FXAA_PRESET_10,
+        Preset::P12 => FXAA_PRESET_12,
+        Preset::P39 => FXAA_PRESET_39,
+    };
     let desc = PostDesc {
         name: "fxaa".into(),
         fragment: &shaders::FXAA_FRAG,
-        specialization: Specialization::new().with(spec::FXAA_SPEC_OUTPUT, output),
+        specialization: Specialization::new()
+            .with(spec::FXAA_SPEC_OUTPUT, output)
+            .with(spec::FXAA_SPEC_PRESET, preset),
         inputs: vec![Input::filtered(ldr)],
         output: display,
         output_mip: None,

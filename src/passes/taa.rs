@@ -17,7 +17,10 @@ use ash::vk;
 use glam::Vec2;
 
 use crate::error::Result;
-use crate::gpu_types::{binding, spec, TaaConstants, TAA_CLAMP, TAA_VARIANCE};
+use crate::gpu_types::{
+    binding, spec, TaaConstants, TAA_BILINEAR, TAA_BOX, TAA_CATMULL_ROM, TAA_CLAMP, TAA_CROSS,
+    TAA_VARIANCE,
+};
 use crate::graph::{Graph, TargetDesc, TargetId, Use};
 use crate::passes::forward::HDR_FORMAT;
 use crate::passes::fullscreen::{Bound, Fullscreen, InputKind};
@@ -38,11 +41,36 @@ pub enum Clip {
     Variance,
 }
 
+/// How the history is read at the reprojected position.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum History {
+    /// One bilinear tap: blurs the history a little every frame under sub-pixel motion.
+    Bilinear,
+    /// A Catmull-Rom filter in 5 bilinear taps: sharp, 4 more texel fetches.
+    CatmullRom,
+}
+
+/// Which neighbours bound the history's colour.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Neighbourhood {
+    /// The pixel and its 4 edge neighbours.
+    Cross,
+    /// The 3×3 block.
+    Box,
+}
+
 /// Creation-time settings.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Config {
     pub clip: Clip,
-    /// Jitter positions before the sequence repeats (Halton (2, 3), indices 1…n).
+    pub history: History,
+    pub neighbourhood: Neighbourhood,
+    /// Jitter positions before the sequence repeats (Halton (2, 3), indices 1…n). 8 by default:
+    /// with a blend of 0.1 the history weighs about the last 10–20 frames, which a cycle of 8
+    /// fills evenly and one of 16 does not (`sweep aa`, 320×180: edge RMSE 0.052 against 0.059,
+    /// and less flicker, ghosting and pan blur).
     pub jitter_count: u32,
 }
 
@@ -50,7 +78,9 @@ impl Default for Config {
     fn default() -> Config {
         Config {
             clip: Clip::Variance,
-            jitter_count: 16,
+            history: History::CatmullRom,
+            neighbourhood: Neighbourhood::Box,
+            jitter_count: 8,
         }
     }
 }
@@ -77,7 +107,7 @@ impl Default for Params {
 }
 
 /// Frames a still with TAA renders before it is written: the history's weight falls to
-/// (1 − 0.1)^32 ≈ 3 % of where it started, and two jitter cycles of 16 are covered.
+/// (1 − 0.1)^32 ≈ 3 % of where it started, and four cycles of the default 8 jitters are covered.
 pub const SETTLE_FRAMES: u32 = 32;
 
 /// The radical inverse of `index` in `base` (the Halton sequence's coordinate).
@@ -168,7 +198,18 @@ impl TaaPass {
             Clip::Clamp => TAA_CLAMP,
             Clip::Variance => TAA_VARIANCE,
         };
-        let specialization = Specialization::new().with(spec::TAA_SPEC_CLIP, clip);
+        let history = match config.history {
+            History::Bilinear => TAA_BILINEAR,
+            History::CatmullRom => TAA_CATMULL_ROM,
+        };
+        let neighbourhood = match config.neighbourhood {
+            Neighbourhood::Cross => TAA_CROSS,
+            Neighbourhood::Box => TAA_BOX,
+        };
+        let specialization = Specialization::new()
+            .with(spec::TAA_SPEC_CLIP, clip)
+            .with(spec::TAA_SPEC_HISTORY, history)
+            .with(spec::TAA_SPEC_NEIGHBOURHOOD, neighbourhood);
         let formats = [HDR_FORMAT, HDR_FORMAT];
         let pipeline =
             match fullscreen.pipeline_formats(device, cache, "taa", &formats, &specialization) {

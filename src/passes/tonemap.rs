@@ -108,6 +108,8 @@ pub struct TonemapKernel {
     auto_exposure: bool,
     /// The bloom's composite folded in (`tonemap_*bloom.frag.glsl`): which one.
     bloom: Option<Method>,
+    /// Alpha holds the encoded colour's luma (for FXAA), else 1.
+    luma_alpha: bool,
     format: vk::Format,
     fullscreen: Fullscreen,
     pipelines: HashMap<(Operator, bool), vk::Pipeline>,
@@ -147,6 +149,7 @@ impl TonemapKernel {
             encode_srgb,
             auto_exposure,
             bloom,
+            luma_alpha: false,
             format,
             fullscreen: Fullscreen::with_inputs(
                 device,
@@ -205,7 +208,8 @@ impl TonemapKernel {
         let mut constants = Specialization::new()
             .with(spec::TONEMAP_SPEC_OPERATOR, params.operator.gpu_code())
             .with(spec::TONEMAP_SPEC_ENCODE, encode)
-            .with(spec::TONEMAP_SPEC_PATTERN, u32::from(key.1));
+            .with(spec::TONEMAP_SPEC_PATTERN, u32::from(key.1))
+            .with(spec::TONEMAP_SPEC_LUMA, u32::from(self.luma_alpha));
         if let Some(method) = self.bloom {
             let code = match method {
                 Method::Mip => BLOOM_MIP,
@@ -296,6 +300,14 @@ impl TonemapPass {
             exposure,
             bloom,
         })
+    }
+}
+
+impl TonemapPass {
+    /// Writes the encoded colour's luma into alpha (FXAA's input), before the first frame.
+    pub fn with_luma_alpha(mut self) -> TonemapPass {
+        self.kernel.luma_alpha = true;
+        self
     }
 }
 

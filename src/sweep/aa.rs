@@ -14,11 +14,15 @@
 //!   history settled); the RMSE of the last frame against the reference of the final pose over
 //!   the pixels the object left or entered (where the references of the first and the last pose
 //!   differ).
+//! - **Pan**: then the camera turns 0.37 px per frame for 16 frames; the RMSE of the last frame
+//!   against the reference of the final view, over the whole image (a history resampled between
+//!   texels every frame blurs: TAA's bilinear against its Catmull-Rom history).
 
 use glam::{Mat4, Vec3};
 
 use crate::error::{Error, Result};
 use crate::frame::{Config, DebugView, FrameParams, FrameStats, Renderer};
+use crate::passes::fxaa;
 use crate::passes::resolve;
 use crate::passes::taa;
 use crate::reference::shadows::flip_error;
@@ -34,26 +38,30 @@ const MEASURED_FRAMES: usize = 8;
 const MOVING_FRAMES: usize = 8;
 /// Per frame, the moving object's step as a fraction of the scene's bounding-box diagonal.
 const STEP_FRACTION: f32 = 0.02;
+/// Frames the camera pans for the sharpness-in-motion measure, and its turn per frame in
+/// pixels at the centre of the frame: a sub-pixel motion, where a bilinear history blurs.
+const PAN_FRAMES: usize = 16;
+const PAN_PIXELS: f32 = 0.37;
 
 /// One way of anti-aliasing.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Method {
     /// Samples per pixel of the forward pass (1: none).
     pub msaa: u32,
-    pub fxaa: bool,
+    pub fxaa: Option<fxaa::Config>,
     pub taa: Option<taa::Config>,
 }
 
 impl Method {
     pub const NONE: Method = Method {
         msaa: 1,
-        fxaa: false,
+        fxaa: None,
         taa: None,
     };
 
     /// The `--aa` name of the method (with `msaa N` for plain multisampling).
     pub fn name(&self) -> String {
-        match (self.taa, self.fxaa, self.msaa) {
+        match (self.taa, self.fxaa.is_some(), self.msaa) {
             (Some(_), _, 1) => "taa".into(),
             (Some(_), _, _) => "msaa-taa".into(),
             (None, true, 1) => "fxaa".into(),
@@ -79,9 +87,11 @@ impl Method {
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct AaRow {
     pub method: String,
+    /// The method and what differs from its defaults.
+    pub label: String,
     pub msaa: u32,
-    pub taa_clip: Option<taa::Clip>,
-    pub taa_jitter: Option<u32>,
+    pub fxaa: Option<fxaa::Config>,
+    pub taa: Option<taa::Config>,
     /// The whole frame's GPU time (sum of its passes), median.
     pub gpu_ms: Option<f64>,
     /// The frame's GPU time over the no-AA row's (what the method costs).
@@ -93,6 +103,7 @@ pub struct AaRow {
     /// Mean absolute change between consecutive frames, 8-bit codes.
     pub stability: f64,
     pub ghosting_rmse: f64,
+    pub pan_rmse: f64,
 }
 
 #[derive(Clone, Debug, serde::Serialize)]
@@ -108,8 +119,9 @@ pub struct AaSweep {
     pub rows: Vec<AaRow>,
 }
 
-/// The methods `sweep aa` compares: none, MSAA at each supported count, FXAA (alone and on 4×),
-/// TAA with each clip, TAA with 8 and 16 jitters, MSAA + TAA.
+/// The methods `sweep aa` compares: none; MSAA at each supported count; FXAA at its three
+/// presets, and its default on 4× MSAA; TAA at its defaults and with one choice changed each
+/// (clamp, bilinear history, cross neighbourhood, both cheap choices, 16 jitters); MSAA + TAA.
 pub fn default_methods(msaa_counts: &[u32]) -> Vec<Method> {
     let mut methods = vec![Method::NONE];
     for &n in msaa_counts.iter().filter(|&&n| n > 1) {
@@ -118,37 +130,88 @@ pub fn default_methods(msaa_counts: &[u32]) -> Vec<Method> {
             ..Method::NONE
         });
     }
-    methods.push(Method {
-        fxaa: true,
-        ..Method::NONE
-    });
-    let taa = |clip, jitter_count| Some(taa::Config { clip, jitter_count });
     let four = msaa_counts.contains(&4);
-    if four {
+    for preset in [fxaa::Preset::P10, fxaa::Preset::P12, fxaa::Preset::P39] {
         methods.push(Method {
-            msaa: 4,
-            fxaa: true,
-            taa: None,
-        });
-    }
-    for (clip, jitter) in [
-        (taa::Clip::Variance, 16),
-        (taa::Clip::Clamp, 16),
-        (taa::Clip::Variance, 8),
-    ] {
-        methods.push(Method {
-            taa: taa(clip, jitter),
+            fxaa: Some(fxaa::Config { preset }),
             ..Method::NONE
         });
     }
     if four {
         methods.push(Method {
             msaa: 4,
-            taa: taa(taa::Clip::Variance, 16),
+            fxaa: Some(fxaa::Config::default()),
+            taa: None,
+        });
+    }
+    let d = taa::Config::default();
+    for t in [
+        d,
+        taa::Config {
+            clip: taa::Clip::Clamp,
+            ..d
+        },
+        taa::Config {
+            history: taa::History::Bilinear,
+            ..d
+        },
+        taa::Config {
+            neighbourhood: taa::Neighbourhood::Cross,
+            ..d
+        },
+        taa::Config {
+            history: taa::History::Bilinear,
+            neighbourhood: taa::Neighbourhood::Cross,
+            ..d
+        },
+        taa::Config {
+            jitter_count: 16,
+            ..d
+        },
+    ] {
+        methods.push(Method {
+            taa: Some(t),
+            ..Method::NONE
+        });
+    }
+    if four {
+        methods.push(Method {
+            msaa: 4,
+            taa: Some(d),
             ..Method::NONE
         });
     }
     methods
+}
+
+/// A row's label: the method and what differs from its defaults.
+pub fn label(method: &Method) -> String {
+    let mut label = method.name();
+    if let Some(f) = method.fxaa {
+        label += &format!(
+            " {}",
+            serde_json::to_value(f.preset)
+                .ok()
+                .and_then(|v| v.as_str().map(String::from))
+                .unwrap_or_default()
+        );
+    }
+    if let Some(t) = method.taa {
+        let d = taa::Config::default();
+        if t.clip != d.clip {
+            label += " clamp";
+        }
+        if t.history != d.history {
+            label += " bilinear";
+        }
+        if t.neighbourhood != d.neighbourhood {
+            label += " cross";
+        }
+        if t.jitter_count != d.jitter_count {
+            label += &format!(" {}jit", t.jitter_count);
+        }
+    }
+    label
 }
 
 /// The display image as sRGB-encoded RGB values in 0…1.
@@ -176,6 +239,7 @@ impl Reference {
         base: &Config,
         params: &FrameParams,
         moved: Option<(usize, Mat4)>,
+        view: Option<&crate::scene::camera::View>,
     ) -> Result<Reference> {
         let (w, h) = (base.width, base.height);
         let s = SUPERSAMPLE;
@@ -190,6 +254,9 @@ impl Reference {
         let mut run = || -> Result<(image::RgbaImage, Vec<f32>)> {
             if let Some((index, transform)) = moved {
                 renderer.set_draw_transform(index, transform);
+            }
+            if let Some(view) = view {
+                renderer.set_view(scene, *view);
             }
             renderer.render(context)?;
             renderer.finish(&context.device)?;
@@ -278,6 +345,28 @@ pub fn moving_draw(scene: &Scene) -> Option<usize> {
     (0..scene.draws.len()).find(|&i| i != largest)
 }
 
+/// `view` turned about its vertical axis by `pixels` at the centre of a `height`-pixel frame.
+fn panned(
+    view: &crate::scene::camera::View,
+    pixels: f32,
+    height: u32,
+) -> crate::scene::camera::View {
+    let angle = match view.ymag {
+        // Orthographic: a sideways step of that many pixels instead.
+        Some(ymag) => {
+            let step = pixels * 2.0 * ymag / height as f32;
+            let mut v = *view;
+            v.view_from_world =
+                Mat4::from_translation(Vec3::new(-step, 0.0, 0.0)) * v.view_from_world;
+            return v;
+        }
+        None => pixels * view.yfov / height as f32,
+    };
+    let mut v = *view;
+    v.view_from_world = Mat4::from_rotation_y(angle) * v.view_from_world;
+    v
+}
+
 /// The moving draw's transform after `frame` steps.
 fn moved(scene: &Scene, index: usize, frame: usize) -> Mat4 {
     let step = STEP_FRACTION * (scene.bounds.max - scene.bounds.min).length();
@@ -303,6 +392,7 @@ struct Measured {
     still: Vec<[f32; 3]>,
     stability: f64,
     moving: Vec<[f32; 3]>,
+    panned: Vec<[f32; 3]>,
 }
 
 fn run_method(
@@ -348,7 +438,16 @@ fn run_method(
             renderer.finish(device)?;
         }
         let moving = display_rgb(&renderer.read_display(device)?);
+        let start = renderer.view;
+        for frame in 1..=PAN_FRAMES {
+            let view = panned(&start, PAN_PIXELS * frame as f32, base.height);
+            renderer.set_view(scene, view);
+            renderer.render(context)?;
+            renderer.finish(device)?;
+        }
+        let panned = display_rgb(&renderer.read_display(device)?);
         Ok(Measured {
+            panned,
             gpu_ms: frame_ms(&stats),
             still: frames.pop().expect("measured frames"),
             stability,
@@ -379,7 +478,7 @@ pub fn sweep_aa(
         debug: None,
         analysis: false,
         msaa: None,
-        fxaa: false,
+        fxaa: None,
         taa: None,
         ..*base
     };
@@ -389,12 +488,35 @@ pub fn sweep_aa(
             scene.path.display()
         ))
     })?;
-    let total = methods.len() + 2;
-    let still = Reference::new(context, scene, &base, params, None)?;
+    let total = methods.len() + 3;
+    let still = Reference::new(context, scene, &base, params, None, None)?;
     progress(1, total);
     let moved_to = moved(scene, moving, MOVING_FRAMES);
-    let after = Reference::new(context, scene, &base, params, Some((moving, moved_to)))?;
+    let after = Reference::new(
+        context,
+        scene,
+        &base,
+        params,
+        Some((moving, moved_to)),
+        None,
+    )?;
     progress(2, total);
+    // The view every renderer starts with (the scene's camera fitted to the aspect), turned.
+    let start = crate::scene::camera::fit(
+        scene.camera.as_ref(),
+        &scene.bounds,
+        base.width as f32 / base.height as f32,
+    );
+    let end = panned(&start, PAN_PIXELS * PAN_FRAMES as f32, base.height);
+    let pan = Reference::new(
+        context,
+        scene,
+        &base,
+        params,
+        Some((moving, moved_to)),
+        Some(&end),
+    )?;
+    progress(3, total);
     let ghost: Vec<bool> = still
         .rgb
         .iter()
@@ -418,9 +540,10 @@ pub fn sweep_aa(
         let none_ms = rows.first().and_then(|r| r.gpu_ms);
         rows.push(AaRow {
             method: method.name(),
+            label: label(method),
             msaa: method.msaa,
-            taa_clip: method.taa.map(|t| t.clip),
-            taa_jitter: method.taa.map(|t| t.jitter_count),
+            fxaa: method.fxaa,
+            taa: method.taa,
             gpu_ms: m.gpu_ms,
             extra_ms: match (m.gpu_ms, none_ms, *method == Method::NONE) {
                 (Some(t), Some(n), false) => Some(t - n),
@@ -433,8 +556,9 @@ pub fn sweep_aa(
             edge_flip,
             stability: m.stability,
             ghosting_rmse: rmse(&after.rgb, &m.moving, &|i| ghost[i]),
+            pan_rmse: rmse(&pan.rgb, &m.panned, &|_| true),
         });
-        progress(rows.len() + 2, total);
+        progress(rows.len() + 3, total);
     }
     Ok(AaSweep {
         scene: scene.path.display().to_string(),
