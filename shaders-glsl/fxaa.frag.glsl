@@ -99,8 +99,8 @@ void main() {
     float sw = texelFetch(source, clamp(pixel + ivec2(-1, 1), ivec2(0), last), 0).a;
     float across_rows = abs(nw - 2.0 * w + sw) + 2.0 * abs(n - 2.0 * m + s) + abs(ne - 2.0 * e + se);
     float across_cols = abs(nw - 2.0 * n + ne) + 2.0 * abs(w - 2.0 * m + e) + abs(sw - 2.0 * s + se);
-    // Luma changes along y more than along x: the edge runs along x.
-    bool horizontal = across_cols >= across_rows;
+    // Luma changes along y (across the rows) more than along x: the edge runs along x.
+    bool horizontal = across_rows >= across_cols;
 
     // 3. side: the neighbour across the edge with the steeper step
     float before = horizontal ? n : w;

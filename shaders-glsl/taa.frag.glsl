@@ -14,9 +14,10 @@
 //    difference above depth_tolerance), or the place is off screen, or the history is not
 //    valid, the history is dropped and the frame starts over.
 // 3. Neighbourhood: the history is held to the current neighbourhood's colours (3×3, or the
-//    cross of 5: NEIGHBOURHOOD) in YCoCg,
-//    by a clamp to its min/max box (TAA_CLAMP) or a clip towards the mean within mean ± gamma σ
-//    (TAA_VARIANCE), so a colour the pixel can no longer be does not linger as a ghost.
+//    cross of 5: NEIGHBOURHOOD) in YCoCg, by a clamp to their min/max box (TAA_CLAMP) or a clip
+//    towards the centre of the box min/max ∩ mean ± gamma σ (TAA_VARIANCE), so a colour the
+//    pixel can no longer be does not linger as a ghost. A surface that moved itself skips the
+//    depth test of 2 (where it was is unknown here) and relies on this alone.
 // 4. Accumulation: history · (1 − blend) + current · blend, in a tonemapped space
 //    (c / (1 + max(c))) so one bright sample does not dominate, then back to HDR.
 // Outputs: location 0 the resolved HDR image the post chain reads; location 1 the same colour
@@ -62,13 +63,6 @@ vec3 compress(vec3 c) {
 
 vec3 expand(vec3 c) {
     return c / max(1.0 - max(c.r, max(c.g, c.b)), 1.0 / HDR_LIMIT);
-}
-
-// The linear depth the history stores for the surface at `pixel` of reversed-Z `depth`, as seen
-// by `clip_from_world` (this frame's or the previous frame's camera).
-float linear_depth(vec3 world, mat4 clip_from_world) {
-    vec4 clip = clip_from_world * vec4(world, 1.0);
-    return frame.camera_position.w == 0.0 ? clip.z : clip.w;
 }
 
 vec3 world_position(vec2 pixel_centre, float depth) {
@@ -155,14 +149,22 @@ void main() {
     float depth = nearest;
     float depth_now = BACKGROUND_DEPTH;
     float depth_before = BACKGROUND_DEPTH;
+    vec2 motion = texelFetch(velocity, nearest_at, 0).rg;
+    // Where the surface moved itself (its motion is not the camera's), where it was is not
+    // `world` seen by the previous camera: no depth to compare, the neighbourhood clip alone
+    // guards the history there.
+    bool moved_itself = false;
     if (depth > 0.0) {
         vec3 world = world_position(vec2(nearest_at) + 0.5, depth);
-        depth_now = linear_depth(world, frame.unjittered_clip_from_world);
-        depth_before = linear_depth(world, frame.previous_clip_from_world);
+        vec4 now = frame.unjittered_clip_from_world * vec4(world, 1.0);
+        vec4 before = frame.previous_clip_from_world * vec4(world, 1.0);
+        depth_now = frame.camera_position.w == 0.0 ? now.z : now.w;
+        depth_before = frame.camera_position.w == 0.0 ? before.z : before.w;
+        vec2 camera_motion = (now.xy / now.w - before.xy / before.w) * vec2(0.5, -0.5) * frame.extent;
+        moved_itself = distance(motion, camera_motion) > 0.5;
     }
     next_history.a = depth_now;
 
-    vec2 motion = texelFetch(velocity, nearest_at, 0).rg;
     vec2 size = vec2(last + 1);
     vec2 uv_before = (gl_FragCoord.xy - motion) / size;
     bool on_screen = all(greaterThanEqual(uv_before, vec2(0.0))) && all(lessThanEqual(uv_before, vec2(1.0)));
@@ -172,7 +174,7 @@ void main() {
         // the history's depth without the filter's overshoot: the nearest texel's
         float h_depth = texelFetch(history, clamp(ivec2(uv_before * size), ivec2(0), last), 0).a;
         float reference = max(min(depth_before, h_depth), 1e-4);
-        bool same_surface = abs(h_depth - depth_before) <= taa.depth_tolerance * reference;
+        bool same_surface = moved_itself || abs(h_depth - depth_before) <= taa.depth_tolerance * reference;
         if (same_surface) {
             vec3 past = to_ycocg(compress(finite_hdr(h.rgb)));
             if (CLIP == TAA_CLAMP) {

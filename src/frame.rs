@@ -10,6 +10,9 @@
 //!    view-space normals, velocity, the shadow analysis), multisampled with `--msaa` and resolved
 //!    at the end of its rendering.
 //! 4. **resolve** — the weighted MSAA resolve (`--msaa-resolve weighted`).
+//! 4. **outline_hull**, **outline_glow_h**, **outline_glow_v**, **outline_composite** —
+//!    `--outline hull|sobel|both`: the inverted hull's mask, its glow, the lines into
+//!    `outline_out` (which TAA and the post chain then read instead of `hdr`).
 //! 4. **taa** — `--aa taa|msaa-taa`: the jittered frame blended into its reprojected history;
 //!    the post chain reads its output (`taa_out`) instead of `hdr`.
 //! 5. **copy** — the copy baseline (`bench --baseline copy`): `hdr` into a same-size image.
@@ -55,6 +58,7 @@ use crate::passes::forward::{
 };
 pub use crate::passes::forward::{Toon, AMBIENT_RADIANCE, BACKGROUND_RADIANCE};
 use crate::passes::fxaa;
+use crate::passes::outline::{self, HullPass};
 use crate::passes::prepass::{PrepassPass, PrepassTargets};
 use crate::passes::resolve::{self, MsaaResolve, ResolvePass};
 use crate::passes::shadow::{self, ShadowPass};
@@ -128,6 +132,8 @@ pub struct Config {
     pub fxaa: Option<fxaa::Config>,
     /// Temporal anti-aliasing: jittered frames accumulated into a reprojected history.
     pub taa: Option<taa::Config>,
+    /// Outlines: inverted hull (and its glow), Sobel lines.
+    pub outline: Option<outline::Config>,
     /// The frame's `hdr` comes from the host ([`Renderer::set_hdr_input`]) instead of the scene:
     /// no shadow or forward pass.
     pub hdr_input: bool,
@@ -160,6 +166,7 @@ impl Default for Config {
             ssao: None,
             fxaa: None,
             taa: None,
+            outline: None,
             hdr_input: false,
             keep_post: false,
         }
@@ -188,6 +195,7 @@ pub struct FrameParams {
     pub ssao: ssao::Params,
     pub fxaa: fxaa::Params,
     pub taa: taa::Params,
+    pub outline: outline::Params,
     /// Sub-pixel offset of the projection, pixels: TAA sets it each frame (Halton (2, 3));
     /// 0 otherwise.
     #[serde(skip)]
@@ -206,6 +214,7 @@ impl Default for FrameParams {
             ssao: ssao::Params::default(),
             fxaa: fxaa::Params::default(),
             taa: taa::Params::default(),
+            outline: outline::Params::default(),
             jitter: Vec2::ZERO,
         }
     }
@@ -240,6 +249,7 @@ pub struct FrameTargets {
     /// The tonemap's output when FXAA reads it.
     pub ldr: TargetId,
     pub taa: taa::Targets,
+    pub outline: outline::Targets,
 }
 
 /// The frame's target table. The forward pass's render targets clear (with MSAA, the
@@ -269,6 +279,7 @@ fn declare_targets(config: &Config, casters: &[Caster]) -> (TargetTable, FrameTa
     let bloom_targets = bloom::declare(&mut table, config.bloom);
     let ssao_targets = ssao::declare(&mut table, config.ssao);
     let taa_targets = taa::declare(&mut table);
+    let outline_targets = outline::declare(&mut table);
     let mut add = |desc| table.add(desc);
     let targets = FrameTargets {
         hdr: add(single("hdr", HDR_FORMAT, background)),
@@ -293,6 +304,7 @@ fn declare_targets(config: &Config, casters: &[Caster]) -> (TargetTable, FrameTa
         ssao: ssao_targets,
         ldr: add(fxaa::ldr_target()),
         taa: taa_targets,
+        outline: outline_targets,
     };
     let mut targets = targets;
     let size = config.shadows.map_or(0, |s| s.size);
@@ -345,11 +357,19 @@ impl FrameTargets {
         output
     }
 
-    /// What the post chain starts from: TAA's output, or `hdr`.
+    /// The scene's image with its outlines: `outline_out`, or `hdr` without outlines.
+    pub fn outlined(&self, config: &Config) -> TargetId {
+        match config.outline {
+            Some(_) => self.outline.output,
+            None => self.hdr,
+        }
+    }
+
+    /// What the post chain starts from: TAA's output, or the outlined scene.
     pub fn post_input(&self, config: &Config) -> TargetId {
         match config.taa {
             Some(_) => self.taa.output,
-            None => self.hdr,
+            None => self.outlined(config),
         }
     }
 
@@ -545,6 +565,11 @@ fn check_config(device: &Device, config: &Config) -> Result<()> {
     if config.debug == Some(DebugView::Ao) && config.ssao.is_none() {
         return Err(Error::InvalidArgument(
             "--debug ao shows the SSAO passes' output: turn them on with --ssao".into(),
+        ));
+    }
+    if config.hdr_input && config.outline.is_some() {
+        return Err(Error::InvalidArgument(
+            "an HDR input replaces the scene's passes: outlines need the scene's geometry".into(),
         ));
     }
     if config.hdr_input && config.taa.is_some() {
@@ -1294,9 +1319,31 @@ fn passes_after_forward(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result
         let pass = ResolvePass::new(device, cache, layout, msaa.samples, HDR_FORMAT, source, hdr);
         after.push(Box::new(pass?));
     }
+    if let Some(o) = config.outline {
+        if o.hull {
+            let (mask, depth) = (targets.outline.mask, targets.depth);
+            let pass = HullPass::new(device, cache, layout, parts.scene, o, mask, depth);
+            after.push(Box::new(pass?));
+        }
+        let sources = outline::Sources {
+            hdr: targets.hdr,
+            depth: targets.depth,
+            normals: targets.normals,
+        };
+        let chain = outline::post_passes(
+            device,
+            cache,
+            layout,
+            parts.table,
+            o,
+            targets.outline,
+            sources,
+        )?;
+        after.extend(chain.into_iter().map(|p| Box::new(p) as Box<dyn Pass>));
+    }
     if let Some(taa_config) = config.taa {
         let inputs = taa::Inputs {
-            hdr: targets.hdr,
+            hdr: targets.outlined(config),
             velocity: targets.velocity,
             depth: targets.depth,
         };

@@ -101,6 +101,10 @@ pub mod spec {
     pub const SSAO_BLUR_SPEC_HALF: u32 = 1;
     pub const FXAA_SPEC_OUTPUT: u32 = 0;
     pub const FXAA_SPEC_PRESET: u32 = 1;
+    pub const OUTLINE_SPEC_PIXELS: u32 = 0;
+    pub const OUTLINE_SPEC_HULL: u32 = 0;
+    pub const OUTLINE_SPEC_SOBEL: u32 = 1;
+    pub const OUTLINE_SPEC_GLOW: u32 = 2;
     pub const TAA_SPEC_CLIP: u32 = 0;
     pub const TAA_SPEC_HISTORY: u32 = 1;
     pub const TAA_SPEC_NEIGHBOURHOOD: u32 = 2;
@@ -246,6 +250,38 @@ pub struct TaaConstants {
     pub clip_gamma: f32,
     pub depth_tolerance: f32,
     pub history_valid: u32,
+}
+
+/// Push constants of `outline_hull.vert.glsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct OutlineHullConstants {
+    pub world_from_object: [[f32; 4]; 4],
+    pub width: f32,
+    pub pad0: f32,
+    pub pad1: f32,
+    pub pad2: f32,
+}
+
+/// Push constants of `outline_glow.frag.glsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct OutlineGlowConstants {
+    pub direction: [f32; 2],
+    pub sigma: f32,
+    pub radius: i32,
+}
+
+/// Push constants of `outline_composite.frag.glsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct OutlineCompositeConstants {
+    pub color: [f32; 4],
+    pub glow: [f32; 4],
+    pub depth_threshold: f32,
+    pub normal_threshold: f32,
+    pub pad0: f32,
+    pub pad1: f32,
 }
 
 /// Push constants of `ssao.frag.glsl`.

@@ -94,6 +94,74 @@ fn every_method_lowers_the_edge_error() {
     common::finish(context);
 }
 
+/// A shallow white-over-black edge (slope 1/8) uploaded as the HDR image, displayed linearly:
+/// FXAA must blend across the edge (the staircase's steps), towards each pixel's exact coverage,
+/// which lowers the error near the edge to well under the aliased image's (0.6×). Blending
+/// along the edge instead (the orientation test reversed) leaves most of the staircase.
+#[test]
+fn fxaa_blends_a_staircase_towards_its_coverage() {
+    use avance::color::tonemap::Operator;
+    let context = common::context();
+    let scene = load(&common::default_scene()).unwrap();
+    let line = |x: f64| 30.3 + x / 8.0;
+    let (w, h) = (WIDTH as usize, HEIGHT as usize);
+    let hard: Vec<[f32; 4]> = (0..w * h)
+        .map(|i| {
+            let (x, y) = ((i % w) as f64 + 0.5, (i / w) as f64 + 0.5);
+            let white = if y < line(x) { 1.0 } else { 0.0 };
+            [white, white, white, 1.0]
+        })
+        .collect();
+    // Each pixel's white area, 64 columns per pixel (the line is straight within a column).
+    let coverage: Vec<f64> = (0..w * h)
+        .map(|i| {
+            let (x, y) = ((i % w) as f64, (i / w) as f64);
+            (0..64)
+                .map(|k| (line(x + (k as f64 + 0.5) / 64.0) - y).clamp(0.0, 1.0))
+                .sum::<f64>()
+                / 64.0
+        })
+        .collect();
+    let display = |fxaa_on: bool| {
+        let config = Config {
+            hdr_input: true,
+            shadows: None,
+            fxaa: fxaa_on.then(Default::default),
+            ..base()
+        };
+        let mut renderer = Renderer::new(&context, &scene, config).unwrap();
+        renderer.params.tonemap.operator = Operator::None;
+        renderer.params.tonemap.exposure_ev = 0.0;
+        renderer.set_hdr_input(hard.clone());
+        renderer.render(&context).unwrap();
+        renderer.finish(&context.device).unwrap();
+        let image = renderer.read_display(&context.device).unwrap();
+        renderer.destroy(&context.device).unwrap();
+        image
+    };
+    let error = |image: &image::RgbaImage| {
+        let (mut sum, mut n) = (0.0f64, 0usize);
+        for y in 0..h {
+            for x in 0..w {
+                if (y as f64 + 0.5 - line(x as f64 + 0.5)).abs() > 3.0 {
+                    continue;
+                }
+                let exact = avance::color::srgb_encode(coverage[y * w + x]);
+                let got = f64::from(image.get_pixel(x as u32, y as u32)[1]) / 255.0;
+                sum += (got - exact).powi(2);
+                n += 1;
+            }
+        }
+        (sum / n as f64).sqrt()
+    };
+    let (plain, smoothed) = (error(&display(false)), error(&display(true)));
+    assert!(
+        smoothed < 0.6 * plain,
+        "edge RMSE {smoothed:.4} with FXAA against {plain:.4} without"
+    );
+    common::finish(context);
+}
+
 fn render_display(context: &avance::vk::Context, config: Config, frames: u32) -> image::RgbaImage {
     let scene = load(&common::default_scene()).unwrap();
     let mut renderer = Renderer::new(context, &scene, config).unwrap();
@@ -255,6 +323,11 @@ fn aa_off_adds_no_pass_and_no_target() {
     let taa_pass = &on.passes[at("taa")];
     assert!(taa_pass.reads.iter().any(|t| t == "velocity"));
     assert!(taa_pass.writes.iter().any(|t| t == "taa_history"));
+    assert!(
+        taa_pass.reads.iter().any(|t| t == "taa_history (previous)"),
+        "{:?}",
+        taa_pass.reads
+    );
     assert!(on.targets.iter().any(|t| t.name == "ldr"));
     common::finish(context);
 }

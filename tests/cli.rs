@@ -945,6 +945,7 @@ fn every_aa_flag_renders_and_sweep_aa_writes_rows_and_a_plot() {
         "edge_flip",
         "stability",
         "ghosting_rmse",
+        "pan_rmse",
     ] {
         assert!(rows.iter().all(|r| r[key].is_number()), "a row lacks {key}");
     }

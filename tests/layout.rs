@@ -7,8 +7,9 @@ use avance::field_offsets;
 use avance::gpu_types::{
     binding, spec, BloomConstants, ColorConvertConstants, ColorizeConstants, DrawConstants,
     ExposureConstants, ExposureHistogram, ExposureState, FisheyeConstants, ForwardUniforms,
-    FrameData, FxaaConstants, GpuLight, HistogramConstants, MaterialUv, ShadowCaster,
-    ShadowDrawConstants, SsaoConstants, TaaConstants, TonemapConstants, VignetteConstants,
+    FrameData, FxaaConstants, GpuLight, HistogramConstants, MaterialUv, OutlineCompositeConstants,
+    OutlineGlowConstants, OutlineHullConstants, ShadowCaster, ShadowDrawConstants, SsaoConstants,
+    TaaConstants, TonemapConstants, VignetteConstants,
 };
 use avance::shaders;
 use avance::vk::shader::{module, reflect, words, Reflection};
@@ -295,6 +296,38 @@ fn rust_structs_match_the_glsl_layouts() {
         }),
     );
     assert_layout(
+        &reflection(&shaders::OUTLINE_HULL_VERT),
+        "OutlineHullConstants",
+        field_offsets!(OutlineHullConstants {
+            world_from_object,
+            width,
+            pad0,
+            pad1,
+            pad2
+        }),
+    );
+    assert_layout(
+        &reflection(&shaders::OUTLINE_GLOW_FRAG),
+        "OutlineGlowConstants",
+        field_offsets!(OutlineGlowConstants {
+            direction,
+            sigma,
+            radius
+        }),
+    );
+    assert_layout(
+        &reflection(&shaders::OUTLINE_COMPOSITE_FRAG),
+        "OutlineCompositeConstants",
+        field_offsets!(OutlineCompositeConstants {
+            color,
+            glow,
+            depth_threshold,
+            normal_threshold,
+            pad0,
+            pad1
+        }),
+    );
+    assert_layout(
         &reflection(&shaders::SSAO_FRAG),
         "SsaoConstants",
         field_offsets!(SsaoConstants {
@@ -540,9 +573,34 @@ fn specialization_constant_ids_match_the_glsl() {
         Some(spec::FXAA_SPEC_OUTPUT)
     );
     assert_eq!(
-        reflection(&shaders::TAA_FRAG).spec_id("CLIP"),
-        Some(spec::TAA_SPEC_CLIP)
+        reflection(&shaders::FXAA_FRAG).spec_id("PRESET"),
+        Some(spec::FXAA_SPEC_PRESET)
     );
+    let taa = reflection(&shaders::TAA_FRAG);
+    for (name, id) in [
+        ("CLIP", spec::TAA_SPEC_CLIP),
+        ("HISTORY", spec::TAA_SPEC_HISTORY),
+        ("NEIGHBOURHOOD", spec::TAA_SPEC_NEIGHBOURHOOD),
+    ] {
+        assert_eq!(taa.spec_id(name), Some(id), "taa.frag {name}");
+    }
+    assert_eq!(tonemap.spec_id("LUMA_ALPHA"), Some(spec::TONEMAP_SPEC_LUMA));
+    assert_eq!(
+        reflection(&shaders::OUTLINE_HULL_VERT).spec_id("PIXELS"),
+        Some(spec::OUTLINE_SPEC_PIXELS)
+    );
+    let composite = reflection(&shaders::OUTLINE_COMPOSITE_FRAG);
+    for (name, id) in [
+        ("HULL", spec::OUTLINE_SPEC_HULL),
+        ("SOBEL", spec::OUTLINE_SPEC_SOBEL),
+        ("GLOW", spec::OUTLINE_SPEC_GLOW),
+    ] {
+        assert_eq!(
+            composite.spec_id(name),
+            Some(id),
+            "outline_composite.frag {name}"
+        );
+    }
     let blur = reflection(&shaders::SSAO_BLUR_FRAG);
     assert_eq!(blur.spec_id("MODE"), Some(spec::SSAO_BLUR_SPEC_MODE));
     assert_eq!(blur.spec_id("HALF"), Some(spec::SSAO_BLUR_SPEC_HALF));

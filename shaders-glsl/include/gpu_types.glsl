@@ -358,4 +358,36 @@ struct TaaConstants {
 #define TAA_CROSS 0u
 #define TAA_BOX 1u
 
+// Push constants of outline_hull.vert.glsl (one per draw).
+struct OutlineHullConstants {
+    mat4 world_from_object;
+    float width;            // pixels (OUTLINE_SPEC_PIXELS) or world units
+    float pad0;
+    float pad1;
+    float pad2;
+};
+// Specialization constant of outline_hull.vert.glsl: the width in pixels (true) or world units.
+#define OUTLINE_SPEC_PIXELS 0
+
+// Push constants of outline_glow.frag.glsl (one direction of a separable Gaussian).
+struct OutlineGlowConstants {
+    vec2 direction;         // (1, 0) or (0, 1)
+    float sigma;            // pixels
+    int radius;             // taps each side
+};
+
+// Push constants of outline_composite.frag.glsl.
+struct OutlineCompositeConstants {
+    vec4 color;             // rgb: the outline's linear radiance (a unused)
+    vec4 glow;              // rgb: the glow's linear radiance at full mask (a unused)
+    float depth_threshold;  // Sobel: relative depth discontinuity that is a line
+    float normal_threshold; // Sobel: normal change that is a line
+    float pad0;
+    float pad1;
+};
+// Specialization constants of outline_composite.frag.glsl: which lines it draws.
+#define OUTLINE_SPEC_HULL 0
+#define OUTLINE_SPEC_SOBEL 1
+#define OUTLINE_SPEC_GLOW 2
+
 #endif

@@ -36,8 +36,8 @@ use crate::vk::Device;
 pub enum Clip {
     /// Clamp to the neighbourhood's min/max box.
     Clamp,
-    /// Clip towards the mean, within mean ± gamma σ (tighter: less ghosting, a little more
-    /// flicker).
+    /// Clip towards the centre of the min/max box narrowed to mean ± gamma σ (tighter: less
+    /// ghosting, a little more flicker).
     Variance,
 }
 

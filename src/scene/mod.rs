@@ -209,6 +209,7 @@ pub struct Draw {
     pub vertex_offset: i32,
     pub world_from_object: Mat4,
     pub material: usize,
+    /// World space, at `world_from_object`.
     pub bounds: Aabb,
 }
 

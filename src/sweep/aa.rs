@@ -335,12 +335,8 @@ fn rgb8(rgb: &[[f32; 3]]) -> Vec<u8> {
 /// The draw that moves for the ghosting measure: the first that is not the largest (the
 /// ground, in the project's scenes), by world-space bounding-box diagonal.
 pub fn moving_draw(scene: &Scene) -> Option<usize> {
-    let diagonal = |i: usize| {
-        let d = &scene.draws[i];
-        let a = d.world_from_object.transform_point3(d.bounds.min);
-        let b = d.world_from_object.transform_point3(d.bounds.max);
-        (b - a).length()
-    };
+    // Draw bounds are in world space.
+    let diagonal = |i: usize| (scene.draws[i].bounds.max - scene.draws[i].bounds.min).length();
     let largest = (0..scene.draws.len()).max_by(|&a, &b| diagonal(a).total_cmp(&diagonal(b)))?;
     (0..scene.draws.len()).find(|&i| i != largest)
 }

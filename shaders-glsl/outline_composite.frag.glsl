@@ -1,0 +1,75 @@
+#version 460
+// The outlines into the HDR image, before TAA and the post chain (so that TAA and FXAA smooth
+// them and the glow blooms like light):
+// - HULL: the inverted hull's mask, 1 → the outline colour;
+// - SOBEL: lines where the depth or the view-space normals change abruptly. Normals: the Sobel
+//   gradient (x and y, each over the three components), scaled so that a step from one normal
+//   to another gives |Δn| (a 90° crease: 1.41, 30°: 0.52), above normal_threshold. Depth: a plane's reversed-Z depth is
+//   an affine function of the pixel position (it is ∝ 1 / view depth), so its Sobel gradient is
+//   not zero on a tilted face; the line test uses the Sobel-weighted second difference instead
+//   ([1 2 1] across, [1 −2 1] along, ÷ 4), zero on every flat face, relative to the pixel's own
+//   depth, and only on the nearer side of a step (the centre in front of its neighbours' mean),
+//   so a silhouette is one pixel wide;
+// - GLOW: the blurred hull mask, added as the glow's radiance (a soft light around the outline).
+// Where a pass is off its input is bound to the HDR image and never read.
+
+#include "include/bindings.glsl"
+#include "include/gpu_types.glsl"
+#include "include/post.glsl"
+
+layout(constant_id = OUTLINE_SPEC_HULL) const bool HULL = true;
+layout(constant_id = OUTLINE_SPEC_SOBEL) const bool SOBEL = false;
+layout(constant_id = OUTLINE_SPEC_GLOW) const bool GLOW = false;
+
+layout(set = POST_SET, binding = POST_BINDING_SOURCE) uniform sampler2D hdr;
+layout(set = POST_SET, binding = POST_BINDING_SECOND) uniform sampler2D hull_mask;
+layout(set = POST_SET, binding = 2) uniform sampler2D glow_mask;
+layout(set = POST_SET, binding = 3) uniform sampler2D depth_texture;
+layout(set = POST_SET, binding = 4) uniform sampler2D normal_texture;
+layout(push_constant) uniform CompositePush { OutlineCompositeConstants outline; };
+
+layout(location = 0) out vec4 result;
+
+float sobel_line(ivec2 pixel, ivec2 last) {
+    float d[9];
+    vec3 n[9];
+    for (int k = 0; k < 9; k++) {
+        ivec2 at = clamp(pixel + ivec2(k % 3 - 1, k / 3 - 1), ivec2(0), last);
+        d[k] = texelFetch(depth_texture, at, 0).r;
+        n[k] = texelFetch(normal_texture, at, 0).xyz;
+    }
+    // normals: Sobel gradient per component
+    vec3 gx = (n[2] + 2.0 * n[5] + n[8]) - (n[0] + 2.0 * n[3] + n[6]);
+    vec3 gy = (n[6] + 2.0 * n[7] + n[8]) - (n[0] + 2.0 * n[1] + n[2]);
+    // The target holds ½ normal + ½: a step of Δ in the normal is Δ/2 there, and the kernel's
+    // weights (1 2 1 on each side) make it 4 × Δ/2: × ½ gives |Δ| for a step along x or y.
+    float normal_edge = (length(gx) + length(gy)) * 0.5;
+    // depth: Sobel-weighted second differences, 0 on planes
+    float lx = ((d[0] + d[2] - 2.0 * d[1]) + 2.0 * (d[3] + d[5] - 2.0 * d[4]) + (d[6] + d[8] - 2.0 * d[7])) * 0.25;
+    float ly = ((d[0] + d[6] - 2.0 * d[3]) + 2.0 * (d[1] + d[7] - 2.0 * d[4]) + (d[2] + d[8] - 2.0 * d[5])) * 0.25;
+    float centre = d[4];
+    // In front of its neighbours' mean (reversed Z: larger is nearer): the second difference is
+    // negative. Background (depth 0) takes no line of its own.
+    float depth_edge = centre > 0.0 ? max(-lx, 0.0) + max(-ly, 0.0) : 0.0;
+    bool line = centre > 0.0 && (depth_edge > outline.depth_threshold * centre || normal_edge > outline.normal_threshold);
+    return line ? 1.0 : 0.0;
+}
+
+void main() {
+    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    ivec2 last = textureSize(hdr, 0) - 1;
+    vec3 c = finite_hdr(texelFetch(hdr, pixel, 0).rgb);
+    float cover = 0.0;
+    if (HULL) {
+        cover = max(cover, texelFetch(hull_mask, pixel, 0).r);
+    }
+    if (SOBEL) {
+        cover = max(cover, sobel_line(pixel, last));
+    }
+    c = mix(c, outline.color.rgb, cover);
+    if (GLOW) {
+        float g = texelFetch(glow_mask, pixel, 0).r;
+        c += outline.glow.rgb * g * (1.0 - cover);
+    }
+    result = vec4(finite_hdr(c), 1.0);
+}

@@ -1,0 +1,25 @@
+#version 460
+// One direction of the glow's separable Gaussian over the hull's mask (σ = radius / 2, the
+// kernel cut at the radius and renormalised).
+
+#include "include/bindings.glsl"
+#include "include/gpu_types.glsl"
+
+layout(set = POST_SET, binding = POST_BINDING_SOURCE) uniform sampler2D source;
+layout(push_constant) uniform GlowPush { OutlineGlowConstants glow; };
+
+layout(location = 0) out vec4 result;
+
+void main() {
+    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    ivec2 last = textureSize(source, 0) - 1;
+    ivec2 step = ivec2(glow.direction);
+    float sum = 0.0;
+    float total = 0.0;
+    for (int i = -glow.radius; i <= glow.radius; i++) {
+        float w = exp(-0.5 * float(i * i) / (glow.sigma * glow.sigma));
+        sum += w * texelFetch(source, clamp(pixel + step * i, ivec2(0), last), 0).r;
+        total += w;
+    }
+    result = vec4(sum / total, 0.0, 0.0, 1.0);
+}
