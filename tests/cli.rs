@@ -913,6 +913,25 @@ fn every_aa_flag_renders_and_sweep_aa_writes_rows_and_a_plot() {
         avance(&args)
     };
     assert_clean_failure(&run(&["--aa", "smaa"]), "fxaa");
+    assert_clean_failure(
+        &run(&["--outline", "sobel", "--outline-glow", "4"]),
+        "--outline hull",
+    );
+    assert_clean_failure(
+        &run(&["--outline", "hull", "--outline-width", "-1"]),
+        "--outline-width",
+    );
+    let output = run(&["--outline", "both", "--outline-glow", "3", "--validate"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let printed = String::from_utf8_lossy(&output.stdout).to_string();
+    for pass in [
+        "outline_hull",
+        "outline_glow_h",
+        "outline_glow_v",
+        "outline_composite",
+    ] {
+        assert!(printed.contains(pass), "{pass} not in {printed}");
+    }
     assert_clean_failure(&run(&["--aa", "taa", "--taa-blend", "0"]), "--taa-blend");
     assert_clean_failure(
         &run(&["--aa", "fxaa", "--fxaa-subpix", "2"]),

@@ -20,7 +20,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use avance::frame::{Config, FrameParams, Renderer, Toon};
-use avance::passes::{bloom, exposure, fisheye, resolve, ssao, vignette};
+use avance::passes::{bloom, exposure, fisheye, fxaa, outline, resolve, ssao, taa, vignette};
 use avance::reference::shadows::flip_error;
 use avance::scene::gltf::load;
 
@@ -130,6 +130,30 @@ const CASES: &[Case] = &[
             })
         },
     },
+    Case {
+        name: "default-fxaa",
+        scene: "default.glb",
+        setup: |c, _| c.fxaa = Some(fxaa::Config::default()),
+    },
+    Case {
+        name: "default-taa",
+        scene: "default.glb",
+        setup: |c, _| c.taa = Some(taa::Config::default()),
+    },
+    Case {
+        name: "default-toon-course-outlines-glow",
+        scene: "default.glb",
+        setup: |c, p| {
+            p.toon = Toon::Course;
+            c.outline = Some(outline::Config {
+                hull: true,
+                sobel: true,
+                glow: Some(4),
+                pixels: true,
+                normals: outline::HullNormals::Smooth,
+            });
+        },
+    },
 ];
 
 fn root() -> PathBuf {
@@ -149,8 +173,15 @@ fn render(context: &avance::vk::Context, case: &Case) -> Vec<u8> {
     (case.setup)(&mut config, &mut params);
     let mut renderer = Renderer::new(context, &scene, config).unwrap();
     renderer.params = params;
-    renderer.render(context).unwrap();
-    renderer.finish(&context.device).unwrap();
+    // TAA's still is its settled history.
+    let frames = match config.taa {
+        Some(_) => taa::SETTLE_FRAMES,
+        None => 1,
+    };
+    for _ in 0..frames {
+        renderer.render(context).unwrap();
+        renderer.finish(&context.device).unwrap();
+    }
     let image = renderer.read_display(&context.device).unwrap();
     renderer.destroy(&context.device).unwrap();
     image.pixels().flat_map(|p| [p[0], p[1], p[2]]).collect()

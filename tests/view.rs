@@ -105,37 +105,47 @@ fn the_viewer_runs_the_post_chain_through_resizes_silently() {
     );
 }
 
-/// FXAA and TAA live, through resizes (TAA's history pair is reallocated and starts over).
+/// FXAA, TAA and the outlines live, through resizes (TAA's history pair and the outline masks
+/// are reallocated; the history starts over).
 #[test]
-fn the_viewer_runs_fxaa_and_taa_through_resizes_silently() {
+fn the_viewer_runs_fxaa_taa_and_outlines_through_resizes_silently() {
     let x = window::Xvfb::start();
-    for aa in ["fxaa", "taa"] {
+    let runs: [&[&str]; 3] = [
+        &["--aa", "fxaa"],
+        &["--aa", "taa"],
+        &[
+            "--outline",
+            "both",
+            "--outline-glow",
+            "4",
+            "--toon",
+            "course",
+        ],
+    ];
+    for (i, extra) in runs.iter().enumerate() {
         let json =
-            std::env::temp_dir().join(format!("avance-view-{aa}-{}.json", std::process::id()));
-        let output = view(
-            &x.display,
-            &[
-                "--validate",
-                "--frames",
-                "12",
-                "--resize-storm",
-                "4",
-                "--aa",
-                aa,
-                "--width",
-                "200",
-                "--height",
-                "120",
-                "--json",
-                json.to_str().unwrap(),
-            ],
-        );
+            std::env::temp_dir().join(format!("avance-view-aa{i}-{}.json", std::process::id()));
+        let mut args = vec![
+            "--validate",
+            "--frames",
+            "12",
+            "--resize-storm",
+            "4",
+            "--width",
+            "200",
+            "--height",
+            "120",
+            "--json",
+        ];
+        args.push(json.to_str().unwrap());
+        args.extend_from_slice(extra);
+        let output = view(&x.display, &args);
         let r = report(&output, &json);
-        assert_eq!(r["frames"], 12, "--aa {aa}");
+        assert_eq!(r["frames"], 12, "{extra:?}");
         assert_eq!(
             r["validation"],
             serde_json::json!({"enabled": true, "errors": 0, "warnings": 0}),
-            "--aa {aa}"
+            "{extra:?}"
         );
     }
 }

@@ -60,6 +60,10 @@ pub struct ViewArgs {
     lens: super::args::LensArgs,
     #[command(flatten)]
     ssao: super::args::SsaoArgs,
+    #[command(flatten)]
+    outline: super::args::OutlineArgs,
+    #[command(flatten)]
+    toon: super::args::ToonArgs,
 }
 
 impl ViewArgs {
@@ -246,11 +250,15 @@ impl App {
                 taa: self.args.msaa.taa(),
                 fxaa_params: self.args.msaa.fxaa_params(),
                 taa_params: self.args.msaa.taa_params(),
+                outline: self.args.outline.config(),
+                outline_params: self.args.outline.params(),
+                toon: self.args.toon.toon,
             },
         };
         self.args.exposure.check().map_err(anyhow::Error::msg)?;
         self.args.ssao.check().map_err(anyhow::Error::msg)?;
         self.args.msaa.check().map_err(anyhow::Error::msg)?;
+        self.args.outline.check().map_err(anyhow::Error::msg)?;
         State::open(event_loop, &self.scene, &options)
     }
 }
@@ -288,6 +296,10 @@ pub(super) struct PostOptions {
     pub taa: Option<avance::passes::taa::Config>,
     pub fxaa_params: avance::passes::fxaa::Params,
     pub taa_params: avance::passes::taa::Params,
+    /// Outlines (hull, glow, Sobel) into the HDR image.
+    pub outline: Option<avance::passes::outline::Config>,
+    pub outline_params: avance::passes::outline::Params,
+    pub toon: avance::frame::Toon,
 }
 
 impl PostOptions {
@@ -308,6 +320,9 @@ impl PostOptions {
             taa: None,
             fxaa_params: Default::default(),
             taa_params: Default::default(),
+            outline: None,
+            outline_params: Default::default(),
+            toon: avance::frame::Toon::Off,
         }
     }
 }
@@ -371,6 +386,7 @@ impl State {
             ssao: options.post.ssao,
             fxaa: options.post.fxaa,
             taa: options.post.taa,
+            outline: options.post.outline,
             ..Config::default()
         };
         let mut renderer = Renderer::new(&context, scene, config)?;
@@ -382,6 +398,8 @@ impl State {
         renderer.params.ssao = options.post.ssao_params;
         renderer.params.fxaa = options.post.fxaa_params;
         renderer.params.taa = options.post.taa_params;
+        renderer.params.outline = options.post.outline_params;
+        renderer.params.toon = options.post.toon;
         let acquired = (0..config.frames_in_flight)
             .map(|i| {
                 // SAFETY: valid create info on a live device.
