@@ -31,7 +31,7 @@ fn taa_method(msaa: u32) -> Method {
 }
 
 /// Edge RMSE at 160×90 (`avance sweep aa --width 160 --height 90`, lavapipe): none 0.132, 4×
-/// MSAA 0.073, FXAA 0.099, TAA 0.045, MSAA + TAA 0.052. Each method must beat none by a margin
+/// MSAA 0.073, FXAA 0.085, TAA 0.051, MSAA + TAA 0.052. Each method must beat none by a margin
 /// (0.85×, TAA 0.5×); TAA frames differ under jitter, the others not at all.
 #[test]
 fn every_method_lowers_the_edge_error() {
@@ -82,7 +82,7 @@ fn every_method_lowers_the_edge_error() {
         none.edge_rmse
     );
     // Converged: what changes between frames is the last jitter's share, well under a code on
-    // average (measured 0.28), while the non-temporal methods repeat their frame exactly.
+    // average (measured 0.24), while the non-temporal methods repeat their frame exactly.
     assert!(
         taa_row.stability < 1.0,
         "TAA changes {:.3} codes",

@@ -132,8 +132,9 @@ pub fn jitter(frame: u64, count: u32) -> Vec2 {
 /// How far the jitter reaches with `samples` MSAA samples: a pixel's full width alone, 1/√n of
 /// it with n samples. MSAA's samples already spread over the pixel (4×: one per quadrant), so a
 /// full-pixel jitter on top would integrate the pixel's box twice (a tent two pixels wide: a
-/// blurrier image than the supersampled reference, measured: edge RMSE 0.051 against 0.032 for
-/// TAA alone at 320×180); scaled, each sample sweeps its own share of the pixel.
+/// blurrier image than the supersampled reference; `sweep aa` at 320×180: edge RMSE 0.081 and a
+/// flicker of 0.23 codes unscaled, 0.064 and 0.077 scaled, TAA alone 0.052); scaled, each sample
+/// sweeps its own share of the pixel.
 pub fn jitter_scale(samples: u32) -> f32 {
     1.0 / (samples.max(1) as f32).sqrt()
 }
