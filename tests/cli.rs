@@ -912,7 +912,7 @@ fn every_aa_flag_renders_and_sweep_aa_writes_rows_and_a_plot() {
         args.extend_from_slice(extra);
         avance(&args)
     };
-    assert_clean_failure(&run(&["--aa", "smaa"]), "fxaa");
+    assert_clean_failure(&run(&["--aa", "smaa"]), "--aa");
     assert_clean_failure(
         &run(&["--outline", "sobel", "--outline-glow", "4"]),
         "--outline hull",

@@ -390,7 +390,7 @@ pub struct OutlineArgs {
     #[arg(long, value_enum, default_value_t = outline::Mode::Off)]
     pub outline: outline::Mode,
     /// The hull's width in pixels, the same at any distance.
-    #[arg(long, default_value_t = outline::Params::default().width, value_parser = finite_f32)]
+    #[arg(long, default_value_t = outline::Params::default().width, allow_negative_numbers = true, value_parser = finite_f32)]
     pub outline_width: f32,
     /// The hull's width in world units instead (thinner with distance).
     #[arg(long, value_parser = finite_f32)]
