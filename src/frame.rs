@@ -693,6 +693,26 @@ impl Renderer {
         self.transforms[index] = world_from_object;
     }
 
+    /// Poses the scene's animation at `time` seconds: every draw's transform (the velocity then
+    /// follows from the last frame's) and, when the file's camera is animated, the camera.
+    /// Nothing without an animation.
+    pub fn animate(&mut self, scene: &Scene, time: f32) {
+        let Some(animation) = &scene.animation else {
+            return;
+        };
+        let pose = animation.pose(time);
+        for (transform, posed) in self.transforms.iter_mut().zip(pose.draws) {
+            *transform = posed;
+        }
+        if let (Some(world), Some(camera)) = (pose.camera, &scene.camera) {
+            let mut camera = camera.clone();
+            camera.world_from_view = world;
+            let aspect = self.config.width as f32 / self.config.height as f32;
+            let view = camera::fit(Some(&camera), &scene.bounds, aspect);
+            self.set_view(scene, view);
+        }
+    }
+
     /// A camera cut: the next frame keeps no history (TAA starts over) and no motion from the
     /// last one.
     pub fn cut(&mut self) {

@@ -235,7 +235,7 @@ fn taa_drops_the_history_an_object_left() {
     let device = &context.device;
     // Settled with the object in place, then moved away.
     let mut renderer = Renderer::new(&context, &scene, config).unwrap();
-    let mut frames = |renderer: &mut Renderer, n: u32| {
+    let frames = |renderer: &mut Renderer, n: u32| {
         for _ in 0..n {
             renderer.render(&context).unwrap();
             renderer.finish(device).unwrap();
@@ -288,6 +288,43 @@ fn taa_drops_the_history_an_object_left() {
         mean < 3.0,
         "vacated pixels differ by {mean:.2} codes on average"
     );
+    common::finish(context);
+}
+
+/// A camera cut drops the history: the frame after `Renderer::cut` is exactly the frame a blend
+/// of 1 (the current frame alone) gives at the same jitter.
+#[test]
+fn a_camera_cut_starts_the_history_over() {
+    let context = common::context();
+    let scene = load(&common::default_scene()).unwrap();
+    let config = Config {
+        taa: Some(taa::Config::default()),
+        ..base()
+    };
+    let after = |cut: bool| {
+        let mut renderer = Renderer::new(&context, &scene, config).unwrap();
+        for _ in 0..taa::SETTLE_FRAMES {
+            renderer.render(&context).unwrap();
+            renderer.finish(&context.device).unwrap();
+        }
+        match cut {
+            true => renderer.cut(),
+            false => renderer.params.taa.blend = 1.0,
+        }
+        renderer.render(&context).unwrap();
+        renderer.finish(&context.device).unwrap();
+        let image = renderer.read_display(&context.device).unwrap();
+        renderer.destroy(&context.device).unwrap();
+        image
+    };
+    let (cut, current_only) = (after(true), after(false));
+    assert!(
+        cut == current_only,
+        "the frame after a cut kept some history"
+    );
+    // And the settled frame is not that (the test can fail).
+    let settled = render_display(&context, config, taa::SETTLE_FRAMES + 1);
+    assert!(settled != cut);
     common::finish(context);
 }
 

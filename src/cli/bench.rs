@@ -243,13 +243,20 @@ pub fn measure_wall(
     renderer.params = params;
     let result = (|| -> anyhow::Result<(Vec<FrameStats>, f64)> {
         let mut stats = Vec::with_capacity(frames + WARMUP_FRAMES);
+        // An animated scene plays at 60 frames per second of scene time, frame by frame.
+        let mut frame = 0u32;
+        let mut next = |renderer: &mut Renderer| {
+            renderer.animate(scene, frame as f32 / 60.0);
+            frame += 1;
+            renderer.render(context)
+        };
         for _ in 0..WARMUP_FRAMES {
-            stats.extend(renderer.render(context)?);
+            stats.extend(next(&mut renderer)?);
         }
         stats.extend(renderer.finish(device)?);
         let start = std::time::Instant::now();
         for _ in 0..frames {
-            stats.extend(renderer.render(context)?);
+            stats.extend(next(&mut renderer)?);
         }
         stats.extend(renderer.finish(device)?);
         let wall_ms = start.elapsed().as_secs_f64() * 1e3 / frames.max(1) as f64;

@@ -36,7 +36,12 @@ pub struct RenderArgs {
     /// first pose is rendered 32 times first, so that a still is the settled history.
     #[arg(long, default_value_t = 1)]
     pub frames: u32,
-    /// Seconds between frames (exposure adaptation, camera path).
+    /// Scene time of the written frame, seconds: the file's animations are posed there, and
+    /// each earlier frame dt before the next (so a still has the velocity of its last dt).
+    /// Without it, frame i is at i·dt.
+    #[arg(long, value_parser = super::args::finite_f32, allow_negative_numbers = true)]
+    pub time: Option<f32>,
+    /// Seconds between frames (exposure adaptation, camera path, animation).
     #[arg(long, default_value_t = 1.0 / 60.0, value_parser = super::args::finite_f32)]
     pub dt: f32,
     /// A camera path (JSON, README "HDR post chain") the frames follow, frame i at time i·dt.
@@ -132,9 +137,14 @@ pub fn render(context: &Context, args: &RenderArgs) -> anyhow::Result<()> {
         // One frame first to warm the driver up: lavapipe (and others) compile pipelines on
         // first use, which would otherwise count as the pass's GPU time. With several frames,
         // the first of them is the warm-up.
+        // Scene time of frame i (0: the warm-up): i·dt, or ending at --time on the last.
+        let last = args.frames.max(2) - 1;
+        let base = args.time.map_or(0.0, |t| t - last as f32 * args.dt);
+        let time = |frame: u32| base + frame as f32 * args.dt;
         // With TAA, the history settles on the first pose first (taa::SETTLE_FRAMES frames).
+        renderer.animate(&scene, time(0));
         if let Some(path) = &path {
-            follow(&mut renderer, &scene, path, 0.0);
+            follow(&mut renderer, &scene, path, time(0));
         }
         let warm_up = match config.taa {
             Some(_) => avance::passes::taa::SETTLE_FRAMES,
@@ -151,8 +161,9 @@ pub fn render(context: &Context, args: &RenderArgs) -> anyhow::Result<()> {
         }
         let mut stats = None;
         for frame in 1..args.frames.max(2) {
+            renderer.animate(&scene, time(frame));
             if let Some(path) = &path {
-                follow(&mut renderer, &scene, path, frame as f32 * args.dt);
+                follow(&mut renderer, &scene, path, time(frame));
             }
             renderer.render(context)?;
             stats = renderer.finish(device)?.pop().or(stats);

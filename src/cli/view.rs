@@ -489,6 +489,8 @@ impl State {
         if let Some(offset) = &mut renderer.params.tonemap.tearing_pattern {
             *offset = self.started.elapsed().as_secs_f32() * TEARING_PIXELS_PER_SECOND;
         }
+        // The file's animation plays in real time (looping over its longest channel).
+        renderer.animate(scene, self.started.elapsed().as_secs_f32());
         let (slot, stats) = renderer.begin_frame(device)?;
         if let Some(stats) = stats {
             self.last_gpu_ms = stats.passes.iter().filter_map(|p| p.gpu_ms).sum();

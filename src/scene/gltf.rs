@@ -13,6 +13,7 @@ use gltf::Semantic;
 
 use crate::error::{Error, Result};
 use crate::gpu_types::Vertex;
+use crate::scene::animation::Animation;
 use crate::scene::{
     Aabb, Camera, Draw, Light, LightKind, Material, SamplerDesc, Scene, Texture, UvMap, Wrap,
 };
@@ -60,7 +61,10 @@ pub fn load(path: &Path) -> Result<Scene> {
             lights: Vec::new(),
             camera: None,
             bounds: Aabb::EMPTY,
+            animation: None,
         },
+        draw_nodes: Vec::new(),
+        camera_node: None,
     };
     for material in gltf.document.materials() {
         let converted = loader.material(&material)?;
@@ -76,11 +80,17 @@ pub fn load(path: &Path) -> Result<Scene> {
     for node in root.nodes() {
         loader.node(&node, Mat4::IDENTITY, 0)?;
     }
+    let (draw_nodes, camera_node) = (loader.draw_nodes.clone(), loader.camera_node);
+    let animation = animation(&gltf.document, &buffers, path, draw_nodes, camera_node)?;
     let mut scene = loader.scene;
     scene.bounds = scene
         .draws
         .iter()
         .fold(Aabb::EMPTY, |b, d| b.union(&d.bounds));
+    if let Some(a) = &animation {
+        scene.bounds = animated_bounds(&scene, a);
+    }
+    scene.animation = animation;
     scene.order_lights();
     log::info!(
         "{}: {} draws, {} vertices, {} triangles, {} textures, {} lights",
@@ -92,6 +102,159 @@ pub fn load(path: &Path) -> Result<Scene> {
         scene.lights.len()
     );
     Ok(scene)
+}
+
+/// The file's animation channels with its node hierarchy, or None when it has no animation (or
+/// only channels this renderer does not play). Errors name the animation and the channel.
+fn animation(
+    document: &gltf::Document,
+    buffers: &[Vec<u8>],
+    path: &Path,
+    draw_nodes: Vec<usize>,
+    camera_node: Option<usize>,
+) -> Result<Option<Animation>> {
+    use crate::scene::animation::{Channel, Interpolation, Node, Property};
+    use gltf::animation::util::ReadOutputs;
+    let error = |message: String| Error::Scene {
+        path: path.to_path_buf(),
+        message,
+    };
+    let mut channels = Vec::new();
+    for animation in document.animations() {
+        let name = animation.name().map_or_else(
+            || format!("animation {}", animation.index()),
+            |n| format!("animation {n:?}"),
+        );
+        for channel in animation.channels() {
+            let what = format!("{name} channel {}", channel.index());
+            let target = channel.target();
+            // The gltf crate does not validate a channel's target node (its `node()` would
+            // panic on a bad index): checked here.
+            let node_index = document.as_json().animations[animation.index()].channels
+                [channel.index()]
+            .target
+            .node
+            .value();
+            if node_index >= document.nodes().len() {
+                return Err(error(format!(
+                    "{what} targets node {node_index}, but the file has {} nodes",
+                    document.nodes().len()
+                )));
+            }
+            let node = target.node();
+            let property = match target.property() {
+                gltf::animation::Property::Translation => Property::Translation,
+                gltf::animation::Property::Rotation => Property::Rotation,
+                gltf::animation::Property::Scale => Property::Scale,
+                gltf::animation::Property::MorphTargetWeights => {
+                    log::warn!(
+                        "{}: {what} animates morph-target weights, which are not supported; skipped",
+                        path.display()
+                    );
+                    continue;
+                }
+            };
+            if matches!(node.transform(), gltf::scene::Transform::Matrix { .. }) {
+                return Err(error(format!(
+                    "{what} animates node {}, which has a matrix (glTF 2.0 §3.11: an animated                      node has translation, rotation and scale only)",
+                    node.index()
+                )));
+            }
+            let interpolation = match channel.sampler().interpolation() {
+                gltf::animation::Interpolation::Linear => Interpolation::Linear,
+                gltf::animation::Interpolation::Step => Interpolation::Step,
+                gltf::animation::Interpolation::CubicSpline => Interpolation::CubicSpline,
+            };
+            let reader = channel.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
+            let times: Vec<f32> = reader
+                .read_inputs()
+                .ok_or_else(|| error(format!("{what}: its key times cannot be read")))?
+                .collect();
+            let values: Vec<Vec4> = match reader
+                .read_outputs()
+                .ok_or_else(|| error(format!("{what}: its values cannot be read")))?
+            {
+                ReadOutputs::Translations(v) | ReadOutputs::Scales(v) => {
+                    v.map(|t| Vec3::from(t).extend(0.0)).collect()
+                }
+                ReadOutputs::Rotations(r) => r.into_f32().map(Vec4::from).collect(),
+                ReadOutputs::MorphTargetWeights(_) => continue,
+            };
+            let channel = Channel {
+                node: node.index(),
+                property,
+                interpolation,
+                times,
+                values,
+            };
+            channel.check(&what).map_err(error)?;
+            channels.push(channel);
+        }
+    }
+    if channels.is_empty() {
+        return Ok(None);
+    }
+    let mut nodes: Vec<Node> = document
+        .nodes()
+        .map(|n| {
+            let (t, r, s) = n.transform().decomposed();
+            Node {
+                parent: None,
+                translation: Vec3::from(t),
+                rotation: glam::Quat::from_array(r),
+                scale: Vec3::from(s),
+            }
+        })
+        .collect();
+    for n in document.nodes() {
+        for child in n.children() {
+            nodes[child.index()].parent = Some(n.index());
+        }
+    }
+    let duration = channels
+        .iter()
+        .filter_map(|c| c.times.last().copied())
+        .fold(0.0, f32::max);
+    Ok(Some(Animation {
+        nodes,
+        draw_nodes,
+        camera_node,
+        channels,
+        duration,
+    }))
+}
+
+/// The scene's bounds over its animation: every draw's box, moved from its rest pose to each
+/// pose of [`Animation::bound_times`], and the rest boxes.
+fn animated_bounds(scene: &Scene, animation: &Animation) -> Aabb {
+    let mut bounds = scene
+        .draws
+        .iter()
+        .fold(Aabb::EMPTY, |b, d| b.union(&d.bounds));
+    let rest_inverse: Vec<Mat4> = scene
+        .draws
+        .iter()
+        .map(|d| d.world_from_object.inverse())
+        .collect();
+    for time in animation.bound_times() {
+        let pose = animation.pose(time);
+        for ((draw, world), inverse) in scene.draws.iter().zip(&pose.draws).zip(&rest_inverse) {
+            let moved = *world * *inverse;
+            let (lo, hi) = (draw.bounds.min, draw.bounds.max);
+            for corner in 0..8 {
+                let c = Vec3::new(
+                    if corner & 1 == 0 { lo.x } else { hi.x },
+                    if corner & 2 == 0 { lo.y } else { hi.y },
+                    if corner & 4 == 0 { lo.z } else { hi.z },
+                );
+                let p = moved.transform_point3(c);
+                if p.is_finite() {
+                    bounds.extend(p);
+                }
+            }
+        }
+    }
+    bounds
 }
 
 /// The extensions the loader reads (README, "glTF support").
@@ -223,6 +386,9 @@ struct Loader<'a> {
     /// (image, sRGB?, sampler) → index into `scene.textures`.
     texture_slots: HashMap<(usize, bool, SamplerDesc), usize>,
     scene: Scene,
+    /// Per draw, the glTF node that instances it; the node of the camera used.
+    draw_nodes: Vec<usize>,
+    camera_node: Option<usize>,
 }
 
 impl Loader<'_> {
@@ -249,9 +415,14 @@ impl Loader<'_> {
             for primitive in mesh.primitives() {
                 self.primitive(&name, &mesh, &primitive, world)?;
             }
+            self.draw_nodes.resize(self.scene.draws.len(), node.index());
         }
         if let Some(camera) = node.camera() {
+            let had = self.scene.camera.is_some();
             self.camera(&name, &camera, world);
+            if !had && self.scene.camera.is_some() {
+                self.camera_node = Some(node.index());
+            }
         }
         if let Some(light) = node.light() {
             self.scene.lights.push(light_from(&name, &light, world));

@@ -1,6 +1,7 @@
 //! Scenes: what the renderer draws, independent of Vulkan. Loaded from glTF 2.0 ([`gltf`]); the
 //! camera and its fitted depth range are in [`camera`].
 
+pub mod animation;
 pub mod camera;
 pub mod camera_path;
 pub mod gltf;
@@ -260,7 +261,10 @@ pub struct Scene {
     /// The key light (toon shading, later the shadow caster) is first.
     pub lights: Vec<Light>,
     pub camera: Option<Camera>,
+    /// Every draw at rest, and with an animation every pose it takes (see [`animation`]).
     pub bounds: Aabb,
+    /// The file's animations; None without any (nothing is evaluated per frame then).
+    pub animation: Option<animation::Animation>,
 }
 
 /// The sun that a scene without lights gets: from above and to the side, in lux.
