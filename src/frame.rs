@@ -15,6 +15,9 @@
 //!    `outline_out` (which TAA and the post chain then read instead of `hdr`).
 //! 4. **taa** — `--aa taa|msaa-taa`: the jittered frame blended into its reprojected history;
 //!    the post chain reads its output (`taa_out`) instead of `hdr`.
+//! 4. **motion_blur_tiles**, **motion_blur_neighbours**, **motion_blur** — `--motion-blur S`:
+//!    the velocity's tile and neighbourhood maxima, then McGuire's reconstruction into
+//!    `motion_blur_out`, which the post chain reads.
 //! 5. **copy** — the copy baseline (`bench --baseline copy`): `hdr` into a same-size image.
 //! 6. **exposure_histogram**, **exposure** — auto exposure (`--exposure auto`): the log-luminance
 //!    histogram of `hdr`, then the metered, clamped, adapted EV in the persistent `exposure`
@@ -58,6 +61,7 @@ use crate::passes::forward::{
 };
 pub use crate::passes::forward::{Toon, AMBIENT_RADIANCE, BACKGROUND_RADIANCE};
 use crate::passes::fxaa;
+use crate::passes::motion_blur;
 use crate::passes::outline::{self, HullPass};
 use crate::passes::prepass::{PrepassPass, PrepassTargets};
 use crate::passes::resolve::{self, MsaaResolve, ResolvePass};
@@ -134,6 +138,8 @@ pub struct Config {
     pub taa: Option<taa::Config>,
     /// Outlines: inverted hull (and its glow), Sobel lines.
     pub outline: Option<outline::Config>,
+    /// Motion blur from the velocity target (McGuire's reconstruction).
+    pub motion_blur: Option<motion_blur::Config>,
     /// The frame's `hdr` comes from the host ([`Renderer::set_hdr_input`]) instead of the scene:
     /// no shadow or forward pass.
     pub hdr_input: bool,
@@ -167,6 +173,7 @@ impl Default for Config {
             fxaa: None,
             taa: None,
             outline: None,
+            motion_blur: None,
             hdr_input: false,
             keep_post: false,
         }
@@ -196,6 +203,7 @@ pub struct FrameParams {
     pub fxaa: fxaa::Params,
     pub taa: taa::Params,
     pub outline: outline::Params,
+    pub motion_blur: motion_blur::Params,
     /// Sub-pixel offset of the projection, pixels: TAA sets it each frame (Halton (2, 3));
     /// 0 otherwise.
     #[serde(skip)]
@@ -215,6 +223,7 @@ impl Default for FrameParams {
             fxaa: fxaa::Params::default(),
             taa: taa::Params::default(),
             outline: outline::Params::default(),
+            motion_blur: motion_blur::Params::default(),
             jitter: Vec2::ZERO,
         }
     }
@@ -250,6 +259,7 @@ pub struct FrameTargets {
     pub ldr: TargetId,
     pub taa: taa::Targets,
     pub outline: outline::Targets,
+    pub motion_blur: motion_blur::Targets,
 }
 
 /// The frame's target table. The forward pass's render targets clear (with MSAA, the
@@ -280,6 +290,7 @@ fn declare_targets(config: &Config, casters: &[Caster]) -> (TargetTable, FrameTa
     let ssao_targets = ssao::declare(&mut table, config.ssao);
     let taa_targets = taa::declare(&mut table);
     let outline_targets = outline::declare(&mut table);
+    let motion_blur_targets = motion_blur::declare(&mut table, config.motion_blur);
     let mut add = |desc| table.add(desc);
     let targets = FrameTargets {
         hdr: add(single("hdr", HDR_FORMAT, background)),
@@ -305,6 +316,7 @@ fn declare_targets(config: &Config, casters: &[Caster]) -> (TargetTable, FrameTa
         ldr: add(fxaa::ldr_target()),
         taa: taa_targets,
         outline: outline_targets,
+        motion_blur: motion_blur_targets,
     };
     let mut targets = targets;
     let size = config.shadows.map_or(0, |s| s.size);
@@ -365,11 +377,19 @@ impl FrameTargets {
         }
     }
 
-    /// What the post chain starts from: TAA's output, or the outlined scene.
-    pub fn post_input(&self, config: &Config) -> TargetId {
+    /// TAA's output, or the outlined scene.
+    pub fn antialiased(&self, config: &Config) -> TargetId {
         match config.taa {
             Some(_) => self.taa.output,
             None => self.outlined(config),
+        }
+    }
+
+    /// What the post chain starts from: the motion-blurred image, or the antialiased one.
+    pub fn post_input(&self, config: &Config) -> TargetId {
+        match config.motion_blur {
+            Some(_) => self.motion_blur.output,
+            None => self.antialiased(config),
         }
     }
 
@@ -566,6 +586,20 @@ fn check_config(device: &Device, config: &Config) -> Result<()> {
         return Err(Error::InvalidArgument(
             "--debug ao shows the SSAO passes' output: turn them on with --ssao".into(),
         ));
+    }
+    if config.hdr_input && config.motion_blur.is_some() {
+        return Err(Error::InvalidArgument(
+            "an HDR input replaces the scene's passes: motion blur needs the scene's velocity"
+                .into(),
+        ));
+    }
+    if let Some(m) = config.motion_blur {
+        if m.samples == 0 || m.samples > 64 || m.tile == 0 || m.tile > 64 {
+            return Err(Error::InvalidArgument(format!(
+                "motion blur: {} samples and a {}-pixel tile; both from 1 to 64",
+                m.samples, m.tile
+            )));
+        }
     }
     if config.hdr_input && config.outline.is_some() {
         return Err(Error::InvalidArgument(
@@ -1369,6 +1403,23 @@ fn passes_after_forward(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result
         };
         let pass = TaaPass::new(device, cache, layout, taa_config, inputs, targets.taa);
         after.push(Box::new(pass?));
+    }
+    if let Some(m) = config.motion_blur {
+        let sources = motion_blur::Sources {
+            colour: targets.antialiased(config),
+            velocity: targets.velocity,
+            depth: targets.depth,
+        };
+        let chain = motion_blur::passes(
+            device,
+            cache,
+            layout,
+            parts.table,
+            m,
+            targets.motion_blur,
+            sources,
+        )?;
+        after.extend(chain.into_iter().map(|p| Box::new(p) as Box<dyn Pass>));
     }
     if config.baseline == Some(Baseline::Copy) {
         let pass = CopyPass::new(device, cache, layout, HDR_FORMAT, targets.hdr, targets.copy);

@@ -105,6 +105,7 @@ pub mod spec {
     pub const OUTLINE_SPEC_HULL: u32 = 0;
     pub const OUTLINE_SPEC_SOBEL: u32 = 1;
     pub const OUTLINE_SPEC_GLOW: u32 = 2;
+    pub const MOTION_BLUR_SPEC_SAMPLES: u32 = 0;
     pub const TAA_SPEC_CLIP: u32 = 0;
     pub const TAA_SPEC_HISTORY: u32 = 1;
     pub const TAA_SPEC_NEIGHBOURHOOD: u32 = 2;
@@ -282,6 +283,16 @@ pub struct OutlineCompositeConstants {
     pub normal_threshold: f32,
     pub pad0: f32,
     pub pad1: f32,
+}
+
+/// Push constants of the motion blur passes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct MotionBlurConstants {
+    pub shutter: f32,
+    pub tile: i32,
+    pub soft_depth: f32,
+    pub pad0: f32,
 }
 
 /// Push constants of `ssao.frag.glsl`.

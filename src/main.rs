@@ -82,6 +82,8 @@ enum SweepCommand {
     /// Anti-aliasing: none, MSAA, FXAA, TAA, MSAA + TAA against a 16-sample supersampled
     /// reference (whole image, edges, stability, ghosting).
     Aa(cli::sweep::SweepAaArgs),
+    /// Motion blur: samples × tile size against the average of sub-frame renders.
+    MotionBlur(cli::sweep::SweepMotionBlurArgs),
 }
 
 #[derive(Subcommand)]
@@ -161,6 +163,12 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         } => with_context(&desc, |context| {
             let scene = avance::scene::gltf::load(&args.scene_path(cli::default_scene_path()))?;
             cli::sweep::aa(&args, &scene, context)
+        }),
+        Command::Sweep {
+            command: SweepCommand::MotionBlur(args),
+        } => with_context(&desc, |context| {
+            let scene = avance::scene::gltf::load(&args.scene_path(cli::default_scene_path()))?;
+            cli::sweep::motion_blur(&args, &scene, context)
         }),
         Command::Report {
             command: ReportCommand::Color(args),

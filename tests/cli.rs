@@ -970,3 +970,54 @@ fn every_aa_flag_renders_and_sweep_aa_writes_rows_and_a_plot() {
     }
     assert!(image::open(&plot).is_ok());
 }
+
+#[test]
+fn motion_blur_flags_and_sweep_motion_blur() {
+    let out = scratch("mb.png");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["render", "--width", "48", "--height", "32", "--out"];
+        args.push(out.to_str().unwrap());
+        args.extend_from_slice(extra);
+        avance(&args)
+    };
+    assert_clean_failure(&run(&["--motion-blur", "2"]), "--motion-blur");
+    assert_clean_failure(
+        &run(&["--motion-blur", "0.5", "--motion-blur-tile", "0"]),
+        "--motion-blur-tile",
+    );
+    let output = run(&[
+        "--motion-blur",
+        "0.5",
+        "--move-camera",
+        "0.2,0,0",
+        "--validate",
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let printed = String::from_utf8_lossy(&output.stdout).to_string();
+    assert!(
+        printed.contains("motion_blur_tiles") && printed.contains("motion_blur "),
+        "{printed}"
+    );
+    let json = scratch("mb-sweep.json");
+    let output = avance(&[
+        "sweep",
+        "motion-blur",
+        "--validate",
+        "--width",
+        "64",
+        "--height",
+        "36",
+        "--subframes",
+        "8",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let rows = report["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 13, "the sharp frame and 4 × 3 settings");
+    assert!(rows[0]["samples"].is_null());
+    for key in ["rmse", "flip_mean"] {
+        assert!(rows.iter().all(|r| r[key].is_number()), "a row lacks {key}");
+    }
+}

@@ -390,4 +390,14 @@ struct OutlineCompositeConstants {
 #define OUTLINE_SPEC_SOBEL 1
 #define OUTLINE_SPEC_GLOW 2
 
+// Push constants of the motion blur passes (motion_blur_tiles, _neighbours, motion_blur).
+struct MotionBlurConstants {
+    float shutter;          // the exposure as a fraction of the frame interval
+    int tile;               // the tile edge K, pixels: also the largest blur radius
+    float soft_depth;       // depth extent over which foreground/background weights fade, units
+    float pad0;
+};
+// Specialization constant of motion_blur.frag.glsl: samples along the dominant motion.
+#define MOTION_BLUR_SPEC_SAMPLES 0
+
 #endif

@@ -12,6 +12,7 @@ use avance::passes::bloom;
 use avance::passes::exposure;
 use avance::passes::fisheye;
 use avance::passes::fxaa;
+use avance::passes::motion_blur;
 use avance::passes::outline;
 use avance::passes::resolve::{self, MsaaResolve};
 use avance::passes::shadow::{self, DepthBias, ShadowFilter};
@@ -383,6 +384,61 @@ impl ShadowArgs {
     }
 }
 
+/// Motion blur from the velocity target.
+#[derive(Args, Clone, Debug)]
+pub struct MotionBlurArgs {
+    /// Motion blur with this shutter, a fraction of the frame interval (0.5: a 180° shutter).
+    #[arg(long, value_parser = finite_f32)]
+    pub motion_blur: Option<f32>,
+    /// Taps along the dominant motion (1 to 64).
+    #[arg(long, default_value_t = motion_blur::Config::default().samples)]
+    pub motion_blur_samples: u32,
+    /// Tile edge, pixels: also the longest blur radius (1 to 64).
+    #[arg(long, default_value_t = motion_blur::Config::default().tile)]
+    pub motion_blur_tile: u32,
+}
+
+impl MotionBlurArgs {
+    pub fn config(&self) -> Option<motion_blur::Config> {
+        self.motion_blur.map(|_| motion_blur::Config {
+            samples: self.motion_blur_samples,
+            tile: self.motion_blur_tile,
+        })
+    }
+
+    pub fn params(&self) -> motion_blur::Params {
+        motion_blur::Params {
+            shutter: self
+                .motion_blur
+                .unwrap_or(motion_blur::Params::default().shutter),
+            ..motion_blur::Params::default()
+        }
+    }
+
+    pub fn check(&self) -> Result<(), String> {
+        if let Some(s) = self.motion_blur {
+            if !(s > 0.0 && s <= 1.0) {
+                return Err(format!(
+                    "--motion-blur {s}: the shutter is a fraction of the frame interval, in (0, 1]"
+                ));
+            }
+        }
+        if !(1..=64).contains(&self.motion_blur_samples) {
+            return Err(format!(
+                "--motion-blur-samples {}: from 1 to 64",
+                self.motion_blur_samples
+            ));
+        }
+        if !(1..=64).contains(&self.motion_blur_tile) {
+            return Err(format!(
+                "--motion-blur-tile {}: from 1 to 64 pixels",
+                self.motion_blur_tile
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// Outlines: the inverted hull (with its glow) and Sobel lines on depth and normals.
 #[derive(Args, Clone, Debug)]
 pub struct OutlineArgs {
@@ -712,6 +768,8 @@ pub struct FrameArgs {
     pub ssao: SsaoArgs,
     #[command(flatten)]
     pub outline: OutlineArgs,
+    #[command(flatten)]
+    pub motion_blur: MotionBlurArgs,
 }
 
 impl FrameArgs {
@@ -730,6 +788,7 @@ impl FrameArgs {
             fxaa: self.msaa.fxaa(),
             taa: self.msaa.taa(),
             outline: self.outline.config(),
+            motion_blur: self.motion_blur.config(),
             ..Config::default()
         }
     }
@@ -746,6 +805,7 @@ impl FrameArgs {
             fxaa: self.msaa.fxaa_params(),
             taa: self.msaa.taa_params(),
             outline: self.outline.params(),
+            motion_blur: self.motion_blur.params(),
             ..FrameParams::default()
         }
     }
@@ -757,6 +817,7 @@ impl FrameArgs {
         self.ssao.check().map_err(anyhow::Error::msg)?;
         self.msaa.check().map_err(anyhow::Error::msg)?;
         self.outline.check().map_err(anyhow::Error::msg)?;
+        self.motion_blur.check().map_err(anyhow::Error::msg)?;
         anyhow::ensure!(
             self.lens.vignette_smoothness > 0.0,
             "--vignette-smoothness {}: the falloff's exponent must be positive",

@@ -848,3 +848,143 @@ fn plot_aa(path: &std::path::Path, sweep: &AaSweep) -> anyhow::Result<()> {
         ("frame GPU ms", "edge RMSE"),
     )
 }
+
+#[derive(Args)]
+pub struct SweepMotionBlurArgs {
+    /// glTF scene; the default scene when omitted. An animated scene plays its animation;
+    /// another has its second draw slide and its camera turn.
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    #[arg(long, default_value_t = 320)]
+    width: u32,
+    #[arg(long, default_value_t = 180)]
+    height: u32,
+    /// The exposure as a fraction of the frame interval.
+    #[arg(long, default_value_t = 0.5)]
+    shutter: f32,
+    /// Sharp renders the reference averages over the exposure.
+    #[arg(long, default_value_t = 128)]
+    subframes: u32,
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// RMSE against GPU ms, one point per row, and the Pareto front.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+}
+
+impl SweepMotionBlurArgs {
+    pub fn scene_path(&self, default: PathBuf) -> PathBuf {
+        self.scene.clone().unwrap_or(default)
+    }
+}
+
+/// Frames per second of the sweep's scene time (the velocity is the motion over 1/30 s).
+const SWEEP_FPS: f32 = 30.0;
+
+pub fn motion_blur(
+    args: &SweepMotionBlurArgs,
+    scene: &Scene,
+    context: &Context,
+) -> anyhow::Result<()> {
+    use avance::sweep::motion_blur::{sweep_motion_blur, Exposure};
+    anyhow::ensure!(
+        args.width > 0 && args.height > 0,
+        "--width and --height must be positive"
+    );
+    anyhow::ensure!(
+        args.shutter > 0.0 && args.shutter <= 1.0,
+        "--shutter {}: a fraction of the frame interval, in (0, 1]",
+        args.shutter
+    );
+    anyhow::ensure!(args.subframes >= 1, "--subframes must be at least 1");
+    let base = Config {
+        width: args.width,
+        height: args.height,
+        ..Config::default()
+    };
+    let aspect = args.width as f32 / args.height as f32;
+    let start = avance::scene::camera::fit(scene.camera.as_ref(), &scene.bounds, aspect);
+    let moving = aa_sweep::moving_draw(scene);
+    // 90 % of the scene's extent per second for the draw, 240 px per second for the camera's
+    // turn at 180 px of height (8 px a frame), as height scales.
+    let speed = 0.9 * (scene.bounds.max - scene.bounds.min).length();
+    let turn = 240.0 * args.height as f32 / 180.0;
+    let height = args.height;
+    let pose = move |r: &mut avance::frame::Renderer, scene: &Scene, t: f32| {
+        if scene.animation.is_some() {
+            r.animate(scene, t);
+            return;
+        }
+        if let Some(i) = moving {
+            let rest = scene.draws[i].world_from_object;
+            let slide = glam::Mat4::from_translation(glam::Vec3::new(speed * t, 0.0, 0.0));
+            r.set_draw_transform(i, slide * rest);
+        }
+        r.set_view(scene, aa_sweep::panned(&start, turn * t, height));
+    };
+    let grid: Vec<(u32, u32)> = [5, 9, 15, 31]
+        .iter()
+        .flat_map(|&s| [10, 20, 40].map(move |t| (s, t)))
+        .collect();
+    let bar = progress_bar(grid.len() + 2);
+    bar.set_message("sub-frame reference");
+    let exposure = Exposure {
+        time: 1.0,
+        dt: 1.0 / SWEEP_FPS,
+        shutter: args.shutter,
+    };
+    let sweep = sweep_motion_blur(
+        context,
+        scene,
+        &base,
+        &FrameParams::default(),
+        &exposure,
+        args.subframes,
+        &grid,
+        &pose,
+        &mut |done, _| bar.set_position(done as u64),
+    )?;
+    bar.finish_and_clear();
+    println!(
+        "{} at {}×{}: shutter {} of 1/{} s, reference {} sub-frames",
+        sweep.scene, sweep.width, sweep.height, sweep.shutter, SWEEP_FPS, sweep.subframes
+    );
+    println!(
+        "{:>8} {:>5} {:>8} {:>7} {:>7}",
+        "samples", "tile", "GPU ms", "RMSE", "FLIP"
+    );
+    for r in &sweep.rows {
+        let or_off = |v: Option<u32>| v.map_or("off".into(), |v| v.to_string());
+        println!(
+            "{:>8} {:>5} {:>8} {:>7.4} {:>7.4}",
+            or_off(r.samples),
+            or_off(r.tile),
+            ms(r.gpu_ms),
+            r.rmse,
+            r.flip_mean
+        );
+    }
+    if let Some(path) = &args.json {
+        super::write_json(path, &sweep)?;
+    }
+    if let Some(path) = &args.plot {
+        let series = sweep
+            .rows
+            .iter()
+            .filter_map(|r| {
+                Some(Series {
+                    name: format!("{} samples, tile {}", r.samples?, r.tile?),
+                    points: vec![(r.gpu_ms?, r.rmse)],
+                    style: Style::Points,
+                })
+            })
+            .collect();
+        plot_with_front(
+            path,
+            series,
+            "Motion blur: RMSE against the sub-frame average, against GPU time",
+            ("motion blur GPU ms", "RMSE"),
+        )?;
+    }
+    Ok(())
+}

@@ -64,6 +64,8 @@ pub struct ViewArgs {
     outline: super::args::OutlineArgs,
     #[command(flatten)]
     toon: super::args::ToonArgs,
+    #[command(flatten)]
+    motion_blur: super::args::MotionBlurArgs,
 }
 
 impl ViewArgs {
@@ -253,12 +255,15 @@ impl App {
                 outline: self.args.outline.config(),
                 outline_params: self.args.outline.params(),
                 toon: self.args.toon.toon,
+                motion_blur: self.args.motion_blur.config(),
+                motion_blur_params: self.args.motion_blur.params(),
             },
         };
         self.args.exposure.check().map_err(anyhow::Error::msg)?;
         self.args.ssao.check().map_err(anyhow::Error::msg)?;
         self.args.msaa.check().map_err(anyhow::Error::msg)?;
         self.args.outline.check().map_err(anyhow::Error::msg)?;
+        self.args.motion_blur.check().map_err(anyhow::Error::msg)?;
         State::open(event_loop, &self.scene, &options)
     }
 }
@@ -300,6 +305,8 @@ pub(super) struct PostOptions {
     pub outline: Option<avance::passes::outline::Config>,
     pub outline_params: avance::passes::outline::Params,
     pub toon: avance::frame::Toon,
+    pub motion_blur: Option<avance::passes::motion_blur::Config>,
+    pub motion_blur_params: avance::passes::motion_blur::Params,
 }
 
 impl PostOptions {
@@ -323,6 +330,8 @@ impl PostOptions {
             outline: None,
             outline_params: Default::default(),
             toon: avance::frame::Toon::Off,
+            motion_blur: None,
+            motion_blur_params: Default::default(),
         }
     }
 }
@@ -387,6 +396,7 @@ impl State {
             fxaa: options.post.fxaa,
             taa: options.post.taa,
             outline: options.post.outline,
+            motion_blur: options.post.motion_blur,
             ..Config::default()
         };
         let mut renderer = Renderer::new(&context, scene, config)?;
@@ -400,6 +410,7 @@ impl State {
         renderer.params.taa = options.post.taa_params;
         renderer.params.outline = options.post.outline_params;
         renderer.params.toon = options.post.toon;
+        renderer.params.motion_blur = options.post.motion_blur_params;
         let acquired = (0..config.frames_in_flight)
             .map(|i| {
                 // SAFETY: valid create info on a live device.

@@ -17,6 +17,7 @@ pub mod fisheye;
 pub mod forward;
 pub mod fullscreen;
 pub mod fxaa;
+pub mod motion_blur;
 pub mod outline;
 pub mod post;
 pub mod prepass;

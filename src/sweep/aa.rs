@@ -342,7 +342,7 @@ pub fn moving_draw(scene: &Scene) -> Option<usize> {
 }
 
 /// `view` turned about its vertical axis by `pixels` at the centre of a `height`-pixel frame.
-fn panned(
+pub fn panned(
     view: &crate::scene::camera::View,
     pixels: f32,
     height: u32,
@@ -364,7 +364,7 @@ fn panned(
 }
 
 /// The moving draw's transform after `frame` steps.
-fn moved(scene: &Scene, index: usize, frame: usize) -> Mat4 {
+pub fn moved(scene: &Scene, index: usize, frame: usize) -> Mat4 {
     let step = STEP_FRACTION * (scene.bounds.max - scene.bounds.min).length();
     let offset = Vec3::new(step * frame as f32, 0.0, 0.0);
     Mat4::from_translation(offset) * scene.draws[index].world_from_object

@@ -4,6 +4,7 @@
 
 pub mod aa;
 pub mod bloom;
+pub mod motion_blur;
 pub mod ssao;
 
 use crate::error::{Error, Result};

@@ -3,6 +3,8 @@
 
 #![allow(dead_code)]
 
+pub mod animated;
+
 use std::path::{Path, PathBuf};
 use std::sync::Once;
 
