@@ -15,6 +15,8 @@
 //!    `outline_out` (which TAA and the post chain then read instead of `hdr`).
 //! 4. **taa** — `--aa taa|msaa-taa`: the jittered frame blended into its reprojected history;
 //!    the post chain reads its output (`taa_out`) instead of `hdr`.
+//! 4. **dof_coc**, **dof_tiles**, **dof_neighbours**, **dof_gather** — `--dof F,N,FOCUS`: the
+//!    thin lens's circle of confusion, the near field's reach, the disc gather into `dof_out`.
 //! 4. **motion_blur_tiles**, **motion_blur_neighbours**, **motion_blur** — `--motion-blur S`:
 //!    the velocity's tile and neighbourhood maxima, then McGuire's reconstruction into
 //!    `motion_blur_out`, which the post chain reads.
@@ -53,6 +55,7 @@ use crate::graph::{Clear, Graph, GraphReport, TargetDesc, TargetId, TargetTable,
 use crate::passes::bloom::{self, BLOOM_FORMAT};
 use crate::passes::busy::BusyPass;
 use crate::passes::copy::CopyPass;
+use crate::passes::dof;
 use crate::passes::exposure::{self, ExposurePass, HistogramPass};
 use crate::passes::fisheye;
 use crate::passes::forward::{
@@ -140,6 +143,8 @@ pub struct Config {
     pub outline: Option<outline::Config>,
     /// Motion blur from the velocity target (McGuire's reconstruction).
     pub motion_blur: Option<motion_blur::Config>,
+    /// Depth of field (a thin lens; the lens itself is `FrameParams::dof`).
+    pub dof: Option<dof::Config>,
     /// The frame's `hdr` comes from the host ([`Renderer::set_hdr_input`]) instead of the scene:
     /// no shadow or forward pass.
     pub hdr_input: bool,
@@ -174,6 +179,7 @@ impl Default for Config {
             taa: None,
             outline: None,
             motion_blur: None,
+            dof: None,
             hdr_input: false,
             keep_post: false,
         }
@@ -204,6 +210,7 @@ pub struct FrameParams {
     pub taa: taa::Params,
     pub outline: outline::Params,
     pub motion_blur: motion_blur::Params,
+    pub dof: dof::Params,
     /// Sub-pixel offset of the projection, pixels: TAA sets it each frame (Halton (2, 3));
     /// 0 otherwise.
     #[serde(skip)]
@@ -224,6 +231,7 @@ impl Default for FrameParams {
             taa: taa::Params::default(),
             outline: outline::Params::default(),
             motion_blur: motion_blur::Params::default(),
+            dof: dof::Params::default(),
             jitter: Vec2::ZERO,
         }
     }
@@ -260,6 +268,7 @@ pub struct FrameTargets {
     pub taa: taa::Targets,
     pub outline: outline::Targets,
     pub motion_blur: motion_blur::Targets,
+    pub dof: dof::Targets,
 }
 
 /// The frame's target table. The forward pass's render targets clear (with MSAA, the
@@ -291,6 +300,7 @@ fn declare_targets(config: &Config, casters: &[Caster]) -> (TargetTable, FrameTa
     let taa_targets = taa::declare(&mut table);
     let outline_targets = outline::declare(&mut table);
     let motion_blur_targets = motion_blur::declare(&mut table, config.motion_blur);
+    let dof_targets = dof::declare(&mut table);
     let mut add = |desc| table.add(desc);
     let targets = FrameTargets {
         hdr: add(single("hdr", HDR_FORMAT, background)),
@@ -317,6 +327,7 @@ fn declare_targets(config: &Config, casters: &[Caster]) -> (TargetTable, FrameTa
         taa: taa_targets,
         outline: outline_targets,
         motion_blur: motion_blur_targets,
+        dof: dof_targets,
     };
     let mut targets = targets;
     let size = config.shadows.map_or(0, |s| s.size);
@@ -385,11 +396,19 @@ impl FrameTargets {
         }
     }
 
-    /// What the post chain starts from: the motion-blurred image, or the antialiased one.
+    /// The depth of field's output, or the antialiased image.
+    pub fn focused(&self, config: &Config) -> TargetId {
+        match config.dof {
+            Some(_) => self.dof.output,
+            None => self.antialiased(config),
+        }
+    }
+
+    /// What the post chain starts from: the motion-blurred image, or the focused one.
     pub fn post_input(&self, config: &Config) -> TargetId {
         match config.motion_blur {
             Some(_) => self.motion_blur.output,
-            None => self.antialiased(config),
+            None => self.focused(config),
         }
     }
 
@@ -587,6 +606,20 @@ fn check_config(device: &Device, config: &Config) -> Result<()> {
             "--debug ao shows the SSAO passes' output: turn them on with --ssao".into(),
         ));
     }
+    if config.hdr_input && config.dof.is_some() {
+        return Err(Error::InvalidArgument(
+            "an HDR input replaces the scene's passes: depth of field needs the scene's depth"
+                .into(),
+        ));
+    }
+    if let Some(d) = config.dof {
+        if d.samples == 0 || d.samples > 256 || !(d.max_radius >= 1.0 && d.max_radius <= 64.0) {
+            return Err(Error::InvalidArgument(format!(
+                "depth of field: {} samples (1 to 256), a largest radius of {} px (1 to 64)",
+                d.samples, d.max_radius
+            )));
+        }
+    }
     if config.hdr_input && config.motion_blur.is_some() {
         return Err(Error::InvalidArgument(
             "an HDR input replaces the scene's passes: motion blur needs the scene's velocity"
@@ -643,6 +676,12 @@ impl Renderer {
         check_config(device, &config)?;
         let aspect = config.width as f32 / config.height as f32;
         let view = camera::fit(scene.camera.as_ref(), &scene.bounds, aspect);
+        if config.dof.is_some() && view.ymag.is_some() {
+            return Err(Error::InvalidArgument(format!(
+                "--dof models a lens in front of a pinhole; {}'s camera is orthographic",
+                scene.path.display()
+            )));
+        }
         if config.fisheye.is_some() && view.ymag.is_some() {
             return Err(Error::InvalidArgument(format!(
                 "--fisheye warps a pinhole frame; {}'s camera is orthographic",
@@ -1404,9 +1443,23 @@ fn passes_after_forward(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result
         let pass = TaaPass::new(device, cache, layout, taa_config, inputs, targets.taa);
         after.push(Box::new(pass?));
     }
+    if let Some(d) = config.dof {
+        let (colour, depth) = (targets.antialiased(config), targets.depth);
+        let chain = dof::passes(
+            device,
+            cache,
+            layout,
+            parts.table,
+            d,
+            targets.dof,
+            colour,
+            depth,
+        )?;
+        after.extend(chain.into_iter().map(|p| Box::new(p) as Box<dyn Pass>));
+    }
     if let Some(m) = config.motion_blur {
         let sources = motion_blur::Sources {
-            colour: targets.antialiased(config),
+            colour: targets.focused(config),
             velocity: targets.velocity,
             depth: targets.depth,
         };

@@ -106,6 +106,7 @@ pub mod spec {
     pub const OUTLINE_SPEC_SOBEL: u32 = 1;
     pub const OUTLINE_SPEC_GLOW: u32 = 2;
     pub const MOTION_BLUR_SPEC_SAMPLES: u32 = 0;
+    pub const DOF_SPEC_SAMPLES: u32 = 0;
     pub const TAA_SPEC_CLIP: u32 = 0;
     pub const TAA_SPEC_HISTORY: u32 = 1;
     pub const TAA_SPEC_NEIGHBOURHOOD: u32 = 2;
@@ -283,6 +284,20 @@ pub struct OutlineCompositeConstants {
     pub normal_threshold: f32,
     pub pad0: f32,
     pub pad1: f32,
+}
+
+/// Push constants of the depth-of-field passes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct DofConstants {
+    pub aperture: f32,
+    pub focus: f32,
+    pub pixels_per_tan: f32,
+    pub max_radius: f32,
+    pub tile: i32,
+    pub pad0: f32,
+    pub pad1: f32,
+    pub pad2: f32,
 }
 
 /// Push constants of the motion blur passes.

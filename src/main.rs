@@ -84,6 +84,8 @@ enum SweepCommand {
     Aa(cli::sweep::SweepAaArgs),
     /// Motion blur: samples × tile size against the average of sub-frame renders.
     MotionBlur(cli::sweep::SweepMotionBlurArgs),
+    /// Depth of field: gather taps against the average of pinhole renders over the aperture.
+    Dof(cli::sweep::SweepDofArgs),
 }
 
 #[derive(Subcommand)]
@@ -169,6 +171,12 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         } => with_context(&desc, |context| {
             let scene = avance::scene::gltf::load(&args.scene_path(cli::default_scene_path()))?;
             cli::sweep::motion_blur(&args, &scene, context)
+        }),
+        Command::Sweep {
+            command: SweepCommand::Dof(args),
+        } => with_context(&desc, |context| {
+            let scene = avance::scene::gltf::load(&args.scene_path(cli::default_scene_path()))?;
+            cli::sweep::dof(&args, &scene, context)
         }),
         Command::Report {
             command: ReportCommand::Color(args),

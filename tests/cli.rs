@@ -1021,3 +1021,36 @@ fn motion_blur_flags_and_sweep_motion_blur() {
         assert!(rows.iter().all(|r| r[key].is_number()), "a row lacks {key}");
     }
 }
+
+#[test]
+fn dof_flags_and_sweep_dof() {
+    let out = scratch("dof.png");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["render", "--width", "48", "--height", "32", "--out"];
+        args.push(out.to_str().unwrap());
+        args.extend_from_slice(extra);
+        avance(&args)
+    };
+    assert_clean_failure(&run(&["--dof", "50,2"]), "F_MM,F_NUMBER,FOCUS_M");
+    assert_clean_failure(&run(&["--dof", "50,0,3"]), "--dof");
+    let output = run(&["--dof", "85,1.4,3", "--validate"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(String::from_utf8_lossy(&output.stdout).contains("dof_gather"));
+    let json = scratch("dof-sweep.json");
+    let output = avance(&[
+        "sweep",
+        "dof",
+        "--validate",
+        "--width",
+        "64",
+        "--height",
+        "36",
+        "--subframes",
+        "4",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_eq!(report["rows"].as_array().unwrap().len(), 5);
+}

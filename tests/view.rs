@@ -105,12 +105,12 @@ fn the_viewer_runs_the_post_chain_through_resizes_silently() {
     );
 }
 
-/// FXAA, TAA, the outlines and motion blur live, through resizes (TAA's history pair and the outline masks
+/// FXAA, TAA, the outlines, motion blur and depth of field live, through resizes (TAA's history pair and the outline masks
 /// are reallocated; the history starts over).
 #[test]
 fn the_viewer_runs_fxaa_taa_and_outlines_through_resizes_silently() {
     let x = window::Xvfb::start();
-    let runs: [&[&str]; 4] = [
+    let runs: [&[&str]; 5] = [
         &["--aa", "fxaa"],
         &["--aa", "taa"],
         &[

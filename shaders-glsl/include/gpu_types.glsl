@@ -400,4 +400,18 @@ struct MotionBlurConstants {
 // Specialization constant of motion_blur.frag.glsl: samples along the dominant motion.
 #define MOTION_BLUR_SPEC_SAMPLES 0
 
+// Push constants of the depth-of-field passes (dof_coc, dof_tiles, dof_gather).
+struct DofConstants {
+    float aperture;         // the lens's radius, world units (sized from f and N, see dof.rs)
+    float focus;            // focus distance, view depth
+    float pixels_per_tan;   // (H / 2) / tan(yfov / 2): NDC-to-pixel scale of a unit slope
+    float max_radius;       // the largest circle of confusion, pixels
+    int tile;               // near-field dilation tile edge, pixels
+    float pad0;
+    float pad1;
+    float pad2;
+};
+// Specialization constant of dof_gather.frag.glsl: taps over the disc.
+#define DOF_SPEC_SAMPLES 0
+
 #endif

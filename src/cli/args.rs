@@ -9,6 +9,7 @@ use clap::Args;
 use avance::color::tonemap::Operator;
 use avance::frame::{Config, FrameParams, Toon};
 use avance::passes::bloom;
+use avance::passes::dof;
 use avance::passes::exposure;
 use avance::passes::fisheye;
 use avance::passes::fxaa;
@@ -381,6 +382,50 @@ impl ShadowArgs {
             filter: self.pcf,
             receiver_plane: self.receiver_plane,
         }
+    }
+}
+
+/// `--dof F_MM,F_NUMBER,FOCUS_M`.
+pub fn parse_lens(text: &str) -> Result<dof::Params, String> {
+    let v = finite_vec3(text).map_err(|_| {
+        format!(
+            "{text:?}: expected F_MM,F_NUMBER,FOCUS_M (focal length in mm, f-number, focus in m)"
+        )
+    })?;
+    let p = dof::Params {
+        focal_mm: v.x,
+        f_number: v.y,
+        focus_m: v.z,
+    };
+    p.check().map_err(|e| e.to_string())?;
+    Ok(p)
+}
+
+/// Depth of field through a thin lens.
+#[derive(Args, Clone, Debug)]
+pub struct DofArgs {
+    /// A thin lens: focal length (mm, on a 24 mm-high sensor; the field of view is unchanged),
+    /// f-number and focus distance (m).
+    #[arg(long, value_parser = parse_lens)]
+    pub dof: Option<dof::Params>,
+    /// Taps of the disc gather (1 to 256).
+    #[arg(long, default_value_t = dof::Config::default().samples)]
+    pub dof_samples: u32,
+    /// The largest circle of confusion, pixels of radius (1 to 64).
+    #[arg(long, default_value_t = dof::Config::default().max_radius, value_parser = finite_f32)]
+    pub dof_max_radius: f32,
+}
+
+impl DofArgs {
+    pub fn config(&self) -> Option<dof::Config> {
+        self.dof.map(|_| dof::Config {
+            samples: self.dof_samples,
+            max_radius: self.dof_max_radius,
+        })
+    }
+
+    pub fn params(&self) -> dof::Params {
+        self.dof.unwrap_or_default()
     }
 }
 
@@ -770,6 +815,8 @@ pub struct FrameArgs {
     pub outline: OutlineArgs,
     #[command(flatten)]
     pub motion_blur: MotionBlurArgs,
+    #[command(flatten)]
+    pub dof: DofArgs,
 }
 
 impl FrameArgs {
@@ -789,6 +836,7 @@ impl FrameArgs {
             taa: self.msaa.taa(),
             outline: self.outline.config(),
             motion_blur: self.motion_blur.config(),
+            dof: self.dof.config(),
             ..Config::default()
         }
     }
@@ -806,6 +854,7 @@ impl FrameArgs {
             taa: self.msaa.taa_params(),
             outline: self.outline.params(),
             motion_blur: self.motion_blur.params(),
+            dof: self.dof.params(),
             ..FrameParams::default()
         }
     }

@@ -988,3 +988,150 @@ pub fn motion_blur(
     }
     Ok(())
 }
+
+#[derive(Args)]
+pub struct SweepDofArgs {
+    /// glTF scene; the default scene when omitted.
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    #[arg(long, default_value_t = 320)]
+    width: u32,
+    #[arg(long, default_value_t = 180)]
+    height: u32,
+    /// The lens, F_MM,F_NUMBER,FOCUS_M; default 85 mm at f/1.4 focused on the scene's centre.
+    #[arg(long, value_parser = super::args::parse_lens)]
+    dof: Option<avance::passes::dof::Params>,
+    /// Pinhole renders the reference averages over the aperture.
+    #[arg(long, default_value_t = 256)]
+    subframes: u32,
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// RMSE against GPU ms, one point per row, and the Pareto front.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Write the reference, the pinhole frame and each row as PNGs (the frame's tone curve).
+    #[arg(long)]
+    images: Option<PathBuf>,
+}
+
+impl SweepDofArgs {
+    pub fn scene_path(&self, default: PathBuf) -> PathBuf {
+        self.scene.clone().unwrap_or(default)
+    }
+}
+
+pub fn dof(args: &SweepDofArgs, scene: &Scene, context: &Context) -> anyhow::Result<()> {
+    use avance::sweep::dof::sweep_dof;
+    anyhow::ensure!(
+        args.width > 0 && args.height > 0,
+        "--width and --height must be positive"
+    );
+    anyhow::ensure!(args.subframes >= 1, "--subframes must be at least 1");
+    let base = Config {
+        width: args.width,
+        height: args.height,
+        ..Config::default()
+    };
+    let view = avance::scene::camera::fit(
+        scene.camera.as_ref(),
+        &scene.bounds,
+        args.width as f32 / args.height as f32,
+    );
+    anyhow::ensure!(
+        view.ymag.is_none(),
+        "{}: the depth of field models a lens in front of a pinhole; the camera is orthographic",
+        scene.path.display()
+    );
+    let centre = (scene.bounds.min + scene.bounds.max) * 0.5;
+    let focus = -view.view_from_world.transform_point3(centre).z;
+    let mut params = FrameParams::default();
+    params.dof = args.dof.unwrap_or(avance::passes::dof::Params {
+        focal_mm: 85.0,
+        f_number: 1.4,
+        focus_m: focus.max(0.2),
+    });
+    params.dof.check()?;
+    let samples = [8, 16, 32, 64];
+    let bar = progress_bar(samples.len() + 2);
+    bar.set_message("lens-sampled reference");
+    if let Some(dir) = &args.images {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let mut failed: Option<anyhow::Error> = None;
+    let t = params.tonemap;
+    let (w, h) = (args.width, args.height);
+    let mut images = |name: &str, hdr: &[[f32; 4]]| {
+        let Some(dir) = &args.images else { return };
+        let rgb = avance::reference::shadows::display_rgb8(hdr, t.operator, t.exposure_ev);
+        let path = dir.join(format!("{name}.png"));
+        let saved = image::RgbImage::from_raw(w, h, rgb)
+            .expect("one pixel per texel")
+            .save(&path)
+            .with_context(|| format!("writing {}", path.display()));
+        if let Err(e) = saved {
+            failed.get_or_insert(e);
+        }
+    };
+    let sweep = sweep_dof(
+        context,
+        scene,
+        &base,
+        &params,
+        args.subframes,
+        &samples,
+        &mut |done, _| bar.set_position(done as u64),
+        &mut images,
+    )?;
+    if let Some(e) = failed {
+        return Err(e);
+    }
+    bar.finish_and_clear();
+    println!(
+        "{} at {}×{}: {} mm f/{} focused at {:.2} m (aperture radius {:.4} units), reference {} \
+         lens positions",
+        sweep.scene,
+        sweep.width,
+        sweep.height,
+        sweep.lens.focal_mm,
+        sweep.lens.f_number,
+        sweep.lens.focus_m,
+        sweep.aperture,
+        sweep.subframes
+    );
+    println!(
+        "{:>8} {:>8} {:>7} {:>7}",
+        "samples", "GPU ms", "RMSE", "FLIP"
+    );
+    for r in &sweep.rows {
+        println!(
+            "{:>8} {:>8} {:>7.4} {:>7.4}",
+            r.samples.map_or("off".into(), |s| s.to_string()),
+            ms(r.gpu_ms),
+            r.rmse,
+            r.flip_mean
+        );
+    }
+    if let Some(path) = &args.json {
+        super::write_json(path, &sweep)?;
+    }
+    if let Some(path) = &args.plot {
+        let series = sweep
+            .rows
+            .iter()
+            .filter_map(|r| {
+                Some(Series {
+                    name: format!("{} samples", r.samples?),
+                    points: vec![(r.gpu_ms?, r.rmse)],
+                    style: Style::Points,
+                })
+            })
+            .collect();
+        plot_with_front(
+            path,
+            series,
+            "Depth of field: RMSE against the lens-sampled average, against GPU time",
+            ("DOF GPU ms", "RMSE"),
+        )?;
+    }
+    Ok(())
+}

@@ -66,6 +66,8 @@ pub struct ViewArgs {
     toon: super::args::ToonArgs,
     #[command(flatten)]
     motion_blur: super::args::MotionBlurArgs,
+    #[command(flatten)]
+    dof: super::args::DofArgs,
 }
 
 impl ViewArgs {
@@ -257,6 +259,8 @@ impl App {
                 toon: self.args.toon.toon,
                 motion_blur: self.args.motion_blur.config(),
                 motion_blur_params: self.args.motion_blur.params(),
+                dof: self.args.dof.config(),
+                dof_params: self.args.dof.params(),
             },
         };
         self.args.exposure.check().map_err(anyhow::Error::msg)?;
@@ -307,6 +311,8 @@ pub(super) struct PostOptions {
     pub toon: avance::frame::Toon,
     pub motion_blur: Option<avance::passes::motion_blur::Config>,
     pub motion_blur_params: avance::passes::motion_blur::Params,
+    pub dof: Option<avance::passes::dof::Config>,
+    pub dof_params: avance::passes::dof::Params,
 }
 
 impl PostOptions {
@@ -332,6 +338,8 @@ impl PostOptions {
             toon: avance::frame::Toon::Off,
             motion_blur: None,
             motion_blur_params: Default::default(),
+            dof: None,
+            dof_params: Default::default(),
         }
     }
 }
@@ -397,6 +405,7 @@ impl State {
             taa: options.post.taa,
             outline: options.post.outline,
             motion_blur: options.post.motion_blur,
+            dof: options.post.dof,
             ..Config::default()
         };
         let mut renderer = Renderer::new(&context, scene, config)?;
@@ -411,6 +420,7 @@ impl State {
         renderer.params.outline = options.post.outline_params;
         renderer.params.toon = options.post.toon;
         renderer.params.motion_blur = options.post.motion_blur_params;
+        renderer.params.dof = options.post.dof_params;
         let acquired = (0..config.frames_in_flight)
             .map(|i| {
                 // SAFETY: valid create info on a live device.

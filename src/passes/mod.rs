@@ -12,6 +12,7 @@ pub mod busy;
 pub mod color_convert;
 pub mod colorize;
 pub mod copy;
+pub mod dof;
 pub mod exposure;
 pub mod fisheye;
 pub mod forward;

@@ -4,6 +4,7 @@
 
 pub mod aa;
 pub mod bloom;
+pub mod dof;
 pub mod motion_blur;
 pub mod ssao;
 

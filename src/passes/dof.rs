@@ -1,0 +1,194 @@
+//! Depth of field (`--dof F_MM,F_NUMBER,FOCUS_M`), a thin lens of focal length f and f-number N
+//! focused at distance F, on a 24 mm-high sensor (full frame). The camera's field of view stays
+//! what the scene or the flags set; the focal length only sizes the aperture and so the circle
+//! of confusion. A thin lens's circle on the sensor has diameter c = (f / N) · f · |z − F| /
+//! (z (F − f)); in the image that is c / 24 mm of its height. The frame is rendered through a
+//! pinhole with the scene's field, so the lens is modelled as the aperture that gives that
+//! circle at this field: a point at depth z seen from an eye moved by a over the lens (and the
+//! image sheared to keep the focus plane fixed) moves a · |1/F − 1/z| · (H/2) / tan(yfov/2)
+//! pixels, which equals c's radius for
+//!   a = f² · F · tan(yfov/2) / (N · 24 mm · (F − f)),
+//! the physical f / 2N when the field is the one f gives on that sensor. The reference renders
+//! exactly that lens (`src/sweep/dof.rs`).
+//!
+//! Passes: `dof_coc` (colour + signed radius), `dof_tiles` and `dof_neighbours` (the largest
+//! near-field radius around each tile: a blurred foreground spreads over sharp pixels),
+//! `dof_gather` (the disc gather that scatters, near and far fields apart, composited).
+
+use ash::vk;
+
+use crate::error::{Error, Result};
+use crate::gpu_types::{spec, DofConstants};
+use crate::graph::{TargetDesc, TargetId, TargetSize, TargetTable};
+use crate::passes::forward::{HDR_FORMAT, VELOCITY_FORMAT};
+use crate::passes::post::{Input, PostDesc, PostPass, Push};
+use crate::scene::camera::View;
+use crate::shaders;
+use crate::vk::pipeline::{PipelineCache, Specialization};
+use crate::vk::Device;
+
+/// The sensor's height, metres (full frame).
+pub const SENSOR_HEIGHT_M: f64 = 0.024;
+/// The near-field dilation's tile edge, pixels.
+pub const TILE: u32 = 16;
+
+/// Creation-time settings.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Config {
+    /// Taps over the disc.
+    pub samples: u32,
+    /// The largest circle of confusion, pixels (radius); larger ones are clamped.
+    pub max_radius: f32,
+}
+
+impl Default for Config {
+    fn default() -> Config {
+        Config {
+            samples: 32,
+            max_radius: 16.0,
+        }
+    }
+}
+
+/// The lens (per frame).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Params {
+    pub focal_mm: f32,
+    pub f_number: f32,
+    /// Focus distance, metres (= world units) from the eye along the view axis.
+    pub focus_m: f32,
+}
+
+impl Default for Params {
+    fn default() -> Params {
+        Params {
+            focal_mm: 50.0,
+            f_number: 2.0,
+            focus_m: 8.0,
+        }
+    }
+}
+
+impl Params {
+    pub fn check(&self) -> Result<()> {
+        let f = f64::from(self.focal_mm) * 1e-3;
+        if !(self.focal_mm > 0.0 && self.f_number > 0.0 && f64::from(self.focus_m) > f) {
+            return Err(Error::InvalidArgument(format!(
+                "--dof {},{},{}: the focal length and f-number must be positive and the focus \
+                 farther than the focal length",
+                self.focal_mm, self.f_number, self.focus_m
+            )));
+        }
+        Ok(())
+    }
+
+    /// The aperture radius (world units) that gives the thin lens's circle of confusion at a
+    /// vertical field of `yfov` (module docs).
+    pub fn aperture(&self, yfov: f32) -> f64 {
+        let f = f64::from(self.focal_mm) * 1e-3;
+        let focus = f64::from(self.focus_m);
+        f * f * focus * (f64::from(yfov) * 0.5).tan()
+            / (f64::from(self.f_number) * SENSOR_HEIGHT_M * (focus - f))
+    }
+
+    /// The signed radius in pixels of a point at view depth `z` on a `height`-pixel image
+    /// (f64 twin of `dof_coc.frag.glsl`, unclamped).
+    pub fn radius(&self, view: &View, height: u32, z: f64) -> f64 {
+        let a = self.aperture(view.yfov);
+        let scale = f64::from(height) * 0.5 / (f64::from(view.yfov) * 0.5).tan();
+        a * (1.0 / f64::from(self.focus_m) - 1.0 / z) * scale
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct Targets {
+    pub coc: TargetId,
+    pub tiles: TargetId,
+    pub neighbours: TargetId,
+    pub output: TargetId,
+}
+
+pub fn declare(table: &mut TargetTable) -> Targets {
+    let tiles = TargetSize::Divided(TILE);
+    Targets {
+        coc: table.add(TargetDesc::new("dof_coc", HDR_FORMAT)),
+        tiles: table.add(TargetDesc::new("dof_tiles", VELOCITY_FORMAT).size(tiles)),
+        neighbours: table.add(TargetDesc::new("dof_neighbours", VELOCITY_FORMAT).size(tiles)),
+        output: table.add(TargetDesc::new("dof_out", HDR_FORMAT)),
+    }
+}
+
+pub fn passes(
+    device: &Device,
+    cache: &PipelineCache,
+    frame_layout: vk::DescriptorSetLayout,
+    table: &TargetTable,
+    config: Config,
+    targets: Targets,
+    colour: TargetId,
+    depth: TargetId,
+) -> Result<Vec<PostPass>> {
+    let max_radius = config.max_radius;
+    let constants = move |inputs: &crate::passes::FrameInputs| {
+        let p = &inputs.params.dof;
+        let yfov = inputs.view.yfov;
+        Push::of(&DofConstants {
+            aperture: p.aperture(yfov) as f32,
+            focus: p.focus_m,
+            pixels_per_tan: inputs.extent.height as f32 * 0.5 / (yfov * 0.5).tan(),
+            max_radius,
+            tile: TILE as i32,
+            pad0: 0.0,
+            pad1: 0.0,
+            pad2: 0.0,
+        })
+    };
+    let size = std::mem::size_of::<DofConstants>() as u32;
+    let descs = vec![
+        PostDesc {
+            name: "dof_coc".into(),
+            fragment: &shaders::DOF_COC_FRAG,
+            specialization: Specialization::new(),
+            inputs: vec![Input::texels(colour), Input::texels(depth)],
+            output: targets.coc,
+            output_mip: None,
+            push_bytes: size,
+            constants: Box::new(constants),
+        },
+        PostDesc {
+            name: "dof_tiles".into(),
+            fragment: &shaders::DOF_TILES_FRAG,
+            specialization: Specialization::new(),
+            inputs: vec![Input::texels(targets.coc)],
+            output: targets.tiles,
+            output_mip: None,
+            push_bytes: size,
+            constants: Box::new(constants),
+        },
+        PostDesc {
+            // The 3 × 3 tile maximum (the motion blur's vector maximum: (radius, 0) here).
+            name: "dof_neighbours".into(),
+            fragment: &shaders::MOTION_BLUR_NEIGHBOURS_FRAG,
+            specialization: Specialization::new(),
+            inputs: vec![Input::texels(targets.tiles)],
+            output: targets.neighbours,
+            output_mip: None,
+            push_bytes: 0,
+            constants: Box::new(|_| Push::none()),
+        },
+        PostDesc {
+            name: "dof_gather".into(),
+            fragment: &shaders::DOF_GATHER_FRAG,
+            specialization: Specialization::new().with(spec::DOF_SPEC_SAMPLES, config.samples),
+            inputs: vec![
+                Input::texels(targets.coc),
+                Input::texels(targets.neighbours),
+            ],
+            output: targets.output,
+            output_mip: None,
+            push_bytes: size,
+            constants: Box::new(constants),
+        },
+    ];
+    crate::passes::post::make_all(device, cache, frame_layout, table, descs)
+}

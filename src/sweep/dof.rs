@@ -1,0 +1,262 @@
+//! `avance sweep dof`: the depth-of-field gather against the lens it models, rendered as the
+//! average of pinhole frames with the eye spread over the aperture.
+//!
+//! - **Reference**: `subframes` renders (a k × k stratified grid, jittered, mapped onto the
+//!   aperture disc by Shirley and Chiu's concentric map), each with the eye moved by a lens
+//!   offset d (view space, radius = `dof::Params::aperture`) and the image sheared by
+//!   (P₀₀ d_x, P₁₁ d_y) / F in NDC so that the focus plane (view depth F) stays where it was:
+//!   a point at depth z then moves by P · d · (1/F − 1/z), the thin lens's circle of confusion.
+//!   The shadow maps stay fitted to the centre view. The HDR images are averaged.
+//! - **Error**: as the motion blur sweep's (both through the frame's tone curve to sRGB8; RMSE of
+//!   the display values and mean FLIP), over the whole image.
+
+use glam::{Mat4, Vec2, Vec3};
+
+use crate::error::Result;
+use crate::frame::{Config, FrameParams, Renderer};
+use crate::passes::dof;
+use crate::scene::Scene;
+use crate::sweep::median;
+use crate::sweep::motion_blur::error;
+use crate::vk::Context;
+
+fn base_config(base: &Config) -> Config {
+    Config {
+        frames_in_flight: 1,
+        exposure: None,
+        bloom: None,
+        vignette: None,
+        fisheye: None,
+        taa: None,
+        fxaa: None,
+        motion_blur: None,
+        dof: None,
+        keep_post: true,
+        ..*base
+    }
+}
+
+/// Shirley and Chiu's concentric map of the unit square onto the unit disc (area-preserving).
+pub fn concentric(u: f64, v: f64) -> (f64, f64) {
+    let (a, b) = (2.0 * u - 1.0, 2.0 * v - 1.0);
+    if a == 0.0 && b == 0.0 {
+        return (0.0, 0.0);
+    }
+    let quarter = std::f64::consts::FRAC_PI_4;
+    let (r, phi) = match a.abs() > b.abs() {
+        true => (a, quarter * (b / a)),
+        false => (b, 2.0 * quarter - quarter * (a / b)),
+    };
+    (r * phi.cos(), r * phi.sin())
+}
+
+/// The lens offsets of the reference: k × k = `count` (rounded up to a square) stratified points
+/// on the unit disc, jittered by a fixed sequence (SplitMix64, seed 1).
+pub fn lens_samples(count: u32) -> Vec<(f64, f64)> {
+    let k = (f64::from(count)).sqrt().ceil() as u32;
+    let mut state = 1u64;
+    let mut next = || {
+        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    };
+    (0..k * k)
+        .map(|i| {
+            let (x, y) = (i % k, i / k);
+            concentric(
+                (f64::from(x) + next()) / f64::from(k),
+                (f64::from(y) + next()) / f64::from(k),
+            )
+        })
+        .collect()
+}
+
+/// The reference: the mean HDR image over `subframes` lens positions.
+pub fn reference(
+    context: &Context,
+    scene: &Scene,
+    base: &Config,
+    params: &FrameParams,
+    subframes: u32,
+) -> Result<Vec<[f32; 4]>> {
+    let mut renderer = Renderer::new(context, scene, base_config(base))?;
+    renderer.params = *params;
+    let centre = renderer.view;
+    let lens = params.dof;
+    let a = lens.aperture(centre.yfov);
+    let (p00, p11) = (
+        f64::from(centre.clip_from_view.x_axis.x),
+        f64::from(centre.clip_from_view.y_axis.y),
+    );
+    let focus = f64::from(lens.focus_m);
+    let (w, h) = (f64::from(base.width), f64::from(base.height));
+    let mut run = || -> Result<Vec<[f32; 4]>> {
+        let mut sum: Vec<[f64; 4]> = Vec::new();
+        let samples = lens_samples(subframes);
+        for &(u, v) in &samples {
+            let (dx, dy) = (a * u, a * v);
+            let mut view = centre;
+            view.view_from_world = Mat4::from_translation(-Vec3::new(dx as f32, dy as f32, 0.0))
+                * centre.view_from_world;
+            view.position = view.view_from_world.inverse().transform_point3(Vec3::ZERO);
+            renderer.view = view;
+            renderer.params.jitter = Vec2::new(
+                (p00 * dx / focus * w * 0.5) as f32,
+                (-p11 * dy / focus * h * 0.5) as f32,
+            );
+            renderer.render(context)?;
+            renderer.finish(&context.device)?;
+            let hdr = renderer.read_hdr(&context.device)?;
+            if sum.is_empty() {
+                sum = vec![[0.0; 4]; hdr.len()];
+            }
+            for (s, p) in sum.iter_mut().zip(&hdr) {
+                for c in 0..4 {
+                    s[c] += f64::from(p[c]);
+                }
+            }
+        }
+        let n = samples.len() as f64;
+        Ok(sum.iter().map(|s| s.map(|c| (c / n) as f32)).collect())
+    };
+    let result = run();
+    renderer.destroy(&context.device)?;
+    result
+}
+
+/// The frame with `config`'s depth of field (None: the pinhole frame): its HDR output and the
+/// median GPU ms of the DOF passes over `timed` more frames.
+pub fn focused(
+    context: &Context,
+    scene: &Scene,
+    base: &Config,
+    params: &FrameParams,
+    config: Option<dof::Config>,
+    timed: usize,
+) -> Result<(Vec<[f32; 4]>, Option<f64>)> {
+    let mut renderer = Renderer::new(
+        context,
+        scene,
+        Config {
+            dof: config,
+            ..base_config(base)
+        },
+    )?;
+    renderer.params = *params;
+    let mut run = || -> Result<(Vec<[f32; 4]>, Vec<f64>)> {
+        renderer.render(context)?;
+        renderer.finish(&context.device)?;
+        let image = renderer.read_post(&context.device)?;
+        let names = ["dof_coc", "dof_tiles", "dof_neighbours", "dof_gather"];
+        let mut times = Vec::new();
+        for _ in 0..timed {
+            renderer.render(context)?;
+            for stats in renderer.finish(&context.device)? {
+                let t: Vec<f64> = stats
+                    .passes
+                    .iter()
+                    .filter(|p| names.contains(&p.name.as_str()))
+                    .filter_map(|p| p.gpu_ms)
+                    .collect();
+                if !t.is_empty() {
+                    times.push(t.iter().sum());
+                }
+            }
+        }
+        Ok((image, times))
+    };
+    let result = run();
+    renderer.destroy(&context.device)?;
+    let (image, times) = result?;
+    Ok((image, median(times)))
+}
+
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct DofRow {
+    /// None: the pinhole frame.
+    pub samples: Option<u32>,
+    pub gpu_ms: Option<f64>,
+    pub rmse: f64,
+    pub flip_mean: f64,
+}
+
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct DofSweep {
+    pub scene: String,
+    pub width: u32,
+    pub height: u32,
+    pub lens: dof::Params,
+    pub aperture: f64,
+    pub subframes: u32,
+    pub rows: Vec<DofRow>,
+}
+
+pub fn sweep_dof(
+    context: &Context,
+    scene: &Scene,
+    base: &Config,
+    params: &FrameParams,
+    subframes: u32,
+    samples: &[u32],
+    progress: &mut dyn FnMut(usize, usize),
+    images: &mut dyn FnMut(&str, &[[f32; 4]]),
+) -> Result<DofSweep> {
+    let total = samples.len() + 2;
+    let truth = reference(context, scene, base, params, subframes)?;
+    images("reference", &truth);
+    progress(1, total);
+    let view = crate::scene::camera::fit(
+        scene.camera.as_ref(),
+        &scene.bounds,
+        base.width as f32 / base.height as f32,
+    );
+    let mut rows = Vec::new();
+    let settings = std::iter::once(None).chain(samples.iter().map(|&s| {
+        Some(dof::Config {
+            samples: s,
+            ..dof::Config::default()
+        })
+    }));
+    for config in settings {
+        let (image, gpu_ms) = focused(context, scene, base, params, config, 5)?;
+        let name = config.map_or("pinhole".to_string(), |c| format!("dof-{}", c.samples));
+        images(&name, &image);
+        let (rmse, flip_mean) = error(params, &truth, &image, base.width, base.height);
+        rows.push(DofRow {
+            samples: config.map(|c| c.samples),
+            gpu_ms,
+            rmse,
+            flip_mean,
+        });
+        progress(rows.len() + 1, total);
+    }
+    Ok(DofSweep {
+        scene: scene.path.display().to_string(),
+        width: base.width,
+        height: base.height,
+        lens: params.dof,
+        aperture: params.dof.aperture(view.yfov),
+        subframes,
+        rows,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The concentric map keeps points in the disc and spreads a grid evenly: the mean of 256
+    /// stratified samples is near the centre and their mean squared radius near ½ (uniform).
+    #[test]
+    fn lens_samples_are_uniform_on_the_disc() {
+        let s = lens_samples(256);
+        assert_eq!(s.len(), 256);
+        assert!(s.iter().all(|&(x, y)| x * x + y * y <= 1.0 + 1e-12));
+        let (mx, my) = s.iter().fold((0.0, 0.0), |(a, b), &(x, y)| (a + x, b + y));
+        assert!((mx / 256.0).abs() < 0.01 && (my / 256.0).abs() < 0.01);
+        let r2 = s.iter().map(|&(x, y)| x * x + y * y).sum::<f64>() / 256.0;
+        assert!((r2 - 0.5).abs() < 0.01, "{r2}");
+    }
+}

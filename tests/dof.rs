@@ -1,0 +1,150 @@
+//! Depth of field (320×180, validation on): an infinite f-number gives the pinhole frame to the
+//! bit; against the lens-sampled reference a defocused edge spreads as far as the reference's and
+//! the in-focus plane stays sharp; off adds nothing.
+
+mod common;
+
+use avance::frame::{Config, FrameParams, Renderer};
+use avance::passes::dof;
+use avance::scene::gltf::load;
+use avance::sweep::dof::{focused, reference};
+use common::animated::{write, Spec};
+
+const WIDTH: u32 = 320;
+const HEIGHT: u32 = 180;
+
+fn base() -> Config {
+    Config {
+        width: WIDTH,
+        height: HEIGHT,
+        frames_in_flight: 1,
+        bloom: None,
+        ..Config::default()
+    }
+}
+
+/// The left edge's spread along the middle row (5 % to 95 % of the way from the background to
+/// the triangle), pixels.
+fn spread(hdr: &[[f32; 4]]) -> f32 {
+    let row = (HEIGHT / 2) as usize;
+    let line: Vec<f32> = (0..WIDTH as usize)
+        .map(|x| hdr[row * WIDTH as usize + x][1])
+        .collect();
+    let (lo, hi) = (line[0], line[WIDTH as usize / 2]);
+    assert!(
+        hi > lo + 0.05,
+        "the middle of the row is on the triangle: {lo} {hi}"
+    );
+    let level = |f: f32| lo + f * (hi - lo);
+    let start = line[..WIDTH as usize / 2]
+        .iter()
+        .rposition(|&v| v <= level(0.05))
+        .unwrap();
+    let end = (start..WIDTH as usize)
+        .find(|&x| line[x] >= level(0.95))
+        .unwrap();
+    (end - start) as f32
+}
+
+/// A still triangle 5 units away (the animated test file at rest): focused at 2.5 with a wide
+/// aperture, its edge spreads like the lens-sampled reference's (within 2 px), and the
+/// reference's own spread is what the circle of confusion predicts (2r ± 2 px: a disc's edge
+/// profile runs from −r to r); focused on it, it stays as sharp as the pinhole frame.
+#[test]
+fn a_defocused_edge_spreads_like_the_lens_and_the_focus_plane_stays_sharp() {
+    let context = common::context();
+    let scene = load(&write(
+        "dof",
+        &Spec {
+            values: &[[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]],
+            ..Spec::default()
+        },
+    ))
+    .unwrap();
+    let lens = |focus_m| dof::Params {
+        focal_mm: 85.0,
+        f_number: 1.4,
+        focus_m,
+    };
+    let config = Some(dof::Config::default());
+    let mut params = FrameParams::default();
+    params.dof = lens(2.5);
+    let truth = reference(&context, &scene, &base(), &params, 256).unwrap();
+    let (gpu, _) = focused(&context, &scene, &base(), &params, config, 0).unwrap();
+    let (pinhole, _) = focused(&context, &scene, &base(), &params, None, 0).unwrap();
+    let view = avance::scene::camera::fit(
+        scene.camera.as_ref(),
+        &scene.bounds,
+        WIDTH as f32 / HEIGHT as f32,
+    );
+    let r = params.dof.radius(&view, HEIGHT, 5.0) as f32;
+    assert!(r > 4.0, "a visible blur: r = {r} px");
+    let (exact, got, sharp) = (spread(&truth), spread(&gpu), spread(&pinhole));
+    assert!(
+        (exact - 2.0 * r).abs() <= 2.0,
+        "the reference spreads {exact} px, the circle of confusion is {r} px"
+    );
+    assert!(
+        (got - exact).abs() <= 2.0,
+        "the gather spreads {got} px, the reference {exact}"
+    );
+    assert!(sharp <= 2.0, "the pinhole edge spreads {sharp} px");
+    params.dof = lens(5.0);
+    let (in_focus, _) = focused(&context, &scene, &base(), &params, config, 0).unwrap();
+    assert!(
+        spread(&in_focus) <= sharp + 1.0,
+        "focused on it, the edge blurs"
+    );
+    common::finish(context);
+}
+
+/// f-number → ∞: every circle of confusion is 0 and the gather returns each pixel as it is.
+#[test]
+fn an_infinite_f_number_is_the_pinhole() {
+    let context = common::context();
+    let scene = load(&common::default_scene()).unwrap();
+    let mut params = FrameParams::default();
+    params.dof = dof::Params {
+        focal_mm: 50.0,
+        f_number: 1e9,
+        focus_m: 3.0,
+    };
+    let (pinhole, _) = focused(&context, &scene, &base(), &params, None, 0).unwrap();
+    let (lens, _) = focused(
+        &context,
+        &scene,
+        &base(),
+        &params,
+        Some(dof::Config::default()),
+        0,
+    )
+    .unwrap();
+    assert!(pinhole == lens);
+    common::finish(context);
+}
+
+#[test]
+fn dof_off_adds_no_pass_and_no_target() {
+    let context = common::context();
+    let scene = load(&common::default_scene()).unwrap();
+    let report = |config: Config| {
+        let renderer = Renderer::new(&context, &scene, config).unwrap();
+        let report = renderer.graph_report();
+        renderer.destroy(&context.device).unwrap();
+        report
+    };
+    let off = report(base());
+    assert!(!off.passes.iter().any(|p| p.name.starts_with("dof")));
+    assert!(!off.targets.iter().any(|t| t.name.starts_with("dof")));
+    let on = report(Config {
+        dof: Some(dof::Config::default()),
+        ..base()
+    });
+    let names: Vec<&str> = on.passes.iter().map(|p| p.name.as_str()).collect();
+    let at = |name: &str| names.iter().position(|n| *n == name).unwrap();
+    assert!(
+        at("forward") < at("dof_coc") && at("dof_gather") < at("tonemap"),
+        "{names:?}"
+    );
+    common::finish(context);
+}
