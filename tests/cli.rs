@@ -1054,3 +1054,34 @@ fn dof_flags_and_sweep_dof() {
     let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
     assert_eq!(report["rows"].as_array().unwrap().len(), 5);
 }
+
+#[test]
+fn bench_follows_a_camera_path_and_refuses_a_missing_one() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let (scene, path) = (
+        format!("{root}/assets/tunnel.glb"),
+        format!("{root}/assets/tunnel-path.json"),
+    );
+    let args = |path: &str| {
+        avance(&[
+            "bench",
+            "--validate",
+            "--frames",
+            "4",
+            "--width",
+            "64",
+            "--height",
+            "36",
+            "--scene",
+            &scene,
+            "--camera-path",
+            path,
+        ])
+    };
+    let output = args(&path);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert_clean_failure(
+        &args(&format!("{root}/no-such-path.json")),
+        "no-such-path.json",
+    );
+}

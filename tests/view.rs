@@ -105,7 +105,7 @@ fn the_viewer_runs_the_post_chain_through_resizes_silently() {
     );
 }
 
-/// FXAA, TAA, the outlines, motion blur and depth of field live, through resizes (TAA's history pair and the outline masks
+/// FXAA, TAA, the outlines, motion blur, depth of field and a camera path live, through resizes (TAA's history pair and the outline masks
 /// are reallocated; the history starts over).
 #[test]
 fn the_viewer_runs_fxaa_taa_and_outlines_through_resizes_silently() {

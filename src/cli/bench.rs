@@ -31,6 +31,9 @@ pub struct BenchArgs {
     /// the exponent of each pass's cost against the pixel count (1 = proportional).
     #[arg(long)]
     pub scaling: Option<String>,
+    /// A camera path (README "HDR post chain") the frames follow at 60 frames per second.
+    #[arg(long)]
+    pub camera_path: Option<PathBuf>,
     #[arg(long)]
     pub json: Option<PathBuf>,
 }
@@ -238,6 +241,18 @@ pub fn measure_wall(
     params: avance::frame::FrameParams,
     frames: usize,
 ) -> anyhow::Result<(Vec<FrameStats>, f64)> {
+    measure_wall_along(context, scene, config, params, frames, None)
+}
+
+/// [`measure_wall`] with the camera on `path` (frame i at i/60 s).
+pub fn measure_wall_along(
+    context: &Context,
+    scene: &Scene,
+    config: Config,
+    params: avance::frame::FrameParams,
+    frames: usize,
+    path: Option<&avance::scene::camera_path::CameraPath>,
+) -> anyhow::Result<(Vec<FrameStats>, f64)> {
     let device = &context.device;
     let mut renderer = Renderer::new(context, scene, config)?;
     renderer.params = params;
@@ -246,7 +261,11 @@ pub fn measure_wall(
         // An animated scene plays at 60 frames per second of scene time, frame by frame.
         let mut frame = 0u32;
         let mut next = |renderer: &mut Renderer| {
-            renderer.animate(scene, frame as f32 / 60.0);
+            let time = frame as f32 / 60.0;
+            renderer.animate(scene, time);
+            if let Some(path) = path {
+                super::render::follow(renderer, scene, path, time);
+            }
             frame += 1;
             renderer.render(context)
         };
@@ -281,7 +300,13 @@ pub fn bench(context: &Context, args: &BenchArgs) -> anyhow::Result<()> {
         ..args.frame.config()
     };
     let params = args.frame.params();
-    let (frames, wall_ms) = measure_wall(context, &scene, config, params, args.frames)?;
+    let path = args
+        .camera_path
+        .as_deref()
+        .map(avance::scene::camera_path::CameraPath::load)
+        .transpose()?;
+    let (frames, wall_ms) =
+        measure_wall_along(context, &scene, config, params, args.frames, path.as_ref())?;
     let cpu: Vec<f64> = frames.iter().map(|f| f.cpu_record_us).collect();
     let report = BenchReport {
         device: DeviceReport::new(context),

@@ -104,7 +104,7 @@ fn settings(frame: &FrameArgs, debug: Option<DebugView>, keep_post: bool) -> (Co
 }
 
 /// Moves the renderer's camera to the path's pose at `time`.
-fn follow(renderer: &mut Renderer, scene: &Scene, path: &CameraPath, time: f32) {
+pub(super) fn follow(renderer: &mut Renderer, scene: &Scene, path: &CameraPath, time: f32) {
     // An orthographic scene camera stays orthographic unless the path gives a field.
     let yfov = renderer.view.yfov;
     let mut camera = path.camera(time, yfov);

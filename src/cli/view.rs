@@ -68,6 +68,9 @@ pub struct ViewArgs {
     motion_blur: super::args::MotionBlurArgs,
     #[command(flatten)]
     dof: super::args::DofArgs,
+    /// A camera path (README "HDR post chain") the view follows in real time.
+    #[arg(long)]
+    camera_path: Option<PathBuf>,
 }
 
 impl ViewArgs {
@@ -169,6 +172,8 @@ pub(super) struct State {
     title_at: Instant,
     title_frames: u64,
     last_gpu_ms: f64,
+    /// The camera path the view follows in real time (`--camera-path`).
+    camera_path: Option<avance::scene::camera_path::CameraPath>,
     /// wp_presentation feedback, on Wayland compositors that offer it.
     pub(super) presentation: Option<super::presentation::Presentation>,
 }
@@ -261,6 +266,12 @@ impl App {
                 motion_blur_params: self.args.motion_blur.params(),
                 dof: self.args.dof.config(),
                 dof_params: self.args.dof.params(),
+                camera_path: self
+                    .args
+                    .camera_path
+                    .as_deref()
+                    .map(avance::scene::camera_path::CameraPath::load)
+                    .transpose()?,
             },
         };
         self.args.exposure.check().map_err(anyhow::Error::msg)?;
@@ -313,6 +324,7 @@ pub(super) struct PostOptions {
     pub motion_blur_params: avance::passes::motion_blur::Params,
     pub dof: Option<avance::passes::dof::Config>,
     pub dof_params: avance::passes::dof::Params,
+    pub camera_path: Option<avance::scene::camera_path::CameraPath>,
 }
 
 impl PostOptions {
@@ -340,6 +352,7 @@ impl PostOptions {
             motion_blur_params: Default::default(),
             dof: None,
             dof_params: Default::default(),
+            camera_path: None,
         }
     }
 }
@@ -450,6 +463,7 @@ impl State {
             title_at: Instant::now(),
             title_frames: 0,
             last_gpu_ms: 0.0,
+            camera_path: options.post.camera_path.clone(),
             presentation,
         })
     }
@@ -511,7 +525,11 @@ impl State {
             *offset = self.started.elapsed().as_secs_f32() * TEARING_PIXELS_PER_SECOND;
         }
         // The file's animation plays in real time (looping over its longest channel).
-        renderer.animate(scene, self.started.elapsed().as_secs_f32());
+        let time = self.started.elapsed().as_secs_f32();
+        renderer.animate(scene, time);
+        if let Some(path) = &self.camera_path {
+            super::render::follow(renderer, scene, path, time);
+        }
         let (slot, stats) = renderer.begin_frame(device)?;
         if let Some(stats) = stats {
             self.last_gpu_ms = stats.passes.iter().filter_map(|p| p.gpu_ms).sum();
