@@ -20,6 +20,8 @@
 //! 4. **motion_blur_tiles**, **motion_blur_neighbours**, **motion_blur** — `--motion-blur S`:
 //!    the velocity's tile and neighbourhood maxima, then McGuire's reconstruction into
 //!    `motion_blur_out`, which the post chain reads.
+//! 4. **god_rays_occlusion**, **god_rays**, **god_rays_composite** — `--god-rays`: GPU Gems 3
+//!    ch. 13's radial blur of the sky and sun towards the sun, added into `god_rays_out`.
 //! 5. **copy** — the copy baseline (`bench --baseline copy`): `hdr` into a same-size image.
 //! 6. **exposure_histogram**, **exposure** — auto exposure (`--exposure auto`): the log-luminance
 //!    histogram of `hdr`, then the metered, clamped, adapted EV in the persistent `exposure`
@@ -64,6 +66,7 @@ use crate::passes::forward::{
 };
 pub use crate::passes::forward::{Toon, AMBIENT_RADIANCE, BACKGROUND_RADIANCE};
 use crate::passes::fxaa;
+use crate::passes::god_rays;
 use crate::passes::motion_blur;
 use crate::passes::outline::{self, HullPass};
 use crate::passes::prepass::{PrepassPass, PrepassTargets};
@@ -145,6 +148,8 @@ pub struct Config {
     pub motion_blur: Option<motion_blur::Config>,
     /// Depth of field (a thin lens; the lens itself is `FrameParams::dof`).
     pub dof: Option<dof::Config>,
+    /// The key light's shafts (GPU Gems 3 ch. 13).
+    pub god_rays: Option<god_rays::Config>,
     /// The frame's `hdr` comes from the host ([`Renderer::set_hdr_input`]) instead of the scene:
     /// no shadow or forward pass.
     pub hdr_input: bool,
@@ -180,6 +185,7 @@ impl Default for Config {
             outline: None,
             motion_blur: None,
             dof: None,
+            god_rays: None,
             hdr_input: false,
             keep_post: false,
         }
@@ -211,6 +217,7 @@ pub struct FrameParams {
     pub outline: outline::Params,
     pub motion_blur: motion_blur::Params,
     pub dof: dof::Params,
+    pub god_rays: god_rays::Params,
     /// Sub-pixel offset of the projection, pixels: TAA sets it each frame (Halton (2, 3));
     /// 0 otherwise.
     #[serde(skip)]
@@ -232,6 +239,7 @@ impl Default for FrameParams {
             outline: outline::Params::default(),
             motion_blur: motion_blur::Params::default(),
             dof: dof::Params::default(),
+            god_rays: god_rays::Params::default(),
             jitter: Vec2::ZERO,
         }
     }
@@ -269,6 +277,7 @@ pub struct FrameTargets {
     pub outline: outline::Targets,
     pub motion_blur: motion_blur::Targets,
     pub dof: dof::Targets,
+    pub god_rays: god_rays::Targets,
 }
 
 /// The frame's target table. The forward pass's render targets clear (with MSAA, the
@@ -301,6 +310,7 @@ fn declare_targets(config: &Config, casters: &[Caster]) -> (TargetTable, FrameTa
     let outline_targets = outline::declare(&mut table);
     let motion_blur_targets = motion_blur::declare(&mut table, config.motion_blur);
     let dof_targets = dof::declare(&mut table);
+    let god_rays_targets = god_rays::declare(&mut table);
     let mut add = |desc| table.add(desc);
     let targets = FrameTargets {
         hdr: add(single("hdr", HDR_FORMAT, background)),
@@ -328,6 +338,7 @@ fn declare_targets(config: &Config, casters: &[Caster]) -> (TargetTable, FrameTa
         outline: outline_targets,
         motion_blur: motion_blur_targets,
         dof: dof_targets,
+        god_rays: god_rays_targets,
     };
     let mut targets = targets;
     let size = config.shadows.map_or(0, |s| s.size);
@@ -404,11 +415,19 @@ impl FrameTargets {
         }
     }
 
-    /// What the post chain starts from: the motion-blurred image, or the focused one.
-    pub fn post_input(&self, config: &Config) -> TargetId {
+    /// The motion-blurred image, or the focused one.
+    pub fn blurred(&self, config: &Config) -> TargetId {
         match config.motion_blur {
             Some(_) => self.motion_blur.output,
             None => self.focused(config),
+        }
+    }
+
+    /// What the post chain starts from: with the god rays added, or the blurred image.
+    pub fn post_input(&self, config: &Config) -> TargetId {
+        match config.god_rays {
+            Some(_) => self.god_rays.output,
+            None => self.blurred(config),
         }
     }
 
@@ -605,6 +624,19 @@ fn check_config(device: &Device, config: &Config) -> Result<()> {
         return Err(Error::InvalidArgument(
             "--debug ao shows the SSAO passes' output: turn them on with --ssao".into(),
         ));
+    }
+    if config.hdr_input && config.god_rays.is_some() {
+        return Err(Error::InvalidArgument(
+            "an HDR input replaces the scene's passes: god rays need the scene's depth".into(),
+        ));
+    }
+    if let Some(g) = config.god_rays {
+        if g.samples == 0 || g.samples > 256 {
+            return Err(Error::InvalidArgument(format!(
+                "--god-rays-samples {}: from 1 to 256",
+                g.samples
+            )));
+        }
     }
     if config.hdr_input && config.dof.is_some() {
         return Err(Error::InvalidArgument(
@@ -1471,6 +1503,21 @@ fn passes_after_forward(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result
             m,
             targets.motion_blur,
             sources,
+        )?;
+        after.extend(chain.into_iter().map(|p| Box::new(p) as Box<dyn Pass>));
+    }
+    if let Some(g) = config.god_rays {
+        let (colour, depth) = (targets.blurred(config), targets.depth);
+        let chain = god_rays::passes(
+            device,
+            cache,
+            layout,
+            parts.table,
+            g,
+            targets.god_rays,
+            parts.scene,
+            colour,
+            depth,
         )?;
         after.extend(chain.into_iter().map(|p| Box::new(p) as Box<dyn Pass>));
     }

@@ -107,6 +107,7 @@ pub mod spec {
     pub const OUTLINE_SPEC_GLOW: u32 = 2;
     pub const MOTION_BLUR_SPEC_SAMPLES: u32 = 0;
     pub const DOF_SPEC_SAMPLES: u32 = 0;
+    pub const GOD_RAYS_SPEC_SAMPLES: u32 = 0;
     pub const TAA_SPEC_CLIP: u32 = 0;
     pub const TAA_SPEC_HISTORY: u32 = 1;
     pub const TAA_SPEC_NEIGHBOURHOOD: u32 = 2;
@@ -284,6 +285,21 @@ pub struct OutlineCompositeConstants {
     pub normal_threshold: f32,
     pub pad0: f32,
     pub pad1: f32,
+}
+
+/// Push constants of the god-ray passes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct GodRaysConstants {
+    pub sun_view: [f32; 4],
+    pub color: [f32; 4],
+    pub light_uv: [f32; 2],
+    pub density: f32,
+    pub weight: f32,
+    pub decay: f32,
+    pub exposure: f32,
+    pub fade: f32,
+    pub sun_brightness: f32,
 }
 
 /// Push constants of the depth-of-field passes.

@@ -105,12 +105,13 @@ fn the_viewer_runs_the_post_chain_through_resizes_silently() {
     );
 }
 
-/// FXAA, TAA, the outlines, motion blur, depth of field and a camera path live, through resizes (TAA's history pair and the outline masks
-/// are reallocated; the history starts over).
+/// FXAA, TAA, the outlines, motion blur, depth of field, god rays and a camera path live,
+/// through resizes (TAA's history pair and the effects' targets are reallocated; the history
+/// starts over).
 #[test]
 fn the_viewer_runs_fxaa_taa_and_outlines_through_resizes_silently() {
     let x = window::Xvfb::start();
-    let runs: [&[&str]; 5] = [
+    let runs: [&[&str]; 6] = [
         &["--aa", "fxaa"],
         &["--aa", "taa"],
         &[
@@ -121,7 +122,17 @@ fn the_viewer_runs_fxaa_taa_and_outlines_through_resizes_silently() {
             "--toon",
             "course",
         ],
+        &["--motion-blur", "0.5", "--motion-blur-samples", "9"],
+        &["--dof", "85,1.4,8", "--dof-samples", "16"],
+        &["--god-rays"],
     ];
+    let root = env!("CARGO_MANIFEST_DIR");
+    let (tunnel, path) = (
+        format!("{root}/assets/tunnel.glb"),
+        format!("{root}/assets/tunnel-path.json"),
+    );
+    let walk = ["--scene", tunnel.as_str(), "--camera-path", path.as_str()];
+    let runs: Vec<&[&str]> = runs.iter().copied().chain([&walk[..]]).collect();
     for (i, extra) in runs.iter().enumerate() {
         let json =
             std::env::temp_dir().join(format!("avance-view-aa{i}-{}.json", std::process::id()));

@@ -414,4 +414,19 @@ struct DofConstants {
 // Specialization constant of dof_gather.frag.glsl: taps over the disc.
 #define DOF_SPEC_SAMPLES 0
 
+// Push constants of the god-ray passes (god_rays_occlusion, god_rays, god_rays_composite).
+struct GodRaysConstants {
+    vec4 sun_view;          // xyz: the direction to the sun, view space; w: cos of its disc's radius
+    vec4 color;             // rgb: the shafts' radiance per unit of intensity (the light's colour)
+    vec2 light_uv;          // the sun's position on screen, 0…1 (may lie off screen)
+    float density;          // GPU Gems 3 ch. 13: the march's reach, a fraction of pixel → light
+    float weight;           // each sample's weight
+    float decay;            // the weight's decay per sample
+    float exposure;         // the result's scale
+    float fade;             // 0 with the sun behind the camera … 1 within 60° of the view axis
+    float sun_brightness;   // the sun disc's value in the occlusion image (the sky's is 1)
+};
+// Specialization constant of god_rays.frag.glsl: samples along each ray.
+#define GOD_RAYS_SPEC_SAMPLES 0
+
 #endif

@@ -13,6 +13,7 @@ use avance::passes::dof;
 use avance::passes::exposure;
 use avance::passes::fisheye;
 use avance::passes::fxaa;
+use avance::passes::god_rays;
 use avance::passes::motion_blur;
 use avance::passes::outline;
 use avance::passes::resolve::{self, MsaaResolve};
@@ -429,6 +430,71 @@ impl DofArgs {
     }
 }
 
+/// God rays: the key light's shafts (GPU Gems 3 ch. 13).
+#[derive(Args, Clone, Debug)]
+pub struct GodRaysArgs {
+    /// The key light's shafts as a radial blur of the sky and the sun towards the sun.
+    #[arg(long)]
+    pub god_rays: bool,
+    /// Samples along each ray (1 to 256).
+    #[arg(long, default_value_t = god_rays::Config::default().samples)]
+    pub god_rays_samples: u32,
+    /// The march's reach, a fraction of the way from the pixel to the sun.
+    #[arg(long, default_value_t = god_rays::Params::default().density, value_parser = finite_f32)]
+    pub god_rays_density: f32,
+    #[arg(long, default_value_t = god_rays::Params::default().weight, value_parser = finite_f32)]
+    pub god_rays_weight: f32,
+    /// Each sample's weight falls by this factor per step.
+    #[arg(long, default_value_t = god_rays::Params::default().decay, value_parser = finite_f32)]
+    pub god_rays_decay: f32,
+    #[arg(long, default_value_t = god_rays::Params::default().exposure, value_parser = finite_f32)]
+    pub god_rays_exposure: f32,
+    /// The sun disc's angular radius in the occlusion image, degrees.
+    #[arg(long, default_value_t = god_rays::Params::default().sun_radius_deg, value_parser = finite_f32)]
+    pub god_rays_sun_radius: f32,
+}
+
+impl GodRaysArgs {
+    pub fn config(&self) -> Option<god_rays::Config> {
+        self.god_rays.then_some(god_rays::Config {
+            samples: self.god_rays_samples,
+        })
+    }
+
+    pub fn params(&self) -> god_rays::Params {
+        god_rays::Params {
+            density: self.god_rays_density,
+            weight: self.god_rays_weight,
+            decay: self.god_rays_decay,
+            exposure: self.god_rays_exposure,
+            sun_radius_deg: self.god_rays_sun_radius,
+            ..god_rays::Params::default()
+        }
+    }
+
+    pub fn check(&self) -> Result<(), String> {
+        if !(1..=256).contains(&self.god_rays_samples) {
+            return Err(format!(
+                "--god-rays-samples {}: from 1 to 256",
+                self.god_rays_samples
+            ));
+        }
+        if !(self.god_rays_density > 0.0 && self.god_rays_decay > 0.0 && self.god_rays_decay <= 1.0)
+        {
+            return Err(
+                "--god-rays-density must be positive and --god-rays-decay in (0, 1]".into(),
+            );
+        }
+        if !(self.god_rays_sun_radius > 0.0 && self.god_rays_sun_radius < 90.0) {
+            return Err(format!(
+                "--god-rays-sun-radius {}: degrees in (0, 90)",
+                self.god_rays_sun_radius
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// Motion blur from the velocity target.
 #[derive(Args, Clone, Debug)]
 pub struct MotionBlurArgs {
@@ -817,6 +883,8 @@ pub struct FrameArgs {
     pub motion_blur: MotionBlurArgs,
     #[command(flatten)]
     pub dof: DofArgs,
+    #[command(flatten)]
+    pub god_rays: GodRaysArgs,
 }
 
 impl FrameArgs {
@@ -837,6 +905,7 @@ impl FrameArgs {
             outline: self.outline.config(),
             motion_blur: self.motion_blur.config(),
             dof: self.dof.config(),
+            god_rays: self.god_rays.config(),
             ..Config::default()
         }
     }
@@ -855,6 +924,7 @@ impl FrameArgs {
             outline: self.outline.params(),
             motion_blur: self.motion_blur.params(),
             dof: self.dof.params(),
+            god_rays: self.god_rays.params(),
             ..FrameParams::default()
         }
     }
@@ -867,6 +937,7 @@ impl FrameArgs {
         self.msaa.check().map_err(anyhow::Error::msg)?;
         self.outline.check().map_err(anyhow::Error::msg)?;
         self.motion_blur.check().map_err(anyhow::Error::msg)?;
+        self.god_rays.check().map_err(anyhow::Error::msg)?;
         anyhow::ensure!(
             self.lens.vignette_smoothness > 0.0,
             "--vignette-smoothness {}: the falloff's exponent must be positive",

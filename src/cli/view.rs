@@ -68,6 +68,8 @@ pub struct ViewArgs {
     motion_blur: super::args::MotionBlurArgs,
     #[command(flatten)]
     dof: super::args::DofArgs,
+    #[command(flatten)]
+    god_rays: super::args::GodRaysArgs,
     /// A camera path (README "HDR post chain") the view follows in real time.
     #[arg(long)]
     camera_path: Option<PathBuf>,
@@ -266,6 +268,8 @@ impl App {
                 motion_blur_params: self.args.motion_blur.params(),
                 dof: self.args.dof.config(),
                 dof_params: self.args.dof.params(),
+                god_rays: self.args.god_rays.config(),
+                god_rays_params: self.args.god_rays.params(),
                 camera_path: self
                     .args
                     .camera_path
@@ -279,6 +283,7 @@ impl App {
         self.args.msaa.check().map_err(anyhow::Error::msg)?;
         self.args.outline.check().map_err(anyhow::Error::msg)?;
         self.args.motion_blur.check().map_err(anyhow::Error::msg)?;
+        self.args.god_rays.check().map_err(anyhow::Error::msg)?;
         State::open(event_loop, &self.scene, &options)
     }
 }
@@ -324,6 +329,8 @@ pub(super) struct PostOptions {
     pub motion_blur_params: avance::passes::motion_blur::Params,
     pub dof: Option<avance::passes::dof::Config>,
     pub dof_params: avance::passes::dof::Params,
+    pub god_rays: Option<avance::passes::god_rays::Config>,
+    pub god_rays_params: avance::passes::god_rays::Params,
     pub camera_path: Option<avance::scene::camera_path::CameraPath>,
 }
 
@@ -352,6 +359,8 @@ impl PostOptions {
             motion_blur_params: Default::default(),
             dof: None,
             dof_params: Default::default(),
+            god_rays: None,
+            god_rays_params: Default::default(),
             camera_path: None,
         }
     }
@@ -419,6 +428,7 @@ impl State {
             outline: options.post.outline,
             motion_blur: options.post.motion_blur,
             dof: options.post.dof,
+            god_rays: options.post.god_rays,
             ..Config::default()
         };
         let mut renderer = Renderer::new(&context, scene, config)?;
@@ -434,6 +444,7 @@ impl State {
         renderer.params.toon = options.post.toon;
         renderer.params.motion_blur = options.post.motion_blur_params;
         renderer.params.dof = options.post.dof_params;
+        renderer.params.god_rays = options.post.god_rays_params;
         let acquired = (0..config.frames_in_flight)
             .map(|i| {
                 // SAFETY: valid create info on a live device.

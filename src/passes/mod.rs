@@ -18,6 +18,7 @@ pub mod fisheye;
 pub mod forward;
 pub mod fullscreen;
 pub mod fxaa;
+pub mod god_rays;
 pub mod motion_blur;
 pub mod outline;
 pub mod post;

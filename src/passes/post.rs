@@ -53,8 +53,8 @@ impl Input {
 /// Push constants of one frame, from what the CPU knows of it.
 pub type Constants = Box<dyn Fn(&FrameInputs) -> Push>;
 
-/// Largest push-constant block a post pass has, bytes (`OutlineCompositeConstants`).
-const PUSH_CAPACITY: usize = 48;
+/// Largest push-constant block a post pass has, bytes (`GodRaysConstants`).
+const PUSH_CAPACITY: usize = 64;
 
 /// One pass's push constants by value: no allocation per pass and frame.
 #[derive(Clone, Copy)]

@@ -18,6 +18,8 @@ pub struct Spec<'a> {
     pub target: usize,
     /// Also move the camera by this over the animation.
     pub camera_to: Option<[f32; 3]>,
+    /// A sun straight ahead, behind the triangle (its light travels towards the camera).
+    pub sun_ahead: bool,
 }
 
 impl Default for Spec<'_> {
@@ -29,6 +31,7 @@ impl Default for Spec<'_> {
             matrix: false,
             target: 1,
             camera_to: None,
+            sun_ahead: false,
         }
     }
 }
@@ -85,7 +88,7 @@ pub fn write(name: &str, spec: &Spec) -> PathBuf {
             .push(serde_json::json!({"sampler": 1, "target": {"node": 0, "path": "translation"}}));
         samplers.push(serde_json::json!({"input": 5, "output": 6, "interpolation": "LINEAR"}));
     }
-    let gltf = serde_json::json!({
+    let mut gltf = serde_json::json!({
         "asset": {"version": "2.0"},
         "scene": 0,
         "scenes": [{"nodes": [0, 1]}],
@@ -113,6 +116,16 @@ pub fn write(name: &str, spec: &Spec) -> PathBuf {
         )}],
         "animations": [{"name": "slide", "channels": channels, "samplers": samplers}],
     });
+    if spec.sun_ahead {
+        gltf["extensionsUsed"] = serde_json::json!(["KHR_lights_punctual"]);
+        gltf["extensions"] = serde_json::json!({"KHR_lights_punctual": {"lights": [
+            {"type": "directional", "color": [1.0, 0.95, 0.8], "intensity": 3.0}]}});
+        gltf["nodes"].as_array_mut().unwrap().push(
+            serde_json::json!({"name": "sun", "rotation": [0.0, 1.0, 0.0, 0.0],
+                "extensions": {"KHR_lights_punctual": {"light": 0}}}),
+        );
+        gltf["scenes"][0]["nodes"] = serde_json::json!([0, 1, 2]);
+    }
     let dir = std::env::temp_dir().join(format!("avance-animation-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join(format!("{name}.gltf"));

@@ -1,0 +1,32 @@
+#version 460
+// God rays, step 2 (GPU Gems 3, ch. 13): from each texel, SAMPLES steps towards the sun's screen
+// position over `density` of the way, summing the occlusion image with a weight that decays
+// geometrically (illumination decay), times `exposure` and the fade (0 when the sun is behind
+// the camera, rising continuously as it comes round: no pop). Half resolution, one channel.
+
+#include "include/bindings.glsl"
+#include "include/gpu_types.glsl"
+
+layout(constant_id = GOD_RAYS_SPEC_SAMPLES) const int SAMPLES = 64;
+
+layout(set = POST_SET, binding = POST_BINDING_SOURCE) uniform sampler2D occlusion;
+layout(push_constant) uniform GodRaysPush { GodRaysConstants rays; };
+
+layout(location = 0) out vec4 result;
+
+void main() {
+    vec2 size = vec2(textureSize(occlusion, 0));
+    vec2 uv = gl_FragCoord.xy / size;
+    vec2 step_uv = (uv - rays.light_uv) * (rays.density / float(SAMPLES));
+    float illumination = 1.0;
+    float sum = 0.0;
+    for (int i = 0; i < SAMPLES; i++) {
+        uv -= step_uv;
+        // Outside the screen there is no occlusion image: nothing there.
+        bool inside = all(greaterThanEqual(uv, vec2(0.0))) && all(lessThanEqual(uv, vec2(1.0)));
+        float s = inside ? textureLod(occlusion, uv, 0.0).r : 0.0;
+        sum += s * illumination * rays.weight;
+        illumination *= rays.decay;
+    }
+    result = vec4(sum * rays.exposure * rays.fade, 0.0, 0.0, 1.0);
+}
