@@ -1,6 +1,7 @@
 #version 460
 // God rays, step 2 (GPU Gems 3, ch. 13): from each texel, SAMPLES steps towards the sun's screen
-// position over `density` of the way, summing the occlusion image with a weight that decays
+// position over `density` of the way (which may lie off screen), summing the occlusion image
+// (clamped at its edges) with a weight that decays
 // geometrically (illumination decay), times `exposure` and the fade (0 when the sun is behind
 // the camera, rising continuously as it comes round: no pop). Half resolution, one channel.
 
@@ -22,9 +23,9 @@ void main() {
     float sum = 0.0;
     for (int i = 0; i < SAMPLES; i++) {
         uv -= step_uv;
-        // Outside the screen there is no occlusion image: nothing there.
-        bool inside = all(greaterThanEqual(uv, vec2(0.0))) && all(lessThanEqual(uv, vec2(1.0)));
-        float s = inside ? textureLod(occlusion, uv, 0.0).r : 0.0;
+        // Beyond the screen the occlusion image's edge repeats (the clamped sampler, as the
+        // chapter's texture reads): a sun just off screen still lights the rays towards it.
+        float s = textureLod(occlusion, uv, 0.0).r;
         sum += s * illumination * rays.weight;
         illumination *= rays.decay;
     }

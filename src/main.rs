@@ -86,6 +86,8 @@ enum SweepCommand {
     MotionBlur(cli::sweep::SweepMotionBlurArgs),
     /// Depth of field: gather taps against the average of pinhole renders over the aperture.
     Dof(cli::sweep::SweepDofArgs),
+    /// God rays: samples against ray-marched single scattering (shape, scale-free).
+    GodRays(cli::sweep::SweepGodRaysArgs),
 }
 
 #[derive(Subcommand)]
@@ -177,6 +179,12 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         } => with_context(&desc, |context| {
             let scene = avance::scene::gltf::load(&args.scene_path(cli::default_scene_path()))?;
             cli::sweep::dof(&args, &scene, context)
+        }),
+        Command::Sweep {
+            command: SweepCommand::GodRays(args),
+        } => with_context(&desc, |context| {
+            let scene = avance::scene::gltf::load(&args.scene_path(cli::default_scene_path()))?;
+            cli::sweep::god_rays(&args, &scene, context)
         }),
         Command::Report {
             command: ReportCommand::Color(args),

@@ -1085,3 +1085,44 @@ fn bench_follows_a_camera_path_and_refuses_a_missing_one() {
         "no-such-path.json",
     );
 }
+
+#[test]
+fn god_rays_flags_and_sweep_god_rays() {
+    let out = scratch("rays.png");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["render", "--width", "48", "--height", "32", "--out"];
+        args.push(out.to_str().unwrap());
+        args.extend_from_slice(extra);
+        avance(&args)
+    };
+    assert_clean_failure(
+        &run(&["--god-rays", "--god-rays-decay", "1.5"]),
+        "--god-rays-decay",
+    );
+    let output = run(&["--god-rays", "--validate"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(String::from_utf8_lossy(&output.stdout).contains("god_rays_composite"));
+    let json = scratch("rays-sweep.json");
+    let output = avance(&[
+        "sweep",
+        "god-rays",
+        "--validate",
+        "--width",
+        "64",
+        "--height",
+        "36",
+        "--steps",
+        "8",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let rows = report["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 4);
+    assert!(
+        rows.iter()
+            .all(|r| r["correlation"].as_f64().is_some_and(|c| c > 0.5)),
+        "{rows:?}"
+    );
+}

@@ -1135,3 +1135,130 @@ pub fn dof(args: &SweepDofArgs, scene: &Scene, context: &Context) -> anyhow::Res
     }
     Ok(())
 }
+
+#[derive(Args)]
+pub struct SweepGodRaysArgs {
+    /// glTF scene (its key light must be directional); the default scene when omitted. The view
+    /// faces the sun over the scene.
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    #[arg(long, default_value_t = 320)]
+    width: u32,
+    #[arg(long, default_value_t = 180)]
+    height: u32,
+    /// Steps of the reference's march along each view ray.
+    #[arg(long, default_value_t = 64)]
+    steps: u32,
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Normalised RMSE against GPU ms, one point per row, and the Pareto front.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Write the reference and each row's shafts (each divided by twice its mean, grey) as PNGs.
+    #[arg(long)]
+    images: Option<PathBuf>,
+}
+
+impl SweepGodRaysArgs {
+    pub fn scene_path(&self, default: PathBuf) -> PathBuf {
+        self.scene.clone().unwrap_or(default)
+    }
+}
+
+pub fn god_rays(args: &SweepGodRaysArgs, scene: &Scene, context: &Context) -> anyhow::Result<()> {
+    use avance::sweep::god_rays::{sweep_god_rays, GodRaysSweep};
+    anyhow::ensure!(
+        args.width > 0 && args.height > 0,
+        "--width and --height must be positive"
+    );
+    anyhow::ensure!(args.steps >= 1, "--steps must be at least 1");
+    let base = Config {
+        width: args.width,
+        height: args.height,
+        ..Config::default()
+    };
+    let samples = [16, 32, 64, 128];
+    let bar = progress_bar(samples.len() + 1);
+    bar.set_message("ray-marched reference");
+    let sweep: GodRaysSweep = sweep_god_rays(
+        context,
+        scene,
+        &base,
+        &FrameParams::default(),
+        args.steps,
+        &samples,
+        &mut |done, _| bar.set_position(done as u64),
+    )?;
+    bar.finish_and_clear();
+    println!(
+        "{} at {}×{}, facing the sun; reference {} steps per ray",
+        sweep.scene, sweep.width, sweep.height, sweep.steps
+    );
+    println!(
+        "{:>8} {:>8} {:>9} {:>11}",
+        "samples", "GPU ms", "norm RMSE", "correlation"
+    );
+    for r in &sweep.rows {
+        println!(
+            "{:>8} {:>8} {:>9.4} {:>11.4}",
+            r.samples,
+            ms(r.gpu_ms),
+            r.rmse,
+            r.correlation
+        );
+    }
+    if let Some(dir) = &args.images {
+        use avance::sweep::god_rays::{facing_the_sun, reference, shafts};
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        let (to_sun, _) = avance::passes::god_rays::sun(scene)?;
+        let view = facing_the_sun(scene, to_sun, args.width as f32 / args.height as f32);
+        let grey = |values: &[f32], path: PathBuf| -> anyhow::Result<()> {
+            let mean = values.iter().map(|&v| f64::from(v)).sum::<f64>() / values.len() as f64;
+            let pixels = values
+                .iter()
+                .map(|&v| ((f64::from(v) / (2.0 * mean.max(1e-12))).clamp(0.0, 1.0) * 255.0) as u8)
+                .collect();
+            image::GrayImage::from_raw(args.width, args.height, pixels)
+                .expect("one value per pixel")
+                .save(&path)
+                .with_context(|| format!("writing {}", path.display()))
+        };
+        grey(
+            &reference(scene, &view, args.width, args.height, args.steps, to_sun),
+            dir.join("reference.png"),
+        )?;
+        let (gpu, _) = shafts(
+            context,
+            scene,
+            &base,
+            &FrameParams::default(),
+            &view,
+            avance::passes::god_rays::Config::default(),
+            0,
+        )?;
+        grey(&gpu, dir.join("god-rays.png"))?;
+    }
+    if let Some(path) = &args.json {
+        super::write_json(path, &sweep)?;
+    }
+    if let Some(path) = &args.plot {
+        let series = sweep
+            .rows
+            .iter()
+            .filter_map(|r| {
+                Some(Series {
+                    name: format!("{} samples", r.samples),
+                    points: vec![(r.gpu_ms?, r.rmse)],
+                    style: Style::Points,
+                })
+            })
+            .collect();
+        plot_with_front(
+            path,
+            series,
+            "God rays: normalised RMSE against ray-marched single scattering",
+            ("god-ray GPU ms", "RMSE of the mean-normalised shafts"),
+        )?;
+    }
+    Ok(())
+}

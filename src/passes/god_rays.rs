@@ -12,7 +12,10 @@
 //!    intensity / π (the radiance of a white surface it lights) × their value.
 //!
 //! **Off screen and behind.** The sun's screen position is that of its direction at infinity;
-//! it may lie off screen, where the rays still converge on it (only on-screen sky feeds them).
+//! it may lie off screen, where the rays still converge on it (the occlusion image's edge
+//! repeats beyond the screen, as the chapter's clamped texture reads do: a sun just off screen
+//! still lights its shafts; a first version that read nothing there darkened the frame's edge
+//! nearest the sun).
 //! As the sun turns behind the camera the position runs off to infinity; the shafts are scaled
 //! by a fade, smoothstep(0, 0.5, cos of the angle between the view axis and the sun), which is 0
 //! before that happens: no pop. The key light must be directional (a sun).

@@ -5,6 +5,7 @@
 pub mod aa;
 pub mod bloom;
 pub mod dof;
+pub mod god_rays;
 pub mod motion_blur;
 pub mod ssao;
 
