@@ -10,6 +10,8 @@
 #include "include/gpu_types.glsl"
 #include "include/post.glsl"
 
+layout(constant_id = DOF_SPEC_HALF) const bool HALF = false;
+
 layout(set = FRAME_SET, binding = FRAME_BINDING_DATA, std140) uniform FrameBlock {
     FrameData frame;
 };
@@ -19,9 +21,7 @@ layout(push_constant) uniform DofPush { DofConstants dof; };
 
 layout(location = 0) out vec4 result;
 
-void main() {
-    ivec2 pixel = ivec2(gl_FragCoord.xy);
-    vec3 c = finite_hdr(texelFetch(colour, pixel, 0).rgb);
+float radius_at(ivec2 pixel) {
     float d = texelFetch(depth_texture, pixel, 0).r;
     float inverse_depth = 0.0;
     if (d > 0.0) {
@@ -29,5 +29,23 @@ void main() {
         inverse_depth = 1.0 / max(-v.z / v.w, 1e-6);
     }
     float r = dof.aperture * (1.0 / dof.focus - inverse_depth) * dof.pixels_per_tan;
-    result = vec4(c, clamp(r, -dof.max_radius, dof.max_radius));
+    return clamp(r, -dof.max_radius, dof.max_radius);
+}
+
+void main() {
+    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    if (!HALF) {
+        result = vec4(finite_hdr(texelFetch(colour, pixel, 0).rgb), radius_at(pixel));
+        return;
+    }
+    // Half resolution: the 2×2 pixels' mean colour and mean radius, in half-resolution pixels.
+    ivec2 last = textureSize(colour, 0) - 1;
+    vec3 c = vec3(0.0);
+    float r = 0.0;
+    for (int k = 0; k < 4; k++) {
+        ivec2 at = min(pixel * 2 + ivec2(k & 1, k >> 1), last);
+        c += finite_hdr(texelFetch(colour, at, 0).rgb);
+        r += radius_at(at);
+    }
+    result = vec4(0.25 * c, 0.125 * r);
 }

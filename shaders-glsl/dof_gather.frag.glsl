@@ -40,7 +40,7 @@ void main() {
     float near_reach = texelFetch(near_tiles, pixel / dof.tile, 0).r;
     float radius = min(max(abs(centre.a), near_reach), dof.max_radius);
     if (radius < 0.5) {
-        result = vec4(centre.rgb, 1.0);
+        result = vec4(centre.rgb, 0.0);
         return;
     }
     float tap_area = PI * radius * radius / float(SAMPLES);
@@ -73,5 +73,7 @@ void main() {
     // Nothing of the pixel's own layer reached it (taps all missed): its own colour.
     float own = cover[1] > 0.0 ? clamp(cover[1], 0.0, 1.0) : (cover[2] > 0.0 ? 0.0 : 1.0);
     vec3 back = mix(behind, same, own);
-    result = vec4(finite_hdr(mix(back, near, clamp(cover[0], 0.0, 1.0))), 1.0);
+    // Alpha: the near field's coverage (the half-resolution composite blends by it).
+    float near_alpha = clamp(cover[0], 0.0, 1.0);
+    result = vec4(finite_hdr(mix(back, near, near_alpha)), near_alpha);
 }

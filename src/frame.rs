@@ -309,7 +309,7 @@ fn declare_targets(config: &Config, casters: &[Caster]) -> (TargetTable, FrameTa
     let taa_targets = taa::declare(&mut table);
     let outline_targets = outline::declare(&mut table);
     let motion_blur_targets = motion_blur::declare(&mut table, config.motion_blur);
-    let dof_targets = dof::declare(&mut table);
+    let dof_targets = dof::declare(&mut table, config.dof);
     let god_rays_targets = god_rays::declare(&mut table);
     let mut add = |desc| table.add(desc);
     let targets = FrameTargets {

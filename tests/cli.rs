@@ -1052,7 +1052,11 @@ fn dof_flags_and_sweep_dof() {
     ]);
     assert!(output.status.success(), "{}", stderr(&output));
     let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
-    assert_eq!(report["rows"].as_array().unwrap().len(), 5);
+    assert_eq!(
+        report["rows"].as_array().unwrap().len(),
+        9,
+        "the pinhole and 4 × 2 settings"
+    );
 }
 
 #[test]

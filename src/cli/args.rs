@@ -415,6 +415,9 @@ pub struct DofArgs {
     /// The largest circle of confusion, pixels of radius (1 to 64).
     #[arg(long, default_value_t = dof::Config::default().max_radius, value_parser = finite_f32)]
     pub dof_max_radius: f32,
+    /// Where the gather runs: full resolution, or half and composited with the sharp frame.
+    #[arg(long, value_enum, default_value_t = dof::Config::default().resolution)]
+    pub dof_resolution: dof::Resolution,
 }
 
 impl DofArgs {
@@ -422,6 +425,7 @@ impl DofArgs {
         self.dof.map(|_| dof::Config {
             samples: self.dof_samples,
             max_radius: self.dof_max_radius,
+            resolution: self.dof_resolution,
         })
     }
 

@@ -1051,8 +1051,12 @@ pub fn dof(args: &SweepDofArgs, scene: &Scene, context: &Context) -> anyhow::Res
         focus_m: focus.max(0.2),
     });
     params.dof.check()?;
-    let samples = [8, 16, 32, 64];
-    let bar = progress_bar(samples.len() + 2);
+    use avance::passes::dof::Resolution;
+    let grid: Vec<(u32, Resolution)> = [Resolution::Full, Resolution::Half]
+        .iter()
+        .flat_map(|&r| [8, 16, 32, 64].map(move |s| (s, r)))
+        .collect();
+    let bar = progress_bar(grid.len() + 2);
     bar.set_message("lens-sampled reference");
     if let Some(dir) = &args.images {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
@@ -1078,7 +1082,7 @@ pub fn dof(args: &SweepDofArgs, scene: &Scene, context: &Context) -> anyhow::Res
         &base,
         &params,
         args.subframes,
-        &samples,
+        &grid,
         &mut |done, _| bar.set_position(done as u64),
         &mut images,
     )?;
@@ -1099,13 +1103,15 @@ pub fn dof(args: &SweepDofArgs, scene: &Scene, context: &Context) -> anyhow::Res
         sweep.subframes
     );
     println!(
-        "{:>8} {:>8} {:>7} {:>7}",
-        "samples", "GPU ms", "RMSE", "FLIP"
+        "{:>8} {:>5} {:>8} {:>7} {:>7}",
+        "samples", "res", "GPU ms", "RMSE", "FLIP"
     );
     for r in &sweep.rows {
         println!(
-            "{:>8} {:>8} {:>7.4} {:>7.4}",
+            "{:>8} {:>5} {:>8} {:>7.4} {:>7.4}",
             r.samples.map_or("off".into(), |s| s.to_string()),
+            r.resolution
+                .map_or("-".into(), |r| format!("{r:?}").to_lowercase()),
             ms(r.gpu_ms),
             r.rmse,
             r.flip_mean
@@ -1120,7 +1126,7 @@ pub fn dof(args: &SweepDofArgs, scene: &Scene, context: &Context) -> anyhow::Res
             .iter()
             .filter_map(|r| {
                 Some(Series {
-                    name: format!("{} samples", r.samples?),
+                    name: format!("{} samples, {:?}", r.samples?, r.resolution?).to_lowercase(),
                     points: vec![(r.gpu_ms?, r.rmse)],
                     style: Style::Points,
                 })

@@ -32,6 +32,16 @@ pub const SENSOR_HEIGHT_M: f64 = 0.024;
 /// The near-field dilation's tile edge, pixels.
 pub const TILE: u32 = 16;
 
+/// Where the gather runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Resolution {
+    Full,
+    /// The gather at half resolution, then `dof_composite` blends it with the sharp frame by
+    /// each pixel's own radius (and the near field's coverage).
+    Half,
+}
+
 /// Creation-time settings.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Config {
@@ -39,6 +49,7 @@ pub struct Config {
     pub samples: u32,
     /// The largest circle of confusion, pixels (radius); larger ones are clamped.
     pub max_radius: f32,
+    pub resolution: Resolution,
 }
 
 impl Default for Config {
@@ -46,6 +57,7 @@ impl Default for Config {
         Config {
             samples: 32,
             max_radius: 16.0,
+            resolution: Resolution::Full,
         }
     }
 }
@@ -105,19 +117,34 @@ pub struct Targets {
     pub coc: TargetId,
     pub tiles: TargetId,
     pub neighbours: TargetId,
+    /// The gather's output: the result at full resolution, the half-resolution blur otherwise.
+    pub gathered: TargetId,
     pub output: TargetId,
 }
 
-pub fn declare(table: &mut TargetTable) -> Targets {
+pub fn declare(table: &mut TargetTable, config: Option<Config>) -> Targets {
     let tiles = TargetSize::Divided(TILE);
+    let half = config.is_some_and(|c| c.resolution == Resolution::Half);
+    let size = match half {
+        true => TargetSize::Divided(2),
+        false => TargetSize::Full,
+    };
+    let coc = table.add(TargetDesc::new("dof_coc", HDR_FORMAT).size(size));
+    let gathered = table.add(TargetDesc::new("dof_gather", HDR_FORMAT).size(size));
+    let output = match half {
+        true => table.add(TargetDesc::new("dof_out", HDR_FORMAT)),
+        false => gathered,
+    };
     Targets {
-        coc: table.add(TargetDesc::new("dof_coc", HDR_FORMAT)),
+        coc,
         tiles: table.add(TargetDesc::new("dof_tiles", VELOCITY_FORMAT).size(tiles)),
         neighbours: table.add(TargetDesc::new("dof_neighbours", VELOCITY_FORMAT).size(tiles)),
-        output: table.add(TargetDesc::new("dof_out", HDR_FORMAT)),
+        gathered,
+        output,
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 pub fn passes(
     device: &Device,
     cache: &PipelineCache,
@@ -128,32 +155,40 @@ pub fn passes(
     colour: TargetId,
     depth: TargetId,
 ) -> Result<Vec<PostPass>> {
-    let max_radius = config.max_radius;
-    let constants = move |inputs: &crate::passes::FrameInputs| {
-        let p = &inputs.params.dof;
-        let yfov = inputs.view.yfov;
-        Push::of(&DofConstants {
-            aperture: p.aperture(yfov) as f32,
-            focus: p.focus_m,
-            pixels_per_tan: inputs.extent.height as f32 * 0.5 / (yfov * 0.5).tan(),
-            max_radius,
-            tile: TILE as i32,
-            pad0: 0.0,
-            pad1: 0.0,
-            pad2: 0.0,
-        })
+    let half = config.resolution == Resolution::Half;
+    // At half resolution the gather, its tiles and its radii count half-resolution pixels; the
+    // full-resolution passes (the composite) count full ones.
+    let scale = if half { 0.5f32 } else { 1.0 };
+    let (max_radius, tile) = (config.max_radius, (TILE as f32 * scale) as i32);
+    let make = move |scale: f32| {
+        move |inputs: &crate::passes::FrameInputs| {
+            let p = &inputs.params.dof;
+            let yfov = inputs.view.yfov;
+            Push::of(&DofConstants {
+                aperture: p.aperture(yfov) as f32,
+                focus: p.focus_m,
+                pixels_per_tan: inputs.extent.height as f32 * 0.5 / (yfov * 0.5).tan() * scale,
+                max_radius: max_radius * scale,
+                tile,
+                pad0: 0.0,
+                pad1: 0.0,
+                pad2: 0.0,
+            })
+        }
     };
+    // dof_coc computes full-resolution radii and halves them itself at half resolution.
+    let (full, own) = (make(1.0), make(scale));
     let size = std::mem::size_of::<DofConstants>() as u32;
-    let descs = vec![
+    let mut descs = vec![
         PostDesc {
             name: "dof_coc".into(),
             fragment: &shaders::DOF_COC_FRAG,
-            specialization: Specialization::new(),
+            specialization: Specialization::new().with(spec::DOF_SPEC_HALF, u32::from(half)),
             inputs: vec![Input::texels(colour), Input::texels(depth)],
             output: targets.coc,
             output_mip: None,
             push_bytes: size,
-            constants: Box::new(constants),
+            constants: Box::new(full),
         },
         PostDesc {
             name: "dof_tiles".into(),
@@ -163,7 +198,7 @@ pub fn passes(
             output: targets.tiles,
             output_mip: None,
             push_bytes: size,
-            constants: Box::new(constants),
+            constants: Box::new(own),
         },
         PostDesc {
             // The 3 × 3 tile maximum (the motion blur's vector maximum: (radius, 0) here).
@@ -184,11 +219,28 @@ pub fn passes(
                 Input::texels(targets.coc),
                 Input::texels(targets.neighbours),
             ],
+            output: targets.gathered,
+            output_mip: None,
+            push_bytes: size,
+            constants: Box::new(own),
+        },
+    ];
+    if half {
+        descs.push(PostDesc {
+            name: "dof_composite".into(),
+            fragment: &shaders::DOF_COMPOSITE_FRAG,
+            specialization: Specialization::new(),
+            inputs: vec![
+                Input::texels(colour),
+                Input::texels(depth),
+                Input::texels(targets.gathered),
+                Input::texels(targets.coc),
+            ],
             output: targets.output,
             output_mip: None,
             push_bytes: size,
-            constants: Box::new(constants),
-        },
-    ];
+            constants: Box::new(full),
+        });
+    }
     crate::passes::post::make_all(device, cache, frame_layout, table, descs)
 }

@@ -177,6 +177,7 @@ pub fn focused(
 pub struct DofRow {
     /// None: the pinhole frame.
     pub samples: Option<u32>,
+    pub resolution: Option<dof::Resolution>,
     pub gpu_ms: Option<f64>,
     pub rmse: f64,
     pub flip_mean: f64,
@@ -199,11 +200,11 @@ pub fn sweep_dof(
     base: &Config,
     params: &FrameParams,
     subframes: u32,
-    samples: &[u32],
+    grid: &[(u32, dof::Resolution)],
     progress: &mut dyn FnMut(usize, usize),
     images: &mut dyn FnMut(&str, &[[f32; 4]]),
 ) -> Result<DofSweep> {
-    let total = samples.len() + 2;
+    let total = grid.len() + 2;
     let truth = reference(context, scene, base, params, subframes)?;
     images("reference", &truth);
     progress(1, total);
@@ -213,19 +214,23 @@ pub fn sweep_dof(
         base.width as f32 / base.height as f32,
     );
     let mut rows = Vec::new();
-    let settings = std::iter::once(None).chain(samples.iter().map(|&s| {
+    let settings = std::iter::once(None).chain(grid.iter().map(|&(samples, resolution)| {
         Some(dof::Config {
-            samples: s,
+            samples,
+            resolution,
             ..dof::Config::default()
         })
     }));
     for config in settings {
         let (image, gpu_ms) = focused(context, scene, base, params, config, 5)?;
-        let name = config.map_or("pinhole".to_string(), |c| format!("dof-{}", c.samples));
+        let name = config.map_or("pinhole".to_string(), |c| {
+            format!("dof-{}-{:?}", c.samples, c.resolution).to_lowercase()
+        });
         images(&name, &image);
         let (rmse, flip_mean) = error(params, &truth, &image, base.width, base.height);
         rows.push(DofRow {
             samples: config.map(|c| c.samples),
+            resolution: config.map(|c| c.resolution),
             gpu_ms,
             rmse,
             flip_mean,
