@@ -5,11 +5,12 @@ mod common;
 
 use avance::field_offsets;
 use avance::gpu_types::{
-    binding, spec, BloomConstants, ColorConvertConstants, ColorizeConstants, DrawConstants,
-    ExposureConstants, ExposureHistogram, ExposureState, FisheyeConstants, ForwardUniforms,
-    FrameData, FxaaConstants, GpuLight, HistogramConstants, MaterialUv, OutlineCompositeConstants,
-    OutlineGlowConstants, OutlineHullConstants, ShadowCaster, ShadowDrawConstants, SsaoConstants,
-    TaaConstants, TonemapConstants, VignetteConstants,
+    binding, spec, BloomConstants, ColorConvertConstants, ColorizeConstants, DofConstants,
+    DrawConstants, ExposureConstants, ExposureHistogram, ExposureState, FisheyeConstants,
+    ForwardUniforms, FrameData, FxaaConstants, GodRaysConstants, GpuLight, HistogramConstants,
+    MaterialUv, MotionBlurConstants, OutlineCompositeConstants, OutlineGlowConstants,
+    OutlineHullConstants, ShadowCaster, ShadowDrawConstants, SsaoConstants, TaaConstants,
+    TonemapConstants, VignetteConstants,
 };
 use avance::shaders;
 use avance::vk::shader::{module, reflect, words, Reflection};
@@ -328,6 +329,45 @@ fn rust_structs_match_the_glsl_layouts() {
         }),
     );
     assert_layout(
+        &reflection(&shaders::DOF_GATHER_FRAG),
+        "DofConstants",
+        field_offsets!(DofConstants {
+            aperture,
+            focus,
+            pixels_per_tan,
+            max_radius,
+            tile,
+            pad0,
+            pad1,
+            pad2
+        }),
+    );
+    assert_layout(
+        &reflection(&shaders::MOTION_BLUR_FRAG),
+        "MotionBlurConstants",
+        field_offsets!(MotionBlurConstants {
+            shutter,
+            tile,
+            soft_depth,
+            pad0
+        }),
+    );
+    assert_layout(
+        &reflection(&shaders::GOD_RAYS_FRAG),
+        "GodRaysConstants",
+        field_offsets!(GodRaysConstants {
+            sun_view,
+            color,
+            light_uv,
+            density,
+            weight,
+            decay,
+            exposure,
+            fade,
+            sun_brightness
+        }),
+    );
+    assert_layout(
         &reflection(&shaders::SSAO_FRAG),
         "SsaoConstants",
         field_offsets!(SsaoConstants {
@@ -588,6 +628,22 @@ fn specialization_constant_ids_match_the_glsl() {
     assert_eq!(
         reflection(&shaders::OUTLINE_HULL_VERT).spec_id("PIXELS"),
         Some(spec::OUTLINE_SPEC_PIXELS)
+    );
+    assert_eq!(
+        reflection(&shaders::DOF_GATHER_FRAG).spec_id("SAMPLES"),
+        Some(spec::DOF_SPEC_SAMPLES)
+    );
+    assert_eq!(
+        reflection(&shaders::DOF_COC_FRAG).spec_id("HALF"),
+        Some(spec::DOF_SPEC_HALF)
+    );
+    assert_eq!(
+        reflection(&shaders::MOTION_BLUR_FRAG).spec_id("SAMPLES"),
+        Some(spec::MOTION_BLUR_SPEC_SAMPLES)
+    );
+    assert_eq!(
+        reflection(&shaders::GOD_RAYS_FRAG).spec_id("SAMPLES"),
+        Some(spec::GOD_RAYS_SPEC_SAMPLES)
     );
     let composite = reflection(&shaders::OUTLINE_COMPOSITE_FRAG);
     for (name, id) in [
