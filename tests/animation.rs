@@ -1,16 +1,12 @@
-//! glTF animation end to end (small files written here, 160×90, validation on): a translating
-//! triangle has the screen velocity its speed gives, at the scene time asked for; an animated
-//! camera moves the view; malformed animations are errors naming what is wrong.
+//! glTF animation end to end (small files from `common::animated`, 160×90, validation on): a
+//! translating triangle has the screen velocity its speed gives, at the scene time asked for; an
+//! animated camera moves the view; malformed animations are errors naming what is wrong.
 
 mod common;
 
-use common::animated::{write, Spec};
-
-use std::path::PathBuf;
-
 use avance::frame::{Config, DebugView, Renderer};
 use avance::scene::gltf::load;
-use base64::Engine as _;
+use common::animated::{write, Spec};
 
 const WIDTH: u32 = 160;
 const HEIGHT: u32 = 90;

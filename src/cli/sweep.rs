@@ -1201,15 +1201,16 @@ pub fn god_rays(args: &SweepGodRaysArgs, scene: &Scene, context: &Context) -> an
         sweep.scene, sweep.width, sweep.height, sweep.steps
     );
     println!(
-        "{:>8} {:>8} {:>9} {:>11}",
-        "samples", "GPU ms", "norm RMSE", "correlation"
+        "{:>8} {:>8} {:>9} {:>9} {:>11}",
+        "samples", "GPU ms", "norm RMSE", "norm FLIP", "correlation"
     );
     for r in &sweep.rows {
         println!(
-            "{:>8} {:>8} {:>9.4} {:>11.4}",
+            "{:>8} {:>8} {:>9.4} {:>9.4} {:>11.4}",
             r.samples,
             ms(r.gpu_ms),
             r.rmse,
+            r.flip_mean,
             r.correlation
         );
     }

@@ -163,6 +163,26 @@ pub fn shafts(
     Ok((shafts, median(times)))
 }
 
+/// The mean-normalised image as grey sRGB8 RGB (value / (2 × mean), clamped: the mean at
+/// mid-grey), for FLIP.
+fn grey8(values: &[f32]) -> Vec<u8> {
+    let mean = values.iter().map(|&v| f64::from(v)).sum::<f64>() / values.len().max(1) as f64;
+    values
+        .iter()
+        .flat_map(|&v| {
+            let g = crate::color::to_unorm8(crate::color::srgb_encode(
+                (f64::from(v) / (2.0 * mean.max(1e-12))).clamp(0.0, 1.0),
+            ));
+            [g, g, g]
+        })
+        .collect()
+}
+
+/// Mean FLIP of the two mean-normalised images (each value / (2 × its mean), as grey).
+pub fn flip(reference: &[f32], test: &[f32], width: u32, height: u32) -> f64 {
+    crate::reference::shadows::flip_mean(&grey8(reference), &grey8(test), width, height)
+}
+
 /// (RMSE of the mean-normalised images, Pearson correlation).
 pub fn compare(reference: &[f32], test: &[f32]) -> (f64, f64) {
     let n = reference.len() as f64;
@@ -191,6 +211,8 @@ pub struct GodRaysRow {
     pub gpu_ms: Option<f64>,
     /// RMSE of the mean-normalised images.
     pub rmse: f64,
+    /// Mean FLIP of the mean-normalised images shown as grey (the mean at mid-grey).
+    pub flip_mean: f64,
     pub correlation: f64,
 }
 
@@ -234,6 +256,7 @@ pub fn sweep_god_rays(
             samples: s,
             gpu_ms,
             rmse,
+            flip_mean: flip(&truth, &image, base.width, base.height),
             correlation,
         });
         progress(rows.len() + 1, samples.len() + 1);
