@@ -19,6 +19,9 @@
 #include "include/post.glsl"
 
 layout(constant_id = DOF_SPEC_SAMPLES) const int SAMPLES = 32;
+// At half resolution alpha carries the near field's coverage to dof_composite; at full
+// resolution this is the result, alpha 1 like every HDR target's.
+layout(constant_id = DOF_SPEC_HALF) const bool HALF = false;
 
 layout(set = POST_SET, binding = POST_BINDING_SOURCE) uniform sampler2D coc;
 layout(set = POST_SET, binding = POST_BINDING_SECOND) uniform sampler2D near_tiles;
@@ -40,7 +43,7 @@ void main() {
     float near_reach = texelFetch(near_tiles, pixel / dof.tile, 0).r;
     float radius = min(max(abs(centre.a), near_reach), dof.max_radius);
     if (radius < 0.5) {
-        result = vec4(centre.rgb, 0.0);
+        result = vec4(centre.rgb, HALF ? 0.0 : 1.0);
         return;
     }
     float tap_area = PI * radius * radius / float(SAMPLES);
@@ -75,5 +78,5 @@ void main() {
     vec3 back = mix(behind, same, own);
     // Alpha: the near field's coverage (the half-resolution composite blends by it).
     float near_alpha = clamp(cover[0], 0.0, 1.0);
-    result = vec4(finite_hdr(mix(back, near, near_alpha)), near_alpha);
+    result = vec4(finite_hdr(mix(back, near, near_alpha)), HALF ? near_alpha : 1.0);
 }

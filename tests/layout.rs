@@ -638,6 +638,10 @@ fn specialization_constant_ids_match_the_glsl() {
         Some(spec::DOF_SPEC_HALF)
     );
     assert_eq!(
+        reflection(&shaders::DOF_GATHER_FRAG).spec_id("HALF"),
+        Some(spec::DOF_SPEC_HALF)
+    );
+    assert_eq!(
         reflection(&shaders::MOTION_BLUR_FRAG).spec_id("SAMPLES"),
         Some(spec::MOTION_BLUR_SPEC_SAMPLES)
     );

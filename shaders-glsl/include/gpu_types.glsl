@@ -414,7 +414,7 @@ struct DofConstants {
 // Specialization constants: dof_gather.frag.glsl's taps over the disc; dof_coc.frag.glsl at half
 // resolution (each texel the mean of 2×2 pixels, radii in half-resolution pixels).
 #define DOF_SPEC_SAMPLES 0
-#define DOF_SPEC_HALF 0
+#define DOF_SPEC_HALF 1
 
 // Push constants of the god-ray passes (god_rays_occlusion, god_rays, god_rays_composite).
 struct GodRaysConstants {

@@ -214,7 +214,9 @@ pub fn passes(
         PostDesc {
             name: "dof_gather".into(),
             fragment: &shaders::DOF_GATHER_FRAG,
-            specialization: Specialization::new().with(spec::DOF_SPEC_SAMPLES, config.samples),
+            specialization: Specialization::new()
+                .with(spec::DOF_SPEC_SAMPLES, config.samples)
+                .with(spec::DOF_SPEC_HALF, u32::from(half)),
             inputs: vec![
                 Input::texels(targets.coc),
                 Input::texels(targets.neighbours),
