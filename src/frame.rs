@@ -645,9 +645,12 @@ fn check_config(device: &Device, config: &Config) -> Result<()> {
         ));
     }
     if let Some(d) = config.dof {
-        if d.samples == 0 || d.samples > 256 || !(d.max_radius >= 1.0 && d.max_radius <= 64.0) {
+        // The near field's reach is dilated over 3 × 3 tiles of dof::TILE pixels: a larger
+        // radius would be cut off at tile edges.
+        let largest = dof::TILE as f32;
+        if d.samples == 0 || d.samples > 256 || !(d.max_radius >= 1.0 && d.max_radius <= largest) {
             return Err(Error::InvalidArgument(format!(
-                "depth of field: {} samples (1 to 256), a largest radius of {} px (1 to 64)",
+                "depth of field: {} samples (1 to 256), a largest radius of {} px (1 to {largest})",
                 d.samples, d.max_radius
             )));
         }
@@ -708,6 +711,13 @@ impl Renderer {
         check_config(device, &config)?;
         let aspect = config.width as f32 / config.height as f32;
         let view = camera::fit(scene.camera.as_ref(), &scene.bounds, aspect);
+        if config.god_rays.is_some() && view.ymag.is_some() {
+            return Err(Error::InvalidArgument(format!(
+                "--god-rays converge on the sun's point at infinity, which an orthographic view \
+                 of {} does not have",
+                scene.path.display()
+            )));
+        }
         if config.dof.is_some() && view.ymag.is_some() {
             return Err(Error::InvalidArgument(format!(
                 "--dof models a lens in front of a pinhole; {}'s camera is orthographic",

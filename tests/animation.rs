@@ -145,6 +145,15 @@ fn malformed_animations_are_errors_naming_the_problem() {
         },
     );
     assert!(unknown.contains("targets node 7"), "{unknown}");
+    // A rotation channel whose values are VEC3 (the gltf crate's reader would assert on it).
+    let shape = load_error(
+        "shape",
+        &Spec {
+            path: "rotation",
+            ..Spec::default()
+        },
+    );
+    assert!(shape.contains("Vec4"), "{shape}");
 }
 
 /// `render --time T` poses the animation at T with the frame before at T − dt: the velocity

@@ -82,8 +82,8 @@ fn an_occluder_darkens_the_shafts_behind_it() {
         open[at(centre.0, centre.1)]
     );
     assert!(open.iter().all(|v| *v >= -1e-3), "god rays only add light");
-    // Pixels 30 px to the left and right of the sun, level with it: behind the triangle's flanks.
-    let mut darker = 0;
+    // Pixels 30 and 40 px to the left and right of the sun, level with it: behind the
+    // triangle's flanks.
     for dx in [-40i32, -30, 30, 40] {
         let x = (centre.0 as i32 + dx) as u32;
         let (o, b) = (open[at(x, centre.1)], blocked[at(x, centre.1)]);
@@ -92,9 +92,7 @@ fn an_occluder_darkens_the_shafts_behind_it() {
             "({x}, {}): {b} with the occluder, {o} without",
             centre.1
         );
-        darker += 1;
     }
-    assert_eq!(darker, 4);
     common::finish(context);
 }
 

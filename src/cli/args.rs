@@ -412,7 +412,7 @@ pub struct DofArgs {
     /// Taps of the disc gather (1 to 256).
     #[arg(long, default_value_t = dof::Config::default().samples)]
     pub dof_samples: u32,
-    /// The largest circle of confusion, pixels of radius (1 to 64).
+    /// The largest circle of confusion, pixels of radius (1 to 16: the near field's tile).
     #[arg(long, default_value_t = dof::Config::default().max_radius, value_parser = finite_f32)]
     pub dof_max_radius: f32,
     /// Where the gather runs: full resolution, or half and composited with the sharp frame.

@@ -47,7 +47,8 @@ pub enum Resolution {
 pub struct Config {
     /// Taps over the disc.
     pub samples: u32,
-    /// The largest circle of confusion, pixels (radius); larger ones are clamped.
+    /// The largest circle of confusion, pixels (radius, at most [`TILE`]); larger ones are
+    /// clamped.
     pub max_radius: f32,
     pub resolution: Resolution,
 }

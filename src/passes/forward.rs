@@ -226,6 +226,7 @@ pub(crate) struct DrawRecord {
     pub material: u32,
     pub constants: DrawConstants,
     pub material_set: vk::DescriptorSet,
+    /// The draw's bounds' centre in object space (placed by this frame's transform to sort).
     pub center: Vec3,
 }
 
@@ -241,7 +242,10 @@ pub(crate) fn draw_records(scene: &Scene, material_sets: &[vk::DescriptorSet]) -
                 material: material_code(material),
                 constants: draw_constants(material, index as u32),
                 material_set: material_sets[draw.material],
-                center: draw.bounds.center(),
+                center: draw
+                    .world_from_object
+                    .inverse()
+                    .transform_point3(draw.bounds.center()),
             }
         })
         .collect()
@@ -780,17 +784,21 @@ impl Pass for ForwardPass {
         // primitive composited over what is behind it (sorted by its bounds' centre: two
         // blended primitives that interpenetrate are not sorted per triangle).
         let view = inputs.view.view_from_world;
-        let depth = |d: &DrawRecord| -view.transform_point3(d.center).z;
+        let transforms = inputs.transforms;
+        let depth = |i: usize| {
+            let world = transforms[i].transform_point3(self.draws[i].center);
+            -view.transform_point3(world).z
+        };
         let blended = |d: &DrawRecord| d.material & MATERIAL_BLEND != 0;
         let mut order: Vec<usize> = (0..self.draws.len()).collect();
-        order.sort_by(|&a, &b| {
-            let (a, b) = (&self.draws[a], &self.draws[b]);
+        order.sort_by(|&ia, &ib| {
+            let (a, b) = (&self.draws[ia], &self.draws[ib]);
             match (blended(a), blended(b)) {
                 (false, false) => a
                     .material
                     .cmp(&b.material)
-                    .then(depth(a).total_cmp(&depth(b))),
-                (true, true) => depth(b).total_cmp(&depth(a)),
+                    .then(depth(ia).total_cmp(&depth(ib))),
+                (true, true) => depth(ib).total_cmp(&depth(ia)),
                 (x, _) => x.cmp(&!x),
             }
         });

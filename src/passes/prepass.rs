@@ -232,15 +232,16 @@ impl Pass for PrepassPass {
         inputs: &FrameInputs,
     ) -> Result<()> {
         let view = inputs.view.view_from_world;
-        let depth = |d: &DrawRecord| -view.transform_point3(d.center).z;
+        let transforms = inputs.transforms;
+        let depth = |i: usize| {
+            let world = transforms[i].transform_point3(self.draws[i].center);
+            -view.transform_point3(world).z
+        };
         // Blended draws are not in the prepass: they neither occlude nor receive AO.
         let mut order: Vec<usize> = (0..self.draws.len())
             .filter(|&i| self.draws[i].material & MATERIAL_BLEND == 0)
             .collect();
-        order.sort_by(|&a, &b| {
-            let (a, b) = (&self.draws[a], &self.draws[b]);
-            depth(a).total_cmp(&depth(b))
-        });
+        order.sort_by(|&a, &b| depth(a).total_cmp(&depth(b)));
         self.order = order;
         Ok(())
     }

@@ -84,6 +84,19 @@ impl Channel {
         if self.values.iter().any(|v| !v.is_finite()) {
             return Err(format!("{what} has a non-finite value"));
         }
+        // Rotation values (not CUBICSPLINE's tangents) must be quaternions with a direction.
+        if self.property == Property::Rotation {
+            let zero = (0..self.times.len()).find(|&k| {
+                let v = match self.interpolation {
+                    Interpolation::CubicSpline => self.values[3 * k + 1],
+                    _ => self.values[k],
+                };
+                v.length_squared() < 1e-12
+            });
+            if let Some(k) = zero {
+                return Err(format!("{what}: key {k}'s rotation is a zero quaternion"));
+            }
+        }
         Ok(())
     }
 
@@ -96,7 +109,8 @@ impl Channel {
             false => self.values[k],
         };
         let last = times.len() - 1;
-        if time <= times[0] {
+        // (NaN takes this branch too: no interval search on it.)
+        if !(time > times[0]) {
             return value(0);
         }
         if time >= times[last] {
@@ -136,13 +150,15 @@ impl Channel {
     }
 }
 
-/// A node at rest: its parent and its local TRS.
+/// A node at rest: its parent, its local TRS, and its local matrix as the file gives it (a node
+/// with no channel keeps that matrix exactly: a sheared or degenerate one is not decomposed).
 #[derive(Clone, Copy, Debug)]
 pub struct Node {
     pub parent: Option<usize>,
     pub translation: Vec3,
     pub rotation: Quat,
     pub scale: Vec3,
+    pub matrix: Mat4,
 }
 
 /// Everything animation needs of a file: its nodes, which node each draw and the camera hang
@@ -168,6 +184,8 @@ pub struct Pose {
 impl Animation {
     /// Each node's world transform at `time`.
     pub fn node_worlds(&self, time: f32) -> Vec<Mat4> {
+        // A non-finite time (an overflowing --time arithmetic) is the start.
+        let time = if time.is_finite() { time } else { 0.0 };
         let t = match self.duration > 0.0 {
             true => time.rem_euclid(self.duration),
             false => 0.0,
@@ -180,7 +198,9 @@ impl Animation {
             t
         };
         let mut local: Vec<Node> = self.nodes.clone();
+        let mut animated = vec![false; local.len()];
         for channel in &self.channels {
+            animated[channel.node] = true;
             let v = channel.sample(t);
             let node = &mut local[channel.node];
             match channel.property {
@@ -190,22 +210,31 @@ impl Animation {
             }
         }
         let mut world: Vec<Option<Mat4>> = vec![None; local.len()];
-        fn resolve(i: usize, local: &[Node], world: &mut [Option<Mat4>], depth: usize) -> Mat4 {
+        fn resolve(
+            i: usize,
+            local: &[Node],
+            animated: &[bool],
+            world: &mut [Option<Mat4>],
+            depth: usize,
+        ) -> Mat4 {
             if let Some(m) = world[i] {
                 return m;
             }
             let n = &local[i];
-            let own = Mat4::from_scale_rotation_translation(n.scale, n.rotation, n.translation);
+            let own = match animated[i] {
+                true => Mat4::from_scale_rotation_translation(n.scale, n.rotation, n.translation),
+                false => n.matrix,
+            };
             let m = match n.parent {
                 // The loader refused cycles and hierarchies deeper than its limit.
-                Some(p) if depth < 1024 => resolve(p, local, world, depth + 1) * own,
+                Some(p) if depth < 1024 => resolve(p, local, animated, world, depth + 1) * own,
                 _ => own,
             };
             world[i] = Some(m);
             m
         }
         (0..local.len())
-            .map(|i| resolve(i, &local, &mut world, 0))
+            .map(|i| resolve(i, &local, &animated, &mut world, 0))
             .collect()
     }
 
@@ -299,11 +328,13 @@ mod tests {
         let smooth = 3.0 * s * s - 2.0 * s * s * s;
         assert!((flat.sample(0.3).x - smooth).abs() < 1e-6);
         let slope = Vec4::splat(2.0);
+        // The unused tangents (key 0's in, key 1's out) are junk: reading them would show.
+        let junk = Vec4::splat(-37.0);
         let line = channel(
             Property::Translation,
             Interpolation::CubicSpline,
             &[0.0, 0.5],
-            &[slope, z, slope, slope, one, slope],
+            &[junk, z, slope, slope, one, junk],
         );
         for t in [0.1, 0.25, 0.4] {
             assert!(
@@ -311,6 +342,38 @@ mod tests {
                 "{t}: {}",
                 line.sample(t).x
             );
+        }
+    }
+
+    #[test]
+    fn a_non_finite_time_is_the_start() {
+        let v = [Vec4::ZERO, Vec4::ONE];
+        let c = channel(
+            Property::Translation,
+            Interpolation::Linear,
+            &[0.0, 1.0],
+            &v,
+        );
+        assert_eq!(
+            c.sample(f32::NAN),
+            v[0],
+            "NaN fails both end tests: no underflow"
+        );
+        let animation = Animation {
+            nodes: vec![Node {
+                parent: None,
+                translation: Vec3::ZERO,
+                rotation: Quat::IDENTITY,
+                scale: Vec3::ONE,
+                matrix: Mat4::IDENTITY,
+            }],
+            draw_nodes: vec![0],
+            camera_node: None,
+            channels: vec![c],
+            duration: 1.0,
+        };
+        for t in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+            assert!(animation.pose(t).draws[0].is_finite());
         }
     }
 
@@ -356,9 +419,11 @@ mod tests {
             translation: Vec3::ZERO,
             rotation: Quat::IDENTITY,
             scale: Vec3::ONE,
+            matrix: Mat4::IDENTITY,
         };
         let mut child = rest(Some(0));
         child.translation = Vec3::new(0.0, 2.0, 0.0);
+        child.matrix = Mat4::from_translation(child.translation);
         let animation = Animation {
             nodes: vec![rest(None), child],
             draw_nodes: vec![1],

@@ -81,7 +81,7 @@ pub fn load(path: &Path) -> Result<Scene> {
         loader.node(&node, Mat4::IDENTITY, 0)?;
     }
     let (draw_nodes, camera_node) = (loader.draw_nodes.clone(), loader.camera_node);
-    let animation = animation(&gltf.document, &buffers, path, draw_nodes, camera_node)?;
+    let animation = animation(&gltf.document, &loader, draw_nodes, camera_node)?;
     let mut scene = loader.scene;
     scene.bounds = scene
         .draws
@@ -108,13 +108,13 @@ pub fn load(path: &Path) -> Result<Scene> {
 /// only channels this renderer does not play). Errors name the animation and the channel.
 fn animation(
     document: &gltf::Document,
-    buffers: &[Vec<u8>],
-    path: &Path,
+    loader: &Loader,
     draw_nodes: Vec<usize>,
     camera_node: Option<usize>,
 ) -> Result<Option<Animation>> {
     use crate::scene::animation::{Channel, Interpolation, Node, Property};
     use gltf::animation::util::ReadOutputs;
+    let (buffers, path) = (loader.buffers, loader.path);
     let error = |message: String| Error::Scene {
         path: path.to_path_buf(),
         message,
@@ -156,7 +156,8 @@ fn animation(
             };
             if matches!(node.transform(), gltf::scene::Transform::Matrix { .. }) {
                 return Err(error(format!(
-                    "{what} animates node {}, which has a matrix (glTF 2.0 §3.11: an animated                      node has translation, rotation and scale only)",
+                    "{what} animates node {}, which has a matrix (glTF 2.0 §3.11: an animated \
+                     node has translation, rotation and scale only)",
                     node.index()
                 )));
             }
@@ -165,6 +166,34 @@ fn animation(
                 gltf::animation::Interpolation::Step => Interpolation::Step,
                 gltf::animation::Interpolation::CubicSpline => Interpolation::CubicSpline,
             };
+            // The accessors' types, shapes and ranges first: the gltf crate's readers assert on
+            // a wrong shape and would panic on one out of range.
+            let (input, output) = (channel.sampler().input(), channel.sampler().output());
+            for (accessor, part) in [(&input, "key times"), (&output, "values")] {
+                if accessor.count() == 0 {
+                    return Err(error(format!("{what}: its {part} accessor is empty")));
+                }
+            }
+            loader.check_accessor(
+                &input,
+                &format!("{what} key times"),
+                &[DataType::F32],
+                Dimensions::Scalar,
+            )?;
+            let (types, dimensions): (&[DataType], Dimensions) = match property {
+                Property::Rotation => (
+                    &[
+                        DataType::F32,
+                        DataType::I8,
+                        DataType::U8,
+                        DataType::I16,
+                        DataType::U16,
+                    ],
+                    Dimensions::Vec4,
+                ),
+                _ => (&[DataType::F32], Dimensions::Vec3),
+            };
+            loader.check_accessor(&output, &format!("{what} values"), types, dimensions)?;
             let reader = channel.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
             let times: Vec<f32> = reader
                 .read_inputs()
@@ -203,6 +232,7 @@ fn animation(
                 translation: Vec3::from(t),
                 rotation: glam::Quat::from_array(r),
                 scale: Vec3::from(s),
+                matrix: Mat4::from_cols_array_2d(&n.transform().matrix()),
             }
         })
         .collect();

@@ -20,6 +20,8 @@ pub struct Spec<'a> {
     pub camera_to: Option<[f32; 3]>,
     /// A sun straight ahead, behind the triangle (its light travels towards the camera).
     pub sun_ahead: bool,
+    /// The property the triangle's channel animates (its values stay VEC3).
+    pub path: &'a str,
 }
 
 impl Default for Spec<'_> {
@@ -32,6 +34,7 @@ impl Default for Spec<'_> {
             target: 1,
             camera_to: None,
             sun_ahead: false,
+            path: "translation",
         }
     }
 }
@@ -78,9 +81,8 @@ pub fn write(name: &str, spec: &Spec) -> PathBuf {
     if spec.matrix {
         triangle["matrix"] = serde_json::json!([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]);
     }
-    let mut channels = vec![
-        serde_json::json!({"sampler": 0, "target": {"node": spec.target, "path": "translation"}}),
-    ];
+    let mut channels =
+        vec![serde_json::json!({"sampler": 0, "target": {"node": spec.target, "path": spec.path}})];
     let mut samplers =
         vec![serde_json::json!({"input": 3, "output": 4, "interpolation": spec.interpolation})];
     if spec.camera_to.is_some() {
