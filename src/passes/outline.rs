@@ -472,23 +472,41 @@ mod tests {
             let length = glam::Vec3::from(*v).length();
             assert!((length - 1.0).abs() < 1e-4, "{v:?}");
         }
-        // A cube corner: three axis normals average to (±1, ±1, ±1)/√3.
-        let corner = by_position
-            .values()
-            .find(|g| {
-                g.len() >= 3
-                    && g.iter()
-                        .all(|&i| file[i].iter().filter(|c| c.abs() > 0.99).count() == 1)
-            })
-            .expect("a cube corner");
-        for &i in corner {
-            for c in smooth[i] {
-                assert!(
-                    (c.abs() - 1.0 / 3f32.sqrt()).abs() < 1e-4,
-                    "{:?}",
-                    smooth[i]
-                );
+        // A cube corner: within one draw, three vertices at one position with three different
+        // axis normals; smoothed, all three point along the corner's diagonal (±1, ±1, ±1)/√3.
+        // (Grouped per draw as the smoothing is: two draws may share object-space positions.)
+        let mut corners = 0;
+        for draw in &scene.draws {
+            let first = draw.first_index as usize;
+            let mut vertices: Vec<usize> = scene.indices[first..first + draw.index_count as usize]
+                .iter()
+                .map(|&i| (i as i64 + i64::from(draw.vertex_offset)) as usize)
+                .collect();
+            vertices.sort_unstable();
+            vertices.dedup();
+            let mut groups: HashMap<[i64; 3], Vec<usize>> = HashMap::new();
+            for &v in &vertices {
+                let key = scene.vertices[v]
+                    .position
+                    .map(|c| (f64::from(c) * 1e5).round() as i64);
+                groups.entry(key).or_default().push(v);
+            }
+            for group in groups.values() {
+                let axis = |i: usize| file[i].iter().filter(|c| c.abs() > 0.99).count() == 1;
+                let distinct = group
+                    .iter()
+                    .all(|&a| group.iter().filter(|&&b| file[b] == file[a]).count() == 1);
+                if group.len() == 3 && group.iter().all(|&i| axis(i)) && distinct {
+                    corners += 1;
+                    for &i in group {
+                        for c in smooth[i] {
+                            let expected = 1.0 / 3f32.sqrt();
+                            assert!((c.abs() - expected).abs() < 1e-4, "{:?}", smooth[i]);
+                        }
+                    }
+                }
             }
         }
+        assert!(corners >= 8, "{corners} cube corners in the default scene");
     }
 }
