@@ -334,12 +334,7 @@ fn a_camera_cut_starts_the_history_over() {
 fn aa_off_adds_no_pass_and_no_target() {
     let context = common::context();
     let scene = load(&common::default_scene()).unwrap();
-    let report = |config: Config| {
-        let renderer = Renderer::new(&context, &scene, config).unwrap();
-        let report = renderer.graph_report();
-        renderer.destroy(&context.device).unwrap();
-        report
-    };
+    let report = |config: Config| common::graph_report(&context, &scene, config);
     let off = report(base());
     assert!(!off
         .passes

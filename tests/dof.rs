@@ -4,11 +4,15 @@
 
 mod common;
 
-use avance::frame::{Config, FrameParams, Renderer};
+use avance::frame::{Config, FrameParams};
 use avance::passes::dof;
 use avance::scene::gltf::load;
 use avance::sweep::dof::{focused, reference};
-use common::animated::{write, Spec};
+use common::animated::{spread, write, Spec};
+
+fn spread_of(hdr: &[[f32; 4]]) -> f32 {
+    spread(hdr, WIDTH, HEIGHT)
+}
 
 const WIDTH: u32 = 320;
 const HEIGHT: u32 = 180;
@@ -21,29 +25,6 @@ fn base() -> Config {
         bloom: None,
         ..Config::default()
     }
-}
-
-/// The left edge's spread along the middle row (5 % to 95 % of the way from the background to
-/// the triangle), pixels.
-fn spread(hdr: &[[f32; 4]]) -> f32 {
-    let row = (HEIGHT / 2) as usize;
-    let line: Vec<f32> = (0..WIDTH as usize)
-        .map(|x| hdr[row * WIDTH as usize + x][1])
-        .collect();
-    let (lo, hi) = (line[0], line[WIDTH as usize / 2]);
-    assert!(
-        hi > lo + 0.05,
-        "the middle of the row is on the triangle: {lo} {hi}"
-    );
-    let level = |f: f32| lo + f * (hi - lo);
-    let start = line[..WIDTH as usize / 2]
-        .iter()
-        .rposition(|&v| v <= level(0.05))
-        .unwrap();
-    let end = (start..WIDTH as usize)
-        .find(|&x| line[x] >= level(0.95))
-        .unwrap();
-    (end - start) as f32
 }
 
 /// A still triangle 5 units away (the animated test file at rest): focused at 2.5 with a wide
@@ -67,8 +48,10 @@ fn a_defocused_edge_spreads_like_the_lens_and_the_focus_plane_stays_sharp() {
         focus_m,
     };
     let config = Some(dof::Config::default());
-    let mut params = FrameParams::default();
-    params.dof = lens(2.5);
+    let mut params = FrameParams {
+        dof: lens(2.5),
+        ..FrameParams::default()
+    };
     let truth = reference(&context, &scene, &base(), &params, 256).unwrap();
     let (gpu, _) = focused(&context, &scene, &base(), &params, config, 0).unwrap();
     let (pinhole, _) = focused(&context, &scene, &base(), &params, None, 0).unwrap();
@@ -79,7 +62,7 @@ fn a_defocused_edge_spreads_like_the_lens_and_the_focus_plane_stays_sharp() {
     );
     let r = params.dof.radius(&view, HEIGHT, 5.0) as f32;
     assert!(r > 4.0, "a visible blur: r = {r} px");
-    let (exact, got, sharp) = (spread(&truth), spread(&gpu), spread(&pinhole));
+    let (exact, got, sharp) = (spread_of(&truth), spread_of(&gpu), spread_of(&pinhole));
     assert!(
         (exact - 2.0 * r).abs() <= 2.0,
         "the reference spreads {exact} px, the circle of confusion is {r} px"
@@ -92,7 +75,7 @@ fn a_defocused_edge_spreads_like_the_lens_and_the_focus_plane_stays_sharp() {
     params.dof = lens(5.0);
     let (in_focus, _) = focused(&context, &scene, &base(), &params, config, 0).unwrap();
     assert!(
-        spread(&in_focus) <= sharp + 1.0,
+        spread_of(&in_focus) <= sharp + 1.0,
         "focused on it, the edge blurs"
     );
     common::finish(context);
@@ -103,11 +86,13 @@ fn a_defocused_edge_spreads_like_the_lens_and_the_focus_plane_stays_sharp() {
 fn an_infinite_f_number_is_the_pinhole() {
     let context = common::context();
     let scene = load(&common::default_scene()).unwrap();
-    let mut params = FrameParams::default();
-    params.dof = dof::Params {
-        focal_mm: 50.0,
-        f_number: 1e9,
-        focus_m: 3.0,
+    let params = FrameParams {
+        dof: dof::Params {
+            focal_mm: 50.0,
+            f_number: 1e9,
+            focus_m: 3.0,
+        },
+        ..FrameParams::default()
     };
     let (pinhole, _) = focused(&context, &scene, &base(), &params, None, 0).unwrap();
     let (lens, _) = focused(
@@ -127,12 +112,7 @@ fn an_infinite_f_number_is_the_pinhole() {
 fn dof_off_adds_no_pass_and_no_target() {
     let context = common::context();
     let scene = load(&common::default_scene()).unwrap();
-    let report = |config: Config| {
-        let renderer = Renderer::new(&context, &scene, config).unwrap();
-        let report = renderer.graph_report();
-        renderer.destroy(&context.device).unwrap();
-        report
-    };
+    let report = |config: Config| common::graph_report(&context, &scene, config);
     let off = report(base());
     assert!(!off.passes.iter().any(|p| p.name.starts_with("dof")));
     assert!(!off.targets.iter().any(|t| t.name.starts_with("dof")));

@@ -113,14 +113,14 @@ fn a_sun_behind_adds_nothing_and_the_fade_is_continuous() {
     let with = render(&context, &scene, base(true), false);
     let without = render(&context, &scene, base(false), false);
     assert!(with == without, "a sun behind the camera changed the image");
-    let mut last = None;
+    let mut last: Option<f32> = None;
     for degrees in 0..360 {
         let mut v = view;
         v.view_from_world =
             glam::Mat4::from_rotation_y((degrees as f32).to_radians()) * view.view_from_world;
         let (_, f) = sun_on_screen(&v, to_sun);
         if let Some(l) = last {
-            assert!((f - l as f32).abs() < 0.06, "{degrees}°: fade {l} → {f}");
+            assert!((f - l).abs() < 0.06, "{degrees}°: fade {l} → {f}");
         }
         last = Some(f);
     }
@@ -131,12 +131,7 @@ fn a_sun_behind_adds_nothing_and_the_fade_is_continuous() {
 fn god_rays_off_add_no_pass_and_no_target() {
     let context = common::context();
     let scene = load(&common::default_scene()).unwrap();
-    let report = |config: Config| {
-        let renderer = Renderer::new(&context, &scene, config).unwrap();
-        let report = renderer.graph_report();
-        renderer.destroy(&context.device).unwrap();
-        report
-    };
+    let report = |config: Config| common::graph_report(&context, &scene, config);
     let off = report(base(false));
     assert!(!off.passes.iter().any(|p| p.name.starts_with("god_rays")));
     assert!(!off.targets.iter().any(|t| t.name.starts_with("god_rays")));

@@ -9,7 +9,11 @@ use avance::passes::motion_blur;
 use avance::scene::gltf::load;
 use avance::scene::Scene;
 use avance::sweep::motion_blur::{blurred, error, reference, Exposure};
-use common::animated::{write, Spec};
+use common::animated::{spread, write, Spec};
+
+fn spread_of(hdr: &[[f32; 4]]) -> f32 {
+    spread(hdr, WIDTH, HEIGHT)
+}
 
 const WIDTH: u32 = 320;
 const HEIGHT: u32 = 180;
@@ -52,29 +56,6 @@ fn a_still_frame_is_unchanged() {
     common::finish(context);
 }
 
-/// The left edge's spread along the row through the triangle's middle: from the last pixel
-/// within 5 % of the background to the first within 5 % of the triangle.
-fn spread(hdr: &[[f32; 4]]) -> f32 {
-    let row = (HEIGHT / 2) as usize;
-    let line: Vec<f32> = (0..WIDTH as usize)
-        .map(|x| hdr[row * WIDTH as usize + x][1])
-        .collect();
-    let (lo, hi) = (line[0], line[WIDTH as usize / 2]);
-    assert!(
-        hi > lo + 0.05,
-        "the middle of the row is on the triangle: {lo} {hi}"
-    );
-    let level = |f: f32| lo + f * (hi - lo);
-    let start = line[..WIDTH as usize / 2]
-        .iter()
-        .rposition(|&v| v <= level(0.05))
-        .unwrap();
-    let end = (start..WIDTH as usize)
-        .find(|&x| line[x] >= level(0.95))
-        .unwrap();
-    (end - start) as f32
-}
-
 /// The triangle slides 5 units/s; over dt = 0.2 s that is 1 unit, (H/2) / (5 tan 0.4) = 42.6 px
 /// at this size. With shutter s its edge spreads over s × 42.6 px: a box blur's 5–95 % spread is
 /// 0.9 × that. The sub-frame average must show it (within 1.5 px: it is what the test measures
@@ -106,7 +87,7 @@ fn the_blur_is_as_long_as_the_motion_times_the_shutter() {
         .unwrap();
         let truth = reference(&context, &scene, &base(), &params, &exposure, 64, &animate).unwrap();
         let expected = 0.9 * shutter * pixels_per_unit;
-        let (got, exact) = (spread(&hdr), spread(&truth));
+        let (got, exact) = (spread_of(&hdr), spread_of(&truth));
         assert!(
             (exact - expected).abs() <= 1.5,
             "shutter {shutter}: the sub-frame average spreads {exact} px, expected {expected:.1}"
@@ -159,12 +140,7 @@ fn the_blurred_frame_is_nearer_the_sub_frame_average() {
 fn motion_blur_off_adds_no_pass_and_no_target() {
     let context = common::context();
     let scene = load(&common::default_scene()).unwrap();
-    let report = |config: Config| {
-        let renderer = Renderer::new(&context, &scene, config).unwrap();
-        let report = renderer.graph_report();
-        renderer.destroy(&context.device).unwrap();
-        report
-    };
+    let report = |config: Config| common::graph_report(&context, &scene, config);
     let off = report(base());
     assert!(!off.passes.iter().any(|p| p.name.starts_with("motion_blur")));
     assert!(!off

@@ -215,12 +215,7 @@ fn sobel_draws_silhouettes_and_creases_but_not_flat_faces() {
 fn outlines_off_add_no_pass_and_no_target() {
     let context = common::context();
     let scene = load(&common::default_scene()).unwrap();
-    let report = |config: Config| {
-        let renderer = Renderer::new(&context, &scene, config).unwrap();
-        let report = renderer.graph_report();
-        renderer.destroy(&context.device).unwrap();
-        report
-    };
+    let report = |config: Config| common::graph_report(&context, &scene, config);
     let off = report(base(None));
     assert!(!off.passes.iter().any(|p| p.name.starts_with("outline")));
     assert!(!off.targets.iter().any(|t| t.name.starts_with("outline")));

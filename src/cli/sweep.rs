@@ -1044,12 +1044,14 @@ pub fn dof(args: &SweepDofArgs, scene: &Scene, context: &Context) -> anyhow::Res
     );
     let centre = (scene.bounds.min + scene.bounds.max) * 0.5;
     let focus = -view.view_from_world.transform_point3(centre).z;
-    let mut params = FrameParams::default();
-    params.dof = args.dof.unwrap_or(avance::passes::dof::Params {
-        focal_mm: 85.0,
-        f_number: 1.4,
-        focus_m: focus.max(0.2),
-    });
+    let params = FrameParams {
+        dof: args.dof.unwrap_or(avance::passes::dof::Params {
+            focal_mm: 85.0,
+            f_number: 1.4,
+            focus_m: focus.max(0.2),
+        }),
+        ..FrameParams::default()
+    };
     params.dof.check()?;
     use avance::passes::dof::Resolution;
     let grid: Vec<(u32, Resolution)> = [Resolution::Full, Resolution::Half]

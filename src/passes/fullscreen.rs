@@ -152,6 +152,7 @@ impl Fullscreen {
         }
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn create(
         &mut self,
         device: &Device,

@@ -82,6 +82,7 @@ impl Default for Params {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 pub fn pass(
     device: &Device,
     cache: &PipelineCache,

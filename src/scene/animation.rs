@@ -110,6 +110,7 @@ impl Channel {
         };
         let last = times.len() - 1;
         // (NaN takes this branch too: no interval search on it.)
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
         if !(time > times[0]) {
             return value(0);
         }

@@ -21,13 +21,13 @@
 use glam::{Mat4, Vec3};
 
 use crate::error::{Error, Result};
-use crate::frame::{Config, DebugView, FrameParams, FrameStats, Renderer};
+use crate::frame::{Config, DebugView, FrameParams, Renderer};
 use crate::passes::fxaa;
 use crate::passes::resolve;
 use crate::passes::taa;
 use crate::reference::shadows::flip_error;
 use crate::scene::Scene;
-use crate::sweep::median;
+use crate::sweep::passes_ms;
 use crate::vk::Context;
 
 /// Sub-samples per axis of the reference.
@@ -370,17 +370,6 @@ pub fn moved(scene: &Scene, index: usize, frame: usize) -> Mat4 {
     Mat4::from_translation(offset) * scene.draws[index].world_from_object
 }
 
-fn frame_ms(stats: &[FrameStats]) -> Option<f64> {
-    let totals: Vec<f64> = stats
-        .iter()
-        .filter_map(|s| {
-            let times: Vec<f64> = s.passes.iter().filter_map(|p| p.gpu_ms).collect();
-            (!times.is_empty()).then(|| times.iter().sum())
-        })
-        .collect();
-    median(totals)
-}
-
 /// What one method's frames give: GPU ms, the last static frame, the stability and the last
 /// frame of the moving object.
 struct Measured {
@@ -444,7 +433,7 @@ fn run_method(
         let panned = display_rgb(&renderer.read_display(device)?);
         Ok(Measured {
             panned,
-            gpu_ms: frame_ms(&stats),
+            gpu_ms: passes_ms(&stats, &|_| true),
             still: frames.pop().expect("measured frames"),
             stability,
             moving,

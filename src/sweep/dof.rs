@@ -16,25 +16,9 @@ use crate::error::Result;
 use crate::frame::{Config, FrameParams, Renderer};
 use crate::passes::dof;
 use crate::scene::Scene;
-use crate::sweep::median;
 use crate::sweep::motion_blur::error;
+use crate::sweep::{isolated, passes_ms, HdrMean};
 use crate::vk::Context;
-
-fn base_config(base: &Config) -> Config {
-    Config {
-        frames_in_flight: 1,
-        exposure: None,
-        bloom: None,
-        vignette: None,
-        fisheye: None,
-        taa: None,
-        fxaa: None,
-        motion_blur: None,
-        dof: None,
-        keep_post: true,
-        ..*base
-    }
-}
 
 /// Shirley and Chiu's concentric map of the unit square onto the unit disc (area-preserving).
 pub fn concentric(u: f64, v: f64) -> (f64, f64) {
@@ -81,7 +65,7 @@ pub fn reference(
     params: &FrameParams,
     subframes: u32,
 ) -> Result<Vec<[f32; 4]>> {
-    let mut renderer = Renderer::new(context, scene, base_config(base))?;
+    let mut renderer = Renderer::new(context, scene, isolated(base))?;
     renderer.params = *params;
     let centre = renderer.view;
     let lens = params.dof;
@@ -93,7 +77,7 @@ pub fn reference(
     let focus = f64::from(lens.focus_m);
     let (w, h) = (f64::from(base.width), f64::from(base.height));
     let mut run = || -> Result<Vec<[f32; 4]>> {
-        let mut sum: Vec<[f64; 4]> = Vec::new();
+        let mut mean = HdrMean::default();
         let samples = lens_samples(subframes);
         for &(u, v) in &samples {
             let (dx, dy) = (a * u, a * v);
@@ -108,18 +92,9 @@ pub fn reference(
             );
             renderer.render(context)?;
             renderer.finish(&context.device)?;
-            let hdr = renderer.read_hdr(&context.device)?;
-            if sum.is_empty() {
-                sum = vec![[0.0; 4]; hdr.len()];
-            }
-            for (s, p) in sum.iter_mut().zip(&hdr) {
-                for c in 0..4 {
-                    s[c] += f64::from(p[c]);
-                }
-            }
+            mean.add(&renderer.read_hdr(&context.device)?);
         }
-        let n = samples.len() as f64;
-        Ok(sum.iter().map(|s| s.map(|c| (c / n) as f32)).collect())
+        Ok(mean.mean())
     };
     let result = run();
     renderer.destroy(&context.device)?;
@@ -127,7 +102,8 @@ pub fn reference(
 }
 
 /// The frame with `config`'s depth of field (None: the pinhole frame): its HDR output and the
-/// median GPU ms of the DOF passes over `timed` more frames.
+/// median GPU ms of the DOF passes (all `dof_*`, the half-resolution composite included) over
+/// `timed` more frames.
 pub fn focused(
     context: &Context,
     scene: &Scene,
@@ -141,36 +117,25 @@ pub fn focused(
         scene,
         Config {
             dof: config,
-            ..base_config(base)
+            ..isolated(base)
         },
     )?;
     renderer.params = *params;
-    let mut run = || -> Result<(Vec<[f32; 4]>, Vec<f64>)> {
+    let mut run = || -> Result<(Vec<[f32; 4]>, Vec<crate::frame::FrameStats>)> {
         renderer.render(context)?;
         renderer.finish(&context.device)?;
         let image = renderer.read_post(&context.device)?;
-        let names = ["dof_coc", "dof_tiles", "dof_neighbours", "dof_gather"];
-        let mut times = Vec::new();
+        let mut stats = Vec::new();
         for _ in 0..timed {
             renderer.render(context)?;
-            for stats in renderer.finish(&context.device)? {
-                let t: Vec<f64> = stats
-                    .passes
-                    .iter()
-                    .filter(|p| names.contains(&p.name.as_str()))
-                    .filter_map(|p| p.gpu_ms)
-                    .collect();
-                if !t.is_empty() {
-                    times.push(t.iter().sum());
-                }
-            }
+            stats.extend(renderer.finish(&context.device)?);
         }
-        Ok((image, times))
+        Ok((image, stats))
     };
     let result = run();
     renderer.destroy(&context.device)?;
-    let (image, times) = result?;
-    Ok((image, median(times)))
+    let (image, stats) = result?;
+    Ok((image, passes_ms(&stats, &|n| n.starts_with("dof_"))))
 }
 
 #[derive(Clone, Debug, serde::Serialize)]
@@ -194,6 +159,7 @@ pub struct DofSweep {
     pub rows: Vec<DofRow>,
 }
 
+#[allow(clippy::too_many_arguments)]
 pub fn sweep_dof(
     context: &Context,
     scene: &Scene,

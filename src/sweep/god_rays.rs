@@ -20,28 +20,11 @@ use crate::passes::god_rays;
 use crate::reference::bvh::{scene_triangles, Bvh};
 use crate::scene::camera::View;
 use crate::scene::Scene;
-use crate::sweep::median;
+use crate::sweep::{isolated, passes_ms};
 use crate::vk::Context;
 
 /// Henyey–Greenstein's asymmetry for the reference's phase function.
 pub const PHASE_G: f64 = 0.76;
-
-fn base_config(base: &Config) -> Config {
-    Config {
-        frames_in_flight: 1,
-        exposure: None,
-        bloom: None,
-        vignette: None,
-        fisheye: None,
-        taa: None,
-        fxaa: None,
-        motion_blur: None,
-        dof: None,
-        god_rays: None,
-        keep_post: true,
-        ..*base
-    }
-}
 
 /// A view from the side of the scene opposite the sun, looking at it over the scene: the sun
 /// and the scene in the frame, the shafts through the scene towards the eye.
@@ -120,47 +103,38 @@ pub fn shafts(
     config: god_rays::Config,
     timed: usize,
 ) -> Result<(Vec<f32>, Option<f64>)> {
-    let image = |on: bool, timed: usize| -> Result<(Vec<[f32; 4]>, Vec<f64>)> {
-        let config = Config {
-            god_rays: on.then_some(config),
-            ..base_config(base)
-        };
-        let mut renderer = Renderer::new(context, scene, config)?;
-        renderer.params = *params;
-        renderer.set_view(scene, *view);
-        let mut run = || -> Result<(Vec<[f32; 4]>, Vec<f64>)> {
-            renderer.render(context)?;
-            renderer.finish(&context.device)?;
-            let image = renderer.read_post(&context.device)?;
-            let mut times = Vec::new();
-            for _ in 0..timed {
+    let image =
+        |on: bool, timed: usize| -> Result<(Vec<[f32; 4]>, Vec<crate::frame::FrameStats>)> {
+            let config = Config {
+                god_rays: on.then_some(config),
+                ..isolated(base)
+            };
+            let mut renderer = Renderer::new(context, scene, config)?;
+            renderer.params = *params;
+            renderer.set_view(scene, *view);
+            let mut run = || -> Result<(Vec<[f32; 4]>, Vec<crate::frame::FrameStats>)> {
                 renderer.render(context)?;
-                for stats in renderer.finish(&context.device)? {
-                    let t: Vec<f64> = stats
-                        .passes
-                        .iter()
-                        .filter(|p| p.name.starts_with("god_rays"))
-                        .filter_map(|p| p.gpu_ms)
-                        .collect();
-                    if !t.is_empty() {
-                        times.push(t.iter().sum());
-                    }
+                renderer.finish(&context.device)?;
+                let image = renderer.read_post(&context.device)?;
+                let mut stats = Vec::new();
+                for _ in 0..timed {
+                    renderer.render(context)?;
+                    stats.extend(renderer.finish(&context.device)?);
                 }
-            }
-            Ok((image, times))
+                Ok((image, stats))
+            };
+            let result = run();
+            renderer.destroy(&context.device)?;
+            result
         };
-        let result = run();
-        renderer.destroy(&context.device)?;
-        result
-    };
-    let (with, times) = image(true, timed)?;
+    let (with, stats) = image(true, timed)?;
     let (without, _) = image(false, 0)?;
     let shafts = with
         .iter()
         .zip(&without)
         .map(|(a, b)| a[1] - b[1])
         .collect();
-    Ok((shafts, median(times)))
+    Ok((shafts, passes_ms(&stats, &|n| n.starts_with("god_rays"))))
 }
 
 /// The mean-normalised image as grey sRGB8 RGB (value / (2 × mean), clamped: the mean at

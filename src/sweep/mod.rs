@@ -130,6 +130,73 @@ pub(crate) fn median(mut values: Vec<f64>) -> Option<f64> {
     Some(values[values.len() / 2])
 }
 
+/// The median over frames of the summed GPU ms of the passes `keep` picks (frames without
+/// timestamps for them skipped).
+pub(crate) fn passes_ms(
+    stats: &[crate::frame::FrameStats],
+    keep: &dyn Fn(&str) -> bool,
+) -> Option<f64> {
+    let per_frame: Vec<f64> = stats
+        .iter()
+        .filter_map(|s| {
+            let times: Vec<f64> = s
+                .passes
+                .iter()
+                .filter(|p| keep(&p.name))
+                .filter_map(|p| p.gpu_ms)
+                .collect();
+            (!times.is_empty()).then(|| times.iter().sum())
+        })
+        .collect();
+    median(per_frame)
+}
+
+/// The frame an effect's sweep measures on: one frame in flight, and none of the other
+/// effects that would move its pixels (exposure adaptation, bloom, the lens effects, AA, the
+/// lens and time effects); the post chain's image kept for readback.
+pub(crate) fn isolated(base: &Config) -> Config {
+    Config {
+        frames_in_flight: 1,
+        exposure: None,
+        bloom: None,
+        vignette: None,
+        fisheye: None,
+        taa: None,
+        fxaa: None,
+        motion_blur: None,
+        dof: None,
+        god_rays: None,
+        keep_post: true,
+        ..*base
+    }
+}
+
+/// The running mean of HDR images (f64 sums): the references that average renders.
+#[derive(Default)]
+pub(crate) struct HdrMean {
+    sum: Vec<[f64; 4]>,
+    count: u32,
+}
+
+impl HdrMean {
+    pub(crate) fn add(&mut self, image: &[[f32; 4]]) {
+        if self.sum.is_empty() {
+            self.sum = vec![[0.0; 4]; image.len()];
+        }
+        for (s, p) in self.sum.iter_mut().zip(image) {
+            for c in 0..4 {
+                s[c] += f64::from(p[c]);
+            }
+        }
+        self.count += 1;
+    }
+
+    pub(crate) fn mean(&self) -> Vec<[f32; 4]> {
+        let n = f64::from(self.count.max(1));
+        self.sum.iter().map(|s| s.map(|c| (c / n) as f32)).collect()
+    }
+}
+
 /// Renders `frames` frames and returns the median (shadow + forward, shadow) GPU ms.
 fn timed_frames(
     context: &Context,

@@ -14,7 +14,7 @@ use crate::frame::{Config, FrameParams, FrameStats, Renderer};
 use crate::passes::motion_blur;
 use crate::reference::shadows::{display_rgb8, flip_mean};
 use crate::scene::Scene;
-use crate::sweep::median;
+use crate::sweep::{isolated, passes_ms, HdrMean};
 use crate::vk::Context;
 
 /// Puts the renderer's scene in its state at a scene time.
@@ -27,21 +27,6 @@ pub struct Exposure {
     pub shutter: f32,
 }
 
-fn base_config(base: &Config) -> Config {
-    Config {
-        frames_in_flight: 1,
-        exposure: None,
-        bloom: None,
-        vignette: None,
-        fisheye: None,
-        taa: None,
-        fxaa: None,
-        motion_blur: None,
-        keep_post: true,
-        ..*base
-    }
-}
-
 /// The reference: the mean HDR image of `subframes` sharp renders over the exposure.
 pub fn reference(
     context: &Context,
@@ -52,28 +37,19 @@ pub fn reference(
     subframes: u32,
     pose: PoseFn,
 ) -> Result<Vec<[f32; 4]>> {
-    let mut renderer = Renderer::new(context, scene, base_config(base))?;
+    let mut renderer = Renderer::new(context, scene, isolated(base))?;
     renderer.params = *params;
     let mut run = || -> Result<Vec<[f32; 4]>> {
-        let mut sum: Vec<[f64; 4]> = Vec::new();
+        let mut mean = HdrMean::default();
         let span = exposure.shutter * exposure.dt;
         for k in 0..subframes {
             let t = exposure.time - 0.5 * span + (k as f32 + 0.5) / subframes as f32 * span;
             pose(&mut renderer, scene, t);
             renderer.render(context)?;
             renderer.finish(&context.device)?;
-            let hdr = renderer.read_hdr(&context.device)?;
-            if sum.is_empty() {
-                sum = vec![[0.0; 4]; hdr.len()];
-            }
-            for (s, p) in sum.iter_mut().zip(&hdr) {
-                for c in 0..4 {
-                    s[c] += f64::from(p[c]);
-                }
-            }
+            mean.add(&renderer.read_hdr(&context.device)?);
         }
-        let n = f64::from(subframes);
-        Ok(sum.iter().map(|s| s.map(|c| (c / n) as f32)).collect())
+        Ok(mean.mean())
     };
     let result = run();
     renderer.destroy(&context.device)?;
@@ -83,6 +59,7 @@ pub fn reference(
 /// One blurred frame (None: motion blur off, the sharp frame) at the exposure's time, after a
 /// frame dt before it; its HDR output and the median GPU ms of the motion blur passes over
 /// `timed` more renders of the same pair.
+#[allow(clippy::too_many_arguments)]
 pub fn blurred(
     context: &Context,
     scene: &Scene,
@@ -95,7 +72,7 @@ pub fn blurred(
 ) -> Result<(Vec<[f32; 4]>, Option<f64>)> {
     let config = Config {
         motion_blur: config,
-        ..base_config(base)
+        ..isolated(base)
     };
     let mut renderer = Renderer::new(context, scene, config)?;
     renderer.params = *params;
@@ -121,20 +98,7 @@ pub fn blurred(
     let result = run();
     renderer.destroy(&context.device)?;
     let (image, stats) = result?;
-    let names = ["motion_blur_tiles", "motion_blur_neighbours", "motion_blur"];
-    let per_frame: Vec<f64> = stats
-        .iter()
-        .filter_map(|s| {
-            let times: Vec<f64> = s
-                .passes
-                .iter()
-                .filter(|p| names.contains(&p.name.as_str()))
-                .filter_map(|p| p.gpu_ms)
-                .collect();
-            (!times.is_empty()).then(|| times.iter().sum())
-        })
-        .collect();
-    Ok((image, median(per_frame)))
+    Ok((image, passes_ms(&stats, &|n| n.starts_with("motion_blur"))))
 }
 
 /// RMSE of the display values and mean FLIP of `test` against `reference` (HDR, same size),

@@ -27,7 +27,6 @@ use crate::reference::ao::{ray_traced_ao, AoSettings};
 use crate::reference::bvh::{scene_triangles, Bvh};
 use crate::scene::camera::View;
 use crate::scene::Scene;
-use crate::sweep::median;
 use crate::vk::Context;
 
 /// Frames timed per row (after one untimed frame that compiles the pipelines).
@@ -307,17 +306,7 @@ pub fn truth(
 }
 
 fn pass_ms(stats: &[crate::frame::FrameStats], names: &[&str]) -> Option<f64> {
-    let per_frame: Vec<f64> = stats
-        .iter()
-        .filter_map(|s| {
-            let times: Vec<f64> = names
-                .iter()
-                .filter_map(|n| s.passes.iter().find(|p| p.name == *n)?.gpu_ms)
-                .collect();
-            (!times.is_empty()).then(|| times.iter().sum())
-        })
-        .collect();
-    median(per_frame)
+    crate::sweep::passes_ms(stats, &|n| names.contains(&n))
 }
 
 /// What a sweep hands back besides its rows: the truth and each row's applied AO, per pixel,

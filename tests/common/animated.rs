@@ -134,3 +134,22 @@ pub fn write(name: &str, spec: &Spec) -> PathBuf {
     std::fs::write(&path, serde_json::to_vec_pretty(&gltf).unwrap()).unwrap();
     path
 }
+
+/// The triangle's left edge spread along the middle row of a `width`-wide HDR image: from the
+/// last pixel within 5 % of the background to the first within 5 % of the triangle, pixels.
+pub fn spread(hdr: &[[f32; 4]], width: u32, height: u32) -> f32 {
+    let (w, row) = (width as usize, (height / 2) as usize);
+    let line: Vec<f32> = (0..w).map(|x| hdr[row * w + x][1]).collect();
+    let (lo, hi) = (line[0], line[w / 2]);
+    assert!(
+        hi > lo + 0.05,
+        "the middle of the row is on the triangle: {lo} {hi}"
+    );
+    let level = |f: f32| lo + f * (hi - lo);
+    let start = line[..w / 2]
+        .iter()
+        .rposition(|&v| v <= level(0.05))
+        .unwrap();
+    let end = (start..w).find(|&x| line[x] >= level(0.95)).unwrap();
+    (end - start) as f32
+}

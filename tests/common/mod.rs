@@ -60,3 +60,15 @@ pub fn default_scene() -> PathBuf {
 pub fn luminance(rgb: [f32; 4]) -> f32 {
     0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2]
 }
+
+/// The graph a renderer for `config` builds (its passes and targets), the renderer destroyed.
+pub fn graph_report(
+    context: &Context,
+    scene: &avance::scene::Scene,
+    config: avance::frame::Config,
+) -> avance::graph::GraphReport {
+    let renderer = avance::frame::Renderer::new(context, scene, config).unwrap();
+    let report = renderer.graph_report();
+    renderer.destroy(&context.device).unwrap();
+    report
+}
