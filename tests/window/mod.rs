@@ -29,6 +29,10 @@ impl Xvfb {
                 "1280x720x24".into(),
                 "-nolisten".into(),
                 "tcp".into(),
+                // An X server resets when its last client leaves, and a client that connects
+                // during the reset is refused: tests that open one window after another (the
+                // viewer's six effect runs) then fail at random. No reset.
+                "-noreset".into(),
             ])
             .stdout(Stdio::null())
             .stderr(Stdio::null())
