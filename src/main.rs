@@ -118,6 +118,15 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Info => cli::info::info(&desc),
         Command::Render(args) => with_context(&desc, |context| cli::render::render(context, &args)),
         Command::Graph(args) => with_context(&desc, |context| cli::render::graph(context, &args)),
+        Command::Bench(args) if args.window => {
+            let mut scene = cli::load_scene(&args.frame.scene)?;
+            for &feature in &args.without {
+                cli::bench::strip(&mut scene, feature);
+            }
+            args.frame.check()?;
+            cli::bench_window::bench_window(&args, &scene, desc.validation, desc.device.clone())
+        }
+        Command::Bench(args) if args.startup => cli::startup::startup(&args),
         Command::Bench(args) => with_context(&desc, |context| cli::bench::bench(context, &args)),
         Command::Color {
             command: ColorCommand::Convert(args),

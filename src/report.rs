@@ -133,6 +133,7 @@ pub struct RenderReport {
 pub struct Summary {
     pub median: f64,
     pub p95: f64,
+    pub p99: f64,
     pub min: f64,
     pub max: f64,
 }
@@ -149,6 +150,7 @@ pub fn summarize(values: &[f64]) -> Option<Summary> {
     Some(Summary {
         median: rank(0.5),
         p95: rank(0.95),
+        p99: rank(0.99),
         min: sorted[0],
         max: sorted[sorted.len() - 1],
     })
@@ -158,6 +160,62 @@ pub fn summarize(values: &[f64]) -> Option<Summary> {
 pub struct PassSummary {
     pub name: String,
     pub gpu_ms: Option<Summary>,
+    /// The median over the `copy` baseline's median in the same frames (with `--baseline copy`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub copy_multiple: Option<f64>,
+    /// Whether the pass is bandwidth-bound (a few texel reads and writes a pixel, little
+    /// arithmetic): the passes the copy baseline is the yardstick for (goal: ≤ 2× copy).
+    pub bandwidth_bound: bool,
+}
+
+/// The passes whose cost is their memory traffic: one read and one write of a target a pixel
+/// (or a few taps), with arithmetic that hides behind the loads. Not in it: passes that rasterise
+/// geometry, gather many taps (blurs, DOF, motion blur, god rays' march, SSAO, TAA, FXAA, the
+/// outline's Sobel composite) or reduce a tile (the neighbourhood maxima read 9 tiles a tile).
+pub const BANDWIDTH_BOUND: &[&str] = &[
+    "copy",
+    "upload",
+    "resolve",
+    "exposure_histogram",
+    "bloom_bright",
+    "bloom_down",
+    "bloom_up",
+    "bloom_composite",
+    "vignette",
+    "fisheye",
+    "dof_coc",
+    "dof_tiles",
+    "dof_composite",
+    "motion_blur_tiles",
+    "god_rays_occlusion",
+    "god_rays_composite",
+    "tonemap",
+];
+
+/// Whether a pass (by its timing label, a numbered level like `bloom_down[3]` included) is in
+/// [`BANDWIDTH_BOUND`].
+pub fn is_bandwidth_bound(name: &str) -> bool {
+    let base = name.split('[').next().unwrap_or(name);
+    BANDWIDTH_BOUND.contains(&base)
+}
+
+/// Sets every pass's `copy_multiple` from the `copy` pass measured in the same frames.
+pub fn add_copy_multiples(passes: &mut [PassSummary]) {
+    let copy = passes
+        .iter()
+        .find(|p| p.name == "copy")
+        .and_then(|p| p.gpu_ms)
+        .map(|s| s.median)
+        .filter(|&c| c > 0.0);
+    for pass in passes {
+        pass.copy_multiple = copy.zip(pass.gpu_ms).map(|(c, s)| s.median / c);
+    }
+}
+
+/// `part`'s median (µs) over `whole`'s median (ms), as a fraction.
+pub fn fraction_of(part_us: Option<Summary>, whole_ms: Option<Summary>) -> Option<f64> {
+    let (part, whole) = (part_us?, whole_ms?);
+    (whole.median > 0.0).then(|| part.median * 1e-3 / whole.median)
 }
 
 #[derive(Serialize)]
@@ -172,6 +230,8 @@ pub struct BenchReport {
     pub cpu_record_submit_us: Option<Summary>,
     /// Wall-clock ms per measured frame (throughput, including work timestamps miss).
     pub frame_wall_ms: f64,
+    /// Median CPU record+submit over the wall-clock frame time.
+    pub cpu_record_fraction: Option<f64>,
     pub validation: ValidationReport,
 }
 
@@ -196,6 +256,8 @@ pub fn summarize_passes(frames: &[FrameStats]) -> Vec<PassSummary> {
             PassSummary {
                 name: pass.name.clone(),
                 gpu_ms: summarize(&times),
+                copy_multiple: None,
+                bandwidth_bound: is_bandwidth_bound(&pass.name),
             }
         })
         .collect()

@@ -8,6 +8,7 @@ use clap::Args;
 use avance::frame::{Baseline, Config, FrameStats, Renderer};
 use avance::report::{self, BenchReport, DeviceReport, SettingsReport};
 use avance::scene::{LightKind, Scene};
+use avance::vk::swapchain::PresentMode;
 use avance::vk::Context;
 
 use super::args::FrameArgs;
@@ -34,6 +35,29 @@ pub struct BenchArgs {
     /// A camera path (README "HDR post chain") the frames follow at 60 frames per second.
     #[arg(long)]
     pub camera_path: Option<PathBuf>,
+    /// Run the frame loop in a window (X11 or Wayland), presentation included: frames per
+    /// second and frame-time median / p95 / p99 beside the per-pass GPU times.
+    #[arg(long)]
+    pub window: bool,
+    /// With --window: the swapchain's present mode (falls back to FIFO where the surface lacks
+    /// it; the JSON says which ran).
+    #[arg(long, value_enum, default_value_t = PresentMode::Immediate)]
+    pub present_mode: PresentMode,
+    /// With --window: swapchain images to ask for.
+    #[arg(long, default_value_t = 3)]
+    pub images: u32,
+    /// With --window: seconds measured after the warm-up frames.
+    #[arg(long, default_value_t = 10.0)]
+    pub seconds: f64,
+    /// Time process start to the first finished frame, cold (empty pipeline and driver caches)
+    /// and warm (both filled by the run before), over `--startup-runs` runs each.
+    #[arg(long)]
+    pub startup: bool,
+    #[arg(long, default_value_t = 3)]
+    pub startup_runs: usize,
+    /// (Internal, for --startup) render one frame, print when it finished, exit.
+    #[arg(long, hide = true)]
+    pub first_frame: bool,
     #[arg(long)]
     pub json: Option<PathBuf>,
 }
@@ -46,7 +70,11 @@ struct ScalingSize {
     pixels: u64,
     /// Median GPU ms per pass (None: the device has no timestamps for it).
     passes: Vec<(String, Option<f64>)>,
+    /// Each pass's median over the copy's at this size (with `--baseline copy`).
+    copy_multiples: Vec<(String, f64)>,
     frame_wall_ms: f64,
+    /// Median CPU record+submit over the wall-clock frame time.
+    cpu_record_fraction: Option<f64>,
 }
 
 /// The exponent k of cost ∝ pixels^k for one pass (or the frame's wall time).
@@ -121,16 +149,23 @@ fn scaling(context: &Context, args: &BenchArgs, scene: &Scene, text: &str) -> an
             ..base
         };
         let (frames, wall_ms) = measure_wall(context, scene, config, params, args.frames)?;
-        let passes = report::summarize_passes(&frames)
-            .into_iter()
-            .map(|p| (p.name.clone(), p.gpu_ms.map(|s| s.median)))
-            .collect();
+        let mut summaries = report::summarize_passes(&frames);
+        report::add_copy_multiples(&mut summaries);
+        let cpu: Vec<f64> = frames.iter().map(|f| f.cpu_record_us).collect();
         measured.push(ScalingSize {
             width,
             height,
             pixels: u64::from(width) * u64::from(height),
-            passes,
+            passes: summaries
+                .iter()
+                .map(|p| (p.name.clone(), p.gpu_ms.map(|s| s.median)))
+                .collect(),
+            copy_multiples: summaries
+                .iter()
+                .filter_map(|p| Some((p.name.clone(), p.copy_multiple?)))
+                .collect(),
             frame_wall_ms: wall_ms,
+            cpu_record_fraction: report::summarize(&cpu).map(|s| s.median * 1e-3 / wall_ms),
         });
     }
     // Passes in the order of the first size; a pass missing at some size is fitted over the
@@ -295,6 +330,9 @@ pub fn bench(context: &Context, args: &BenchArgs) -> anyhow::Result<()> {
     if let Some(text) = &args.scaling {
         return scaling(context, args, &scene, text);
     }
+    if args.first_frame {
+        return super::startup::first_frame(context, args, &scene);
+    }
     let config = Config {
         baseline: args.baseline,
         ..args.frame.config()
@@ -308,14 +346,18 @@ pub fn bench(context: &Context, args: &BenchArgs) -> anyhow::Result<()> {
     let (frames, wall_ms) =
         measure_wall_along(context, &scene, config, params, args.frames, path.as_ref())?;
     let cpu: Vec<f64> = frames.iter().map(|f| f.cpu_record_us).collect();
+    let cpu_record_submit_us = report::summarize(&cpu);
+    let mut passes = report::summarize_passes(&frames);
+    report::add_copy_multiples(&mut passes);
     let report = BenchReport {
         device: DeviceReport::new(context),
         settings: SettingsReport::new(&config, &params),
         scene: scene.path.display().to_string(),
         frames: frames.len(),
         warmup_frames: WARMUP_FRAMES,
-        passes: report::summarize_passes(&frames),
-        cpu_record_submit_us: report::summarize(&cpu),
+        passes,
+        cpu_record_fraction: cpu_record_submit_us.map(|s| s.median * 1e-3 / wall_ms),
+        cpu_record_submit_us,
         frame_wall_ms: wall_ms,
         validation: context.validation_report(),
     };
@@ -323,36 +365,17 @@ pub fn bench(context: &Context, args: &BenchArgs) -> anyhow::Result<()> {
         "{} frames at {}×{} on {} ({})",
         report.frames, config.width, config.height, report.device.name, report.device.driver_info
     );
-    let copy = report
-        .passes
-        .iter()
-        .find(|p| p.name == "copy")
-        .and_then(|p| p.gpu_ms)
-        .map(|s| s.median);
-    println!(
-        "{:<18} {:>12} {:>12} {:>10}",
-        "pass", "median ms", "p95 ms", "× copy"
-    );
-    for pass in &report.passes {
-        match pass.gpu_ms {
-            Some(s) => {
-                let ratio = copy.map_or(String::new(), |c| format!("{:.2}", s.median / c));
-                println!(
-                    "{:<18} {:>12.3} {:>12.3} {:>10}",
-                    pass.name, s.median, s.p95, ratio
-                );
-            }
-            None => println!("{:<18} {:>12} {:>12}", pass.name, "-", "-"),
-        }
-    }
+    print_passes(&report.passes);
     println!(
         "wall clock: {wall_ms:.3} ms per frame (frames in flight: {})",
         config.frames_in_flight
     );
-    if let Some(s) = report.cpu_record_submit_us {
+    if let (Some(s), Some(f)) = (report.cpu_record_submit_us, report.cpu_record_fraction) {
         println!(
-            "CPU record+submit: median {:.1} µs, p95 {:.1} µs",
-            s.median, s.p95
+            "CPU record+submit: median {:.1} µs, p95 {:.1} µs ({:.2} % of the frame's wall time)",
+            s.median,
+            s.p95,
+            f * 100.0
         );
     }
     if let Some(path) = &args.json {
@@ -360,3 +383,33 @@ pub fn bench(context: &Context, args: &BenchArgs) -> anyhow::Result<()> {
     }
     Ok(())
 }
+
+/// The per-pass table: median, p95, p99 and (with the copy baseline) the multiple of the copy;
+/// bandwidth-bound passes over the 2× goal are marked.
+pub fn print_passes(passes: &[report::PassSummary]) {
+    println!(
+        "{:<22} {:>11} {:>11} {:>11} {:>8}",
+        "pass", "median ms", "p95 ms", "p99 ms", "× copy"
+    );
+    for pass in passes {
+        match pass.gpu_ms {
+            Some(s) => {
+                let ratio = pass.copy_multiple.map_or(String::new(), |c| {
+                    let over = pass.bandwidth_bound && c > COPY_GOAL;
+                    format!("{c:.2}{}", if over { "!" } else { "" })
+                });
+                println!(
+                    "{:<22} {:>11.3} {:>11.3} {:>11.3} {:>8}",
+                    pass.name, s.median, s.p95, s.p99, ratio
+                );
+            }
+            None => println!("{:<22} {:>11} {:>11} {:>11}", pass.name, "-", "-", "-"),
+        }
+    }
+    if passes.iter().any(|p| p.copy_multiple.is_some()) {
+        println!("(! a bandwidth-bound pass over {COPY_GOAL}× the copy)");
+    }
+}
+
+/// The goal for a bandwidth-bound pass, in multiples of the copy baseline.
+pub const COPY_GOAL: f64 = 2.0;

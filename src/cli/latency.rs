@@ -247,7 +247,7 @@ impl LatencyApp {
         Ok(Probe::new(
             self.args.cpu_load,
             calibration,
-            self.options.frames_in_flight.max(1),
+            self.options.config.frames_in_flight.max(1),
         ))
     }
 
@@ -280,7 +280,7 @@ impl LatencyApp {
             requested,
             state,
             probe,
-            self.options.frames_in_flight,
+            self.options.config.frames_in_flight,
         ));
         self.current += 1;
         if self.current == self.modes.len() {
@@ -362,17 +362,22 @@ pub fn latency(
         "no window system: set DISPLAY (X11, e.g. Xvfb) or WAYLAND_DISPLAY (e.g. Weston)",
     )?;
     event_loop.set_control_flow(ControlFlow::Poll);
+    // The lab's frame: the scene's forward pass and tonemap, no post pass, and the synthetic
+    // GPU load.
     let options = WindowOptions {
-        width: args.width,
-        height: args.height,
-        frames_in_flight: args.frames_in_flight,
         present_mode: modes[0],
         tearing: false,
-        gpu_load_ms: args.gpu_load.filter(|&ms| ms > 0.0),
-        msaa: None,
         validation,
         device,
-        post: super::view::PostOptions::none(),
+        config: avance::frame::Config {
+            width: args.width,
+            height: args.height,
+            frames_in_flight: args.frames_in_flight,
+            gpu_load_ms: args.gpu_load.filter(|&ms| ms > 0.0),
+            ..avance::frame::Config::default()
+        },
+        params: avance::frame::FrameParams::default(),
+        camera_path: None,
     };
     let mut app = LatencyApp {
         args,

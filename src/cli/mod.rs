@@ -3,6 +3,7 @@
 
 pub mod args;
 pub mod bench;
+pub mod bench_window;
 pub mod color;
 pub mod info;
 pub mod latency;
@@ -10,6 +11,7 @@ pub mod presentation;
 pub mod render;
 pub mod report;
 pub mod speed;
+pub mod startup;
 pub mod sweep;
 pub mod view;
 

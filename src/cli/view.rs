@@ -18,8 +18,7 @@ use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::keyboard::{Key, NamedKey};
 use winit::window::{Window, WindowId};
 
-use avance::frame::{Config, Renderer, Toon};
-use avance::passes::resolve;
+use avance::frame::{Config, FrameParams, Renderer, Toon};
 use avance::scene::Scene;
 use avance::vk::swapchain::{Acquired, PresentMode, Surface, Swapchain, SwapchainRequest};
 use avance::vk::{Context, ContextDesc};
@@ -51,6 +50,10 @@ pub struct ViewArgs {
     #[arg(long)]
     json: Option<PathBuf>,
     #[command(flatten)]
+    display: super::args::DisplayArgs,
+    #[command(flatten)]
+    shadows: super::args::ShadowArgs,
+    #[command(flatten)]
     msaa: super::args::MsaaArgs,
     #[command(flatten)]
     exposure: super::args::ExposureArgs,
@@ -78,6 +81,29 @@ pub struct ViewArgs {
 impl ViewArgs {
     pub fn scene_path(&self, default: PathBuf) -> PathBuf {
         self.scene.clone().unwrap_or(default)
+    }
+
+    /// The frame's flags as `render` and `bench` have them (the view's own size defaults).
+    pub fn frame_args(&self) -> super::args::FrameArgs {
+        super::args::FrameArgs {
+            scene: super::args::SceneArgs {
+                scene: self.scene.clone(),
+                width: self.width,
+                height: self.height,
+            },
+            toon: self.toon.clone(),
+            display: self.display.clone(),
+            shadows: self.shadows.clone(),
+            msaa: self.msaa.clone(),
+            exposure: self.exposure.clone(),
+            bloom: self.bloom.clone(),
+            lens: self.lens.clone(),
+            ssao: self.ssao.clone(),
+            outline: self.outline.clone(),
+            motion_blur: self.motion_blur.clone(),
+            dof: self.dof.clone(),
+            god_rays: self.god_rays.clone(),
+        }
     }
 }
 
@@ -178,6 +204,8 @@ pub(super) struct State {
     camera_path: Option<avance::scene::camera_path::CameraPath>,
     /// wp_presentation feedback, on Wayland compositors that offer it.
     pub(super) presentation: Option<super::presentation::Presentation>,
+    /// When Some, every finished frame's timings are kept here (`bench --window`).
+    pub(super) collected: Option<Vec<avance::frame::FrameStats>>,
 }
 
 struct App {
@@ -236,134 +264,40 @@ pub fn view(
 
 impl App {
     fn start(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<State> {
+        let frame = self.args.frame_args();
+        frame.check()?;
         let options = WindowOptions {
-            width: self.args.width,
-            height: self.args.height,
-            frames_in_flight: self.args.frames_in_flight,
             present_mode: self.args.present_mode,
             tearing: self.args.pattern == "tearing",
-            gpu_load_ms: None,
-            msaa: self.args.msaa.config(),
             validation: self.desc_validation,
             device: self.device.clone(),
-            post: PostOptions {
-                exposure: self.args.exposure.config(),
-                bloom: self.args.bloom.config(),
-                vignette: self.args.lens.vignette(),
-                fisheye: self.args.lens.fisheye.map(|f| f.0),
-                exposure_params: self.args.exposure.params(),
-                bloom_params: self.args.bloom.params(),
-                vignette_params: self.args.lens.params(),
-                fixed_ev: self.args.exposure.fixed_ev(),
-                ssao: self.args.ssao.config(),
-                ssao_params: self.args.ssao.params(),
-                fxaa: self.args.msaa.fxaa(),
-                taa: self.args.msaa.taa(),
-                fxaa_params: self.args.msaa.fxaa_params(),
-                taa_params: self.args.msaa.taa_params(),
-                outline: self.args.outline.config(),
-                outline_params: self.args.outline.params(),
-                toon: self.args.toon.toon,
-                motion_blur: self.args.motion_blur.config(),
-                motion_blur_params: self.args.motion_blur.params(),
-                dof: self.args.dof.config(),
-                dof_params: self.args.dof.params(),
-                god_rays: self.args.god_rays.config(),
-                god_rays_params: self.args.god_rays.params(),
-                camera_path: self
-                    .args
-                    .camera_path
-                    .as_deref()
-                    .map(avance::scene::camera_path::CameraPath::load)
-                    .transpose()?,
+            config: Config {
+                frames_in_flight: self.args.frames_in_flight,
+                ..frame.config()
             },
+            params: frame.params(),
+            camera_path: self
+                .args
+                .camera_path
+                .as_deref()
+                .map(avance::scene::camera_path::CameraPath::load)
+                .transpose()?,
         };
-        self.args.exposure.check().map_err(anyhow::Error::msg)?;
-        self.args.ssao.check().map_err(anyhow::Error::msg)?;
-        self.args.msaa.check().map_err(anyhow::Error::msg)?;
-        self.args.outline.check().map_err(anyhow::Error::msg)?;
-        self.args.motion_blur.check().map_err(anyhow::Error::msg)?;
-        self.args.god_rays.check().map_err(anyhow::Error::msg)?;
         State::open(event_loop, &self.scene, &options)
     }
 }
 
-/// How a window and its renderer are set up (view and latency alike).
+/// How a window and its renderer are set up (view, bench --window and latency alike).
 pub(super) struct WindowOptions {
-    pub width: u32,
-    pub height: u32,
-    pub frames_in_flight: usize,
     pub present_mode: PresentMode,
     pub tearing: bool,
-    /// Synthetic GPU work per frame, ms.
-    pub gpu_load_ms: Option<f32>,
-    pub msaa: Option<resolve::Config>,
     pub validation: bool,
     pub device: avance::vk::DeviceSelector,
-    pub post: PostOptions,
-}
-
-/// The post chain of a window's frames (the viewer's flags; the latency lab runs none).
-pub(super) struct PostOptions {
-    pub exposure: Option<avance::passes::exposure::Config>,
-    pub bloom: Option<avance::passes::bloom::Config>,
-    pub vignette: Option<avance::passes::vignette::Mode>,
-    pub fisheye: Option<avance::passes::fisheye::Config>,
-    pub exposure_params: avance::passes::exposure::Params,
-    pub bloom_params: avance::passes::bloom::Params,
-    pub vignette_params: avance::passes::vignette::Params,
-    pub fixed_ev: f32,
-    /// SSAO before the forward pass (the prepass included).
-    pub ssao: Option<avance::passes::ssao::Config>,
-    pub ssao_params: avance::passes::ssao::Params,
-    /// Anti-aliasing after the tonemap (FXAA) or after the forward pass (TAA).
-    pub fxaa: Option<avance::passes::fxaa::Config>,
-    pub taa: Option<avance::passes::taa::Config>,
-    pub fxaa_params: avance::passes::fxaa::Params,
-    pub taa_params: avance::passes::taa::Params,
-    /// Outlines (hull, glow, Sobel) into the HDR image.
-    pub outline: Option<avance::passes::outline::Config>,
-    pub outline_params: avance::passes::outline::Params,
-    pub toon: avance::frame::Toon,
-    pub motion_blur: Option<avance::passes::motion_blur::Config>,
-    pub motion_blur_params: avance::passes::motion_blur::Params,
-    pub dof: Option<avance::passes::dof::Config>,
-    pub dof_params: avance::passes::dof::Params,
-    pub god_rays: Option<avance::passes::god_rays::Config>,
-    pub god_rays_params: avance::passes::god_rays::Params,
+    /// The frame; its size is the window's initial size (the swapchain's extent then rules).
+    pub config: Config,
+    pub params: FrameParams,
+    /// The camera path the frames follow in real time.
     pub camera_path: Option<avance::scene::camera_path::CameraPath>,
-}
-
-impl PostOptions {
-    /// No post pass: the tonemap reads the forward pass's image at the default exposure.
-    pub fn none() -> PostOptions {
-        PostOptions {
-            exposure: None,
-            bloom: None,
-            vignette: None,
-            fisheye: None,
-            exposure_params: Default::default(),
-            bloom_params: Default::default(),
-            vignette_params: Default::default(),
-            fixed_ev: avance::passes::tonemap::DEFAULT_EXPOSURE_EV,
-            ssao: None,
-            ssao_params: Default::default(),
-            fxaa: None,
-            taa: None,
-            fxaa_params: Default::default(),
-            taa_params: Default::default(),
-            outline: None,
-            outline_params: Default::default(),
-            toon: avance::frame::Toon::Off,
-            motion_blur: None,
-            motion_blur_params: Default::default(),
-            dof: None,
-            dof_params: Default::default(),
-            god_rays: None,
-            god_rays_params: Default::default(),
-            camera_path: None,
-        }
-    }
 }
 
 impl State {
@@ -374,7 +308,10 @@ impl State {
     ) -> anyhow::Result<State> {
         let attributes = Window::default_attributes()
             .with_title("avance")
-            .with_inner_size(winit::dpi::PhysicalSize::new(options.width, options.height));
+            .with_inner_size(winit::dpi::PhysicalSize::new(
+                options.config.width,
+                options.config.height,
+            ));
         let window = event_loop
             .create_window(attributes)
             .context("creating the window")?;
@@ -415,36 +352,12 @@ impl State {
         let config = Config {
             width: size.width.max(1),
             height: size.height.max(1),
-            frames_in_flight: options.frames_in_flight.max(1),
-            gpu_load_ms: options.gpu_load_ms,
-            msaa: options.msaa,
-            exposure: options.post.exposure,
-            bloom: options.post.bloom,
-            vignette: options.post.vignette,
-            fisheye: options.post.fisheye,
-            ssao: options.post.ssao,
-            fxaa: options.post.fxaa,
-            taa: options.post.taa,
-            outline: options.post.outline,
-            motion_blur: options.post.motion_blur,
-            dof: options.post.dof,
-            god_rays: options.post.god_rays,
-            ..Config::default()
+            frames_in_flight: options.config.frames_in_flight.max(1),
+            ..options.config
         };
         let mut renderer = Renderer::new(&context, scene, config)?;
+        renderer.params = options.params;
         renderer.params.tonemap.tearing_pattern = options.tearing.then_some(0.0);
-        renderer.params.tonemap.exposure_ev = options.post.fixed_ev;
-        renderer.params.exposure = options.post.exposure_params;
-        renderer.params.bloom = options.post.bloom_params;
-        renderer.params.vignette = options.post.vignette_params;
-        renderer.params.ssao = options.post.ssao_params;
-        renderer.params.fxaa = options.post.fxaa_params;
-        renderer.params.taa = options.post.taa_params;
-        renderer.params.outline = options.post.outline_params;
-        renderer.params.toon = options.post.toon;
-        renderer.params.motion_blur = options.post.motion_blur_params;
-        renderer.params.dof = options.post.dof_params;
-        renderer.params.god_rays = options.post.god_rays_params;
         let acquired = (0..config.frames_in_flight)
             .map(|i| {
                 // SAFETY: valid create info on a live device.
@@ -474,8 +387,9 @@ impl State {
             title_at: Instant::now(),
             title_frames: 0,
             last_gpu_ms: 0.0,
-            camera_path: options.post.camera_path.clone(),
+            camera_path: options.camera_path.clone(),
             presentation,
+            collected: None,
         })
     }
 
@@ -547,6 +461,9 @@ impl State {
             if let Some(probe) = probe.as_deref_mut() {
                 probe.finished(slot, stats.gpu_end_tick);
             }
+            if let Some(collected) = &mut self.collected {
+                collected.push(stats);
+            }
         }
         let now = avance::vk::timing::monotonic_ns;
         let mut record = FrameRecord {
@@ -610,6 +527,22 @@ impl State {
         self.present_mode
     }
 
+    /// Frames presented so far.
+    pub(super) fn presented(&self) -> u64 {
+        self.frames
+    }
+
+    /// The swapchain's extent (the window's size before the first one).
+    pub(super) fn extent(&self) -> (u32, u32) {
+        match &self.swapchain {
+            Some(s) => (s.extent.width, s.extent.height),
+            None => {
+                let size = self.window.inner_size();
+                (size.width, size.height)
+            }
+        }
+    }
+
     pub(super) fn image_count(&self) -> usize {
         self.swapchain.as_ref().map_or(0, |s| s.images.len())
     }
@@ -625,6 +558,26 @@ impl State {
 
     pub(super) fn request_redraw(&self) {
         self.window.request_redraw();
+    }
+
+    /// Waits for every frame in flight and keeps their timings (with `collected` on).
+    pub(super) fn finish_collecting(&mut self) -> anyhow::Result<()> {
+        let device = &self.context.as_ref().unwrap().device;
+        let stats = self.renderer.as_mut().unwrap().finish(device)?;
+        if let Some(collected) = &mut self.collected {
+            collected.extend(stats);
+        }
+        Ok(())
+    }
+
+    /// Which window system the window is on: "wayland" or "x11" (else "other").
+    pub(super) fn window_system(&self) -> &'static str {
+        match self.window.display_handle().map(|h| h.as_raw()) {
+            Ok(raw_window_handle::RawDisplayHandle::Wayland(_)) => "wayland",
+            Ok(raw_window_handle::RawDisplayHandle::Xlib(_))
+            | Ok(raw_window_handle::RawDisplayHandle::Xcb(_)) => "x11",
+            _ => "other",
+        }
     }
 
     /// Waits for every frame in flight: (slot, its last GPU tick) of each.

@@ -21,7 +21,7 @@ pub struct ValidationCounters {
 }
 
 /// A snapshot of [`ValidationCounters`], with whether the validation layer was on.
-#[derive(Clone, Copy, Debug, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
 pub struct ValidationReport {
     pub enabled: bool,
     pub errors: u32,
