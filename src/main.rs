@@ -58,9 +58,14 @@ enum Command {
         command: SweepCommand,
     },
     /// Measured tables, written as markdown.
+    /// Every sweep and the whole-frame cost model into one page (docs/REPORT.md); or, with a
+    /// subcommand, one of the measured pages on its own.
+    #[command(args_conflicts_with_subcommands = true)]
     Report {
         #[command(subcommand)]
-        command: ReportCommand,
+        command: Option<ReportCommand>,
+        #[command(flatten)]
+        all: cli::report_all::ReportAllArgs,
     },
 }
 
@@ -195,11 +200,14 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let scene = avance::scene::gltf::load(&args.scene_path(cli::default_scene_path()))?;
             cli::sweep::god_rays(&args, &scene, context)
         }),
+        Command::Report { command: None, all } => cli::report_all::report_all(&all, &desc),
         Command::Report {
-            command: ReportCommand::Color(args),
+            command: Some(ReportCommand::Color(args)),
+            ..
         } => with_context(&desc, |context| cli::report::color_report(&args, context)),
         Command::Report {
-            command: ReportCommand::Speed(args),
+            command: Some(ReportCommand::Speed(args)),
+            ..
         } => with_context(&desc, |context| cli::speed::speed_report(&args, context)),
     }
 }

@@ -10,6 +10,8 @@ pub mod latency;
 pub mod presentation;
 pub mod render;
 pub mod report;
+pub mod report_all;
+mod report_page;
 pub mod speed;
 pub mod startup;
 pub mod sweep;

@@ -207,13 +207,17 @@ fn reset(dir: &Path) -> anyhow::Result<()> {
 }
 
 pub fn startup(args: &BenchArgs) -> anyhow::Result<()> {
+    startup_of(args, forwarded())
+}
+
+/// [`startup`] with the children's arguments given (`avance report` passes its own).
+pub fn startup_of(args: &BenchArgs, forwarded: Vec<String>) -> anyhow::Result<()> {
     anyhow::ensure!(args.startup_runs >= 1, "--startup-runs must be at least 1");
     anyhow::ensure!(
         !args.window && args.scaling.is_none(),
         "--startup times one offscreen frame; it does not combine with --window or --scaling"
     );
     let exe = std::env::current_exe().context("this program's path")?;
-    let forwarded = forwarded();
     let dir: PathBuf = std::env::temp_dir().join(format!("avance-startup-{}", std::process::id()));
     let result = (|| -> anyhow::Result<StartupReport> {
         let runs = args.startup_runs;

@@ -6,6 +6,7 @@ pub mod aa;
 pub mod bloom;
 pub mod dof;
 pub mod god_rays;
+pub mod hard_cases;
 pub mod motion_blur;
 pub mod ssao;
 

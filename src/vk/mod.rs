@@ -19,6 +19,7 @@ use crate::error::Result;
 pub use device::{Device, DeviceSelector};
 pub use instance::{Instance, ValidationReport};
 
+#[derive(Clone)]
 pub struct ContextDesc {
     /// Instance extensions a window system needs (empty: headless).
     pub instance_extensions: Vec<&'static std::ffi::CStr>,

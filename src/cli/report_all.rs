@@ -1,0 +1,434 @@
+//! `avance report`: every sweep and the whole-frame cost model, run one section after another
+//! (each with its progress bar), each section's JSON and plots kept under the data directory so
+//! that an interrupted report resumes (`--resume`), and one Markdown page written from those
+//! files: the machine and driver at the top, then per effect GPU ms against error, the default
+//! and where it stands among the rows, the hard cases, the colour science.
+//!
+//! The page is always written from the files, never from memory: a resumed report and a fresh
+//! one read the same JSON, and `--only dof` reruns one section and rewrites the whole page.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Context as _;
+use clap::{Args, Parser, ValueEnum};
+use serde_json::Value;
+
+use avance::report::DeviceReport;
+use avance::scene::Scene;
+use avance::vk::{Context, ContextDesc};
+
+#[derive(Args)]
+pub struct ReportAllArgs {
+    /// The Markdown page.
+    #[arg(long, default_value = "docs/REPORT.md")]
+    out: PathBuf,
+    /// Run only these sections (comma-separated); the page still includes every other section
+    /// whose files are in the data directory.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    only: Vec<Section>,
+    /// Keep every section whose files are already in the data directory; run the rest.
+    #[arg(long)]
+    resume: bool,
+    /// Where each section's JSON, plots and images go (default: `report/` beside `--out`).
+    #[arg(long)]
+    data: Option<PathBuf>,
+    /// Run every section at this size (WxH) instead of its own (a quick look, or a test: the
+    /// sweeps' defaults are 1280×720 for shadows and bloom and 320×180 for the others).
+    #[arg(long)]
+    size: Option<String>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Section {
+    /// The whole frame: per-pass cost against the copy, CPU record fraction, the scaling
+    /// exponents, cold and warm start, a windowed run when a window system is there.
+    Frame,
+    /// What each term of the frame costs on and off (`report speed`).
+    Terms,
+    Shadows,
+    Ssao,
+    Bloom,
+    Dof,
+    MotionBlur,
+    GodRays,
+    Aa,
+    /// The exposure's hard cases (black, firefly, non-finite, the corpus) through the post chain.
+    HardCases,
+    /// The colour science's GPU-vs-f64 errors and throughput (`report color`).
+    #[value(alias = "color")]
+    Colour,
+}
+
+const SECTIONS: [Section; 11] = [
+    Section::Frame,
+    Section::Terms,
+    Section::Shadows,
+    Section::Ssao,
+    Section::Bloom,
+    Section::Dof,
+    Section::MotionBlur,
+    Section::GodRays,
+    Section::Aa,
+    Section::HardCases,
+    Section::Colour,
+];
+
+impl Section {
+    fn name(self) -> &'static str {
+        match self {
+            Section::Frame => "frame",
+            Section::Terms => "terms",
+            Section::Shadows => "shadows",
+            Section::Ssao => "ssao",
+            Section::Bloom => "bloom",
+            Section::Dof => "dof",
+            Section::MotionBlur => "motion-blur",
+            Section::GodRays => "god-rays",
+            Section::Aa => "aa",
+            Section::HardCases => "hard-cases",
+            Section::Colour => "colour",
+        }
+    }
+
+    /// The files that make the section complete (a section writes them last, so a section cut
+    /// short lacks one and runs again on `--resume`).
+    fn files(self) -> Vec<String> {
+        let n = self.name();
+        match self {
+            Section::Frame => vec![
+                "frame-bench.json".into(),
+                "frame-scaling.json".into(),
+                "frame-startup.json".into(),
+            ],
+            Section::Terms => vec!["terms.md".into()],
+            Section::Colour => vec!["colour.md".into()],
+            Section::Shadows => vec!["shadows.json".into(), "shadows-defaults.json".into()],
+            Section::HardCases => vec![format!("{n}.json")],
+            _ => vec![format!("{n}.json"), format!("{n}.png")],
+        }
+    }
+}
+
+/// Parses `args` as one of the subcommands' flag groups would be from the command line.
+#[derive(Parser)]
+struct Flags<T: Args> {
+    #[command(flatten)]
+    inner: T,
+}
+
+fn flags<T: Args>(args: &[String]) -> anyhow::Result<T> {
+    let argv = std::iter::once("avance".to_string()).chain(args.iter().cloned());
+    Ok(Flags::<T>::try_parse_from(argv)
+        .with_context(|| format!("the report's own flags {args:?}"))?
+        .inner)
+}
+
+fn strings(items: &[&str]) -> Vec<String> {
+    items.iter().map(|s| s.to_string()).collect()
+}
+
+fn path_arg(path: &Path) -> String {
+    path.display().to_string()
+}
+
+struct Run<'a> {
+    context: &'a Context,
+    desc: &'a ContextDesc,
+    scene: &'a Scene,
+    data: PathBuf,
+    size: Option<(u32, u32)>,
+}
+
+impl Run<'_> {
+    fn file(&self, name: &str) -> PathBuf {
+        self.data.join(name)
+    }
+
+    /// `--width W --height H` when the report runs at one size.
+    fn size_flags(&self) -> Vec<String> {
+        match self.size {
+            Some((w, h)) => vec![
+                "--width".into(),
+                w.to_string(),
+                "--height".into(),
+                h.to_string(),
+            ],
+            None => Vec::new(),
+        }
+    }
+
+    /// The sweep's own outputs: `--json NAME.json --plot NAME.png` and the size.
+    fn sweep_flags(&self, name: &str) -> Vec<String> {
+        let mut f = vec![
+            "--json".into(),
+            path_arg(&self.file(&format!("{name}.json"))),
+            "--plot".into(),
+            path_arg(&self.file(&format!("{name}.png"))),
+        ];
+        f.extend(self.size_flags());
+        f
+    }
+
+    fn section(&self, section: Section) -> anyhow::Result<()> {
+        use super::sweep;
+        let (context, scene) = (self.context, self.scene);
+        match section {
+            Section::Frame => self.frame()?,
+            Section::Terms => {
+                let mut f = vec!["--out".into(), path_arg(&self.file("terms.md"))];
+                f.extend(self.size_flags());
+                super::speed::speed_report(&flags(&f)?, context)?;
+            }
+            Section::Shadows => {
+                sweep::shadows(&flags(&self.sweep_flags("shadows"))?, scene, context)?;
+                let mut f = vec![
+                    "--at-defaults".into(),
+                    "--json".into(),
+                    path_arg(&self.file("shadows-defaults.json")),
+                    "--map".into(),
+                    path_arg(&self.file("shadows-defaults-map.png")),
+                ];
+                f.extend(self.size_flags());
+                sweep::shadows(&flags(&f)?, scene, context)?;
+            }
+            Section::Ssao => sweep::ssao(&flags(&self.sweep_flags("ssao"))?, scene, context)?,
+            Section::Bloom => sweep::bloom(&flags(&self.sweep_flags("bloom"))?, scene, context)?,
+            Section::Dof => sweep::dof(&flags(&self.sweep_flags("dof"))?, scene, context)?,
+            Section::MotionBlur => {
+                sweep::motion_blur(&flags(&self.sweep_flags("motion-blur"))?, scene, context)?
+            }
+            Section::GodRays => {
+                sweep::god_rays(&flags(&self.sweep_flags("god-rays"))?, scene, context)?
+            }
+            Section::Aa => sweep::aa(&flags(&self.sweep_flags("aa"))?, scene, context)?,
+            Section::HardCases => {
+                let (w, h) = self.size.unwrap_or((160, 90));
+                let cases = avance::sweep::hard_cases::CASES.len();
+                let chains = avance::sweep::hard_cases::CHAINS.len();
+                let bar = indicatif::ProgressBar::new((cases * chains) as u64);
+                let sweep =
+                    avance::sweep::hard_cases::sweep_hard_cases(context, scene, w, h, || {
+                        bar.inc(1)
+                    })?;
+                bar.finish_and_clear();
+                super::write_json(&self.file("hard-cases.json"), &sweep)?;
+            }
+            Section::Colour => {
+                let f = vec!["--out".into(), path_arg(&self.file("colour.md"))];
+                super::report::color_report(&flags(&f)?, context)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The whole frame at the default settings: offscreen with the copy, the scaling, the
+    /// start-up, and a window when one can be opened.
+    fn frame(&self) -> anyhow::Result<()> {
+        use super::bench::{self, BenchArgs};
+        let mut f = strings(&["--baseline", "copy", "--frames", "60", "--json"]);
+        f.push(path_arg(&self.file("frame-bench.json")));
+        f.extend(self.size_flags());
+        bench::bench(self.context, &flags::<BenchArgs>(&f)?)?;
+        let sizes = match self.size {
+            Some((w, h)) => format!("{}x{},{w}x{h}", (w / 2).max(8), (h / 2).max(8)),
+            None => "640x360,1280x720,1920x1080".into(),
+        };
+        let mut f = strings(&["--baseline", "copy", "--frames", "20", "--scaling", &sizes]);
+        f.push("--json".into());
+        f.push(path_arg(&self.file("frame-scaling.json")));
+        bench::bench(self.context, &flags::<BenchArgs>(&f)?)?;
+        let mut f = strings(&["--startup-runs", "3", "--json"]);
+        f.push(path_arg(&self.file("frame-startup.json")));
+        f.extend(self.size_flags());
+        let mut child = strings(&["bench"]);
+        child.extend(self.size_flags());
+        child.push("--first-frame".into());
+        super::startup::startup_of(&flags::<BenchArgs>(&f)?, child)?;
+        let window = self.file("frame-window.json");
+        let _ = std::fs::remove_file(&window);
+        let has_window_system = std::env::var_os("DISPLAY").is_some()
+            || std::env::var_os("WAYLAND_DISPLAY").is_some();
+        if has_window_system {
+            let mut f = strings(&["--window", "--seconds", "5", "--baseline", "copy", "--json"]);
+            f.push(path_arg(&window));
+            f.extend(self.size_flags());
+            let args = flags::<BenchArgs>(&f)?;
+            let scene = self.scene;
+            if let Err(e) = super::bench_window::bench_window(
+                &args,
+                scene,
+                self.desc.validation,
+                self.desc.device.clone(),
+            ) {
+                // The rest of the report stands without it; the page says why it is missing.
+                eprintln!("report: the windowed frame was not measured: {e:#}");
+            }
+        }
+        Ok(())
+    }
+}
+
+fn parse_size(text: &str) -> anyhow::Result<(u32, u32)> {
+    let (w, h) = text
+        .split_once('x')
+        .with_context(|| format!("--size {text}: expected WxH, e.g. 160x90"))?;
+    let parse = |v: &str| -> anyhow::Result<u32> {
+        let n: u32 = v
+            .trim()
+            .parse()
+            .with_context(|| format!("--size {text}: '{v}' is not a whole number"))?;
+        anyhow::ensure!(n >= 16, "--size {text}: each side must be at least 16");
+        Ok(n)
+    };
+    Ok((parse(w)?, parse(h)?))
+}
+
+pub fn report_all(args: &ReportAllArgs, desc: &ContextDesc) -> anyhow::Result<()> {
+    let size = args.size.as_deref().map(parse_size).transpose()?;
+    let data = args.data.clone().unwrap_or_else(|| {
+        args.out
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."))
+            .join("report")
+    });
+    std::fs::create_dir_all(&data).with_context(|| format!("creating {}", data.display()))?;
+    let complete = |s: Section| s.files().iter().all(|f| data.join(f).is_file());
+    let to_run: Vec<Section> = SECTIONS
+        .into_iter()
+        .filter(|&s| args.only.is_empty() || args.only.contains(&s))
+        .filter(|&s| !(args.resume && complete(s)))
+        .collect();
+    for s in SECTIONS {
+        if args.resume && complete(s) && (args.only.is_empty() || args.only.contains(&s)) {
+            println!("report: {} kept (its files are in {})", s.name(), data.display());
+        }
+    }
+    let scene = avance::scene::gltf::load(&super::default_scene_path())?;
+    let mut context_desc = desc.clone();
+    context_desc.swapchain = false;
+    super::with_context(&context_desc, |context| {
+        let run = Run {
+            context,
+            desc,
+            scene: &scene,
+            data: data.clone(),
+            size,
+        };
+        let mut device = serde_json::to_value(DeviceReport::new(context))?;
+        device["machine"] = machine();
+        super::write_json(&data.join("device.json"), &device)?;
+        for (k, &section) in to_run.iter().enumerate() {
+            println!("report [{}/{}]: {}", k + 1, to_run.len(), section.name());
+            let start = Instant::now();
+            run.section(section)
+                .with_context(|| format!("the report's {} section", section.name()))?;
+            let seconds = start.elapsed().as_secs_f64();
+            super::write_json(
+                &data.join(format!("{}.time.json", section.name())),
+                &serde_json::json!({ "seconds": seconds, "size": size }),
+            )?;
+            println!("report: {} took {:.0} s", section.name(), seconds);
+        }
+        Ok(())
+    })?;
+    let page = super::report_page::page(&data, &args.out)?;
+    super::create_parent(&args.out)?;
+    std::fs::write(&args.out, page).with_context(|| format!("writing {}", args.out.display()))?;
+    println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+/// What the machine is, as far as Linux says (each field absent where it cannot be read).
+fn machine() -> Value {
+    let read = |p: &str| std::fs::read_to_string(p).ok();
+    let cpu = read("/proc/cpuinfo").and_then(|t| {
+        t.lines()
+            .find(|l| l.starts_with("model name"))
+            .and_then(|l| l.split_once(':'))
+            .map(|(_, v)| v.trim().to_string())
+    });
+    let memory_gib = read("/proc/meminfo").and_then(|t| {
+        let kib: f64 = t
+            .lines()
+            .find(|l| l.starts_with("MemTotal:"))?
+            .split_whitespace()
+            .nth(1)?
+            .parse()
+            .ok()?;
+        Some((kib / (1024.0 * 1024.0) * 10.0).round() / 10.0)
+    });
+    let os = read("/etc/os-release").and_then(|t| {
+        t.lines()
+            .find_map(|l| l.strip_prefix("PRETTY_NAME="))
+            .map(|v| v.trim_matches('"').to_string())
+    });
+    let kernel = read("/proc/sys/kernel/osrelease").map(|t| t.trim().to_string());
+    let commit = std::process::Command::new("git")
+        .args(["rev-parse", "--short", "HEAD"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string());
+    let date = std::process::Command::new("date")
+        .args(["-u", "+%Y-%m-%d %H:%M UTC"])
+        .output()
+        .ok()
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string());
+    serde_json::json!({
+        "cpu": cpu,
+        "logical_cpus": std::thread::available_parallelism().map(|n| n.get()).ok(),
+        "memory_gib": memory_gib,
+        "os": os,
+        "kernel": kernel,
+        "commit": commit,
+        "date": date,
+    })
+}
+
+pub(super) fn section_names() -> Vec<&'static str> {
+    SECTIONS.iter().map(|s| s.name()).collect()
+}
+
+/// Writes `value` with a fixed number of significant figures (tables stay narrow).
+pub(super) fn num(v: &Value) -> String {
+    match v {
+        Value::Null => "—".into(),
+        Value::Bool(b) => if *b { "yes" } else { "no" }.into(),
+        Value::Number(n) => {
+            let x = n.as_f64().unwrap_or(f64::NAN);
+            if n.is_i64() || n.is_u64() {
+                format!("{x}")
+            } else if x == 0.0 {
+                "0".into()
+            } else {
+                let digits = (4 - 1 - x.abs().log10().floor() as i32).clamp(0, 6) as usize;
+                format!("{x:.digits$}")
+            }
+        }
+        Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// A Markdown table; `right` aligns columns right from this index on.
+pub(super) fn table(md: &mut String, headers: &[&str], rows: &[Vec<String>], right: usize) {
+    let _ = writeln!(md, "| {} |", headers.join(" | "));
+    let rule: Vec<&str> = (0..headers.len())
+        .map(|i| if i >= right { "---:" } else { "---" })
+        .collect();
+    let _ = writeln!(md, "| {} |", rule.join(" | "));
+    for row in rows {
+        let _ = writeln!(md, "| {} |", row.join(" | "));
+    }
+    let _ = writeln!(md);
+}
+
+/// The JSON at `path`, if it is there and parses.
+pub(super) fn load(path: &Path) -> Option<Value> {
+    let text = std::fs::read_to_string(path).ok()?;
+    serde_json::from_str(&text).ok()
+}
