@@ -45,6 +45,8 @@
 //! pool and shared uniform data; the targets are shared, which the graph's persistent states make
 //! safe on one queue.
 
+use std::cell::RefCell;
+use std::rc::Rc;
 use std::time::Instant;
 
 use ash::vk;
@@ -69,6 +71,7 @@ use crate::passes::fxaa;
 use crate::passes::god_rays;
 use crate::passes::motion_blur;
 use crate::passes::outline::{self, HullPass};
+use crate::passes::overlay::{Overlay, OverlayFrame, OverlayPass};
 use crate::passes::prepass::{PrepassPass, PrepassTargets};
 use crate::passes::resolve::{self, MsaaResolve, ResolvePass};
 use crate::passes::shadow::{self, ShadowPass};
@@ -157,6 +160,9 @@ pub struct Config {
     /// `--exr-stage post`). Without it, a bloom composite that only the tonemap reads is folded
     /// into the tonemap.
     pub keep_post: bool,
+    /// The viewer's overlay (egui) drawn into `display` by the last pass, `overlay`
+    /// ([`Renderer::set_overlay`] gives it each frame's UI).
+    pub overlay: bool,
 }
 
 impl Default for Config {
@@ -188,6 +194,7 @@ impl Default for Config {
             god_rays: None,
             hdr_input: false,
             keep_post: false,
+            overlay: false,
         }
     }
 }
@@ -545,6 +552,8 @@ pub struct Renderer {
     fisheye_yfov: Option<f32>,
     /// The bloom levels asked for (the chain has fewer when the frame is too small for them).
     requested_bloom_levels: u32,
+    /// The viewer's UI state, kept across rebuilds (and while the overlay is off, once made).
+    overlay: Option<Rc<RefCell<Overlay>>>,
 }
 
 /// The vertical field of the pinhole frame the fisheye warp needs at `config`'s size (a scan of
@@ -745,15 +754,41 @@ impl Renderer {
                 return Err(e);
             }
         };
-        let (targets, passes, graph) =
-            match build_frame(context, scene, &gpu, &config, &casters, &mut slots) {
-                Ok(frame) => frame,
+        let overlay = match config.overlay {
+            true => match Overlay::new(
+                device,
+                config.encoding.display_format(),
+                config.frames_in_flight,
+            ) {
+                Ok(o) => Some(Rc::new(RefCell::new(o))),
                 Err(e) => {
                     slots.destroy(device);
                     gpu.destroy(device);
                     return Err(e);
                 }
-            };
+            },
+            false => None,
+        };
+        let built = build_frame(
+            context,
+            scene,
+            &gpu,
+            &config,
+            &casters,
+            &mut slots,
+            overlay.as_ref(),
+        );
+        let (targets, passes, graph) = match built {
+            Ok(frame) => frame,
+            Err(e) => {
+                slots.destroy(device);
+                gpu.destroy(device);
+                if let Some(o) = overlay.and_then(|o| Rc::try_unwrap(o).ok()) {
+                    o.into_inner().destroy(device);
+                }
+                return Err(e);
+            }
+        };
         let transforms: Vec<Mat4> = scene.draws.iter().map(|d| d.world_from_object).collect();
         Ok(Renderer {
             config,
@@ -774,7 +809,82 @@ impl Renderer {
             hdr_input: None,
             fisheye_yfov: fisheye_yfov(&config),
             requested_bloom_levels,
+            overlay,
         })
+    }
+
+    /// The UI the `overlay` pass draws in the next frame (nothing without `Config::overlay`).
+    pub fn set_overlay(&mut self, frame: OverlayFrame) {
+        if let Some(overlay) = self.overlay.as_ref().filter(|_| self.config.overlay) {
+            overlay.borrow_mut().set(frame);
+        }
+    }
+
+    /// A creation-time change (an effect on or off, a method, a sample count, the overlay): the
+    /// frame's targets and passes are built anew for `config` at the current size; the scene's
+    /// buffers, the pipeline cache, the camera, the parameters and the overlay's textures stay.
+    /// On an error the renderer keeps its old frame.
+    pub fn reconfigure(&mut self, context: &Context, scene: &Scene, config: Config) -> Result<()> {
+        let device = &context.device;
+        let requested_bloom_levels = config.bloom.map_or(1, |b| b.levels);
+        let (width, height) = (self.config.width, self.config.height);
+        let config = Config {
+            width,
+            height,
+            frames_in_flight: self.config.frames_in_flight,
+            msaa: config.msaa.filter(|m| m.samples > 1),
+            bloom: config.bloom.map(|b| bloom::Config {
+                levels: b.levels.min(bloom::max_levels(width, height)),
+                ..b
+            }),
+            ..config
+        };
+        check_config(device, &config)?;
+        if self.overlay.is_some() {
+            // Its UI pipeline was made for the display format.
+            if config.encoding != self.config.encoding {
+                return Err(Error::InvalidArgument(
+                    "the display encoding is fixed for a renderer with an overlay (its UI \
+                     pipeline is made for the display format)"
+                        .into(),
+                ));
+            }
+        }
+        if (config.god_rays.is_some() || config.dof.is_some() || config.fisheye.is_some())
+            && self.view.ymag.is_some()
+        {
+            return Err(Error::InvalidArgument(
+                "god rays, depth of field and the fisheye need a perspective camera".into(),
+            ));
+        }
+        device.wait_idle()?;
+        self.finish(device)?;
+        if config.overlay && self.overlay.is_none() {
+            let overlay = Overlay::new(
+                device,
+                config.encoding.display_format(),
+                config.frames_in_flight,
+            )?;
+            self.overlay = Some(Rc::new(RefCell::new(overlay)));
+        }
+        let casters = match config.hdr_input {
+            true => Vec::new(),
+            false => {
+                let view = render_view(&config, &self.view, fisheye_yfov(&config));
+                casters(scene, &view, config.shadows)
+            }
+        };
+        let old_casters = std::mem::replace(&mut self.casters, casters);
+        if let Err(e) = self.rebuild(context, scene, &config) {
+            self.casters = old_casters;
+            return Err(e);
+        }
+        self.config = config;
+        self.requested_bloom_levels = requested_bloom_levels;
+        self.fisheye_yfov = fisheye_yfov(&self.config);
+        // Other targets: no history to blend with, no velocity from the old frame.
+        self.cut();
+        Ok(())
     }
 
     /// The texels the `upload` pass writes into `hdr` each frame (`Config::hdr_input`): RGBA,
@@ -1046,6 +1156,7 @@ impl Renderer {
             config,
             &self.casters,
             &mut self.slots,
+            self.overlay.as_ref(),
         )?;
         let old_passes = std::mem::replace(&mut self.passes, passes);
         let old_graph = std::mem::replace(&mut self.graph, graph);
@@ -1246,6 +1357,9 @@ impl Renderer {
         for pass in self.passes.into_iter().rev() {
             pass.destroy(device);
         }
+        if let Some(overlay) = self.overlay.and_then(|o| Rc::try_unwrap(o).ok()) {
+            overlay.into_inner().destroy(device);
+        }
         self.gpu.destroy(device);
         Ok(())
     }
@@ -1305,6 +1419,7 @@ fn build_frame(
     config: &Config,
     casters: &[Caster],
     slots: &mut Slots,
+    overlay: Option<&Rc<RefCell<Overlay>>>,
 ) -> Result<BuiltFrame> {
     let device = &context.device;
     let (table, targets) = declare_targets(config, casters);
@@ -1321,6 +1436,10 @@ fn build_frame(
     let mut passes: Vec<Box<dyn Pass>> = Vec::new();
     let graph = build_passes(&parts, &mut passes)
         .and_then(|()| {
+            // The overlay last: over the finished display image, before the present blit.
+            if let Some(overlay) = overlay.filter(|_| config.overlay) {
+                passes.push(Box::new(OverlayPass::new(overlay.clone(), targets.display)));
+            }
             let declarations = passes
                 .iter()
                 .map(|p| crate::graph::PassDecl {

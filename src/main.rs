@@ -105,8 +105,14 @@ enum ReportCommand {
 
 fn main() -> std::process::ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
-    let cli = Cli::parse();
-    match run(cli) {
+    // The matches are kept: the viewer edits the frame's flags as given on the command line.
+    let matches = <Cli as clap::CommandFactory>::command().get_matches();
+    let cli = match <Cli as clap::FromArgMatches>::from_arg_matches(&matches) {
+        Ok(cli) => cli,
+        Err(e) => e.exit(),
+    };
+    let view = matches.subcommand_matches("view").cloned();
+    match run(cli, view.as_ref()) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
@@ -115,7 +121,7 @@ fn main() -> std::process::ExitCode {
     }
 }
 
-fn run(cli: Cli) -> anyhow::Result<()> {
+fn run(cli: Cli, view: Option<&clap::ArgMatches>) -> anyhow::Result<()> {
     let mut desc = ContextDesc::from_env(cli.validate);
     desc.device = cli.device.unwrap_or(DeviceSelector::Best);
     desc.pipeline_cache = !cli.no_pipeline_cache;
@@ -156,7 +162,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         }
         Command::View(args) => {
             let scene = avance::scene::gltf::load(&args.scene_path(cli::default_scene_path()))?;
-            cli::view::view(args, scene, desc.validation, desc.device.clone())
+            cli::view::view(args, scene, desc.validation, desc.device.clone(), view)
         }
         Command::Sweep {
             command: SweepCommand::Shadows(args),

@@ -412,3 +412,279 @@ fn under_weston_the_window_survives_resizes() {
     assert_eq!(r["validation"]["errors"], 0);
     assert_eq!(r["validation"]["warnings"], 0);
 }
+
+/// A scratch directory of this test process.
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("avance-view-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn rgba(path: &std::path::Path) -> image::RgbaImage {
+    image::open(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .to_rgba8()
+}
+
+/// Pixels of `a` and `b` in the rectangle (x, y, w, h) that differ by more than 8 codes.
+fn differing(
+    a: &image::RgbaImage,
+    b: &image::RgbaImage,
+    (x, y, w, h): (u32, u32, u32, u32),
+) -> f64 {
+    let mut n = 0;
+    for j in y..y + h {
+        for i in x..x + w {
+            let (p, q) = (a.get_pixel(i, j), b.get_pixel(i, j));
+            if (0..3).any(|c| (p[c] as i32 - q[c] as i32).abs() > 8) {
+                n += 1;
+            }
+        }
+    }
+    f64::from(n) / f64::from(w * h)
+}
+
+#[test]
+fn a_scripted_session_turns_every_effect_on_through_the_overlay_silently() {
+    let x = window::Xvfb::start();
+    let dir = scratch("script");
+    let script = dir.join("session.txt");
+    let shot = dir.join("all.png");
+    std::fs::write(
+        &script,
+        format!(
+            "# each effect on, one a frame, as the overlay's widgets would set them\n\
+             1 set ssao\n2 set bloom course\n3 set vignette natural\n4 set fisheye equisolid,150\n\
+             5 unset fisheye\n5 set aa fxaa\n6 set aa msaa-taa\n7 set outline both\n\
+             8 set outline-glow 3\n9 set motion-blur 0.5\n10 set dof 50,2,5\n11 set god-rays\n\
+             12 set toon course\n13 set exposure auto\n14 set tonemap reinhard\n\
+             15 set shadow-size 1024\n16 orbit 20 5\n17 present-mode mailbox\n\
+             18 screenshot {}\n19 screenshot\n21 quit\n",
+            shot.display()
+        ),
+    )
+    .unwrap();
+    let json = dir.join("view.json");
+    let output = view(
+        &x.display,
+        &[
+            "--validate",
+            "--width",
+            "160",
+            "--height",
+            "90",
+            "--script",
+            script.to_str().unwrap(),
+            "--screenshot-dir",
+            dir.to_str().unwrap(),
+            "--json",
+            json.to_str().unwrap(),
+        ],
+    );
+    let r = report(&output, &json);
+    assert_eq!(
+        r["validation"],
+        serde_json::json!({"enabled": true, "errors": 0, "warnings": 0})
+    );
+    let passes: Vec<&str> = r["passes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p.as_str().unwrap())
+        .collect();
+    for pass in [
+        "shadow",
+        "prepass",
+        "ssao",
+        "forward",
+        "outline_hull",
+        "outline_glow_h",
+        "dof_gather",
+        "motion_blur",
+        "god_rays",
+        "taa",
+        "exposure",
+        "bloom_blur_h",
+        "vignette",
+        "tonemap",
+        "overlay",
+    ] {
+        assert!(
+            passes.contains(&pass),
+            "no {pass} after the script: {passes:?}"
+        );
+    }
+    assert!(
+        !passes.contains(&"fisheye"),
+        "unset fisheye left it on: {passes:?}"
+    );
+    assert_eq!(passes.last(), Some(&"overlay"), "the overlay is drawn last");
+    // The named screenshot and the nameless one (avance-0000 in --screenshot-dir), each a PNG
+    // of the display and an EXR of the HDR image.
+    let shots = r["screenshots"].as_array().unwrap();
+    assert_eq!(shots.len(), 4, "{shots:?}");
+    for path in [
+        shot.clone(),
+        shot.with_extension("exr"),
+        dir.join("avance-0000.png"),
+        dir.join("avance-0000.exr"),
+    ] {
+        assert!(
+            image::open(&path).is_ok(),
+            "{} is not an image",
+            path.display()
+        );
+    }
+}
+
+#[test]
+fn the_overlay_is_in_the_screenshot_when_on_and_absent_when_off() {
+    let x = window::Xvfb::start();
+    let dir = scratch("overlay");
+    let run = |overlay: &str| {
+        let (png, json) = (
+            dir.join(format!("{overlay}.png")),
+            dir.join(format!("{overlay}.json")),
+        );
+        let output = view(
+            &x.display,
+            &[
+                "--validate",
+                "--frames",
+                "6",
+                "--width",
+                "480",
+                "--height",
+                "270",
+                "--overlay",
+                overlay,
+                "--screenshot",
+                png.to_str().unwrap(),
+                "--json",
+                json.to_str().unwrap(),
+            ],
+        );
+        let r = report(&output, &json);
+        assert_eq!(r["validation"]["errors"], 0, "{r}");
+        (rgba(&png), r)
+    };
+    let (on, r_on) = run("on");
+    let (off, r_off) = run("off");
+    assert_eq!((on.width(), on.height()), (480, 270));
+    let has_overlay = |r: &serde_json::Value| {
+        r["passes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|p| p == "overlay")
+    };
+    assert!(has_overlay(&r_on) && !has_overlay(&r_off));
+    // The panel opens at the top left: its pixels are there with the overlay on…
+    let panel = differing(&on, &off, (16, 16, 200, 60));
+    assert!(
+        panel > 0.5,
+        "only {:.0} % of the panel's pixels differ",
+        panel * 100.0
+    );
+    // …and the frame elsewhere is the same frame (the overlay draws over it, nothing else).
+    let elsewhere = differing(&on, &off, (380, 200, 90, 60));
+    assert!(
+        elsewhere < 0.01,
+        "{:.1} % of the frame outside the panel differs",
+        elsewhere * 100.0
+    );
+}
+
+#[test]
+fn the_camera_orbits_pans_zooms_and_resets_to_the_same_frame() {
+    let x = window::Xvfb::start();
+    let dir = scratch("camera");
+    let script = dir.join("camera.txt");
+    let shot = |name: &str| dir.join(format!("{name}.png"));
+    std::fs::write(
+        &script,
+        format!(
+            "2 screenshot {}\n3 orbit 40 10\n3 pan 0.1 0\n3 zoom 0.7\n4 screenshot {}\n\
+             5 camera reset\n6 screenshot {}\n7 quit\n",
+            shot("before").display(),
+            shot("moved").display(),
+            shot("reset").display()
+        ),
+    )
+    .unwrap();
+    let json = dir.join("view.json");
+    let output = view(
+        &x.display,
+        &[
+            "--validate",
+            "--overlay",
+            "off",
+            "--width",
+            "200",
+            "--height",
+            "120",
+            "--script",
+            script.to_str().unwrap(),
+            "--json",
+            json.to_str().unwrap(),
+        ],
+    );
+    let r = report(&output, &json);
+    assert_eq!(r["validation"]["errors"], 0);
+    let (before, moved, reset) = (
+        rgba(&shot("before")),
+        rgba(&shot("moved")),
+        rgba(&shot("reset")),
+    );
+    let all = (0, 0, 200, 120);
+    assert!(
+        differing(&before, &moved, all) > 0.2,
+        "the orbit did not move the view"
+    );
+    assert_eq!(
+        differing(&before, &reset, all),
+        0.0,
+        "reset is not the file's camera"
+    );
+}
+
+#[test]
+fn bad_scripts_and_screenshot_flags_are_clear_errors() {
+    let x = window::Xvfb::start();
+    let dir = scratch("bad");
+    let missing = dir.join("missing.txt");
+    let bad_line = dir.join("bad-line.txt");
+    std::fs::write(&bad_line, "# fine\n3 fly away\n").unwrap();
+    let bad_flag = dir.join("bad-flag.txt");
+    std::fs::write(&bad_flag, "1 set sparkles on\n").unwrap();
+    let bad_value = dir.join("bad-value.txt");
+    std::fs::write(&bad_value, "1 set bloom sideways\n").unwrap();
+    for (args, expected) in [
+        (
+            vec!["--script", missing.to_str().unwrap()],
+            "missing.txt".to_string(),
+        ),
+        (
+            vec!["--script", bad_line.to_str().unwrap()],
+            format!("{}:2: unknown action 'fly'", bad_line.display()),
+        ),
+        (
+            vec!["--script", bad_flag.to_str().unwrap()],
+            "--sparkles: the frame has no such flag".to_string(),
+        ),
+        (
+            vec!["--script", bad_value.to_str().unwrap()],
+            "sideways".to_string(),
+        ),
+        (vec!["--screenshot", "x.png"], "give --frames".to_string()),
+    ] {
+        let mut all = vec!["--width", "64", "--height", "36", "--overlay", "off"];
+        all.extend(args.iter().copied());
+        let output = view(&x.display, &all);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(!output.status.success(), "{args:?} succeeded");
+        assert!(stderr.contains(&expected), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+    }
+}

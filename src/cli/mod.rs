@@ -12,10 +12,13 @@ pub mod render;
 pub mod report;
 pub mod report_all;
 mod report_page;
+pub mod script;
 pub mod speed;
 pub mod startup;
 pub mod sweep;
 pub mod view;
+mod view_settings;
+mod view_ui;
 
 use std::io::BufRead;
 use std::path::{Path, PathBuf};

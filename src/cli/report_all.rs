@@ -248,8 +248,8 @@ impl Run<'_> {
         super::startup::startup_of(&flags::<BenchArgs>(&f)?, child)?;
         let window = self.file("frame-window.json");
         let _ = std::fs::remove_file(&window);
-        let has_window_system = std::env::var_os("DISPLAY").is_some()
-            || std::env::var_os("WAYLAND_DISPLAY").is_some();
+        let has_window_system =
+            std::env::var_os("DISPLAY").is_some() || std::env::var_os("WAYLAND_DISPLAY").is_some();
         if has_window_system {
             let mut f = strings(&["--window", "--seconds", "5", "--baseline", "copy", "--json"]);
             f.push(path_arg(&window));
@@ -303,7 +303,11 @@ pub fn report_all(args: &ReportAllArgs, desc: &ContextDesc) -> anyhow::Result<()
         .collect();
     for s in SECTIONS {
         if args.resume && complete(s) && (args.only.is_empty() || args.only.contains(&s)) {
-            println!("report: {} kept (its files are in {})", s.name(), data.display());
+            println!(
+                "report: {} kept (its files are in {})",
+                s.name(),
+                data.display()
+            );
         }
     }
     let scene = avance::scene::gltf::load(&super::default_scene_path())?;

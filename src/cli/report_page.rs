@@ -43,8 +43,7 @@ fn pareto(rows: &[Value], cost: &str, error: &str) -> Vec<usize> {
                 return false;
             };
             !points.iter().enumerate().any(|(j, p)| {
-                j != i
-                    && p.is_some_and(|(cj, ej)| cj <= c && ej <= e && (cj < c || ej < e))
+                j != i && p.is_some_and(|(cj, ej)| cj <= c && ej <= e && (cj < c || ej < e))
             })
         })
         .collect()
@@ -118,7 +117,11 @@ fn sweep_section(md: &mut String, data: &Path, s: &Sweep, extra_default: Option<
         if let Some(d) = default_index.filter(|d| !v.contains(d)) {
             v.push(d);
         }
-        v.sort_by(|&a, &b| f(&rows_all[a][s.cost]).partial_cmp(&f(&rows_all[b][s.cost])).unwrap_or(std::cmp::Ordering::Equal));
+        v.sort_by(|&a, &b| {
+            f(&rows_all[a][s.cost])
+                .partial_cmp(&f(&rows_all[b][s.cost]))
+                .unwrap_or(std::cmp::Ordering::Equal)
+        });
         let _ = writeln!(
             md,
             "{} rows; shown: the Pareto front of GPU ms against {error_name} ({} rows) and the \
@@ -157,7 +160,11 @@ fn sweep_section(md: &mut String, data: &Path, s: &Sweep, extra_default: Option<
     table(md, &headers, &table_rows, right);
     let plot = data.join(format!("{}.png", s.file));
     if plot.is_file() {
-        let _ = writeln!(md, "![{} — GPU ms against error](report/{}.png)\n", s.title, s.file);
+        let _ = writeln!(
+            md,
+            "![{} — GPU ms against error](report/{}.png)\n",
+            s.title, s.file
+        );
     }
     // Where the default stands, computed from the rows.
     let _ = write!(md, "**Default and why.** {}", s.why);
@@ -187,10 +194,15 @@ fn sweep_section(md: &mut String, data: &Path, s: &Sweep, extra_default: Option<
             if let (Some(c), Some(e)) = (cost, err) {
                 let better: Vec<&Value> = rows_all
                     .iter()
-                    .filter(|r| f(&r[s.cost]).is_some_and(|rc| rc <= c) && f(&r[error]).is_some_and(|re| re < e))
+                    .filter(|r| {
+                        f(&r[s.cost]).is_some_and(|rc| rc <= c)
+                            && f(&r[error]).is_some_and(|re| re < e)
+                    })
                     .collect();
                 if let Some(best) = better.iter().min_by(|a, b| {
-                    f(&a[error]).partial_cmp(&f(&b[error])).unwrap_or(std::cmp::Ordering::Equal)
+                    f(&a[error])
+                        .partial_cmp(&f(&b[error]))
+                        .unwrap_or(std::cmp::Ordering::Equal)
                 }) {
                     let _ = write!(
                         md,
@@ -201,9 +213,16 @@ fn sweep_section(md: &mut String, data: &Path, s: &Sweep, extra_default: Option<
                         num(&best[error])
                     );
                 }
-                if let Some(lowest) = rows_all.iter().filter(|r| f(&r[s.cost]).is_some()).min_by(|a, b| {
-                    f(&a[error]).partial_cmp(&f(&b[error])).unwrap_or(std::cmp::Ordering::Equal)
-                }) {
+                if let Some(lowest) =
+                    rows_all
+                        .iter()
+                        .filter(|r| f(&r[s.cost]).is_some())
+                        .min_by(|a, b| {
+                            f(&a[error])
+                                .partial_cmp(&f(&b[error]))
+                                .unwrap_or(std::cmp::Ordering::Equal)
+                        })
+                {
                     if let (Some(lc), Some(le)) = (f(&lowest[s.cost]), f(&lowest[error])) {
                         if le < e {
                             let _ = write!(
@@ -518,7 +537,11 @@ fn embed(md: &mut String, data: &Path, file: &str, title: &str, command: &str) {
         return;
     };
     let name = file.trim_end_matches(".md");
-    let _ = writeln!(md, "`{command}`, kept as [`report/{file}`](report/{file}). {}\n", took(data, name));
+    let _ = writeln!(
+        md,
+        "`{command}`, kept as [`report/{file}`](report/{file}). {}\n",
+        took(data, name)
+    );
     let mut first = true;
     for line in text.lines() {
         if first && line.starts_with("# ") {
@@ -537,7 +560,10 @@ fn embed(md: &mut String, data: &Path, file: &str, title: &str, command: &str) {
 fn hard_cases_section(md: &mut String, data: &Path) {
     let _ = writeln!(md, "## Exposure hard cases\n");
     let Some(h) = load(&data.join("hard-cases.json")) else {
-        let _ = writeln!(md, "Not measured (run `avance report --only hard-cases`).\n");
+        let _ = writeln!(
+            md,
+            "Not measured (run `avance report --only hard-cases`).\n"
+        );
         return;
     };
     let _ = writeln!(
@@ -576,7 +602,15 @@ fn hard_cases_section(md: &mut String, data: &Path) {
     table(
         md,
         &[
-            "chain", "case", "target EV", "EV", "shift", "binned", "excluded", "bad", "black",
+            "chain",
+            "case",
+            "target EV",
+            "EV",
+            "shift",
+            "binned",
+            "excluded",
+            "bad",
+            "black",
         ],
         &rows,
         2,
@@ -872,4 +906,57 @@ fn sweeps() -> Vec<Sweep> {
 /// A default config as JSON, for row matching.
 fn json<T: serde::Serialize>(v: &T) -> Value {
     serde_json::to_value(v).unwrap_or(Value::Null)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn the_front_keeps_only_rows_nothing_beats_on_both() {
+        let rows = vec![
+            json!({"ms": 1.0, "e": 0.5}),
+            json!({"ms": 2.0, "e": 0.4}),
+            json!({"ms": 2.0, "e": 0.6}),  // beaten by the first
+            json!({"ms": null, "e": 0.1}), // no cost: off the front
+            json!({"ms": 3.0, "e": 0.4}),  // ties the second on error, costs more
+            json!({"ms": 4.0, "e": 0.1}),
+        ];
+        assert_eq!(pareto(&rows, "ms", "e"), vec![0, 1, 5]);
+    }
+
+    #[test]
+    fn a_default_matches_on_the_keys_a_row_has() {
+        let defaults = json!({"samples": 32, "max_radius": 16.0, "resolution": "full"});
+        assert!(matches(
+            &json!({"samples": 32, "resolution": "full", "rmse": 1}),
+            &defaults
+        ));
+        assert!(!matches(
+            &json!({"samples": 32, "resolution": "half"}),
+            &defaults
+        ));
+        assert!(!matches(
+            &json!({"samples": null, "resolution": null}),
+            &defaults
+        ));
+        assert!(
+            !matches(&json!({"rmse": 1}), &defaults),
+            "no shared key is no match"
+        );
+        assert!(matches(
+            &json!({"sigma": 2.0000001}),
+            &json!({"sigma": 2.0})
+        ));
+    }
+
+    #[test]
+    fn numbers_keep_four_significant_figures() {
+        assert_eq!(num(&json!(0.0123456)), "0.01235");
+        assert_eq!(num(&json!(1234.5678)), "1235");
+        assert_eq!(num(&json!(12)), "12");
+        assert_eq!(num(&json!(null)), "—");
+        assert_eq!(num(&json!(true)), "yes");
+    }
 }

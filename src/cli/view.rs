@@ -5,7 +5,7 @@
 //! semaphore) → present. A resize, OUT_OF_DATE or SUBOPTIMAL recreates the swapchain and the
 //! render targets; a minimised (0×0) window renders nothing and waits for events.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context as _;
@@ -19,9 +19,14 @@ use winit::keyboard::{Key, NamedKey};
 use winit::window::{Window, WindowId};
 
 use avance::frame::{Config, FrameParams, Renderer, Toon};
+use avance::scene::orbit::Orbit;
 use avance::scene::Scene;
 use avance::vk::swapchain::{Acquired, PresentMode, Surface, Swapchain, SwapchainRequest};
 use avance::vk::{Context, ContextDesc};
+
+use super::script;
+use super::view_settings::Settings;
+use super::view_ui;
 
 #[derive(Args, Clone)]
 pub struct ViewArgs {
@@ -76,6 +81,20 @@ pub struct ViewArgs {
     /// A camera path (README "HDR post chain") the view follows in real time.
     #[arg(long)]
     camera_path: Option<PathBuf>,
+    /// The overlay: a panel per effect, the presentation, the camera, per-pass GPU times (F1
+    /// shows and hides it).
+    #[arg(long, value_parser = ["on", "off"], default_value = "on")]
+    overlay: String,
+    /// With --frames N: save the last presented frame as the window shows it (PNG, overlay
+    /// included).
+    #[arg(long)]
+    screenshot: Option<PathBuf>,
+    /// Where `S` (and a script's nameless screenshots) write avance-NNNN.png and .exr.
+    #[arg(long, default_value = ".")]
+    screenshot_dir: PathBuf,
+    /// Timed actions replayed without a person (README "The viewer"; src/cli/script.rs).
+    #[arg(long)]
+    script: Option<PathBuf>,
 }
 
 impl ViewArgs {
@@ -119,6 +138,10 @@ pub(super) struct ViewReport {
     pub images: usize,
     pub frames: u64,
     pub recreations: u32,
+    /// The passes of the last frame (what the toggles left on).
+    pub passes: Vec<String>,
+    /// Screenshots written (`S`, a script, `--screenshot`).
+    pub screenshots: Vec<String>,
     pub validation: avance::vk::ValidationReport,
 }
 
@@ -206,7 +229,35 @@ pub(super) struct State {
     pub(super) presentation: Option<super::presentation::Presentation>,
     /// When Some, every finished frame's timings are kept here (`bench --window`).
     pub(super) collected: Option<Vec<avance::frame::FrameStats>>,
+    /// The timings of the frame that finished last.
+    last_stats: Option<avance::frame::FrameStats>,
+    /// Frames per second over the title's last interval.
+    fps: f64,
 }
+
+/// Where the frame's camera comes from.
+enum CameraMode {
+    /// The file's first camera (or the default framing), animated and `--camera-path` as given.
+    File,
+    /// The file's camera number k (`C` cycles them).
+    Chosen(usize),
+    /// The person's orbit (mouse and keys).
+    Orbit(Orbit),
+}
+
+/// The mouse as the camera reads it.
+#[derive(Default)]
+struct Mouse {
+    left: bool,
+    right: bool,
+    shift: bool,
+    at: Option<(f64, f64)>,
+}
+
+/// Degrees the arrow keys turn the camera, and the fraction of the half height they pan it.
+const KEY_TURN_DEGREES: f32 = 5.0;
+const KEY_PAN: f32 = 0.05;
+const KEY_ZOOM: f32 = 0.9;
 
 struct App {
     args: ViewArgs,
@@ -216,6 +267,22 @@ struct App {
     state: Option<State>,
     error: Option<anyhow::Error>,
     report: Option<ViewReport>,
+    /// The frame's flags as edited live (the overlay, the script).
+    settings: Settings,
+    /// The flags the renderer was last given.
+    applied: Settings,
+    refused: Option<String>,
+    overlay_on: bool,
+    egui: Option<(egui::Context, egui_winit::State)>,
+    history: view_ui::History,
+    camera: CameraMode,
+    mouse: Mouse,
+    script: Vec<script::Step>,
+    script_next: usize,
+    first_frame_at: Option<Instant>,
+    /// Screenshots asked for: written after the next frame is drawn (empty path: a new name).
+    shots: Vec<PathBuf>,
+    shots_taken: Vec<PathBuf>,
 }
 
 pub fn view(
@@ -223,10 +290,26 @@ pub fn view(
     scene: Scene,
     validation: bool,
     device: avance::vk::DeviceSelector,
+    matches: Option<&clap::ArgMatches>,
 ) -> anyhow::Result<()> {
+    let script = match &args.script {
+        Some(path) => script::load(path)?,
+        None => Vec::new(),
+    };
+    if let Some(path) = &args.screenshot {
+        anyhow::ensure!(
+            args.frames > 0,
+            "--screenshot {} saves the last frame of a run of --frames N: give --frames",
+            path.display()
+        );
+    }
+    let settings = matches.map(Settings::from_matches).unwrap_or_default();
+    // The flags as given must parse as the command line's (clap has checked each on its own).
+    settings.parse(args.width, args.height)?;
     let event_loop = EventLoop::new()
         .context("no window system: set DISPLAY (X11, e.g. Xvfb) or WAYLAND_DISPLAY")?;
     event_loop.set_control_flow(ControlFlow::Poll);
+    let overlay_on = args.overlay == "on";
     let mut app = App {
         args,
         scene,
@@ -235,6 +318,19 @@ pub fn view(
         state: None,
         error: None,
         report: None,
+        applied: settings.clone(),
+        settings,
+        refused: None,
+        overlay_on,
+        egui: None,
+        history: Default::default(),
+        camera: CameraMode::File,
+        mouse: Mouse::default(),
+        script,
+        script_next: 0,
+        first_frame_at: None,
+        shots: Vec::new(),
+        shots_taken: Vec::new(),
     };
     event_loop
         .run_app(&mut app)
@@ -273,6 +369,7 @@ impl App {
             device: self.device.clone(),
             config: Config {
                 frames_in_flight: self.args.frames_in_flight,
+                overlay: self.overlay_on,
                 ..frame.config()
             },
             params: frame.params(),
@@ -283,7 +380,406 @@ impl App {
                 .map(avance::scene::camera_path::CameraPath::load)
                 .transpose()?,
         };
-        State::open(event_loop, &self.scene, &options)
+        let state = State::open(event_loop, &self.scene, &options)?;
+        let ctx = egui::Context::default();
+        let egui_state = egui_winit::State::new(
+            ctx.clone(),
+            egui::ViewportId::ROOT,
+            &state.window,
+            Some(state.window.scale_factor() as f32),
+            None,
+            None,
+        );
+        self.egui = Some((ctx, egui_state));
+        Ok(state)
+    }
+
+    /// The frame the flags describe, given to the renderer: a rebuild for a creation-time
+    /// change, new parameters otherwise. A refused change is shown and undone.
+    fn apply_settings(&mut self) -> anyhow::Result<()> {
+        if self.settings == self.applied {
+            return Ok(());
+        }
+        let state = self.state.as_mut().unwrap();
+        let (width, height) = state.extent();
+        let frame = match self.settings.parse(width, height) {
+            Ok(frame) => frame,
+            Err(e) => {
+                self.refused = Some(format!("{e:#}"));
+                self.settings = self.applied.clone();
+                return Ok(());
+            }
+        };
+        let renderer = state.renderer.as_mut().unwrap();
+        let now = *renderer.config();
+        let wanted = Config {
+            width: now.width,
+            height: now.height,
+            frames_in_flight: now.frames_in_flight,
+            overlay: self.overlay_on,
+            ..frame.config()
+        };
+        let context = state.context.as_ref().unwrap();
+        if serde_json::to_value(wanted)? != serde_json::to_value(now)? {
+            if let Err(e) = renderer.reconfigure(context, &self.scene, wanted) {
+                self.refused = Some(format!("{e}"));
+                self.settings = self.applied.clone();
+                return Ok(());
+            }
+        }
+        let old = renderer.params;
+        let mut params = frame.params();
+        params.jitter = old.jitter;
+        params.tonemap.tearing_pattern = old.tonemap.tearing_pattern;
+        renderer.params = params;
+        self.refused = None;
+        self.applied = self.settings.clone();
+        Ok(())
+    }
+
+    fn set_overlay(&mut self, on: bool) -> anyhow::Result<()> {
+        if on == self.overlay_on {
+            return Ok(());
+        }
+        self.overlay_on = on;
+        let state = self.state.as_mut().unwrap();
+        let renderer = state.renderer.as_mut().unwrap();
+        let config = Config {
+            overlay: on,
+            ..*renderer.config()
+        };
+        let context = state.context.as_ref().unwrap();
+        renderer.reconfigure(context, &self.scene, config)?;
+        Ok(())
+    }
+
+    /// The orbit the camera is at now (made from the current view on the first move).
+    fn orbit(&mut self) -> &mut Orbit {
+        if !matches!(self.camera, CameraMode::Orbit(_)) {
+            let renderer = self.state.as_ref().unwrap().renderer.as_ref().unwrap();
+            self.camera = CameraMode::Orbit(Orbit::from_view(&renderer.view, &self.scene.bounds));
+        }
+        match &mut self.camera {
+            CameraMode::Orbit(o) => o,
+            _ => unreachable!(),
+        }
+    }
+
+    fn act(&mut self, action: script::Action, origin: &str) -> anyhow::Result<bool> {
+        use script::Action as A;
+        match action {
+            A::Set(flag, values) => {
+                let values: Vec<&str> = values.iter().map(String::as_str).collect();
+                self.settings
+                    .set(&flag, &values)
+                    .with_context(|| origin.to_string())?;
+                self.apply_settings()?;
+                if let Some(e) = self.refused.take() {
+                    anyhow::bail!("{origin}: {e}");
+                }
+            }
+            A::Unset(flag) => {
+                self.settings.unset(&flag);
+                self.apply_settings()?;
+            }
+            A::Orbit(yaw, pitch) => self.orbit().rotate(yaw.to_radians(), pitch.to_radians()),
+            A::Pan(x, y) => self.orbit().pan(x, y),
+            A::Zoom(f) => self.orbit().zoom(f),
+            A::ResetCamera => {
+                // The file's camera (or the default framing) as the frame began with it; its
+                // animation and --camera-path take over again from the next frame.
+                self.camera = CameraMode::File;
+                let state = self.state.as_mut().unwrap();
+                let (w, h) = state.extent();
+                let view = avance::scene::camera::fit(
+                    self.scene.camera.as_ref(),
+                    &self.scene.bounds,
+                    w.max(1) as f32 / h.max(1) as f32,
+                );
+                state.renderer.as_mut().unwrap().set_view(&self.scene, view);
+            }
+            A::NextCamera => {
+                let count = self.scene.cameras.len();
+                if count > 0 {
+                    self.camera = CameraMode::Chosen(match self.camera {
+                        CameraMode::Chosen(k) => (k + 1) % count,
+                        _ => 1 % count,
+                    });
+                }
+            }
+            A::PresentMode(mode) => self.state.as_mut().unwrap().set_present_mode(mode),
+            A::Overlay(on) => self.set_overlay(on)?,
+            A::Screenshot(path) => self.shots.push(path),
+            A::Quit => return Ok(false),
+        }
+        Ok(true)
+    }
+
+    /// The camera the mode asks for, on the renderer (each frame: a resize or the file's
+    /// animation would move it otherwise).
+    fn place_camera(&mut self) {
+        let state = self.state.as_mut().unwrap();
+        let (w, h) = state.extent();
+        let renderer = state.renderer.as_mut().unwrap();
+        let aspect = w.max(1) as f32 / h.max(1) as f32;
+        let camera = match &self.camera {
+            CameraMode::File => return,
+            CameraMode::Chosen(k) => self.scene.cameras[*k].clone(),
+            CameraMode::Orbit(o) => o.camera(),
+        };
+        let view = avance::scene::camera::fit(Some(&camera), &self.scene.bounds, aspect);
+        renderer.set_view(&self.scene, view);
+    }
+
+    fn camera_label(&self) -> String {
+        match &self.camera {
+            CameraMode::File => match &self.scene.camera {
+                Some(c) => format!("the file's camera '{}'", c.name),
+                None => "the default framing".into(),
+            },
+            CameraMode::Chosen(k) => format!("the file's camera '{}'", self.scene.cameras[*k].name),
+            CameraMode::Orbit(o) => format!(
+                "orbit: yaw {:.0}°, pitch {:.0}°, distance {:.2}",
+                o.yaw.to_degrees(),
+                o.pitch.to_degrees(),
+                o.distance
+            ),
+        }
+    }
+
+    /// Runs the overlay's UI for this frame and hands its shapes to the renderer.
+    fn run_overlay(&mut self, fps: f64) -> anyhow::Result<()> {
+        if !self.overlay_on {
+            return Ok(());
+        }
+        let camera = self.camera_label();
+        let state = self.state.as_mut().unwrap();
+        let (ctx, egui_state) = self.egui.as_mut().unwrap();
+        let input = egui_state.take_egui_input(&state.window);
+        let renderer = state.renderer.as_ref().unwrap();
+        let status = view_ui::Status {
+            config: renderer.config(),
+            params: &renderer.params,
+            present_mode: state.present_mode,
+            images: state.image_count(),
+            fps,
+            history: &self.history,
+            refused: self.refused.as_deref(),
+            camera,
+            cameras: self.scene.cameras.len(),
+        };
+        let settings = &mut self.settings;
+        let mut actions = Vec::new();
+        let output = ctx.run_ui(input, |ui| {
+            actions = view_ui::panel(ui.ctx(), settings, &status)
+        });
+        egui_state.handle_platform_output(&state.window, output.platform_output);
+        let primitives = ctx.tessellate(output.shapes, output.pixels_per_point);
+        state
+            .renderer
+            .as_mut()
+            .unwrap()
+            .set_overlay(avance::passes::overlay::OverlayFrame {
+                textures: output.textures_delta,
+                primitives,
+                pixels_per_point: output.pixels_per_point,
+            });
+        for action in actions {
+            self.act(action, "the overlay")?;
+        }
+        self.apply_settings()
+    }
+
+    /// A new screenshot name in --screenshot-dir: avance-NNNN.png (and .exr) not yet taken.
+    fn fresh_name(&self) -> PathBuf {
+        let dir = &self.args.screenshot_dir;
+        (0..)
+            .map(|n| dir.join(format!("avance-{n:04}.png")))
+            .find(|p| !p.exists() && !p.with_extension("exr").exists())
+            .unwrap()
+    }
+
+    /// The last frame as shown (PNG, the overlay in it) and, unless `display_only`, its HDR
+    /// image (EXR beside it).
+    fn screenshot(&mut self, path: &Path, display_only: bool) -> anyhow::Result<()> {
+        let state = self.state.as_mut().unwrap();
+        let context = state.context.as_ref().unwrap();
+        let device = &context.device;
+        let renderer = state.renderer.as_mut().unwrap();
+        renderer.finish(device)?;
+        super::create_parent(path)?;
+        let display = renderer.read_display(device)?;
+        display
+            .save_with_format(path, image::ImageFormat::Png)
+            .with_context(|| format!("writing {}", path.display()))?;
+        let mut written = vec![path.to_path_buf()];
+        if !display_only {
+            let (w, h) = (display.width(), display.height());
+            let hdr: Vec<f32> = renderer.read_hdr(device)?.into_iter().flatten().collect();
+            let exr = path.with_extension("exr");
+            image::Rgba32FImage::from_raw(w, h, hdr)
+                .context("HDR readback size")?
+                .save_with_format(&exr, image::ImageFormat::OpenExr)
+                .with_context(|| format!("writing {}", exr.display()))?;
+            written.push(exr);
+        }
+        let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+        println!("screenshot: {}", names.join(", "));
+        self.shots_taken.extend(written);
+        Ok(())
+    }
+
+    /// One frame: the script's due steps, the overlay, the camera, the draw, the screenshots.
+    fn frame(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
+        let presented = self.state.as_ref().unwrap().frames;
+        let seconds = self
+            .first_frame_at
+            .map_or(0.0, |t| t.elapsed().as_secs_f64());
+        for step in script::due(&self.script, &mut self.script_next, presented, seconds) {
+            if !self.act(step.action.clone(), &step.origin)? {
+                event_loop.exit();
+                return Ok(());
+            }
+        }
+        let fps = self.state.as_ref().unwrap().fps();
+        self.run_overlay(fps)?;
+        self.place_camera();
+        let state = self.state.as_mut().unwrap();
+        let before = state.frames;
+        state.draw(&self.scene, self.args.images, None)?;
+        if state.frames == before {
+            return Ok(());
+        }
+        self.first_frame_at.get_or_insert_with(Instant::now);
+        if let Some(stats) = state.last_stats.take() {
+            self.history.push(&stats);
+        }
+        for path in std::mem::take(&mut self.shots) {
+            let path = match path.as_os_str().is_empty() {
+                true => self.fresh_name(),
+                false => path,
+            };
+            self.screenshot(&path, false)?;
+        }
+        let state = self.state.as_mut().unwrap();
+        // A storm of resizes while rendering: the swapchain must follow every one.
+        if state.frames < u64::from(self.args.resize_storm) {
+            let (w, h) = if state.frames.is_multiple_of(2) {
+                (
+                    self.args.width / 2 + 7 * state.frames as u32,
+                    self.args.height / 2,
+                )
+            } else {
+                (self.args.width, self.args.height)
+            };
+            // Wayland applies a requested size at once (Some) and sends no Resized event.
+            let size = winit::dpi::PhysicalSize::new(w.max(16), h.max(16));
+            if state.window.request_inner_size(size).is_some() {
+                state.needs_recreate = true;
+            }
+        }
+        if self.args.frames > 0 && state.frames >= self.args.frames {
+            if let Some(path) = self.args.screenshot.clone() {
+                self.screenshot(&path, true)?;
+            }
+            event_loop.exit();
+        }
+        Ok(())
+    }
+
+    /// The person's keys and mouse (what the overlay did not take).
+    fn input(&mut self, event_loop: &ActiveEventLoop, event: &WindowEvent) -> anyhow::Result<()> {
+        use winit::event::{MouseButton, MouseScrollDelta};
+        match event {
+            WindowEvent::ModifiersChanged(m) => self.mouse.shift = m.state().shift_key(),
+            WindowEvent::MouseInput { state, button, .. } => {
+                let down = *state == ElementState::Pressed;
+                match button {
+                    MouseButton::Left => self.mouse.left = down,
+                    MouseButton::Right | MouseButton::Middle => self.mouse.right = down,
+                    _ => {}
+                }
+            }
+            WindowEvent::CursorMoved { position, .. } => {
+                let at = (position.x, position.y);
+                if let Some(was) = self.mouse.at.replace(at) {
+                    let (dx, dy) = ((at.0 - was.0) as f32, (at.1 - was.1) as f32);
+                    let h = self.state.as_ref().unwrap().extent().1.max(1) as f32;
+                    let panning = self.mouse.right || (self.mouse.left && self.mouse.shift);
+                    if panning {
+                        // A drag across the window's height moves by two half heights.
+                        self.orbit().pan(-2.0 * dx / h, 2.0 * dy / h);
+                    } else if self.mouse.left {
+                        // A drag across the window's height turns half a turn.
+                        let k = std::f32::consts::PI / h;
+                        self.orbit().rotate(-dx * k, dy * k);
+                    }
+                }
+            }
+            WindowEvent::CursorLeft { .. } => self.mouse.at = None,
+            WindowEvent::MouseWheel { delta, .. } => {
+                let steps = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => *y,
+                    MouseScrollDelta::PixelDelta(p) => p.y as f32 / 40.0,
+                };
+                self.orbit().zoom(KEY_ZOOM.powf(steps));
+            }
+            WindowEvent::KeyboardInput { event, .. } if event.state == ElementState::Pressed => {
+                let turn = KEY_TURN_DEGREES.to_radians();
+                let shift = self.mouse.shift;
+                let action = match &event.logical_key {
+                    Key::Named(NamedKey::Escape) => script::Action::Quit,
+                    Key::Named(NamedKey::F1) => script::Action::Overlay(!self.overlay_on),
+                    Key::Named(NamedKey::ArrowLeft) if shift => script::Action::Pan(-KEY_PAN, 0.0),
+                    Key::Named(NamedKey::ArrowRight) if shift => script::Action::Pan(KEY_PAN, 0.0),
+                    Key::Named(NamedKey::ArrowUp) if shift => script::Action::Pan(0.0, KEY_PAN),
+                    Key::Named(NamedKey::ArrowDown) if shift => script::Action::Pan(0.0, -KEY_PAN),
+                    Key::Named(NamedKey::ArrowLeft) => {
+                        script::Action::Orbit(turn.to_degrees(), 0.0)
+                    }
+                    Key::Named(NamedKey::ArrowRight) => {
+                        script::Action::Orbit(-turn.to_degrees(), 0.0)
+                    }
+                    Key::Named(NamedKey::ArrowUp) => script::Action::Orbit(0.0, turn.to_degrees()),
+                    Key::Named(NamedKey::ArrowDown) => {
+                        script::Action::Orbit(0.0, -turn.to_degrees())
+                    }
+                    Key::Character(c) => match c.as_str() {
+                        "p" => {
+                            let state = self.state.as_ref().unwrap();
+                            let i = PresentMode::ALL
+                                .iter()
+                                .position(|m| *m == state.present_mode)
+                                .unwrap_or(0);
+                            script::Action::PresentMode(
+                                PresentMode::ALL[(i + 1) % PresentMode::ALL.len()],
+                            )
+                        }
+                        "t" => {
+                            let renderer = self.state.as_ref().unwrap().renderer.as_ref().unwrap();
+                            let next = if renderer.params.toon == Toon::Off {
+                                "course"
+                            } else {
+                                "off"
+                            };
+                            script::Action::Set("toon".into(), vec![next.into()])
+                        }
+                        "s" | "S" => script::Action::Screenshot(PathBuf::new()),
+                        "r" | "R" => script::Action::ResetCamera,
+                        "c" | "C" => script::Action::NextCamera,
+                        "+" | "=" => script::Action::Zoom(KEY_ZOOM),
+                        "-" | "_" => script::Action::Zoom(1.0 / KEY_ZOOM),
+                        _ => return Ok(()),
+                    },
+                    _ => return Ok(()),
+                };
+                if !self.act(action, "a key")? {
+                    event_loop.exit();
+                }
+            }
+            _ => {}
+        }
+        Ok(())
     }
 }
 
@@ -390,6 +886,8 @@ impl State {
             camera_path: options.camera_path.clone(),
             presentation,
             collected: None,
+            last_stats: None,
+            fps: 0.0,
         })
     }
 
@@ -462,8 +960,9 @@ impl State {
                 probe.finished(slot, stats.gpu_end_tick);
             }
             if let Some(collected) = &mut self.collected {
-                collected.push(stats);
+                collected.push(stats.clone());
             }
+            self.last_stats = Some(stats);
         }
         let now = avance::vk::timing::monotonic_ns;
         let mut record = FrameRecord {
@@ -508,6 +1007,7 @@ impl State {
         let since = self.title_at.elapsed().as_secs_f64();
         if since >= TITLE_INTERVAL {
             let fps = self.title_frames as f64 / since;
+            self.fps = fps;
             self.window.set_title(&format!(
                 "avance — {} — {fps:.0} fps — GPU {:.2} ms",
                 self.present_mode.name(),
@@ -525,6 +1025,10 @@ impl State {
 
     pub(super) fn present_mode_now(&self) -> PresentMode {
         self.present_mode
+    }
+
+    pub(super) fn fps(&self) -> f64 {
+        self.fps
     }
 
     /// Frames presented so far.
@@ -590,7 +1094,14 @@ impl State {
         let context = self.context.take().unwrap();
         let device = &context.device;
         let _ = device.wait_idle();
+        let mut passes = Vec::new();
         if let Some(renderer) = self.renderer.take() {
+            passes = renderer
+                .graph_report()
+                .passes
+                .iter()
+                .map(|p| p.name.clone())
+                .collect();
             let _ = renderer.destroy(device);
         }
         let images = self.swapchain.as_ref().map_or(0, |s| s.images.len());
@@ -611,6 +1122,8 @@ impl State {
             images,
             frames: self.frames,
             recreations: self.recreations,
+            passes,
+            screenshots: Vec::new(),
             validation,
         }
     }
@@ -632,58 +1145,29 @@ impl ApplicationHandler for App {
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
         let Some(state) = &mut self.state else { return };
-        match event {
-            WindowEvent::CloseRequested => event_loop.exit(),
-            WindowEvent::Resized(_) => state.needs_recreate = true,
-            WindowEvent::KeyboardInput { event, .. } if event.state == ElementState::Pressed => {
-                match event.logical_key {
-                    Key::Named(NamedKey::Escape) => event_loop.exit(),
-                    Key::Character(c) if c == "p" => {
-                        let i = PresentMode::ALL
-                            .iter()
-                            .position(|m| *m == state.present_mode)
-                            .unwrap_or(0);
-                        state.present_mode = PresentMode::ALL[(i + 1) % PresentMode::ALL.len()];
-                        state.needs_recreate = true;
-                    }
-                    Key::Character(c) if c == "t" => {
-                        let renderer = state.renderer.as_mut().unwrap();
-                        renderer.params.toon = if renderer.params.toon == Toon::Off {
-                            Toon::Course
-                        } else {
-                            Toon::Off
-                        };
-                    }
-                    _ => {}
-                }
+        // The overlay sees every event first; what it takes is not the camera's.
+        let taken = match (&mut self.egui, self.overlay_on) {
+            (Some((_, egui_state)), true) => {
+                egui_state.on_window_event(&state.window, &event).consumed
             }
-            WindowEvent::RedrawRequested => {
-                if let Err(e) = state.draw(&self.scene, self.args.images, None) {
-                    self.error = Some(e);
-                    event_loop.exit();
-                    return;
-                }
-                // A storm of resizes while rendering: the swapchain must follow every one.
-                if state.frames < u64::from(self.args.resize_storm) {
-                    let (w, h) = if state.frames % 2 == 0 {
-                        (
-                            self.args.width / 2 + 7 * state.frames as u32,
-                            self.args.height / 2,
-                        )
-                    } else {
-                        (self.args.width, self.args.height)
-                    };
-                    // Wayland applies a requested size at once (Some) and sends no Resized event.
-                    let size = winit::dpi::PhysicalSize::new(w.max(16), h.max(16));
-                    if state.window.request_inner_size(size).is_some() {
-                        state.needs_recreate = true;
-                    }
-                }
-                if self.args.frames > 0 && state.frames >= self.args.frames {
-                    event_loop.exit();
-                }
+            _ => false,
+        };
+        let result = match event {
+            WindowEvent::CloseRequested => {
+                event_loop.exit();
+                Ok(())
             }
-            _ => {}
+            WindowEvent::Resized(_) => {
+                state.needs_recreate = true;
+                Ok(())
+            }
+            WindowEvent::RedrawRequested => self.frame(event_loop),
+            ref e if !taken => self.input(event_loop, e),
+            _ => Ok(()),
+        };
+        if let Err(e) = result {
+            self.error = Some(e);
+            event_loop.exit();
         }
     }
 
@@ -701,7 +1185,15 @@ impl ApplicationHandler for App {
 
     fn exiting(&mut self, _event_loop: &ActiveEventLoop) {
         if let Some(state) = self.state.take() {
-            self.report = Some(state.finish(self.args.present_mode));
+            // egui's state refers to the window: gone before it.
+            self.egui = None;
+            let mut report = state.finish(self.args.present_mode);
+            report.screenshots = self
+                .shots_taken
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect();
+            self.report = Some(report);
         }
     }
 }

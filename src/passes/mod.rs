@@ -21,6 +21,7 @@ pub mod fxaa;
 pub mod god_rays;
 pub mod motion_blur;
 pub mod outline;
+pub mod overlay;
 pub mod post;
 pub mod prepass;
 pub mod resolve;

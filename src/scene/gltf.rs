@@ -60,6 +60,7 @@ pub fn load(path: &Path) -> Result<Scene> {
             textures: Vec::new(),
             lights: Vec::new(),
             camera: None,
+            cameras: Vec::new(),
             bounds: Aabb::EMPTY,
             animation: None,
         },
@@ -463,20 +464,16 @@ impl Loader<'_> {
         Ok(())
     }
 
+    /// Every usable camera goes to `cameras`; the first is the one the frame uses.
     fn camera(&mut self, name: &str, camera: &gltf::Camera, world: Mat4) {
-        if self.scene.camera.is_some() {
-            return;
-        }
-        match camera.projection() {
-            gltf::camera::Projection::Perspective(p) => {
-                self.scene.camera = Some(Camera {
-                    name: name.to_string(),
-                    world_from_view: world,
-                    yfov: p.yfov(),
-                    aspect_ratio: p.aspect_ratio(),
-                    ymag: None,
-                });
-            }
+        let made = match camera.projection() {
+            gltf::camera::Projection::Perspective(p) => Camera {
+                name: name.to_string(),
+                world_from_view: world,
+                yfov: p.yfov(),
+                aspect_ratio: p.aspect_ratio(),
+                ymag: None,
+            },
             gltf::camera::Projection::Orthographic(o) => {
                 if !(o.ymag().is_finite() && o.ymag() > 0.0) {
                     log::warn!(
@@ -486,15 +483,19 @@ impl Loader<'_> {
                     );
                     return;
                 }
-                self.scene.camera = Some(Camera {
+                Camera {
                     name: name.to_string(),
                     world_from_view: world,
                     yfov: 0.0,
                     aspect_ratio: Some(o.xmag() / o.ymag()),
                     ymag: Some(o.ymag()),
-                });
+                }
             }
+        };
+        if self.scene.camera.is_none() {
+            self.scene.camera = Some(made.clone());
         }
+        self.scene.cameras.push(made);
     }
 
     /// Checks that `accessor` has the expected type and lies inside its buffer view and buffer;
@@ -689,7 +690,7 @@ impl Loader<'_> {
                 "{label}: index {index} (at position {at}) is past the vertex count {count}"
             )));
         }
-        if indices.len() % 3 != 0 {
+        if !indices.len().is_multiple_of(3) {
             log::warn!(
                 "{}: {label} has {} indices, not a multiple of 3; the last triangle is dropped",
                 self.path.display(),

@@ -5,6 +5,7 @@ pub mod animation;
 pub mod camera;
 pub mod camera_path;
 pub mod gltf;
+pub mod orbit;
 pub mod shadow;
 
 use std::path::PathBuf;
@@ -261,6 +262,8 @@ pub struct Scene {
     /// The key light (toon shading, later the shadow caster) is first.
     pub lights: Vec<Light>,
     pub camera: Option<Camera>,
+    /// Every usable camera of the file in document order (the first is `camera`).
+    pub cameras: Vec<Camera>,
     /// Every draw at rest, and with an animation every pose it takes (see [`animation`]).
     pub bounds: Aabb,
     /// The file's animations; None without any (nothing is evaluated per frame then).
