@@ -1149,7 +1149,7 @@ impl Renderer {
                 timer.destroy(device);
             }
         }
-        let (targets, passes, graph) = build_frame(
+        let built = build_frame(
             context,
             scene,
             &self.gpu,
@@ -1157,7 +1157,31 @@ impl Renderer {
             &self.casters,
             &mut self.slots,
             self.overlay.as_ref(),
-        )?;
+        );
+        let (targets, passes, graph) = match built {
+            Ok(built) => built,
+            Err(e) => {
+                // The old frame stays: timers sized for its passes again (whatever a partial
+                // build made is destroyed first; without timers it still renders, untimed).
+                for slot in &mut self.slots.slots {
+                    if let Some(timer) = slot.timer.take() {
+                        timer.destroy(device);
+                    }
+                }
+                if self
+                    .slots
+                    .create_timers(device, self.passes.len() as u32)
+                    .is_err()
+                {
+                    for slot in &mut self.slots.slots {
+                        if let Some(timer) = slot.timer.take() {
+                            timer.destroy(device);
+                        }
+                    }
+                }
+                return Err(e);
+            }
+        };
         let old_passes = std::mem::replace(&mut self.passes, passes);
         let old_graph = std::mem::replace(&mut self.graph, graph);
         old_graph.destroy(device);

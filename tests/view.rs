@@ -278,13 +278,19 @@ fn the_latency_lab_runs_every_mode_with_consistent_timestamps() {
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut rows = 0;
     for line in text.lines().skip(1) {
+        // present_mode,images,gpu_load_ms,frame,input…present_end,gpu_done,display,gpu_ms,seq,repaint
         let fields: Vec<&str> = line.split(',').collect();
-        let t: Vec<u64> = fields[2..8].iter().map(|f| f.parse().unwrap()).collect();
+        assert_eq!(fields.len(), 15, "{line}");
+        let t: Vec<u64> = fields[4..10].iter().map(|f| f.parse().unwrap()).collect();
         assert!(
             t.windows(2).all(|w| w[0] <= w[1]),
             "timestamps out of order: {line}"
         );
-        if let Ok(gpu) = fields[8].parse::<f64>() {
+        assert!(
+            fields[11].is_empty() && fields[14].is_empty(),
+            "no display on Xvfb: {line}"
+        );
+        if let Ok(gpu) = fields[10].parse::<f64>() {
             // The GPU cannot finish a frame before its input was sampled (calibrated clocks,
             // within the driver's stated deviation, well under a millisecond here).
             assert!(gpu + 1e6 >= t[0] as f64, "GPU done before input: {line}");
@@ -351,20 +357,25 @@ fn under_weston_fifo_is_throttled_and_queues_more_than_mailbox() {
     }
     let fifo = run("fifo");
     let refresh = fifo["refresh_ms"].as_f64().unwrap();
-    assert!(
-        fifo["fps"].as_f64().unwrap() <= 1.1 * 1000.0 / refresh,
-        "FIFO outran the compositor: {fifo}"
-    );
+    // A busy headless Weston repaints every 16 ms + T − 7 ms (README, "The latency model").
+    let cycle = 16.0 + refresh - 7.0;
+    let fps = fifo["fps"].as_f64().unwrap();
+    assert!(fps <= 1.1 * 1000.0 / cycle, "FIFO outran the compositor: {fifo}");
     let (fifo_display, mailbox_display) = (
         fifo["input_to_display_ms"]["p50"].as_f64().unwrap(),
         run("mailbox")["input_to_display_ms"]["p50"]
             .as_f64()
             .unwrap(),
     );
-    assert!(
-        fifo_display >= mailbox_display,
-        "FIFO {fifo_display} ms < MAILBOX {mailbox_display} ms"
-    );
+    // Held to the compositor's rate, FIFO queues a whole cycle more than MAILBOX. A frame slower
+    // than the cycle (two cores shared with the other tests) finds the output idle and is
+    // latched sooner, as the model predicts; then the order is not FIFO's.
+    if fps >= 0.95 * 1000.0 / cycle {
+        assert!(
+            fifo_display >= mailbox_display,
+            "FIFO {fifo_display} ms < MAILBOX {mailbox_display} ms"
+        );
+    }
 }
 
 /// Resizes reallocate every frame-sized target of the graph, the multisampled ones included: the
@@ -687,4 +698,101 @@ fn bad_scripts_and_screenshot_flags_are_clear_errors() {
         assert!(stderr.contains(&expected), "{args:?}: {stderr}");
         assert!(!stderr.contains("panicked"), "{stderr}");
     }
+}
+
+#[test]
+fn under_weston_the_latency_sweep_predicts_each_stage_beside_the_measurement() {
+    let weston = window::Weston::start();
+    let dir = weston.runtime_dir.clone();
+    let (json, csv, md) = (
+        dir.join("sweep.json"),
+        dir.join("sweep.csv"),
+        dir.join("sweep.md"),
+    );
+    let output = Command::new(env!("CARGO_BIN_EXE_avance"))
+        .args([
+            "latency",
+            "--validate",
+            "--sweep",
+            "--sweep-images",
+            "2,4",
+            "--sweep-loads",
+            "0,1.5",
+            "--frames",
+            "40",
+            "--width",
+            "96",
+            "--height",
+            "54",
+            "--json",
+            json.to_str().unwrap(),
+            "--csv",
+            csv.to_str().unwrap(),
+            "--markdown",
+            md.to_str().unwrap(),
+        ])
+        .env("WAYLAND_DISPLAY", &weston.socket)
+        .env("XDG_RUNTIME_DIR", &weston.runtime_dir)
+        .env_remove("DISPLAY")
+        .output()
+        .unwrap();
+    let r = report(&output, &json);
+    let runs = r["runs"].as_array().unwrap();
+    // Loads outermost, then images, then FIFO and MAILBOX.
+    assert_eq!(runs.len(), 8);
+    let f = |v: &serde_json::Value| v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"));
+    for (k, run) in runs.iter().enumerate() {
+        assert_eq!(run["present_mode"], ["fifo", "mailbox"][k % 2], "{run}");
+        assert_eq!(run["images_requested"], [2, 4][(k / 2) % 2], "{run}");
+        assert!(run["images"].as_u64().unwrap() >= run["images_requested"].as_u64().unwrap());
+        let t = f(&run["refresh_ms"]);
+        match k / 4 {
+            0 => assert!(run["gpu_load_ms"].is_null(), "{run}"),
+            _ => assert!((f(&run["gpu_load_ms"]) - 1.5 * t).abs() < 0.01, "{run}"),
+        }
+        // The model's inputs are the run's own times; its latch waits are not negative.
+        let p = &run["prediction"];
+        assert_eq!(p["model"], "weston-headless", "{run}");
+        assert_eq!(p["app"]["images"], run["images"]);
+        assert!(f(&p["app"]["gpu_ms"]) > 0.0, "{run}");
+        assert!(f(&p["latch_wait_ms"]["p50"]) >= 0.0, "{run}");
+        assert!(f(&run["error_in_refreshes"]).is_finite(), "{run}");
+        // Weston headless reports a presentation 16 ms (its timer) after the repaint that
+        // latched the frame, which came at or after the commit inside the present: no frame is
+        // shown sooner than that after its present returned.
+        let shown = f(&run["measured_stages"]["present_to_display_ms"]["p50"]);
+        assert!(shown >= 15.0, "shown {shown} ms after its present: {run}");
+    }
+    // A load of 1.5 T cannot keep up with the compositor: fewer frames a second than unloaded.
+    assert!(
+        f(&runs[4]["fps"]) < f(&runs[0]["fps"]),
+        "{} vs {}",
+        runs[4]["fps"],
+        runs[0]["fps"]
+    );
+    // The CSV says which repaint showed each frame: later repaints for later displays.
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut last: Option<(String, f64, u64)> = None;
+    let mut shown = 0;
+    for line in text.lines().skip(1) {
+        let fields: Vec<&str> = line.split(',').collect();
+        if fields[3] == "0" {
+            last = None; // the next run's first frame
+        }
+        let key = format!("{}/{}/{}", fields[0], fields[1], fields[2]);
+        let (Ok(display), Ok(repaint)) = (fields[11].parse::<f64>(), fields[14].parse::<u64>())
+        else {
+            continue;
+        };
+        shown += 1;
+        if let Some((k, d, p)) = &last {
+            if *k == key {
+                assert!((display > *d) == (repaint > *p) && display >= *d, "{line}");
+            }
+        }
+        last = Some((key, display, repaint));
+    }
+    assert!(shown > 8 * 20, "only {shown} frames shown");
+    let table = std::fs::read_to_string(&md).unwrap();
+    assert_eq!(table.lines().count(), 2 + runs.len(), "{table}");
 }

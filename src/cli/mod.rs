@@ -7,6 +7,7 @@ pub mod bench_window;
 pub mod color;
 pub mod info;
 pub mod latency;
+mod latency_model;
 pub mod presentation;
 pub mod render;
 pub mod report;

@@ -23,6 +23,8 @@ struct Feedback {
     clock_id: Option<u32>,
     /// frame → presentation time in the presentation clock (ns), or None if discarded.
     presented: HashMap<usize, Option<u64>>,
+    /// frame → the output's refresh counter (MSC) at its presentation, when it keeps one.
+    seq: HashMap<usize, u64>,
     /// The output's refresh period from the last feedback, ns (0: unknown).
     refresh_ns: u32,
     /// Frames feedback was asked for.
@@ -126,6 +128,11 @@ impl Presentation {
         Some((t as i128 + self.offset_ns?) as f64)
     }
 
+    /// The output's refresh counter when `frame` was shown (0 where the output keeps none).
+    pub fn seq(&self, frame: usize) -> Option<u64> {
+        self.state.seq.get(&frame).copied()
+    }
+
     pub fn refresh_ms(&self) -> Option<f64> {
         (self.state.refresh_ns > 0).then(|| f64::from(self.state.refresh_ns) * 1e-6)
     }
@@ -134,6 +141,7 @@ impl Presentation {
     pub fn reset(&mut self) {
         self.state.presented.clear();
         self.state.requested.clear();
+        self.state.seq.clear();
     }
 }
 
@@ -188,8 +196,13 @@ impl Dispatch<WpPresentationFeedback, usize> for Feedback {
                 tv_sec_lo,
                 tv_nsec,
                 refresh,
+                seq_hi,
+                seq_lo,
                 ..
             } => {
+                state
+                    .seq
+                    .insert(*frame, (u64::from(seq_hi) << 32) | u64::from(seq_lo));
                 let seconds = (u64::from(tv_sec_hi) << 32) | u64::from(tv_sec_lo);
                 state
                     .presented

@@ -242,7 +242,9 @@ impl Run<'_> {
         let mut f = strings(&["--startup-runs", "3", "--json"]);
         f.push(path_arg(&self.file("frame-startup.json")));
         f.extend(self.size_flags());
-        let mut child = strings(&["bench"]);
+        // The children run on the report's device, with its validation and cache flags.
+        let mut child = global_flags();
+        child.push("bench".into());
         child.extend(self.size_flags());
         child.push("--first-frame".into());
         super::startup::startup_of(&flags::<BenchArgs>(&f)?, child)?;
@@ -270,6 +272,29 @@ impl Run<'_> {
     }
 }
 
+/// The flags before the subcommand that the report was given (--validate, --device D,
+/// --no-pipeline-cache), for its child processes.
+fn global_flags() -> Vec<String> {
+    let mut out = Vec::new();
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--validate" | "--no-pipeline-cache" => out.push(a),
+            "--device" => {
+                out.push(a);
+                out.extend(args.next());
+            }
+            _ if a.starts_with("--device=") => out.push(a),
+            _ => {}
+        }
+    }
+    out
+}
+
+fn load_json(path: &Path) -> Option<Value> {
+    serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
+}
+
 fn parse_size(text: &str) -> anyhow::Result<(u32, u32)> {
     let (w, h) = text
         .split_once('x')
@@ -295,7 +320,12 @@ pub fn report_all(args: &ReportAllArgs, desc: &ContextDesc) -> anyhow::Result<()
             .join("report")
     });
     std::fs::create_dir_all(&data).with_context(|| format!("creating {}", data.display()))?;
-    let complete = |s: Section| s.files().iter().all(|f| data.join(f).is_file());
+    // Complete: every file there, from a run at the same --size (its .time.json says).
+    let complete = |s: Section| {
+        let same_size = load_json(&data.join(format!("{}.time.json", s.name())))
+            .is_some_and(|t| t["size"] == serde_json::to_value(size).unwrap_or_default());
+        same_size && s.files().iter().all(|f| data.join(f).is_file())
+    };
     let to_run: Vec<Section> = SECTIONS
         .into_iter()
         .filter(|&s| args.only.is_empty() || args.only.contains(&s))
@@ -326,6 +356,11 @@ pub fn report_all(args: &ReportAllArgs, desc: &ContextDesc) -> anyhow::Result<()
         super::write_json(&data.join("device.json"), &device)?;
         for (k, &section) in to_run.iter().enumerate() {
             println!("report [{}/{}]: {}", k + 1, to_run.len(), section.name());
+            // A section's old files go first: one cut short leaves none of a mixed set behind.
+            let _ = std::fs::remove_file(data.join(format!("{}.time.json", section.name())));
+            for f in section.files() {
+                let _ = std::fs::remove_file(data.join(f));
+            }
             let start = Instant::now();
             run.section(section)
                 .with_context(|| format!("the report's {} section", section.name()))?;

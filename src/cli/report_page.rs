@@ -79,7 +79,23 @@ fn settings_of(row: &Value, columns: &[(&str, &str)], cost: &str) -> String {
     parts.join(", ")
 }
 
-fn sweep_section(md: &mut String, data: &Path, s: &Sweep, extra_default: Option<&Value>) {
+/// The data directory as the page links it: relative to the page where it lies beside or
+/// below it, else as given.
+fn link(data: &Path, out: &Path) -> String {
+    let base = out.parent().unwrap_or(Path::new(""));
+    data.strip_prefix(base)
+        .unwrap_or(data)
+        .display()
+        .to_string()
+}
+
+fn sweep_section(
+    md: &mut String,
+    data: &Path,
+    out: &Path,
+    s: &Sweep,
+    extra_default: Option<&Value>,
+) {
     let _ = writeln!(md, "## {}\n", s.title);
     let Some(json) = load(&data.join(format!("{}.json", s.file))) else {
         let _ = writeln!(
@@ -162,8 +178,10 @@ fn sweep_section(md: &mut String, data: &Path, s: &Sweep, extra_default: Option<
     if plot.is_file() {
         let _ = writeln!(
             md,
-            "![{} — GPU ms against error](report/{}.png)\n",
-            s.title, s.file
+            "![{} — GPU ms against error]({}/{}.png)\n",
+            s.title,
+            link(data, out),
+            s.file
         );
     }
     // Where the default stands, computed from the rows.
@@ -213,15 +231,14 @@ fn sweep_section(md: &mut String, data: &Path, s: &Sweep, extra_default: Option<
                         num(&best[error])
                     );
                 }
-                if let Some(lowest) =
-                    rows_all
-                        .iter()
-                        .filter(|r| f(&r[s.cost]).is_some())
-                        .min_by(|a, b| {
-                            f(&a[error])
-                                .partial_cmp(&f(&b[error]))
-                                .unwrap_or(std::cmp::Ordering::Equal)
-                        })
+                if let Some(lowest) = rows_all
+                    .iter()
+                    .filter(|r| f(&r[s.cost]).is_some() && f(&r[error]).is_some())
+                    .min_by(|a, b| {
+                        f(&a[error])
+                            .partial_cmp(&f(&b[error]))
+                            .unwrap_or(std::cmp::Ordering::Equal)
+                    })
                 {
                     if let (Some(lc), Some(le)) = (f(&lowest[s.cost]), f(&lowest[error])) {
                         if le < e {
@@ -257,14 +274,15 @@ fn took(data: &Path, name: &str) -> String {
     }
 }
 
-fn header(md: &mut String, data: &Path) {
+fn header(md: &mut String, data: &Path, out: &Path) {
+    let dir = link(data, out);
     let _ = writeln!(
         md,
         "# avance: what every effect costs, and how far it is from the truth\n"
     );
     let _ = writeln!(
         md,
-        "Written by `avance report` from the files in [`report/`](report/) (each section's JSON \
+        "Written by `avance report` from the files in [`{dir}/`]({dir}/) (each section's JSON \
          and plots; `avance report --resume` keeps what is there, `--only SECTION` reruns one). \
          Every number was measured by the run named in its section.\n"
     );
@@ -530,7 +548,8 @@ fn frame_section(md: &mut String, data: &Path) {
 }
 
 /// A Markdown file of another command, its first heading dropped and the rest one level down.
-fn embed(md: &mut String, data: &Path, file: &str, title: &str, command: &str) {
+fn embed(md: &mut String, data: &Path, out: &Path, file: &str, title: &str, command: &str) {
+    let dir = link(data, out);
     let _ = writeln!(md, "## {title}\n");
     let Ok(text) = std::fs::read_to_string(data.join(file)) else {
         let _ = writeln!(md, "Not measured: `{file}` is not in the data directory.\n");
@@ -539,7 +558,7 @@ fn embed(md: &mut String, data: &Path, file: &str, title: &str, command: &str) {
     let name = file.trim_end_matches(".md");
     let _ = writeln!(
         md,
-        "`{command}`, kept as [`report/{file}`](report/{file}). {}\n",
+        "`{command}`, kept as [`{dir}/{file}`]({dir}/{file}). {}\n",
         took(data, name)
     );
     let mut first = true;
@@ -632,9 +651,9 @@ fn hard_cases_section(md: &mut String, data: &Path) {
     );
 }
 
-pub fn page(data: &Path, _out: &Path) -> anyhow::Result<String> {
+pub fn page(data: &Path, out: &Path) -> anyhow::Result<String> {
     let mut md = String::new();
-    header(&mut md, data);
+    header(&mut md, data, out);
     let _ = writeln!(
         md,
         "Sections: {}.\n",
@@ -644,6 +663,7 @@ pub fn page(data: &Path, _out: &Path) -> anyhow::Result<String> {
     embed(
         &mut md,
         data,
+        out,
         "terms.md",
         "What each term of the frame costs",
         "avance report speed",
@@ -657,7 +677,7 @@ pub fn page(data: &Path, _out: &Path) -> anyhow::Result<String> {
         } else {
             None
         };
-        sweep_section(&mut md, data, s, extra);
+        sweep_section(&mut md, data, out, s, extra);
         if s.file == "ssao" {
             ssao_goal(&mut md, data);
         }
@@ -666,6 +686,7 @@ pub fn page(data: &Path, _out: &Path) -> anyhow::Result<String> {
     embed(
         &mut md,
         data,
+        out,
         "colour.md",
         "Colour science",
         "avance report color",

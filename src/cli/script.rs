@@ -17,6 +17,7 @@
 //! | `zoom FACTOR` | scale its distance (< 1 comes closer) |
 //! | `camera reset` / `camera next` | the file's (or default) camera / the file's next camera |
 //! | `present-mode MODE` | fifo, fifo-relaxed, mailbox, immediate |
+//! | `images N` | swapchain images to ask for (the driver may give more) |
 //! | `overlay on` / `overlay off` | show or hide the overlay |
 //! | `screenshot [FILE.png]` | the display image as shown (PNG) and the HDR image (EXR beside it); without a name, `avance-NNNN` in `--screenshot-dir` |
 //! | `quit` | close the window |
@@ -41,6 +42,8 @@ pub enum Action {
     ResetCamera,
     NextCamera,
     PresentMode(PresentMode),
+    /// Swapchain images to ask for (the driver may give more).
+    Images(u32),
     Overlay(bool),
     Screenshot(PathBuf),
     Quit,
@@ -145,6 +148,18 @@ fn parse_line(line: &str) -> Result<Option<(When, Action)>, String> {
                 })?;
             Action::PresentMode(*mode)
         }
+        "images" => {
+            want(1)?;
+            match args[0].parse::<u32>() {
+                Ok(n) if (1..=16).contains(&n) => Action::Images(n),
+                _ => {
+                    return Err(format!(
+                        "images '{}': expected a count from 1 to 16",
+                        args[0]
+                    ))
+                }
+            }
+        }
         "overlay" => {
             want(1)?;
             match args[0] {
@@ -170,7 +185,7 @@ fn parse_line(line: &str) -> Result<Option<(When, Action)>, String> {
         other => {
             return Err(format!(
                 "unknown action '{other}' (set, unset, orbit, pan, zoom, camera, present-mode, \
-                 overlay, screenshot, quit)"
+                 images, overlay, screenshot, quit)"
             ))
         }
     };
@@ -227,10 +242,12 @@ mod tests {
     fn every_action_parses_and_comments_are_skipped() {
         let text = "# a session\n\n0 set ssao\n2 set bloom course # inline\n3 unset --bloom\n\
                     4 orbit 30 -10\n5 pan 0.5 0\n6 zoom 0.8\n7 camera reset\n8 camera next\n\
-                    9 present-mode mailbox\n10 overlay off\n1.5s screenshot out/a.png\n12 quit\n";
+                    9 present-mode mailbox\n10 overlay off\n1.5s screenshot out/a.png\n12 quit\n\
+                    13 images 2\n";
         let steps = parse(text, "s").unwrap();
         let actions: Vec<&Action> = steps.iter().map(|s| &s.action).collect();
-        assert_eq!(steps.len(), 12);
+        assert_eq!(steps.len(), 13);
+        assert_eq!(actions[12], &Action::Images(2));
         assert_eq!(actions[0], &Action::Set("ssao".into(), vec![]));
         assert_eq!(
             actions[1],

@@ -158,6 +158,8 @@ pub struct FrameRecord {
     pub gpu_done: Option<f64>,
     /// When the compositor showed it (wp_presentation), CLOCK_MONOTONIC ns.
     pub display: Option<f64>,
+    /// The frame's GPU work, ms: the sum of its passes' timestamps.
+    pub gpu_ms: Option<f64>,
 }
 
 /// What the latency lab records while frames are drawn.
@@ -184,13 +186,15 @@ impl Probe {
     }
 
     pub(super) fn finished_slot(&mut self, slot: usize, tick: Option<u64>) {
-        self.finished(slot, tick);
+        self.finished(slot, tick, None);
     }
 
-    fn finished(&mut self, slot: usize, tick: Option<u64>) {
-        if let (Some(record), Some(tick), Some(c)) =
-            (self.slot_record[slot].take(), tick, self.calibration)
-        {
+    fn finished(&mut self, slot: usize, tick: Option<u64>, gpu_ms: Option<f64>) {
+        let Some(record) = self.slot_record[slot].take() else {
+            return;
+        };
+        self.records[record].gpu_ms = gpu_ms;
+        if let (Some(tick), Some(c)) = (tick, self.calibration) {
             self.records[record].gpu_done = Some(c.host_ns(tick));
         }
     }
@@ -231,6 +235,13 @@ pub(super) struct State {
     pub(super) collected: Option<Vec<avance::frame::FrameStats>>,
     /// The timings of the frame that finished last.
     last_stats: Option<avance::frame::FrameStats>,
+    /// VK_KHR_present_wait: the last present id, the (id, record) not yet seen shown, and
+    /// whether a run used it.
+    next_present_id: u64,
+    awaiting: Vec<(u64, usize)>,
+    /// Record → when its present was seen shown (CLOCK_MONOTONIC ns).
+    present_shown: std::collections::HashMap<usize, f64>,
+    pub(super) used_present_wait: bool,
     /// Frames per second over the title's last interval.
     fps: f64,
 }
@@ -412,13 +423,20 @@ impl App {
         };
         let renderer = state.renderer.as_mut().unwrap();
         let now = *renderer.config();
-        let wanted = Config {
+        let mut wanted = Config {
             width: now.width,
             height: now.height,
             frames_in_flight: now.frames_in_flight,
             overlay: self.overlay_on,
             ..frame.config()
         };
+        // As the renderer holds it: no more bloom levels than the frame has (else every change
+        // would look like a new bloom and rebuild the frame).
+        if let Some(b) = &mut wanted.bloom {
+            b.levels = b
+                .levels
+                .min(avance::passes::bloom::max_levels(now.width, now.height));
+        }
         let context = state.context.as_ref().unwrap();
         if serde_json::to_value(wanted)? != serde_json::to_value(now)? {
             if let Err(e) = renderer.reconfigure(context, &self.scene, wanted) {
@@ -499,15 +517,43 @@ impl App {
                 state.renderer.as_mut().unwrap().set_view(&self.scene, view);
             }
             A::NextCamera => {
+                // The next of the file's cameras the frame can use: god rays, depth of field
+                // and the fisheye need a perspective one.
+                let config = *self
+                    .state
+                    .as_ref()
+                    .unwrap()
+                    .renderer
+                    .as_ref()
+                    .unwrap()
+                    .config();
+                let needs_perspective =
+                    config.god_rays.is_some() || config.dof.is_some() || config.fisheye.is_some();
                 let count = self.scene.cameras.len();
-                if count > 0 {
-                    self.camera = CameraMode::Chosen(match self.camera {
-                        CameraMode::Chosen(k) => (k + 1) % count,
-                        _ => 1 % count,
-                    });
+                let from = match self.camera {
+                    CameraMode::Chosen(k) => k,
+                    _ => 0,
+                };
+                let next = (1..=count)
+                    .map(|step| (from + step) % count.max(1))
+                    .find(|&k| !(needs_perspective && self.scene.cameras[k].ymag.is_some()));
+                match next {
+                    Some(k) => self.camera = CameraMode::Chosen(k),
+                    None if count > 0 => {
+                        self.refused = Some(
+                            "no other camera of the file is a perspective one, which god rays, \
+                             depth of field and the fisheye need"
+                                .into(),
+                        )
+                    }
+                    None => {}
                 }
             }
             A::PresentMode(mode) => self.state.as_mut().unwrap().set_present_mode(mode),
+            A::Images(n) => {
+                self.args.images = n;
+                self.state.as_mut().unwrap().request_recreate();
+            }
             A::Overlay(on) => self.set_overlay(on)?,
             A::Screenshot(path) => self.shots.push(path),
             A::Quit => return Ok(false),
@@ -562,6 +608,7 @@ impl App {
             params: &renderer.params,
             present_mode: state.present_mode,
             images: state.image_count(),
+            images_asked: self.args.images,
             fps,
             history: &self.history,
             refused: self.refused.as_deref(),
@@ -688,12 +735,20 @@ impl App {
     }
 
     /// The person's keys and mouse (what the overlay did not take).
-    fn input(&mut self, event_loop: &ActiveEventLoop, event: &WindowEvent) -> anyhow::Result<()> {
+    /// `taken`: the overlay used the event; the buttons, modifiers and cursor are still followed
+    /// (a release over the panel ends a drag), but nothing moves.
+    fn input(
+        &mut self,
+        event_loop: &ActiveEventLoop,
+        event: &WindowEvent,
+        taken: bool,
+    ) -> anyhow::Result<()> {
         use winit::event::{MouseButton, MouseScrollDelta};
         match event {
             WindowEvent::ModifiersChanged(m) => self.mouse.shift = m.state().shift_key(),
             WindowEvent::MouseInput { state, button, .. } => {
-                let down = *state == ElementState::Pressed;
+                // A press on the panel starts no drag.
+                let down = *state == ElementState::Pressed && !taken;
                 match button {
                     MouseButton::Left => self.mouse.left = down,
                     MouseButton::Right | MouseButton::Middle => self.mouse.right = down,
@@ -702,7 +757,7 @@ impl App {
             }
             WindowEvent::CursorMoved { position, .. } => {
                 let at = (position.x, position.y);
-                if let Some(was) = self.mouse.at.replace(at) {
+                if let (Some(was), false) = (self.mouse.at.replace(at), taken) {
                     let (dx, dy) = ((at.0 - was.0) as f32, (at.1 - was.1) as f32);
                     let h = self.state.as_ref().unwrap().extent().1.max(1) as f32;
                     let panning = self.mouse.right || (self.mouse.left && self.mouse.shift);
@@ -717,14 +772,16 @@ impl App {
                 }
             }
             WindowEvent::CursorLeft { .. } => self.mouse.at = None,
-            WindowEvent::MouseWheel { delta, .. } => {
+            WindowEvent::MouseWheel { delta, .. } if !taken => {
                 let steps = match delta {
                     MouseScrollDelta::LineDelta(_, y) => *y,
                     MouseScrollDelta::PixelDelta(p) => p.y as f32 / 40.0,
                 };
                 self.orbit().zoom(KEY_ZOOM.powf(steps));
             }
-            WindowEvent::KeyboardInput { event, .. } if event.state == ElementState::Pressed => {
+            WindowEvent::KeyboardInput { event, .. }
+                if event.state == ElementState::Pressed && !taken =>
+            {
                 let turn = KEY_TURN_DEGREES.to_radians();
                 let shift = self.mouse.shift;
                 let action = match &event.logical_key {
@@ -887,6 +944,10 @@ impl State {
             presentation,
             collected: None,
             last_stats: None,
+            next_present_id: 0,
+            awaiting: Vec::new(),
+            present_shown: Default::default(),
+            used_present_wait: false,
             fps: 0.0,
         })
     }
@@ -957,7 +1018,9 @@ impl State {
         if let Some(stats) = stats {
             self.last_gpu_ms = stats.passes.iter().filter_map(|p| p.gpu_ms).sum();
             if let Some(probe) = probe.as_deref_mut() {
-                probe.finished(slot, stats.gpu_end_tick);
+                let gpu: Vec<f64> = stats.passes.iter().filter_map(|p| p.gpu_ms).collect();
+                let gpu = (!gpu.is_empty()).then(|| gpu.iter().sum());
+                probe.finished(slot, stats.gpu_end_tick, gpu);
             }
             if let Some(collected) = &mut self.collected {
                 collected.push(stats.clone());
@@ -988,18 +1051,43 @@ impl State {
         };
         renderer.submit_frame(context, slot, Some(&target))?;
         record.submit = now();
-        if let (Some(presentation), Some(probe)) = (&mut self.presentation, probe.as_deref()) {
+        // Display feedback: VK_KHR_present_wait where the driver has it, else wp_presentation.
+        let wait = probe.is_some() && swapchain.has_present_wait();
+        if let (Some(presentation), Some(probe), false) =
+            (&mut self.presentation, probe.as_deref(), wait)
+        {
             presentation.request(probe.records.len());
         }
+        let id = wait.then(|| {
+            self.next_present_id += 1;
+            self.next_present_id
+        });
         record.present_start = now();
-        let presented = swapchain.present(device, index)?;
+        let presented = swapchain.present_with_id(device, index, id)?;
         record.present_end = now();
         if let Some(presentation) = &mut self.presentation {
             presentation.poll();
         }
         if let Some(probe) = probe {
+            if let Some(id) = id {
+                self.awaiting.push((id, probe.records.len()));
+                self.used_present_wait = true;
+            }
             probe.slot_record[slot] = Some(probe.records.len());
             probe.records.push(record);
+        }
+        // The presents shown by now, every frame (a run's tail frames too): polled, so a display
+        // time is late by up to one iteration of this loop.
+        if !self.awaiting.is_empty() {
+            let shown_at = now() as f64;
+            let shown = &mut self.present_shown;
+            self.awaiting.retain(|&(id, at)| match swapchain.shown(id) {
+                true => {
+                    shown.insert(at, shown_at);
+                    false
+                }
+                false => true,
+            });
         }
         self.needs_recreate |= suboptimal || !presented;
         self.frames += 1;
@@ -1029,6 +1117,38 @@ impl State {
 
     pub(super) fn fps(&self) -> f64 {
         self.fps
+    }
+
+    /// A creation-time change of the frame (the rest of the frame as it is).
+    pub(super) fn reconfigure(
+        &mut self,
+        scene: &Scene,
+        change: impl FnOnce(&mut Config),
+    ) -> anyhow::Result<()> {
+        let context = self.context.as_ref().unwrap();
+        let renderer = self.renderer.as_mut().unwrap();
+        let mut config = *renderer.config();
+        change(&mut config);
+        renderer.reconfigure(context, scene, config)?;
+        Ok(())
+    }
+
+    /// Whether presents of the current run still wait for their display feedback.
+    pub(super) fn feedback_pending(&self, recorded: usize) -> bool {
+        match self.used_present_wait {
+            true => !self.awaiting.is_empty(),
+            false => self
+                .presentation
+                .as_ref()
+                .is_some_and(|p| !p.has_all(recorded)),
+        }
+    }
+
+    /// The display times VK_KHR_present_wait gave the run's records, forgetting them (and any
+    /// present still awaited) for the next run.
+    pub(super) fn take_present_shown(&mut self) -> std::collections::HashMap<usize, f64> {
+        self.awaiting.clear();
+        std::mem::take(&mut self.present_shown)
     }
 
     /// Frames presented so far.
@@ -1162,8 +1282,7 @@ impl ApplicationHandler for App {
                 Ok(())
             }
             WindowEvent::RedrawRequested => self.frame(event_loop),
-            ref e if !taken => self.input(event_loop, e),
-            _ => Ok(()),
+            ref e => self.input(event_loop, e, taken),
         };
         if let Err(e) = result {
             self.error = Some(e);

@@ -60,6 +60,8 @@ pub struct Status<'a> {
     pub params: &'a FrameParams,
     pub present_mode: PresentMode,
     pub images: usize,
+    /// Swapchain images asked for (the driver may give more).
+    pub images_asked: u32,
     pub fps: f64,
     pub history: &'a History,
     /// The last flag change the parser refused, shown until the next change.
@@ -619,6 +621,13 @@ fn frame_panel(ui: &mut Ui, st: &Status, actions: &mut Vec<Action>) {
                 }
             }
         });
+    let mut asked = st.images_asked;
+    if ui
+        .add(Slider::new(&mut asked, 2..=6).text("images asked"))
+        .changed()
+    {
+        actions.push(Action::Images(asked));
+    }
     gpu_graph(ui, st.history);
     ui.horizontal(|ui| {
         if ui.button("screenshot (S)").clicked() {

@@ -1,5 +1,10 @@
-//! Synthetic GPU load (`busy.comp.glsl`) for the latency lab's `--gpu-load MS`: one dispatch a
-//! frame whose length is calibrated against timestamps at creation. Created only when asked for.
+//! Synthetic GPU load (`busy.comp.glsl`) for the latency lab's `--gpu-load MS`: a chain of
+//! dispatches a frame whose length is calibrated against timestamps at creation. Created only
+//! when asked for.
+//!
+//! Each dispatch loops at most [`PROBE_ITERATIONS`] times and the load is their number: llvmpipe
+//! stops a shader loop after 65535 iterations (gallivm's loop limiter), so one long dispatch
+//! cost the same ~3 ms whatever was asked (measured: 25 and 50 ms asked both added 5 ms a frame).
 
 use ash::vk;
 use gpu_allocator::MemoryLocation;
@@ -18,8 +23,8 @@ use crate::vk::{Context, Device};
 
 /// Invocations of the one workgroup (`local_size_x`).
 const INVOCATIONS: u64 = 64;
-/// Iterations of the first, calibrating dispatch.
-const PROBE_ITERATIONS: u32 = 1 << 16;
+/// Iterations of one dispatch: under llvmpipe's 65535-iteration loop limit.
+const PROBE_ITERATIONS: u32 = 1 << 15;
 
 pub struct BusyPass {
     kernel: ComputeKernel,
@@ -27,6 +32,8 @@ pub struct BusyPass {
     pool: vk::DescriptorPool,
     set: vk::DescriptorSet,
     pub iterations: u32,
+    /// Dispatches a frame, each of `iterations`.
+    pub dispatches: u32,
 }
 
 fn bindings() -> [Binding; 1] {
@@ -65,12 +72,32 @@ impl BusyPass {
             pool,
             set,
             iterations: PROBE_ITERATIONS,
+            dispatches: 1,
         };
-        let measured = pass.calibrate(device)?;
-        pass.iterations =
-            ((f64::from(PROBE_ITERATIONS) * target_ms / measured.max(1e-6)).round() as u32).max(1);
+        let measured = match pass.calibrate(device) {
+            Ok(ms) => ms,
+            Err(e) => {
+                Box::new(pass).destroy(device);
+                return Err(e);
+            }
+        };
+        if measured.is_nan() || measured <= 1e-3 {
+            Box::new(pass).destroy(device);
+            return Err(Error::InvalidArgument(format!(
+                "--gpu-load: the calibrating dispatch read {measured} ms on the timestamps; \
+                 this device cannot time its load"
+            )));
+        }
+        // Whole dispatches, each a share of the target under the loop limit.
+        pass.dispatches = (target_ms / measured).ceil().max(1.0) as u32;
+        pass.iterations = ((f64::from(PROBE_ITERATIONS) * target_ms
+            / (measured * f64::from(pass.dispatches)))
+        .round() as u32)
+            .clamp(1, PROBE_ITERATIONS);
         log::info!(
-            "gpu load: {} iterations for {target_ms} ms ({measured:.3} ms for {PROBE_ITERATIONS})",
+            "gpu load: {} dispatches of {} iterations for {target_ms} ms ({measured:.3} ms for \
+             {PROBE_ITERATIONS})",
+            pass.dispatches,
             pass.iterations
         );
         Ok(pass)
@@ -110,7 +137,7 @@ impl BusyPass {
             &self.sink,
             Access::ComputeStorageWrite,
             Access::ComputeStorageWrite,
-            "the previous frame's load wrote the sink → this one overwrites it (WAW)",
+            "the previous dispatch of the load wrote the sink → this one overwrites it (WAW)",
         );
         self.kernel.dispatch(
             device,
@@ -133,7 +160,9 @@ impl Pass for BusyPass {
     }
 
     fn record(&self, r: &Recording) {
-        self.dispatch(r.device, r.cmd);
+        for _ in 0..self.dispatches {
+            self.dispatch(r.device, r.cmd);
+        }
     }
 
     fn destroy(self: Box<Self>, device: &Device) {

@@ -101,6 +101,12 @@ impl Overlay {
     fn prepare(&mut self, device: &Device) -> Result<()> {
         self.prepared += 1;
         let set = std::mem::take(&mut self.frame.textures.set);
+        if !set.is_empty() {
+            // egui-ash-renderer replaces a texture's image and descriptor set at once (a partial
+            // update writes it from UNDEFINED): the frames in flight that sample it must be done.
+            // Rare: the font atlas at start and after a scale change.
+            device.wait_idle()?;
+        }
         for (id, deltas) in &set {
             for delta in deltas {
                 self.renderer

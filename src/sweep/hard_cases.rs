@@ -77,7 +77,7 @@ fn frame(case: &str, width: u32, height: u32) -> Vec<[f32; 4]> {
                 .into_iter()
                 .enumerate()
             {
-                texels[i * 97] = [v, 0.5, 0.5, 1.0];
+                texels[(i * 97 + 13) % count] = [v, 0.5, 0.5, 1.0];
             }
         }
         "corpus" => {

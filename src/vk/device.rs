@@ -42,6 +42,9 @@ pub struct OptionalFeatures {
     pub present_id: bool,
     pub present_wait: bool,
     pub shader_float16: bool,
+    /// VK_KHR_present_id and VK_KHR_present_wait enabled (a swapchain device that offers both):
+    /// the swapchain can wait for a present to be shown.
+    pub present_feedback: bool,
 }
 
 pub struct Device {
@@ -269,7 +272,7 @@ impl Device {
         };
         let extension = query_extension_features(instance, physical);
         let swapchain = has_extension(&available, ash::khr::swapchain::NAME);
-        let features = OptionalFeatures {
+        let mut features = OptionalFeatures {
             sampler_anisotropy: base_features.features.sampler_anisotropy == vk::TRUE,
             timestamps: timestamp_valid_bits > 0 && chosen.properties.limits.timestamp_period > 0.0,
             calibrated_timestamps: has_extension(&available, ash::ext::calibrated_timestamps::NAME)
@@ -280,6 +283,7 @@ impl Device {
             present_wait: has_extension(&available, ash::khr::present_wait::NAME)
                 && extension.present_wait,
             shader_float16: v12.shader_float16 == vk::TRUE,
+            present_feedback: false,
         };
 
         let mut extensions = Vec::new();
@@ -303,6 +307,16 @@ impl Device {
             }
             extensions.push(ash::khr::swapchain::NAME.as_ptr());
         }
+        // Display times without a compositor protocol, where the driver offers both.
+        let present_feedback = want_swapchain && features.present_id && features.present_wait;
+        features.present_feedback = present_feedback;
+        if present_feedback {
+            extensions.push(ash::khr::present_id::NAME.as_ptr());
+            extensions.push(ash::khr::present_wait::NAME.as_ptr());
+        }
+        let mut present_id = vk::PhysicalDevicePresentIdFeaturesKHR::default().present_id(true);
+        let mut present_wait =
+            vk::PhysicalDevicePresentWaitFeaturesKHR::default().present_wait(true);
         let enabled = vk::PhysicalDeviceFeatures::default()
             .sampler_anisotropy(features.sampler_anisotropy)
             .shader_storage_image_write_without_format(true);
@@ -314,11 +328,14 @@ impl Device {
         let queue_info = [vk::DeviceQueueCreateInfo::default()
             .queue_family_index(queue_family)
             .queue_priorities(&priorities)];
-        let info = vk::DeviceCreateInfo::default()
+        let mut info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
             .enabled_extension_names(&extensions)
             .enabled_features(&enabled)
             .push_next(&mut v13);
+        if present_feedback {
+            info = info.push_next(&mut present_id).push_next(&mut present_wait);
+        }
         // SAFETY: `info` points into locals; the features were checked in `describe`.
         let raw =
             unsafe { instance.raw.create_device(physical, &info, None) }.call("vkCreateDevice")?;

@@ -120,6 +120,8 @@ pub struct Swapchain {
     pub present_mode: PresentMode,
     /// Signalled by the frame that renders into image i, waited on by its present.
     pub rendered: Vec<vk::Semaphore>,
+    /// VK_KHR_present_wait, where the device enabled it (with VK_KHR_present_id).
+    present_wait: Option<ash::khr::present_wait::Device>,
 }
 
 pub enum Acquired {
@@ -258,6 +260,10 @@ impl Swapchain {
             request.images,
             present_mode.name()
         );
+        let present_wait = device
+            .features
+            .present_feedback
+            .then(|| ash::khr::present_wait::Device::new(&instance.raw, &device.raw));
         Ok(Swapchain {
             loader,
             raw,
@@ -266,6 +272,7 @@ impl Swapchain {
             extent,
             present_mode,
             rendered,
+            present_wait,
         })
     }
 
@@ -287,13 +294,29 @@ impl Swapchain {
 
     /// Presents image `index` once its `rendered` semaphore signals. Ok(false): recreate.
     pub fn present(&self, device: &Device, index: u32) -> Result<bool> {
+        self.present_with_id(device, index, None)
+    }
+
+    /// Whether presents can be waited for (VK_KHR_present_wait): then [`Self::present_with_id`]
+    /// tags them and [`Self::shown`] says when one was shown.
+    pub fn has_present_wait(&self) -> bool {
+        self.present_wait.is_some()
+    }
+
+    /// [`Self::present`] with a present id (increasing, nonzero) where present ids are enabled.
+    pub fn present_with_id(&self, device: &Device, index: u32, id: Option<u64>) -> Result<bool> {
         let wait = [self.rendered[index as usize]];
         let swapchains = [self.raw];
         let indices = [index];
-        let info = vk::PresentInfoKHR::default()
+        let ids = [id.unwrap_or(0)];
+        let mut present_id = vk::PresentIdKHR::default().present_ids(&ids);
+        let mut info = vk::PresentInfoKHR::default()
             .wait_semaphores(&wait)
             .swapchains(&swapchains)
             .image_indices(&indices);
+        if id.is_some() && self.present_wait.is_some() {
+            info = info.push_next(&mut present_id);
+        }
         // SAFETY: the image was acquired and its rendering submitted with `wait` to signal.
         match unsafe { self.loader.queue_present(device.queue, &info) } {
             Ok(suboptimal) => Ok(!suboptimal),
@@ -303,6 +326,16 @@ impl Swapchain {
                 result,
             }),
         }
+    }
+
+    /// Whether the present tagged `id` (or a later one) has been shown, without waiting: polled
+    /// each frame, so a display time read from it is late by up to a frame loop's iteration.
+    pub fn shown(&self, id: u64) -> bool {
+        let Some(wait) = &self.present_wait else {
+            return false;
+        };
+        // SAFETY: a live swapchain; a zero timeout only polls.
+        matches!(unsafe { wait.wait_for_present(self.raw, id, 0) }, Ok(()))
     }
 
     /// Call with the device idle.
