@@ -57,7 +57,6 @@ enum Command {
         #[command(subcommand)]
         command: SweepCommand,
     },
-    /// Measured tables, written as markdown.
     /// Every sweep and the whole-frame cost model into one page (docs/REPORT.md); or, with a
     /// subcommand, one of the measured pages on its own.
     #[command(args_conflicts_with_subcommands = true)]

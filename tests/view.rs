@@ -360,7 +360,10 @@ fn under_weston_fifo_is_throttled_and_queues_more_than_mailbox() {
     // A busy headless Weston repaints every 16 ms + T − 7 ms (README, "The latency model").
     let cycle = 16.0 + refresh - 7.0;
     let fps = fifo["fps"].as_f64().unwrap();
-    assert!(fps <= 1.1 * 1000.0 / cycle, "FIFO outran the compositor: {fifo}");
+    assert!(
+        fps <= 1.1 * 1000.0 / cycle,
+        "FIFO outran the compositor: {fifo}"
+    );
     let (fifo_display, mailbox_display) = (
         fifo["input_to_display_ms"]["p50"].as_f64().unwrap(),
         run("mailbox")["input_to_display_ms"]["p50"]
@@ -374,6 +377,12 @@ fn under_weston_fifo_is_throttled_and_queues_more_than_mailbox() {
         assert!(
             fifo_display >= mailbox_display,
             "FIFO {fifo_display} ms < MAILBOX {mailbox_display} ms"
+        );
+    } else {
+        eprintln!(
+            "FIFO ran at {fps:.1} fps, under the compositor's {:.1}: its frames were slower than \
+             the cycle, so FIFO against MAILBOX was not compared",
+            1000.0 / cycle
         );
     }
 }
@@ -770,27 +779,25 @@ fn under_weston_the_latency_sweep_predicts_each_stage_beside_the_measurement() {
         runs[4]["fps"],
         runs[0]["fps"]
     );
-    // The CSV says which repaint showed each frame: later repaints for later displays.
+    // The CSV says which repaint showed each frame. FIFO shows every frame once, in order: each
+    // shown frame on the repaint after the previous one's (MAILBOX may drop or share none).
     let text = std::fs::read_to_string(&csv).unwrap();
-    let mut last: Option<(String, f64, u64)> = None;
+    let mut last: Option<(f64, u64)> = None;
     let mut shown = 0;
     for line in text.lines().skip(1) {
         let fields: Vec<&str> = line.split(',').collect();
         if fields[3] == "0" {
             last = None; // the next run's first frame
         }
-        let key = format!("{}/{}/{}", fields[0], fields[1], fields[2]);
         let (Ok(display), Ok(repaint)) = (fields[11].parse::<f64>(), fields[14].parse::<u64>())
         else {
             continue;
         };
         shown += 1;
-        if let Some((k, d, p)) = &last {
-            if *k == key {
-                assert!((display > *d) == (repaint > *p) && display >= *d, "{line}");
-            }
+        if let (Some((d, p)), "fifo") = (last, fields[0]) {
+            assert!(display > d && repaint == p + 1, "{line}");
         }
-        last = Some((key, display, repaint));
+        last = Some((display, repaint));
     }
     assert!(shown > 8 * 20, "only {shown} frames shown");
     let table = std::fs::read_to_string(&md).unwrap();

@@ -85,9 +85,10 @@ impl Compositor {
         }
     }
 
-    /// A busy output's repaint period, ms.
+    /// A busy output's repaint period, ms (a refresh shorter than the window repaints as soon
+    /// as the last presentation is in).
     pub fn cycle_ms(&self) -> f64 {
-        self.presented(0.0) + self.refresh_ms - self.repaint_window_ms
+        self.presented(0.0) + (self.refresh_ms - self.repaint_window_ms).max(0.0)
     }
 }
 

@@ -83,10 +83,11 @@ fn settings_of(row: &Value, columns: &[(&str, &str)], cost: &str) -> String {
 /// below it, else as given.
 fn link(data: &Path, out: &Path) -> String {
     let base = out.parent().unwrap_or(Path::new(""));
-    data.strip_prefix(base)
-        .unwrap_or(data)
-        .display()
-        .to_string()
+    match data.strip_prefix(base) {
+        Ok(p) if p.as_os_str().is_empty() => ".".into(),
+        Ok(p) => p.display().to_string(),
+        Err(_) => data.display().to_string(),
+    }
 }
 
 fn sweep_section(

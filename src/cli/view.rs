@@ -423,22 +423,24 @@ impl App {
         };
         let renderer = state.renderer.as_mut().unwrap();
         let now = *renderer.config();
-        let mut wanted = Config {
+        let wanted = Config {
             width: now.width,
             height: now.height,
             frames_in_flight: now.frames_in_flight,
             overlay: self.overlay_on,
             ..frame.config()
         };
-        // As the renderer holds it: no more bloom levels than the frame has (else every change
-        // would look like a new bloom and rebuild the frame).
-        if let Some(b) = &mut wanted.bloom {
+        // Compared as the renderer holds it, no more bloom levels than the frame has (else every
+        // change in a small window would look like a new bloom); given as asked, so that a larger
+        // window gets the levels back.
+        let mut compared = wanted;
+        if let Some(b) = &mut compared.bloom {
             b.levels = b
                 .levels
                 .min(avance::passes::bloom::max_levels(now.width, now.height));
         }
         let context = state.context.as_ref().unwrap();
-        if serde_json::to_value(wanted)? != serde_json::to_value(now)? {
+        if serde_json::to_value(compared)? != serde_json::to_value(now)? {
             if let Err(e) = renderer.reconfigure(context, &self.scene, wanted) {
                 self.refused = Some(format!("{e}"));
                 self.settings = self.applied.clone();
@@ -1051,8 +1053,9 @@ impl State {
         };
         renderer.submit_frame(context, slot, Some(&target))?;
         record.submit = now();
-        // Display feedback: VK_KHR_present_wait where the driver has it, else wp_presentation.
-        let wait = probe.is_some() && swapchain.has_present_wait();
+        // Display feedback: the compositor's wp_presentation where there is one (it has the
+        // refresh period and counter), else VK_KHR_present_wait where the driver has it.
+        let wait = probe.is_some() && self.presentation.is_none() && swapchain.has_present_wait();
         if let (Some(presentation), Some(probe), false) =
             (&mut self.presentation, probe.as_deref(), wait)
         {

@@ -623,7 +623,7 @@ fn frame_panel(ui: &mut Ui, st: &Status, actions: &mut Vec<Action>) {
         });
     let mut asked = st.images_asked;
     if ui
-        .add(Slider::new(&mut asked, 2..=6).text("images asked"))
+        .add(Slider::new(&mut asked, 1..=16).text("images asked"))
         .changed()
     {
         actions.push(Action::Images(asked));
