@@ -702,50 +702,62 @@ fn check_config(device: &Device, config: &Config) -> Result<()> {
     Ok(())
 }
 
+/// `config` as a renderer runs it: at least one frame slot, one sample is no multisampling, and
+/// no more bloom levels than the frame has (a 32×32 frame's chain stops at 1×1).
+fn settled(config: Config) -> Config {
+    Config {
+        frames_in_flight: config.frames_in_flight.max(1),
+        msaa: config.msaa.filter(|m| m.samples > 1),
+        bloom: config.bloom.map(|b| bloom::Config {
+            levels: b.levels.min(bloom::max_levels(config.width, config.height)),
+            ..b
+        }),
+        ..config
+    }
+}
+
+/// God rays, depth of field and the fisheye need a perspective `view`.
+fn check_perspective(config: &Config, view: &View, scene: &Scene) -> Result<()> {
+    if view.ymag.is_none() {
+        return Ok(());
+    }
+    let path = scene.path.display();
+    let refusal = if config.god_rays.is_some() {
+        format!(
+            "--god-rays converge on the sun's point at infinity, which an orthographic view of \
+             {path} does not have"
+        )
+    } else if config.dof.is_some() {
+        format!("--dof models a lens in front of a pinhole; {path}'s camera is orthographic")
+    } else if config.fisheye.is_some() {
+        format!("--fisheye warps a pinhole frame; {path}'s camera is orthographic")
+    } else {
+        return Ok(());
+    };
+    Err(Error::InvalidArgument(refusal))
+}
+
+/// The casting lights of `config` as `view` sees the scene (none for an HDR input).
+fn casters_for(scene: &Scene, config: &Config, view: &View) -> Vec<Caster> {
+    match config.hdr_input {
+        true => Vec::new(),
+        false => {
+            let view = render_view(config, view, fisheye_yfov(config));
+            casters(scene, &view, config.shadows)
+        }
+    }
+}
+
 impl Renderer {
     pub fn new(context: &Context, scene: &Scene, config: Config) -> Result<Renderer> {
         let device = &context.device;
         let requested_bloom_levels = config.bloom.map_or(1, |b| b.levels);
-        let config = Config {
-            frames_in_flight: config.frames_in_flight.max(1),
-            // One sample is no multisampling.
-            msaa: config.msaa.filter(|m| m.samples > 1),
-            // No more bloom levels than the frame has (a 32×32 frame's chain stops at 1×1).
-            bloom: config.bloom.map(|b| bloom::Config {
-                levels: b.levels.min(bloom::max_levels(config.width, config.height)),
-                ..b
-            }),
-            ..config
-        };
+        let config = settled(config);
         check_config(device, &config)?;
         let aspect = config.width as f32 / config.height as f32;
         let view = camera::fit(scene.camera.as_ref(), &scene.bounds, aspect);
-        if config.god_rays.is_some() && view.ymag.is_some() {
-            return Err(Error::InvalidArgument(format!(
-                "--god-rays converge on the sun's point at infinity, which an orthographic view \
-                 of {} does not have",
-                scene.path.display()
-            )));
-        }
-        if config.dof.is_some() && view.ymag.is_some() {
-            return Err(Error::InvalidArgument(format!(
-                "--dof models a lens in front of a pinhole; {}'s camera is orthographic",
-                scene.path.display()
-            )));
-        }
-        if config.fisheye.is_some() && view.ymag.is_some() {
-            return Err(Error::InvalidArgument(format!(
-                "--fisheye warps a pinhole frame; {}'s camera is orthographic",
-                scene.path.display()
-            )));
-        }
-        let casters = match config.hdr_input {
-            true => Vec::new(),
-            false => {
-                let view = render_view(&config, &view, fisheye_yfov(&config));
-                casters(scene, &view, config.shadows)
-            }
-        };
+        check_perspective(&config, &view, scene)?;
+        let casters = casters_for(scene, &config, &view);
         let gpu = GpuScene::upload(device, scene)?;
         let mut slots = match Slots::new(device, config.frames_in_flight) {
             Ok(slots) => slots,
@@ -827,18 +839,12 @@ impl Renderer {
     pub fn reconfigure(&mut self, context: &Context, scene: &Scene, config: Config) -> Result<()> {
         let device = &context.device;
         let requested_bloom_levels = config.bloom.map_or(1, |b| b.levels);
-        let (width, height) = (self.config.width, self.config.height);
-        let config = Config {
-            width,
-            height,
+        let config = settled(Config {
+            width: self.config.width,
+            height: self.config.height,
             frames_in_flight: self.config.frames_in_flight,
-            msaa: config.msaa.filter(|m| m.samples > 1),
-            bloom: config.bloom.map(|b| bloom::Config {
-                levels: b.levels.min(bloom::max_levels(width, height)),
-                ..b
-            }),
             ..config
-        };
+        });
         check_config(device, &config)?;
         if self.overlay.is_some() {
             // Its UI pipeline was made for the display format.
@@ -850,13 +856,7 @@ impl Renderer {
                 ));
             }
         }
-        if (config.god_rays.is_some() || config.dof.is_some() || config.fisheye.is_some())
-            && self.view.ymag.is_some()
-        {
-            return Err(Error::InvalidArgument(
-                "god rays, depth of field and the fisheye need a perspective camera".into(),
-            ));
-        }
+        check_perspective(&config, &self.view, scene)?;
         device.wait_idle()?;
         self.finish(device)?;
         if config.overlay && self.overlay.is_none() {
@@ -867,13 +867,7 @@ impl Renderer {
             )?;
             self.overlay = Some(Rc::new(RefCell::new(overlay)));
         }
-        let casters = match config.hdr_input {
-            true => Vec::new(),
-            false => {
-                let view = render_view(&config, &self.view, fisheye_yfov(&config));
-                casters(scene, &view, config.shadows)
-            }
-        };
+        let casters = casters_for(scene, &config, &self.view);
         let old_casters = std::mem::replace(&mut self.casters, casters);
         if let Err(e) = self.rebuild(context, scene, &config) {
             self.casters = old_casters;

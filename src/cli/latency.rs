@@ -82,6 +82,15 @@ struct Setup {
     load_t: Option<f64>,
 }
 
+impl Setup {
+    /// A load given in refresh periods, in ms at refresh period `t` (a load in ms stays).
+    fn resolve(&mut self, t: f64) {
+        if let Some(k) = self.load_t {
+            self.load_ms = (k > 0.0).then_some((k * t) as f32);
+        }
+    }
+}
+
 impl LatencyArgs {
     pub fn scene_path(&self, default: PathBuf) -> PathBuf {
         self.scene.clone().unwrap_or(default)
@@ -525,11 +534,8 @@ impl LatencyApp {
                     .map(|r| r.frame_ms.p50)
             })
             .unwrap_or(1000.0 / 60.0);
-        let next = &mut self.setups[self.current];
-        if let Some(k) = next.load_t {
-            next.load_ms = (k > 0.0).then_some((k * refresh) as f32);
-        }
-        let next = *next;
+        self.setups[self.current].resolve(refresh);
+        let next = self.setups[self.current];
         if next.load_ms != setup.load_ms {
             state.reconfigure(&self.scene, |c| c.gpu_load_ms = next.load_ms)?;
         }
@@ -608,9 +614,7 @@ pub fn latency(
     let mut setups = args.setups()?;
     anyhow::ensure!(args.frames >= 2, "--frames must be at least 2");
     // A first load in refresh periods before any feedback: T taken as 1/60 s until it is known.
-    if let Some(k) = setups[0].load_t {
-        setups[0].load_ms = (k > 0.0).then_some((k * 1000.0 / 60.0) as f32);
-    }
+    setups[0].resolve(1000.0 / 60.0);
     let event_loop = EventLoop::new().context(
         "no window system: set DISPLAY (X11, e.g. Xvfb) or WAYLAND_DISPLAY (e.g. Weston)",
     )?;

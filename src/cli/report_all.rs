@@ -291,10 +291,6 @@ fn global_flags() -> Vec<String> {
     out
 }
 
-fn load_json(path: &Path) -> Option<Value> {
-    serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
-}
-
 fn parse_size(text: &str) -> anyhow::Result<(u32, u32)> {
     let (w, h) = text
         .split_once('x')
@@ -322,7 +318,7 @@ pub fn report_all(args: &ReportAllArgs, desc: &ContextDesc) -> anyhow::Result<()
     std::fs::create_dir_all(&data).with_context(|| format!("creating {}", data.display()))?;
     // Complete: every file there, from a run at the same --size (its .time.json says).
     let complete = |s: Section| {
-        let same_size = load_json(&data.join(format!("{}.time.json", s.name())))
+        let same_size = load(&data.join(format!("{}.time.json", s.name())))
             .is_some_and(|t| t["size"] == serde_json::to_value(size).unwrap_or_default());
         same_size && s.files().iter().all(|f| data.join(f).is_file())
     };

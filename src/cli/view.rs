@@ -509,14 +509,8 @@ impl App {
                 // The file's camera (or the default framing) as the frame began with it; its
                 // animation and --camera-path take over again from the next frame.
                 self.camera = CameraMode::File;
-                let state = self.state.as_mut().unwrap();
-                let (w, h) = state.extent();
-                let view = avance::scene::camera::fit(
-                    self.scene.camera.as_ref(),
-                    &self.scene.bounds,
-                    w.max(1) as f32 / h.max(1) as f32,
-                );
-                state.renderer.as_mut().unwrap().set_view(&self.scene, view);
+                let camera = self.scene.camera.clone();
+                self.set_camera(camera.as_ref());
             }
             A::NextCamera => {
                 // The next of the file's cameras the frame can use: god rays, depth of field
@@ -566,17 +560,21 @@ impl App {
     /// The camera the mode asks for, on the renderer (each frame: a resize or the file's
     /// animation would move it otherwise).
     fn place_camera(&mut self) {
-        let state = self.state.as_mut().unwrap();
-        let (w, h) = state.extent();
-        let renderer = state.renderer.as_mut().unwrap();
-        let aspect = w.max(1) as f32 / h.max(1) as f32;
         let camera = match &self.camera {
             CameraMode::File => return,
             CameraMode::Chosen(k) => self.scene.cameras[*k].clone(),
             CameraMode::Orbit(o) => o.camera(),
         };
-        let view = avance::scene::camera::fit(Some(&camera), &self.scene.bounds, aspect);
-        renderer.set_view(&self.scene, view);
+        self.set_camera(Some(&camera));
+    }
+
+    /// The frame's view from `camera` (None: the default framing), fitted to the window.
+    fn set_camera(&mut self, camera: Option<&avance::scene::Camera>) {
+        let state = self.state.as_mut().unwrap();
+        let (w, h) = state.extent();
+        let aspect = w.max(1) as f32 / h.max(1) as f32;
+        let view = avance::scene::camera::fit(camera, &self.scene.bounds, aspect);
+        state.renderer.as_mut().unwrap().set_view(&self.scene, view);
     }
 
     fn camera_label(&self) -> String {

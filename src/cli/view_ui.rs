@@ -108,17 +108,15 @@ fn words(ui: &mut Ui, s: &mut Settings, flag: &str, label: &str, now: &str, all:
         });
 }
 
-fn slide(ui: &mut Ui, s: &mut Settings, flag: &str, label: &str, now: f32, range: (f32, f32)) {
-    let mut v = now;
-    if ui
-        .add(Slider::new(&mut v, range.0..=range.1).text(label))
-        .changed()
-    {
-        let _ = s.set(flag, &[&format!("{v}")]);
-    }
-}
-
-fn slide_u(ui: &mut Ui, s: &mut Settings, flag: &str, label: &str, now: u32, range: (u32, u32)) {
+/// A slider over `range`, writing `--flag VALUE` on a change (a float or a count).
+fn slide<T: egui::emath::Numeric + std::fmt::Display>(
+    ui: &mut Ui,
+    s: &mut Settings,
+    flag: &str,
+    label: &str,
+    now: T,
+    range: (T, T),
+) {
     let mut v = now;
     if ui
         .add(Slider::new(&mut v, range.0..=range.1).text(label))
@@ -340,7 +338,7 @@ pub fn panel(ctx: &egui::Context, s: &mut Settings, st: &Status) -> Vec<Action> 
                                 (0.0, 8.0),
                             );
                             if b.method == avance::passes::bloom::Method::Mip {
-                                slide_u(ui, s, "bloom-levels", "levels", b.levels, (1, 8));
+                                slide(ui, s, "bloom-levels", "levels", b.levels, (1, 8));
                             } else {
                                 slide(ui, s, "bloom-sigma", "σ (px)", p.bloom.sigma, (1.0, 48.0));
                             }
@@ -495,7 +493,7 @@ pub fn panel(ctx: &egui::Context, s: &mut Settings, st: &Status) -> Vec<Action> 
                                 p.motion_blur.shutter,
                                 (0.0, 1.0),
                             );
-                            slide_u(ui, s, "motion-blur-samples", "samples", m.samples, (3, 31));
+                            slide(ui, s, "motion-blur-samples", "samples", m.samples, (3, 31));
                         }
                     });
                     ui.collapsing("Depth of field", |ui| {
