@@ -20,6 +20,17 @@ fn view(display: &str, args: &[&str]) -> Output {
         .expect("running avance view")
 }
 
+/// `avance ARGS` as a client of `weston` (Wayland only: no DISPLAY).
+fn under_weston(weston: &window::Weston, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_avance"))
+        .args(args)
+        .env("WAYLAND_DISPLAY", &weston.socket)
+        .env("XDG_RUNTIME_DIR", &weston.runtime_dir)
+        .env_remove("DISPLAY")
+        .output()
+        .expect("running avance under weston")
+}
+
 fn report(output: &Output, json: &std::path::Path) -> serde_json::Value {
     assert!(
         output.status.success(),
@@ -305,8 +316,9 @@ fn the_latency_lab_runs_every_mode_with_consistent_timestamps() {
 fn under_weston_fifo_is_throttled_and_queues_more_than_mailbox() {
     let weston = window::Weston::start();
     let json = weston.runtime_dir.join("latency.json");
-    let output = Command::new(env!("CARGO_BIN_EXE_avance"))
-        .args([
+    let output = under_weston(
+        &weston,
+        &[
             "latency",
             "--validate",
             "--present-mode",
@@ -319,12 +331,8 @@ fn under_weston_fifo_is_throttled_and_queues_more_than_mailbox() {
             "72",
             "--json",
             json.to_str().unwrap(),
-        ])
-        .env("WAYLAND_DISPLAY", &weston.socket)
-        .env("XDG_RUNTIME_DIR", &weston.runtime_dir)
-        .env_remove("DISPLAY")
-        .output()
-        .unwrap();
+        ],
+    );
     let stderr = String::from_utf8_lossy(&output.stderr);
     let r = report(&output, &json);
     let runs = r["runs"].as_array().unwrap();
@@ -400,8 +408,9 @@ fn under_weston_the_window_survives_resizes() {
     common::finish(context);
     let weston = window::Weston::start();
     let json = weston.runtime_dir.join("view.json");
-    let output = Command::new(env!("CARGO_BIN_EXE_avance"))
-        .args([
+    let output = under_weston(
+        &weston,
+        &[
             "view",
             "--validate",
             "--frames",
@@ -420,12 +429,8 @@ fn under_weston_the_window_survives_resizes() {
             "weighted",
             "--json",
             json.to_str().unwrap(),
-        ])
-        .env("WAYLAND_DISPLAY", &weston.socket)
-        .env("XDG_RUNTIME_DIR", &weston.runtime_dir)
-        .env_remove("DISPLAY")
-        .output()
-        .unwrap();
+        ],
+    );
     let r = report(&output, &json);
     assert_eq!(r["frames"], 30);
     assert!(r["recreations"].as_u64().unwrap() >= 1, "{r}");
@@ -718,8 +723,9 @@ fn under_weston_the_latency_sweep_predicts_each_stage_beside_the_measurement() {
         dir.join("sweep.csv"),
         dir.join("sweep.md"),
     );
-    let output = Command::new(env!("CARGO_BIN_EXE_avance"))
-        .args([
+    let output = under_weston(
+        &weston,
+        &[
             "latency",
             "--validate",
             "--sweep",
@@ -739,12 +745,8 @@ fn under_weston_the_latency_sweep_predicts_each_stage_beside_the_measurement() {
             csv.to_str().unwrap(),
             "--markdown",
             md.to_str().unwrap(),
-        ])
-        .env("WAYLAND_DISPLAY", &weston.socket)
-        .env("XDG_RUNTIME_DIR", &weston.runtime_dir)
-        .env_remove("DISPLAY")
-        .output()
-        .unwrap();
+        ],
+    );
     let r = report(&output, &json);
     let runs = r["runs"].as_array().unwrap();
     // Loads outermost, then images, then FIFO and MAILBOX.
@@ -772,12 +774,14 @@ fn under_weston_the_latency_sweep_predicts_each_stage_beside_the_measurement() {
         let shown = f(&run["measured_stages"]["present_to_display_ms"]["p50"]);
         assert!(shown >= 15.0, "shown {shown} ms after its present: {run}");
     }
-    // A load of 1.5 T cannot keep up with the compositor: fewer frames a second than unloaded.
+    // A load of 1.5 T cannot keep up with the compositor: each frame is longer than its 25.7 ms
+    // cycle. (Against the unloaded run it was flaky: two cores shared with the other tests slow
+    // that one too.)
+    let cycle = 16.0 + f(&runs[4]["refresh_ms"]) - 7.0;
     assert!(
-        f(&runs[4]["fps"]) < f(&runs[0]["fps"]),
-        "{} vs {}",
-        runs[4]["fps"],
-        runs[0]["fps"]
+        f(&runs[4]["fps"]) < 0.95 * 1000.0 / cycle,
+        "{} fps with a 1.5 T load",
+        runs[4]["fps"]
     );
     // The CSV says which repaint showed each frame. FIFO shows every frame once, in order: each
     // shown frame on the repaint after the previous one's (MAILBOX may drop or share none).
