@@ -15,10 +15,15 @@ pub struct Xvfb {
 impl Xvfb {
     pub fn start() -> Xvfb {
         let _guard = START.lock().unwrap_or_else(|p| p.into_inner());
+        // Free: no lock and no socket, or a lock left by a server that is gone (a killed server
+        // leaves both behind; a new one replaces them).
         let number = (60..200)
-            .find(|n| {
-                !Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
-                    && !Path::new(&format!("/tmp/.X{n}-lock")).exists()
+            .find(|&n| match std::fs::read_to_string(lock(n)) {
+                Err(_) => !Path::new(&socket(n)).exists(),
+                Ok(text) => text
+                    .trim()
+                    .parse::<u32>()
+                    .map_or(true, |pid| !Path::new(&format!("/proc/{pid}")).exists()),
             })
             .expect("a free X display number");
         let child = Command::new("Xvfb")
@@ -40,9 +45,14 @@ impl Xvfb {
             .unwrap_or_else(|e| {
                 panic!("cannot start Xvfb ({e}): `apt-get install xvfb` (or `cargo xtask deps`)")
             });
-        let socket = format!("/tmp/.X11-unix/X{number}");
+        // Up when its own lock names it and its socket is there (a stale socket may be already).
         let deadline = Instant::now() + Duration::from_secs(10);
-        while !Path::new(&socket).exists() {
+        let ours = |child: &Child| {
+            std::fs::read_to_string(lock(number))
+                .is_ok_and(|t| t.trim().parse::<u32>().ok() == Some(child.id()))
+                && Path::new(&socket(number)).exists()
+        };
+        while !ours(&child) {
             assert!(Instant::now() < deadline, "Xvfb :{number} did not come up");
             std::thread::sleep(Duration::from_millis(20));
         }
@@ -56,9 +66,21 @@ impl Xvfb {
 /// Two tests must not pick the same free display number at once.
 static START: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
+fn lock(n: u32) -> String {
+    format!("/tmp/.X{n}-lock")
+}
+
+fn socket(n: u32) -> String {
+    format!("/tmp/.X11-unix/X{n}")
+}
+
 impl Drop for Xvfb {
     fn drop(&mut self) {
-        let _ = self.child.kill();
+        // SIGTERM, so that Xvfb removes its lock and socket (SIGKILL left them behind, and
+        // after a few hundred runs no display number looked free).
+        let _ = Command::new("kill")
+            .arg(self.child.id().to_string())
+            .status();
         let _ = self.child.wait();
     }
 }
