@@ -5,12 +5,15 @@
 //! spot lights), for the benchmarks of what each costs.
 //! And `assets/tunnel.glb` with its camera path `assets/tunnel-path.json`, for auto exposure: a
 //! dark corridor whose exit opens onto a sunlit ground and a bright sky, walked through in 8 s.
+//! And `assets/dense.glb`, the dense scene of issue 22 (like for like with the classic
+//! shadow-mapping example, for benchmarking the forward and shadow passes): six smooth, closed
+//! figures of 6–12k triangles each, about 54k in all, on a plate under a sun that shadows them.
 //! Run with `cargo xtask assets`; the output is byte-for-byte reproducible.
 
-use std::f32::consts::{PI, TAU};
+use std::f32::consts::{FRAC_PI_2, PI, TAU};
 use std::path::PathBuf;
 
-use glam::{Mat4, Quat, Vec3};
+use glam::{Mat4, Quat, Vec2, Vec3};
 use serde_json::{json, Value};
 
 /// A mesh as the generator builds it: positions, normals, uvs, triangle indices.
@@ -108,6 +111,188 @@ fn cuboid(size: Vec3) -> Mesh {
         }
         m.indices
             .extend([base, base + 1, base + 2, base, base + 2, base + 3]);
+    }
+    m
+}
+
+/// A profile for `lathe`, from top to bottom: points (distance from the axis, height), each with
+/// its outward normal in that same plane.
+struct Profile(Vec<(Vec2, Vec2)>);
+
+impl Profile {
+    fn start(point: Vec2, normal: Vec2) -> Self {
+        Profile(vec![(point, normal)])
+    }
+
+    /// A straight piece from the last point to `to` in `steps`, every point with `normal`.
+    fn line(mut self, to: Vec2, normal: Vec2, steps: u32) -> Self {
+        let from = self.0.last().expect("a profile starts with a point").0;
+        for step in 1..=steps {
+            self.0
+                .push((from.lerp(to, step as f32 / steps as f32), normal));
+        }
+        self
+    }
+
+    /// A circular piece about `centre` in `steps`, from angle `from` to `to` (radians from the
+    /// outward radial axis towards +y); it starts at the last point.
+    fn arc(mut self, centre: Vec2, radius: f32, from: f32, to: f32, steps: u32) -> Self {
+        for step in 1..=steps {
+            let angle = from + (to - from) * step as f32 / steps as f32;
+            let normal = Vec2::new(angle.cos(), angle.sin());
+            self.0.push((centre + normal * radius, normal));
+        }
+        self
+    }
+}
+
+/// Surface of revolution about +y: `profile` turned `segments` times around. Its rows run from
+/// top to bottom as the sphere's rings do, so `grid_indices` winds it counter-clockwise from
+/// outside; v follows the profile's length.
+fn lathe(profile: &Profile, segments: u32) -> Mesh {
+    let mut m = Mesh::default();
+    let mut lengths = vec![0.0];
+    for pair in profile.0.windows(2) {
+        lengths.push(lengths[lengths.len() - 1] + pair[0].0.distance(pair[1].0));
+    }
+    let total = lengths[lengths.len() - 1];
+    for (&(point, normal), length) in profile.0.iter().zip(&lengths) {
+        for segment in 0..=segments {
+            let u = segment as f32 / segments as f32;
+            let phi = u * TAU;
+            let around = Vec3::new(phi.cos(), 0.0, -phi.sin());
+            let n = around * normal.x + Vec3::Y * normal.y;
+            m.vertex(
+                around * point.x + Vec3::Y * point.y,
+                n.normalize(),
+                [u, length / total],
+            );
+        }
+    }
+    grid_indices(&mut m, segments, profile.0.len() as u32 - 1);
+    m
+}
+
+/// Capsule standing on its axis (+y), centred on the origin: a cylinder of `radius` and straight
+/// `length` between two hemispheres of `cap_rings` rings each, `body_rows` rows between them.
+fn capsule(radius: f32, length: f32, segments: u32, cap_rings: u32, body_rows: u32) -> Mesh {
+    let half = length * 0.5;
+    let profile = Profile::start(Vec2::new(0.0, half + radius), Vec2::Y)
+        .arc(Vec2::new(0.0, half), radius, FRAC_PI_2, 0.0, cap_rings)
+        .line(Vec2::new(radius, -half), Vec2::X, body_rows)
+        .arc(Vec2::new(0.0, -half), radius, 0.0, -FRAC_PI_2, cap_rings);
+    lathe(&profile, segments)
+}
+
+/// Pillar standing on its axis (+y) from y = 0 to `height`: a cylinder of `radius` with flat caps,
+/// its two rims rounded over `fillet` so that its normals are smooth everywhere.
+fn pillar(radius: f32, height: f32, fillet: f32, segments: u32) -> Mesh {
+    // Rows of each piece: a cap, a rounded rim (15° a row), the side (its normals are constant
+    // along it, but 20 rows keep its triangles from being 2 m slivers: 11 cm a row at 2.4 m).
+    const CAP_ROWS: u32 = 6;
+    const RIM_ROWS: u32 = 6;
+    const SIDE_ROWS: u32 = 20;
+    let inner = radius - fillet;
+    let profile = Profile::start(Vec2::new(0.0, height), Vec2::Y)
+        .line(Vec2::new(inner, height), Vec2::Y, CAP_ROWS)
+        .arc(
+            Vec2::new(inner, height - fillet),
+            fillet,
+            FRAC_PI_2,
+            0.0,
+            RIM_ROWS,
+        )
+        .line(Vec2::new(radius, fillet), Vec2::X, SIDE_ROWS)
+        .arc(Vec2::new(inner, fillet), fillet, 0.0, -FRAC_PI_2, RIM_ROWS)
+        .line(Vec2::ZERO, Vec2::NEG_Y, CAP_ROWS);
+    lathe(&profile, segments)
+}
+
+/// A tube of `radius` swept along a closed curve, `segments` along it and `sides` around.
+/// `curve(t)` gives the point and the unit tangent for t in [0, 2π). The frame: the tangent, the
+/// point's direction from the origin made perpendicular to it (the curves here wind around the
+/// origin, never towards it, so it never degenerates), and their cross product. The frame is
+/// periodic, so the tube closes on itself.
+fn tube(curve: impl Fn(f32) -> (Vec3, Vec3), radius: f32, segments: u32, sides: u32) -> Mesh {
+    let frames: Vec<(Vec3, Vec3, Vec3)> = (0..segments)
+        .map(|segment| {
+            let (point, tangent) = curve(segment as f32 / segments as f32 * TAU);
+            let outward = (point - tangent * point.dot(tangent)).normalize();
+            (point, outward, tangent.cross(outward))
+        })
+        .collect();
+    let mut m = Mesh::default();
+    for side in 0..=sides {
+        let v = side as f32 / sides as f32;
+        // ψ from the outward axis towards tangent × outward: with the segments along the tube as
+        // columns this winds the grid counter-clockwise from outside (as the torus's downward ψ).
+        let psi = v * TAU;
+        for segment in 0..=segments {
+            let u = segment as f32 / segments as f32;
+            // The last column repeats the first frame exactly: the seam closes without a crack.
+            let (point, outward, binormal) = frames[(segment % segments) as usize];
+            let n = outward * psi.cos() + binormal * psi.sin();
+            m.vertex(point + n * radius, n, [u, v]);
+        }
+    }
+    grid_indices(&mut m, segments, sides);
+    m
+}
+
+/// (p, q) torus knot lying in the xz plane as a tube of `radius`: its curve winds `p` times
+/// around the y axis and `q` times around the circle of radius `major`, at distance `minor`.
+fn torus_knot(
+    (p, q): (u32, u32),
+    (major, minor): (f32, f32),
+    radius: f32,
+    segments: u32,
+    sides: u32,
+) -> Mesh {
+    let (p, q) = (p as f32, q as f32);
+    let curve = |t: f32| {
+        let (along, around) = (p * t, q * t);
+        let reach = major + minor * around.cos();
+        let reach_rate = -minor * q * around.sin();
+        let point = Vec3::new(
+            reach * along.cos(),
+            minor * around.sin(),
+            -reach * along.sin(),
+        );
+        let tangent = Vec3::new(
+            reach_rate * along.cos() - reach * p * along.sin(),
+            minor * q * around.cos(),
+            -reach_rate * along.sin() - reach * p * along.cos(),
+        );
+        (point, tangent.normalize())
+    };
+    tube(curve, radius, segments, sides)
+}
+
+/// The blob's sine lobes over the unit direction n: wave vector k, amplitude a (a fraction of the
+/// radius), phase φ; the radius is r (1 + Σ a sin(k · n + φ)). Amplitudes about 0.1 with |k| ≈ 4
+/// keep the slopes gentle (under 45°) and the lobes a few per side.
+const BLOB_LOBES: [(Vec3, f32, f32); 3] = [
+    (Vec3::new(3.0, 1.0, 0.5), 0.1, 0.0),
+    (Vec3::new(-0.8, 3.5, 1.5), 0.08, 1.3),
+    (Vec3::new(1.2, -0.6, 4.0), 0.06, 2.6),
+];
+
+/// A sphere of `radius` displaced along its directions by the smooth sine lobes of `BLOB_LOBES`,
+/// `segments` × `rings` as `sphere`. Its normals are the displaced surface's own: the gradient of
+/// |x| − ρ(x/|x|), ρ the displaced radius, which is n − (∇ρ − (∇ρ · n) n) / ρ on the surface.
+fn blob(radius: f32, segments: u32, rings: u32) -> Mesh {
+    let mut m = sphere(1.0, segments, rings);
+    for (position, normal) in m.positions.iter_mut().zip(&mut m.normals) {
+        let direction = Vec3::from(*normal);
+        let (mut reach, mut gradient) = (radius, Vec3::ZERO);
+        for (wave, amplitude, phase) in BLOB_LOBES {
+            let angle = wave.dot(direction) + phase;
+            reach += radius * amplitude * angle.sin();
+            gradient += wave * (radius * amplitude * angle.cos());
+        }
+        let tangential = gradient - direction * gradient.dot(direction);
+        *position = (direction * reach).to_array();
+        *normal = (direction - tangential / reach).normalize().to_array();
     }
     m
 }
@@ -449,6 +634,14 @@ fn main() {
         std::fs::write(&path, &bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         println!("wrote {} ({} bytes)", path.display(), bytes.len());
     }
+    let (bytes, triangles) = dense_scene();
+    let path = out.with_file_name("dense.glb");
+    std::fs::write(&path, &bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    println!(
+        "wrote {} ({} bytes, {triangles} triangles)",
+        path.display(),
+        bytes.len()
+    );
 }
 
 /// The default scene's layout with every feature the forward pass specializes on: a
@@ -739,6 +932,158 @@ fn ssao_lesson_scenes() -> Vec<(&'static str, Vec<u8>)> {
     vec![("ssao-corner.glb", corner), ("ssao-halo.glb", halo)]
 }
 
+/// The dense scene's plate, metres: 14 × 0.3 × 14, its top face at y = 0. A thickness (not a
+/// plane) so that it is closed and single-sided too, and wide enough to hold every shadow.
+const DENSE_PLATE: Vec3 = Vec3::new(14.0, 0.3, 14.0);
+/// The centre of the dense scene's group of figures, metres: the camera looks at it, 1 m above
+/// the plate (about the figures' mid-height).
+const DENSE_CENTRE: Vec3 = Vec3::new(0.0, 1.0, 0.0);
+/// The dense scene's camera: distance from the group's centre (metres), elevation above the
+/// horizontal (degrees), vertical field of view (degrees). From 12.5 m the group of figures
+/// spans about a third of a 16:9 frame's width and the plate most of its lower half.
+const DENSE_CAMERA: (f32, f32, f32) = (12.5, 25.0, 60.0);
+/// The way the dense scene's sun travels: right, down (53° above the horizon) and away from the
+/// camera, so the lit sides face the camera and the shadows fall behind the figures and to their
+/// right, on the plate in view (each 1.5 m long behind a 2 m figure).
+const DENSE_SUN: Vec3 = Vec3::new(0.4, -0.8, -0.45);
+/// The dense scene's sun, lux (as the default scene's).
+const DENSE_SUN_LUX: f32 = 3.0;
+
+/// One figure of the dense scene: it stands on the plate at `place` (x, z), turned by `rotation`.
+struct Figure {
+    name: &'static str,
+    mesh: Mesh,
+    material: usize,
+    place: (f32, f32),
+    rotation: Quat,
+}
+
+impl Figure {
+    /// Its node's translation: at `place`, raised so that its lowest vertex touches the plate.
+    fn translation(&self) -> Vec3 {
+        let bottom = self
+            .mesh
+            .positions
+            .iter()
+            .map(|p| (self.rotation * Vec3::from(*p)).y)
+            .fold(f32::MAX, f32::min);
+        // 0 − bottom, not −bottom: a figure already standing at 0 would be written at −0.0.
+        Vec3::new(self.place.0, 0.0 - bottom, self.place.1)
+    }
+}
+
+/// The dense scene's six figures, each 2–2.4 m at its largest and 6–12k triangles (sphere 9,216,
+/// blob 10,816, pillar 7,040, torus 8,192, torus knot 12,288, capsule 6,144), in a cluster within
+/// ±3.3 m of the centre: a front row of two and, staggered behind, four, so that each is seen.
+fn dense_figures() -> Vec<Figure> {
+    let turn = |degrees: f32| Quat::from_rotation_y(degrees.to_radians());
+    // The torus and the knot are built lying in the xz plane: stood on edge, they face the camera.
+    let upright = Quat::from_rotation_x(FRAC_PI_2);
+    vec![
+        Figure {
+            name: "sphere",
+            mesh: sphere(1.0, 96, 48),
+            material: 1,
+            place: (-1.5, 1.6),
+            rotation: Quat::IDENTITY,
+        },
+        Figure {
+            name: "blob",
+            mesh: blob(0.95, 104, 52),
+            material: 3,
+            place: (1.6, 1.5),
+            rotation: Quat::IDENTITY,
+        },
+        Figure {
+            name: "pillar",
+            mesh: pillar(0.5, 2.4, 0.08, 80),
+            material: 5,
+            place: (-3.3, -0.6),
+            rotation: Quat::IDENTITY,
+        },
+        Figure {
+            name: "torus",
+            mesh: torus(0.75, 0.3, 128, 32),
+            material: 2,
+            place: (3.1, -0.8),
+            rotation: turn(-30.0) * upright,
+        },
+        Figure {
+            name: "torus_knot",
+            mesh: torus_knot((2, 3), (0.7, 0.3), 0.2, 256, 24),
+            material: 4,
+            place: (-1.1, -2.4),
+            rotation: turn(20.0) * upright,
+        },
+        Figure {
+            name: "capsule",
+            mesh: capsule(0.5, 1.2, 64, 20, 8),
+            material: 6,
+            place: (1.3, -2.6),
+            rotation: Quat::IDENTITY,
+        },
+    ]
+}
+
+/// `assets/dense.glb`, the dense scene of issue 22, for benchmarking the forward and shadow
+/// passes like for like with the classic shadow-mapping example: about 54k triangles (53,708 with
+/// the plate's 12) of six smooth, closed, single-sided figures (a sphere, a blob, a pillar, a
+/// torus, a torus knot and a capsule, 6–12k triangles each), standing on a grey plate, under a
+/// sun that casts their shadows onto it, and a 60° camera looking down at them from 25°.
+/// Returns the GLB and its triangle count.
+fn dense_scene() -> (Vec<u8>, usize) {
+    let mut b = Builder::default();
+    let materials = vec![
+        material("plate", [0.5, 0.5, 0.5, 1.0], 0.0, 0.6),
+        material("course_pink", [1.0, 0.5, 0.5, 1.0], 0.0, 0.4),
+        material("blue_plastic", [0.2, 0.35, 0.9, 1.0], 0.0, 0.5),
+        material("green_plastic", [0.25, 0.7, 0.3, 1.0], 0.0, 0.45),
+        material("amber", [0.9, 0.55, 0.15, 1.0], 0.0, 0.5),
+        material("ivory", [0.8, 0.78, 0.7, 1.0], 0.0, 0.6),
+        material("violet", [0.55, 0.3, 0.8, 1.0], 0.0, 0.5),
+    ];
+    let plate = cuboid(DENSE_PLATE);
+    let mut triangles = plate.indices.len() / 3;
+    let plate_mesh = b.mesh("plate", &plate, 0);
+    let mut nodes = vec![node(
+        "plate",
+        plate_mesh,
+        Vec3::new(0.0, -DENSE_PLATE.y * 0.5, 0.0),
+        Quat::IDENTITY,
+    )];
+    for figure in &dense_figures() {
+        triangles += figure.mesh.indices.len() / 3;
+        let mesh = b.mesh(figure.name, &figure.mesh, figure.material);
+        nodes.push(node(
+            figure.name,
+            mesh,
+            figure.translation(),
+            figure.rotation,
+        ));
+    }
+    let (distance, elevation, yfov) = DENSE_CAMERA;
+    let up = elevation.to_radians();
+    let eye = DENSE_CENTRE + Vec3::new(0.0, up.sin(), up.cos()) * distance;
+    nodes.push(json!({"name": "sun", "rotation": facing(DENSE_SUN).to_array(), "extensions": {"KHR_lights_punctual": {"light": 0}}}));
+    nodes.push(json!({"name": "camera", "camera": 0, "translation": eye.to_array(), "rotation": facing(DENSE_CENTRE - eye).to_array()}));
+    let gltf = json!({
+        "asset": {"version": "2.0", "generator": "avance tools/gen-assets"},
+        "extensionsUsed": ["KHR_lights_punctual"],
+        "scene": 0,
+        "scenes": [{"name": "dense", "nodes": (0..nodes.len()).collect::<Vec<_>>()}],
+        "nodes": nodes,
+        "meshes": b.meshes,
+        "materials": materials,
+        "cameras": [{"type": "perspective", "perspective": {"yfov": yfov.to_radians(), "znear": 0.1}}],
+        "extensions": {"KHR_lights_punctual": {"lights": [
+            {"name": "sun", "type": "directional", "color": [1.0, 0.96, 0.9], "intensity": DENSE_SUN_LUX}]}},
+        "accessors": b.accessors,
+        "bufferViews": b.views,
+        "buffers": [{"byteLength": b.bin.len()}],
+    });
+    (glb(&serde_json::to_vec(&gltf).unwrap(), &b.bin), triangles)
+}
+
 /// Inside width of the tunnel, metres (x from −1.25 to 1.25).
 const TUNNEL_WIDTH: f32 = 2.5;
 /// Inside height of the tunnel, metres (floor at y = 0).
@@ -912,4 +1257,102 @@ fn glb(json: &[u8], bin: &[u8]) -> Vec<u8> {
     out.extend_from_slice(bin);
     out.extend(std::iter::repeat_n(0u8, pad(bin.len())));
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::BTreeMap;
+
+    /// The mesh's triangles over welded vertices (positions equal to 0.1 mm: the uv seams'
+    /// duplicates and the poles become one), less those that weld to a point or a line.
+    fn welded_triangles(mesh: &Mesh) -> Vec<[usize; 3]> {
+        let mut ids = BTreeMap::new();
+        let weld: Vec<usize> = mesh
+            .positions
+            .iter()
+            .map(|p| {
+                let key = p.map(|x| (x * 1e4).round() as i64);
+                let next = ids.len();
+                *ids.entry(key).or_insert(next)
+            })
+            .collect();
+        mesh.indices
+            .chunks(3)
+            .map(|t| [0, 1, 2].map(|k| weld[t[k] as usize]))
+            .filter(|[a, b, c]| a != b && b != c && c != a)
+            .collect()
+    }
+
+    #[test]
+    fn the_dense_figures_are_closed() {
+        for figure in dense_figures() {
+            // Closed and consistently wound: every directed edge once, and its reverse once.
+            let mut edges = BTreeMap::new();
+            for [a, b, c] in welded_triangles(&figure.mesh) {
+                for edge in [(a, b), (b, c), (c, a)] {
+                    *edges.entry(edge).or_insert(0) += 1;
+                }
+            }
+            for (&(a, b), &count) in &edges {
+                assert_eq!(
+                    count, 1,
+                    "{}: edge {a}–{b} is used {count} times",
+                    figure.name
+                );
+                assert_eq!(
+                    edges.get(&(b, a)),
+                    Some(&1),
+                    "{}: edge {a}–{b} is open",
+                    figure.name
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_dense_figures_face_outwards_with_smooth_normals() {
+        for figure in dense_figures() {
+            let mesh = &figure.mesh;
+            let mut volume = 0.0;
+            for t in mesh.indices.chunks(3) {
+                let [a, b, c] = [0, 1, 2].map(|k| Vec3::from(mesh.positions[t[k] as usize]));
+                volume += a.dot(b.cross(c)) / 6.0;
+                if [a - b, b - c, c - a]
+                    .iter()
+                    .any(|edge| edge.length() < 1e-4)
+                {
+                    continue; // a pole's degenerate triangle (its two pole vertices weld)
+                }
+                let face = (b - a).cross(c - a);
+                // Counter-clockwise from outside, and every vertex normal within 25° of the face.
+                for k in t {
+                    let normal = Vec3::from(mesh.normals[*k as usize]);
+                    assert!(
+                        face.normalize().dot(normal) > 0.9,
+                        "{}: triangle {t:?} is wound inwards or its normals are not the surface's",
+                        figure.name
+                    );
+                }
+            }
+            assert!(volume > 0.0, "{}: inside out", figure.name);
+        }
+    }
+
+    #[test]
+    fn the_dense_scene_has_about_54k_triangles_in_figures_of_5_to_15k() {
+        let mut total = 12; // the plate
+        for figure in dense_figures() {
+            let triangles = figure.mesh.indices.len() / 3;
+            assert!(
+                (5_000..=15_000).contains(&triangles),
+                "{}: {triangles} triangles",
+                figure.name
+            );
+            assert!(figure.mesh.positions.len() < 65_536, "u16 indices");
+            total += triangles;
+        }
+        assert!((52_000..=56_000).contains(&total), "{total} triangles");
+        assert_eq!(dense_scene().1, total);
+    }
 }

@@ -13,6 +13,7 @@ fn the_committed_assets_match_the_generator() {
     let assets = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets");
     for name in [
         "default.glb",
+        "dense.glb",
         "face-grey.png",
         "materials-lights.glb",
         "shadow-grazing.glb",
