@@ -22,6 +22,9 @@
 //!    `motion_blur_out`, which the post chain reads.
 //! 4. **god_rays_occlusion**, **god_rays**, **god_rays_composite** — `--god-rays`: GPU Gems 3
 //!    ch. 13's radial blur of the sky and sun towards the sun, added into `god_rays_out`.
+//! 4. **classic_shadow**, **classic** — the classic baseline (`bench --baseline classic`): the
+//!    textbook shadow-mapping frame (a D16 depth pass, then Lambert + ambient with one lookup or
+//!    the frame's PCF) into targets of its own, the yardstick of the shadow and forward passes.
 //! 5. **copy** — the copy baseline (`bench --baseline copy`): `hdr` into a same-size image.
 //! 6. **exposure_histogram**, **exposure** — auto exposure (`--exposure auto`): the log-luminance
 //!    histogram of `hdr`, then the metered, clamped, adapted EV in the persistent `exposure`
@@ -58,6 +61,7 @@ use crate::gpu_types::MAX_SHADOW_CASTERS;
 use crate::graph::{Clear, Graph, GraphReport, TargetDesc, TargetId, TargetTable, Use};
 use crate::passes::bloom::{self, BLOOM_FORMAT};
 use crate::passes::busy::BusyPass;
+use crate::passes::classic::{self, ClassicDesc, ClassicPass, ClassicShadowPass};
 use crate::passes::copy::CopyPass;
 use crate::passes::dof;
 use crate::passes::exposure::{self, ExposurePass, HistogramPass};
@@ -112,8 +116,64 @@ pub enum DebugView {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Baseline {
-    /// A copy of `hdr` into a same-size image (the `copy` pass).
+    /// A copy of `hdr` into a same-size image (the `copy` pass): the yardstick of
+    /// bandwidth-bound passes.
     Copy,
+    /// The textbook shadow-mapping frame (`classic_shadow`, `classic`): the yardstick of the
+    /// shadow and forward passes.
+    Classic,
+}
+
+/// The baselines a frame times (any of them, all, or none).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Baselines {
+    pub copy: bool,
+    pub classic: bool,
+}
+
+impl Baselines {
+    pub const NONE: Baselines = Baselines {
+        copy: false,
+        classic: false,
+    };
+    pub const COPY: Baselines = Baselines {
+        copy: true,
+        classic: false,
+    };
+
+    pub fn contains(self, baseline: Baseline) -> bool {
+        match baseline {
+            Baseline::Copy => self.copy,
+            Baseline::Classic => self.classic,
+        }
+    }
+
+    /// In the order of [`Baseline`]'s variants.
+    pub fn list(self) -> Vec<Baseline> {
+        [Baseline::Copy, Baseline::Classic]
+            .into_iter()
+            .filter(|&b| self.contains(b))
+            .collect()
+    }
+}
+
+impl From<&[Baseline]> for Baselines {
+    fn from(list: &[Baseline]) -> Baselines {
+        Baselines {
+            copy: list.contains(&Baseline::Copy),
+            classic: list.contains(&Baseline::Classic),
+        }
+    }
+}
+
+/// The JSON names the baselines as a list (`["copy", "classic"]`, `[]` without one).
+impl serde::Serialize for Baselines {
+    fn serialize<S: serde::Serializer>(
+        &self,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        self.list().serialize(serializer)
+    }
 }
 
 /// What a renderer is created for; fixed for its life (a new size goes through
@@ -133,7 +193,7 @@ pub struct Config {
     pub analysis: bool,
     /// Synthetic GPU work per frame, ms (the latency lab's `--gpu-load`).
     pub gpu_load_ms: Option<f32>,
-    pub baseline: Option<Baseline>,
+    pub baseline: Baselines,
     /// Auto exposure (the histogram's range); None: the fixed `tonemap.exposure_ev`.
     pub exposure: Option<exposure::Config>,
     pub bloom: Option<bloom::Config>,
@@ -177,7 +237,7 @@ impl Default for Config {
             debug: None,
             analysis: false,
             gpu_load_ms: None,
-            baseline: None,
+            baseline: Baselines::NONE,
             exposure: None,
             bloom: Some(bloom::Config {
                 method: bloom::Method::Mip,
@@ -270,6 +330,8 @@ pub struct FrameTargets {
     pub velocity_msaa: TargetId,
     /// Where the copy baseline writes.
     pub copy: TargetId,
+    /// The classic baseline's map, colour and depth.
+    pub classic: classic::Targets,
     pub shadow_maps: Vec<TargetId>,
     /// The auto exposure's buffers.
     pub exposure_histogram: TargetId,
@@ -318,6 +380,14 @@ fn declare_targets(config: &Config, casters: &[Caster]) -> (TargetTable, FrameTa
     let motion_blur_targets = motion_blur::declare(&mut table, config.motion_blur);
     let dof_targets = dof::declare(&mut table, config.dof);
     let god_rays_targets = god_rays::declare(&mut table);
+    let classic_targets = classic::declare(
+        &mut table,
+        config.shadows.map_or(1, |s| s.size),
+        HDR_FORMAT,
+        DEPTH_FORMAT,
+        background,
+        Clear::Depth(DEPTH_CLEAR),
+    );
     let mut add = |desc| table.add(desc);
     let targets = FrameTargets {
         hdr: add(single("hdr", HDR_FORMAT, background)),
@@ -333,6 +403,7 @@ fn declare_targets(config: &Config, casters: &[Caster]) -> (TargetTable, FrameTa
         normals_msaa: add(multi("normals_msaa", NORMALS_FORMAT, nothing)),
         velocity_msaa: add(multi("velocity_msaa", VELOCITY_FORMAT, nothing)),
         copy: add(TargetDesc::new("copy", HDR_FORMAT)),
+        classic: classic_targets,
         shadow_maps: Vec::new(),
         exposure_histogram: add(exposure::histogram_target()),
         exposure: add(exposure::state_target()),
@@ -377,8 +448,11 @@ impl FrameTargets {
         if config.analysis {
             exports.extend(self.analysis);
         }
-        if config.baseline == Some(Baseline::Copy) {
+        if config.baseline.copy {
             exports.push(self.copy);
+        }
+        if config.baseline.classic {
+            exports.push(self.classic.hdr);
         }
         exports
     }
@@ -613,6 +687,12 @@ fn check_config(device: &Device, config: &Config) -> Result<()> {
                 device.name(),
                 list.join(", ")
             )));
+        }
+        if config.baseline.classic {
+            return Err(Error::InvalidArgument(
+                "--baseline classic is the one-sample textbook frame: compare it with --msaa 1"
+                    .into(),
+            ));
         }
         if config.analysis {
             return Err(Error::InvalidArgument(
@@ -1250,6 +1330,17 @@ impl Renderer {
         Ok(halves(&bytes))
     }
 
+    /// The classic baseline's HDR image (`classic_hdr`), RGBA, row-major from the top.
+    pub fn read_classic(&mut self, device: &Device) -> Result<Vec<[f32; 4]>> {
+        if !self.config.baseline.classic {
+            return Err(Error::InvalidArgument(
+                "the classic baseline's image needs Config::baseline.classic".into(),
+            ));
+        }
+        let bytes = self.read(device, self.targets.classic.hdr)?;
+        Ok(halves(&bytes))
+    }
+
     /// What the tonemap reads: the post chain's output (`hdr` itself without a post pass). With a
     /// bloom folded into the tonemap there is no such image: create the renderer with
     /// `Config::keep_post`.
@@ -1582,10 +1673,14 @@ fn build_passes(parts: &Parts, passes: &mut Vec<Box<dyn Pass>>) -> Result<()> {
     Ok(())
 }
 
-/// 4. resolve (weighted MSAA), 5. copy (the baseline), 6–9. the post chain, 10. tonemap.
+/// 4. resolve (weighted MSAA), the classic baseline, 5. copy (the baseline), 6–9. the post
+/// chain, 10. tonemap.
 fn passes_after_forward(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result<()> {
     let (device, cache) = (&parts.context.device, &parts.context.pipeline_cache);
     let (config, targets, layout) = (parts.config, parts.targets, parts.frame_layout);
+    if config.baseline.classic && !config.hdr_input {
+        classic_passes(parts, after)?;
+    }
     if let Some(msaa) = config.msaa.filter(|m| m.resolve == MsaaResolve::Weighted) {
         let (source, hdr) = (targets.hdr_msaa, targets.hdr);
         let pass = ResolvePass::new(device, cache, layout, msaa.samples, HDR_FORMAT, source, hdr);
@@ -1668,7 +1763,7 @@ fn passes_after_forward(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result
         )?;
         after.extend(chain.into_iter().map(|p| Box::new(p) as Box<dyn Pass>));
     }
-    if config.baseline == Some(Baseline::Copy) {
+    if config.baseline.copy {
         let pass = CopyPass::new(device, cache, layout, HDR_FORMAT, targets.hdr, targets.copy);
         after.push(Box::new(pass?));
     }
@@ -1747,6 +1842,32 @@ fn passes_after_forward(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result
         );
         after.push(Box::new(pass?));
     }
+    Ok(())
+}
+
+/// The classic baseline: its shadow pass where the key light casts, then its shading pass.
+fn classic_passes(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result<()> {
+    let (device, cache) = (&parts.context.device, &parts.context.pipeline_cache);
+    let (config, targets) = (parts.config, parts.targets);
+    let caster = parts
+        .casters
+        .iter()
+        .position(|c| c.light == 0 && c.frustum.cube.is_none());
+    if let Some(index) = caster {
+        let map = targets.classic.shadow_map;
+        let pass = ClassicShadowPass::new(device, cache, index, map, parts.scene)?;
+        after.push(Box::new(pass));
+    }
+    let desc = ClassicDesc {
+        frames_in_flight: config.frames_in_flight,
+        targets: targets.classic,
+        caster,
+        shadow_size: config.shadows.map_or(1, |s| s.size),
+        hdr_format: HDR_FORMAT,
+        depth_format: DEPTH_FORMAT,
+    };
+    let pass = ClassicPass::new(device, parts.scene, parts.gpu, parts.frame_layout, &desc)?;
+    after.push(Box::new(pass));
     Ok(())
 }
 

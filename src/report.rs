@@ -4,7 +4,7 @@
 use serde::Serialize;
 
 use crate::color::tonemap::Operator;
-use crate::frame::{Baseline, Config, DebugView, FrameParams, FrameStats, Toon};
+use crate::frame::{Baselines, Config, DebugView, FrameParams, FrameStats, Toon};
 use crate::graph::GraphReport;
 use crate::passes::resolve::MsaaResolve;
 use crate::passes::shadow::{DepthBias, ShadowFilter};
@@ -54,7 +54,7 @@ pub struct SettingsReport {
     pub msaa: MsaaReport,
     pub debug: Option<DebugView>,
     pub analysis: bool,
-    pub baseline: Option<Baseline>,
+    pub baseline: Baselines,
     /// None with SSAO off.
     pub ssao: Option<SsaoReport>,
 }
@@ -163,6 +163,10 @@ pub struct PassSummary {
     /// The median over the `copy` baseline's median in the same frames (with `--baseline copy`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub copy_multiple: Option<f64>,
+    /// With `--baseline classic`: the shadow pass's median over `classic_shadow`'s, the forward
+    /// pass's over `classic`'s, in the same frames.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub classic_multiple: Option<f64>,
     /// Whether the pass is bandwidth-bound (a few texel reads and writes a pixel, little
     /// arithmetic): the passes the copy baseline is the yardstick for (goal: ≤ 2× copy).
     pub bandwidth_bound: bool,
@@ -212,6 +216,36 @@ pub fn add_copy_multiples(passes: &mut [PassSummary]) {
     }
 }
 
+/// The classic baseline pass each pass is held to: `classic_shadow` for the first caster's
+/// shadow pass, `classic` for the forward pass.
+pub fn classic_counterpart(name: &str) -> Option<&'static str> {
+    match name {
+        "shadow" => Some("classic_shadow"),
+        "forward" => Some("classic"),
+        _ => None,
+    }
+}
+
+/// Sets `classic_multiple` of the shadow and forward passes from their classic counterparts
+/// measured in the same frames.
+pub fn add_classic_multiples(passes: &mut [PassSummary]) {
+    let median = |passes: &[PassSummary], name: &str| {
+        passes
+            .iter()
+            .find(|p| p.name == name)
+            .and_then(|p| p.gpu_ms)
+            .map(|s| s.median)
+            .filter(|&m| m > 0.0)
+    };
+    let baselines: Vec<Option<f64>> = passes
+        .iter()
+        .map(|p| classic_counterpart(&p.name).and_then(|c| median(passes, c)))
+        .collect();
+    for (pass, baseline) in passes.iter_mut().zip(baselines) {
+        pass.classic_multiple = baseline.zip(pass.gpu_ms).map(|(c, s)| s.median / c);
+    }
+}
+
 /// `part`'s median (µs) over `whole`'s median (ms), as a fraction.
 pub fn fraction_of(part_us: Option<Summary>, whole_ms: Option<Summary>) -> Option<f64> {
     let (part, whole) = (part_us?, whole_ms?);
@@ -257,6 +291,7 @@ pub fn summarize_passes(frames: &[FrameStats]) -> Vec<PassSummary> {
                 name: pass.name.clone(),
                 gpu_ms: summarize(&times),
                 copy_multiple: None,
+                classic_multiple: None,
                 bandwidth_bound: is_bandwidth_bound(&pass.name),
             }
         })

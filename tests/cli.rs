@@ -297,6 +297,69 @@ fn bench_baseline_copy_is_its_own_timed_pass() {
     assert!(String::from_utf8_lossy(&output.stdout).contains("× copy"));
 }
 
+/// Both baselines at once: the classic passes run in the same frames, and the shadow and forward
+/// passes (only they) are stated as multiples of their classic twins, which are the quotient of
+/// the medians the same JSON reports.
+#[test]
+fn bench_baseline_classic_states_shadow_and_forward_against_it() {
+    let json = scratch("bench-classic.json");
+    let output = avance(&[
+        "bench",
+        "--validate",
+        "--width",
+        "64",
+        "--height",
+        "48",
+        "--frames",
+        "3",
+        "--baseline",
+        "copy,classic",
+        "--bloom",
+        "off",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_eq!(
+        report["settings"]["baseline"],
+        serde_json::json!(["copy", "classic"])
+    );
+    let passes = report["passes"].as_array().unwrap();
+    let names: Vec<&str> = passes.iter().map(|p| p["name"].as_str().unwrap()).collect();
+    assert_eq!(
+        names,
+        [
+            "shadow",
+            "forward",
+            "classic_shadow",
+            "classic",
+            "copy",
+            "tonemap"
+        ]
+    );
+    let median = |name: &str| {
+        let pass = passes.iter().find(|p| p["name"] == name).unwrap();
+        pass["gpu_ms"]["median"].as_f64().unwrap()
+    };
+    for (pass, twin) in [("shadow", "classic_shadow"), ("forward", "classic")] {
+        let entry = passes.iter().find(|p| p["name"] == pass).unwrap();
+        let multiple = entry["classic_multiple"].as_f64().unwrap();
+        let expected = median(pass) / median(twin);
+        assert!(
+            (multiple - expected).abs() < 1e-9 * expected,
+            "{pass}: {multiple} vs {expected}"
+        );
+    }
+    for pass in passes
+        .iter()
+        .filter(|p| p["name"] != "shadow" && p["name"] != "forward")
+    {
+        assert!(pass.get("classic_multiple").is_none(), "{pass}");
+    }
+    assert!(String::from_utf8_lossy(&output.stdout).contains("× classic"));
+}
+
 #[test]
 fn graph_prints_passes_targets_and_barriers() {
     let json = scratch("graph.json");

@@ -8,7 +8,7 @@ mod common;
 use ash::vk;
 use glam::{Mat4, Vec3};
 
-use avance::frame::{Baseline, Config, DebugView, Renderer};
+use avance::frame::{Baselines, Config, DebugView, Renderer};
 use avance::graph::{Graph, PassDecl, TargetDesc, TargetTable, Use};
 use avance::passes::resolve::{self, MsaaResolve};
 use avance::scene::gltf::load;
@@ -141,7 +141,7 @@ fn every_pass_on_with_two_frames_in_flight_under_synchronization_validation() {
         }),
         debug: Some(DebugView::Velocity),
         gpu_load_ms: Some(0.2),
-        baseline: Some(Baseline::Copy),
+        baseline: Baselines::COPY,
         exposure: Some(avance::passes::exposure::Config::default()),
         bloom: Some(avance::passes::bloom::Config {
             method: avance::passes::bloom::Method::Mip,
@@ -233,7 +233,7 @@ fn the_copy_baseline_copies_the_hdr_target() {
             width: 96,
             height: 64,
             frames_in_flight: 1,
-            baseline: Some(Baseline::Copy),
+            baseline: Baselines::COPY,
             msaa: msaa.map(|samples| resolve::Config {
                 samples,
                 resolve: MsaaResolve::Average,

@@ -52,6 +52,12 @@
 #define COPY_SET 1
 #define COPY_BINDING_SOURCE 0
 
+// classic baseline pass (classic.frag.glsl): its own set after the frame's, then the forward
+// pass's material set layout at FORWARD_SET_MATERIAL (the base colour texture only is read)
+#define CLASSIC_SET_PASS 1
+#define CLASSIC_BINDING_UNIFORMS 0
+#define CLASSIC_BINDING_SHADOW_MAP 1
+
 // colour conversion pass (color_convert.comp.glsl) and colorize pass
 #define COLOR_SET 0
 #define COLOR_BINDING_INPUT 0

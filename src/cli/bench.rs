@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use avance::frame::{Baseline, Config, FrameStats, Renderer};
+use avance::frame::{Baseline, Baselines, Config, FrameStats, Renderer};
 use avance::report::{self, BenchReport, DeviceReport, SettingsReport};
 use avance::scene::{LightKind, Scene};
 use avance::vk::swapchain::PresentMode;
@@ -20,10 +20,12 @@ pub struct BenchArgs {
     pub frame: FrameArgs,
     #[arg(long, default_value_t = 100)]
     pub frames: usize,
-    /// Also time a pass that measures the device: `copy` copies the HDR target into a same-size
-    /// image (the `copy` pass), the yardstick bandwidth-bound passes are stated against.
-    #[arg(long, value_enum)]
-    pub baseline: Option<Baseline>,
+    /// Also time passes that measure the device (comma-separated or repeated): `copy` copies
+    /// the HDR target into a same-size image (the `copy` pass), the yardstick bandwidth-bound
+    /// passes are stated against; `classic` draws the textbook shadow-mapping frame
+    /// (`classic_shadow`, `classic`), the yardstick of the shadow and forward passes.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub baseline: Vec<Baseline>,
     /// Remove a feature from the loaded scene before rendering (repeatable), to time what it
     /// costs against the same scene with it.
     #[arg(long, value_enum)]
@@ -60,6 +62,13 @@ pub struct BenchArgs {
     pub first_frame: bool,
     #[arg(long)]
     pub json: Option<PathBuf>,
+}
+
+impl BenchArgs {
+    /// The baselines `--baseline` names.
+    pub fn baselines(&self) -> Baselines {
+        Baselines::from(&self.baseline[..])
+    }
 }
 
 /// One size of a `--scaling` run.
@@ -137,7 +146,7 @@ fn parse_sizes(text: &str) -> anyhow::Result<Vec<(u32, u32)>> {
 fn scaling(context: &Context, args: &BenchArgs, scene: &Scene, text: &str) -> anyhow::Result<()> {
     let sizes = parse_sizes(text)?;
     let base = Config {
-        baseline: args.baseline,
+        baseline: args.baselines(),
         ..args.frame.config()
     };
     let params = args.frame.params();
@@ -151,6 +160,7 @@ fn scaling(context: &Context, args: &BenchArgs, scene: &Scene, text: &str) -> an
         let (frames, wall_ms) = measure_wall(context, scene, config, params, args.frames)?;
         let mut summaries = report::summarize_passes(&frames);
         report::add_copy_multiples(&mut summaries);
+        report::add_classic_multiples(&mut summaries);
         let cpu: Vec<f64> = frames.iter().map(|f| f.cpu_record_us).collect();
         measured.push(ScalingSize {
             width,
@@ -334,7 +344,7 @@ pub fn bench(context: &Context, args: &BenchArgs) -> anyhow::Result<()> {
         return super::startup::first_frame(context, args, &scene);
     }
     let config = Config {
-        baseline: args.baseline,
+        baseline: args.baselines(),
         ..args.frame.config()
     };
     let params = args.frame.params();
@@ -349,6 +359,7 @@ pub fn bench(context: &Context, args: &BenchArgs) -> anyhow::Result<()> {
     let cpu_record_submit_us = report::summarize(&cpu);
     let mut passes = report::summarize_passes(&frames);
     report::add_copy_multiples(&mut passes);
+    report::add_classic_multiples(&mut passes);
     let report = BenchReport {
         device: DeviceReport::new(context),
         settings: SettingsReport::new(&config, &params),
@@ -384,12 +395,13 @@ pub fn bench(context: &Context, args: &BenchArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The per-pass table: median, p95, p99 and (with the copy baseline) the multiple of the copy;
-/// bandwidth-bound passes over the 2× goal are marked.
+/// The per-pass table: median, p95, p99, with the copy baseline the multiple of the copy
+/// (bandwidth-bound passes over the 2× goal are marked), with the classic baseline the shadow
+/// and forward passes' multiples of theirs.
 pub fn print_passes(passes: &[report::PassSummary]) {
     println!(
-        "{:<22} {:>11} {:>11} {:>11} {:>8}",
-        "pass", "median ms", "p95 ms", "p99 ms", "× copy"
+        "{:<22} {:>11} {:>11} {:>11} {:>8} {:>9}",
+        "pass", "median ms", "p95 ms", "p99 ms", "× copy", "× classic"
     );
     for pass in passes {
         match pass.gpu_ms {
@@ -398,9 +410,12 @@ pub fn print_passes(passes: &[report::PassSummary]) {
                     let over = pass.bandwidth_bound && c > COPY_GOAL;
                     format!("{c:.2}{}", if over { "!" } else { "" })
                 });
+                let classic = pass
+                    .classic_multiple
+                    .map_or(String::new(), |c| format!("{c:.2}"));
                 println!(
-                    "{:<22} {:>11.3} {:>11.3} {:>11.3} {:>8}",
-                    pass.name, s.median, s.p95, s.p99, ratio
+                    "{:<22} {:>11.3} {:>11.3} {:>11.3} {:>8} {:>9}",
+                    pass.name, s.median, s.p95, s.p99, ratio, classic
                 );
             }
             None => println!("{:<22} {:>11} {:>11} {:>11}", pass.name, "-", "-", "-"),

@@ -214,7 +214,7 @@ pub fn bench_window(
         validation,
         device,
         config: Config {
-            baseline: args.baseline,
+            baseline: args.baselines(),
             ..args.frame.config()
         },
         params: args.frame.params(),

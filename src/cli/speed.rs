@@ -11,7 +11,7 @@ use anyhow::Context as _;
 use clap::Args;
 
 use avance::color::tonemap::Operator;
-use avance::frame::{Baseline, Config, FrameParams, Toon};
+use avance::frame::{Baselines, Config, FrameParams, Toon};
 use avance::passes::bloom;
 use avance::passes::exposure;
 use avance::passes::fisheye;
@@ -228,7 +228,7 @@ pub fn speed_report(args: &SpeedArgs, context: &Context) -> anyhow::Result<()> {
         let mut config = Config {
             width: args.width,
             height: args.height,
-            baseline: Some(Baseline::Copy),
+            baseline: Baselines::COPY,
             bloom: None,
             ..Config::default()
         };

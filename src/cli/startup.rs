@@ -30,7 +30,7 @@ const MARK: &str = "first-frame";
 /// saves the pipeline cache for the next, warm, run).
 pub fn first_frame(context: &Context, args: &BenchArgs, scene: &Scene) -> anyhow::Result<()> {
     let config = Config {
-        baseline: args.baseline,
+        baseline: args.baselines(),
         ..args.frame.config()
     };
     let start = Instant::now();

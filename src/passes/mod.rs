@@ -9,6 +9,7 @@
 
 pub mod bloom;
 pub mod busy;
+pub mod classic;
 pub mod color_convert;
 pub mod colorize;
 pub mod copy;
