@@ -7,7 +7,9 @@ use ash::vk;
 use glam::Vec3;
 
 use crate::error::{Error, Result, VkResultExt};
-use crate::gpu_types::{GpuLight, MaterialUv, LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_SPOT};
+use crate::gpu_types::{
+    GpuLight, MaterialUv, LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_SPOT, MAX_LIGHTS,
+};
 use crate::scene::{LightKind, SamplerDesc, Scene, Wrap};
 use crate::vk::buffer::{as_bytes, Buffer};
 use crate::vk::commands::{mip_levels_for, Uploader};
@@ -142,7 +144,21 @@ fn record_uploads(
     uploader: &mut Uploader,
     made: &mut Made,
 ) -> Result<()> {
-    let lights: Vec<GpuLight> = scene.lights.iter().map(gpu_light).collect();
+    // The whole block the shaders declare (MAX_LIGHTS), the scene's lights first.
+    if scene.lights.len() > MAX_LIGHTS {
+        log::warn!(
+            "{}: {} lights, of which the first {MAX_LIGHTS} are drawn (the light block's size)",
+            scene.path.display(),
+            scene.lights.len()
+        );
+    }
+    let mut lights: Vec<GpuLight> = scene
+        .lights
+        .iter()
+        .take(MAX_LIGHTS)
+        .map(gpu_light)
+        .collect();
+    lights.resize(MAX_LIGHTS, GpuLight::default());
     let uvs = material_uv_bytes(scene, material_uv_stride(device));
     let buffers: [(&str, vk::BufferUsageFlags, &[u8], Access); 4] = [
         (
@@ -159,7 +175,7 @@ fn record_uploads(
         ),
         (
             "light_buffer",
-            vk::BufferUsageFlags::STORAGE_BUFFER,
+            vk::BufferUsageFlags::UNIFORM_BUFFER,
             as_bytes(&lights),
             Access::ShaderBufferRead,
         ),
@@ -251,7 +267,7 @@ impl GpuScene {
             vertex_buffer,
             index_buffer,
             light_buffer,
-            light_count: scene.lights.len() as u32,
+            light_count: scene.lights.len().min(MAX_LIGHTS) as u32,
             material_uv_buffer,
             material_uv_stride: material_uv_stride(device),
             textures: made.textures,

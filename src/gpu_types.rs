@@ -30,6 +30,9 @@ pub mod binding {
     pub const POST_BINDING_SECOND: u32 = 1;
     pub const RESOLVE_SET: u32 = 1;
     pub const RESOLVE_BINDING_HDR: u32 = 0;
+    pub const CLASSIC_SET_PASS: u32 = 1;
+    pub const CLASSIC_BINDING_UNIFORMS: u32 = 0;
+    pub const CLASSIC_BINDING_SHADOW_MAP: u32 = 1;
     pub const COPY_SET: u32 = 1;
     pub const COPY_BINDING_SOURCE: u32 = 0;
     pub const COLOR_SET: u32 = 0;
@@ -93,6 +96,9 @@ pub mod spec {
     pub const FISHEYE_SPEC_MODEL: u32 = 0;
     pub const FORWARD_SPEC_AO: u32 = 12;
     pub const FORWARD_SPEC_POINT_CASTERS: u32 = 13;
+    pub const CLASSIC_SPEC_SHADOW_FILTER: u32 = 0;
+    pub const CLASSIC_SPEC_TEXTURE: u32 = 1;
+    pub const CLASSIC_SPEC_SHADOW: u32 = 2;
     pub const SSAO_SPEC_METHOD: u32 = 0;
     pub const SSAO_SPEC_SAMPLES: u32 = 1;
     pub const SSAO_SPEC_NOISE: u32 = 2;
@@ -388,6 +394,9 @@ pub struct ForwardUniforms {
 
 /// Shadow maps a frame can sample: the key directional light and up to three spot lights.
 pub const MAX_SHADOW_CASTERS: usize = 4;
+/// The light block's size in lights (`gpu_types.glsl`): 256 × 64 bytes, the 16384 bytes of
+/// uniform range every Vulkan device guarantees.
+pub const MAX_LIGHTS: usize = 256;
 
 /// One shadow map's lookup (std140 array element of ForwardUniforms, 80 bytes).
 #[repr(C)]
@@ -409,6 +418,28 @@ pub struct ShadowDrawConstants {
     pub alpha_cutoff: f32,
     pub pad0: f32,
     pub pad1: f32,
+}
+
+/// std140 block of the classic baseline (`ClassicUniforms`, `classic.vert.glsl`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ClassicUniforms {
+    pub shadow_from_world: [[f32; 4]; 4],
+    pub to_light: [f32; 4],
+    pub radiance: [f32; 4],
+    pub ambient: [f32; 4],
+    pub shadow_texel: f32,
+    pub pad0: f32,
+    pub pad1: f32,
+    pub pad2: f32,
+}
+
+/// Push constants of one classic-baseline draw.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ClassicDrawConstants {
+    pub world_from_object: [[f32; 4]; 4],
+    pub base_color_factor: [f32; 4],
 }
 
 /// std140 block of one material's texture coordinates (`MaterialUv`, `forward_surface.glsl`):

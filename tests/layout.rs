@@ -429,7 +429,7 @@ fn rust_binding_numbers_match_the_glsl() {
         pass(binding::FORWARD_BINDING_SHADOW_MAP)
     );
     assert_eq!(
-        vertex.binding("PreviousTransformBlock"),
+        reflection(&shaders::FORWARD_VELOCITY_VERT).binding("PreviousTransformBlock"),
         pass(binding::FORWARD_BINDING_PREVIOUS_TRANSFORMS)
     );
     let material = |b| Some((binding::FORWARD_SET_MATERIAL, b));

@@ -38,7 +38,13 @@ bool caster_exists(uint c) {
 }
 
 const bool WRITES_NORMALS = (OUTPUTS & OUTPUT_NORMALS) != 0u;
+// The velocity output needs the velocity variant's interpolants (FORWARD_LOCATION_CURRENT_CLIP);
+// src/passes/forward.rs pairs OUTPUT_VELOCITY with that variant.
+#ifdef FORWARD_VELOCITY
 const bool WRITES_VELOCITY = (OUTPUTS & OUTPUT_VELOCITY) != 0u;
+#else
+const bool WRITES_VELOCITY = false;
+#endif
 const bool WRITES_ANALYSIS = (OUTPUTS & OUTPUT_ANALYSIS) != 0u;
 const bool HAS_BASE_COLOR_TEXTURE = (MATERIAL & MATERIAL_BASE_COLOR_TEXTURE) != 0u;
 const bool HAS_EMISSIVE_TEXTURE = (MATERIAL & MATERIAL_EMISSIVE_TEXTURE) != 0u;
@@ -53,8 +59,12 @@ layout(set = FRAME_SET, binding = FRAME_BINDING_DATA, std140) uniform FrameBlock
 layout(set = FORWARD_SET_PASS, binding = FORWARD_BINDING_UNIFORMS, std140) uniform ForwardBlock {
     ForwardUniforms forward;
 };
-layout(set = FORWARD_SET_PASS, binding = FORWARD_BINDING_LIGHTS, std430) readonly buffer LightBlock {
-    GpuLight lights[];
+// A uniform block, not a storage buffer: llvmpipe (Mesa 22.3) loads a storage buffer lane by
+// lane, while a uniform block read at a uniform index is one load for all lanes. With the lights
+// in a storage buffer the default frame's forward pass took 2.0–2.2× the classic baseline's, with
+// them out of it 1.4× (README, "The frame at the classic cost").
+layout(set = FORWARD_SET_PASS, binding = FORWARD_BINDING_LIGHTS, std140) uniform LightBlock {
+    GpuLight lights[MAX_LIGHTS];
 };
 layout(set = FORWARD_SET_PASS, binding = FORWARD_BINDING_SHADOW_MAP) uniform sampler2DShadow shadow_maps[MAX_SHADOW_CASTERS];
 // The previous frame's world_from_object of every draw, by DrawConstants.draw_index (velocity).
@@ -65,14 +75,23 @@ layout(set = FORWARD_SET_PASS, binding = FORWARD_BINDING_PREVIOUS_TRANSFORMS, st
 layout(set = FORWARD_SET_PASS, binding = FORWARD_BINDING_AO) uniform sampler2D ambient_occlusion_texture;
 layout(push_constant) uniform DrawPush { DrawConstants draw; };
 
-// Vertex → fragment: after the surface's world position, normal, uv and tangent, this and the
-// previous frame's unjittered clip positions (velocity), then each orthographic caster's light
-// clip position. Those are linear in the world position, so the rasterizer's perspective-correct
-// interpolation gives each fragment shadow_from_world × its position: one matrix product per
+// Vertex → fragment: after the surface's world position, normal, uv and tangent (locations 0–3),
+// the key light's clip position, then, in the velocity variant only (FORWARD_VELOCITY: the
+// pipelines whose OUTPUTS has OUTPUT_VELOCITY, forward_velocity.*.glsl), this and the previous
+// frame's unjittered clip positions. Every interpolant costs llvmpipe per vertex (the vertex
+// stage writes it) and per triangle (its plane equation), whether or not the fragment stage reads
+// it: a specialization constant cannot remove an output, a variant can. On the dense scene the
+// forward pass took 1.81–1.89× the classic baseline with 38 floats a vertex, 1.55–1.68× with 14.
+//
+// Only the key light can have an orthographic (directional) map, so one clip position is
+// interpolated: it is linear in the world position, so the rasterizer's perspective-correct
+// interpolation gives each fragment shadow_from_world × its position, one matrix product per
 // vertex instead of one per fragment. Not for spot lights: their depth z/w is 1 − a small
 // difference of two nearly equal terms, and interpolating z and w apart loses the few ULP that
 // tell a receiver from itself (the floor under a spot light shadowed itself); the fragment shader
 // multiplies its interpolated position instead.
-#define FORWARD_LOCATION_SHADOW_CLIP 6
+#define FORWARD_LOCATION_SHADOW_CLIP 4
+#define FORWARD_LOCATION_CURRENT_CLIP 5
+#define FORWARD_LOCATION_PREVIOUS_CLIP 6
 
 #endif

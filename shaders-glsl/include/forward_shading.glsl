@@ -6,10 +6,13 @@
 #define FORWARD_SHADING_GLSL
 
 #include "include/forward_surface.glsl"
+#include "include/shadow_filter.glsl"
 
-layout(location = 4) in vec4 current_clip;
-layout(location = 5) in vec4 previous_clip;
-layout(location = FORWARD_LOCATION_SHADOW_CLIP) in vec4 shadow_clip[MAX_SHADOW_CASTERS];
+layout(location = FORWARD_LOCATION_SHADOW_CLIP) in vec4 key_shadow_clip;
+#ifdef FORWARD_VELOCITY
+layout(location = FORWARD_LOCATION_CURRENT_CLIP) in vec4 current_clip;
+layout(location = FORWARD_LOCATION_PREVIOUS_CLIP) in vec4 previous_clip;
+#endif
 
 const float PI = 3.14159265358979;
 // Specular reflectance at normal incidence of a dielectric (4 %, glTF's metallic-roughness model).
@@ -70,15 +73,6 @@ int caster_of_light(uint i) {
     }
     return -1;
 }
-
-// 16 points of a Poisson disk (minimum spacing 0.42 in the unit disk; dart throwing, fixed seed).
-const vec2 POISSON16[16] = vec2[](
-    vec2(-0.800519, 0.129004), vec2(-0.189338, -0.326728), vec2(0.610747, 0.041741), vec2(-0.135501, 0.889937),
-    vec2(-0.759465, -0.290747), vec2(0.405584, 0.524935), vec2(-0.130685, 0.115827), vec2(-0.145760, -0.972735),
-    vec2(-0.373350, 0.473010), vec2(0.260749, -0.657284), vec2(0.859294, -0.472864), vec2(0.847246, 0.449953),
-    vec2(0.300918, 0.933977), vec2(-0.507529, -0.665501), vec2(0.215216, -0.180549), vec2(-0.790144, 0.557580));
-// Radius of the Poisson disk in texels: the footprint of PCF 5×5.
-const float POISSON_RADIUS_TEXELS = 2.5;
 
 // Where the fragment looks up one shadow map: (u, v, depth), whether that is outside the map, and
 // the receiver plane's depth slope per unit of uv.
@@ -160,7 +154,8 @@ ShadowLookup shadow_lookup(int c, vec3 geometric_normal, vec3 dpdx, vec3 dpdy) {
     lookup.texel = vec2(forward.shadow_texel);
     ShadowCaster caster = forward.casters[c];
     bool perspective = (PERSPECTIVE_CASTERS & (1u << uint(c))) != 0u;
-    vec4 clip = perspective ? caster.shadow_from_world * vec4(world_position, 1.0) : shadow_clip[c];
+    // Only the key light (caster 0) is orthographic: its clip position is interpolated.
+    vec4 clip = perspective ? caster.shadow_from_world * vec4(world_position, 1.0) : key_shadow_clip;
     if (NORMAL_OFFSET) {
         // Normal offset: move the lookup point off the surface by K texels × sin θ (θ between
         // the geometric normal and the light), which fights acne without moving the depth
@@ -207,11 +202,6 @@ float shadow_tap(int caster, ShadowLookup lookup, vec2 offset_texels) {
     }
     // The comparison sampler returns 1 where depth ≤ the stored occluder depth: lit.
     return texture(shadow_maps[caster], vec3(at, depth));
-}
-
-// Interleaved gradient noise (Jimenez 2014): a per-pixel rotation angle without a texture.
-float interleaved_gradient_noise(vec2 pixel) {
-    return fract(52.9829189 * fract(dot(pixel, vec2(0.06711056, 0.00583715))));
 }
 
 // Fraction of light reaching the fragment through caster `caster`'s map (1 outside the map:

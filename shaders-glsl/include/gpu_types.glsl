@@ -54,6 +54,11 @@
 #define FORWARD_SPEC_AO 12
 #define FORWARD_SPEC_POINT_CASTERS 13
 
+// Specialization constant ids of the classic baseline (classic.frag.glsl).
+#define CLASSIC_SPEC_SHADOW_FILTER 0  // SHADOW_FILTER_*: the frame's --pcf footprint
+#define CLASSIC_SPEC_TEXTURE 1        // the draw's material has a base colour texture
+#define CLASSIC_SPEC_SHADOW 2         // the key light casts (the classic_shadow map exists)
+
 // FORWARD_SPEC_AO: where the ambient term's occlusion comes from (the SSAO passes' output).
 #define AO_OFF 0u   // no SSAO: the ambient term is unoccluded
 #define AO_FULL 1u  // one AO texel per pixel
@@ -115,7 +120,11 @@ struct ForwardUniforms {
     ShadowCaster casters[MAX_SHADOW_CASTERS];
 };
 
-// One punctual light (std430 storage buffer). lights[0] is the key light that toon shading uses.
+// The most lights a scene's light block holds: 256 × 64 bytes = 16384, the maxUniformBufferRange
+// every Vulkan device guarantees (lights past it are dropped with a warning, src/gpu_scene.rs).
+#define MAX_LIGHTS 256
+
+// One punctual light (std140 uniform block array: its std140 and std430 layouts are the same). lights[0] is the key light that toon shading uses.
 struct GpuLight {
     vec3 radiance;          // colour × intensity (lux for directional, candela otherwise)
     uint kind;
@@ -147,6 +156,24 @@ struct ShadowDrawConstants {
     float alpha_cutoff;     // alpha-MASK casters: coverage below this is cut out
     float pad0;
     float pad1;
+};
+
+// The classic baseline (`bench --baseline classic`, classic.vert.glsl / classic.frag.glsl): the
+// pass-wide block (std140) and the per-draw push constants.
+struct ClassicUniforms {
+    mat4 shadow_from_world; // the key light's clip space; (u, v, depth) = xyz / w · ½ + ½ in x, y
+    vec4 to_light;          // xyz: unit vector towards the key (directional) light
+    vec4 radiance;          // rgb: its irradiance at normal incidence (colour × intensity)
+    vec4 ambient;           // rgb: the constant ambient radiance, the forward pass's
+    float shadow_texel;     // 1 / map edge: one texel in uv
+    float pad0;
+    float pad1;
+    float pad2;
+};
+
+struct ClassicDrawConstants {
+    mat4 world_from_object;
+    vec4 base_color_factor;
 };
 
 // Tonemap operators and output encodings (specialization constants of tonemap.frag.glsl).

@@ -27,7 +27,8 @@ use crate::gpu_types::{
     binding, spec, DrawConstants, ForwardUniforms, ShadowCaster, Vertex, AO_FULL, AO_HALF, AO_OFF,
     DEBUG_VIEW_NONE, DEBUG_VIEW_SHADOW_MASK, MATERIAL_ALPHA_MASK, MATERIAL_BASE_COLOR_TEXTURE,
     MATERIAL_BLEND, MATERIAL_DOUBLE_SIDED, MATERIAL_EMISSIVE_TEXTURE, MATERIAL_NORMAL_TEXTURE,
-    MAX_SHADOW_CASTERS, OUTPUT_ANALYSIS, OUTPUT_NORMALS, OUTPUT_VELOCITY, TOON_COURSE, TOON_OFF,
+    MAX_LIGHTS, MAX_SHADOW_CASTERS, OUTPUT_ANALYSIS, OUTPUT_NORMALS, OUTPUT_VELOCITY, TOON_COURSE,
+    TOON_OFF,
 };
 use crate::graph::{Graph, TargetId, Use};
 use crate::passes::{FrameInputs, Pass, Recording};
@@ -345,7 +346,7 @@ fn pass_bindings() -> [(Binding, u32); 5] {
         (
             (
                 binding::FORWARD_BINDING_LIGHTS,
-                vk::DescriptorType::STORAGE_BUFFER,
+                vk::DescriptorType::UNIFORM_BUFFER,
                 vk::ShaderStageFlags::FRAGMENT,
             ),
             1,
@@ -453,6 +454,11 @@ pub(crate) fn material_code(material: &Material) -> u32 {
     code
 }
 
+/// The lights the light block holds: the scene's first [`MAX_LIGHTS`].
+pub(crate) fn light_count(scene: &Scene) -> u32 {
+    scene.lights.len().min(MAX_LIGHTS) as u32
+}
+
 /// The constants every pipeline of the pass shares: what the scene's lights are, which cast
 /// (byte c of CASTER_LIGHTS: the light caster c serves; lights past 254 cannot cast), the
 /// outputs, the debug view.
@@ -479,7 +485,7 @@ fn shared_constants(scene: &Scene, desc: &ForwardDesc) -> Specialization {
         false => DEBUG_VIEW_NONE,
     };
     Specialization::new()
-        .with(spec::FORWARD_SPEC_LIGHT_COUNT, scene.lights.len() as u32)
+        .with(spec::FORWARD_SPEC_LIGHT_COUNT, light_count(scene))
         .with(spec::FORWARD_SPEC_LOCAL_LIGHTS, u32::from(local))
         .with(spec::FORWARD_SPEC_SPOT_LIGHTS, u32::from(spot))
         .with(spec::FORWARD_SPEC_CASTER_LIGHTS, caster_lights)
@@ -511,8 +517,17 @@ impl ForwardPass {
             &[frame_layout, pass_set_layout, material_set_layout],
             &push,
         )?;
-        let vertex = shader::module(device, &shaders::FORWARD_VERT)?;
-        let fragment = shader::module(device, &shaders::FORWARD_FRAG)?;
+        // The velocity interpolants only where the velocity output is written: every
+        // interpolant costs per vertex and per triangle (include/forward_interface.glsl).
+        let (vertex, fragment) = match desc.targets.velocity {
+            Some(_) => (
+                &shaders::FORWARD_VELOCITY_VERT,
+                &shaders::FORWARD_VELOCITY_FRAG,
+            ),
+            None => (&shaders::FORWARD_VERT, &shaders::FORWARD_FRAG),
+        };
+        let vertex = shader::module(device, vertex)?;
+        let fragment = shader::module(device, fragment)?;
 
         let frames = desc.frames_in_flight;
         let material_count = scene.materials.len() as u32;
@@ -908,7 +923,7 @@ fn slot_resources(
         ),
         (
             binding::FORWARD_BINDING_LIGHTS,
-            vk::DescriptorType::STORAGE_BUFFER,
+            vk::DescriptorType::UNIFORM_BUFFER,
             gpu.light_buffer.raw,
         ),
         (
@@ -1004,7 +1019,7 @@ pub(crate) fn material_set(
 
 /// The depth-comparison sampler of the shadow map: nearest taps (the filters are explicit in the
 /// shader, so every tap is one texel's test), clamped.
-fn shadow_sampler(device: &Device) -> Result<vk::Sampler> {
+pub(crate) fn shadow_sampler(device: &Device) -> Result<vk::Sampler> {
     let info = vk::SamplerCreateInfo::default()
         .mag_filter(vk::Filter::NEAREST)
         .min_filter(vk::Filter::NEAREST)
@@ -1070,6 +1085,11 @@ impl Fallbacks {
             shadow,
             sampler,
         })
+    }
+
+    /// The 1×1 depth image that stands in for a shadow map no caster fills.
+    pub(crate) fn shadow_view(&self) -> vk::ImageView {
+        self.shadow.view
     }
 
     pub(crate) fn destroy(self, device: &Device) {

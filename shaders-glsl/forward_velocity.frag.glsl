@@ -1,0 +1,6 @@
+#version 460
+// The forward pass's fragment stage with the velocity interpolants: the pipelines whose OUTPUTS has
+// OUTPUT_VELOCITY (include/forward_fragment.glsl, include/forward_interface.glsl).
+
+#define FORWARD_VELOCITY
+#include "include/forward_fragment.glsl"
