@@ -1673,8 +1673,8 @@ fn build_passes(parts: &Parts, passes: &mut Vec<Box<dyn Pass>>) -> Result<()> {
     Ok(())
 }
 
-/// 4. resolve (weighted MSAA), the classic baseline, 5. copy (the baseline), 6–9. the post
-/// chain, 10. tonemap.
+/// The passes after the forward pass: 4. resolve (weighted MSAA) and the classic baseline,
+/// 5. copy (the baseline), 6–9. the post chain, 10. tonemap.
 fn passes_after_forward(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result<()> {
     let (device, cache) = (&parts.context.device, &parts.context.pipeline_cache);
     let (config, targets, layout) = (parts.config, parts.targets, parts.frame_layout);
