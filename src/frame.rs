@@ -1613,12 +1613,19 @@ fn build_passes(parts: &Parts, passes: &mut Vec<Box<dyn Pass>>) -> Result<()> {
     }
     // 1. shadow, one pass per casting light
     for (index, &map) in targets.shadow_maps.iter().enumerate() {
+        // A point light's six faces keep both faces of every draw: its cube faces' winding is
+        // not the one-face maps' (src/scene/shadow.rs CUBE_FACES).
+        let cull = config
+            .shadows
+            .is_some_and(|s| s.cull == shadow::ShadowCull::Closed)
+            && parts.casters[index].frustum.cube.is_none();
         let pass = ShadowPass::new(
             device,
             &context.pipeline_cache,
             parts.frame_layout,
             index,
             map,
+            cull,
             parts.scene,
             parts.gpu,
         );

@@ -55,7 +55,10 @@ fn measure(scene: &Scene, shadows: Shadows) -> Measured {
         height: HEIGHT,
         frames_in_flight: 1,
         analysis: true,
-        shadows: Some(shadow::Config { size: shadows.size }),
+        shadows: Some(shadow::Config {
+            size: shadows.size,
+            ..shadow::Config::default()
+        }),
         ..Config::default()
     };
     let mut renderer = Renderer::new(&context, scene, config).unwrap();
@@ -352,4 +355,49 @@ fn a_point_light_casts_through_its_cube_as_the_truth_says() {
         unbiased.acne_pct(),
         default.acne_pct()
     );
+}
+
+/// Culling the faces turned away from the light on closed draws keeps the map: the faces turned
+/// towards it hold every texel's nearest depth, so only outline texels, where a back face's
+/// biased depth can fall under a grazing front face's, may differ (measured 0.09–0.11 % of
+/// texels at 2048²; bounded here at 1 %). A wrong cull (the faces towards the light culled)
+/// leaves the far sides in the map, off by the objects' thickness nearly everywhere they cover.
+#[test]
+fn culling_closed_draws_keeps_the_shadow_map() {
+    let context = common::context();
+    for name in ["default.glb", "dense.glb"] {
+        let scene = asset(name);
+        let map = |cull| {
+            let config = Config {
+                width: 160,
+                height: 90,
+                frames_in_flight: 1,
+                debug: Some(avance::frame::DebugView::ShadowMap),
+                shadows: Some(shadow::Config { size: 512, cull }),
+                ..Config::default()
+            };
+            let mut renderer = Renderer::new(&context, &scene, config).unwrap();
+            renderer.render(&context).unwrap();
+            let (_, depths) = renderer.read_shadow_map(&context.device).unwrap().unwrap();
+            renderer.destroy(&context.device).unwrap();
+            depths
+        };
+        let (culled, both) = (
+            map(shadow::ShadowCull::Closed),
+            map(shadow::ShadowCull::None),
+        );
+        let covered = both.iter().filter(|&&d| d < 1.0).count();
+        assert!(covered > both.len() / 4, "{name}: {covered} texels drawn");
+        let differing = culled
+            .iter()
+            .zip(&both)
+            .filter(|(a, b)| (*a - *b).abs() > 1e-5)
+            .count();
+        assert!(
+            differing * 100 < both.len(),
+            "{name}: {differing} of {} texels differ",
+            both.len()
+        );
+    }
+    common::finish(context);
 }

@@ -342,6 +342,11 @@ pub struct ShadowArgs {
     /// Receiver-plane depth bias: each filter tap compares at the receiver plane's depth.
     #[arg(long)]
     pub receiver_plane: bool,
+    /// Which faces the shadow pass draws: `closed` culls the faces turned away from the light on
+    /// closed, outward-wound draws (the same map but at outline texels, about half the rasterised
+    /// area); `none` (the default) draws both faces of everything.
+    #[arg(long, value_enum, default_value_t = shadow::DEFAULT_SHADOW_CULL)]
+    pub shadow_cull: shadow::ShadowCull,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -373,6 +378,7 @@ impl ShadowArgs {
     pub fn config(&self) -> Option<shadow::Config> {
         (self.shadows == Switch::On).then_some(shadow::Config {
             size: self.shadow_size,
+            cull: self.shadow_cull,
         })
     }
 

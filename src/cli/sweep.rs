@@ -143,6 +143,7 @@ pub fn shadows(args: &SweepShadowArgs, scene: &Scene, context: &Context) -> anyh
         let config = Config {
             shadows: Some(shadow::Config {
                 size: grid.sizes[0],
+                ..config.shadows.unwrap_or_default()
             }),
             ..config
         };

@@ -4,8 +4,9 @@
 //! target.
 //!
 //! Standard depth (0 at the light's side, LESS), not reversed-Z: the key light's projection is
-//! orthographic, so depth is linear in distance and reversing it buys no precision. Both faces are drawn (no
-//! culling), so open meshes and thin planes cast. Alpha-MASK materials cast with their cut-out
+//! orthographic, so depth is linear in distance and reversing it buys no precision. Open meshes
+//! and thin planes cast with both faces; a closed, outward-wound draw only with the faces turned
+//! towards the light, which hold its nearest depth anyway (`--shadow-cull`, [`ShadowCull`]). Alpha-MASK materials cast with their cut-out
 //! (the forward pass's alpha test in a fragment stage of their own pipeline); alpha-BLEND ones
 //! cast nothing (a shadow-map texel is all or nothing: a half-transparent caster would need a
 //! coloured or stochastic map).
@@ -18,6 +19,7 @@ use crate::gpu_types::{ShadowDrawConstants, Vertex, MAX_SHADOW_CASTERS};
 use crate::graph::{Clear, TargetDesc, TargetId, TargetSize, Use};
 use crate::passes::forward::{material_bindings, material_set, Fallbacks};
 use crate::passes::{Pass, Recording};
+use crate::scene::closed::closed_outward;
 use crate::scene::shadow::cube_face_clip_from_world;
 use crate::scene::Scene;
 use crate::shaders;
@@ -37,14 +39,37 @@ const SHADOW_CLEAR: f32 = 1.0;
 pub struct Config {
     /// Shadow map edge, texels.
     pub size: u32,
+    /// Which faces the depth pass draws (`--shadow-cull`).
+    pub cull: ShadowCull,
 }
 
 impl Default for Config {
     fn default() -> Config {
         Config {
             size: DEFAULT_SHADOW_SIZE,
+            cull: DEFAULT_SHADOW_CULL,
         }
     }
+}
+
+/// Both faces by default: culling the closed draws' far faces is 40 % of the dense scene's shadow
+/// pass (19.4 → 11.6 ms at 2048²), but `sweep shadows --at-defaults` put it at a higher error on
+/// the default scene (misclassified 0.063 → 0.075 % of receivers, leaks 0.044 → 0.060 %, FLIP
+/// 0.0009 → 0.0011: outline texels lose the back face's nearer biased depth) and the off-screen
+/// caster's (0.028 → 0.030 %), lower on the grazing sun's (0.080 → 0.078 %), the same elsewhere.
+/// A faster point at a higher error is a setting, not the default.
+pub const DEFAULT_SHADOW_CULL: ShadowCull = ShadowCull::None;
+
+/// Which faces the shadow pass draws (`--shadow-cull`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ShadowCull {
+    /// Faces turned away from the light are culled on closed, outward-wound draws
+    /// ([`crate::scene::closed`]): the same map, about half the rasterised area. Open draws keep
+    /// both faces.
+    Closed,
+    /// Both faces of every draw (open meshes and thin planes cast from either side).
+    None,
 }
 
 /// What may change from one frame to the next.
@@ -168,10 +193,12 @@ pub struct DepthBias {
 }
 
 /// How one draw casts.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, PartialEq)]
 enum Cast {
-    /// Depth only, no fragment stage.
+    /// Depth only, no fragment stage: both faces.
     Solid,
+    /// Depth only, the faces turned away from the light culled (a closed, outward-wound draw).
+    Closed,
     /// Alpha MASK: through the cut-out fragment stage, with its material set.
     Masked {
         set: vk::DescriptorSet,
@@ -188,9 +215,10 @@ pub struct ShadowPass {
     caster: usize,
     material_set_layout: vk::DescriptorSetLayout,
     layout: vk::PipelineLayout,
-    /// Opaque casters (no fragment stage), and alpha-MASK casters (`shadow.frag.glsl`) when the
-    /// scene has any.
+    /// Opaque casters (no fragment stage): both faces, and closed ones with the faces turned
+    /// away from the light culled; alpha-MASK casters (`shadow.frag.glsl`) when the scene has any.
     solid: vk::Pipeline,
+    closed: vk::Pipeline,
     masked: Option<vk::Pipeline>,
     pool: vk::DescriptorPool,
     fallbacks: Option<Fallbacks>,
@@ -200,13 +228,16 @@ pub struct ShadowPass {
 }
 
 impl ShadowPass {
-    /// The pass of caster `caster`, rendering `scene`'s draws into `map` (a [`map_target`]).
+    /// The pass of caster `caster`, rendering `scene`'s draws into `map` (a [`map_target`]);
+    /// `cull`: closed draws cast with the faces turned towards the light only.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         device: &Device,
         cache: &PipelineCache,
         frame_layout: vk::DescriptorSetLayout,
         caster: usize,
         map: TargetId,
+        cull: bool,
         scene: &Scene,
         gpu: &GpuScene,
     ) -> Result<ShadowPass> {
@@ -216,13 +247,14 @@ impl ShadowPass {
             material_set_layout: vk::DescriptorSetLayout::null(),
             layout: vk::PipelineLayout::null(),
             solid: vk::Pipeline::null(),
+            closed: vk::Pipeline::null(),
             masked: None,
             pool: vk::DescriptorPool::null(),
             fallbacks: None,
             casts: Vec::new(),
             map,
         };
-        match pass.create(device, cache, frame_layout, scene, gpu) {
+        match pass.create(device, cache, frame_layout, cull, scene, gpu) {
             Ok(()) => Ok(pass),
             Err(e) => {
                 Box::new(pass).destroy(device);
@@ -237,6 +269,7 @@ impl ShadowPass {
         device: &Device,
         cache: &PipelineCache,
         frame_layout: vk::DescriptorSetLayout,
+        cull: bool,
         scene: &Scene,
         gpu: &GpuScene,
     ) -> Result<()> {
@@ -258,7 +291,10 @@ impl ShadowPass {
             .flat_map(|_| material_bindings().map(|b| (b, 1)))
             .collect();
         self.pool = descriptor::pool_counted(device, "shadow", count.max(1), &pool_bindings)?;
-        self.solid = self.pipeline(device, cache, None)?;
+        self.solid = self.pipeline(device, cache, None, false)?;
+        if cull {
+            self.closed = self.pipeline(device, cache, None, true)?;
+        }
         let mut sets = vec![None; scene.materials.len()];
         if !masked_materials.is_empty() {
             let fallbacks = self.fallbacks.insert(Fallbacks::new(device)?);
@@ -269,7 +305,7 @@ impl ShadowPass {
                 )?);
             }
             let fragment = shader::module(device, &shaders::SHADOW_FRAG)?;
-            let masked = self.pipeline(device, cache, Some(fragment));
+            let masked = self.pipeline(device, cache, Some(fragment), false);
             // SAFETY: the module is not needed once the pipeline exists (or failed).
             unsafe { device.raw.destroy_shader_module(fragment, None) };
             self.masked = Some(masked?);
@@ -286,6 +322,11 @@ impl ShadowPass {
                         alpha_factor: material.base_color_factor.w,
                         alpha_cutoff: material.alpha_cutoff.unwrap_or(0.0),
                     },
+                    (false, None)
+                        if cull && closed_outward(&scene.vertices, &scene.indices, draw) =>
+                    {
+                        Cast::Closed
+                    }
                     (false, None) => Cast::Solid,
                 }
             })
@@ -293,16 +334,22 @@ impl ShadowPass {
         Ok(())
     }
 
-    /// Every casting draw with `light_clip_from_world`: the solid ones, then the cut-out ones
-    /// (one pipeline bind each).
+    /// Every casting draw with `light_clip_from_world`: the two-faced solid ones, the closed
+    /// ones, then the cut-out ones (one pipeline bind each).
     fn record_draws(&self, r: &Recording, light_clip_from_world: glam::Mat4) {
         let (device, cmd, raw) = (r.device, r.cmd, &r.device.raw);
-        for masked in [false, true] {
-            let pipeline = match (masked, self.masked) {
-                (false, _) => self.solid,
-                (true, Some(p)) => p,
-                (true, None) => continue,
+        for group in [Cast::Solid, Cast::Closed, Cast::None] {
+            // Cast::None stands for the cut-out group here: blended draws never cast.
+            let masked = group == Cast::None;
+            let pipeline = match (group, self.masked) {
+                (Cast::Solid, _) => self.solid,
+                (Cast::Closed, _) => self.closed,
+                (_, Some(p)) => p,
+                (_, None) => continue,
             };
+            if pipeline == vk::Pipeline::null() {
+                continue;
+            }
             // SAFETY: made for this layout and rendering.
             unsafe { raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline) };
             let draws = r
@@ -313,7 +360,7 @@ impl ShadowPass {
                 .zip(&self.casts);
             for ((draw, world_from_object), cast) in draws {
                 let (alpha_factor, alpha_cutoff) = match (*cast, masked) {
-                    (Cast::Solid, false) => (1.0, 0.0),
+                    (Cast::Solid | Cast::Closed, false) if *cast == group => (1.0, 0.0),
                     (
                         Cast::Masked {
                             set,
@@ -359,12 +406,14 @@ impl ShadowPass {
         }
     }
 
-    /// The depth pipeline: without a fragment stage, or with the cut-out one.
+    /// The depth pipeline: without a fragment stage, or with the cut-out one; `cull`: the faces
+    /// turned away from the light culled.
     fn pipeline(
         &self,
         device: &Device,
         cache: &PipelineCache,
         fragment: Option<vk::ShaderModule>,
+        cull: bool,
     ) -> Result<vk::Pipeline> {
         let vertex = shader::module(device, &shaders::SHADOW_VERT)?;
         let bindings = [vk::VertexInputBindingDescription {
@@ -399,16 +448,24 @@ impl ShadowPass {
             device,
             cache,
             &GraphicsDesc {
-                name: match fragment {
-                    None => "shadow",
-                    Some(_) => "shadow[alpha mask]",
+                name: match (fragment, cull) {
+                    (None, false) => "shadow",
+                    (None, true) => "shadow[closed]",
+                    (Some(_), _) => "shadow[alpha mask]",
                 },
                 layout: self.layout,
                 vertex,
                 fragment,
                 vertex_bindings: &bindings,
                 vertex_attributes: &attributes,
-                cull_mode: vk::CullModeFlags::NONE,
+                // The light's view is right-handed like the camera's, but the map is drawn y down
+                // (ClipY::Down, no flipped viewport), which mirrors the winding: a face wound
+                // counter-clockwise seen from the light, turned towards it, rasterises as a back
+                // face. So FRONT culls the faces turned away.
+                cull_mode: match cull {
+                    true => vk::CullModeFlags::FRONT,
+                    false => vk::CullModeFlags::NONE,
+                },
                 color_formats: &[],
                 depth_format: Some(SHADOW_FORMAT),
                 depth_compare: vk::CompareOp::LESS,
@@ -500,6 +557,7 @@ impl Pass for ShadowPass {
         // failed creation) is ignored by vkDestroyPipeline.
         unsafe {
             device.raw.destroy_pipeline(pass.solid, None);
+            device.raw.destroy_pipeline(pass.closed, None);
             if let Some(masked) = pass.masked {
                 device.raw.destroy_pipeline(masked, None);
             }

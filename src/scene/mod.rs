@@ -4,6 +4,7 @@
 pub mod animation;
 pub mod camera;
 pub mod camera_path;
+pub mod closed;
 pub mod gltf;
 pub mod orbit;
 pub mod shadow;

@@ -243,7 +243,10 @@ pub fn sweep_shadows(
         let config = Config {
             analysis: true,
             frames_in_flight: 1,
-            shadows: Some(shadow::Config { size }),
+            shadows: Some(shadow::Config {
+                size,
+                ..base.shadows.unwrap_or_default()
+            }),
             ..*base
         };
         let mut renderer = Renderer::new(context, scene, config)?;
