@@ -476,7 +476,8 @@ pub struct DrawConstants {
     pub base_color_factor: [f32; 4],
     pub emissive: [f32; 4],
     pub metallic: f32,
-    pub roughness: f32,
+    /// The Blinn-Phong exponent of the material's roughness ([`crate::passes::forward::shininess`]).
+    pub shininess: f32,
     pub normal_scale: f32,
     pub draw_index: u32,
 }

@@ -131,7 +131,7 @@ fn rust_structs_match_the_glsl_layouts() {
             base_color_factor,
             emissive,
             metallic,
-            roughness,
+            shininess,
             normal_scale,
             draw_index
         }),

@@ -17,8 +17,6 @@ layout(location = FORWARD_LOCATION_PREVIOUS_CLIP) in vec4 previous_clip;
 const float PI = 3.14159265358979;
 // Specular reflectance at normal incidence of a dielectric (4 %, glTF's metallic-roughness model).
 const vec3 DIELECTRIC_F0 = vec3(0.04);
-// Roughness is clamped so that the Blinn-Phong exponent stays finite (2/α² − 2 ≤ ~1.6e5).
-const float MIN_ROUGHNESS = 0.05;
 // The half-resolution AO upsample's depth tolerance: a texel 1 % of the depth away weighs half
 // as much as one at the same depth (weights 1 / (ε + |Δz| / z)).
 const float AO_UPSAMPLE_EPSILON = 0.01;
@@ -325,14 +323,12 @@ Shaded shade() {
 
     // Towards the eye: from the point to the camera, or the camera's one direction for an
     // orthographic view (camera_position.w = 0).
-    vec3 v = frame.camera_position.w == 0.0
-        ? normalize(frame.camera_position.xyz)
-        : normalize(frame.camera_position.xyz - world_position);
+    // One normalize for both (w is 0 or 1): a select of two would compute both on every lane.
+    vec3 v = normalize(frame.camera_position.xyz - world_position * frame.camera_position.w);
     vec3 diffuse_albedo = base.rgb * (1.0 - draw.metallic);
     vec3 f0 = mix(DIELECTRIC_F0, base.rgb, draw.metallic);
-    float alpha = max(draw.roughness, MIN_ROUGHNESS);
-    alpha *= alpha;
-    float shininess = 2.0 / (alpha * alpha) - 2.0;
+    // The exponent comes per draw (DrawConstants.shininess), not from a division per fragment.
+    float shininess = draw.shininess;
     // (n + 8) / (8π): the Blinn-Phong lobe normalised so that it conserves energy.
     float specular_norm = (shininess + 8.0) / (8.0 * PI);
 

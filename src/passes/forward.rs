@@ -942,6 +942,18 @@ fn slot_resources(
     })
 }
 
+/// Roughness is clamped so that the Blinn-Phong exponent stays finite (2/α² − 2 ≤ ~1.6e5).
+const MIN_ROUGHNESS: f32 = 0.05;
+
+/// The Blinn-Phong exponent 2/α² − 2 of glTF roughness r, α = r² (Walter et al. 2007's mapping
+/// of a Beckmann-like width to a Phong exponent): once per draw on the CPU, where the fragment
+/// stage had divided per fragment.
+pub fn shininess(roughness: f32) -> f32 {
+    let alpha = roughness.max(MIN_ROUGHNESS);
+    let alpha = alpha * alpha;
+    2.0 / (alpha * alpha) - 2.0
+}
+
 pub(crate) fn draw_constants(material: &Material, draw_index: u32) -> DrawConstants {
     DrawConstants {
         world_from_object: Mat4::IDENTITY.to_cols_array_2d(),
@@ -951,7 +963,7 @@ pub(crate) fn draw_constants(material: &Material, draw_index: u32) -> DrawConsta
             .extend(material.alpha_cutoff.unwrap_or(0.0))
             .to_array(),
         metallic: material.metallic,
-        roughness: material.roughness,
+        shininess: shininess(material.roughness),
         normal_scale: material.normal_scale,
         draw_index,
     }
