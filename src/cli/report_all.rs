@@ -223,14 +223,35 @@ impl Run<'_> {
         Ok(())
     }
 
-    /// The whole frame at the default settings: offscreen with the copy, the scaling, the
-    /// start-up, and a window when one can be opened.
+    /// The shadow and forward passes against the classic frame, on the report's scene and on
+    /// the dense scene (skipped, with a line, where the dense scene's file is not there).
+    fn against_classic(&self) -> anyhow::Result<()> {
+        use super::bench::{self, BenchArgs};
+        let scene = self.scene.path.display().to_string();
+        for (file, scene, _) in super::report_classic::runs(&scene) {
+            let path = self.file(file);
+            let _ = std::fs::remove_file(&path);
+            if !Path::new(&scene).is_file() {
+                eprintln!("report: {scene} is not there; the classic comparison skips it");
+                continue;
+            }
+            let mut f = strings(super::report_classic::FLAGS);
+            f.extend(["--scene".into(), scene, "--json".into(), path_arg(&path)]);
+            f.extend(self.size_flags());
+            bench::bench(self.context, &flags::<BenchArgs>(&f)?)?;
+        }
+        Ok(())
+    }
+
+    /// The whole frame at the default settings: offscreen with the copy, against the classic
+    /// frame, the scaling, the start-up, and a window when one can be opened.
     fn frame(&self) -> anyhow::Result<()> {
         use super::bench::{self, BenchArgs};
         let mut f = strings(&["--baseline", "copy", "--frames", "60", "--json"]);
         f.push(path_arg(&self.file("frame-bench.json")));
         f.extend(self.size_flags());
         bench::bench(self.context, &flags::<BenchArgs>(&f)?)?;
+        self.against_classic()?;
         let sizes = match self.size {
             Some((w, h)) => format!("{}x{},{w}x{h}", (w / 2).max(8), (h / 2).max(8)),
             None => "640x360,1280x720,1920x1080".into(),

@@ -500,6 +500,7 @@ fn frame_section(md: &mut String, data: &Path) {
             1,
         );
     }
+    super::report_classic::section(md, data);
     let _ = writeln!(md, "### In a window\n");
     match load(&data.join("frame-window.json")) {
         None => {
