@@ -24,12 +24,11 @@ use gpu_allocator::MemoryLocation;
 
 use crate::error::{Error, Result};
 use crate::gpu_scene::GpuScene;
-use crate::gpu_types::{
-    binding, spec, ClassicDrawConstants, ClassicUniforms, ShadowDrawConstants, Vertex,
-};
+use crate::gpu_types::{binding, spec, ClassicDrawConstants, ClassicUniforms, ShadowDrawConstants};
 use crate::graph::{Clear, Graph, TargetDesc, TargetId, TargetSize, Use};
 use crate::passes::forward::{
-    material_bindings, material_set, shadow_sampler, vertex_attributes, Fallbacks, AMBIENT_RADIANCE,
+    material_bindings, material_set, shadow_sampler, vertex_attributes, vertex_binding, Fallbacks,
+    AMBIENT_RADIANCE,
 };
 use crate::passes::shadow::{DepthBias, ShadowFilter};
 use crate::passes::{FrameInputs, Pass, Recording};
@@ -180,15 +179,6 @@ impl ClassicShadowPass {
                 Err(e)
             }
         }
-    }
-}
-
-/// The scene's one interleaved vertex buffer ([`Vertex`]).
-fn vertex_binding() -> vk::VertexInputBindingDescription {
-    vk::VertexInputBindingDescription {
-        binding: 0,
-        stride: std::mem::size_of::<Vertex>() as u32,
-        input_rate: vk::VertexInputRate::VERTEX,
     }
 }
 

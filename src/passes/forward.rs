@@ -394,6 +394,16 @@ pub(crate) fn material_bindings() -> [Binding; 4] {
 }
 
 /// Locations 0–4 of `forward.vert.glsl`, interleaved in one [`Vertex`] buffer.
+/// The scene's one interleaved vertex buffer ([`Vertex`]) at binding 0, which every pass that
+/// draws the scene reads.
+pub(crate) fn vertex_binding() -> vk::VertexInputBindingDescription {
+    vk::VertexInputBindingDescription {
+        binding: 0,
+        stride: std::mem::size_of::<Vertex>() as u32,
+        input_rate: vk::VertexInputRate::VERTEX,
+    }
+}
+
 pub(crate) fn vertex_attributes() -> [vk::VertexInputAttributeDescription; 5] {
     let attribute = |location, format, offset: usize| vk::VertexInputAttributeDescription {
         location,
@@ -606,11 +616,7 @@ impl ForwardPass {
                 spec::FORWARD_SPEC_NORMAL_OFFSET,
                 u32::from(variant.normal_offset),
             );
-        let vertex_bindings = [vk::VertexInputBindingDescription {
-            binding: 0,
-            stride: std::mem::size_of::<Vertex>() as u32,
-            input_rate: vk::VertexInputRate::VERTEX,
-        }];
+        let vertex_bindings = [vertex_binding()];
         let cull_mode = match material & MATERIAL_DOUBLE_SIDED {
             0 => vk::CullModeFlags::BACK,
             _ => vk::CullModeFlags::NONE,

@@ -32,7 +32,7 @@ use crate::gpu_types::{
     binding, spec, OutlineCompositeConstants, OutlineGlowConstants, OutlineHullConstants,
 };
 use crate::graph::{Clear, TargetDesc, TargetId, TargetTable, Use};
-use crate::passes::forward::{DEPTH_FORMAT, HDR_FORMAT};
+use crate::passes::forward::{vertex_binding, DEPTH_FORMAT, HDR_FORMAT};
 use crate::passes::post::{Input, PostDesc, PostPass, Push};
 use crate::passes::{Pass, Recording};
 use crate::scene::Scene;
@@ -223,11 +223,7 @@ impl HullPass {
         buffer.write(0, bytes);
         self.normals = Some(buffer);
         let bindings = [
-            vk::VertexInputBindingDescription {
-                binding: 0,
-                stride: std::mem::size_of::<crate::gpu_types::Vertex>() as u32,
-                input_rate: vk::VertexInputRate::VERTEX,
-            },
+            vertex_binding(),
             vk::VertexInputBindingDescription {
                 binding: 1,
                 stride: 12,

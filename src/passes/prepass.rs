@@ -20,13 +20,11 @@ use ash::vk;
 
 use crate::error::Result;
 use crate::gpu_scene::GpuScene;
-use crate::gpu_types::{
-    binding, spec, DrawConstants, Vertex, MATERIAL_BLEND, MATERIAL_DOUBLE_SIDED,
-};
+use crate::gpu_types::{binding, spec, DrawConstants, MATERIAL_BLEND, MATERIAL_DOUBLE_SIDED};
 use crate::graph::Use;
 use crate::passes::forward::{
-    draw_records, material_bindings, material_set, record_draw, vertex_attributes, DrawRecord,
-    Fallbacks, Output,
+    draw_records, material_bindings, material_set, record_draw, vertex_attributes, vertex_binding,
+    DrawRecord, Fallbacks, Output,
 };
 use crate::passes::{FrameInputs, Pass, Recording};
 use crate::scene::Scene;
@@ -167,11 +165,7 @@ impl PrepassPass {
         (depth_format, normals_format): (vk::Format, vk::Format),
     ) -> Result<vk::Pipeline> {
         let constants = Specialization::new().with(spec::FORWARD_SPEC_MATERIAL, material);
-        let vertex_bindings = [vk::VertexInputBindingDescription {
-            binding: 0,
-            stride: std::mem::size_of::<Vertex>() as u32,
-            input_rate: vk::VertexInputRate::VERTEX,
-        }];
+        let vertex_bindings = [vertex_binding()];
         let cull_mode = match material & MATERIAL_DOUBLE_SIDED {
             0 => vk::CullModeFlags::BACK,
             _ => vk::CullModeFlags::NONE,

@@ -15,9 +15,11 @@ use ash::vk;
 
 use crate::error::Result;
 use crate::gpu_scene::GpuScene;
-use crate::gpu_types::{ShadowDrawConstants, Vertex, MAX_SHADOW_CASTERS};
+use crate::gpu_types::{ShadowDrawConstants, MAX_SHADOW_CASTERS};
 use crate::graph::{Clear, TargetDesc, TargetId, TargetSize, Use};
-use crate::passes::forward::{material_bindings, material_set, Fallbacks};
+use crate::passes::forward::{
+    material_bindings, material_set, vertex_attributes, vertex_binding, Fallbacks,
+};
 use crate::passes::{Pass, Recording};
 use crate::scene::closed::closed_outward;
 use crate::scene::shadow::cube_face_clip_from_world;
@@ -416,34 +418,12 @@ impl ShadowPass {
         cull: bool,
     ) -> Result<vk::Pipeline> {
         let vertex = shader::module(device, &shaders::SHADOW_VERT)?;
-        let bindings = [vk::VertexInputBindingDescription {
-            binding: 0,
-            stride: std::mem::size_of::<Vertex>() as u32,
-            input_rate: vk::VertexInputRate::VERTEX,
-        }];
-        let attribute = |location, format, offset: usize| vk::VertexInputAttributeDescription {
-            location,
-            binding: 0,
-            format,
-            offset: offset as u32,
-        };
-        let attributes = [
-            attribute(
-                0,
-                vk::Format::R32G32B32_SFLOAT,
-                std::mem::offset_of!(Vertex, position),
-            ),
-            attribute(
-                2,
-                vk::Format::R32G32_SFLOAT,
-                std::mem::offset_of!(Vertex, uv),
-            ),
-            attribute(
-                4,
-                vk::Format::R32G32_SFLOAT,
-                std::mem::offset_of!(Vertex, uv1),
-            ),
-        ];
+        let bindings = [vertex_binding()];
+        // Position, and the two uv sets the cut-out fragment stage reads.
+        let attributes: Vec<_> = vertex_attributes()
+            .into_iter()
+            .filter(|a| [0, 2, 4].contains(&a.location))
+            .collect();
         let pipeline = pipeline::graphics(
             device,
             cache,
