@@ -451,7 +451,8 @@ impl FrameTargets {
         if config.baseline.copy {
             exports.push(self.copy);
         }
-        if config.baseline.classic {
+        // With a host-given `hdr` there is no scene pass, the classic ones included.
+        if config.baseline.classic && !config.hdr_input {
             exports.push(self.classic.hdr);
         }
         exports

@@ -144,8 +144,9 @@ mod tests {
         let mut md = String::new();
         section(&mut md, &dir);
         std::fs::remove_dir_all(&dir).unwrap();
-        assert!(md.contains("the dense scene"), "{md}");
-        assert!(!md.contains("the report's scene"), "{md}");
+        // Rows for the run that is there only.
+        assert!(md.contains("| the dense scene | forward |"), "{md}");
+        assert!(!md.contains("| the report's scene |"), "{md}");
         let forward = md.lines().find(|l| l.contains("| forward |")).unwrap();
         assert!(
             forward.contains("1.50") && forward.contains("**no** (≤ 1.3)"),

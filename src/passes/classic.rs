@@ -276,8 +276,10 @@ pub struct ClassicPass {
     hdr_format: vk::Format,
     depth_format: vk::Format,
     pipelines: HashMap<Variant, vk::Pipeline>,
-    /// This frame's shadow filter (FrameParams' `--pcf`), chosen in `prepare`.
+    /// This frame's shadow filter (FrameParams' `--pcf`), chosen in `prepare`, and the filter
+    /// whose pipelines `prepare` last made sure of.
     filter: u32,
+    prepared: Option<u32>,
     pool: vk::DescriptorPool,
     /// Per frame slot: its uniform buffer and pass set.
     slots: Vec<(Buffer, vk::DescriptorSet)>,
@@ -338,6 +340,7 @@ impl ClassicPass {
             depth_format: desc.depth_format,
             pipelines: HashMap::new(),
             filter: ShadowFilter::None.gpu_code(),
+            prepared: None,
             pool: vk::DescriptorPool::null(),
             slots: Vec::new(),
             draws: Vec::new(),
@@ -548,10 +551,15 @@ impl Pass for ClassicPass {
         self.slots[inputs.slot]
             .0
             .write(0, as_bytes(std::slice::from_ref(&uniforms)));
-        self.filter = inputs.params.shadows.filter.gpu_code();
-        let variants: Vec<Variant> = self.draws.iter().map(|d| self.variant(d)).collect();
-        for variant in variants {
-            self.pipeline(device, cache, variant)?;
+        // A new filter needs its variants (created once each, then kept).
+        let filter = inputs.params.shadows.filter.gpu_code();
+        if self.prepared != Some(filter) {
+            self.filter = filter;
+            for i in 0..self.draws.len() {
+                let variant = self.variant(&self.draws[i]);
+                self.pipeline(device, cache, variant)?;
+            }
+            self.prepared = Some(filter);
         }
         Ok(())
     }
