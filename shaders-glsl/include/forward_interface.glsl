@@ -93,5 +93,10 @@ layout(push_constant) uniform DrawPush { DrawConstants draw; };
 #define FORWARD_LOCATION_SHADOW_CLIP 4
 #define FORWARD_LOCATION_CURRENT_CLIP 5
 #define FORWARD_LOCATION_PREVIOUS_CLIP 6
+// With the normal offset, the key light's map also takes the direction of its offset in light
+// clip space: mat3(shadow_from_world) × the world normal is linear in the normal too, so it is
+// interpolated exactly like the normal itself, and the fragment scales it by its sin θ instead of
+// multiplying a matrix (the caster's map is orthographic: the offset moves no w).
+#define FORWARD_LOCATION_SHADOW_NORMAL 7
 
 #endif

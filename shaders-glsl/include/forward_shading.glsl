@@ -9,6 +9,9 @@
 #include "include/shadow_filter.glsl"
 
 layout(location = FORWARD_LOCATION_SHADOW_CLIP) in vec4 key_shadow_clip;
+layout(location = FORWARD_LOCATION_SHADOW_NORMAL) in vec3 key_shadow_normal;
+// The geometric normal over the interpolated world normal: ±1 / its length (set by shade()).
+float geometric_normal_scale;
 #ifdef FORWARD_VELOCITY
 layout(location = FORWARD_LOCATION_CURRENT_CLIP) in vec4 current_clip;
 layout(location = FORWARD_LOCATION_PREVIOUS_CLIP) in vec4 previous_clip;
@@ -166,8 +169,13 @@ ShadowLookup shadow_lookup(int c, vec3 geometric_normal, vec3 dpdx, vec3 dpdy) {
         vec3 to_light = perspective ? normalize(light.position - world_position) : -light.direction;
         float n_dot_l = clamp(dot(geometric_normal, to_light), 0.0, 1.0);
         float scale = sqrt(1.0 - n_dot_l * n_dot_l);
-        vec3 offset = geometric_normal * (forward.shadow_normal_offset * texels_to_world * scale);
-        clip += caster.shadow_from_world * vec4(offset, 0.0);
+        float offset_length = forward.shadow_normal_offset * texels_to_world * scale;
+        if (perspective) {
+            clip += caster.shadow_from_world * vec4(geometric_normal * offset_length, 0.0);
+        } else {
+            // The key light: its matrix times the normal came interpolated from the vertices.
+            clip.xyz += key_shadow_normal * (geometric_normal_scale * offset_length);
+        }
     }
     bool behind = perspective && clip.w <= 0.0;
     vec3 ndc = perspective ? clip.xyz / (behind ? 1.0 : clip.w) : clip.xyz;
@@ -277,10 +285,11 @@ struct Shaded {
 
 Shaded shade() {
     Shaded result;
-    vec3 geometric_normal = normalize(world_normal);
+    geometric_normal_scale = inversesqrt(dot(world_normal, world_normal));
     if (IS_DOUBLE_SIDED && !gl_FrontFacing) {
-        geometric_normal = -geometric_normal;
+        geometric_normal_scale = -geometric_normal_scale;
     }
+    vec3 geometric_normal = world_normal * geometric_normal_scale;
     // Everything that takes derivatives (explicitly, or implicitly in texture()) comes first,
     // before the alpha test's discard.
     bool needs_steps = RECEIVER_PLANE || HAS_NORMAL_TEXTURE;

@@ -14,6 +14,7 @@ layout(location = 1) out vec3 out_world_normal;
 layout(location = 2) out vec4 out_uv; // TEXCOORD_0, TEXCOORD_1
 layout(location = 3) out vec4 out_world_tangent;
 layout(location = FORWARD_LOCATION_SHADOW_CLIP) out vec4 out_key_shadow_clip;
+layout(location = FORWARD_LOCATION_SHADOW_NORMAL) out vec3 out_key_shadow_normal;
 #ifdef FORWARD_VELOCITY
 layout(location = FORWARD_LOCATION_CURRENT_CLIP) out vec4 out_current_clip;
 layout(location = FORWARD_LOCATION_PREVIOUS_CLIP) out vec4 out_previous_clip;
@@ -37,6 +38,8 @@ void main() {
     gl_Position = frame.clip_from_world * world;
     bool interpolated = caster_exists(0u) && (PERSPECTIVE_CASTERS & 1u) == 0u;
     out_key_shadow_clip = interpolated ? forward.casters[0].shadow_from_world * world : vec4(0.0);
+    out_key_shadow_normal = interpolated && NORMAL_OFFSET
+        ? mat3(forward.casters[0].shadow_from_world) * out_world_normal : vec3(0.0);
 #ifdef FORWARD_VELOCITY
     vec4 previous_world = previous_world_from_object[draw.draw_index] * vec4(in_position, 1.0);
     out_current_clip = frame.unjittered_clip_from_world * world;
