@@ -48,6 +48,11 @@ pub enum Error {
     #[error("{}: {message}", path.display())]
     Scene { path: PathBuf, message: String },
 
+    /// A file the user named that is not one avance reads: not a regular file, or over its
+    /// kind's size limit ([`crate::input`]).
+    #[error("{}: {message}", path.display())]
+    Input { path: PathBuf, message: String },
+
     #[error("{}: {source}", path.display())]
     Io {
         path: PathBuf,

@@ -38,6 +38,7 @@ pub mod frame;
 pub mod gpu_scene;
 pub mod gpu_types;
 pub mod graph;
+pub mod input;
 pub mod passes;
 pub mod report;
 pub mod scene;

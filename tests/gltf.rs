@@ -349,3 +349,85 @@ fn an_unsupported_required_extension_is_a_clear_error() {
     );
     assert!(load(&write_case("used", &used, &triangle_bin(2))).is_ok());
 }
+
+/// What is not a regular file, or is over its kind's size limit, is refused before it is read:
+/// the scene itself, an external buffer, an external image (issue 25: `--scene /dev/zero` read
+/// forever).
+#[test]
+fn devices_and_oversized_files_are_refused_before_reading() {
+    let message = error_of(Path::new("/dev/zero"));
+    assert!(
+        message.starts_with("/dev/zero: is not a regular file (a device)"),
+        "{message}"
+    );
+    let json = triangle_json(42, 3, "").replacen(r#""uri": "tri.bin""#, r#""uri": "/dev/zero""#, 1);
+    let message = error_of(&write_case("device-buffer", &json, &triangle_bin(2)));
+    assert!(
+        message.starts_with("/dev/zero: is not a regular file") && message.contains("buffer file"),
+        "{message}"
+    );
+    let json = triangle_json(42, 3, r#", "material": 0"#).replacen("missing.png", "/dev/zero", 1);
+    let message = error_of(&write_case("device-image", &json, &triangle_bin(2)));
+    assert!(
+        message.starts_with("/dev/zero: is not a regular file") && message.contains("image file"),
+        "{message}"
+    );
+    // A sparse buffer one byte over the limit: its size is refused from its metadata, so the
+    // test neither writes nor reads 2 GiB.
+    let path = write_case("huge-buffer", &triangle_json(42, 3, ""), &triangle_bin(2));
+    let bin = path.with_file_name("tri.bin");
+    std::fs::File::options()
+        .write(true)
+        .open(&bin)
+        .unwrap()
+        .set_len(avance::input::MAX_SCENE_FILE_BYTES + 1)
+        .unwrap();
+    let message = error_of(&path);
+    std::fs::remove_file(&bin).unwrap();
+    assert!(
+        message.contains("tri.bin: is 2 GiB, over the 2 GiB a buffer file may have"),
+        "{message}"
+    );
+}
+
+/// The triangle under a node scaled by `scale`, its second vertex at x = `x`, beside (with
+/// `with_good`) a second node that draws it at scale 1 with ordinary positions.
+fn overflowing_case(name: &str, x: f32, scale: f32, with_good: bool) -> PathBuf {
+    let mut bin = triangle_bin(2);
+    bin.extend_from_slice(&triangle_bin(2));
+    bin[12..16].copy_from_slice(&x.to_le_bytes());
+    let json = format!(
+        r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": {nodes}}}],
+  "nodes": [{{"name": "far", "mesh": 0, "scale": [{scale}, {scale}, {scale}]}}, {{"mesh": 1}}],
+  "meshes": [{{"name": "tri", "primitives": [{{"attributes": {{"POSITION": 0}}, "indices": 1}}]}},
+             {{"primitives": [{{"attributes": {{"POSITION": 2}}, "indices": 1}}]}}],
+  "accessors": [
+    {{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0,0,0], "max": [{x},1,0]}},
+    {{"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}},
+    {{"bufferView": 2, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0,0,0], "max": [1,1,0]}}],
+  "bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": 36}}, {{"buffer": 0, "byteOffset": 36, "byteLength": 6}},
+                  {{"buffer": 0, "byteOffset": 42, "byteLength": 36}}],
+  "buffers": [{{"uri": "tri.bin", "byteLength": 84}}]}}"#,
+        nodes = if with_good { "[0, 1]" } else { "[0]" }
+    );
+    write_case(name, &json, &bin)
+}
+
+/// A position that overflows to ±Inf after its node's transform (issue 25: a 3e38 vertex scaled
+/// by 10 rendered a blank frame and exited 0): that primitive is left out with a warning and the
+/// rest is drawn; with nothing else, the file is an error naming the node, the mesh and the vertex.
+#[test]
+fn positions_that_overflow_after_the_node_transform_are_left_out_or_refused() {
+    let fine = load(&overflowing_case("finite", 3.0e37, 10.0, true)).unwrap();
+    assert_eq!(fine.draws.len(), 2);
+    let rest = load(&overflowing_case("overflow-rest", 3.0e38, 10.0, true)).unwrap();
+    assert_eq!(rest.draws.len(), 1, "only the finite node is drawn");
+    assert!(rest.bounds.max.is_finite() && rest.bounds.min.is_finite());
+    assert!(rest.bounds.max.x <= 1.0, "{:?}", rest.bounds);
+    let message = error_of(&overflowing_case("overflow-alone", 3.0e38, 10.0, false));
+    assert!(
+        message.contains(r#"node "far" (mesh 0 "tri", primitive 0): vertex 1 is at [inf, 0, 0]"#)
+            && message.contains("nothing left to draw"),
+        "{message}"
+    );
+}

@@ -258,7 +258,9 @@ pub fn colorize_command(args: &ColorizeArgs, context: &Context) -> anyhow::Resul
         "--bands takes 1 to 64, not {}",
         args.bands
     );
-    let grey = image::open(&args.input)
+    let bytes =
+        avance::input::read_file(&args.input, "image", avance::input::MAX_IMAGE_FILE_BYTES)?;
+    let grey = image::load_from_memory(&bytes)
         .with_context(|| format!("reading {}", args.input.display()))?
         .into_luma8();
     let base_hue = colorize::hue_from_seed(args.seed);

@@ -211,8 +211,8 @@ pub fn parse(text: &str, origin: &str) -> anyhow::Result<Vec<Step>> {
 }
 
 pub fn load(path: &Path) -> anyhow::Result<Vec<Step>> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| anyhow::anyhow!("the script {}: {e}", path.display()))?;
+    let text = avance::input::read_text(path, "viewer script")
+        .map_err(|e| anyhow::anyhow!("the script {e}"))?;
     parse(&text, &path.display().to_string())
 }
 

@@ -40,7 +40,7 @@ impl CameraPath {
             path: PathBuf::from(path),
             message,
         };
-        let text = std::fs::read_to_string(path).map_err(|e| fail(format!("cannot read: {e}")))?;
+        let text = crate::input::read_text(path, "camera path")?;
         let parsed: CameraPath = serde_json::from_str(&text).map_err(|e| {
             fail(format!(
                 "not a camera path ({e}); see the README for the format"

@@ -13,6 +13,7 @@ use gltf::Semantic;
 
 use crate::error::{Error, Result};
 use crate::gpu_types::Vertex;
+use crate::input;
 use crate::scene::animation::Animation;
 use crate::scene::{
     Aabb, Camera, Draw, Light, LightKind, Material, SamplerDesc, Scene, Texture, UvMap, Wrap,
@@ -27,10 +28,7 @@ pub fn load(path: &Path) -> Result<Scene> {
         path: path.to_path_buf(),
         message,
     };
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let bytes = input::read_file(path, "scene", input::MAX_SCENE_FILE_BYTES)?;
     // Parsed first without validation, so that an unsupported required extension is our error
     // naming it (the gltf crate's validation refuses it with a message of its own); then
     // validated.
@@ -66,6 +64,7 @@ pub fn load(path: &Path) -> Result<Scene> {
         },
         draw_nodes: Vec::new(),
         camera_node: None,
+        non_finite: Vec::new(),
     };
     for material in gltf.document.materials() {
         let converted = loader.material(&material)?;
@@ -80,6 +79,14 @@ pub fn load(path: &Path) -> Result<Scene> {
         .ok_or_else(|| scene_error("the file has no scene".into()))?;
     for node in root.nodes() {
         loader.node(&node, Mat4::IDENTITY, 0)?;
+    }
+    if loader.scene.draws.is_empty() && !loader.non_finite.is_empty() {
+        return Err(scene_error(format!(
+            "nothing left to draw: {} (and {} more primitives like it); scale the node or the mesh \
+             down so its positions stay within f32's range",
+            loader.non_finite[0],
+            loader.non_finite.len() - 1
+        )));
     }
     let (draw_nodes, camera_node) = (loader.draw_nodes.clone(), loader.camera_node);
     let animation = animation(&gltf.document, &loader, draw_nodes, camera_node)?;
@@ -337,7 +344,7 @@ fn load_buffers(
                     ),
                 })?
                 .to_vec(),
-            gltf::buffer::Source::Uri(uri) => read_uri(uri, base, path)?,
+            gltf::buffer::Source::Uri(uri) => read_uri(uri, base, path, UriKind::Buffer)?,
         };
         if data.len() < buffer.length() {
             return Err(Error::Scene {
@@ -355,8 +362,16 @@ fn load_buffers(
     Ok(buffers)
 }
 
-/// Reads a `data:` URI or a file relative to the glTF file.
-fn read_uri(uri: &str, base: &Path, path: &Path) -> Result<Vec<u8>> {
+/// What a URI of the file holds, for its file's size limit.
+#[derive(Clone, Copy)]
+enum UriKind {
+    Buffer,
+    Image,
+}
+
+/// Reads a `data:` URI or a file relative to the glTF file (a regular file under its kind's
+/// size limit, [`input::read_file`]).
+fn read_uri(uri: &str, base: &Path, path: &Path, kind: UriKind) -> Result<Vec<u8>> {
     if let Some(rest) = uri.strip_prefix("data:") {
         let (header, payload) = rest.split_once(',').unwrap_or(("", rest));
         if !header.ends_with(";base64") {
@@ -373,7 +388,10 @@ fn read_uri(uri: &str, base: &Path, path: &Path) -> Result<Vec<u8>> {
             });
     }
     let file = base.join(percent_decode(uri));
-    std::fs::read(&file).map_err(|source| Error::Io { path: file, source })
+    match kind {
+        UriKind::Buffer => input::read_file(&file, "buffer", input::MAX_SCENE_FILE_BYTES),
+        UriKind::Image => input::read_file(&file, "image", input::MAX_IMAGE_FILE_BYTES),
+    }
 }
 
 fn percent_decode(uri: &str) -> String {
@@ -420,6 +438,8 @@ struct Loader<'a> {
     /// Per draw, the glTF node that instances it; the node of the camera used.
     draw_nodes: Vec<usize>,
     camera_node: Option<usize>,
+    /// The primitives left out because a position is not finite in world space, described.
+    non_finite: Vec<String>,
 }
 
 impl Loader<'_> {
@@ -712,8 +732,27 @@ impl Loader<'_> {
             (vertices, indices) = flat_normals(&vertices, &indices);
         }
         let mut bounds = Aabb::EMPTY;
-        for v in &vertices {
-            bounds.extend(world.transform_point3(Vec3::from(v.position)));
+        for (i, v) in vertices.iter().enumerate() {
+            let p = world.transform_point3(Vec3::from(v.position));
+            if !p.is_finite() {
+                // A position past f32's range after the node transforms (or NaN/Inf in the file)
+                // would make the frame's bounds, and so the camera's depth range and the shadow
+                // frusta, infinite: nothing would be drawn. The primitive is left out instead.
+                let mesh_name = mesh.name().map_or(String::new(), |n| format!(" {n:?}"));
+                let what = format!(
+                    "{} (mesh {}{mesh_name}, primitive {}): vertex {i} is at {p} after the node transforms, not a finite position",
+                    if name.starts_with("node ") { name.to_string() } else { format!("node {name:?}") },
+                    mesh.index(),
+                    primitive.index()
+                );
+                log::warn!(
+                    "{}: {what}; that primitive is not drawn",
+                    self.path.display()
+                );
+                self.non_finite.push(what);
+                return Ok(());
+            }
+            bounds.extend(p);
         }
         let material = primitive
             .material()
@@ -899,7 +938,7 @@ impl Loader<'_> {
                 } else {
                     self.base.join(percent_decode(uri))
                 };
-                (read_uri(uri, self.base, self.path)?, origin)
+                (read_uri(uri, self.base, self.path, UriKind::Image)?, origin)
             }
         };
         let (width, height) = self.checked_size(image, &bytes, &origin)?;
