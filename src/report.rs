@@ -47,7 +47,13 @@ pub struct SettingsReport {
     pub height: u32,
     pub toon: Toon,
     pub tonemap: Operator,
+    /// The exposure the tonemap applied, stops: the fixed `--exposure`, or with auto exposure
+    /// the adapted EV the meter left after the last frame (where the caller read it back,
+    /// [`SettingsReport::metered`]).
     pub exposure_ev: f32,
+    /// Auto exposure's meter after the last frame (absent with a fixed exposure).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub exposure: Option<ExposureReport>,
     pub encoding: DisplayEncoding,
     pub frames_in_flight: usize,
     pub shadows: ShadowReport,
@@ -57,6 +63,27 @@ pub struct SettingsReport {
     pub baseline: Baselines,
     /// None with SSAO off.
     pub ssao: Option<SsaoReport>,
+}
+
+/// What auto exposure metered and applied ([`crate::passes::exposure`]).
+#[derive(Serialize)]
+pub struct ExposureReport {
+    /// The exposure applied to the last frame after adaptation, stops (= `exposure_ev`).
+    pub adapted_ev: f32,
+    /// What the meter asked for on the last frame, stops, before adaptation.
+    pub metered_ev: f32,
+    /// Mean log2 luminance of the texels inside the metering window.
+    pub metered_log2_luminance: f32,
+    /// The metering window: the rank fractions of the histogram that are averaged (low, high).
+    pub window: (f32, f32),
+    /// The histogram's log2-luminance range (its first and last bins' edges).
+    pub histogram_log2: (f32, f32),
+    /// Stops added to the metered exposure, and the range it is clamped to.
+    pub compensation: f32,
+    pub range: (f32, f32),
+    /// Texels binned, and texels left out as NaN or ±Inf, on the last frame.
+    pub texels: u32,
+    pub non_finite_texels: u32,
 }
 
 #[derive(Serialize)]
@@ -93,6 +120,7 @@ impl SettingsReport {
             toon: params.toon,
             tonemap: params.tonemap.operator,
             exposure_ev: params.tonemap.exposure_ev,
+            exposure: None,
             encoding: config.encoding,
             frames_in_flight: config.frames_in_flight,
             shadows: ShadowReport {
@@ -115,6 +143,30 @@ impl SettingsReport {
                 params: params.ssao,
             }),
         }
+    }
+
+    /// With auto exposure, the meter's state read back after the last frame: `exposure_ev`
+    /// becomes the adapted EV the tonemap applied, and `exposure` says how it was metered.
+    pub fn metered(
+        mut self,
+        config: &Config,
+        params: &FrameParams,
+        state: &crate::passes::exposure::Metered,
+    ) -> SettingsReport {
+        let histogram = config.exposure.unwrap_or_default();
+        self.exposure_ev = state.ev;
+        self.exposure = Some(ExposureReport {
+            adapted_ev: state.ev,
+            metered_ev: state.target_ev,
+            metered_log2_luminance: state.scene_ev,
+            window: params.exposure.window,
+            histogram_log2: (histogram.min_log2, histogram.max_log2),
+            compensation: params.exposure.compensation,
+            range: params.exposure.range,
+            texels: state.finite,
+            non_finite_texels: state.non_finite,
+        });
+        self
     }
 }
 

@@ -133,6 +133,7 @@ pub fn render(context: &Context, args: &RenderArgs) -> anyhow::Result<()> {
     params.exposure.instant = args.frames == 1;
     let mut renderer = Renderer::new(context, &scene, config)?;
     renderer.params = params;
+    let mut metered = None;
     let result = (|| -> anyhow::Result<FrameStats> {
         // One frame first to warm the driver up: lavapipe (and others) compile pipelines on
         // first use, which would otherwise count as the pass's GPU time. With several frames,
@@ -171,7 +172,8 @@ pub fn render(context: &Context, args: &RenderArgs) -> anyhow::Result<()> {
         let stats = stats.context("the frame produced no stats")?;
         create_parent(&args.out)?;
         write_image(device, &mut renderer, args)?;
-        if let Some(state) = renderer.read_exposure(device)? {
+        metered = renderer.read_exposure(device)?;
+        if let Some(state) = &metered {
             println!(
                 "exposure: {:+.2} EV (target {:+.2}, metered log2 luminance {:.2}; {} texels, {} \
                  non-finite)",
@@ -202,7 +204,12 @@ pub fn render(context: &Context, args: &RenderArgs) -> anyhow::Result<()> {
     if let Some(path) = &args.json {
         let report = RenderReport {
             device: DeviceReport::new(context),
-            settings: SettingsReport::new(&config, &params),
+            settings: match &metered {
+                Some(state) => {
+                    SettingsReport::new(&config, &params).metered(&config, &params, state)
+                }
+                None => SettingsReport::new(&config, &params),
+            },
             scene: scene.path.display().to_string(),
             passes: stats.passes,
             cpu_record_us: stats.cpu_record_us,
