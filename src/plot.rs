@@ -71,14 +71,24 @@ fn plot_error(path: &Path, e: impl std::fmt::Display) -> Error {
 /// Side-by-side panels, each 600×450 pixels, into one PNG.
 pub fn panels(path: &Path, panels: &[Panel]) -> Result<()> {
     register_font()?;
-    let width = 600 * panels.len() as u32;
-    let root = BitMapBackend::new(path, (width, 450)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| plot_error(path, e))?;
-    let areas = root.split_evenly((1, panels.len()));
-    for (area, panel) in areas.iter().zip(panels) {
-        draw_panel(area, panel).map_err(|e| plot_error(path, e))?;
+    let (width, height) = (600 * panels.len() as u32, 450);
+    // Drawn into an RGB buffer and encoded by the project's `image` (plotters' own encoder would
+    // build a second, older `image`).
+    let mut rgb = vec![0u8; (width * height * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| plot_error(path, e))?;
+        let areas = root.split_evenly((1, panels.len()));
+        for (area, panel) in areas.iter().zip(panels) {
+            draw_panel(area, panel).map_err(|e| plot_error(path, e))?;
+        }
+        root.present().map_err(|e| plot_error(path, e))?;
     }
-    root.present().map_err(|e| plot_error(path, e))
+    let image = image::RgbImage::from_raw(width, height, rgb).expect("width × height RGB pixels");
+    image.save(path).map_err(|source| Error::Image {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;

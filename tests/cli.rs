@@ -164,6 +164,31 @@ fn a_missing_scene_is_an_error_naming_the_path() {
     assert_clean_failure(&output, "/nonexistent/scene.glb");
 }
 
+/// `--scene /dev/zero` read forever (issue 25); a camera path that is a directory likewise.
+#[test]
+fn a_device_or_a_directory_as_input_is_refused_before_reading() {
+    let output = avance(&[
+        "render",
+        "--scene",
+        "/dev/zero",
+        "--out",
+        scratch("zero.png").to_str().unwrap(),
+    ]);
+    assert_clean_failure(&output, "/dev/zero: is not a regular file (a device)");
+    let output = avance(&[
+        "bench",
+        "--frames",
+        "1",
+        "--width",
+        "32",
+        "--height",
+        "18",
+        "--camera-path",
+        "/tmp",
+    ]);
+    assert_clean_failure(&output, "/tmp: is not a regular file (a directory)");
+}
+
 #[test]
 fn a_broken_glb_is_an_error_naming_the_file() {
     let broken = scratch("broken.glb");
@@ -578,6 +603,70 @@ fn printed_ev(output: &Output) -> f32 {
         .unwrap()
         .parse()
         .unwrap()
+}
+
+/// `render --exposure auto --json` gives the EV the meter chose and the tonemap applied, not
+/// the fixed default (issue 25), with the meter's window and what it counted.
+#[test]
+fn the_json_report_carries_the_metered_exposure() {
+    let json = scratch("metered.json");
+    let output = avance(&[
+        "render",
+        "--width",
+        "160",
+        "--height",
+        "90",
+        "--exposure",
+        "auto",
+        "--exposure-compensation",
+        "0.5",
+        "--out",
+        scratch("metered.png").to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let settings = &report["settings"];
+    let ev = settings["exposure_ev"].as_f64().unwrap();
+    assert!(
+        (ev - f64::from(printed_ev(&output))).abs() < 0.006,
+        "{ev} against the printed line"
+    );
+    let exposure = &settings["exposure"];
+    assert_eq!(exposure["adapted_ev"].as_f64(), Some(ev));
+    // One frame meters instantly: the target is the applied EV.
+    assert_eq!(exposure["metered_ev"].as_f64(), Some(ev));
+    assert_eq!(exposure["window"], serde_json::json!([0.5, 0.95]));
+    assert_eq!(exposure["compensation"], 0.5);
+    assert_eq!(exposure["texels"], 160 * 90);
+    assert_eq!(exposure["non_finite_texels"], 0);
+    // The metered EV maps the window's mean log2 luminance to middle grey, plus the compensation.
+    let log2 = exposure["metered_log2_luminance"].as_f64().unwrap();
+    let expected = avance::reference::exposure::MIDDLE_GREY.log2() - log2 + 0.5;
+    assert!(
+        (ev - expected).abs() < 1e-3,
+        "{ev} against {expected}: {exposure}"
+    );
+    let fixed = scratch("fixed.json");
+    let output = avance(&[
+        "render",
+        "--width",
+        "160",
+        "--height",
+        "90",
+        "--exposure",
+        "0.75",
+        "--out",
+        scratch("fixed.png").to_str().unwrap(),
+        "--json",
+        fixed.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&fixed).unwrap()).unwrap();
+    assert_eq!(report["settings"]["exposure_ev"], 0.75);
+    assert!(report["settings"].get("exposure").is_none());
 }
 
 #[test]
