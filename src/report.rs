@@ -222,6 +222,54 @@ pub struct PassSummary {
     /// Whether the pass is bandwidth-bound (a few texel reads and writes a pixel, little
     /// arithmetic): the passes the copy baseline is the yardstick for (goal: ≤ 2× copy).
     pub bandwidth_bound: bool,
+    /// The pass's budget in copies, and with `--baseline copy` whether it met it (absent for
+    /// passes without one: those that rasterise geometry, and the baselines).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub budget: Option<Budget>,
+}
+
+/// A post pass's budget, in multiples of the copy timed in the same frames (issue 24).
+#[derive(Serialize, Clone, Copy, Debug, PartialEq)]
+pub struct Budget {
+    pub copies: f64,
+    /// Whether the median met it; None without the copy baseline.
+    pub met: Option<bool>,
+}
+
+/// What a bandwidth-bound pass may cost: a read and a write of a target a pixel is one copy,
+/// and a pass that reads two targets or a few taps stays within two.
+pub const BANDWIDTH_BUDGET_COPIES: f64 = 2.0;
+/// What a gather pass may cost (a neighbourhood or a disc of taps a pixel): six copies, the
+/// budget under which every effect of the course runs at once at an interactive rate.
+pub const GATHER_BUDGET_COPIES: f64 = 6.0;
+/// The gather passes held to [`GATHER_BUDGET_COPIES`].
+pub const GATHER_PASSES: &[&str] = &[
+    "dof_gather",
+    "taa",
+    "fxaa",
+    "god_rays",
+    "outline_composite",
+    "outline_glow",
+    "ssao",
+    "ssao_blur",
+    "motion_blur",
+    "bloom_blur",
+];
+
+/// The budget of a pass by its timing label (a numbered level like `bloom_down[3]` included):
+/// the bandwidth budget for [`BANDWIDTH_BOUND`] passes but the copy itself, the gather budget
+/// for [`GATHER_PASSES`], None for the rest.
+pub fn budget_of(name: &str) -> Option<f64> {
+    let base = name.split('[').next().unwrap_or(name);
+    if base == "copy" || base == "upload" {
+        None
+    } else if BANDWIDTH_BOUND.contains(&base) {
+        Some(BANDWIDTH_BUDGET_COPIES)
+    } else if GATHER_PASSES.contains(&base) {
+        Some(GATHER_BUDGET_COPIES)
+    } else {
+        None
+    }
 }
 
 /// The passes whose cost is their memory traffic: one read and one write of a target a pixel
@@ -265,6 +313,9 @@ pub fn add_copy_multiples(passes: &mut [PassSummary]) {
         .filter(|&c| c > 0.0);
     for pass in passes {
         pass.copy_multiple = copy.zip(pass.gpu_ms).map(|(c, s)| s.median / c);
+        if let Some(budget) = &mut pass.budget {
+            budget.met = pass.copy_multiple.map(|m| m <= budget.copies);
+        }
     }
 }
 
@@ -345,7 +396,25 @@ pub fn summarize_passes(frames: &[FrameStats]) -> Vec<PassSummary> {
                 copy_multiple: None,
                 classic_multiple: None,
                 bandwidth_bound: is_bandwidth_bound(&pass.name),
+                budget: budget_of(&pass.name).map(|copies| Budget { copies, met: None }),
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod budget_tests {
+    use super::*;
+
+    #[test]
+    fn budgets_by_kind_of_pass() {
+        assert_eq!(budget_of("tonemap"), Some(BANDWIDTH_BUDGET_COPIES));
+        assert_eq!(budget_of("bloom_down[0]"), Some(BANDWIDTH_BUDGET_COPIES));
+        assert_eq!(budget_of("taa"), Some(GATHER_BUDGET_COPIES));
+        assert_eq!(budget_of("dof_gather"), Some(GATHER_BUDGET_COPIES));
+        assert_eq!(budget_of("forward"), None);
+        assert_eq!(budget_of("copy"), None);
+        // Every gather pass is a gather, not also bandwidth-bound.
+        assert!(GATHER_PASSES.iter().all(|p| !is_bandwidth_bound(p)));
+    }
 }

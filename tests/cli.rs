@@ -319,7 +319,29 @@ fn bench_baseline_copy_is_its_own_timed_pass() {
         .map(|p| p["name"].as_str().unwrap())
         .collect();
     assert_eq!(passes, ["shadow", "forward", "copy", "tonemap"]);
-    assert!(String::from_utf8_lossy(&output.stdout).contains("× copy"));
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        stdout.contains("× copy") && stdout.contains("budget"),
+        "{stdout}"
+    );
+    // The budget: the tonemap (bandwidth-bound) 2 copies, met exactly when its multiple is
+    // within it; no budget for the passes that draw geometry, nor for the copy itself.
+    let pass = |name: &str| {
+        report["passes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p["name"] == name)
+            .unwrap()
+            .clone()
+    };
+    let tonemap = pass("tonemap");
+    assert_eq!(tonemap["budget"]["copies"], 2.0);
+    let multiple = tonemap["copy_multiple"].as_f64().unwrap();
+    assert_eq!(tonemap["budget"]["met"], multiple <= 2.0);
+    for name in ["shadow", "forward", "copy"] {
+        assert!(pass(name).get("budget").is_none(), "{name}");
+    }
 }
 
 /// Both baselines at once: the classic passes run in the same frames, and the shadow and forward

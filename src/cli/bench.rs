@@ -400,8 +400,8 @@ pub fn bench(context: &Context, args: &BenchArgs) -> anyhow::Result<()> {
 /// and forward passes' multiples of theirs.
 pub fn print_passes(passes: &[report::PassSummary]) {
     println!(
-        "{:<22} {:>11} {:>11} {:>11} {:>8} {:>9}",
-        "pass", "median ms", "p95 ms", "p99 ms", "× copy", "× classic"
+        "{:<22} {:>11} {:>11} {:>11} {:>8} {:>9} {:>7}",
+        "pass", "median ms", "p95 ms", "p99 ms", "× copy", "× classic", "budget"
     );
     for pass in passes {
         match pass.gpu_ms {
@@ -413,18 +413,32 @@ pub fn print_passes(passes: &[report::PassSummary]) {
                 let classic = pass
                     .classic_multiple
                     .map_or(String::new(), |c| format!("{c:.2}"));
+                // The budget in copies, ✓ met or ✗ over (with the copy baseline).
+                let budget = pass.budget.map_or(String::new(), |b| {
+                    let mark = match b.met {
+                        Some(true) => " ✓",
+                        Some(false) => " ✗",
+                        None => "",
+                    };
+                    format!("≤{}{mark}", b.copies)
+                });
                 println!(
-                    "{:<22} {:>11.3} {:>11.3} {:>11.3} {:>8} {:>9}",
-                    pass.name, s.median, s.p95, s.p99, ratio, classic
+                    "{:<22} {:>11.3} {:>11.3} {:>11.3} {:>8} {:>9} {:>7}",
+                    pass.name, s.median, s.p95, s.p99, ratio, classic, budget
                 );
             }
             None => println!("{:<22} {:>11} {:>11} {:>11}", pass.name, "-", "-", "-"),
         }
     }
     if passes.iter().any(|p| p.copy_multiple.is_some()) {
-        println!("(! a bandwidth-bound pass over {COPY_GOAL}× the copy)");
+        println!(
+            "(! a bandwidth-bound pass over {COPY_GOAL}× the copy; budget: copies the pass may \
+             cost, {}× for bandwidth-bound passes, {}× for gathers)",
+            report::BANDWIDTH_BUDGET_COPIES,
+            report::GATHER_BUDGET_COPIES
+        );
     }
 }
 
 /// The goal for a bandwidth-bound pass, in multiples of the copy baseline.
-pub const COPY_GOAL: f64 = 2.0;
+pub const COPY_GOAL: f64 = report::BANDWIDTH_BUDGET_COPIES;
