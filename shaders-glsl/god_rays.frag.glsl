@@ -4,6 +4,7 @@
 // (clamped at its edges) with a weight that decays
 // geometrically (illumination decay), times `exposure` and the fade (0 when the sun is behind
 // the camera, rising continuously as it comes round: no pop). Half resolution, one channel.
+// With the fade at 0 every step of the chain returns at once, and the composite is a copy.
 
 #include "include/bindings.glsl"
 #include "include/gpu_types.glsl"
@@ -16,6 +17,12 @@ layout(push_constant) uniform GodRaysPush { GodRaysConstants rays; };
 layout(location = 0) out vec4 result;
 
 void main() {
+    // The sun behind the camera (fade 0): no shafts, and no march (a uniform branch: every
+    // lane takes it or none does).
+    if (rays.fade <= 0.0) {
+        result = vec4(0.0, 0.0, 0.0, 1.0);
+        return;
+    }
     vec2 size = vec2(textureSize(occlusion, 0));
     vec2 uv = gl_FragCoord.xy / size;
     vec2 step_uv = (uv - rays.light_uv) * (rays.density / float(SAMPLES));

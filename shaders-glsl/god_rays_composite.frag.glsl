@@ -14,6 +14,11 @@ layout(location = 0) out vec4 result;
 
 void main() {
     vec3 c = finite_hdr(texelFetch(hdr, ivec2(gl_FragCoord.xy), 0).rgb);
+    // The sun behind the camera: no shafts to add (the image unchanged, bit for bit).
+    if (rays.fade <= 0.0) {
+        result = vec4(c, 1.0);
+        return;
+    }
     vec2 uv = gl_FragCoord.xy / vec2(textureSize(hdr, 0));
     float s = textureLod(shafts, uv, 0.0).r;
     result = vec4(finite_hdr(c + rays.color.rgb * s), 1.0);

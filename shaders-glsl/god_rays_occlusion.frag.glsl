@@ -26,6 +26,11 @@ float glow(float c) {
 }
 
 void main() {
+    // The sun behind the camera: god_rays.frag.glsl reads nothing of this image.
+    if (rays.fade <= 0.0) {
+        result = vec4(0.0, 0.0, 0.0, 1.0);
+        return;
+    }
     ivec2 texel = ivec2(gl_FragCoord.xy);
     ivec2 last = textureSize(depth_texture, 0) - 1;
     float sum = 0.0;
