@@ -108,36 +108,50 @@ vec3 clip_towards(vec3 h, vec3 c, vec3 e) {
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
     ivec2 last = textureSize(current, 0) - 1;
-    vec3 centre = finite_hdr(texelFetch(current, pixel, 0).rgb);
+    vec3 centre = vec3(0.0);
 
-    // Neighbourhood: colour moments (3×3 or the cross), and the nearest surface of the cross
-    // (the corners add little to the dilation and cost a texel fetch each, lavapipe's unit cost).
+    // Neighbourhood: colour moments (3×3 or the cross).
     vec3 mean = vec3(0.0);
     vec3 square = vec3(0.0);
     vec3 lo = vec3(1e30);
     vec3 hi = vec3(-1e30);
-    float nearest = -1.0;
-    ivec2 nearest_at = pixel;
     for (int y = -1; y <= 1; y++) {
         for (int x = -1; x <= 1; x++) {
             bool cross = x == 0 || y == 0;
-            ivec2 at = clamp(pixel + ivec2(x, y), ivec2(0), last);
             if (cross || NEIGHBOURHOOD == TAA_BOX) {
-                vec3 c = to_ycocg(compress(finite_hdr(texelFetch(current, at, 0).rgb)));
+                ivec2 at = clamp(pixel + ivec2(x, y), ivec2(0), last);
+                vec3 hdr = finite_hdr(texelFetch(current, at, 0).rgb);
+                if (x == 0 && y == 0) {
+                    centre = hdr;
+                }
+                vec3 c = to_ycocg(compress(hdr));
                 mean += c;
                 square += c * c;
                 lo = min(lo, c);
                 hi = max(hi, c);
             }
-            if (cross) {
-                float d = texelFetch(depth_texture, at, 0).r;
-                if (d > nearest) {
-                    nearest = d;
-                    nearest_at = at;
-                }
-            }
         }
     }
+    // The nearest surface of the cross (the corners add little to the dilation), from two
+    // gathers instead of five fetches (a texel read is lavapipe's unit cost): the 2×2 blocks
+    // whose shared corners are this pixel's top-left and bottom-right. Gather order (x, y, z, w)
+    // is texels (i0, j1), (i1, j1), (i1, j0), (i0, j0); the sampler clamps to the edge as the
+    // clamped coordinates do. Taken in the order up, left, centre, right, down, the first of
+    // equal depths winning.
+    vec2 texel_size = 1.0 / vec2(textureSize(depth_texture, 0));
+    vec4 up_left = textureGather(depth_texture, vec2(pixel) * texel_size, 0);
+    vec4 down_right = textureGather(depth_texture, vec2(pixel + 1) * texel_size, 0);
+    const ivec2 CROSS[5] = ivec2[](ivec2(0, -1), ivec2(-1, 0), ivec2(0, 0), ivec2(1, 0), ivec2(0, 1));
+    float cross_depth[5] = float[](up_left.z, up_left.x, up_left.y, down_right.z, down_right.x);
+    float nearest = -1.0;
+    ivec2 nearest_offset = ivec2(0);
+    for (int k = 0; k < 5; k++) {
+        if (cross_depth[k] > nearest) {
+            nearest = cross_depth[k];
+            nearest_offset = CROSS[k];
+        }
+    }
+    ivec2 nearest_at = clamp(pixel + nearest_offset, ivec2(0), last);
     const float TAPS = NEIGHBOURHOOD == TAA_BOX ? 9.0 : 5.0;
     mean /= TAPS;
     vec3 sigma = sqrt(max(square / TAPS - mean * mean, vec3(0.0)));
