@@ -50,11 +50,15 @@ void main() {
     // Per layer (near, same, behind): weighted colour and coverage.
     vec3 sum[3] = vec3[](vec3(0.0), vec3(0.0), vec3(0.0));
     float cover[3] = float[](0.0, 0.0, 0.0);
+    // The spiral's direction turns by the golden angle a tap: one rotation instead of a cosine
+    // and a sine per tap.
+    const mat2 TURN = mat2(cos(GOLDEN_ANGLE), sin(GOLDEN_ANGLE), -sin(GOLDEN_ANGLE), cos(GOLDEN_ANGLE));
+    vec2 direction = vec2(1.0, 0.0);
     for (int i = 0; i < SAMPLES; i++) {
         float t = (float(i) + 0.5) / float(SAMPLES);
         float r = radius * sqrt(t);
-        float angle = float(i) * GOLDEN_ANGLE;
-        vec2 offset = r * vec2(cos(angle), sin(angle));
+        vec2 offset = r * direction;
+        direction = TURN * direction;
         vec4 tap = texelFetch(coc, clamp(ivec2(floor(gl_FragCoord.xy + offset)), ivec2(0), last), 0);
         float tap_radius = max(abs(tap.a), 0.5);
         // Covers when its own radius (not the half-pixel floor of the area) reaches: an in-focus
