@@ -3,13 +3,14 @@
 // the first), half its size, with the 13-tap filter of Jimenez (Call of Duty: Advanced Warfare,
 // SIGGRAPH 2014 "Next Generation Post Processing"). The output texel's centre is the corner of a
 // 2×2 block of source texels; 13 taps at offsets of 0, ±1 and ±2 source texels each average the
-// 2×2 texels around their corner (what a bilinear sample there returns), and five overlapping
-// 4×4 boxes (the centre one weighted ½, the four corner ones ⅛ each) make the kernel. The taps
-// are built from the 6×6 source texels they cover, fetched once each (36 texel fetches instead of
-// 13 filtered samples reading 52). KARIS (the first level only): each box is weighted by
-// 1 / (1 + luma) before the five are averaged (Karis 2013), so that one firefly cannot make a
-// blinking square: a box holding a 65504 texel weighs ~1e-4. The first level also sanitises what
-// it reads (the HDR image may hold anything an upload put there). Reference:
+// 2×2 texels around their corner, one bilinear sample there (at a corner both weights are ½),
+// and five overlapping 4×4 boxes (the centre one weighted ½, the four corner ones ⅛ each) make
+// the kernel. 13 filtered samples, where fetching the 6×6 texels they cover once each took 36
+// fetches (lavapipe pays per sample, filtered or not). KARIS (the first level only): each box
+// is weighted by 1 / (1 + luma) before the five are averaged (Karis 2013), so that one firefly
+// cannot make a blinking square: a box holding a 65504 texel weighs ~1e-4. The first level also
+// sanitises what it reads (the HDR image may hold anything an upload put there): a tap whose
+// 2×2 texels hold a NaN counts 0, one holding +Inf the largest half float. Reference:
 // src/reference/bloom.rs derives this kernel's variance from the same taps.
 
 #include "include/bindings.glsl"
@@ -21,13 +22,15 @@ layout(set = POST_SET, binding = POST_BINDING_SOURCE) uniform sampler2D source;
 
 layout(location = 0) out vec4 result;
 
-// The 6×6 source texels around the output texel: block[j][i] is texel (2p − 2 + i, 2p − 2 + j).
-vec3 block[6][6];
+// The edge of one source texel in uv, and the output texel's centre in uv (source texel
+// corner 2p + 1).
+vec2 texel_uv;
+vec2 centre_uv;
 
-// The mean of the 2×2 texels around corner 2p + 1 + (ox, oy).
+// The mean of the 2×2 texels around corner 2p + 1 + (ox, oy): one bilinear sample.
 vec3 corner(int ox, int oy) {
-    return 0.25 * (block[oy + 2][ox + 2] + block[oy + 2][ox + 3] + block[oy + 3][ox + 2]
-        + block[oy + 3][ox + 3]);
+    vec3 c = textureLod(source, centre_uv + vec2(ox, oy) * texel_uv, 0.0).rgb;
+    return KARIS ? finite_hdr(c) : c;
 }
 
 // Weight of a box in the Karis average.
@@ -36,14 +39,8 @@ float karis(vec3 box) {
 }
 
 void main() {
-    ivec2 origin = ivec2(gl_FragCoord.xy) * 2 - 2;
-    ivec2 last = textureSize(source, 0) - 1;
-    for (int j = 0; j < 6; j++) {
-        for (int i = 0; i < 6; i++) {
-            vec3 c = texelFetch(source, clamp(origin + ivec2(i, j), ivec2(0), last), 0).rgb;
-            block[j][i] = KARIS ? finite_hdr(c) : c;
-        }
-    }
+    texel_uv = 1.0 / vec2(textureSize(source, 0));
+    centre_uv = gl_FragCoord.xy * 2.0 * texel_uv;
     vec3 a = corner(-2, -2), b = corner(0, -2), c = corner(2, -2);
     vec3 d = corner(-1, -1), e = corner(1, -1);
     vec3 f = corner(-2, 0), g = corner(0, 0), h = corner(2, 0);

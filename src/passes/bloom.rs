@@ -180,8 +180,9 @@ fn mip_descs(levels: u32, t: Targets, hdr: TargetId) -> Vec<PostDesc<'static>> {
     let mut descs = Vec::new();
     for k in 0..levels {
         let source = match k {
-            0 => Input::texels(hdr),
-            _ => Input::texels(t.down).mip(k - 1),
+            // Bilinear: each of the 13 taps is one filtered sample at a texel corner.
+            0 => Input::filtered(hdr),
+            _ => Input::filtered(t.down).mip(k - 1),
         };
         descs.push(PostDesc {
             name: format!("bloom_down[{k}]"),
