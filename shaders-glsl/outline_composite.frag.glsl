@@ -31,13 +31,21 @@ layout(push_constant) uniform CompositePush { OutlineCompositeConstants outline;
 layout(location = 0) out vec4 result;
 
 float sobel_line(ivec2 pixel, ivec2 last) {
-    float d[9];
     vec3 n[9];
     for (int k = 0; k < 9; k++) {
         ivec2 at = clamp(pixel + ivec2(k % 3 - 1, k / 3 - 1), ivec2(0), last);
-        d[k] = texelFetch(depth_texture, at, 0).r;
         n[k] = texelFetch(normal_texture, at, 0).xyz;
     }
+    // The 3×3 depths (d[k] at (k % 3 − 1, k / 3 − 1)) from four gathers instead of nine fetches
+    // (a texel read is lavapipe's unit cost): the 2×2 blocks around this pixel's four corners.
+    // Gather order (x, y, z, w) is texels (i0, j1), (i1, j1), (i1, j0), (i0, j0); the sampler
+    // clamps to the edge as the clamped coordinates do.
+    vec2 texel_size = 1.0 / vec2(textureSize(depth_texture, 0));
+    vec4 tl = textureGather(depth_texture, vec2(pixel) * texel_size, 0);
+    vec4 tr = textureGather(depth_texture, vec2(pixel + ivec2(1, 0)) * texel_size, 0);
+    vec4 bl = textureGather(depth_texture, vec2(pixel + ivec2(0, 1)) * texel_size, 0);
+    vec4 br = textureGather(depth_texture, vec2(pixel + 1) * texel_size, 0);
+    float d[9] = float[](tl.w, tl.z, tr.z, tl.x, tl.y, tr.y, bl.x, bl.y, br.y);
     // normals: Sobel gradient per component
     vec3 gx = (n[2] + 2.0 * n[5] + n[8]) - (n[0] + 2.0 * n[3] + n[6]);
     vec3 gy = (n[6] + 2.0 * n[7] + n[8]) - (n[0] + 2.0 * n[1] + n[2]);
