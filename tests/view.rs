@@ -316,6 +316,7 @@ fn the_latency_lab_runs_every_mode_with_consistent_timestamps() {
 fn under_weston_fifo_is_throttled_and_queues_more_than_mailbox() {
     let weston = window::Weston::start();
     let json = weston.runtime_dir.join("latency.json");
+    let csv = weston.runtime_dir.join("latency.csv");
     let output = under_weston(
         &weston,
         &[
@@ -331,8 +332,29 @@ fn under_weston_fifo_is_throttled_and_queues_more_than_mailbox() {
             "72",
             "--json",
             json.to_str().unwrap(),
+            "--csv",
+            csv.to_str().unwrap(),
         ],
     );
+    // Every measured frame has its own GPU completion: the tail frames the lab draws while the
+    // last feedback arrives reuse the measured frames' slots, and must not lend them their ticks
+    // (the last frames of each run were given completions 30–95 ms after their own present
+    // returned that way). On lavapipe's WSI a frame completes before its present returns (the
+    // present copies the rendered image); 1 ms for the clocks' calibration.
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut completions = 0;
+    for line in text.lines().skip(1) {
+        let fields: Vec<&str> = line.split(',').collect();
+        let present_end: f64 = fields[9].parse().unwrap();
+        if let Ok(gpu_done) = fields[10].parse::<f64>() {
+            assert!(
+                gpu_done <= present_end + 1e6,
+                "completed after its present returned: {line}"
+            );
+            completions += 1;
+        }
+    }
+    assert!(completions > 0, "no GPU completion in {text}");
     let stderr = String::from_utf8_lossy(&output.stderr);
     let r = report(&output, &json);
     let runs = r["runs"].as_array().unwrap();

@@ -203,6 +203,8 @@ struct Run {
     measured_stages: Option<MeasuredStages>,
     /// (predicted − measured) p50 input → display, in refresh periods.
     error_in_refreshes: Option<f64>,
+    /// (predicted − measured) p99 input → display, in refresh periods.
+    p99_error_in_refreshes: Option<f64>,
     #[serde(skip)]
     records: Vec<FrameRecord>,
     /// Per record: the output's refresh counter at its display, and which repaint of the run
@@ -335,6 +337,7 @@ fn run_of(setup: Setup, state: &mut State, probe: Probe, frames_in_flight: usize
         prediction: None,
         measured_stages: None,
         error_in_refreshes: None,
+        p99_error_in_refreshes: None,
         records,
         latched,
     }
@@ -443,6 +446,9 @@ fn predict(runs: &mut [Run], compositor: &str, frames: usize) {
         run.error_in_refreshes = run
             .input_to_display_ms
             .map(|m| (stages.input_to_display_ms.p50 - m.p50) / t);
+        run.p99_error_in_refreshes = run
+            .input_to_display_ms
+            .map(|m| (stages.input_to_display_ms.p99 - m.p99) / t);
         run.prediction = Some(Modelled {
             model: if compositor == "display" {
                 "weston-display"
@@ -489,6 +495,17 @@ impl LatencyApp {
         if recorded < wanted {
             return state.draw(&self.scene, images, self.probe.as_mut());
         }
+        if self.tail == 0 {
+            // The measured frames' GPU completion, before any tail frame reuses their slots:
+            // read later, a slot's tick is the tail frame's, which gave the last measured frames
+            // GPU times of 43–91 ms (their completion 30–95 ms after their own present returned)
+            // and, replayed by the model, a MAILBOX p99 1.4 T too long.
+            let stats = state.finish_frames()?;
+            let probe = self.probe.as_mut().unwrap();
+            for (slot, tick) in stats {
+                probe.finished_slot(slot, tick);
+            }
+        }
         // Keep presenting (unrecorded) until the run's last feedback events have come in.
         let feedback_missing = state.feedback_pending(recorded);
         if feedback_missing && self.tail < MAX_TAIL_FRAMES {
@@ -496,12 +513,8 @@ impl LatencyApp {
             return state.draw(&self.scene, images, None);
         }
         self.tail = 0;
-        // Let the last frames finish so that their GPU completion is known.
-        let stats = state.finish_frames()?;
-        let probe = self.probe.as_mut().unwrap();
-        for (slot, tick) in stats {
-            probe.finished_slot(slot, tick);
-        }
+        // The tail frames finish too (their slots no longer point at a record: nothing kept).
+        state.finish_frames()?;
         let probe = self.probe.take().unwrap();
         let setup = self.setups[self.current];
         let run = run_of(setup, state, probe, self.options.config.frames_in_flight);
@@ -797,8 +810,8 @@ fn markdown(runs: &[Run]) -> String {
     let mut md = String::from(
         "| mode | images | GPU load ms | fps | input→present p50 / p99 | predicted app | \
          present→display p50 / p99 | predicted latch + compositor | input→display p50 / p99 | \
-         predicted p50 / p99 | error (T) |\n| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | \
-         ---: | ---: | ---: |\n",
+         predicted p50 / p99 | error (T) | p99 error (T) |\n| --- | ---: | ---: | ---: | ---: | ---: | \
+         ---: | ---: | ---: | ---: | ---: | ---: |\n",
     );
     let pair =
         |p: Option<P50P99>| p.map_or("—".into(), |p| format!("{:.1} / {:.1}", p.p50, p.p99));
@@ -815,7 +828,7 @@ fn markdown(runs: &[Run]) -> String {
             None => ("—".into(), "—".into(), "—".into()),
         };
         md += &format!(
-            "| {} | {} | {:.1} | {:.1} | {} | {app} | {} | {path} | {} | {total} | {} |\n",
+            "| {} | {} | {:.1} | {:.1} | {} | {app} | {} | {path} | {} | {total} | {} | {} |\n",
             r.present_mode,
             r.images,
             r.gpu_load_ms.unwrap_or(0.0),
@@ -824,6 +837,8 @@ fn markdown(runs: &[Run]) -> String {
             pair(r.measured_stages.as_ref().map(|m| m.present_to_display_ms)),
             pair(r.input_to_display_ms),
             r.error_in_refreshes
+                .map_or("—".into(), |e| format!("{e:+.2}")),
+            r.p99_error_in_refreshes
                 .map_or("—".into(), |e| format!("{e:+.2}")),
         );
     }
