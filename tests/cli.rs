@@ -30,6 +30,30 @@ fn stderr(output: &Output) -> String {
     String::from_utf8_lossy(&output.stderr).into_owned()
 }
 
+/// Every row's `beats_off` is whether its RMSE and its FLIP are both below the effect off's,
+/// `off` (issue 23): the off row itself never beats off.
+fn assert_beats_off(rows: &[serde_json::Value], off: (f64, f64)) {
+    for row in rows {
+        let (rmse, flip) = (
+            row["rmse"].as_f64().unwrap(),
+            row["flip_mean"].as_f64().unwrap(),
+        );
+        assert_eq!(
+            row["beats_off"],
+            rmse < off.0 && flip < off.1,
+            "{row} against {off:?}"
+        );
+    }
+}
+
+/// (RMSE, FLIP) of a JSON row.
+fn errors_of(row: &serde_json::Value) -> (f64, f64) {
+    (
+        row["rmse"].as_f64().unwrap(),
+        row["flip_mean"].as_f64().unwrap(),
+    )
+}
+
 /// A failed run: non-zero exit, an `error:` line naming `expected`, and no panic.
 fn assert_clean_failure(output: &Output, expected: &str) {
     let text = stderr(output);
@@ -1142,6 +1166,7 @@ fn every_aa_flag_renders_and_sweep_aa_writes_rows_and_a_plot() {
     ] {
         assert!(rows.iter().all(|r| r[key].is_number()), "a row lacks {key}");
     }
+    assert_beats_off(rows, errors_of(&rows[0]));
     assert!(image::open(&plot).is_ok());
 }
 
@@ -1194,6 +1219,11 @@ fn motion_blur_flags_and_sweep_motion_blur() {
     for key in ["rmse", "flip_mean"] {
         assert!(rows.iter().all(|r| r[key].is_number()), "a row lacks {key}");
     }
+    assert_eq!(
+        rows[0]["beats_off"], false,
+        "the sharp frame is the effect off"
+    );
+    assert_beats_off(rows, errors_of(&rows[0]));
 }
 
 #[test]
@@ -1226,11 +1256,10 @@ fn dof_flags_and_sweep_dof() {
     ]);
     assert!(output.status.success(), "{}", stderr(&output));
     let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
-    assert_eq!(
-        report["rows"].as_array().unwrap().len(),
-        9,
-        "the pinhole and 4 × 2 settings"
-    );
+    let rows = report["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 9, "the pinhole and 4 × 2 settings");
+    assert!(rows[0]["samples"].is_null() && rows[0]["beats_off"] == false);
+    assert_beats_off(rows, errors_of(&rows[0]));
 }
 
 #[test]
@@ -1303,4 +1332,8 @@ fn god_rays_flags_and_sweep_god_rays() {
             .all(|r| r["correlation"].as_f64().is_some_and(|c| c > 0.5)),
         "{rows:?}"
     );
+    // Off is no shafts at all: its mean-normalised RMSE is the truth's RMS over its mean (≥ 1).
+    let off = errors_of(&report["off"]);
+    assert!(off.0 >= 1.0, "{off:?}");
+    assert_beats_off(rows, off);
 }

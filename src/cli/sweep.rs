@@ -795,7 +795,7 @@ pub fn aa(args: &SweepAaArgs, scene: &Scene, context: &Context) -> anyhow::Resul
         sweep.ghost_pixels
     );
     println!(
-        "{:>22} {:>8} {:>8} {:>7} {:>7} {:>9} {:>9} {:>9} {:>8}",
+        "{:>22} {:>8} {:>8} {:>7} {:>7} {:>9} {:>9} {:>9} {:>8} {:>7} {:>9}",
         "method",
         "GPU ms",
         "+ms",
@@ -804,11 +804,13 @@ pub fn aa(args: &SweepAaArgs, scene: &Scene, context: &Context) -> anyhow::Resul
         "edge RMSE",
         "edge FLIP",
         "stability",
-        "ghosting"
+        "ghosting",
+        "pan",
+        "beats off"
     );
     for r in &sweep.rows {
         println!(
-            "{:>22} {:>8} {:>8} {:>7.4} {:>7.4} {:>9.4} {:>9.4} {:>9.3} {:>8.4} {:>7.4}",
+            "{:>22} {:>8} {:>8} {:>7.4} {:>7.4} {:>9.4} {:>9.4} {:>9.3} {:>8.4} {:>7.4} {:>9}",
             aa_row_label(r),
             ms(r.gpu_ms),
             ms(r.extra_ms),
@@ -818,7 +820,8 @@ pub fn aa(args: &SweepAaArgs, scene: &Scene, context: &Context) -> anyhow::Resul
             r.edge_flip,
             r.stability,
             r.ghosting_rmse,
-            r.pan_rmse
+            r.pan_rmse,
+            r.beats_off.map_or("-", yes_no)
         );
     }
     if let Some(path) = &args.json {
@@ -951,18 +954,19 @@ pub fn motion_blur(
         sweep.scene, sweep.width, sweep.height, sweep.shutter, SWEEP_FPS, sweep.subframes
     );
     println!(
-        "{:>8} {:>5} {:>8} {:>7} {:>7}",
-        "samples", "tile", "GPU ms", "RMSE", "FLIP"
+        "{:>8} {:>5} {:>8} {:>7} {:>7} {:>9}",
+        "samples", "tile", "GPU ms", "RMSE", "FLIP", "beats off"
     );
     for r in &sweep.rows {
         let or_off = |v: Option<u32>| v.map_or("off".into(), |v| v.to_string());
         println!(
-            "{:>8} {:>5} {:>8} {:>7.4} {:>7.4}",
+            "{:>8} {:>5} {:>8} {:>7.4} {:>7.4} {:>9}",
             or_off(r.samples),
             or_off(r.tile),
             ms(r.gpu_ms),
             r.rmse,
-            r.flip_mean
+            r.flip_mean,
+            yes_no(r.beats_off)
         );
     }
     if let Some(path) = &args.json {
@@ -1106,18 +1110,19 @@ pub fn dof(args: &SweepDofArgs, scene: &Scene, context: &Context) -> anyhow::Res
         sweep.subframes
     );
     println!(
-        "{:>8} {:>5} {:>8} {:>7} {:>7}",
-        "samples", "res", "GPU ms", "RMSE", "FLIP"
+        "{:>8} {:>5} {:>8} {:>7} {:>7} {:>9}",
+        "samples", "res", "GPU ms", "RMSE", "FLIP", "beats off"
     );
     for r in &sweep.rows {
         println!(
-            "{:>8} {:>5} {:>8} {:>7.4} {:>7.4}",
+            "{:>8} {:>5} {:>8} {:>7.4} {:>7.4} {:>9}",
             r.samples.map_or("off".into(), |s| s.to_string()),
             r.resolution
                 .map_or("-".into(), |r| format!("{r:?}").to_lowercase()),
             ms(r.gpu_ms),
             r.rmse,
-            r.flip_mean
+            r.flip_mean,
+            yes_no(r.beats_off)
         );
     }
     if let Some(path) = &args.json {
@@ -1204,17 +1209,22 @@ pub fn god_rays(args: &SweepGodRaysArgs, scene: &Scene, context: &Context) -> an
         sweep.scene, sweep.width, sweep.height, sweep.steps
     );
     println!(
-        "{:>8} {:>8} {:>9} {:>9} {:>11}",
-        "samples", "GPU ms", "norm RMSE", "norm FLIP", "correlation"
+        "{:>8} {:>8} {:>9} {:>9} {:>11} {:>9}",
+        "samples", "GPU ms", "norm RMSE", "norm FLIP", "correlation", "beats off"
+    );
+    println!(
+        "{:>8} {:>8} {:>9.4} {:>9.4} {:>11} {:>9}",
+        "off", "-", sweep.off.rmse, sweep.off.flip_mean, "-", "-"
     );
     for r in &sweep.rows {
         println!(
-            "{:>8} {:>8} {:>9.4} {:>9.4} {:>11.4}",
+            "{:>8} {:>8} {:>9.4} {:>9.4} {:>11.4} {:>9}",
             r.samples,
             ms(r.gpu_ms),
             r.rmse,
             r.flip_mean,
-            r.correlation
+            r.correlation,
+            yes_no(r.beats_off)
         );
     }
     if let Some(dir) = &args.images {
@@ -1271,4 +1281,13 @@ pub fn god_rays(args: &SweepGodRaysArgs, scene: &Scene, context: &Context) -> an
         )?;
     }
     Ok(())
+}
+
+/// A table cell for a yes/no column.
+fn yes_no(b: bool) -> &'static str {
+    if b {
+        "yes"
+    } else {
+        "no"
+    }
 }

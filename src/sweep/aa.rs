@@ -100,6 +100,8 @@ pub struct AaRow {
     pub flip_mean: f64,
     pub edge_rmse: f64,
     pub edge_flip: f64,
+    /// Lower RMSE and lower FLIP than the no-AA row (None when the sweep has none).
+    pub beats_off: Option<bool>,
     /// Mean absolute change between consecutive frames, 8-bit codes.
     pub stability: f64,
     pub ghosting_rmse: f64,
@@ -539,11 +541,22 @@ pub fn sweep_aa(
             flip_mean: flip.iter().map(|&f| f64::from(f)).sum::<f64>() / flip.len() as f64,
             edge_rmse: rmse(&still.rgb, &m.still, &|i| still.edges[i]),
             edge_flip,
+            beats_off: None,
             stability: m.stability,
             ghosting_rmse: rmse(&after.rgb, &m.moving, &|i| ghost[i]),
             pan_rmse: rmse(&pan.rgb, &m.panned, &|_| true),
         });
         progress(rows.len() + 3, total);
+    }
+    let off = rows
+        .iter()
+        .find(|r| r.msaa <= 1 && r.fxaa.is_none() && r.taa.is_none())
+        .map(|r| super::OffError {
+            rmse: r.rmse,
+            flip_mean: r.flip_mean,
+        });
+    for row in &mut rows {
+        row.beats_off = off.map(|off| super::beats_off(row.rmse, row.flip_mean, off));
     }
     Ok(AaSweep {
         scene: scene.path.display().to_string(),

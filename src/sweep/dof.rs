@@ -146,6 +146,8 @@ pub struct DofRow {
     pub gpu_ms: Option<f64>,
     pub rmse: f64,
     pub flip_mean: f64,
+    /// Lower RMSE and lower FLIP than the first row, the effect off ([`super::beats_off`]).
+    pub beats_off: bool,
 }
 
 #[derive(Clone, Debug, serde::Serialize)]
@@ -200,8 +202,17 @@ pub fn sweep_dof(
             gpu_ms,
             rmse,
             flip_mean,
+            beats_off: false,
         });
         progress(rows.len() + 1, total);
+    }
+    // The first row is the effect off.
+    let off = super::OffError {
+        rmse: rows[0].rmse,
+        flip_mean: rows[0].flip_mean,
+    };
+    for row in &mut rows {
+        row.beats_off = super::beats_off(row.rmse, row.flip_mean, off);
     }
     Ok(DofSweep {
         scene: scene.path.display().to_string(),

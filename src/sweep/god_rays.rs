@@ -188,6 +188,8 @@ pub struct GodRaysRow {
     /// Mean FLIP of the mean-normalised images shown as grey (the mean at mid-grey).
     pub flip_mean: f64,
     pub correlation: f64,
+    /// Lower RMSE and lower FLIP than no shafts at all (the sweep's `off`).
+    pub beats_off: bool,
 }
 
 #[derive(Clone, Debug, serde::Serialize)]
@@ -196,6 +198,8 @@ pub struct GodRaysSweep {
     pub width: u32,
     pub height: u32,
     pub steps: u32,
+    /// The shafts' error with god rays off, against the same truth.
+    pub off: super::OffError,
     pub rows: Vec<GodRaysRow>,
 }
 
@@ -213,6 +217,13 @@ pub fn sweep_god_rays(
     let aspect = base.width as f32 / base.height as f32;
     let view = facing_the_sun(scene, to_sun, aspect);
     let truth = reference(scene, &view, base.width, base.height, steps, to_sun);
+    // God rays off: no shafts, an image of zeros (its mean-normalised RMSE is the truth's RMS
+    // over its mean, ≥ 1; its grey image black).
+    let zeros = vec![0.0; truth.len()];
+    let off = super::OffError {
+        rmse: compare(&truth, &zeros).0,
+        flip_mean: flip(&truth, &zeros, base.width, base.height),
+    };
     progress(1, samples.len() + 1);
     let mut rows = Vec::new();
     for &s in samples {
@@ -226,12 +237,14 @@ pub fn sweep_god_rays(
             5,
         )?;
         let (rmse, correlation) = compare(&truth, &image);
+        let flip_mean = flip(&truth, &image, base.width, base.height);
         rows.push(GodRaysRow {
             samples: s,
             gpu_ms,
             rmse,
-            flip_mean: flip(&truth, &image, base.width, base.height),
+            flip_mean,
             correlation,
+            beats_off: super::beats_off(rmse, flip_mean, off),
         });
         progress(rows.len() + 1, samples.len() + 1);
     }
@@ -240,6 +253,7 @@ pub fn sweep_god_rays(
         width: base.width,
         height: base.height,
         steps,
+        off,
         rows,
     })
 }

@@ -123,6 +123,20 @@ impl Truth {
     }
 }
 
+/// An effect's error with the effect off, against the same truth as its rows: RMSE and mean FLIP.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct OffError {
+    pub rmse: f64,
+    pub flip_mean: f64,
+}
+
+/// Whether a setting is nearer the truth than leaving the effect off: lower RMSE *and* lower
+/// FLIP (issue 23). An effect whose default does not beat off teaches the wrong lesson. The off
+/// row itself does not (the comparison is strict).
+pub fn beats_off(rmse: f64, flip_mean: f64, off: OffError) -> bool {
+    rmse < off.rmse && flip_mean < off.flip_mean
+}
+
 pub(crate) fn median(mut values: Vec<f64>) -> Option<f64> {
     if values.is_empty() {
         return None;
