@@ -962,6 +962,16 @@ fn sweep_ssao_writes_rows_the_front_the_goal_and_pictures() {
     let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
     let rows = report["rows"].as_array().unwrap();
     assert_eq!(rows.len(), 4);
+    // Off is a visibility of 1 everywhere: beats_off is lower RMSE and lower MAE than it.
+    let off = (
+        report["off"]["rmse"].as_f64().unwrap(),
+        report["off"]["mae"].as_f64().unwrap(),
+    );
+    assert!(off.0 > 0.0 && off.1 > 0.0, "{off:?}");
+    for row in rows {
+        let (rmse, mae) = (row["rmse"].as_f64().unwrap(), row["mae"].as_f64().unwrap());
+        assert_eq!(row["beats_off"], rmse < off.0 && mae < off.1, "{row}");
+    }
     for key in [
         "method",
         "samples",

@@ -649,7 +649,7 @@ pub fn ssao(args: &SweepSsaoArgs, scene: &Scene, context: &Context) -> anyhow::R
         sweep.scene, sweep.width, sweep.height, sweep.pixels, sweep.radius, sweep.rays
     );
     println!(
-        "{:>10} {:>7} {:>5} {:>9} {:>5} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7}",
+        "{:>10} {:>7} {:>5} {:>9} {:>5} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>9}",
         "method",
         "samples",
         "noise",
@@ -660,11 +660,27 @@ pub fn ssao(args: &SweepSsaoArgs, scene: &Scene, context: &Context) -> anyhow::R
         "RMSE",
         "MAE",
         "bias",
-        "banding"
+        "banding",
+        "beats off"
+    );
+    println!(
+        "{:>10} {:>7} {:>5} {:>9} {:>5} {:>8} {:>8} {:>7.4} {:>7.4} {:>7.4} {:>7.4} {:>9}",
+        "off",
+        "-",
+        "-",
+        "-",
+        "-",
+        "-",
+        "-",
+        sweep.off.rmse,
+        sweep.off.mae,
+        sweep.off.bias,
+        sweep.off.banding,
+        "-"
     );
     for r in &sweep.rows {
         println!(
-            "{:>10} {:>7} {:>5} {:>9} {:>5} {:>8} {:>8} {:>7.4} {:>7.4} {:>7.4} {:>7.4}",
+            "{:>10} {:>7} {:>5} {:>9} {:>5} {:>8} {:>8} {:>7.4} {:>7.4} {:>7.4} {:>7.4} {:>9}",
             r.method,
             r.samples,
             if r.noise { "on" } else { "off" },
@@ -675,7 +691,8 @@ pub fn ssao(args: &SweepSsaoArgs, scene: &Scene, context: &Context) -> anyhow::R
             r.rmse,
             r.mae,
             r.bias,
-            r.banding
+            r.banding,
+            yes_no(r.beats_off)
         );
     }
     println!("Pareto front (GPU ms, RMSE):");

@@ -181,6 +181,9 @@ pub struct SsaoRow {
     pub mae: f64,
     pub bias: f64,
     pub banding: f64,
+    /// Lower RMSE and lower mean absolute error than no AO at all (the sweep's `off`; the AO
+    /// buffer has no FLIP of its own, so MAE stands in for it).
+    pub beats_off: bool,
 }
 
 /// The classic setting the goal is measured against, and the best ≤ 16-sample row.
@@ -202,6 +205,8 @@ pub struct SsaoSweep {
     pub radius: f32,
     pub rays: u32,
     pub pixels: usize,
+    /// The error of SSAO off (a visibility of 1 everywhere) against the same truth.
+    pub off: AoError,
     pub rows: Vec<SsaoRow>,
     /// Rows on the Pareto front of (gpu_ms, rmse), by increasing cost.
     pub pareto: Vec<SsaoRow>,
@@ -331,6 +336,8 @@ pub fn sweep_ssao(
     };
     let truth = truth(context, scene, base, params, &settings)?;
     images("truth", &truth.ao);
+    // SSAO off: nothing occluded, a visibility of 1 at every pixel.
+    let off = truth.error(&vec![1.0; truth.ao.len()]);
     let total = grid.len();
     let mut rows = Vec::with_capacity(total);
     for &method in &grid.methods {
@@ -373,6 +380,7 @@ pub fn sweep_ssao(
                             mae: error.mae,
                             bias: error.bias,
                             banding: error.banding,
+                            beats_off: error.rmse < off.rmse && error.mae < off.mae,
                         });
                         progress(rows.len(), total);
                     }
@@ -389,6 +397,7 @@ pub fn sweep_ssao(
         radius: params.ssao.radius,
         rays: grid.rays,
         pixels: truth.ao.iter().flatten().count(),
+        off,
         rows,
         pareto,
         goal,
