@@ -631,6 +631,22 @@ fn sweep_shadows_writes_rows_best_and_a_plot() {
         .find(|r| r["bias_slope"] == 0.0 && r["filter"] == "none")
         .unwrap();
     assert!(unbiased["acne_pct"].as_f64().unwrap() > 5.0, "{unbiased}");
+    // PCF against no filter at the same map, bias and offset: fewer misclassified pixels and a
+    // lower FLIP; the unfiltered rows never beat themselves.
+    for row in rows {
+        let twin = rows
+            .iter()
+            .find(|o| {
+                o["filter"] == "none"
+                    && ["size", "bias_constant", "bias_slope", "normal_offset"]
+                        .iter()
+                        .all(|k| o[*k] == row[*k])
+            })
+            .unwrap();
+        let beats = row["misclassified_pct"].as_f64() < twin["misclassified_pct"].as_f64()
+            && row["flip_mean"].as_f64() < twin["flip_mean"].as_f64();
+        assert_eq!(row["beats_off"], beats, "{row} against {twin}");
+    }
     assert!(image::open(&plot).is_ok());
     let bad = avance(&["sweep", "shadows", "--biases", "1;2"]);
     assert_clean_failure(&bad, "--biases");

@@ -211,7 +211,7 @@ fn print_table(sweep: &ShadowSweep) {
         sweep.scene, sweep.width, sweep.height, sweep.receivers, sweep.truly_shadowed
     );
     println!(
-        "{:>5} {:>8} {:>6} {:>6} {:>9} {:>8} {:>7} {:>7} {:>7} {:>7} {:>6} {:>8} {:>6} {:>6} {:>6}",
+        "{:>5} {:>8} {:>6} {:>6} {:>9} {:>8} {:>7} {:>7} {:>7} {:>7} {:>6} {:>8} {:>6} {:>6} {:>6} {:>9}",
         "size",
         "constant",
         "slope",
@@ -226,11 +226,12 @@ fn print_table(sweep: &ShadowSweep) {
         "clusters",
         "raw",
         "leaks",
-        "edges"
+        "edges",
+        "beats off"
     );
     for r in &sweep.rows {
         println!(
-            "{:>5} {:>8} {:>6} {:>6} {:>9} {:>8} {:>7.3} {:>7.3} {:>7.3} {:>7.4} {:>6} {:>8} {:>6} {:>6} {:>6}",
+            "{:>5} {:>8} {:>6} {:>6} {:>9} {:>8} {:>7.3} {:>7.3} {:>7.3} {:>7.4} {:>6} {:>8} {:>6} {:>6} {:>6} {:>9}",
             r.size,
             r.bias_constant,
             r.bias_slope,
@@ -245,7 +246,8 @@ fn print_table(sweep: &ShadowSweep) {
             r.acne_clusters,
             r.acne_pixels_raw,
             r.leak_pixels,
-            r.edge_pixels
+            r.edge_pixels,
+            r.beats_off.map_or("-", yes_no)
         );
     }
     println!("best per size (lowest misclassified %):");

@@ -56,6 +56,10 @@ pub struct ShadowRow {
     pub acne_pixels_raw: usize,
     pub leak_pixels: usize,
     pub edge_pixels: usize,
+    /// The filter against no filter: fewer misclassified pixels and lower FLIP than the row
+    /// with the same map, bias and offset and `filter` none (false on that row; None where the
+    /// sweep has no such row).
+    pub beats_off: Option<bool>,
 }
 
 #[derive(Clone, Debug, serde::Serialize)]
@@ -304,6 +308,7 @@ pub fn sweep_shadows(
                             acne_pixels_raw: c.acne_pixels_raw,
                             leak_pixels: c.leak_pixels,
                             edge_pixels: c.edge_pixels,
+                            beats_off: None,
                         });
                         progress(rows.len(), total);
                     }
@@ -313,6 +318,25 @@ pub fn sweep_shadows(
         })();
         renderer.destroy(&context.device)?;
         result?;
+    }
+    // PCF off: the row with the same map, bias and offset and a single comparison.
+    let unfiltered: Vec<Option<(f64, f64)>> = rows
+        .iter()
+        .map(|r| {
+            rows.iter()
+                .find(|o| {
+                    o.filter == "none"
+                        && o.size == r.size
+                        && o.bias_constant == r.bias_constant
+                        && o.bias_slope == r.bias_slope
+                        && o.normal_offset == r.normal_offset
+                        && o.receiver_plane == r.receiver_plane
+                })
+                .map(|o| (o.misclassified_pct, o.flip_mean))
+        })
+        .collect();
+    for (row, off) in rows.iter_mut().zip(unfiltered) {
+        row.beats_off = off.map(|(mis, flip)| row.misclassified_pct < mis && row.flip_mean < flip);
     }
     let best = grid
         .sizes
