@@ -8,7 +8,10 @@
 //! And `assets/dense.glb`, the dense scene of issue 22 (like for like with the classic
 //! shadow-mapping example, for benchmarking the forward and shadow passes): six smooth, closed
 //! figures of 6–12k triangles each, about 54k in all, on a plate under a sun that shadows them.
+//! And the effects' lesson scenes, `assets/lesson-*.glb` (`lessons.rs`).
 //! Run with `cargo xtask assets`; the output is byte-for-byte reproducible.
+
+mod lessons;
 
 use std::f32::consts::{FRAC_PI_2, PI, TAU};
 use std::path::PathBuf;
@@ -628,7 +631,8 @@ fn main() {
     ];
     let lessons = shadow_lesson_scenes()
         .into_iter()
-        .chain(ssao_lesson_scenes());
+        .chain(ssao_lesson_scenes())
+        .chain(lessons::lesson_scenes());
     for (name, bytes) in lessons.chain(tunnel) {
         let path = out.with_file_name(name);
         std::fs::write(&path, &bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()));

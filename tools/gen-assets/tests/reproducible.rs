@@ -24,6 +24,10 @@ fn the_committed_assets_match_the_generator() {
         "ssao-halo.glb",
         "tunnel.glb",
         "tunnel-path.json",
+        "lesson-dof.glb",
+        "lesson-god-rays.glb",
+        "lesson-motion.glb",
+        "lesson-aa.glb",
     ] {
         let fresh = std::fs::read(dir.join(name)).unwrap();
         let committed = std::fs::read(assets.join(name)).unwrap();
