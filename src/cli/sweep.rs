@@ -893,6 +893,9 @@ pub struct SweepMotionBlurArgs {
     /// RMSE against GPU ms, one point per row, and the Pareto front.
     #[arg(long)]
     plot: Option<PathBuf>,
+    /// Write the reference, the sharp frame and each row as PNGs (the frame's tone curve).
+    #[arg(long)]
+    images: Option<PathBuf>,
 }
 
 impl SweepMotionBlurArgs {
@@ -956,6 +959,24 @@ pub fn motion_blur(
         dt: 1.0 / SWEEP_FPS,
         shutter: args.shutter,
     };
+    if let Some(dir) = &args.images {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let mut failed: Option<anyhow::Error> = None;
+    let t = FrameParams::default().tonemap;
+    let (w, h) = (args.width, args.height);
+    let mut images = |name: &str, hdr: &[[f32; 4]]| {
+        let Some(dir) = &args.images else { return };
+        let rgb = avance::reference::shadows::display_rgb8(hdr, t.operator, t.exposure_ev);
+        let path = dir.join(format!("{name}.png"));
+        let saved = image::RgbImage::from_raw(w, h, rgb)
+            .expect("one pixel per texel")
+            .save(&path)
+            .with_context(|| format!("writing {}", path.display()));
+        if let Err(e) = saved {
+            failed.get_or_insert(e);
+        }
+    };
     let sweep = sweep_motion_blur(
         context,
         scene,
@@ -966,7 +987,11 @@ pub fn motion_blur(
         &grid,
         &pose,
         &mut |done, _| bar.set_position(done as u64),
+        &mut images,
     )?;
+    if let Some(e) = failed {
+        return Err(e);
+    }
     bar.finish_and_clear();
     println!(
         "{} at {}×{}: shutter {} of 1/{} s, reference {} sub-frames",

@@ -158,9 +158,11 @@ pub fn sweep_motion_blur(
     grid: &[(u32, u32)],
     pose: PoseFn,
     progress: &mut dyn FnMut(usize, usize),
+    images: &mut dyn FnMut(&str, &[[f32; 4]]),
 ) -> Result<MotionBlurSweep> {
     let total = grid.len() + 2;
     let truth = reference(context, scene, base, params, exposure, subframes, pose)?;
+    images("reference", &truth);
     progress(1, total);
     let mut rows = Vec::new();
     let settings = std::iter::once(None).chain(
@@ -169,6 +171,10 @@ pub fn sweep_motion_blur(
     );
     for config in settings {
         let (image, gpu_ms) = blurred(context, scene, base, params, exposure, config, pose, 5)?;
+        let name = config.map_or("sharp".to_string(), |c| {
+            format!("motion-blur-{}-{}", c.samples, c.tile)
+        });
+        images(&name, &image);
         let (rmse, flip_mean) = error(params, &truth, &image, base.width, base.height);
         rows.push(MotionBlurRow {
             samples: config.map(|c| c.samples),
