@@ -10,7 +10,8 @@
 // is weighted by 1 / (1 + luma) before the five are averaged (Karis 2013), so that one firefly
 // cannot make a blinking square: a box holding a 65504 texel weighs ~1e-4. The first level also
 // sanitises what it reads (the HDR image may hold anything an upload put there): a tap whose
-// 2×2 texels hold a NaN counts 0, one holding +Inf the largest half float. Reference:
+// 2×2 texels hold a NaN counts 0, one holding +Inf the largest half float, and a negative
+// texel is averaged in before the tap is clamped at 0 (the scene writes none). Reference:
 // src/reference/bloom.rs derives this kernel's variance from the same taps.
 
 #include "include/bindings.glsl"

@@ -29,8 +29,15 @@ pub fn read_file(path: &Path, what: &str, limit: u64) -> Result<Vec<u8>> {
         path: path.to_path_buf(),
         source,
     };
-    // Looked at before it is opened: opening a FIFO would wait for a writer.
-    let metadata = std::fs::metadata(path).map_err(io)?;
+    // Opened without blocking (a FIFO would otherwise wait for a writer), then looked at through
+    // the open file itself, so that what is checked is what is read.
+    use std::os::unix::fs::OpenOptionsExt as _;
+    let file = std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(libc::O_NONBLOCK)
+        .open(path)
+        .map_err(io)?;
+    let metadata = file.metadata().map_err(io)?;
     if !metadata.is_file() {
         return Err(fail(format!(
             "is not a regular file ({}): give the path of a {what} file",
@@ -38,7 +45,6 @@ pub fn read_file(path: &Path, what: &str, limit: u64) -> Result<Vec<u8>> {
         )));
     }
     check_size(metadata.len(), what, limit).map_err(fail)?;
-    let file = std::fs::File::open(path).map_err(io)?;
     // Read at most one byte past the limit: a file that grows while it is read stops there.
     let mut bytes = Vec::with_capacity(metadata.len() as usize);
     file.take(limit + 1).read_to_end(&mut bytes).map_err(io)?;
@@ -57,10 +63,16 @@ pub fn read_text(path: &Path, what: &str) -> Result<String> {
 
 fn check_size(len: u64, what: &str, limit: u64) -> std::result::Result<(), String> {
     if len > limit {
+        // In bytes where the rounded sizes would read the same.
+        let (size, most) = match human_bytes(len) == human_bytes(limit) {
+            true => (
+                format!("{len} bytes"),
+                format!("{limit} bytes ({})", human_bytes(limit)),
+            ),
+            false => (human_bytes(len), human_bytes(limit)),
+        };
         return Err(format!(
-            "is {}, over the {} a {what} file may have: refused before reading it",
-            human_bytes(len),
-            human_bytes(limit)
+            "is {size}, over the {most} a {what} file may have: refused before reading it"
         ));
     }
     Ok(())

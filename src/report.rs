@@ -232,7 +232,8 @@ pub struct PassSummary {
 #[derive(Serialize, Clone, Copy, Debug, PartialEq)]
 pub struct Budget {
     pub copies: f64,
-    /// Whether the median met it; None without the copy baseline.
+    /// Whether the median met it; absent without the copy baseline.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub met: Option<bool>,
 }
 
@@ -249,11 +250,13 @@ pub const GATHER_PASSES: &[&str] = &[
     "fxaa",
     "god_rays",
     "outline_composite",
-    "outline_glow",
+    "outline_glow_h",
+    "outline_glow_v",
     "ssao",
     "ssao_blur",
     "motion_blur",
-    "bloom_blur",
+    "bloom_blur_h",
+    "bloom_blur_v",
 ];
 
 /// The budget of a pass by its timing label (a numbered level like `bloom_down[3]` included):
@@ -414,6 +417,15 @@ mod budget_tests {
         assert_eq!(budget_of("dof_gather"), Some(GATHER_BUDGET_COPIES));
         assert_eq!(budget_of("forward"), None);
         assert_eq!(budget_of("copy"), None);
+        // The separable blurs' timing labels (outline.rs, bloom.rs) are the passes' own names.
+        for blur in [
+            "outline_glow_h",
+            "outline_glow_v",
+            "bloom_blur_h",
+            "bloom_blur_v",
+        ] {
+            assert_eq!(budget_of(blur), Some(GATHER_BUDGET_COPIES), "{blur}");
+        }
         // Every gather pass is a gather, not also bandwidth-bound.
         assert!(GATHER_PASSES.iter().all(|p| !is_bandwidth_bound(p)));
     }

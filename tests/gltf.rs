@@ -385,7 +385,9 @@ fn devices_and_oversized_files_are_refused_before_reading() {
     let message = error_of(&path);
     std::fs::remove_file(&bin).unwrap();
     assert!(
-        message.contains("tri.bin: is 2 GiB, over the 2 GiB a buffer file may have"),
+        message.contains(
+            "tri.bin: is 2147483649 bytes, over the 2147483648 bytes (2 GiB) a buffer file may have"
+        ),
         "{message}"
     );
 }
@@ -393,8 +395,11 @@ fn devices_and_oversized_files_are_refused_before_reading() {
 /// The triangle under a node scaled by `scale`, its second vertex at x = `x`, beside (with
 /// `with_good`) a second node that draws it at scale 1 with ordinary positions.
 fn overflowing_case(name: &str, x: f32, scale: f32, with_good: bool) -> PathBuf {
+    // The first triangle's 42 bytes, 2 of padding (a float accessor's view starts on 4 bytes),
+    // then the second's positions.
     let mut bin = triangle_bin(2);
-    bin.extend_from_slice(&triangle_bin(2));
+    bin.extend_from_slice(&[0, 0]);
+    bin.extend_from_slice(&triangle_bin(2)[..36]);
     bin[12..16].copy_from_slice(&x.to_le_bytes());
     let json = format!(
         r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": {nodes}}}],
@@ -406,8 +411,8 @@ fn overflowing_case(name: &str, x: f32, scale: f32, with_good: bool) -> PathBuf 
     {{"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}},
     {{"bufferView": 2, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0,0,0], "max": [1,1,0]}}],
   "bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": 36}}, {{"buffer": 0, "byteOffset": 36, "byteLength": 6}},
-                  {{"buffer": 0, "byteOffset": 42, "byteLength": 36}}],
-  "buffers": [{{"uri": "tri.bin", "byteLength": 84}}]}}"#,
+                  {{"buffer": 0, "byteOffset": 44, "byteLength": 36}}],
+  "buffers": [{{"uri": "tri.bin", "byteLength": 80}}]}}"#,
         nodes = if with_good { "[0, 1]" } else { "[0]" }
     );
     write_case(name, &json, &bin)

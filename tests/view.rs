@@ -341,14 +341,18 @@ fn under_weston_fifo_is_throttled_and_queues_more_than_mailbox() {
     // (the last frames of each run were given completions 30–95 ms after their own present
     // returned that way). On lavapipe's WSI a frame completes before its present returns (the
     // present copies the rendered image); 1 ms for the clocks' calibration.
+    let context = common::context();
+    let lavapipe = context.device.name().contains("llvmpipe");
+    common::finish(context);
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut completions = 0;
     for line in text.lines().skip(1) {
         let fields: Vec<&str> = line.split(',').collect();
         let present_end: f64 = fields[9].parse().unwrap();
         if let Ok(gpu_done) = fields[10].parse::<f64>() {
+            // (A GPU's WSI may return from the present before the frame completes.)
             assert!(
-                gpu_done <= present_end + 1e6,
+                !lavapipe || gpu_done <= present_end + 1e6,
                 "completed after its present returned: {line}"
             );
             completions += 1;

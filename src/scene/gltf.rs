@@ -81,11 +81,14 @@ pub fn load(path: &Path) -> Result<Scene> {
         loader.node(&node, Mat4::IDENTITY, 0)?;
     }
     if loader.scene.draws.is_empty() && !loader.non_finite.is_empty() {
+        let more = match loader.non_finite.len() - 1 {
+            0 => String::new(),
+            n => format!(" (and {n} more primitives like it)"),
+        };
         return Err(scene_error(format!(
-            "nothing left to draw: {} (and {} more primitives like it); scale the node or the mesh \
-             down so its positions stay within f32's range",
-            loader.non_finite[0],
-            loader.non_finite.len() - 1
+            "nothing left to draw: {}{more}; scale the node or the mesh down so its positions \
+             stay within f32's range",
+            loader.non_finite[0]
         )));
     }
     let (draw_nodes, camera_node) = (loader.draw_nodes.clone(), loader.camera_node);
@@ -696,6 +699,9 @@ impl Loader<'_> {
         let uvs: Option<Vec<[f32; 2]>> = reader.read_tex_coords(0).map(|t| t.into_f32().collect());
         let uvs1: Option<Vec<[f32; 2]>> = reader.read_tex_coords(1).map(|t| t.into_f32().collect());
         let tangents: Option<Vec<[f32; 4]>> = reader.read_tangents().map(Iterator::collect);
+        if !self.finite_in_world(name, mesh, primitive, world, &positions) {
+            return Ok(());
+        }
         let count = positions.len();
         let mut indices: Vec<u32> = match reader.read_indices() {
             Some(i) => i.into_u32().collect(),
@@ -732,27 +738,8 @@ impl Loader<'_> {
             (vertices, indices) = flat_normals(&vertices, &indices);
         }
         let mut bounds = Aabb::EMPTY;
-        for (i, v) in vertices.iter().enumerate() {
-            let p = world.transform_point3(Vec3::from(v.position));
-            if !p.is_finite() {
-                // A position past f32's range after the node transforms (or NaN/Inf in the file)
-                // would make the frame's bounds, and so the camera's depth range and the shadow
-                // frusta, infinite: nothing would be drawn. The primitive is left out instead.
-                let mesh_name = mesh.name().map_or(String::new(), |n| format!(" {n:?}"));
-                let what = format!(
-                    "{} (mesh {}{mesh_name}, primitive {}): vertex {i} is at {p} after the node transforms, not a finite position",
-                    if name.starts_with("node ") { name.to_string() } else { format!("node {name:?}") },
-                    mesh.index(),
-                    primitive.index()
-                );
-                log::warn!(
-                    "{}: {what}; that primitive is not drawn",
-                    self.path.display()
-                );
-                self.non_finite.push(what);
-                return Ok(());
-            }
-            bounds.extend(p);
+        for v in &vertices {
+            bounds.extend(world.transform_point3(Vec3::from(v.position)));
         }
         let material = primitive
             .material()
@@ -770,6 +757,46 @@ impl Loader<'_> {
         self.scene.vertices.extend(vertices);
         self.scene.indices.extend(indices);
         Ok(())
+    }
+
+    /// Whether every position of the primitive is finite in world space. A position past f32's
+    /// range after the node transforms (or NaN/Inf in the file) would make the frame's bounds,
+    /// and so the camera's depth range and the shadow frusta, infinite: nothing would be drawn.
+    /// Such a primitive is left out with a warning naming the node, mesh, primitive and the
+    /// file's vertex.
+    fn finite_in_world(
+        &mut self,
+        name: &str,
+        mesh: &gltf::Mesh,
+        primitive: &gltf::Primitive,
+        world: Mat4,
+        positions: &[[f32; 3]],
+    ) -> bool {
+        let Some((i, p)) = positions
+            .iter()
+            .map(|&p| world.transform_point3(Vec3::from(p)))
+            .enumerate()
+            .find(|(_, p)| !p.is_finite())
+        else {
+            return true;
+        };
+        let node = match name.starts_with("node ") {
+            true => name.to_string(),
+            false => format!("node {name:?}"),
+        };
+        let mesh_name = mesh.name().map_or(String::new(), |n| format!(" {n:?}"));
+        let what = format!(
+            "{node} (mesh {}{mesh_name}, primitive {}): vertex {i} is at {p} after the node \
+             transforms, not a finite position",
+            mesh.index(),
+            primitive.index()
+        );
+        log::warn!(
+            "{}: {what}; that primitive is not drawn",
+            self.path.display()
+        );
+        self.non_finite.push(what);
+        false
     }
 
     fn material(&mut self, material: &gltf::Material) -> Result<Material> {
