@@ -259,12 +259,16 @@ impl Default for Config {
     }
 }
 
-/// Whether the tonemap folds the bloom's composite in (see [`Config::keep_post`]).
+/// Whether the tonemap folds the bloom's composite in (see [`Config::keep_post`]): when nothing
+/// but the tonemap (and the vignetting it folds in) reads it.
 fn folds_bloom(config: &Config) -> bool {
-    config.bloom.is_some()
-        && config.vignette.is_none()
-        && config.fisheye.is_none()
-        && !config.keep_post
+    config.bloom.is_some() && config.fisheye.is_none() && !config.keep_post
+}
+
+/// Whether the tonemap folds the vignetting in: when no fisheye remaps its output and the post
+/// image is not kept (one full-resolution pass and image fewer).
+fn folds_vignette(config: &Config) -> bool {
+    config.vignette.is_some() && config.fisheye.is_none() && !config.keep_post
 }
 
 /// What may change from one frame to the next; [`Renderer::params`] is read at each frame's
@@ -464,7 +468,7 @@ impl FrameTargets {
         if config.bloom.is_some() && !folds_bloom(config) {
             output = self.bloom.output;
         }
-        if config.vignette.is_some() {
+        if config.vignette.is_some() && !folds_vignette(config) {
             output = self.vignette;
         }
         if config.fisheye.is_some() {
@@ -1804,7 +1808,7 @@ fn passes_after_forward(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result
             source = targets.bloom.output;
         }
     }
-    if let Some(mode) = config.vignette {
+    if let Some(mode) = config.vignette.filter(|_| !folds_vignette(config)) {
         let pass = vignette::pass(device, cache, layout, table, mode, source, targets.vignette);
         after.push(Box::new(pass?));
         source = targets.vignette;
@@ -1831,9 +1835,10 @@ fn passes_after_forward(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result
             .filter(|_| fold)
             .map(|b| (b.method, bloom::result(b, targets.bloom))),
     );
+    let tonemap = tonemap?.with_vignette(config.vignette.filter(|_| folds_vignette(config)));
     let tonemap = match config.fxaa {
-        Some(_) => tonemap?.with_luma_alpha(),
-        None => tonemap?,
+        Some(_) => tonemap.with_luma_alpha(),
+        None => tonemap,
     };
     after.push(Box::new(tonemap));
     if let Some(f) = config.fxaa {

@@ -89,6 +89,7 @@ pub mod spec {
     pub const TONEMAP_SPEC_PATTERN: u32 = 2;
     pub const TONEMAP_SPEC_BLOOM: u32 = 3;
     pub const TONEMAP_SPEC_LUMA: u32 = 4;
+    pub const TONEMAP_SPEC_VIGNETTE: u32 = 5;
     pub const RESOLVE_SPEC_SAMPLES: u32 = 0;
     pub const BLOOM_SPEC_KARIS: u32 = 0;
     pub const BLOOM_SPEC_COMPOSITE: u32 = 1;
@@ -490,6 +491,8 @@ pub struct TonemapConstants {
     pub white: f32,
     pub pattern_offset: f32,
     pub bloom_weight: f32,
+    /// The folded vignetting's parameters (`TONEMAP_SPEC_VIGNETTE`).
+    pub vignette: VignetteConstants,
 }
 
 /// Push constants of `color_convert.comp.glsl`.

@@ -167,7 +167,8 @@ fn rust_structs_match_the_glsl_layouts() {
             exposure_scale,
             white,
             pattern_offset,
-            bloom_weight
+            bloom_weight,
+            vignette
         }),
     );
     let exposure = reflection(&shaders::EXPOSURE_COMP);
@@ -625,6 +626,10 @@ fn specialization_constant_ids_match_the_glsl() {
         assert_eq!(taa.spec_id(name), Some(id), "taa.frag {name}");
     }
     assert_eq!(tonemap.spec_id("LUMA_ALPHA"), Some(spec::TONEMAP_SPEC_LUMA));
+    assert_eq!(
+        tonemap.spec_id("VIGNETTE"),
+        Some(spec::TONEMAP_SPEC_VIGNETTE)
+    );
     assert_eq!(
         reflection(&shaders::OUTLINE_HULL_VERT).spec_id("PIXELS"),
         Some(spec::OUTLINE_SPEC_PIXELS)

@@ -795,6 +795,76 @@ fn the_folded_bloom_composite_is_the_separate_one() {
     common::finish(context);
 }
 
+/// With no fisheye after it, the vignetting is folded into the tonemap (after the folded bloom):
+/// the same display within a code of the separate passes (the post image kept), and neither the
+/// vignette pass nor its image, nor the bloom's composite, exists.
+#[test]
+fn the_folded_vignetting_is_the_separate_one() {
+    let context = common::context();
+    let scene = scene();
+    let render = |keep_post: bool, mode: Option<Mode>| {
+        let config = Config {
+            width: WIDTH,
+            height: HEIGHT,
+            frames_in_flight: 1,
+            bloom: Some(bloom::Config {
+                method: Method::Mip,
+                levels: 5,
+            }),
+            vignette: mode,
+            keep_post,
+            ..Config::default()
+        };
+        let mut renderer = Renderer::new(&context, &scene, config).unwrap();
+        renderer.params.vignette.intensity = 0.9;
+        renderer.render(&context).unwrap();
+        let display = renderer.read_display(&context.device).unwrap();
+        let report = renderer.graph_report();
+        renderer.destroy(&context.device).unwrap();
+        let passes: Vec<String> = report.passes.into_iter().map(|p| p.name).collect();
+        let targets: Vec<String> = report.targets.into_iter().map(|t| t.name).collect();
+        (display, passes, targets)
+    };
+    let (plain, _, _) = render(false, None);
+    for mode in [Mode::Natural, Mode::Artistic] {
+        let (folded, folded_passes, folded_targets) = render(false, Some(mode));
+        let (separate, separate_passes, _) = render(true, Some(mode));
+        let worst = folded
+            .pixels()
+            .zip(separate.pixels())
+            .flat_map(|(a, b)| (0..3).map(move |c| a.0[c].abs_diff(b.0[c])))
+            .max()
+            .unwrap();
+        assert!(
+            worst <= 1,
+            "{mode:?}: folded and separate differ by {worst} codes"
+        );
+        for pass in ["vignette", "bloom_composite"] {
+            assert!(
+                !folded_passes.iter().any(|p| p == pass),
+                "{folded_passes:?}"
+            );
+            assert!(
+                separate_passes.iter().any(|p| p == pass),
+                "{separate_passes:?}"
+            );
+        }
+        assert!(
+            !folded_targets.iter().any(|t| t == "vignette_out"),
+            "{folded_targets:?}"
+        );
+        // The falloff is there: the frame darker in all than without vignetting.
+        let sum = |image: &image::RgbaImage| {
+            image
+                .pixels()
+                .map(|p| u64::from(p.0[0]) + u64::from(p.0[1]) + u64::from(p.0[2]))
+                .sum::<u64>()
+        };
+        assert!(sum(&folded) < sum(&plain), "{mode:?}: no darkening");
+    }
+    common::finish(context);
+}
+
 #[test]
 fn off_means_absent_and_each_pass_has_its_name() {
     let context = common::context();

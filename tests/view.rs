@@ -557,7 +557,6 @@ fn a_scripted_session_turns_every_effect_on_through_the_overlay_silently() {
         "taa",
         "exposure",
         "bloom_blur_h",
-        "vignette",
         "tonemap",
         "overlay",
     ] {
@@ -570,6 +569,11 @@ fn a_scripted_session_turns_every_effect_on_through_the_overlay_silently() {
         !passes.contains(&"fisheye"),
         "unset fisheye left it on: {passes:?}"
     );
+    // With the fisheye unset the vignetting (and the bloom's composite) fold into the tonemap:
+    // their own passes exist only before a fisheye.
+    for folded in ["vignette", "bloom_composite"] {
+        assert!(!passes.contains(&folded), "{folded} not folded: {passes:?}");
+    }
     assert_eq!(passes.last(), Some(&"overlay"), "the overlay is drawn last");
     // The named screenshot and the nameless one (avance-0000 in --screenshot-dir), each a PNG
     // of the display and an EXR of the HDR image.

@@ -190,6 +190,19 @@ struct ClassicDrawConstants {
 #define TONEMAP_SPEC_PATTERN 2
 #define TONEMAP_SPEC_BLOOM 3       // the folded bloom composite: BLOOM_MIP or BLOOM_COURSE
 #define TONEMAP_SPEC_LUMA 4        // alpha = luma of the encoded colour (FXAA reads it)
+#define TONEMAP_SPEC_VIGNETTE 5    // the folded vignetting: 0 none, else VIGNETTE_NATURAL + 1 or VIGNETTE_ARTISTIC + 1
+
+// Push constants of vignette.frag.glsl, and the tonemap's when it folds the vignetting in.
+struct VignetteConstants {
+    float intensity;        // artistic: darkening at the edge midpoints
+    float smoothness;       // artistic: exponent of the falloff
+    float roundness;        // artistic: 1 circular, 0 follows the frame's aspect
+    float tan_half_x;       // natural: tangent of the rendered frame's half field, horizontal
+    float tan_half_y;       // and vertical
+    float pad0;
+    float pad1;
+    float pad2;
+};
 
 // Push constants of the tonemap pass: what changes from frame to frame.
 struct TonemapConstants {
@@ -197,6 +210,7 @@ struct TonemapConstants {
     float white;            // white point of extended Reinhard
     float pattern_offset;   // pixels the tearing pattern's bars have moved
     float bloom_weight;     // the folded bloom composite's intensity (tonemap_*bloom variants)
+    VignetteConstants vignette; // the folded vignetting's parameters (TONEMAP_SPEC_VIGNETTE)
 };
 
 // ---- the post chain (exposure, bloom, vignette, fisheye) --------------------------------------
@@ -276,17 +290,6 @@ struct BloomConstants {
 #define BLOOM_MIP 0u
 #define BLOOM_COURSE 1u
 
-// Push constants of vignette.frag.glsl.
-struct VignetteConstants {
-    float intensity;        // artistic: darkening at the edge midpoints
-    float smoothness;       // artistic: exponent of the falloff
-    float roundness;        // artistic: 1 circular, 0 follows the frame's aspect
-    float tan_half_x;       // natural: tangent of the rendered frame's half field, horizontal
-    float tan_half_y;       // and vertical
-    float pad0;
-    float pad1;
-    float pad2;
-};
 // Specialization constant of vignette.frag.glsl: VIGNETTE_NATURAL or VIGNETTE_ARTISTIC (one
 // falloff per pipeline: llvmpipe pays for a runtime branch's both sides).
 #define VIGNETTE_SPEC_MODE 0

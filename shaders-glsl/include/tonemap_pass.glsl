@@ -8,15 +8,17 @@
 
 #include "include/bindings.glsl"
 #include "include/tonemap.glsl"
-#ifdef BLOOM
 #include "include/post.glsl"
-#endif
+#include "include/vignette.glsl"
 
 layout(constant_id = TONEMAP_SPEC_OPERATOR) const uint OPERATOR = TONEMAP_HABLE;
 layout(constant_id = TONEMAP_SPEC_ENCODE) const uint ENCODE = ENCODE_SRGB;
 layout(constant_id = TONEMAP_SPEC_PATTERN) const bool PATTERN = false;
 // Alpha = the Rec. 601 luma of the sRGB-encoded colour, for FXAA's gathers (else 1).
 layout(constant_id = TONEMAP_SPEC_LUMA) const bool LUMA_ALPHA = false;
+// The vignetting folded in (vignette.frag.glsl's arithmetic, after the bloom): 0 none, else its
+// mode + 1.
+layout(constant_id = TONEMAP_SPEC_VIGNETTE) const uint VIGNETTE = 0u;
 #ifdef BLOOM
 layout(constant_id = TONEMAP_SPEC_BLOOM) const uint BLOOM_COMPOSITE = BLOOM_MIP;
 layout(set = TONEMAP_SET, binding = TONEMAP_BINDING_BLOOM) uniform sampler2D bloom_image;
@@ -58,6 +60,11 @@ void main() {
             hdr = clamp(hdr + tonemap.bloom_weight * textureLod(bloom_image, uv, 0.0).rgb, 0.0, HDR_LIMIT);
         }
 #endif
+        if (VIGNETTE != 0u) {
+            vec2 size = vec2(textureSize(hdr_image, 0));
+            vec2 ndc = gl_FragCoord.xy / size * 2.0 - 1.0;
+            hdr = finite_hdr(finite_hdr(hdr) * vignette_factor(VIGNETTE - 1u, tonemap.vignette, ndc, size));
+        }
         display = tonemap_rgb(hdr * exposure_scale(), OPERATOR, tonemap.white);
     }
     // The curve's output is in [0, 1]: the encoding for that range (include/color.glsl).

@@ -96,6 +96,7 @@ impl Params {
             white: self.white,
             pattern_offset: self.tearing_pattern.unwrap_or(0.0),
             bloom_weight: 0.0,
+            vignette: Default::default(),
         }
     }
 }
@@ -108,6 +109,8 @@ pub struct TonemapKernel {
     auto_exposure: bool,
     /// The bloom's composite folded in (`tonemap_*bloom.frag.glsl`): which one.
     bloom: Option<Method>,
+    /// The vignetting folded in (after the bloom): which falloff.
+    vignette: Option<crate::passes::vignette::Mode>,
     /// Alpha holds the encoded colour's luma (for FXAA), else 1.
     luma_alpha: bool,
     format: vk::Format,
@@ -149,6 +152,7 @@ impl TonemapKernel {
             encode_srgb,
             auto_exposure,
             bloom,
+            vignette: None,
             luma_alpha: false,
             format,
             fullscreen: Fullscreen::with_inputs(
@@ -217,6 +221,10 @@ impl TonemapKernel {
             };
             constants = constants.with(spec::TONEMAP_SPEC_BLOOM, code);
         }
+        if let Some(mode) = self.vignette {
+            let code = crate::passes::vignette::code(mode) + 1;
+            constants = constants.with(spec::TONEMAP_SPEC_VIGNETTE, code);
+        }
         let name = format!(
             "tonemap[{:?}{}]",
             key.0,
@@ -230,8 +238,8 @@ impl TonemapKernel {
     }
 
     /// Draws into `display` (an attachment whose view covers `extent`) with the pipeline
-    /// [`TonemapKernel::prepare`] made for `params`; `bloom_weight` is the folded composite's
-    /// intensity (unused without one).
+    /// [`TonemapKernel::prepare`] made for `params`; `folded` holds the folded composite's
+    /// intensity and the folded vignetting's constants (unused without them).
     pub fn record(
         &self,
         device: &Device,
@@ -239,11 +247,12 @@ impl TonemapKernel {
         display: vk::RenderingAttachmentInfo,
         extent: vk::Extent2D,
         params: &Params,
-        bloom_weight: f32,
+        folded: Folded,
     ) {
         let pipeline = self.pipelines[&(params.operator, params.tearing_pattern.is_some())];
         let constants = TonemapConstants {
-            bloom_weight,
+            bloom_weight: folded.bloom_weight,
+            vignette: folded.vignette,
             ..params.constants()
         };
         self.fullscreen.record(
@@ -263,6 +272,14 @@ impl TonemapKernel {
         }
         self.fullscreen.destroy(device);
     }
+}
+
+/// What the tonemap folds in, this frame: the bloom composite's intensity, the vignetting's
+/// constants.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Folded {
+    pub bloom_weight: f32,
+    pub vignette: crate::gpu_types::VignetteConstants,
 }
 
 /// The frame's tonemap pass: `hdr` (the post chain's output) → `display`.
@@ -309,6 +326,13 @@ impl TonemapPass {
         self.kernel.luma_alpha = true;
         self
     }
+
+    /// Folds the vignetting in (after the bloom), before the first frame: no vignette pass and
+    /// no image between it and the tonemap.
+    pub fn with_vignette(mut self, mode: Option<crate::passes::vignette::Mode>) -> TonemapPass {
+        self.kernel.vignette = mode;
+        self
+    }
 }
 
 impl Pass for TonemapPass {
@@ -353,7 +377,13 @@ impl Pass for TonemapPass {
             r.attachment(self.display),
             extent,
             &r.inputs.params.tonemap,
-            r.inputs.params.bloom.intensity,
+            Folded {
+                bloom_weight: r.inputs.params.bloom.intensity,
+                vignette: match self.kernel.vignette {
+                    Some(_) => crate::passes::vignette::constants(r.inputs),
+                    None => Default::default(),
+                },
+            },
         );
     }
 
@@ -465,7 +495,14 @@ fn run_once(
                 .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
                 .load_op(vk::AttachmentLoadOp::DONT_CARE)
                 .store_op(vk::AttachmentStoreOp::STORE);
-            kernel.record(device, commands.cmd, attachment, extent, params, 0.0);
+            kernel.record(
+                device,
+                commands.cmd,
+                attachment,
+                extent,
+                params,
+                Folded::default(),
+            );
             commands.submit_and_wait(device)?;
             crate::vk::readback::read_image(device, &mut output)
         })();

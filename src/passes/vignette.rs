@@ -79,6 +79,31 @@ pub fn tan_half(yfov: f32, aspect: f32) -> (f32, f32) {
     (y * aspect, y)
 }
 
+/// The falloff's push constants for this frame (the vignette pass's, and the tonemap's when it
+/// folds the vignetting in).
+pub fn constants(inputs: &crate::passes::FrameInputs) -> VignetteConstants {
+    let p = &inputs.params.vignette;
+    let (tan_half_x, tan_half_y) = tan_half(inputs.view.yfov, inputs.aspect);
+    VignetteConstants {
+        intensity: p.intensity,
+        smoothness: p.smoothness,
+        roundness: p.roundness,
+        tan_half_x,
+        tan_half_y,
+        pad0: 0.0,
+        pad1: 0.0,
+        pad2: 0.0,
+    }
+}
+
+/// The code of `mode` in the shaders (`VIGNETTE_SPEC_MODE`).
+pub fn code(mode: Mode) -> u32 {
+    match mode {
+        Mode::Natural => VIGNETTE_NATURAL,
+        Mode::Artistic => VIGNETTE_ARTISTIC,
+    }
+}
+
 pub fn pass(
     device: &Device,
     cache: &PipelineCache,
@@ -88,33 +113,15 @@ pub fn pass(
     source: TargetId,
     output: TargetId,
 ) -> Result<PostPass> {
-    let code = match mode {
-        Mode::Natural => VIGNETTE_NATURAL,
-        Mode::Artistic => VIGNETTE_ARTISTIC,
-    };
     let desc = PostDesc {
         name: "vignette".into(),
         fragment: &shaders::VIGNETTE_FRAG,
-        specialization: Specialization::new().with(spec::VIGNETTE_SPEC_MODE, code),
+        specialization: Specialization::new().with(spec::VIGNETTE_SPEC_MODE, code(mode)),
         inputs: vec![Input::texels(source)],
         output,
         output_mip: None,
         push_bytes: std::mem::size_of::<VignetteConstants>() as u32,
-        constants: Box::new(move |inputs| {
-            let p = &inputs.params.vignette;
-            let (tan_half_x, tan_half_y) = tan_half(inputs.view.yfov, inputs.aspect);
-            let c = VignetteConstants {
-                intensity: p.intensity,
-                smoothness: p.smoothness,
-                roundness: p.roundness,
-                tan_half_x,
-                tan_half_y,
-                pad0: 0.0,
-                pad1: 0.0,
-                pad2: 0.0,
-            };
-            Push::of(&c)
-        }),
+        constants: Box::new(move |inputs| Push::of(&constants(inputs))),
     };
     PostPass::new(device, cache, frame_layout, table, desc)
 }
