@@ -959,24 +959,11 @@ pub fn motion_blur(
         dt: 1.0 / SWEEP_FPS,
         shutter: args.shutter,
     };
-    if let Some(dir) = &args.images {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    }
-    let mut failed: Option<anyhow::Error> = None;
-    let t = FrameParams::default().tonemap;
-    let (w, h) = (args.width, args.height);
-    let mut images = |name: &str, hdr: &[[f32; 4]]| {
-        let Some(dir) = &args.images else { return };
-        let rgb = avance::reference::shadows::display_rgb8(hdr, t.operator, t.exposure_ev);
-        let path = dir.join(format!("{name}.png"));
-        let saved = image::RgbImage::from_raw(w, h, rgb)
-            .expect("one pixel per texel")
-            .save(&path)
-            .with_context(|| format!("writing {}", path.display()));
-        if let Err(e) = saved {
-            failed.get_or_insert(e);
-        }
-    };
+    let mut images = FrameImages::new(
+        args.images.as_deref(),
+        FrameParams::default().tonemap,
+        (args.width, args.height),
+    )?;
     let sweep = sweep_motion_blur(
         context,
         scene,
@@ -987,11 +974,9 @@ pub fn motion_blur(
         &grid,
         &pose,
         &mut |done, _| bar.set_position(done as u64),
-        &mut images,
+        &mut |name, hdr| images.save(name, hdr),
     )?;
-    if let Some(e) = failed {
-        return Err(e);
-    }
+    images.finish()?;
     bar.finish_and_clear();
     println!(
         "{} at {}×{}: shutter {} of 1/{} s, reference {} sub-frames",
@@ -1109,24 +1094,11 @@ pub fn dof(args: &SweepDofArgs, scene: &Scene, context: &Context) -> anyhow::Res
         .collect();
     let bar = progress_bar(grid.len() + 2);
     bar.set_message("lens-sampled reference");
-    if let Some(dir) = &args.images {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    }
-    let mut failed: Option<anyhow::Error> = None;
-    let t = params.tonemap;
-    let (w, h) = (args.width, args.height);
-    let mut images = |name: &str, hdr: &[[f32; 4]]| {
-        let Some(dir) = &args.images else { return };
-        let rgb = avance::reference::shadows::display_rgb8(hdr, t.operator, t.exposure_ev);
-        let path = dir.join(format!("{name}.png"));
-        let saved = image::RgbImage::from_raw(w, h, rgb)
-            .expect("one pixel per texel")
-            .save(&path)
-            .with_context(|| format!("writing {}", path.display()));
-        if let Err(e) = saved {
-            failed.get_or_insert(e);
-        }
-    };
+    let mut images = FrameImages::new(
+        args.images.as_deref(),
+        params.tonemap,
+        (args.width, args.height),
+    )?;
     let sweep = sweep_dof(
         context,
         scene,
@@ -1135,11 +1107,9 @@ pub fn dof(args: &SweepDofArgs, scene: &Scene, context: &Context) -> anyhow::Res
         args.subframes,
         &grid,
         &mut |done, _| bar.set_position(done as u64),
-        &mut images,
+        &mut |name, hdr| images.save(name, hdr),
     )?;
-    if let Some(e) = failed {
-        return Err(e);
-    }
+    images.finish()?;
     bar.finish_and_clear();
     println!(
         "{} at {}×{}: {} mm f/{} focused at {:.2} m (aperture radius {:.4} units), reference {} \
@@ -1333,5 +1303,50 @@ fn yes_no(b: bool) -> &'static str {
         "yes"
     } else {
         "no"
+    }
+}
+
+/// A sweep's `--images DIR`: HDR frames written as PNGs through the frame's tone curve, the
+/// first failure kept for after the sweep (its callback cannot return one).
+struct FrameImages<'a> {
+    dir: Option<&'a std::path::Path>,
+    tonemap: avance::passes::tonemap::Params,
+    size: (u32, u32),
+    failed: Option<anyhow::Error>,
+}
+
+impl<'a> FrameImages<'a> {
+    fn new(
+        dir: Option<&'a std::path::Path>,
+        tonemap: avance::passes::tonemap::Params,
+        size: (u32, u32),
+    ) -> anyhow::Result<FrameImages<'a>> {
+        if let Some(dir) = dir {
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        }
+        Ok(FrameImages {
+            dir,
+            tonemap,
+            size,
+            failed: None,
+        })
+    }
+
+    fn save(&mut self, name: &str, hdr: &[[f32; 4]]) {
+        let Some(dir) = self.dir else { return };
+        let t = self.tonemap;
+        let rgb = avance::reference::shadows::display_rgb8(hdr, t.operator, t.exposure_ev);
+        let path = dir.join(format!("{name}.png"));
+        let saved = image::RgbImage::from_raw(self.size.0, self.size.1, rgb)
+            .expect("one pixel per texel")
+            .save(&path)
+            .with_context(|| format!("writing {}", path.display()));
+        if let Err(e) = saved {
+            self.failed.get_or_insert(e);
+        }
+    }
+
+    fn finish(self) -> anyhow::Result<()> {
+        self.failed.map_or(Ok(()), Err)
     }
 }
