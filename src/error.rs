@@ -65,6 +65,22 @@ pub enum Error {
         source: image::ImageError,
     },
 
+    #[error("{}: {source}", path.display())]
+    Json {
+        path: PathBuf,
+        source: serde_json::Error,
+    },
+
+    /// The window system, its event loop or the compositor refused what a windowed command
+    /// needs (no display, no surface, no presentation feedback).
+    #[error("window: {0}")]
+    Window(String),
+
+    /// A measurement (a sweep, the latency lab, the report) could not produce what it measures:
+    /// no frame reached the display, a reference came out empty.
+    #[error("{0}")]
+    Measurement(String),
+
     #[error("shader {name}: {message}")]
     Shader { name: &'static str, message: String },
 
