@@ -5,7 +5,7 @@
 //!
 //! Each effect keeps its creation-time configuration in its own file (`Option<Config>` in the
 //! frame's [`crate::frame::Config`]: present means on) and its per-frame parameters in a separate
-//! struct of [`crate::frame::FrameParams`], read at each frame's recording.
+//! struct of [`FrameParams`], read at each frame's recording.
 
 pub mod bloom;
 pub mod busy;
@@ -34,16 +34,60 @@ pub mod upload;
 pub mod vignette;
 
 use ash::vk;
-use glam::Mat4;
+use glam::{Mat4, Vec2};
 
 use crate::error::Result;
-use crate::frame::FrameParams;
 use crate::gpu_scene::GpuScene;
 use crate::graph::{Graph, Use};
 use crate::scene::camera::View;
 use crate::scene::shadow::ShadowFrustum;
 use crate::vk::pipeline::PipelineCache;
 use crate::vk::Device;
+
+/// What may change from one frame to the next; [`crate::frame::Renderer::params`] is read at each frame's
+/// recording. A change that needs another pipeline variant (toon mode, shadow filter, tone curve)
+/// creates it on first use.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct FrameParams {
+    pub toon: forward::Toon,
+    pub shadows: shadow::Params,
+    pub tonemap: tonemap::Params,
+    pub exposure: exposure::Params,
+    pub bloom: bloom::Params,
+    pub vignette: vignette::Params,
+    pub ssao: ssao::Params,
+    pub fxaa: fxaa::Params,
+    pub taa: taa::Params,
+    pub outline: outline::Params,
+    pub motion_blur: motion_blur::Params,
+    pub dof: dof::Params,
+    pub god_rays: god_rays::Params,
+    /// Sub-pixel offset of the projection, pixels: TAA sets it each frame (Halton (2, 3));
+    /// 0 otherwise.
+    #[serde(skip)]
+    pub jitter: Vec2,
+}
+
+impl Default for FrameParams {
+    fn default() -> FrameParams {
+        FrameParams {
+            toon: forward::Toon::Off,
+            shadows: shadow::Params::default(),
+            tonemap: tonemap::Params::default(),
+            exposure: exposure::Params::default(),
+            bloom: bloom::Params::default(),
+            vignette: vignette::Params::default(),
+            ssao: ssao::Params::default(),
+            fxaa: fxaa::Params::default(),
+            taa: taa::Params::default(),
+            outline: outline::Params::default(),
+            motion_blur: motion_blur::Params::default(),
+            dof: dof::Params::default(),
+            god_rays: god_rays::Params::default(),
+            jitter: Vec2::ZERO,
+        }
+    }
+}
 
 /// What the CPU knows of the frame being recorded; every pass sees the same.
 pub struct FrameInputs<'a> {
