@@ -133,83 +133,21 @@ pub fn render(context: &Context, args: &RenderArgs) -> anyhow::Result<()> {
     params.exposure.instant = args.frames == 1;
     let mut renderer = Renderer::new(context, &scene, config)?;
     renderer.params = params;
-    let mut metered = None;
-    let result = (|| -> anyhow::Result<FrameStats> {
-        // One frame first to warm the driver up: lavapipe (and others) compile pipelines on
-        // first use, which would otherwise count as the pass's GPU time. With several frames,
-        // the first of them is the warm-up.
-        // Scene time of frame i (0: the warm-up): i·dt, or ending at --time on the last.
-        let last = args.frames.max(2) - 1;
-        let base = args.time.map_or(0.0, |t| t - last as f32 * args.dt);
-        let time = |frame: u32| base + frame as f32 * args.dt;
-        // With TAA, the history settles on the first pose first (taa::SETTLE_FRAMES frames).
-        renderer.animate(&scene, time(0));
-        if let Some(path) = &path {
-            follow(&mut renderer, &scene, path, time(0));
-        }
-        let warm_up = match config.taa {
-            Some(_) => avance::passes::taa::SETTLE_FRAMES,
-            None => 1,
-        };
-        for _ in 0..warm_up {
-            renderer.render(context)?;
-            renderer.finish(device)?;
-        }
-        if let Some(step) = args.move_camera {
-            let view = &mut renderer.view;
-            view.position += step;
-            view.view_from_world *= glam::Mat4::from_translation(-step);
-        }
-        let mut stats = None;
-        for frame in 1..args.frames.max(2) {
-            renderer.animate(&scene, time(frame));
-            if let Some(path) = &path {
-                follow(&mut renderer, &scene, path, time(frame));
-            }
-            renderer.render(context)?;
-            stats = renderer.finish(device)?.pop().or(stats);
-        }
-        let stats = stats.context("the frame produced no stats")?;
-        create_parent(&args.out)?;
-        write_image(device, &mut renderer, args)?;
-        metered = renderer.read_exposure(device)?;
-        if let Some(state) = &metered {
-            println!(
-                "exposure: {:+.2} EV (target {:+.2}, metered log2 luminance {:.2}; {} texels, {} \
-                 non-finite)",
-                state.ev, state.target_ev, state.scene_ev, state.finite, state.non_finite
-            );
-        }
-        if let Some(exr) = &args.exr {
-            let texels = match args.exr_stage {
-                ExrStage::Forward => renderer.read_hdr(device)?,
-                ExrStage::Post => renderer.read_post(device)?,
-            };
-            let hdr: Vec<f32> = texels.into_iter().flatten().collect();
-            let image = image::Rgba32FImage::from_raw(config.width, config.height, hdr)
-                .context("HDR readback size")?;
-            create_parent(exr)?;
-            image
-                .save_with_format(exr, image::ImageFormat::OpenExr)
-                .with_context(|| format!("writing {}", exr.display()))?;
-        }
-        Ok(stats)
-    })();
+    let result = render_frames(context, &mut renderer, &scene, args, path.as_ref());
     let graph = renderer.graph_report();
     let params = renderer.params;
     renderer.destroy(device)?;
-    let stats = result?;
+    let (stats, metered) = result?;
     print_table(&stats);
     println!("wrote {}", args.out.display());
     if let Some(path) = &args.json {
+        let settings = match &metered {
+            Some(state) => SettingsReport::new(&config, &params).metered(&config, &params, state),
+            None => SettingsReport::new(&config, &params),
+        };
         let report = RenderReport {
             device: DeviceReport::new(context),
-            settings: match &metered {
-                Some(state) => {
-                    SettingsReport::new(&config, &params).metered(&config, &params, state)
-                }
-                None => SettingsReport::new(&config, &params),
-            },
+            settings,
             scene: scene.path.display().to_string(),
             passes: stats.passes,
             cpu_record_us: stats.cpu_record_us,
@@ -219,6 +157,78 @@ pub fn render(context: &Context, args: &RenderArgs) -> anyhow::Result<()> {
         write_json(path, &report)?;
     }
     Ok(())
+}
+
+/// The warm-up frames, then `--frames` timed ones along the camera path; writes the image (and
+/// the EXR) and returns the last frame's stats with the metered exposure.
+fn render_frames(
+    context: &Context,
+    renderer: &mut Renderer,
+    scene: &Scene,
+    args: &RenderArgs,
+    path: Option<&CameraPath>,
+) -> anyhow::Result<(FrameStats, Option<avance::passes::exposure::Metered>)> {
+    let device = &context.device;
+    let config = *renderer.config();
+    // One frame first to warm the driver up: lavapipe (and others) compile pipelines on
+    // first use, which would otherwise count as the pass's GPU time. With several frames,
+    // the first of them is the warm-up.
+    // Scene time of frame i (0: the warm-up): i·dt, or ending at --time on the last.
+    let last = args.frames.max(2) - 1;
+    let base = args.time.map_or(0.0, |t| t - last as f32 * args.dt);
+    let time = |frame: u32| base + frame as f32 * args.dt;
+    // With TAA, the history settles on the first pose first (taa::SETTLE_FRAMES frames).
+    renderer.animate(&scene, time(0));
+    if let Some(path) = &path {
+        follow(renderer, &scene, path, time(0));
+    }
+    let warm_up = match config.taa {
+        Some(_) => avance::passes::taa::SETTLE_FRAMES,
+        None => 1,
+    };
+    for _ in 0..warm_up {
+        renderer.render(context)?;
+        renderer.finish(device)?;
+    }
+    if let Some(step) = args.move_camera {
+        let view = &mut renderer.view;
+        view.position += step;
+        view.view_from_world *= glam::Mat4::from_translation(-step);
+    }
+    let mut stats = None;
+    for frame in 1..args.frames.max(2) {
+        renderer.animate(&scene, time(frame));
+        if let Some(path) = &path {
+            follow(renderer, &scene, path, time(frame));
+        }
+        renderer.render(context)?;
+        stats = renderer.finish(device)?.pop().or(stats);
+    }
+    let stats = stats.context("the frame produced no stats")?;
+    create_parent(&args.out)?;
+    write_image(device, renderer, args)?;
+    let metered = renderer.read_exposure(device)?;
+    if let Some(state) = &metered {
+        println!(
+            "exposure: {:+.2} EV (target {:+.2}, metered log2 luminance {:.2}; {} texels, {} \
+             non-finite)",
+            state.ev, state.target_ev, state.scene_ev, state.finite, state.non_finite
+        );
+    }
+    if let Some(exr) = &args.exr {
+        let texels = match args.exr_stage {
+            ExrStage::Forward => renderer.read_hdr(device)?,
+            ExrStage::Post => renderer.read_post(device)?,
+        };
+        let hdr: Vec<f32> = texels.into_iter().flatten().collect();
+        let image = image::Rgba32FImage::from_raw(config.width, config.height, hdr)
+            .context("HDR readback size")?;
+        create_parent(exr)?;
+        image
+            .save_with_format(exr, image::ImageFormat::OpenExr)
+            .with_context(|| format!("writing {}", exr.display()))?;
+    }
+    Ok((stats, metered))
 }
 
 /// Writes `args.out`: the display image, or the debug view's target read back.
