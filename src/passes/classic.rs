@@ -304,6 +304,69 @@ fn pass_bindings() -> [Binding; 2] {
     ]
 }
 
+/// The pool's descriptors: one pass set per frame slot, one material set per material.
+fn pool_sizes(frames: usize, materials: u32) -> Vec<(Binding, u32)> {
+    let mut pool_bindings: Vec<(Binding, u32)> = Vec::new();
+    for _ in 0..frames {
+        pool_bindings.extend(pass_bindings().map(|b| (b, 1)));
+    }
+    for _ in 0..materials {
+        pool_bindings.extend(material_bindings().map(|b| (b, 1)));
+    }
+    pool_bindings
+}
+
+/// Frame slot `slot`'s uniform buffer and its pass set, pointed at it.
+fn slot_resources(
+    device: &Device,
+    pool: vk::DescriptorPool,
+    layout: vk::DescriptorSetLayout,
+    slot: usize,
+) -> Result<(Buffer, vk::DescriptorSet)> {
+    let name = format!("classic[{slot}]");
+    let uniforms = Buffer::new(
+        device,
+        &format!("{name}.uniforms"),
+        std::mem::size_of::<ClassicUniforms>() as u64,
+        vk::BufferUsageFlags::UNIFORM_BUFFER,
+        MemoryLocation::CpuToGpu,
+    )?;
+    let set = descriptor::allocate(device, pool, layout, &name);
+    let set = match set {
+        Ok(set) => set,
+        Err(e) => {
+            uniforms.destroy(device);
+            return Err(e);
+        }
+    };
+    descriptor::write_buffer(
+        device,
+        set,
+        binding::CLASSIC_BINDING_UNIFORMS,
+        vk::DescriptorType::UNIFORM_BUFFER,
+        uniforms.raw,
+    );
+    Ok((uniforms, set))
+}
+
+/// The opaque draws with their material sets (`material_sets[m]` for material m).
+fn classic_draws(scene: &Scene, material_sets: &[vk::DescriptorSet]) -> Vec<ClassicDraw> {
+    opaque_draws(scene)
+        .into_iter()
+        .map(|index| {
+            let m = scene.draws[index].material;
+            let material = &scene.materials[m];
+            ClassicDraw {
+                index,
+                set: material_sets[m],
+                textured: material.base_color_texture.is_some(),
+                double_sided: material.double_sided,
+                base_color_factor: material.base_color_factor.to_array(),
+            }
+        })
+        .collect()
+}
+
 /// What [`ClassicPass::new`] draws with.
 pub struct ClassicDesc {
     pub frames_in_flight: usize,
@@ -375,61 +438,23 @@ impl ClassicPass {
         self.vertex = shader::module(device, &shaders::CLASSIC_VERT)?;
         self.fragment = shader::module(device, &shaders::CLASSIC_FRAG)?;
         let materials = scene.materials.len() as u32;
-        let mut pool_bindings: Vec<(Binding, u32)> = Vec::new();
-        for _ in 0..frames {
-            pool_bindings.extend(pass_bindings().map(|b| (b, 1)));
-        }
-        for _ in 0..materials {
-            pool_bindings.extend(material_bindings().map(|b| (b, 1)));
-        }
-        self.pool =
-            descriptor::pool_counted(device, "classic", materials + frames as u32, &pool_bindings)?;
+        self.pool = descriptor::pool_counted(
+            device,
+            "classic",
+            materials + frames as u32,
+            &pool_sizes(frames, materials),
+        )?;
         let fallbacks = self.fallbacks.insert(Fallbacks::new(device)?);
         self.shadow_sampler = shadow_sampler(device)?;
         for slot in 0..frames {
-            let name = format!("classic[{slot}]");
-            let uniforms = Buffer::new(
-                device,
-                &format!("{name}.uniforms"),
-                std::mem::size_of::<ClassicUniforms>() as u64,
-                vk::BufferUsageFlags::UNIFORM_BUFFER,
-                MemoryLocation::CpuToGpu,
-            )?;
-            let set = descriptor::allocate(device, self.pool, self.pass_set_layout, &name);
-            let set = match set {
-                Ok(set) => set,
-                Err(e) => {
-                    uniforms.destroy(device);
-                    return Err(e);
-                }
-            };
-            descriptor::write_buffer(
-                device,
-                set,
-                binding::CLASSIC_BINDING_UNIFORMS,
-                vk::DescriptorType::UNIFORM_BUFFER,
-                uniforms.raw,
-            );
-            self.slots.push((uniforms, set));
+            let resources = slot_resources(device, self.pool, self.pass_set_layout, slot)?;
+            self.slots.push(resources);
         }
         let layout = self.material_set_layout;
         let material_sets = (0..scene.materials.len())
             .map(|m| material_set(device, self.pool, layout, scene, gpu, fallbacks, m))
             .collect::<Result<Vec<_>>>()?;
-        self.draws = opaque_draws(scene)
-            .into_iter()
-            .map(|index| {
-                let m = scene.draws[index].material;
-                let material = &scene.materials[m];
-                ClassicDraw {
-                    index,
-                    set: material_sets[m],
-                    textured: material.base_color_texture.is_some(),
-                    double_sided: material.double_sided,
-                    base_color_factor: material.base_color_factor.to_array(),
-                }
-            })
-            .collect();
+        self.draws = classic_draws(scene, &material_sets);
         Ok(())
     }
 
@@ -483,6 +508,51 @@ impl ClassicPass {
             filter: self.filter,
             textured: draw.textured,
             double_sided: draw.double_sided,
+        }
+    }
+
+    /// Every draw, binding a pipeline where its variant differs from the one before: its
+    /// material set, its constants with this frame's transform, the draw call.
+    fn record_draws(&self, r: &Recording) {
+        let (device, cmd, raw) = (r.device, r.cmd, &r.device.raw);
+        let mut bound = None;
+        for draw in &self.draws {
+            let variant = self.variant(draw);
+            if bound != Some(variant) {
+                // SAFETY: created in `prepare` for this frame's filter, with this layout.
+                unsafe {
+                    raw.cmd_bind_pipeline(
+                        cmd,
+                        vk::PipelineBindPoint::GRAPHICS,
+                        self.pipelines[&variant],
+                    )
+                };
+                bound = Some(variant);
+            }
+            let constants = ClassicDrawConstants {
+                world_from_object: r.inputs.transforms[draw.index].to_cols_array_2d(),
+                base_color_factor: draw.base_color_factor,
+            };
+            // SAFETY: the set matches FORWARD_SET_MATERIAL of the layout; the push range is the
+            // layout's.
+            unsafe {
+                raw.cmd_bind_descriptor_sets(
+                    cmd,
+                    vk::PipelineBindPoint::GRAPHICS,
+                    self.layout,
+                    binding::FORWARD_SET_MATERIAL,
+                    &[draw.set],
+                    &[],
+                );
+                raw.cmd_push_constants(
+                    cmd,
+                    self.layout,
+                    vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                    0,
+                    as_bytes(std::slice::from_ref(&constants)),
+                );
+            }
+            r.scene.draws[draw.index].record(device, cmd);
         }
     }
 }
@@ -591,45 +661,7 @@ impl Pass for ClassicPass {
                 &[],
             )
         };
-        let mut bound = None;
-        for draw in &self.draws {
-            let variant = self.variant(draw);
-            if bound != Some(variant) {
-                // SAFETY: created in `prepare` for this frame's filter, with this layout.
-                unsafe {
-                    raw.cmd_bind_pipeline(
-                        cmd,
-                        vk::PipelineBindPoint::GRAPHICS,
-                        self.pipelines[&variant],
-                    )
-                };
-                bound = Some(variant);
-            }
-            let constants = ClassicDrawConstants {
-                world_from_object: r.inputs.transforms[draw.index].to_cols_array_2d(),
-                base_color_factor: draw.base_color_factor,
-            };
-            // SAFETY: the set matches FORWARD_SET_MATERIAL of the layout; the push range is the
-            // layout's.
-            unsafe {
-                raw.cmd_bind_descriptor_sets(
-                    cmd,
-                    vk::PipelineBindPoint::GRAPHICS,
-                    self.layout,
-                    binding::FORWARD_SET_MATERIAL,
-                    &[draw.set],
-                    &[],
-                );
-                raw.cmd_push_constants(
-                    cmd,
-                    self.layout,
-                    vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
-                    0,
-                    as_bytes(std::slice::from_ref(&constants)),
-                );
-            }
-            r.scene.draws[draw.index].record(device, cmd);
-        }
+        self.record_draws(r);
         // SAFETY: inside the rendering begun above.
         unsafe { raw.cmd_end_rendering(cmd) };
     }

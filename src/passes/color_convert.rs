@@ -14,7 +14,7 @@ use crate::vk::descriptor::{self, Binding};
 use crate::vk::pipeline::ComputeKernel;
 use crate::vk::sync::{buffer_barrier, Access};
 use crate::vk::timing::GpuTimer;
-use crate::vk::Context;
+use crate::vk::{Context, Device};
 
 /// Invocations per workgroup (`local_size_x` of the shader).
 const WORKGROUP: u32 = 64;
@@ -93,27 +93,7 @@ impl ColorConvertPass {
         values: &[Vec3],
     ) -> Result<GpuConversion> {
         let device = &context.device;
-        let bytes = (values.len().max(1) * 16) as u64;
-        let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
-        let mut input = Buffer::new(
-            device,
-            "color_convert.input",
-            bytes,
-            storage,
-            MemoryLocation::CpuToGpu,
-        )?;
-        let output = Buffer::new(
-            device,
-            "color_convert.output",
-            bytes,
-            storage,
-            MemoryLocation::GpuToCpu,
-        )?;
-        let packed: Vec<[f32; 4]> = values
-            .iter()
-            .map(|v| [v[0] as f32, v[1] as f32, v[2] as f32, 0.0])
-            .collect();
-        input.write(0, as_bytes(&packed));
+        let (input, output) = buffers(device, values)?;
         let pool = descriptor::pool(device, "color_convert", 1, &bindings())?;
         let set = descriptor::allocate(device, pool, self.kernel.set_layout, "color_convert")?;
         descriptor::write_buffer(
@@ -135,43 +115,20 @@ impl ColorConvertPass {
         let push_constants = constants(from, to, conditions, values.len() as u32);
         let result = (|| -> Result<GpuConversion> {
             commands.begin(device)?;
-            let cmd = commands.cmd;
-            if let Some(t) = &mut timer {
-                t.reset(device, cmd);
-            }
-            let scope = timer
-                .as_mut()
-                .and_then(|t| t.begin(device, cmd, "color_convert"));
-            let groups = (values.len() as u32).div_ceil(WORKGROUP).max(1);
-            self.kernel.dispatch(
+            self.record(
                 device,
-                cmd,
+                commands.cmd,
+                &mut timer,
                 set,
-                as_bytes(std::slice::from_ref(&push_constants)),
-                [groups, 1, 1],
-            );
-            if let (Some(t), Some(scope)) = (&timer, scope) {
-                t.end(device, cmd, scope);
-            }
-            buffer_barrier(
-                device,
-                cmd,
+                &push_constants,
                 &output,
-                Access::ComputeStorageWrite,
-                Access::HostRead,
-                "conversion writes → CPU reads the results",
             );
             commands.submit_and_wait(device)?;
             let gpu_ms = match &timer {
                 Some(t) => t.results(device)?.first().and_then(|p| p.gpu_ms),
                 None => None,
             };
-            let values = output.mapped()[..values.len() * 16]
-                .chunks_exact(16)
-                .map(|t| {
-                    [0, 1, 2].map(|c| f32::from_le_bytes(t[c * 4..c * 4 + 4].try_into().unwrap()))
-                })
-                .collect();
+            let values = results(&output, values.len());
             Ok(GpuConversion { values, gpu_ms })
         })();
         commands.destroy(device);
@@ -185,9 +142,82 @@ impl ColorConvertPass {
         result
     }
 
+    /// Records the timer's reset, the dispatch over `constants.count` triples between the
+    /// "color_convert" timestamps, and the barrier that makes the results visible to the CPU.
+    fn record(
+        &self,
+        device: &Device,
+        cmd: vk::CommandBuffer,
+        timer: &mut Option<GpuTimer>,
+        set: vk::DescriptorSet,
+        constants: &ColorConvertConstants,
+        output: &Buffer,
+    ) {
+        if let Some(t) = timer.as_mut() {
+            t.reset(device, cmd);
+        }
+        let scope = timer
+            .as_mut()
+            .and_then(|t| t.begin(device, cmd, "color_convert"));
+        let groups = constants.count.div_ceil(WORKGROUP).max(1);
+        self.kernel.dispatch(
+            device,
+            cmd,
+            set,
+            as_bytes(std::slice::from_ref(constants)),
+            [groups, 1, 1],
+        );
+        if let (Some(t), Some(scope)) = (timer.as_ref(), scope) {
+            t.end(device, cmd, scope);
+        }
+        buffer_barrier(
+            device,
+            cmd,
+            output,
+            Access::ComputeStorageWrite,
+            Access::HostRead,
+            "conversion writes → CPU reads the results",
+        );
+    }
+
     pub fn destroy(self, context: &Context) {
         self.kernel.destroy(&context.device);
     }
+}
+
+/// The input buffer, holding `values` packed as f32 (x, y, z, 0), and the output buffer the CPU
+/// reads, each 16 bytes a triple.
+fn buffers(device: &Device, values: &[Vec3]) -> Result<(Buffer, Buffer)> {
+    let bytes = (values.len().max(1) * 16) as u64;
+    let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
+    let mut input = Buffer::new(
+        device,
+        "color_convert.input",
+        bytes,
+        storage,
+        MemoryLocation::CpuToGpu,
+    )?;
+    let output = Buffer::new(
+        device,
+        "color_convert.output",
+        bytes,
+        storage,
+        MemoryLocation::GpuToCpu,
+    )?;
+    let packed: Vec<[f32; 4]> = values
+        .iter()
+        .map(|v| [v[0] as f32, v[1] as f32, v[2] as f32, 0.0])
+        .collect();
+    input.write(0, as_bytes(&packed));
+    Ok((input, output))
+}
+
+/// The first `count` triples of the output buffer.
+fn results(output: &Buffer, count: usize) -> Vec<[f32; 3]> {
+    output.mapped()[..count * 16]
+        .chunks_exact(16)
+        .map(|t| [0, 1, 2].map(|c| f32::from_le_bytes(t[c * 4..c * 4 + 4].try_into().unwrap())))
+        .collect()
 }
 
 /// One conversion on the GPU: creates the pass, runs it, destroys it.

@@ -21,7 +21,7 @@ use crate::error::{Error, Result};
 use crate::gpu_types::{spec, DofConstants};
 use crate::graph::{TargetDesc, TargetId, TargetSize, TargetTable};
 use crate::passes::forward::{HDR_FORMAT, VELOCITY_FORMAT};
-use crate::passes::post::{Input, PostDesc, PostPass, Push};
+use crate::passes::post::{Constants, Input, PostDesc, PostPass, Push};
 use crate::scene::camera::View;
 use crate::shaders;
 use crate::vk::pipeline::{PipelineCache, Specialization};
@@ -161,36 +161,63 @@ pub fn passes(
     // full-resolution passes (the composite) count full ones.
     let scale = if half { 0.5f32 } else { 1.0 };
     let (max_radius, tile) = (config.max_radius, (TILE as f32 * scale) as i32);
-    let make = move |scale: f32| {
-        move |inputs: &crate::passes::FrameInputs| {
-            let p = &inputs.params.dof;
-            let yfov = inputs.view.yfov;
-            Push::of(&DofConstants {
-                aperture: p.aperture(yfov) as f32,
-                focus: p.focus_m,
-                pixels_per_tan: inputs.extent.height as f32 * 0.5 / (yfov * 0.5).tan() * scale,
-                max_radius: max_radius * scale,
-                tile,
-                pad0: 0.0,
-                pad1: 0.0,
-                pad2: 0.0,
-            })
-        }
-    };
     // dof_coc computes full-resolution radii and halves them itself at half resolution.
-    let (full, own) = (make(1.0), make(scale));
-    let size = std::mem::size_of::<DofConstants>() as u32;
-    let mut descs = vec![
-        PostDesc {
-            name: "dof_coc".into(),
-            fragment: &shaders::DOF_COC_FRAG,
-            specialization: Specialization::new().with(spec::DOF_SPEC_HALF, u32::from(half)),
-            inputs: vec![Input::texels(colour), Input::texels(depth)],
-            output: targets.coc,
-            output_mip: None,
-            push_bytes: size,
-            constants: Box::new(full),
-        },
+    let full = move || lens_constants(max_radius, tile, 1.0);
+    let own = move || lens_constants(max_radius, tile, scale);
+    let mut descs = vec![circle_of_confusion(half, colour, depth, targets, full())];
+    descs.extend(near_field(targets, own()));
+    descs.push(gather(config.samples, half, targets, own()));
+    if half {
+        descs.push(composite(colour, depth, targets, full()));
+    }
+    crate::passes::post::make_all(device, cache, frame_layout, table, descs)
+}
+
+/// The push constants of every DoF pass: the lens, and the radii in pixels of `scale` × the
+/// frame's resolution (`max_radius` in full-resolution pixels, `tile` already scaled).
+fn lens_constants(max_radius: f32, tile: i32, scale: f32) -> Constants {
+    Box::new(move |inputs: &crate::passes::FrameInputs| {
+        let p = &inputs.params.dof;
+        let yfov = inputs.view.yfov;
+        Push::of(&DofConstants {
+            aperture: p.aperture(yfov) as f32,
+            focus: p.focus_m,
+            pixels_per_tan: inputs.extent.height as f32 * 0.5 / (yfov * 0.5).tan() * scale,
+            max_radius: max_radius * scale,
+            tile,
+            pad0: 0.0,
+            pad1: 0.0,
+            pad2: 0.0,
+        })
+    })
+}
+
+const PUSH: u32 = std::mem::size_of::<DofConstants>() as u32;
+
+/// `dof_coc`: the colour with each pixel's signed radius (negative in front of the focus).
+fn circle_of_confusion(
+    half: bool,
+    colour: TargetId,
+    depth: TargetId,
+    targets: Targets,
+    constants: Constants,
+) -> PostDesc<'static> {
+    PostDesc {
+        name: "dof_coc".into(),
+        fragment: &shaders::DOF_COC_FRAG,
+        specialization: Specialization::new().with(spec::DOF_SPEC_HALF, u32::from(half)),
+        inputs: vec![Input::texels(colour), Input::texels(depth)],
+        output: targets.coc,
+        output_mip: None,
+        push_bytes: PUSH,
+        constants,
+    }
+}
+
+/// `dof_tiles` and `dof_neighbours`: the largest near-field radius of each tile, then of its
+/// 3 × 3 neighbourhood.
+fn near_field(targets: Targets, constants: Constants) -> [PostDesc<'static>; 2] {
+    [
         PostDesc {
             name: "dof_tiles".into(),
             fragment: &shaders::DOF_TILES_FRAG,
@@ -198,8 +225,8 @@ pub fn passes(
             inputs: vec![Input::texels(targets.coc)],
             output: targets.tiles,
             output_mip: None,
-            push_bytes: size,
-            constants: Box::new(own),
+            push_bytes: PUSH,
+            constants,
         },
         PostDesc {
             // The 3 × 3 tile maximum (the motion blur's vector maximum: (radius, 0) here).
@@ -212,38 +239,49 @@ pub fn passes(
             push_bytes: 0,
             constants: Box::new(|_| Push::none()),
         },
-        PostDesc {
-            name: "dof_gather".into(),
-            fragment: &shaders::DOF_GATHER_FRAG,
-            specialization: Specialization::new()
-                .with(spec::DOF_SPEC_SAMPLES, config.samples)
-                .with(spec::DOF_SPEC_HALF, u32::from(half)),
-            inputs: vec![
-                Input::texels(targets.coc),
-                Input::texels(targets.neighbours),
-            ],
-            output: targets.gathered,
-            output_mip: None,
-            push_bytes: size,
-            constants: Box::new(own),
-        },
-    ];
-    if half {
-        descs.push(PostDesc {
-            name: "dof_composite".into(),
-            fragment: &shaders::DOF_COMPOSITE_FRAG,
-            specialization: Specialization::new(),
-            inputs: vec![
-                Input::texels(colour),
-                Input::texels(depth),
-                Input::texels(targets.gathered),
-                Input::texels(targets.coc),
-            ],
-            output: targets.output,
-            output_mip: None,
-            push_bytes: size,
-            constants: Box::new(full),
-        });
+    ]
+}
+
+/// `dof_gather`: `samples` taps over the disc, near and far fields apart, composited.
+fn gather(samples: u32, half: bool, targets: Targets, constants: Constants) -> PostDesc<'static> {
+    PostDesc {
+        name: "dof_gather".into(),
+        fragment: &shaders::DOF_GATHER_FRAG,
+        specialization: Specialization::new()
+            .with(spec::DOF_SPEC_SAMPLES, samples)
+            .with(spec::DOF_SPEC_HALF, u32::from(half)),
+        inputs: vec![
+            Input::texels(targets.coc),
+            Input::texels(targets.neighbours),
+        ],
+        output: targets.gathered,
+        output_mip: None,
+        push_bytes: PUSH,
+        constants,
     }
-    crate::passes::post::make_all(device, cache, frame_layout, table, descs)
+}
+
+/// `dof_composite` (half resolution only): the half-resolution gather blended with the sharp
+/// frame by each pixel's own radius.
+fn composite(
+    colour: TargetId,
+    depth: TargetId,
+    targets: Targets,
+    constants: Constants,
+) -> PostDesc<'static> {
+    PostDesc {
+        name: "dof_composite".into(),
+        fragment: &shaders::DOF_COMPOSITE_FRAG,
+        specialization: Specialization::new(),
+        inputs: vec![
+            Input::texels(colour),
+            Input::texels(depth),
+            Input::texels(targets.gathered),
+            Input::texels(targets.coc),
+        ],
+        output: targets.output,
+        output_mip: None,
+        push_bytes: PUSH,
+        constants,
+    }
 }

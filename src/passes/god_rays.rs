@@ -27,7 +27,7 @@ use crate::error::{Error, Result};
 use crate::gpu_types::{spec, GodRaysConstants};
 use crate::graph::{TargetDesc, TargetId, TargetSize, TargetTable};
 use crate::passes::forward::{HDR_FORMAT, VELOCITY_FORMAT};
-use crate::passes::post::{Input, PostDesc, PostPass, Push};
+use crate::passes::post::{Constants, Input, PostDesc, PostPass, Push};
 use crate::scene::camera::View;
 use crate::scene::{LightKind, Scene};
 use crate::shaders;
@@ -130,7 +130,46 @@ pub fn passes(
     depth: TargetId,
 ) -> Result<Vec<PostPass>> {
     let (to_sun, sun_colour) = sun(scene)?;
-    let constants = move |inputs: &crate::passes::FrameInputs| {
+    let size = std::mem::size_of::<GodRaysConstants>() as u32;
+    let descs = vec![
+        PostDesc {
+            name: "god_rays_occlusion".into(),
+            fragment: &shaders::GOD_RAYS_OCCLUSION_FRAG,
+            specialization: Specialization::new(),
+            inputs: vec![Input::texels(depth)],
+            output: targets.occlusion,
+            output_mip: None,
+            push_bytes: size,
+            constants: sun_constants(to_sun, sun_colour),
+        },
+        PostDesc {
+            name: "god_rays".into(),
+            fragment: &shaders::GOD_RAYS_FRAG,
+            specialization: Specialization::new().with(spec::GOD_RAYS_SPEC_SAMPLES, config.samples),
+            inputs: vec![Input::filtered(targets.occlusion)],
+            output: targets.shafts,
+            output_mip: None,
+            push_bytes: size,
+            constants: sun_constants(to_sun, sun_colour),
+        },
+        PostDesc {
+            name: "god_rays_composite".into(),
+            fragment: &shaders::GOD_RAYS_COMPOSITE_FRAG,
+            specialization: Specialization::new(),
+            inputs: vec![Input::texels(colour), Input::filtered(targets.shafts)],
+            output: targets.output,
+            output_mip: None,
+            push_bytes: size,
+            constants: sun_constants(to_sun, sun_colour),
+        },
+    ];
+    crate::passes::post::make_all(device, cache, frame_layout, table, descs)
+}
+
+/// The push constants of the three passes: the sun's direction (towards it, world space) and
+/// the shafts' colour, with this frame's view and parameters.
+fn sun_constants(to_sun: Vec3, sun_colour: Vec3) -> Constants {
+    Box::new(move |inputs: &crate::passes::FrameInputs| {
         let p = &inputs.params.god_rays;
         let (uv, fade) = sun_on_screen(inputs.view, to_sun);
         let sun_view = inputs
@@ -151,39 +190,5 @@ pub fn passes(
             fade,
             sun_brightness: p.sun_brightness,
         })
-    };
-    let size = std::mem::size_of::<GodRaysConstants>() as u32;
-    let descs = vec![
-        PostDesc {
-            name: "god_rays_occlusion".into(),
-            fragment: &shaders::GOD_RAYS_OCCLUSION_FRAG,
-            specialization: Specialization::new(),
-            inputs: vec![Input::texels(depth)],
-            output: targets.occlusion,
-            output_mip: None,
-            push_bytes: size,
-            constants: Box::new(constants),
-        },
-        PostDesc {
-            name: "god_rays".into(),
-            fragment: &shaders::GOD_RAYS_FRAG,
-            specialization: Specialization::new().with(spec::GOD_RAYS_SPEC_SAMPLES, config.samples),
-            inputs: vec![Input::filtered(targets.occlusion)],
-            output: targets.shafts,
-            output_mip: None,
-            push_bytes: size,
-            constants: Box::new(constants),
-        },
-        PostDesc {
-            name: "god_rays_composite".into(),
-            fragment: &shaders::GOD_RAYS_COMPOSITE_FRAG,
-            specialization: Specialization::new(),
-            inputs: vec![Input::texels(colour), Input::filtered(targets.shafts)],
-            output: targets.output,
-            output_mip: None,
-            push_bytes: size,
-            constants: Box::new(constants),
-        },
-    ];
-    crate::passes::post::make_all(device, cache, frame_layout, table, descs)
+    })
 }

@@ -211,39 +211,8 @@ impl HullPass {
         self.layout = pipeline::layout(device, "outline_hull", &[frame_layout], &push)?;
         self.vertex = shader::module(device, &shaders::OUTLINE_HULL_VERT)?;
         self.fragment = shader::module(device, &shaders::OUTLINE_HULL_FRAG)?;
-        let normals = hull_normals(scene, config.normals);
-        let bytes = as_bytes(&normals);
-        let mut buffer = Buffer::new(
-            device,
-            "outline_hull_normals",
-            bytes.len() as u64,
-            vk::BufferUsageFlags::VERTEX_BUFFER,
-            MemoryLocation::CpuToGpu,
-        )?;
-        buffer.write(0, bytes);
-        self.normals = Some(buffer);
-        let bindings = [
-            vertex_binding(),
-            vk::VertexInputBindingDescription {
-                binding: 1,
-                stride: 12,
-                input_rate: vk::VertexInputRate::VERTEX,
-            },
-        ];
-        let attributes = [
-            vk::VertexInputAttributeDescription {
-                location: 0,
-                binding: 0,
-                format: vk::Format::R32G32B32_SFLOAT,
-                offset: std::mem::offset_of!(crate::gpu_types::Vertex, position) as u32,
-            },
-            vk::VertexInputAttributeDescription {
-                location: 1,
-                binding: 1,
-                format: vk::Format::R32G32B32_SFLOAT,
-                offset: 0,
-            },
-        ];
+        self.normals = Some(hull_normal_buffer(device, scene, config.normals)?);
+        let (bindings, attributes) = hull_vertex_input();
         let constants =
             Specialization::new().with(spec::OUTLINE_SPEC_PIXELS, u32::from(config.pixels));
         self.pipeline = pipeline::graphics(
@@ -269,6 +238,52 @@ impl HullPass {
         )?;
         Ok(())
     }
+}
+
+/// The hull normals of `scene` ([`hull_normals`]) in a vertex buffer, one per vertex.
+fn hull_normal_buffer(device: &Device, scene: &Scene, normals: HullNormals) -> Result<Buffer> {
+    let normals = hull_normals(scene, normals);
+    let bytes = as_bytes(&normals);
+    let mut buffer = Buffer::new(
+        device,
+        "outline_hull_normals",
+        bytes.len() as u64,
+        vk::BufferUsageFlags::VERTEX_BUFFER,
+        MemoryLocation::CpuToGpu,
+    )?;
+    buffer.write(0, bytes);
+    Ok(buffer)
+}
+
+/// The hull's vertex input: the position from the scene's vertex buffer (binding 0), the hull
+/// normal from its own (binding 1, three floats a vertex).
+fn hull_vertex_input() -> (
+    [vk::VertexInputBindingDescription; 2],
+    [vk::VertexInputAttributeDescription; 2],
+) {
+    let bindings = [
+        vertex_binding(),
+        vk::VertexInputBindingDescription {
+            binding: 1,
+            stride: 12,
+            input_rate: vk::VertexInputRate::VERTEX,
+        },
+    ];
+    let attributes = [
+        vk::VertexInputAttributeDescription {
+            location: 0,
+            binding: 0,
+            format: vk::Format::R32G32B32_SFLOAT,
+            offset: std::mem::offset_of!(crate::gpu_types::Vertex, position) as u32,
+        },
+        vk::VertexInputAttributeDescription {
+            location: 1,
+            binding: 1,
+            format: vk::Format::R32G32B32_SFLOAT,
+            offset: 0,
+        },
+    ];
+    (bindings, attributes)
 }
 
 impl Pass for HullPass {
@@ -364,44 +379,64 @@ pub fn post_passes(
     targets: Targets,
     sources: Sources,
 ) -> Result<Vec<PostPass>> {
-    let mut descs = Vec::new();
     let glow = config.glow.filter(|_| config.hull);
+    let mut descs = Vec::new();
     if let Some(radius) = glow {
-        for (name, direction, input, output) in [
-            (
-                "outline_glow_h",
-                [1.0, 0.0],
-                targets.mask,
-                targets.glow_half,
-            ),
-            (
-                "outline_glow_v",
-                [0.0, 1.0],
-                targets.glow_half,
-                targets.glow,
-            ),
-        ] {
-            descs.push(PostDesc {
-                name: name.into(),
-                fragment: &shaders::OUTLINE_GLOW_FRAG,
-                specialization: Specialization::new(),
-                inputs: vec![Input::texels(input)],
-                output,
-                output_mip: None,
-                push_bytes: std::mem::size_of::<OutlineGlowConstants>() as u32,
-                constants: Box::new(move |_| {
-                    Push::of(&OutlineGlowConstants {
-                        direction,
-                        sigma: (radius as f32 * 0.5).max(0.5),
-                        radius: radius as i32,
-                    })
-                }),
-            });
-        }
+        descs.extend(glow_descs(radius, targets));
     }
+    descs.push(composite_desc(config, glow, targets, sources));
+    crate::passes::post::make_all(device, cache, frame_layout, table, descs)
+}
+
+/// `outline_glow_h` and `outline_glow_v`: the hull mask blurred along x, then along y, by a
+/// Gaussian of σ = `radius` / 2 (at least half a pixel) cut at `radius` pixels.
+fn glow_descs(radius: u32, targets: Targets) -> Vec<PostDesc<'static>> {
+    let mut descs = Vec::new();
+    for (name, direction, input, output) in [
+        (
+            "outline_glow_h",
+            [1.0, 0.0],
+            targets.mask,
+            targets.glow_half,
+        ),
+        (
+            "outline_glow_v",
+            [0.0, 1.0],
+            targets.glow_half,
+            targets.glow,
+        ),
+    ] {
+        descs.push(PostDesc {
+            name: name.into(),
+            fragment: &shaders::OUTLINE_GLOW_FRAG,
+            specialization: Specialization::new(),
+            inputs: vec![Input::texels(input)],
+            output,
+            output_mip: None,
+            push_bytes: std::mem::size_of::<OutlineGlowConstants>() as u32,
+            constants: Box::new(move |_| {
+                Push::of(&OutlineGlowConstants {
+                    direction,
+                    sigma: (radius as f32 * 0.5).max(0.5),
+                    radius: radius as i32,
+                })
+            }),
+        });
+    }
+    descs
+}
+
+/// `outline_composite`: `hdr` with the hull's and the Sobel lines in the outline colour and the
+/// glow (`glow`: its radius, when it is on) added.
+fn composite_desc(
+    config: Config,
+    glow: Option<u32>,
+    targets: Targets,
+    sources: Sources,
+) -> PostDesc<'static> {
     // Absent inputs are bound to `hdr` (never read: the constants compile their reads out).
     let or_hdr = |on: bool, target: TargetId| Input::texels(if on { target } else { sources.hdr });
-    descs.push(PostDesc {
+    PostDesc {
         name: "outline_composite".into(),
         fragment: &shaders::OUTLINE_COMPOSITE_FRAG,
         specialization: Specialization::new()
@@ -431,8 +466,7 @@ pub fn post_passes(
                 pad1: 0.0,
             })
         }),
-    });
-    crate::passes::post::make_all(device, cache, frame_layout, table, descs)
+    }
 }
 
 #[cfg(test)]
@@ -452,42 +486,61 @@ mod tests {
         assert_eq!(smooth.len(), scene.vertices.len());
         // Some vertex of the scene shares its position with a vertex of another normal (the
         // cubes), and after smoothing all vertices at one position agree.
-        let mut by_position: HashMap<[i64; 3], Vec<usize>> = HashMap::new();
-        for (i, v) in scene.vertices.iter().enumerate() {
-            by_position
-                .entry(v.position.map(|c| (f64::from(c) * 1e5).round() as i64))
-                .or_default()
-                .push(i);
-        }
-        let split = by_position
-            .values()
-            .filter(|group| group.iter().any(|&i| file[i] != file[group[0]]))
-            .count();
+        let split = split_positions(&scene, &file);
         assert!(split > 0, "the default scene has hard-edged meshes");
         for v in &smooth {
             let length = glam::Vec3::from(*v).length();
             assert!((length - 1.0).abs() < 1e-4, "{v:?}");
         }
-        // A cube corner: within one draw, three vertices at one position with three different
-        // axis normals; smoothed, all three point along the corner's diagonal (±1, ±1, ±1)/√3.
-        // (Grouped per draw as the smoothing is: two draws may share object-space positions.)
+        let corners = smoothed_cube_corners(&scene, &file, &smooth);
+        assert!(corners >= 8, "{corners} cube corners in the default scene");
+    }
+
+    /// A position to 1e-5, as the smoothing keys it.
+    fn position_key(position: [f32; 3]) -> [i64; 3] {
+        position.map(|c| (f64::from(c) * 1e5).round() as i64)
+    }
+
+    /// The positions of the whole scene at which vertices of different `file` normals meet.
+    fn split_positions(scene: &Scene, file: &[[f32; 3]]) -> usize {
+        let mut by_position: HashMap<[i64; 3], Vec<usize>> = HashMap::new();
+        for (i, v) in scene.vertices.iter().enumerate() {
+            by_position
+                .entry(position_key(v.position))
+                .or_default()
+                .push(i);
+        }
+        by_position
+            .values()
+            .filter(|group| group.iter().any(|&i| file[i] != file[group[0]]))
+            .count()
+    }
+
+    /// The vertices of `draw`, grouped by position.
+    fn draw_groups(scene: &Scene, draw: &crate::scene::Draw) -> HashMap<[i64; 3], Vec<usize>> {
+        let first = draw.first_index as usize;
+        let mut vertices: Vec<usize> = scene.indices[first..first + draw.index_count as usize]
+            .iter()
+            .map(|&i| (i as i64 + i64::from(draw.vertex_offset)) as usize)
+            .collect();
+        vertices.sort_unstable();
+        vertices.dedup();
+        let mut groups: HashMap<[i64; 3], Vec<usize>> = HashMap::new();
+        for &v in &vertices {
+            let key = position_key(scene.vertices[v].position);
+            groups.entry(key).or_default().push(v);
+        }
+        groups
+    }
+
+    /// The cube corners of the scene, each checked: within one draw, three vertices at one
+    /// position with three different axis normals; smoothed, all three point along the corner's
+    /// diagonal (±1, ±1, ±1)/√3. (Grouped per draw as the smoothing is: two draws may share
+    /// object-space positions.)
+    fn smoothed_cube_corners(scene: &Scene, file: &[[f32; 3]], smooth: &[[f32; 3]]) -> usize {
         let mut corners = 0;
         for draw in &scene.draws {
-            let first = draw.first_index as usize;
-            let mut vertices: Vec<usize> = scene.indices[first..first + draw.index_count as usize]
-                .iter()
-                .map(|&i| (i as i64 + i64::from(draw.vertex_offset)) as usize)
-                .collect();
-            vertices.sort_unstable();
-            vertices.dedup();
-            let mut groups: HashMap<[i64; 3], Vec<usize>> = HashMap::new();
-            for &v in &vertices {
-                let key = scene.vertices[v]
-                    .position
-                    .map(|c| (f64::from(c) * 1e5).round() as i64);
-                groups.entry(key).or_default().push(v);
-            }
-            for group in groups.values() {
+            for group in draw_groups(scene, draw).values() {
                 let axis = |i: usize| file[i].iter().filter(|c| c.abs() > 0.99).count() == 1;
                 let distinct = group
                     .iter()
@@ -503,6 +556,6 @@ mod tests {
                 }
             }
         }
-        assert!(corners >= 8, "{corners} cube corners in the default scene");
+        corners
     }
 }

@@ -282,12 +282,7 @@ impl ShadowPass {
             .size(std::mem::size_of::<ShadowDrawConstants>() as u32)];
         let sets = [frame_layout, self.material_set_layout];
         self.layout = pipeline::layout(device, "shadow", &sets, &push)?;
-        let masked_materials: Vec<usize> = (0..scene.materials.len())
-            .filter(|&m| {
-                let material = &scene.materials[m];
-                material.alpha_cutoff.is_some() && !material.blend
-            })
-            .collect();
+        let masked_materials = masked_materials(scene);
         let count = masked_materials.len() as u32;
         let pool_bindings: Vec<_> = (0..count)
             .flat_map(|_| material_bindings().map(|b| (b, 1)))
@@ -297,52 +292,46 @@ impl ShadowPass {
         if cull {
             self.closed = self.pipeline(device, cache, None, true)?;
         }
-        let mut sets = vec![None; scene.materials.len()];
+        let mut sets: Vec<Option<vk::DescriptorSet>> = vec![None; scene.materials.len()];
         if !masked_materials.is_empty() {
-            let fallbacks = self.fallbacks.insert(Fallbacks::new(device)?);
-            for &m in &masked_materials {
-                let layout = self.material_set_layout;
-                sets[m] = Some(material_set(
-                    device, self.pool, layout, scene, gpu, fallbacks, m,
-                )?);
-            }
-            let fragment = shader::module(device, &shaders::SHADOW_FRAG)?;
-            let masked = self.pipeline(device, cache, Some(fragment), false);
-            // SAFETY: the module is not needed once the pipeline exists (or failed).
-            unsafe { device.raw.destroy_shader_module(fragment, None) };
-            self.masked = Some(masked?);
+            self.create_masked(device, cache, scene, gpu, &masked_materials, &mut sets)?;
         }
-        self.casts = scene
-            .draws
-            .iter()
-            .map(|draw| {
-                let material = &scene.materials[draw.material];
-                match (material.blend, sets[draw.material]) {
-                    (true, _) => Cast::None,
-                    (false, Some(set)) => Cast::Masked {
-                        set,
-                        alpha_factor: material.base_color_factor.w,
-                        alpha_cutoff: material.alpha_cutoff.unwrap_or(0.0),
-                    },
-                    (false, None)
-                        if cull && closed_outward(&scene.vertices, &scene.indices, draw) =>
-                    {
-                        Cast::Closed
-                    }
-                    (false, None) => Cast::Solid,
-                }
-            })
-            .collect();
+        self.casts = casts(scene, &sets, cull);
+        Ok(())
+    }
+
+    /// What the cut-out casters need: the fallbacks, a material set for each of
+    /// `masked_materials` (into `sets`), the pipeline with the cut-out fragment stage.
+    fn create_masked(
+        &mut self,
+        device: &Device,
+        cache: &PipelineCache,
+        scene: &Scene,
+        gpu: &GpuScene,
+        masked_materials: &[usize],
+        sets: &mut [Option<vk::DescriptorSet>],
+    ) -> Result<()> {
+        let fallbacks = self.fallbacks.insert(Fallbacks::new(device)?);
+        for &m in masked_materials {
+            let layout = self.material_set_layout;
+            sets[m] = Some(material_set(
+                device, self.pool, layout, scene, gpu, fallbacks, m,
+            )?);
+        }
+        let fragment = shader::module(device, &shaders::SHADOW_FRAG)?;
+        let masked = self.pipeline(device, cache, Some(fragment), false);
+        // SAFETY: the module is not needed once the pipeline exists (or failed).
+        unsafe { device.raw.destroy_shader_module(fragment, None) };
+        self.masked = Some(masked?);
         Ok(())
     }
 
     /// Every casting draw with `light_clip_from_world`: the two-faced solid ones, the closed
     /// ones, then the cut-out ones (one pipeline bind each).
     fn record_draws(&self, r: &Recording, light_clip_from_world: glam::Mat4) {
-        let (device, cmd, raw) = (r.device, r.cmd, &r.device.raw);
+        let (cmd, raw) = (r.cmd, &r.device.raw);
         for group in [Cast::Solid, Cast::Closed, Cast::None] {
             // Cast::None stands for the cut-out group here: blended draws never cast.
-            let masked = group == Cast::None;
             let pipeline = match (group, self.masked) {
                 (Cast::Solid, _) => self.solid,
                 (Cast::Closed, _) => self.closed,
@@ -354,57 +343,65 @@ impl ShadowPass {
             }
             // SAFETY: made for this layout and rendering.
             unsafe { raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline) };
-            let draws = r
-                .scene
-                .draws
-                .iter()
-                .zip(r.inputs.transforms)
-                .zip(&self.casts);
-            for ((draw, world_from_object), cast) in draws {
-                let (alpha_factor, alpha_cutoff) = match (*cast, masked) {
-                    (Cast::Solid | Cast::Closed, false) if *cast == group => (1.0, 0.0),
-                    (
-                        Cast::Masked {
-                            set,
-                            alpha_factor,
-                            alpha_cutoff,
-                        },
-                        true,
-                    ) => {
-                        // SAFETY: the set matches SHADOW_SET_MATERIAL of the layout.
-                        unsafe {
-                            raw.cmd_bind_descriptor_sets(
-                                cmd,
-                                vk::PipelineBindPoint::GRAPHICS,
-                                self.layout,
-                                crate::gpu_types::binding::SHADOW_SET_MATERIAL,
-                                &[set],
-                                &[],
-                            )
-                        };
-                        (alpha_factor, alpha_cutoff)
-                    }
-                    _ => continue,
-                };
-                let constants = ShadowDrawConstants {
-                    light_clip_from_object: (light_clip_from_world * *world_from_object)
-                        .to_cols_array_2d(),
-                    alpha_factor,
-                    alpha_cutoff,
-                    ..ShadowDrawConstants::default()
-                };
-                // SAFETY: the push range matches the layout's.
-                unsafe {
-                    raw.cmd_push_constants(
-                        cmd,
-                        self.layout,
-                        vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
-                        0,
-                        as_bytes(std::slice::from_ref(&constants)),
-                    )
-                };
-                draw.record(device, cmd);
-            }
+            self.record_group(r, light_clip_from_world, group);
+        }
+    }
+
+    /// The draws that cast as `group` (`Cast::None`: the cut-out ones, each with its material
+    /// set and alpha test), with the pipeline of the group bound.
+    fn record_group(&self, r: &Recording, light_clip_from_world: glam::Mat4, group: Cast) {
+        let (device, cmd, raw) = (r.device, r.cmd, &r.device.raw);
+        let masked = group == Cast::None;
+        let draws = r
+            .scene
+            .draws
+            .iter()
+            .zip(r.inputs.transforms)
+            .zip(&self.casts);
+        for ((draw, world_from_object), cast) in draws {
+            let (alpha_factor, alpha_cutoff) = match (*cast, masked) {
+                (Cast::Solid | Cast::Closed, false) if *cast == group => (1.0, 0.0),
+                (
+                    Cast::Masked {
+                        set,
+                        alpha_factor,
+                        alpha_cutoff,
+                    },
+                    true,
+                ) => {
+                    // SAFETY: the set matches SHADOW_SET_MATERIAL of the layout.
+                    unsafe {
+                        raw.cmd_bind_descriptor_sets(
+                            cmd,
+                            vk::PipelineBindPoint::GRAPHICS,
+                            self.layout,
+                            crate::gpu_types::binding::SHADOW_SET_MATERIAL,
+                            &[set],
+                            &[],
+                        )
+                    };
+                    (alpha_factor, alpha_cutoff)
+                }
+                _ => continue,
+            };
+            let constants = ShadowDrawConstants {
+                light_clip_from_object: (light_clip_from_world * *world_from_object)
+                    .to_cols_array_2d(),
+                alpha_factor,
+                alpha_cutoff,
+                ..ShadowDrawConstants::default()
+            };
+            // SAFETY: the push range matches the layout's.
+            unsafe {
+                raw.cmd_push_constants(
+                    cmd,
+                    self.layout,
+                    vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+                    0,
+                    as_bytes(std::slice::from_ref(&constants)),
+                )
+            };
+            draw.record(device, cmd);
         }
     }
 
@@ -460,6 +457,40 @@ impl ShadowPass {
         unsafe { device.raw.destroy_shader_module(vertex, None) };
         pipeline
     }
+}
+
+/// The materials drawn through the cut-out fragment stage: alpha MASK, not blended.
+fn masked_materials(scene: &Scene) -> Vec<usize> {
+    (0..scene.materials.len())
+        .filter(|&m| {
+            let material = &scene.materials[m];
+            material.alpha_cutoff.is_some() && !material.blend
+        })
+        .collect()
+}
+
+/// How each draw of `scene` casts, in its order; `sets[m]`: material m's set when it is cut
+/// out; `cull`: closed draws cast with the faces turned towards the light only.
+fn casts(scene: &Scene, sets: &[Option<vk::DescriptorSet>], cull: bool) -> Vec<Cast> {
+    scene
+        .draws
+        .iter()
+        .map(|draw| {
+            let material = &scene.materials[draw.material];
+            match (material.blend, sets[draw.material]) {
+                (true, _) => Cast::None,
+                (false, Some(set)) => Cast::Masked {
+                    set,
+                    alpha_factor: material.base_color_factor.w,
+                    alpha_cutoff: material.alpha_cutoff.unwrap_or(0.0),
+                },
+                (false, None) if cull && closed_outward(&scene.vertices, &scene.indices, draw) => {
+                    Cast::Closed
+                }
+                (false, None) => Cast::Solid,
+            }
+        })
+        .collect()
 }
 
 impl Pass for ShadowPass {

@@ -27,10 +27,11 @@ use crate::passes::fullscreen::{Bound, Fullscreen, InputKind};
 use crate::passes::{Pass, Recording};
 use crate::shaders;
 use crate::vk::buffer::{as_bytes, Buffer};
+use crate::vk::commands::{Commands, Uploader};
 use crate::vk::descriptor;
-use crate::vk::image::Image;
+use crate::vk::image::{Image, ImageDesc};
 use crate::vk::pipeline::{PipelineCache, Specialization};
-use crate::vk::sync::Access;
+use crate::vk::sync::{image_barrier, Access, Contents};
 use crate::vk::{Context, Device};
 
 /// Exposure in stops when none is given: +1 EV, Uncharted 2's exposure bias of 2, which puts
@@ -428,10 +429,18 @@ fn run_once(
     format: vk::Format,
     values: &[[f32; 3]],
 ) -> Result<Vec<u8>> {
-    use crate::vk::commands::{Commands, Uploader};
-    use crate::vk::image::ImageDesc;
-    use crate::vk::sync::{image_barrier, Contents};
     let device = &context.device;
+    let (texels, extent) = value_grid(values);
+    let (input, mut output) = grid_images(device, &texels, extent, format)?;
+    let result = draw_once(context, kernel, params, &input, &mut output);
+    output.destroy(device);
+    input.destroy(device);
+    result
+}
+
+/// `values` as RGBA texels (alpha 1) of a grid `VALUE_GRID_WIDTH` wide, the rest of its last row
+/// zero, and the grid's extent.
+fn value_grid(values: &[[f32; 3]]) -> (Vec<[f32; 4]>, vk::Extent2D) {
     let height = (values.len() as u32).div_ceil(VALUE_GRID_WIDTH).max(1);
     let mut texels = vec![[0f32; 4]; (VALUE_GRID_WIDTH * height) as usize];
     for (texel, v) in texels.iter_mut().zip(values) {
@@ -441,6 +450,17 @@ fn run_once(
         width: VALUE_GRID_WIDTH,
         height,
     };
+    (texels, extent)
+}
+
+/// The grid uploaded as an RGBA32F image the fragment stage samples, and the `format` image
+/// the kernel draws into and the CPU reads back.
+fn grid_images(
+    device: &Device,
+    texels: &[[f32; 4]],
+    extent: vk::Extent2D,
+    format: vk::Format,
+) -> Result<(Image, Image)> {
     let desc = |name, format, usage| ImageDesc {
         name,
         format,
@@ -456,7 +476,7 @@ fn run_once(
             vk::Format::R32G32B32A32_SFLOAT,
             vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST,
         ),
-        as_bytes(&texels),
+        as_bytes(texels),
         Access::FragmentSampledRead,
     );
     uploader.finish()?;
@@ -469,23 +489,36 @@ fn run_once(
             vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
         ),
     );
-    let mut output = match output {
-        Ok(output) => output,
+    match output {
+        Ok(output) => Ok((input, output)),
         Err(e) => {
             input.destroy(device);
-            return Err(e);
+            Err(e)
         }
-    };
+    }
+}
+
+/// Draws `input` through the kernel into `output` in one submission, waited on, and reads
+/// `output` back.
+fn draw_once(
+    context: &Context,
+    kernel: &mut TonemapKernel,
+    params: &Params,
+    input: &Image,
+    output: &mut Image,
+) -> Result<Vec<u8>> {
+    let device = &context.device;
+    let extent = output.extent;
     let commands = Commands::new(device, "tonemap_values");
-    let result = commands.and_then(|commands| {
+    commands.and_then(|commands| {
         let result = (|| {
-            kernel.bind(device, &input);
+            kernel.bind(device, input);
             kernel.prepare(device, &context.pipeline_cache, params)?;
             commands.begin(device)?;
             image_barrier(
                 device,
                 commands.cmd,
-                &mut output,
+                output,
                 Access::ColorAttachmentWrite,
                 Contents::Discard,
                 "new image → tonemap writes",
@@ -504,14 +537,11 @@ fn run_once(
                 Folded::default(),
             );
             commands.submit_and_wait(device)?;
-            crate::vk::readback::read_image(device, &mut output)
+            crate::vk::readback::read_image(device, output)
         })();
         commands.destroy(device);
         result
-    });
-    output.destroy(device);
-    input.destroy(device);
-    result
+    })
 }
 
 /// [`tonemap_texels`] into RGBA32F: display-linear values, or sRGB-encoded with `encode_srgb`.

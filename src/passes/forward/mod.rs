@@ -14,34 +14,40 @@
 //! the rendering resolves at its end into single-sample targets: colour by average (or not at
 //! all, for a later weighted resolve pass), normals and velocity by average, depth from sample 0.
 //! Nothing after the resolve knows MSAA exists.
+//!
+//! The pass is here; `draws.rs` holds how every pass that draws the scene records a draw (the
+//! vertex layout, the per-draw constants), `sets.rs` the descriptor sets and their fallbacks.
+
+mod draws;
+mod sets;
 
 use std::collections::HashMap;
 
 use ash::vk;
 use glam::{Mat4, Vec3};
-use gpu_allocator::MemoryLocation;
 
-use crate::error::{Result, VkResultExt};
-use crate::gpu_scene::{sampler, GpuScene};
+use crate::error::Result;
+use crate::gpu_scene::GpuScene;
 use crate::gpu_types::{
-    binding, spec, DrawConstants, ForwardUniforms, ShadowCaster, Vertex, AO_FULL, AO_HALF, AO_OFF,
-    DEBUG_VIEW_NONE, DEBUG_VIEW_SHADOW_MASK, MATERIAL_ALPHA_MASK, MATERIAL_BASE_COLOR_TEXTURE,
-    MATERIAL_BLEND, MATERIAL_DOUBLE_SIDED, MATERIAL_EMISSIVE_TEXTURE, MATERIAL_NORMAL_TEXTURE,
-    MAX_LIGHTS, MAX_SHADOW_CASTERS, OUTPUT_ANALYSIS, OUTPUT_NORMALS, OUTPUT_VELOCITY, TOON_COURSE,
-    TOON_OFF,
+    binding, spec, DrawConstants, ForwardUniforms, ShadowCaster, AO_FULL, AO_HALF, AO_OFF,
+    DEBUG_VIEW_NONE, DEBUG_VIEW_SHADOW_MASK, MATERIAL_BLEND, MATERIAL_DOUBLE_SIDED, MAX_LIGHTS,
+    MAX_SHADOW_CASTERS, OUTPUT_ANALYSIS, OUTPUT_NORMALS, OUTPUT_VELOCITY, TOON_COURSE, TOON_OFF,
 };
 use crate::graph::{Graph, TargetId, Use};
 use crate::passes::{FrameInputs, Pass, Recording};
-use crate::scene::{LightKind, Material, SamplerDesc, Scene, Wrap};
+use crate::scene::{LightKind, Scene};
 use crate::shaders;
-use crate::vk::buffer::{as_bytes, Buffer};
-use crate::vk::commands::Uploader;
-use crate::vk::descriptor::{self, Binding};
-use crate::vk::image::{Image, ImageDesc};
+use crate::vk::buffer::as_bytes;
+use crate::vk::descriptor;
 use crate::vk::pipeline::{self, ClipY, GraphicsDesc, PipelineCache, Specialization};
 use crate::vk::shader;
 use crate::vk::sync::Access;
 use crate::vk::Device;
+
+pub use draws::shininess;
+pub(crate) use draws::{draw_records, record_draw, vertex_attributes, vertex_binding, DrawRecord};
+use sets::{descriptor_pool, pass_bindings, slot_resources, SlotResources};
+pub(crate) use sets::{material_bindings, material_set, shadow_sampler, Fallbacks};
 
 pub const HDR_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
@@ -220,91 +226,6 @@ struct FrameVariant {
     normal_offset: bool,
 }
 
-/// One recorded draw: what differs between draws, prepared once at creation (the forward pass
-/// and the depth prepass, each with its own material sets).
-pub(crate) struct DrawRecord {
-    /// MATERIAL_* bits: which pipeline variant draws it.
-    pub material: u32,
-    pub constants: DrawConstants,
-    pub material_set: vk::DescriptorSet,
-    /// The draw's bounds' centre in object space (placed by this frame's transform to sort).
-    pub center: Vec3,
-}
-
-/// Every draw of `scene`, in its order, with `material_sets[m]` for material m.
-pub(crate) fn draw_records(scene: &Scene, material_sets: &[vk::DescriptorSet]) -> Vec<DrawRecord> {
-    scene
-        .draws
-        .iter()
-        .enumerate()
-        .map(|(index, draw)| {
-            let material = &scene.materials[draw.material];
-            DrawRecord {
-                material: material_code(material),
-                constants: draw_constants(material, index as u32),
-                material_set: material_sets[draw.material],
-                center: draw
-                    .world_from_object
-                    .inverse()
-                    .transform_point3(draw.bounds.center()),
-            }
-        })
-        .collect()
-}
-
-/// Records draw `index` (`draw`) with `layout`: its material set, its constants with this
-/// frame's transform, the draw call. The pipeline is bound by the caller.
-pub(crate) fn record_draw(
-    r: &Recording,
-    layout: vk::PipelineLayout,
-    draw: &DrawRecord,
-    index: usize,
-) {
-    let (raw, cmd) = (&r.device.raw, r.cmd);
-    let constants = DrawConstants {
-        world_from_object: r.inputs.transforms[index].to_cols_array_2d(),
-        ..draw.constants
-    };
-    // SAFETY: the material set matches set FORWARD_SET_MATERIAL of the layout; the push range
-    // is the layout's.
-    unsafe {
-        raw.cmd_bind_descriptor_sets(
-            cmd,
-            vk::PipelineBindPoint::GRAPHICS,
-            layout,
-            binding::FORWARD_SET_MATERIAL,
-            &[draw.material_set],
-            &[],
-        );
-        raw.cmd_push_constants(
-            cmd,
-            layout,
-            vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
-            0,
-            as_bytes(std::slice::from_ref(&constants)),
-        );
-    }
-    r.scene.draws[index].record(r.device, cmd);
-}
-
-/// One frame slot's buffers and set.
-struct SlotResources {
-    uniforms: Buffer,
-    /// The previous frame's transform of every draw (read only with the velocity output).
-    previous_transforms: Buffer,
-    set: vk::DescriptorSet,
-}
-
-/// 1×1 textures that stand in for absent material textures (never sampled: the variant without
-/// the texture does not read it, but every descriptor of a set must be valid), and a 1×1 depth
-/// image in the shadow-map slots no caster uses.
-pub(crate) struct Fallbacks {
-    white: Image,
-    flat_normal: Image,
-    shadow: Image,
-    sampler: vk::Sampler,
-}
-
 pub struct ForwardPass {
     targets: ForwardTargets,
     shadow_maps: Vec<TargetId>,
@@ -330,138 +251,6 @@ pub struct ForwardPass {
     fallbacks: Fallbacks,
     /// Depth comparison (LESS_OR_EQUAL: lit where the receiver is not behind the occluder).
     shadow_sampler: vk::Sampler,
-}
-
-fn pass_bindings() -> [(Binding, u32); 5] {
-    let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
-    [
-        (
-            (
-                binding::FORWARD_BINDING_UNIFORMS,
-                vk::DescriptorType::UNIFORM_BUFFER,
-                stages,
-            ),
-            1,
-        ),
-        (
-            (
-                binding::FORWARD_BINDING_LIGHTS,
-                vk::DescriptorType::UNIFORM_BUFFER,
-                vk::ShaderStageFlags::FRAGMENT,
-            ),
-            1,
-        ),
-        (
-            (
-                binding::FORWARD_BINDING_SHADOW_MAP,
-                vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-                vk::ShaderStageFlags::FRAGMENT,
-            ),
-            MAX_SHADOW_CASTERS as u32,
-        ),
-        (
-            (
-                binding::FORWARD_BINDING_PREVIOUS_TRANSFORMS,
-                vk::DescriptorType::STORAGE_BUFFER,
-                vk::ShaderStageFlags::VERTEX,
-            ),
-            1,
-        ),
-        (
-            (
-                binding::FORWARD_BINDING_AO,
-                vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-                vk::ShaderStageFlags::FRAGMENT,
-            ),
-            1,
-        ),
-    ]
-}
-
-pub(crate) fn material_bindings() -> [Binding; 4] {
-    let sampled = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
-    let fragment = vk::ShaderStageFlags::FRAGMENT;
-    [
-        (binding::FORWARD_BINDING_BASE_COLOR, sampled, fragment),
-        (binding::FORWARD_BINDING_EMISSIVE, sampled, fragment),
-        (binding::FORWARD_BINDING_NORMAL, sampled, fragment),
-        (
-            binding::FORWARD_BINDING_UV,
-            vk::DescriptorType::UNIFORM_BUFFER,
-            fragment,
-        ),
-    ]
-}
-
-/// Locations 0–4 of `forward.vert.glsl`, interleaved in one [`Vertex`] buffer.
-/// The scene's one interleaved vertex buffer ([`Vertex`]) at binding 0, which every pass that
-/// draws the scene reads.
-pub(crate) fn vertex_binding() -> vk::VertexInputBindingDescription {
-    vk::VertexInputBindingDescription {
-        binding: 0,
-        stride: std::mem::size_of::<Vertex>() as u32,
-        input_rate: vk::VertexInputRate::VERTEX,
-    }
-}
-
-pub(crate) fn vertex_attributes() -> [vk::VertexInputAttributeDescription; 5] {
-    let attribute = |location, format, offset: usize| vk::VertexInputAttributeDescription {
-        location,
-        binding: 0,
-        format,
-        offset: offset as u32,
-    };
-    [
-        attribute(
-            0,
-            vk::Format::R32G32B32_SFLOAT,
-            std::mem::offset_of!(Vertex, position),
-        ),
-        attribute(
-            1,
-            vk::Format::R32G32B32_SFLOAT,
-            std::mem::offset_of!(Vertex, normal),
-        ),
-        attribute(
-            2,
-            vk::Format::R32G32_SFLOAT,
-            std::mem::offset_of!(Vertex, uv),
-        ),
-        attribute(
-            3,
-            vk::Format::R32G32B32A32_SFLOAT,
-            std::mem::offset_of!(Vertex, tangent),
-        ),
-        attribute(
-            4,
-            vk::Format::R32G32_SFLOAT,
-            std::mem::offset_of!(Vertex, uv1),
-        ),
-    ]
-}
-
-/// The MATERIAL_* bits of a material: the features its pipeline variant compiles in.
-pub(crate) fn material_code(material: &Material) -> u32 {
-    let mut code = 0;
-    if material.base_color_texture.is_some() {
-        code |= MATERIAL_BASE_COLOR_TEXTURE;
-    }
-    if material.emissive_texture.is_some() {
-        code |= MATERIAL_EMISSIVE_TEXTURE;
-    }
-    if material.normal_texture.is_some() {
-        code |= MATERIAL_NORMAL_TEXTURE;
-    }
-    if material.alpha_cutoff.is_some() {
-        code |= MATERIAL_ALPHA_MASK;
-    }
-    if material.double_sided {
-        code |= MATERIAL_DOUBLE_SIDED;
-    }
-    if material.blend {
-        code |= MATERIAL_BLEND;
-    }
-    code
 }
 
 /// The lights the light block holds: the scene's first [`MAX_LIGHTS`].
@@ -506,6 +295,50 @@ fn shared_constants(scene: &Scene, desc: &ForwardDesc) -> Specialization {
         .with(spec::FORWARD_SPEC_AO, desc.targets.ao_code())
 }
 
+/// The pass's set layouts (its own set, the material set) and its pipeline layout: the frame
+/// set, the pass set, the material set and the per-draw push constants.
+fn layouts(
+    device: &Device,
+    frame_layout: vk::DescriptorSetLayout,
+) -> Result<(
+    vk::DescriptorSetLayout,
+    vk::DescriptorSetLayout,
+    vk::PipelineLayout,
+)> {
+    let pass_set_layout = descriptor::set_layout_counted(device, "forward.pass", &pass_bindings())?;
+    let material_set_layout =
+        descriptor::set_layout(device, "forward.material", &material_bindings())?;
+    let push = [vk::PushConstantRange::default()
+        .stage_flags(vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT)
+        .size(std::mem::size_of::<DrawConstants>() as u32)];
+    let layout = pipeline::layout(
+        device,
+        "forward",
+        &[frame_layout, pass_set_layout, material_set_layout],
+        &push,
+    )?;
+    Ok((pass_set_layout, material_set_layout, layout))
+}
+
+/// The vertex and fragment modules of the pass.
+fn shader_modules(
+    device: &Device,
+    targets: &ForwardTargets,
+) -> Result<(vk::ShaderModule, vk::ShaderModule)> {
+    // The velocity interpolants only where the velocity output is written: every
+    // interpolant costs per vertex and per triangle (include/forward_interface.glsl).
+    let (vertex, fragment) = match targets.velocity {
+        Some(_) => (
+            &shaders::FORWARD_VELOCITY_VERT,
+            &shaders::FORWARD_VELOCITY_FRAG,
+        ),
+        None => (&shaders::FORWARD_VERT, &shaders::FORWARD_FRAG),
+    };
+    let vertex = shader::module(device, vertex)?;
+    let fragment = shader::module(device, fragment)?;
+    Ok((vertex, fragment))
+}
+
 impl ForwardPass {
     pub fn new(
         device: &Device,
@@ -514,46 +347,10 @@ impl ForwardPass {
         frame_layout: vk::DescriptorSetLayout,
         desc: &ForwardDesc,
     ) -> Result<ForwardPass> {
-        let pass_set_layout =
-            descriptor::set_layout_counted(device, "forward.pass", &pass_bindings())?;
-        let material_set_layout =
-            descriptor::set_layout(device, "forward.material", &material_bindings())?;
-        let push = [vk::PushConstantRange::default()
-            .stage_flags(vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT)
-            .size(std::mem::size_of::<DrawConstants>() as u32)];
-        let layout = pipeline::layout(
-            device,
-            "forward",
-            &[frame_layout, pass_set_layout, material_set_layout],
-            &push,
-        )?;
-        // The velocity interpolants only where the velocity output is written: every
-        // interpolant costs per vertex and per triangle (include/forward_interface.glsl).
-        let (vertex, fragment) = match desc.targets.velocity {
-            Some(_) => (
-                &shaders::FORWARD_VELOCITY_VERT,
-                &shaders::FORWARD_VELOCITY_FRAG,
-            ),
-            None => (&shaders::FORWARD_VERT, &shaders::FORWARD_FRAG),
-        };
-        let vertex = shader::module(device, vertex)?;
-        let fragment = shader::module(device, fragment)?;
-
+        let (pass_set_layout, material_set_layout, layout) = layouts(device, frame_layout)?;
+        let (vertex, fragment) = shader_modules(device, &desc.targets)?;
         let frames = desc.frames_in_flight;
-        let material_count = scene.materials.len() as u32;
-        let mut pool_bindings: Vec<(Binding, u32)> = Vec::new();
-        for _ in 0..frames {
-            pool_bindings.extend(pass_bindings());
-        }
-        for _ in 0..material_count {
-            pool_bindings.extend(material_bindings().map(|b| (b, 1)));
-        }
-        let pool = descriptor::pool_counted(
-            device,
-            "forward",
-            material_count + frames as u32,
-            &pool_bindings,
-        )?;
+        let pool = descriptor_pool(device, frames, scene.materials.len() as u32)?;
         let fallbacks = Fallbacks::new(device)?;
         let slots = (0..frames)
             .map(|i| slot_resources(device, pool, pass_set_layout, gpu, scene, i))
@@ -670,6 +467,70 @@ impl ForwardPass {
             .collect();
         (colour, self.targets.depth.depth_attachment(r))
     }
+
+    /// This frame's uniforms (ambient, the shadow texel and normal offset, the casters) and,
+    /// with the velocity output, every draw's previous transform, into the slot's buffers.
+    fn write_slot(&mut self, inputs: &FrameInputs) {
+        let shadows = &inputs.params.shadows;
+        let uniforms = ForwardUniforms {
+            ambient_radiance: AMBIENT_RADIANCE.extend(0.0).to_array(),
+            shadow_texel: self.shadow_texel,
+            shadow_normal_offset: shadows.normal_offset,
+            casters: std::array::from_fn(|i| match inputs.casters.get(i) {
+                Some(c) => ShadowCaster {
+                    shadow_from_world: c.light_clip_from_world.to_cols_array_2d(),
+                    texel_scale: c.texel_scale,
+                    perspective: match c.cube {
+                        Some(_) => 2,
+                        None => u32::from(c.perspective),
+                    },
+                    cube_near: c.cube.map_or(0.0, |cube| cube.near),
+                    cube_far: c.cube.map_or(0.0, |cube| cube.far),
+                },
+                None => ShadowCaster::default(),
+            }),
+            ..ForwardUniforms::default()
+        };
+        let slot = &mut self.slots[inputs.slot];
+        slot.uniforms
+            .write(0, as_bytes(std::slice::from_ref(&uniforms)));
+        if self.targets.velocity.is_some() {
+            let previous: Vec<[[f32; 4]; 4]> = inputs
+                .previous_transforms
+                .iter()
+                .map(Mat4::to_cols_array_2d)
+                .collect();
+            slot.previous_transforms.write(0, as_bytes(&previous));
+        }
+    }
+
+    /// The order the draws are recorded in this frame (`order`).
+    fn draw_order(&self, inputs: &FrameInputs) -> Vec<usize> {
+        // Opaque draws by variant (fewer pipeline binds), then front to back along the view
+        // direction (early depth rejects more); then the blended ones back to front, each
+        // primitive composited over what is behind it (sorted by its bounds' centre: two
+        // blended primitives that interpenetrate are not sorted per triangle).
+        let view = inputs.view.view_from_world;
+        let transforms = inputs.transforms;
+        let depth = |i: usize| {
+            let world = transforms[i].transform_point3(self.draws[i].center);
+            -view.transform_point3(world).z
+        };
+        let blended = |d: &DrawRecord| d.material & MATERIAL_BLEND != 0;
+        let mut order: Vec<usize> = (0..self.draws.len()).collect();
+        order.sort_by(|&ia, &ib| {
+            let (a, b) = (&self.draws[ia], &self.draws[ib]);
+            match (blended(a), blended(b)) {
+                (false, false) => a
+                    .material
+                    .cmp(&b.material)
+                    .then(depth(ia).total_cmp(&depth(ib))),
+                (true, true) => depth(ib).total_cmp(&depth(ia)),
+                (x, _) => x.cmp(&!x),
+            }
+        });
+        order
+    }
 }
 
 impl Pass for ForwardPass {
@@ -756,38 +617,9 @@ impl Pass for ForwardPass {
         cache: &PipelineCache,
         inputs: &FrameInputs,
     ) -> Result<()> {
+        self.write_slot(inputs);
         let params = inputs.params;
         let shadows = &params.shadows;
-        let uniforms = ForwardUniforms {
-            ambient_radiance: AMBIENT_RADIANCE.extend(0.0).to_array(),
-            shadow_texel: self.shadow_texel,
-            shadow_normal_offset: shadows.normal_offset,
-            casters: std::array::from_fn(|i| match inputs.casters.get(i) {
-                Some(c) => ShadowCaster {
-                    shadow_from_world: c.light_clip_from_world.to_cols_array_2d(),
-                    texel_scale: c.texel_scale,
-                    perspective: match c.cube {
-                        Some(_) => 2,
-                        None => u32::from(c.perspective),
-                    },
-                    cube_near: c.cube.map_or(0.0, |cube| cube.near),
-                    cube_far: c.cube.map_or(0.0, |cube| cube.far),
-                },
-                None => ShadowCaster::default(),
-            }),
-            ..ForwardUniforms::default()
-        };
-        let slot = &mut self.slots[inputs.slot];
-        slot.uniforms
-            .write(0, as_bytes(std::slice::from_ref(&uniforms)));
-        if self.targets.velocity.is_some() {
-            let previous: Vec<[[f32; 4]; 4]> = inputs
-                .previous_transforms
-                .iter()
-                .map(Mat4::to_cols_array_2d)
-                .collect();
-            slot.previous_transforms.write(0, as_bytes(&previous));
-        }
         self.variant = FrameVariant {
             toon: params.toon.gpu_code(),
             filter: shadows.filter.gpu_code(),
@@ -800,30 +632,7 @@ impl Pass for ForwardPass {
         for material in materials {
             self.pipeline(device, cache, material, self.variant)?;
         }
-        // Opaque draws by variant (fewer pipeline binds), then front to back along the view
-        // direction (early depth rejects more); then the blended ones back to front, each
-        // primitive composited over what is behind it (sorted by its bounds' centre: two
-        // blended primitives that interpenetrate are not sorted per triangle).
-        let view = inputs.view.view_from_world;
-        let transforms = inputs.transforms;
-        let depth = |i: usize| {
-            let world = transforms[i].transform_point3(self.draws[i].center);
-            -view.transform_point3(world).z
-        };
-        let blended = |d: &DrawRecord| d.material & MATERIAL_BLEND != 0;
-        let mut order: Vec<usize> = (0..self.draws.len()).collect();
-        order.sort_by(|&ia, &ib| {
-            let (a, b) = (&self.draws[ia], &self.draws[ib]);
-            match (blended(a), blended(b)) {
-                (false, false) => a
-                    .material
-                    .cmp(&b.material)
-                    .then(depth(ia).total_cmp(&depth(ib))),
-                (true, true) => depth(ib).total_cmp(&depth(ia)),
-                (x, _) => x.cmp(&!x),
-            }
-        });
-        self.order = order;
+        self.order = self.draw_order(inputs);
         Ok(())
     }
 
@@ -893,228 +702,5 @@ impl Pass for ForwardPass {
                 .raw
                 .destroy_descriptor_set_layout(pass.pass_set_layout, None);
         }
-    }
-}
-
-/// One frame slot's uniform buffer, previous-transform buffer and pass set.
-fn slot_resources(
-    device: &Device,
-    pool: vk::DescriptorPool,
-    layout: vk::DescriptorSetLayout,
-    gpu: &GpuScene,
-    scene: &Scene,
-    slot: usize,
-) -> Result<SlotResources> {
-    let name = format!("forward[{slot}]");
-    let uniforms = Buffer::new(
-        device,
-        &format!("{name}.uniforms"),
-        std::mem::size_of::<ForwardUniforms>() as u64,
-        vk::BufferUsageFlags::UNIFORM_BUFFER,
-        MemoryLocation::CpuToGpu,
-    )?;
-    let previous_transforms = Buffer::new(
-        device,
-        &format!("{name}.previous_transforms"),
-        (scene.draws.len() * std::mem::size_of::<[[f32; 4]; 4]>()) as u64,
-        vk::BufferUsageFlags::STORAGE_BUFFER,
-        MemoryLocation::CpuToGpu,
-    )?;
-    let set = descriptor::allocate(device, pool, layout, &name)?;
-    let buffers = [
-        (
-            binding::FORWARD_BINDING_UNIFORMS,
-            vk::DescriptorType::UNIFORM_BUFFER,
-            uniforms.raw,
-        ),
-        (
-            binding::FORWARD_BINDING_LIGHTS,
-            vk::DescriptorType::UNIFORM_BUFFER,
-            gpu.light_buffer.raw,
-        ),
-        (
-            binding::FORWARD_BINDING_PREVIOUS_TRANSFORMS,
-            vk::DescriptorType::STORAGE_BUFFER,
-            previous_transforms.raw,
-        ),
-    ];
-    for (binding, kind, buffer) in buffers {
-        descriptor::write_buffer(device, set, binding, kind, buffer);
-    }
-    Ok(SlotResources {
-        uniforms,
-        previous_transforms,
-        set,
-    })
-}
-
-/// Roughness is clamped so that the Blinn-Phong exponent stays finite (2/α² − 2 ≤ ~1.6e5).
-const MIN_ROUGHNESS: f32 = 0.05;
-
-/// The Blinn-Phong exponent 2/α² − 2 of glTF roughness r, α = r² (Walter et al. 2007's mapping
-/// of a Beckmann-like width to a Phong exponent): once per draw on the CPU, where the fragment
-/// stage had divided per fragment.
-pub fn shininess(roughness: f32) -> f32 {
-    let alpha = roughness.max(MIN_ROUGHNESS);
-    let alpha = alpha * alpha;
-    2.0 / (alpha * alpha) - 2.0
-}
-
-pub(crate) fn draw_constants(material: &Material, draw_index: u32) -> DrawConstants {
-    DrawConstants {
-        world_from_object: Mat4::IDENTITY.to_cols_array_2d(),
-        base_color_factor: material.base_color_factor.to_array(),
-        emissive: material
-            .emissive
-            .extend(material.alpha_cutoff.unwrap_or(0.0))
-            .to_array(),
-        metallic: material.metallic,
-        shininess: shininess(material.roughness),
-        normal_scale: material.normal_scale,
-        draw_index,
-    }
-}
-
-pub(crate) fn material_set(
-    device: &Device,
-    pool: vk::DescriptorPool,
-    layout: vk::DescriptorSetLayout,
-    scene: &Scene,
-    gpu: &GpuScene,
-    fallbacks: &Fallbacks,
-    index: usize,
-) -> Result<vk::DescriptorSet> {
-    let material = &scene.materials[index];
-    let set = descriptor::allocate(device, pool, layout, &format!("material {}", material.name))?;
-    let info = |texture: Option<usize>, fallback: &Image| match texture {
-        Some(t) => vk::DescriptorImageInfo {
-            sampler: gpu.samplers[gpu.texture_samplers[t]],
-            image_view: gpu.textures[t].view,
-            image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-        },
-        None => vk::DescriptorImageInfo {
-            sampler: fallbacks.sampler,
-            image_view: fallback.view,
-            image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-        },
-    };
-    let textures = [
-        (
-            binding::FORWARD_BINDING_BASE_COLOR,
-            info(material.base_color_texture, &fallbacks.white),
-        ),
-        (
-            binding::FORWARD_BINDING_EMISSIVE,
-            info(material.emissive_texture, &fallbacks.white),
-        ),
-        (
-            binding::FORWARD_BINDING_NORMAL,
-            info(material.normal_texture, &fallbacks.flat_normal),
-        ),
-    ];
-    for (binding, info) in textures {
-        descriptor::write_image(
-            device,
-            set,
-            binding,
-            vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-            info,
-        );
-    }
-    descriptor::write_buffer_range(
-        device,
-        set,
-        binding::FORWARD_BINDING_UV,
-        vk::DescriptorType::UNIFORM_BUFFER,
-        gpu.material_uv_buffer.raw,
-        (
-            index as u64 * gpu.material_uv_stride,
-            std::mem::size_of::<crate::gpu_types::MaterialUv>() as u64,
-        ),
-    );
-    Ok(set)
-}
-
-/// The depth-comparison sampler of the shadow map: nearest taps (the filters are explicit in the
-/// shader, so every tap is one texel's test), clamped.
-pub(crate) fn shadow_sampler(device: &Device) -> Result<vk::Sampler> {
-    let info = vk::SamplerCreateInfo::default()
-        .mag_filter(vk::Filter::NEAREST)
-        .min_filter(vk::Filter::NEAREST)
-        .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-        .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-        .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-        .compare_enable(true)
-        .compare_op(vk::CompareOp::LESS_OR_EQUAL)
-        .max_lod(0.0);
-    // SAFETY: valid create info on a live device.
-    let sampler = unsafe { device.raw.create_sampler(&info, None) }.call("vkCreateSampler")?;
-    device.set_name(sampler, "shadow_sampler");
-    Ok(sampler)
-}
-
-impl Fallbacks {
-    pub(crate) fn new(device: &Device) -> Result<Fallbacks> {
-        let mut uploader = Uploader::new(device)?;
-        let one = vk::Extent2D {
-            width: 1,
-            height: 1,
-        };
-        let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
-        let desc = |name, format| ImageDesc {
-            name,
-            format,
-            extent: one,
-            usage,
-            mip_levels: 1,
-            samples: vk::SampleCountFlags::TYPE_1,
-        };
-        let sampled = Access::FragmentSampledRead;
-        let white = uploader.image(
-            &desc("fallback_white", vk::Format::R8G8B8A8_SRGB),
-            &[255; 4],
-            sampled,
-        )?;
-        // (0.5, 0.5, 1) in [0, 1] encodes the tangent-space normal (0, 0, 1).
-        let flat_normal = uploader.image(
-            &desc("fallback_flat_normal", vk::Format::R8G8B8A8_UNORM),
-            &[128, 128, 255, 255],
-            sampled,
-        )?;
-        let shadow = uploader.image(
-            &desc("fallback_shadow_map", vk::Format::D32_SFLOAT),
-            &1.0f32.to_le_bytes(),
-            sampled,
-        )?;
-        uploader.finish()?;
-        let sampler = sampler(
-            device,
-            &SamplerDesc {
-                mag_linear: false,
-                min_linear: false,
-                mipmap_linear: None,
-                wrap_u: Wrap::Repeat,
-                wrap_v: Wrap::Repeat,
-            },
-        )?;
-        Ok(Fallbacks {
-            white,
-            flat_normal,
-            shadow,
-            sampler,
-        })
-    }
-
-    /// The 1×1 depth image that stands in for a shadow map no caster fills.
-    pub(crate) fn shadow_view(&self) -> vk::ImageView {
-        self.shadow.view
-    }
-
-    pub(crate) fn destroy(self, device: &Device) {
-        // SAFETY: the device is idle.
-        unsafe { device.raw.destroy_sampler(self.sampler, None) };
-        self.white.destroy(device);
-        self.flat_normal.destroy(device);
-        self.shadow.destroy(device);
     }
 }
