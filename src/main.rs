@@ -131,7 +131,7 @@ fn run(cli: Cli, view: Option<&clap::ArgMatches>) -> anyhow::Result<()> {
         Command::Bench(args) if args.window => {
             let mut scene = cli::load_scene(&args.frame.scene)?;
             for &feature in &args.without {
-                cli::bench::strip(&mut scene, feature);
+                avance::report::measure::strip(&mut scene, feature);
             }
             args.frame.check()?;
             cli::bench_window::bench_window(&args, &scene, desc.validation, desc.device.clone())

@@ -5,14 +5,20 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use avance::frame::{Baseline, Baselines, Config, FrameStats, Renderer};
-use avance::report::{self, BenchReport, DeviceReport, SettingsReport};
-use avance::scene::{LightKind, Scene};
+use avance::frame::{Baseline, Baselines, Config, FrameParams, FrameStats};
+use avance::report::measure::{measure_wall, measure_wall_with, strip, Feature};
+use avance::report::scaling::{exponents, ScalingExponent, ScalingReport, ScalingSize};
+use avance::report::{self, BenchReport, DeviceReport, SettingsReport, COPY_GOAL};
+use avance::scene::camera_path::CameraPath;
+use avance::scene::Scene;
 use avance::vk::swapchain::PresentMode;
 use avance::vk::Context;
 
 use super::args::FrameArgs;
 use super::{load_scene, write_json};
+
+/// Frames rendered and discarded before a benchmark measures (the windowed bench's too).
+pub use avance::report::measure::WARMUP_FRAMES;
 
 #[derive(Args)]
 pub struct BenchArgs {
@@ -71,59 +77,6 @@ impl BenchArgs {
     }
 }
 
-/// One size of a `--scaling` run.
-#[derive(serde::Serialize)]
-struct ScalingSize {
-    width: u32,
-    height: u32,
-    pixels: u64,
-    /// Median GPU ms per pass (None: the device has no timestamps for it).
-    passes: Vec<(String, Option<f64>)>,
-    /// Each pass's median over the copy's at this size (with `--baseline copy`).
-    copy_multiples: Vec<(String, f64)>,
-    frame_wall_ms: f64,
-    /// Median CPU record+submit over the wall-clock frame time.
-    cpu_record_fraction: Option<f64>,
-}
-
-/// The exponent k of cost ∝ pixels^k for one pass (or the frame's wall time).
-#[derive(serde::Serialize)]
-struct ScalingExponent {
-    name: String,
-    exponent: Option<f64>,
-}
-
-#[derive(serde::Serialize)]
-struct ScalingReport {
-    device: DeviceReport,
-    settings: SettingsReport,
-    scene: String,
-    frames: usize,
-    sizes: Vec<ScalingSize>,
-    exponents: Vec<ScalingExponent>,
-    validation: avance::vk::ValidationReport,
-}
-
-/// The least-squares slope of ln(y) against ln(x) (None with fewer than two positive points).
-fn log_log_slope(points: &[(f64, f64)]) -> Option<f64> {
-    let logs: Vec<(f64, f64)> = points
-        .iter()
-        .filter(|(x, y)| *x > 0.0 && *y > 0.0)
-        .map(|(x, y)| (x.ln(), y.ln()))
-        .collect();
-    if logs.len() < 2 {
-        return None;
-    }
-    let n = logs.len() as f64;
-    let (mx, my) = (
-        logs.iter().map(|p| p.0).sum::<f64>() / n,
-        logs.iter().map(|p| p.1).sum::<f64>() / n,
-    );
-    let sxx: f64 = logs.iter().map(|p| (p.0 - mx).powi(2)).sum();
-    let sxy: f64 = logs.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    (sxx > 0.0).then(|| sxy / sxx)
-}
-
 fn parse_sizes(text: &str) -> anyhow::Result<Vec<(u32, u32)>> {
     let sizes: Vec<(u32, u32)> = text
         .split(',')
@@ -158,75 +111,10 @@ fn scaling(context: &Context, args: &BenchArgs, scene: &Scene, text: &str) -> an
             ..base
         };
         let (frames, wall_ms) = measure_wall(context, scene, config, params, args.frames)?;
-        let mut summaries = report::summarize_passes(&frames);
-        report::add_copy_multiples(&mut summaries);
-        report::add_classic_multiples(&mut summaries);
-        let cpu: Vec<f64> = frames.iter().map(|f| f.cpu_record_us).collect();
-        measured.push(ScalingSize {
-            width,
-            height,
-            pixels: u64::from(width) * u64::from(height),
-            passes: summaries
-                .iter()
-                .map(|p| (p.name.clone(), p.gpu_ms.map(|s| s.median)))
-                .collect(),
-            copy_multiples: summaries
-                .iter()
-                .filter_map(|p| Some((p.name.clone(), p.copy_multiple?)))
-                .collect(),
-            frame_wall_ms: wall_ms,
-            cpu_record_fraction: report::summarize(&cpu).map(|s| s.median * 1e-3 / wall_ms),
-        });
+        measured.push(ScalingSize::new(width, height, &frames, wall_ms));
     }
-    // Passes in the order of the first size; a pass missing at some size is fitted over the
-    // sizes that have it.
-    let names: Vec<String> = measured[0].passes.iter().map(|p| p.0.clone()).collect();
-    let mut exponents: Vec<ScalingExponent> = names
-        .iter()
-        .map(|name| {
-            let points: Vec<(f64, f64)> = measured
-                .iter()
-                .filter_map(|s| {
-                    let ms = s.passes.iter().find(|p| &p.0 == name)?.1?;
-                    Some((s.pixels as f64, ms))
-                })
-                .collect();
-            ScalingExponent {
-                name: name.clone(),
-                exponent: log_log_slope(&points),
-            }
-        })
-        .collect();
-    let wall: Vec<(f64, f64)> = measured
-        .iter()
-        .map(|s| (s.pixels as f64, s.frame_wall_ms))
-        .collect();
-    exponents.push(ScalingExponent {
-        name: "frame_wall".into(),
-        exponent: log_log_slope(&wall),
-    });
-    print!("{:<18}", "pass");
-    for s in &measured {
-        print!(" {:>12}", format!("{}x{}", s.width, s.height));
-    }
-    println!(" {:>9}", "exponent");
-    for (i, name) in names
-        .iter()
-        .chain(std::iter::once(&"frame_wall".to_string()))
-        .enumerate()
-    {
-        print!("{name:<18}");
-        for s in &measured {
-            let ms = match name.as_str() {
-                "frame_wall" => Some(s.frame_wall_ms),
-                _ => s.passes.iter().find(|p| &p.0 == name).and_then(|p| p.1),
-            };
-            print!(" {:>12}", ms.map_or("-".into(), |v| format!("{v:.3}")));
-        }
-        let k = exponents[i].exponent;
-        println!(" {:>9}", k.map_or("-".into(), |k| format!("{k:.2}")));
-    }
-    println!("exponent: the slope of ln(ms) against ln(pixels), least squares (1 = proportional)");
+    let exponents = exponents(&measured);
+    print_scaling(&measured, &exponents);
     let report = ScalingReport {
         device: DeviceReport::new(context),
         settings: SettingsReport::new(&base, &params),
@@ -242,92 +130,25 @@ fn scaling(context: &Context, args: &BenchArgs, scene: &Scene, text: &str) -> an
     Ok(())
 }
 
-/// What `--without` removes from a scene.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum Feature {
-    NormalMaps,
-    EmissiveTextures,
-    BaseColorTextures,
-    /// Alpha MASK materials become opaque.
-    AlphaMask,
-    /// Double-sided materials become single-sided (back faces culled).
-    DoubleSided,
-    /// Point and spot lights (directional lights stay).
-    LocalLights,
-}
-
-pub fn strip(scene: &mut Scene, feature: Feature) {
-    for m in &mut scene.materials {
-        match feature {
-            Feature::NormalMaps => m.normal_texture = None,
-            Feature::EmissiveTextures => m.emissive_texture = None,
-            Feature::BaseColorTextures => m.base_color_texture = None,
-            Feature::AlphaMask => m.alpha_cutoff = None,
-            Feature::DoubleSided => m.double_sided = false,
-            Feature::LocalLights => {}
-        }
+/// The scaling table: each pass's median ms at each size (and the frame's wall time), and its
+/// exponent.
+fn print_scaling(measured: &[ScalingSize], exponents: &[ScalingExponent]) {
+    print!("{:<18}", "pass");
+    for s in measured {
+        print!(" {:>12}", format!("{}x{}", s.width, s.height));
     }
-    if feature == Feature::LocalLights {
-        scene.lights.retain(|l| l.kind == LightKind::Directional);
+    println!(" {:>9}", "exponent");
+    for e in exponents {
+        let name = &e.name;
+        print!("{name:<18}");
+        for s in measured {
+            let ms = s.ms(name);
+            print!(" {:>12}", ms.map_or("-".into(), |v| format!("{v:.3}")));
+        }
+        let k = e.exponent;
+        println!(" {:>9}", k.map_or("-".into(), |k| format!("{k:.2}")));
     }
-}
-
-/// Frames rendered and discarded before a benchmark measures.
-pub const WARMUP_FRAMES: usize = 5;
-
-/// The stats of `frames` frames after [`WARMUP_FRAMES`], rendered with `config` and `params`,
-/// and the wall-clock ms per measured frame (first submit to last completion, over
-/// the frame count): with frames in flight it is the device's throughput, and it counts work
-/// that timestamps miss (on lavapipe, compute dispatches run outside their timestamps).
-pub fn measure_wall(
-    context: &Context,
-    scene: &Scene,
-    config: Config,
-    params: avance::frame::FrameParams,
-    frames: usize,
-) -> anyhow::Result<(Vec<FrameStats>, f64)> {
-    measure_wall_along(context, scene, config, params, frames, None)
-}
-
-/// [`measure_wall`] with the camera on `path` (frame i at i/60 s).
-pub fn measure_wall_along(
-    context: &Context,
-    scene: &Scene,
-    config: Config,
-    params: avance::frame::FrameParams,
-    frames: usize,
-    path: Option<&avance::scene::camera_path::CameraPath>,
-) -> anyhow::Result<(Vec<FrameStats>, f64)> {
-    let device = &context.device;
-    let mut renderer = Renderer::new(context, scene, config)?;
-    renderer.params = params;
-    let result = (|| -> anyhow::Result<(Vec<FrameStats>, f64)> {
-        let mut stats = Vec::with_capacity(frames + WARMUP_FRAMES);
-        // An animated scene plays at 60 frames per second of scene time, frame by frame.
-        let mut frame = 0u32;
-        let mut next = |renderer: &mut Renderer| {
-            let time = frame as f32 / 60.0;
-            renderer.animate(scene, time);
-            if let Some(path) = path {
-                super::render::follow(renderer, scene, path, time);
-            }
-            frame += 1;
-            renderer.render(context)
-        };
-        for _ in 0..WARMUP_FRAMES {
-            stats.extend(next(&mut renderer)?);
-        }
-        stats.extend(renderer.finish(device)?);
-        let start = std::time::Instant::now();
-        for _ in 0..frames {
-            stats.extend(next(&mut renderer)?);
-        }
-        stats.extend(renderer.finish(device)?);
-        let wall_ms = start.elapsed().as_secs_f64() * 1e3 / frames.max(1) as f64;
-        Ok((stats.split_off(WARMUP_FRAMES), wall_ms))
-    })();
-    renderer.destroy(device)?;
-    result
+    println!("exponent: the slope of ln(ms) against ln(pixels), least squares (1 = proportional)");
 }
 
 pub fn bench(context: &Context, args: &BenchArgs) -> anyhow::Result<()> {
@@ -340,29 +161,61 @@ pub fn bench(context: &Context, args: &BenchArgs) -> anyhow::Result<()> {
     if let Some(text) = &args.scaling {
         return scaling(context, args, &scene, text);
     }
-    if args.first_frame {
-        return super::startup::first_frame(context, args, &scene);
-    }
     let config = Config {
         baseline: args.baselines(),
         ..args.frame.config()
     };
     let params = args.frame.params();
+    if args.first_frame {
+        // The child of `bench --startup`.
+        return Ok(avance::report::startup::first_frame(
+            context, &scene, config, params,
+        )?);
+    }
     let path = args
         .camera_path
         .as_deref()
-        .map(avance::scene::camera_path::CameraPath::load)
+        .map(CameraPath::load)
         .transpose()?;
-    let (frames, wall_ms) =
-        measure_wall_along(context, &scene, config, params, args.frames, path.as_ref())?;
+    // With a camera path the frames follow it (frame i at i/60 s).
+    let (frames, wall_ms) = measure_wall_with(
+        context,
+        &scene,
+        config,
+        params,
+        args.frames,
+        |renderer, time| {
+            if let Some(path) = &path {
+                super::render::follow(renderer, &scene, path, time);
+            }
+        },
+    )?;
+    let report = bench_report(context, &scene, &config, &params, &frames, wall_ms);
+    print_bench(&report, &config);
+    if let Some(path) = &args.json {
+        write_json(path, &report)?;
+    }
+    Ok(())
+}
+
+/// The report of `frames` measured with `config` and `params` at `wall_ms` a frame: per-pass
+/// summaries with their multiples of the baselines, and the CPU's share of the frame.
+fn bench_report(
+    context: &Context,
+    scene: &Scene,
+    config: &Config,
+    params: &FrameParams,
+    frames: &[FrameStats],
+    wall_ms: f64,
+) -> BenchReport {
     let cpu: Vec<f64> = frames.iter().map(|f| f.cpu_record_us).collect();
     let cpu_record_submit_us = report::summarize(&cpu);
-    let mut passes = report::summarize_passes(&frames);
+    let mut passes = report::summarize_passes(frames);
     report::add_copy_multiples(&mut passes);
     report::add_classic_multiples(&mut passes);
-    let report = BenchReport {
+    BenchReport {
         device: DeviceReport::new(context),
-        settings: SettingsReport::new(&config, &params),
+        settings: SettingsReport::new(config, params),
         scene: scene.path.display().to_string(),
         frames: frames.len(),
         warmup_frames: WARMUP_FRAMES,
@@ -371,15 +224,19 @@ pub fn bench(context: &Context, args: &BenchArgs) -> anyhow::Result<()> {
         cpu_record_submit_us,
         frame_wall_ms: wall_ms,
         validation: context.validation_report(),
-    };
+    }
+}
+
+/// What `bench` prints: the frames and device, the passes, the wall clock, the CPU's share.
+fn print_bench(report: &BenchReport, config: &Config) {
     println!(
         "{} frames at {}×{} on {} ({})",
         report.frames, config.width, config.height, report.device.name, report.device.driver_info
     );
     print_passes(&report.passes);
     println!(
-        "wall clock: {wall_ms:.3} ms per frame (frames in flight: {})",
-        config.frames_in_flight
+        "wall clock: {:.3} ms per frame (frames in flight: {})",
+        report.frame_wall_ms, config.frames_in_flight
     );
     if let (Some(s), Some(f)) = (report.cpu_record_submit_us, report.cpu_record_fraction) {
         println!(
@@ -389,10 +246,6 @@ pub fn bench(context: &Context, args: &BenchArgs) -> anyhow::Result<()> {
             f * 100.0
         );
     }
-    if let Some(path) = &args.json {
-        write_json(path, &report)?;
-    }
-    Ok(())
 }
 
 /// The per-pass table: median, p95, p99, with the copy baseline the multiple of the copy
@@ -439,6 +292,3 @@ pub fn print_passes(passes: &[report::PassSummary]) {
         );
     }
 }
-
-/// The goal for a bandwidth-bound pass, in multiples of the copy baseline.
-pub const COPY_GOAL: f64 = report::BANDWIDTH_BUDGET_COPIES;

@@ -12,8 +12,6 @@ pub mod presentation;
 pub mod render;
 pub mod report;
 pub mod report_all;
-mod report_classic;
-mod report_page;
 pub mod script;
 pub mod speed;
 pub mod startup;

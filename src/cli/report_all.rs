@@ -4,10 +4,10 @@
 //! files: the machine and driver at the top, then per effect GPU ms against error, the default
 //! and where it stands among the rows, the hard cases, the colour science.
 //!
-//! The page is always written from the files, never from memory: a resumed report and a fresh
-//! one read the same JSON, and `--only dof` reruns one section and rewrites the whole page.
+//! The page is always written from the files, never from memory ([`avance::report::page`]): a
+//! resumed report and a fresh one read the same JSON, and `--only dof` reruns one section and
+//! rewrites the whole page.
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -15,7 +15,8 @@ use anyhow::Context as _;
 use clap::{Args, Parser, ValueEnum};
 use serde_json::Value;
 
-use avance::report::DeviceReport;
+use avance::report::markdown::load;
+use avance::report::{classic, page, DeviceReport};
 use avance::scene::Scene;
 use avance::vk::{Context, ContextDesc};
 
@@ -61,6 +62,7 @@ enum Section {
     Colour,
 }
 
+/// The sections in the page's order (their names are [`page::SECTIONS`]).
 const SECTIONS: [Section; 11] = [
     Section::Frame,
     Section::Terms,
@@ -223,19 +225,38 @@ impl Run<'_> {
         Ok(())
     }
 
+    /// Runs `section` after removing its old files (one cut short leaves none of a mixed set
+    /// behind), and writes how long it took (`NAME.time.json`, with the size it ran at).
+    fn timed(&self, section: Section) -> anyhow::Result<()> {
+        let _ = std::fs::remove_file(self.file(&format!("{}.time.json", section.name())));
+        for f in section.files() {
+            let _ = std::fs::remove_file(self.file(&f));
+        }
+        let start = Instant::now();
+        self.section(section)
+            .with_context(|| format!("the report's {} section", section.name()))?;
+        let seconds = start.elapsed().as_secs_f64();
+        super::write_json(
+            &self.file(&format!("{}.time.json", section.name())),
+            &serde_json::json!({ "seconds": seconds, "size": self.size }),
+        )?;
+        println!("report: {} took {:.0} s", section.name(), seconds);
+        Ok(())
+    }
+
     /// The shadow and forward passes against the classic frame, on the report's scene and on
     /// the dense scene (skipped, with a line, where the dense scene's file is not there).
     fn against_classic(&self) -> anyhow::Result<()> {
         use super::bench::{self, BenchArgs};
         let scene = self.scene.path.display().to_string();
-        for (file, scene, _) in super::report_classic::runs(&scene) {
+        for (file, scene, _) in classic::runs(&scene) {
             let path = self.file(file);
             let _ = std::fs::remove_file(&path);
             if !Path::new(&scene).is_file() {
                 eprintln!("report: {scene} is not there; the classic comparison skips it");
                 continue;
             }
-            let mut f = strings(super::report_classic::FLAGS);
+            let mut f = strings(classic::FLAGS);
             f.extend(["--scene".into(), scene, "--json".into(), path_arg(&path)]);
             f.extend(self.size_flags());
             bench::bench(self.context, &flags::<BenchArgs>(&f)?)?;
@@ -327,17 +348,9 @@ fn parse_size(text: &str) -> anyhow::Result<(u32, u32)> {
     Ok((parse(w)?, parse(h)?))
 }
 
-pub fn report_all(args: &ReportAllArgs, desc: &ContextDesc) -> anyhow::Result<()> {
-    let size = args.size.as_deref().map(parse_size).transpose()?;
-    let data = args.data.clone().unwrap_or_else(|| {
-        args.out
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(Path::new("."))
-            .join("report")
-    });
-    std::fs::create_dir_all(&data).with_context(|| format!("creating {}", data.display()))?;
-    // Complete: every file there, from a run at the same --size (its .time.json says).
+/// The sections `--only` names (all without it), less those `--resume` keeps: complete, every
+/// file there, from a run at the same `--size` (its .time.json says). Says which it keeps.
+fn sections_to_run(args: &ReportAllArgs, data: &Path, size: Option<(u32, u32)>) -> Vec<Section> {
     let complete = |s: Section| {
         let same_size = load(&data.join(format!("{}.time.json", s.name())))
             .is_some_and(|t| t["size"] == serde_json::to_value(size).unwrap_or_default());
@@ -357,6 +370,20 @@ pub fn report_all(args: &ReportAllArgs, desc: &ContextDesc) -> anyhow::Result<()
             );
         }
     }
+    to_run
+}
+
+pub fn report_all(args: &ReportAllArgs, desc: &ContextDesc) -> anyhow::Result<()> {
+    let size = args.size.as_deref().map(parse_size).transpose()?;
+    let data = args.data.clone().unwrap_or_else(|| {
+        args.out
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."))
+            .join("report")
+    });
+    std::fs::create_dir_all(&data).with_context(|| format!("creating {}", data.display()))?;
+    let to_run = sections_to_run(args, &data, size);
     let scene = avance::scene::gltf::load(&super::default_scene_path())?;
     let mut context_desc = desc.clone();
     context_desc.swapchain = false;
@@ -373,24 +400,11 @@ pub fn report_all(args: &ReportAllArgs, desc: &ContextDesc) -> anyhow::Result<()
         super::write_json(&data.join("device.json"), &device)?;
         for (k, &section) in to_run.iter().enumerate() {
             println!("report [{}/{}]: {}", k + 1, to_run.len(), section.name());
-            // A section's old files go first: one cut short leaves none of a mixed set behind.
-            let _ = std::fs::remove_file(data.join(format!("{}.time.json", section.name())));
-            for f in section.files() {
-                let _ = std::fs::remove_file(data.join(f));
-            }
-            let start = Instant::now();
-            run.section(section)
-                .with_context(|| format!("the report's {} section", section.name()))?;
-            let seconds = start.elapsed().as_secs_f64();
-            super::write_json(
-                &data.join(format!("{}.time.json", section.name())),
-                &serde_json::json!({ "seconds": seconds, "size": size }),
-            )?;
-            println!("report: {} took {:.0} s", section.name(), seconds);
+            run.timed(section)?;
         }
         Ok(())
     })?;
-    let page = super::report_page::page(&data, &args.out)?;
+    let page = page::page(&data, &args.out)?;
     super::create_parent(&args.out)?;
     std::fs::write(&args.out, page).with_context(|| format!("writing {}", args.out.display()))?;
     println!("wrote {}", args.out.display());
@@ -445,46 +459,17 @@ fn machine() -> Value {
     })
 }
 
-pub(super) fn section_names() -> Vec<&'static str> {
-    SECTIONS.iter().map(|s| s.name()).collect()
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-/// Writes `value` with a fixed number of significant figures (tables stay narrow).
-pub(super) fn num(v: &Value) -> String {
-    match v {
-        Value::Null => "—".into(),
-        Value::Bool(b) => if *b { "yes" } else { "no" }.into(),
-        Value::Number(n) => {
-            let x = n.as_f64().unwrap_or(f64::NAN);
-            if n.is_i64() || n.is_u64() {
-                format!("{x}")
-            } else if x == 0.0 {
-                "0".into()
-            } else {
-                let digits = (4 - 1 - x.abs().log10().floor() as i32).clamp(0, 6) as usize;
-                format!("{x:.digits$}")
-            }
+    /// `--only` takes the keys the page names its sections by, in the page's order.
+    #[test]
+    fn the_sections_are_the_pages() {
+        let names: Vec<&str> = SECTIONS.iter().map(|s| s.name()).collect();
+        assert_eq!(names, page::SECTIONS);
+        for s in SECTIONS {
+            assert_eq!(s.to_possible_value().unwrap().get_name(), s.name());
         }
-        Value::String(s) => s.clone(),
-        other => other.to_string(),
     }
-}
-
-/// A Markdown table; `right` aligns columns right from this index on.
-pub(super) fn table(md: &mut String, headers: &[&str], rows: &[Vec<String>], right: usize) {
-    let _ = writeln!(md, "| {} |", headers.join(" | "));
-    let rule: Vec<&str> = (0..headers.len())
-        .map(|i| if i >= right { "---:" } else { "---" })
-        .collect();
-    let _ = writeln!(md, "| {} |", rule.join(" | "));
-    for row in rows {
-        let _ = writeln!(md, "| {} |", row.join(" | "));
-    }
-    let _ = writeln!(md);
-}
-
-/// The JSON at `path`, if it is there and parses.
-pub(super) fn load(path: &Path) -> Option<Value> {
-    let text = std::fs::read_to_string(path).ok()?;
-    serde_json::from_str(&text).ok()
 }

@@ -9,84 +9,17 @@
 //! App: the pipeline cache warm and Mesa's disk cache off (`MESA_SHADER_CACHE_DISABLE`), to
 //! tell what the Vulkan pipeline cache alone is worth on this driver.
 
-use std::io::{BufRead, BufReader, Write as _};
+use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Instant;
 
 use anyhow::Context as _;
 
-use avance::frame::{Config, Renderer};
-use avance::report::{self, Summary};
-use avance::scene::Scene;
-use avance::vk::Context;
+use avance::report::startup::{Phase, Sample, StartupReport, MARK};
+use avance::report::Summary;
 
 use super::bench::BenchArgs;
-
-/// The line a `--first-frame` child prints: `first-frame renderer_ms=… frame_ms=…`.
-const MARK: &str = "first-frame";
-
-/// The child: build the renderer, render one frame, wait for it, say so, tear down (which
-/// saves the pipeline cache for the next, warm, run).
-pub fn first_frame(context: &Context, args: &BenchArgs, scene: &Scene) -> anyhow::Result<()> {
-    let config = Config {
-        baseline: args.baselines(),
-        ..args.frame.config()
-    };
-    let start = Instant::now();
-    let mut renderer = Renderer::new(context, scene, config)?;
-    let created = start.elapsed();
-    renderer.params = args.frame.params();
-    let result = (|| -> anyhow::Result<()> {
-        renderer.render(context)?;
-        renderer.finish(&context.device)?;
-        Ok(())
-    })();
-    let framed = start.elapsed() - created;
-    if result.is_ok() {
-        println!(
-            "{MARK} renderer_ms={} frame_ms={}",
-            created.as_secs_f64() * 1e3,
-            framed.as_secs_f64() * 1e3
-        );
-        let _ = std::io::stdout().flush();
-    }
-    renderer.destroy(&context.device)?;
-    result
-}
-
-#[derive(serde::Serialize, Clone, Copy)]
-struct Sample {
-    /// Spawn to the first frame's completion, ms.
-    total_ms: f64,
-    /// Of which: `Renderer::new` (targets, pipelines, the scene's buffers and textures).
-    renderer_ms: f64,
-    /// Of which: recording, submitting and waiting for the first frame.
-    frame_ms: f64,
-    /// The rest: exec, loader, instance, device, the pipeline cache's load, scene parsing.
-    before_renderer_ms: f64,
-}
-
-#[derive(serde::Serialize)]
-struct Phase {
-    runs: Vec<Sample>,
-    total_ms: Option<Summary>,
-    renderer_ms: Option<Summary>,
-    frame_ms: Option<Summary>,
-    before_renderer_ms: Option<Summary>,
-    /// Bytes in the caches when the timed runs started.
-    pipeline_cache_bytes: u64,
-    driver_cache_bytes: u64,
-}
-
-#[derive(serde::Serialize)]
-struct StartupReport {
-    command: Vec<String>,
-    cold: Phase,
-    warm: Phase,
-    /// Warm pipeline cache, Mesa's disk cache off: what the Vulkan pipeline cache alone buys.
-    pipeline_cache_only: Phase,
-}
 
 /// This process's arguments without the parent's own (--startup, --startup-runs, --json).
 fn forwarded() -> Vec<String> {
@@ -187,16 +120,11 @@ fn phase(
         samples.push(run_once(exe, args, dir, driver_cache)?);
         bar.inc(1);
     }
-    let of = |f: fn(&Sample) -> f64| report::summarize(&samples.iter().map(f).collect::<Vec<_>>());
-    Ok(Phase {
-        total_ms: of(|s| s.total_ms),
-        renderer_ms: of(|s| s.renderer_ms),
-        frame_ms: of(|s| s.frame_ms),
-        before_renderer_ms: of(|s| s.before_renderer_ms),
-        runs: samples,
+    Ok(Phase::new(
+        samples,
         pipeline_cache_bytes,
-        driver_cache_bytes: if driver_cache { driver_cache_bytes } else { 0 },
-    })
+        if driver_cache { driver_cache_bytes } else { 0 },
+    ))
 }
 
 fn reset(dir: &Path) -> anyhow::Result<()> {

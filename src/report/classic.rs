@@ -7,7 +7,8 @@ use std::path::Path;
 
 use serde_json::Value;
 
-use super::report_all::{load, num, table};
+use super::classic_counterpart;
+use super::markdown::{load, num, table};
 
 /// The dense scene the classic comparison runs on beside the report's own.
 pub const DENSE_SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/dense.glb");
@@ -68,7 +69,7 @@ fn rows(data: &Path) -> Vec<Vec<String>> {
             let Some(entry) = passes.iter().find(|p| p["name"] == pass) else {
                 continue;
             };
-            let twin = avance::report::classic_counterpart(pass).unwrap_or("—");
+            let twin = classic_counterpart(pass).unwrap_or("—");
             let multiple = entry["classic_multiple"].as_f64();
             rows.push(vec![
                 scene.to_string(),

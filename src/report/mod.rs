@@ -1,5 +1,13 @@
-//! What `render`, `bench` and `info` report, as JSON-serialisable structs, and the statistics
-//! (median, p95) that benchmarks summarise with.
+//! The report and the cost model. Here: what `render`, `bench` and `info` report, as
+//! JSON-serialisable structs, the statistics (median, p95) that benchmarks summarise with, and
+//! each pass's budget in copies. Beside it:
+//!
+//! - [`measure`]: how a benchmark measures the frame (warm-up, wall clock), the features a run
+//!   strips; [`scaling`]: the cost's exponent against the pixels; [`startup`]: process start to
+//!   the first frame; [`speed`]: the table of what each term of the frame costs.
+//! - [`page`]: the Markdown page `avance report` writes from its data directory (docs/REPORT.md),
+//!   one section at a time; its parts: the whole frame (`frame_section`, with [`classic`]), the
+//!   sweeps (`sweep_section`, described by `sweeps`), and the helpers they share ([`markdown`]).
 
 use serde::Serialize;
 
@@ -10,6 +18,17 @@ use crate::passes::resolve::MsaaResolve;
 use crate::passes::shadow::{DepthBias, ShadowFilter};
 use crate::passes::tonemap::DisplayEncoding;
 use crate::vk::{Context, ValidationReport};
+
+pub mod classic;
+mod frame_section;
+pub mod markdown;
+pub mod measure;
+pub mod page;
+pub mod scaling;
+pub mod speed;
+pub mod startup;
+mod sweep_section;
+mod sweeps;
 
 #[derive(Serialize)]
 pub struct DeviceReport {
@@ -240,6 +259,8 @@ pub struct Budget {
 /// What a bandwidth-bound pass may cost: a read and a write of a target a pixel is one copy,
 /// and a pass that reads two targets or a few taps stays within two.
 pub const BANDWIDTH_BUDGET_COPIES: f64 = 2.0;
+/// The goal for a bandwidth-bound pass, in multiples of the copy baseline: its budget.
+pub const COPY_GOAL: f64 = BANDWIDTH_BUDGET_COPIES;
 /// What a gather pass may cost (a neighbourhood or a disc of taps a pixel): six copies, the
 /// budget under which every effect of the course runs at once at an interactive rate.
 pub const GATHER_BUDGET_COPIES: f64 = 6.0;
