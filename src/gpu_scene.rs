@@ -144,7 +144,12 @@ fn record_uploads(
     uploader: &mut Uploader,
     made: &mut Made,
 ) -> Result<()> {
-    // The whole block the shaders declare (MAX_LIGHTS), the scene's lights first.
+    record_buffer_uploads(device, scene, uploader, made)?;
+    record_texture_uploads(device, scene, uploader, made)
+}
+
+/// The whole light block the shaders declare (MAX_LIGHTS), the scene's lights first.
+fn gpu_lights(scene: &Scene) -> Vec<GpuLight> {
     if scene.lights.len() > MAX_LIGHTS {
         log::warn!(
             "{}: {} lights, of which the first {MAX_LIGHTS} are drawn (the light block's size)",
@@ -159,6 +164,17 @@ fn record_uploads(
         .map(gpu_light)
         .collect();
     lights.resize(MAX_LIGHTS, GpuLight::default());
+    lights
+}
+
+/// The vertex, index, light and material-UV buffers, in that order in `made.buffers`.
+fn record_buffer_uploads(
+    device: &Device,
+    scene: &Scene,
+    uploader: &mut Uploader,
+    made: &mut Made,
+) -> Result<()> {
+    let lights = gpu_lights(scene);
     let uvs = material_uv_bytes(scene, material_uv_stride(device));
     let buffers: [(&str, vk::BufferUsageFlags, &[u8], Access); 4] = [
         (
@@ -190,6 +206,17 @@ fn record_uploads(
         made.buffers
             .push(uploader.buffer(name, usage, bytes, consumer)?);
     }
+    Ok(())
+}
+
+/// Every texture (a mip chain where its sampler filters between mips), and one sampler per
+/// distinct sampler description, shared by the textures that use it.
+fn record_texture_uploads(
+    device: &Device,
+    scene: &Scene,
+    uploader: &mut Uploader,
+    made: &mut Made,
+) -> Result<()> {
     let mut sampler_slots: HashMap<SamplerDesc, usize> = HashMap::new();
     for texture in &scene.textures {
         let format = if texture.srgb {

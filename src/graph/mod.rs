@@ -31,6 +31,7 @@
 //!   frame labels each pass, so RenderDoc shows the graph with the code's names.
 
 pub mod plan;
+mod targets;
 
 use std::sync::Arc;
 
@@ -38,8 +39,7 @@ use ash::vk;
 
 use crate::error::{Error, Result};
 use crate::vk::buffer::Buffer;
-use crate::vk::commands::Commands;
-use crate::vk::image::{Image, ImageDesc};
+use crate::vk::image::Image;
 use crate::vk::readback::{read_level0_with, read_through_staging};
 use crate::vk::sync::{
     raw_buffer_barrier, raw_image_barrier, record_barriers, record_dependency, Access, Contents,
@@ -48,152 +48,8 @@ use crate::vk::Device;
 
 use plan::{AttachmentOps, Party, Plan, SubresourceState, TargetShape};
 pub use plan::{Hazard, PassDecl, Side, TargetId, Use, ALL_MIPS};
-
-/// How big a target is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum TargetSize {
-    /// The frame's extent.
-    Full,
-    /// The frame's extent ÷ n, rounded up (reduced-resolution effects).
-    Divided(u32),
-    /// A fixed extent that does not follow the frame (shadow maps).
-    Fixed(vk::Extent2D),
-}
-
-/// What a discarding attachment write of the target clears it to.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Clear {
-    Color([f32; 4]),
-    Depth(f32),
-}
-
-/// One target of the table: allocated only if some pass uses it.
-#[derive(Clone, Debug)]
-pub struct TargetDesc {
-    /// The field's name in the code, the debug-utils name and the JSON name.
-    pub name: String,
-    pub format: vk::Format,
-    pub size: TargetSize,
-    pub mips: u32,
-    pub samples: vk::SampleCountFlags,
-    /// A ping-pong pair kept across frames.
-    pub history: bool,
-    /// The clear value of a discarding attachment write (None: DONT_CARE).
-    pub clear: Option<Clear>,
-    /// Some(bytes): a storage buffer of that size instead of an image.
-    pub bytes: Option<u64>,
-    /// Contents survive from frame to frame (buffers only; zeroed when allocated).
-    pub persistent: bool,
-}
-
-impl TargetDesc {
-    /// A single-sample, single-level target of the frame's size.
-    pub fn new(name: &str, format: vk::Format) -> TargetDesc {
-        TargetDesc {
-            name: name.to_string(),
-            format,
-            size: TargetSize::Full,
-            mips: 1,
-            samples: vk::SampleCountFlags::TYPE_1,
-            history: false,
-            clear: None,
-            bytes: None,
-            persistent: false,
-        }
-    }
-
-    /// A host-visible storage buffer of `bytes`, zeroed when allocated. It does not follow the
-    /// frame's size: a resize keeps it.
-    pub fn buffer(name: &str, bytes: u64) -> TargetDesc {
-        TargetDesc {
-            size: TargetSize::Fixed(vk::Extent2D::default()),
-            bytes: Some(bytes),
-            ..TargetDesc::new(name, vk::Format::UNDEFINED)
-        }
-    }
-
-    /// Keeps its contents across frames (see the design notes).
-    pub fn persistent(self) -> TargetDesc {
-        assert!(self.bytes.is_some(), "only buffers persist across frames");
-        TargetDesc {
-            persistent: true,
-            ..self
-        }
-    }
-
-    pub fn size(self, size: TargetSize) -> TargetDesc {
-        TargetDesc { size, ..self }
-    }
-
-    pub fn mips(self, mips: u32) -> TargetDesc {
-        TargetDesc { mips, ..self }
-    }
-
-    pub fn samples(self, samples: vk::SampleCountFlags) -> TargetDesc {
-        TargetDesc { samples, ..self }
-    }
-
-    pub fn history(self) -> TargetDesc {
-        TargetDesc {
-            history: true,
-            ..self
-        }
-    }
-
-    pub fn clear(self, clear: Clear) -> TargetDesc {
-        TargetDesc {
-            clear: Some(clear),
-            ..self
-        }
-    }
-
-    fn extent(&self, frame: vk::Extent2D) -> vk::Extent2D {
-        match self.size {
-            TargetSize::Full => frame,
-            TargetSize::Divided(n) => vk::Extent2D {
-                width: frame.width.div_ceil(n.max(1)),
-                height: frame.height.div_ceil(n.max(1)),
-            },
-            TargetSize::Fixed(extent) => extent,
-        }
-    }
-}
-
-/// The table of targets, in declaration order; [`TargetTable::add`] returns the id passes use.
-#[derive(Clone, Debug, Default)]
-pub struct TargetTable {
-    targets: Vec<TargetDesc>,
-}
-
-impl TargetTable {
-    pub fn add(&mut self, desc: TargetDesc) -> TargetId {
-        self.targets.push(desc);
-        TargetId(self.targets.len() - 1)
-    }
-
-    pub fn desc(&self, id: TargetId) -> &TargetDesc {
-        &self.targets[id.0]
-    }
-}
-
-/// One allocated target: one image (two for history) or a buffer, and per image, per mip (one
-/// state for a buffer), its state.
-struct Allocated {
-    images: Vec<Image>,
-    buffer: Option<Buffer>,
-    states: Vec<Vec<SubresourceState>>,
-}
-
-/// The state of a target nothing has touched: an undefined image, or a buffer (no layout).
-fn fresh_state(desc: &TargetDesc) -> SubresourceState {
-    match desc.bytes {
-        Some(_) => SubresourceState {
-            layout: vk::ImageLayout::GENERAL,
-            ..SubresourceState::default()
-        },
-        None => SubresourceState::default(),
-    }
-}
+use targets::{fresh_state, Allocated};
+pub use targets::{Clear, TargetDesc, TargetSize, TargetTable};
 
 pub struct Graph {
     table: TargetTable,
@@ -289,70 +145,14 @@ impl Graph {
             if let Some(old) = self.targets[index].take() {
                 old.destroy(device);
             }
-            if let Some(bytes) = desc.bytes {
-                // Device-local (a discrete GPU's atomics stay in its memory), zeroed by the GPU,
-                // readable through a copy.
-                let usage = self.plan.buffer_usage[index]
-                    | vk::BufferUsageFlags::TRANSFER_DST
-                    | vk::BufferUsageFlags::TRANSFER_SRC;
-                let location = gpu_allocator::MemoryLocation::GpuOnly;
-                let buffer = Buffer::new(device, &desc.name, bytes, usage, location)?;
-                if let Err(e) = zero(device, &buffer) {
-                    buffer.destroy(device);
-                    return Err(e);
+            let allocated = match desc.bytes {
+                Some(bytes) => {
+                    let usage = self.plan.buffer_usage[index];
+                    Allocated::new_buffer(device, desc, bytes, usage, self.frame)?
                 }
-                // The fill is a transfer write the first use must wait for (a fence wait does
-                // not make device writes visible to later device reads; a barrier does).
-                let filled = SubresourceState {
-                    writer: Some(Party {
-                        access: Access::TransferWrite,
-                        who: "zero fill".into(),
-                        frame: self.frame,
-                    }),
-                    ..fresh_state(desc)
-                };
-                self.targets[index] = Some(Allocated {
-                    images: Vec::new(),
-                    buffer: Some(buffer),
-                    states: vec![vec![filled]],
-                });
-                continue;
-            }
-            let extent = desc.extent(self.extent);
-            let count = if desc.history { 2 } else { 1 };
-            let mut images = Vec::with_capacity(count);
-            for side in 0..count {
-                let name = match desc.history {
-                    true => format!("{}[{side}]", desc.name),
-                    false => desc.name.clone(),
-                };
-                let image = Image::new(
-                    device,
-                    &ImageDesc {
-                        name: &name,
-                        format: desc.format,
-                        extent,
-                        usage,
-                        mip_levels: desc.mips,
-                        samples: desc.samples,
-                    },
-                );
-                match image {
-                    Ok(image) => images.push(image),
-                    Err(e) => {
-                        for image in images {
-                            image.destroy(device);
-                        }
-                        return Err(e);
-                    }
-                }
-            }
-            let states = vec![vec![SubresourceState::default(); desc.mips as usize]; count];
-            self.targets[index] = Some(Allocated {
-                images,
-                buffer: None,
-                states,
-            });
+                None => Allocated::new_images(device, desc, usage, desc.extent(self.extent))?,
+            };
+            self.targets[index] = Some(allocated);
         }
         Ok(())
     }
@@ -614,24 +414,6 @@ impl Graph {
     /// The passes, their reads and writes, the allocated targets and the barriers of a
     /// steady-state frame (simulated on the CPU from fresh states: the second of two frames).
     pub fn report(&self) -> GraphReport {
-        let target_name = |u: &Use| {
-            let desc = &self.table.targets[u.target.0];
-            let mut name = desc.name.clone();
-            if u.side == Side::Previous {
-                name.push_str(" (previous)");
-            }
-            if desc.mips > 1 {
-                let mips = u.mips(desc.mips);
-                match mips.len() {
-                    1 => name.push_str(&format!(" mip {}", mips.start)),
-                    n if n as u32 != desc.mips => {
-                        name.push_str(&format!(" mips {}..{}", mips.start, mips.end))
-                    }
-                    _ => {}
-                }
-            }
-            name
-        };
         let steady = self.simulate_steady_state();
         let passes = self
             .passes
@@ -643,19 +425,50 @@ impl Graph {
                     .uses
                     .iter()
                     .filter(|u| u.reads())
-                    .map(target_name)
+                    .map(|u| self.use_name(u))
                     .collect(),
                 writes: pass
                     .uses
                     .iter()
                     .filter(|u| u.writes())
-                    .map(target_name)
+                    .map(|u| self.use_name(u))
                     .collect(),
                 barriers,
             })
             .collect::<Vec<_>>();
-        let targets = self
-            .table
+        let targets = self.target_reports();
+        let barriers = passes.iter().map(|p| p.barriers.len()).sum();
+        GraphReport {
+            passes,
+            targets,
+            barriers,
+        }
+    }
+
+    /// The target of `u` as the report names it: with " (previous)" for a history target's
+    /// previous image, and the mips when the use does not cover the whole chain.
+    fn use_name(&self, u: &Use) -> String {
+        let desc = &self.table.targets[u.target.0];
+        let mut name = desc.name.clone();
+        if u.side == Side::Previous {
+            name.push_str(" (previous)");
+        }
+        if desc.mips > 1 {
+            let mips = u.mips(desc.mips);
+            match mips.len() {
+                1 => name.push_str(&format!(" mip {}", mips.start)),
+                n if n as u32 != desc.mips => {
+                    name.push_str(&format!(" mips {}..{}", mips.start, mips.end))
+                }
+                _ => {}
+            }
+        }
+        name
+    }
+
+    /// The allocated targets, in table order, with their sizes and device memory.
+    fn target_reports(&self) -> Vec<TargetReport> {
+        self.table
             .targets
             .iter()
             .zip(&self.targets)
@@ -683,64 +496,24 @@ impl Graph {
                     bytes: allocated.images.iter().map(|i| i.bytes).sum(),
                 })
             })
-            .collect();
-        let barriers = passes.iter().map(|p| p.barriers.len()).sum();
-        GraphReport {
-            passes,
-            targets,
-            barriers,
-        }
+            .collect()
     }
 
     /// The reasons of each pass's barriers in the second of two frames, with exports read back
     /// after each (what `render` does), from fresh states. Mip levels are counted one by one.
     fn simulate_steady_state(&self) -> Vec<Vec<String>> {
-        let mut states: Vec<Vec<Vec<SubresourceState>>> = self
-            .targets
-            .iter()
-            .zip(&self.table.targets)
-            .map(|(t, desc)| {
-                t.as_ref().map_or(Vec::new(), |a| {
-                    a.states
-                        .iter()
-                        .map(|s| vec![fresh_state(desc); s.len()])
-                        .collect()
-                })
-            })
-            .collect();
+        let mut states = self.fresh_states();
         let mut reasons = vec![Vec::new(); self.passes.len()];
         for frame in 1..=2u64 {
-            let side = |target: TargetId, s: Side| match (self.table.targets[target.0].history, s) {
-                (false, _) => 0,
-                (true, Side::Current) => (frame % 2) as usize,
-                (true, Side::Previous) => 1 - (frame % 2) as usize,
-            };
             for (p, pass) in self.passes.iter().enumerate() {
                 for u in &pass.uses {
-                    let levels = states[u.target.0][side(u.target, u.side)].len() as u32;
-                    for level in u.mips(levels) {
-                        let party = Party {
-                            access: u.access,
-                            who: pass.name.clone(),
-                            frame,
-                        };
-                        let state = &mut states[u.target.0][side(u.target, u.side)][level as usize];
-                        let is_buffer = self.table.targets[u.target.0].bytes.is_some();
-                        let contents = match is_buffer {
-                            true => Contents::Keep,
-                            false => u.contents,
-                        };
-                        let barrier = plan::transition(state, party, contents);
-                        if is_buffer {
-                            state.layout = vk::ImageLayout::GENERAL;
-                        }
-                        let barrier = barrier
-                            .filter(|b| !is_buffer || b.src.0 != vk::PipelineStageFlags2::NONE);
-                        if let Some(b) = barrier {
-                            if frame == 2 {
-                                let name = &self.table.targets[u.target.0].name;
-                                reasons[p].push(b.reason(name));
-                            }
+                    let history = self.table.targets[u.target.0].history;
+                    let side = simulated_side(history, u.side, frame);
+                    let target = &mut states[u.target.0][side];
+                    for b in self.simulate_use(target, u, &pass.name, frame) {
+                        if frame == 2 {
+                            let name = &self.table.targets[u.target.0].name;
+                            reasons[p].push(b.reason(name));
                         }
                     }
                 }
@@ -751,11 +524,64 @@ impl Graph {
                     who: "readback".into(),
                     frame,
                 };
-                let state = &mut states[e.0][side(*e, Side::Current)][0];
+                let history = self.table.targets[e.0].history;
+                let state = &mut states[e.0][simulated_side(history, Side::Current, frame)][0];
                 plan::transition(state, party, Contents::Keep);
             }
         }
         reasons
+    }
+
+    /// Per target, per image, per mip level: the state of a target nothing has touched (no
+    /// images for a target that is not allocated).
+    fn fresh_states(&self) -> Vec<Vec<Vec<SubresourceState>>> {
+        self.targets
+            .iter()
+            .zip(&self.table.targets)
+            .map(|(t, desc)| {
+                t.as_ref().map_or(Vec::new(), |a| {
+                    a.states
+                        .iter()
+                        .map(|s| vec![fresh_state(desc); s.len()])
+                        .collect()
+                })
+            })
+            .collect()
+    }
+
+    /// The barriers `u` (by pass `who`) needs in simulated frame `frame`, one per mip level that
+    /// needs one, updating `states` (the mip levels of the image the use touches). A buffer keeps
+    /// its contents and its "none" layout, and its first use needs no barrier.
+    fn simulate_use(
+        &self,
+        states: &mut [SubresourceState],
+        u: &Use,
+        who: &Arc<str>,
+        frame: u64,
+    ) -> Vec<plan::BarrierPlan> {
+        let levels = states.len() as u32;
+        let is_buffer = self.table.targets[u.target.0].bytes.is_some();
+        let mut barriers = Vec::new();
+        for level in u.mips(levels) {
+            let party = Party {
+                access: u.access,
+                who: who.clone(),
+                frame,
+            };
+            let state = &mut states[level as usize];
+            let contents = match is_buffer {
+                true => Contents::Keep,
+                false => u.contents,
+            };
+            let barrier = plan::transition(state, party, contents);
+            if is_buffer {
+                state.layout = vk::ImageLayout::GENERAL;
+            }
+            let barrier =
+                barrier.filter(|b| !is_buffer || b.src.0 != vk::PipelineStageFlags2::NONE);
+            barriers.extend(barrier);
+        }
+        barriers
     }
 
     pub fn destroy(self, device: &Device) {
@@ -765,30 +591,12 @@ impl Graph {
     }
 }
 
-/// Fills a new buffer with zeros on the GPU (one submission and a wait: allocation time only).
-fn zero(device: &Device, buffer: &Buffer) -> Result<()> {
-    let commands = Commands::new(device, "graph.zero_buffer")?;
-    let result = (|| {
-        commands.begin(device)?;
-        // SAFETY: the buffer is new, TRANSFER_DST, and not in use.
-        unsafe {
-            device
-                .raw
-                .cmd_fill_buffer(commands.cmd, buffer.raw, 0, vk::WHOLE_SIZE, 0)
-        };
-        commands.submit_and_wait(device)
-    })();
-    commands.destroy(device);
-    result
-}
-
-impl Allocated {
-    fn destroy(self, device: &Device) {
-        for image in self.images {
-            image.destroy(device);
-        }
-        if let Some(buffer) = self.buffer {
-            buffer.destroy(device);
-        }
+/// Which image of a target a simulated frame `frame` uses for `side`: the only one of an ordinary
+/// target, and for a history target the one `Graph::side_index` would pick in that frame.
+fn simulated_side(history: bool, side: Side, frame: u64) -> usize {
+    match (history, side) {
+        (false, _) => 0,
+        (true, Side::Current) => (frame % 2) as usize,
+        (true, Side::Previous) => 1 - (frame % 2) as usize,
     }
 }

@@ -1,7 +1,7 @@
 //! The graph's decisions, with no Vulkan calls: which targets some pass uses and the usage flags
 //! their uses need, each attachment's load and store operations, and the barrier each use needs
 //! given what the subresource went through before. [`super::Graph`] records what this decides;
-//! the tests at the bottom hold it to the RAW / WAR / WAW, read→same-read and per-mip rules.
+//! the tests (plan/tests.rs) hold it to the RAW / WAR / WAW, read→same-read and per-mip rules.
 //!
 //! **The state of a subresource** (one mip level of one image) is its layout, the last write
 //! (who, which access, in which frame) and the reads since that write. A use then needs:
@@ -159,30 +159,7 @@ pub fn plan(
     let mut written: Vec<Vec<Range<u32>>> = vec![Vec::new(); targets.len()];
     for pass in passes {
         for u in &pass.uses {
-            let shape = targets.get(u.target.0).ok_or_else(|| {
-                format!("pass {}: target {} does not exist", pass.name, u.target.0)
-            })?;
-            let mips = u.mips(shape.mips);
-            if mips.is_empty() {
-                return Err(format!(
-                    "pass {}: target {} has no mip {}",
-                    pass.name, shape.name, u.base_mip
-                ));
-            }
-            if u.side == Side::Previous && !shape.history {
-                return Err(format!(
-                    "pass {}: target {} is not a history target; it has no previous frame",
-                    pass.name, shape.name
-                ));
-            }
-            let earlier = &written[u.target.0];
-            let covered = mips.clone().all(|m| earlier.iter().any(|w| w.contains(&m)));
-            if u.reads() && u.side == Side::Current && !covered && !shape.persistent {
-                return Err(format!(
-                    "pass {}: reads target {} (mips {mips:?}) before any pass writes it this frame",
-                    pass.name, shape.name
-                ));
-            }
+            let mips = check_use(targets, pass, u, &written)?;
             if u.writes() && u.side == Side::Current {
                 written[u.target.0].push(mips);
             }
@@ -205,24 +182,9 @@ pub fn plan(
             pass.uses
                 .iter()
                 .map(|u| {
-                    u.access.is_attachment().then(|| AttachmentOps {
-                        load: match (u.contents, targets[u.target.0].clears) {
-                            (Contents::Keep, _) => vk::AttachmentLoadOp::LOAD,
-                            (Contents::Discard, true) => vk::AttachmentLoadOp::CLEAR,
-                            (Contents::Discard, false) => vk::AttachmentLoadOp::DONT_CARE,
-                        },
-                        // A read-only attachment (a depth test over a prepass) stores nothing:
-                        // STORE and DONT_CARE are both writes in the synchronization model,
-                        // NONE (Vulkan 1.3) leaves the contents untouched and unaccessed.
-                        store: match (
-                            u.access.writes(),
-                            read_later(targets, passes, exports, p, u),
-                        ) {
-                            (false, _) => vk::AttachmentStoreOp::NONE,
-                            (true, true) => vk::AttachmentStoreOp::STORE,
-                            (true, false) => vk::AttachmentStoreOp::DONT_CARE,
-                        },
-                    })
+                    u.access
+                        .is_attachment()
+                        .then(|| attachment_ops(targets, passes, exports, p, u))
                 })
                 .collect()
         })
@@ -233,6 +195,71 @@ pub fn plan(
         buffer_usage,
         ops,
     })
+}
+
+/// The mips `u` (in `pass`) touches, once the use is known to work: its target and mips exist, a
+/// previous image is asked only of a history target, and a read of this frame's image follows a
+/// write of every mip it reads (`written`: per target, the mips written so far this frame) unless
+/// the target persists across frames.
+fn check_use(
+    targets: &[TargetShape],
+    pass: &PassDecl,
+    u: &Use,
+    written: &[Vec<Range<u32>>],
+) -> Result<Range<u32>, String> {
+    let shape = targets
+        .get(u.target.0)
+        .ok_or_else(|| format!("pass {}: target {} does not exist", pass.name, u.target.0))?;
+    let mips = u.mips(shape.mips);
+    if mips.is_empty() {
+        return Err(format!(
+            "pass {}: target {} has no mip {}",
+            pass.name, shape.name, u.base_mip
+        ));
+    }
+    if u.side == Side::Previous && !shape.history {
+        return Err(format!(
+            "pass {}: target {} is not a history target; it has no previous frame",
+            pass.name, shape.name
+        ));
+    }
+    let earlier = &written[u.target.0];
+    let covered = mips.clone().all(|m| earlier.iter().any(|w| w.contains(&m)));
+    if u.reads() && u.side == Side::Current && !covered && !shape.persistent {
+        return Err(format!(
+            "pass {}: reads target {} (mips {mips:?}) before any pass writes it this frame",
+            pass.name, shape.name
+        ));
+    }
+    Ok(mips)
+}
+
+/// The load and store operations of attachment use `u` in pass `p`.
+fn attachment_ops(
+    targets: &[TargetShape],
+    passes: &[PassDecl],
+    exports: &[TargetId],
+    p: usize,
+    u: &Use,
+) -> AttachmentOps {
+    AttachmentOps {
+        load: match (u.contents, targets[u.target.0].clears) {
+            (Contents::Keep, _) => vk::AttachmentLoadOp::LOAD,
+            (Contents::Discard, true) => vk::AttachmentLoadOp::CLEAR,
+            (Contents::Discard, false) => vk::AttachmentLoadOp::DONT_CARE,
+        },
+        // A read-only attachment (a depth test over a prepass) stores nothing:
+        // STORE and DONT_CARE are both writes in the synchronization model,
+        // NONE (Vulkan 1.3) leaves the contents untouched and unaccessed.
+        store: match (
+            u.access.writes(),
+            read_later(targets, passes, exports, p, u),
+        ) {
+            (false, _) => vk::AttachmentStoreOp::NONE,
+            (true, true) => vk::AttachmentStoreOp::STORE,
+            (true, false) => vk::AttachmentStoreOp::DONT_CARE,
+        },
+    }
 }
 
 /// Whether what `u` (in pass `p`) leaves in its mips is read afterwards: by the first later use of
@@ -464,347 +491,4 @@ pub fn transition(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn party(access: Access, who: &str, frame: u64) -> Party {
-        Party {
-            access,
-            who: who.into(),
-            frame,
-        }
-    }
-
-    fn shape(mips: u32) -> TargetShape {
-        TargetShape {
-            name: format!("t{mips}"),
-            mips,
-            history: false,
-            clears: true,
-            persistent: false,
-        }
-    }
-
-    fn pass(name: &str, uses: Vec<Use>) -> PassDecl {
-        PassDecl {
-            name: name.into(),
-            uses,
-        }
-    }
-
-    /// forward writes colour, tonemap samples it: one RAW barrier with the producer's scope.
-    #[test]
-    fn read_after_write_waits_for_the_writer() {
-        let mut s = SubresourceState::default();
-        let first = transition(
-            &mut s,
-            party(Access::ColorAttachmentWrite, "forward", 1),
-            Contents::Discard,
-        )
-        .unwrap();
-        assert_eq!(first.hazard, Hazard::FirstUse);
-        assert_eq!(first.old_layout, vk::ImageLayout::UNDEFINED);
-        let b = transition(
-            &mut s,
-            party(Access::FragmentSampledRead, "tonemap", 1),
-            Contents::Keep,
-        )
-        .unwrap();
-        assert_eq!(b.hazard, Hazard::Raw);
-        assert_eq!(
-            b.src,
-            (
-                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
-                vk::AccessFlags2::COLOR_ATTACHMENT_WRITE
-            )
-        );
-        assert_eq!(b.old_layout, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL);
-        assert_eq!(b.new_layout, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
-        assert_eq!(
-            b.reason("hdr"),
-            "forward ColorAttachmentWrite → tonemap FragmentSampledRead on hdr (RAW)"
-        );
-    }
-
-    /// The next frame's write after two different readers waits for both (WAR, no access mask).
-    #[test]
-    fn write_after_reads_waits_for_every_reader() {
-        let mut s = SubresourceState::default();
-        transition(
-            &mut s,
-            party(Access::DepthAttachmentReadWrite, "shadow", 1),
-            Contents::Discard,
-        );
-        transition(
-            &mut s,
-            party(Access::FragmentSampledRead, "forward", 1),
-            Contents::Keep,
-        );
-        transition(
-            &mut s,
-            party(Access::ComputeSampledRead, "ssao", 1),
-            Contents::Keep,
-        );
-        let b = transition(
-            &mut s,
-            party(Access::DepthAttachmentReadWrite, "shadow", 2),
-            Contents::Discard,
-        )
-        .unwrap();
-        assert_eq!(b.hazard, Hazard::War);
-        assert_eq!(
-            b.src,
-            (
-                vk::PipelineStageFlags2::FRAGMENT_SHADER | vk::PipelineStageFlags2::COMPUTE_SHADER,
-                vk::AccessFlags2::NONE
-            )
-        );
-        assert_eq!(b.old_layout, vk::ImageLayout::UNDEFINED, "discarded");
-        assert!(b
-            .reason("shadow_map")
-            .starts_with("previous frame's forward FragmentSampledRead + previous frame's ssao"));
-    }
-
-    #[test]
-    fn write_after_write_carries_the_write_access() {
-        let mut s = SubresourceState::default();
-        transition(
-            &mut s,
-            party(Access::ComputeStorageWrite, "a", 1),
-            Contents::Discard,
-        );
-        let b = transition(
-            &mut s,
-            party(Access::ColorAttachmentWrite, "b", 1),
-            Contents::Keep,
-        )
-        .unwrap();
-        assert_eq!(b.hazard, Hazard::Waw);
-        assert_eq!(
-            b.src,
-            (
-                vk::PipelineStageFlags2::COMPUTE_SHADER,
-                vk::AccessFlags2::SHADER_STORAGE_WRITE
-            )
-        );
-        assert_eq!(
-            b.old_layout,
-            vk::ImageLayout::GENERAL,
-            "kept contents keep the layout"
-        );
-    }
-
-    #[test]
-    fn read_then_same_read_needs_no_barrier() {
-        let mut s = SubresourceState::default();
-        transition(
-            &mut s,
-            party(Access::ColorAttachmentWrite, "forward", 1),
-            Contents::Discard,
-        );
-        assert!(transition(
-            &mut s,
-            party(Access::ComputeSampledRead, "bloom", 1),
-            Contents::Keep
-        )
-        .is_some());
-        assert_eq!(
-            transition(
-                &mut s,
-                party(Access::ComputeSampledRead, "dof", 1),
-                Contents::Keep
-            ),
-            None,
-            "read → same read is skipped"
-        );
-        // A different read stage still needs the writer's results made visible to it, and must
-        // come after the layout transition that bloom's barrier made.
-        let other = transition(
-            &mut s,
-            party(Access::FragmentSampledRead, "tonemap", 1),
-            Contents::Keep,
-        )
-        .unwrap();
-        assert_eq!(other.hazard, Hazard::Raw);
-        assert_eq!(
-            other.src,
-            (
-                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT
-                    | vk::PipelineStageFlags2::COMPUTE_SHADER,
-                vk::AccessFlags2::COLOR_ATTACHMENT_WRITE
-            )
-        );
-        // The skipped read needs no entry: a later writer waits for its stage through bloom's.
-        assert_eq!(s.readers.len(), 2);
-    }
-
-    /// A read that changes the layout waits for the readers of the old layout too.
-    #[test]
-    fn layout_change_between_reads_waits_for_the_readers() {
-        let mut s = SubresourceState::default();
-        transition(
-            &mut s,
-            party(Access::ColorAttachmentWrite, "tonemap", 1),
-            Contents::Discard,
-        );
-        transition(
-            &mut s,
-            party(Access::FragmentSampledRead, "overlay", 1),
-            Contents::Keep,
-        );
-        let b = transition(
-            &mut s,
-            party(Access::TransferRead, "readback", 1),
-            Contents::Keep,
-        )
-        .unwrap();
-        assert_eq!(b.hazard, Hazard::Layout);
-        assert!(b.src.0.contains(vk::PipelineStageFlags2::FRAGMENT_SHADER));
-        assert!(b
-            .src
-            .0
-            .contains(vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT));
-        assert_eq!(b.after.len(), 2);
-    }
-
-    /// A downsample chain: each level written from the one above, with its own state.
-    #[test]
-    fn mip_levels_keep_their_own_states() {
-        let mut levels = vec![SubresourceState::default(); 3];
-        transition(
-            &mut levels[0],
-            party(Access::ComputeStorageWrite, "bloom_down[0]", 1),
-            Contents::Discard,
-        );
-        let read0 = transition(
-            &mut levels[0],
-            party(Access::ComputeSampledRead, "bloom_down[1]", 1),
-            Contents::Keep,
-        )
-        .unwrap();
-        let write1 = transition(
-            &mut levels[1],
-            party(Access::ComputeStorageWrite, "bloom_down[1]", 1),
-            Contents::Discard,
-        )
-        .unwrap();
-        assert_eq!(read0.hazard, Hazard::Raw);
-        assert_eq!(write1.hazard, Hazard::FirstUse, "level 1 was untouched");
-        assert_eq!(levels[2], SubresourceState::default());
-        assert_eq!(levels[0].layout, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
-        assert_eq!(levels[1].layout, vk::ImageLayout::GENERAL);
-    }
-
-    #[test]
-    fn store_only_what_a_later_use_reads() {
-        let (hdr, depth, display) = (TargetId(0), TargetId(1), TargetId(2));
-        let forward = pass(
-            "forward",
-            vec![
-                Use::write(hdr, Access::ColorAttachmentWrite),
-                Use::write(depth, Access::DepthAttachmentReadWrite),
-            ],
-        );
-        let tonemap = pass(
-            "tonemap",
-            vec![
-                Use::read(hdr, Access::FragmentSampledRead),
-                Use::write(display, Access::ColorAttachmentWrite),
-            ],
-        );
-        let targets = vec![shape(1); 3];
-        let p = plan(&targets, &[forward.clone(), tonemap.clone()], &[display]).unwrap();
-        let ops = |pass: usize, u: usize| p.ops[pass][u].unwrap();
-        assert_eq!(
-            ops(0, 0).store,
-            vk::AttachmentStoreOp::STORE,
-            "hdr: tonemap reads it"
-        );
-        assert_eq!(
-            ops(0, 1).store,
-            vk::AttachmentStoreOp::DONT_CARE,
-            "depth: nobody reads it"
-        );
-        assert_eq!(ops(0, 0).load, vk::AttachmentLoadOp::CLEAR);
-        assert_eq!(
-            ops(1, 1).store,
-            vk::AttachmentStoreOp::STORE,
-            "display is exported"
-        );
-        assert_eq!(p.ops[1][0], None, "a sampled read has no attachment ops");
-        assert!(p.usage[0]
-            .contains(vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::SAMPLED));
-        assert_eq!(p.usage[1], vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT);
-        assert!(p.usage[2].contains(vk::ImageUsageFlags::TRANSFER_SRC));
-
-        // Once a pass samples depth, the forward pass stores it and depth becomes sampleable.
-        let ssao = pass("ssao", vec![Use::read(depth, Access::ComputeSampledRead)]);
-        let p = plan(&targets, &[forward, ssao, tonemap], &[display]).unwrap();
-        assert_eq!(p.ops[0][1].unwrap().store, vk::AttachmentStoreOp::STORE);
-        assert!(p.usage[1].contains(vk::ImageUsageFlags::SAMPLED));
-    }
-
-    /// A target that no enabled pass uses gets no usage: the graph allocates nothing for it.
-    #[test]
-    fn a_disabled_effect_allocates_nothing() {
-        let (hdr, normals, velocity) = (TargetId(0), TargetId(1), TargetId(2));
-        let forward = pass(
-            "forward",
-            vec![Use::write(hdr, Access::ColorAttachmentWrite)],
-        );
-        let p = plan(&vec![shape(1); 3], &[forward], &[hdr]).unwrap();
-        assert!(!p.usage[hdr.0].is_empty());
-        assert!(p.usage[normals.0].is_empty());
-        assert!(p.usage[velocity.0].is_empty());
-    }
-
-    #[test]
-    fn history_targets_are_stored_for_the_next_frame() {
-        let history = TargetId(0);
-        let targets = [TargetShape {
-            name: "history".into(),
-            mips: 1,
-            history: true,
-            clears: false,
-            persistent: false,
-        }];
-        let taa = pass(
-            "taa",
-            vec![
-                Use::read(history, Access::FragmentSampledRead).previous(),
-                Use::write(history, Access::ColorAttachmentWrite),
-            ],
-        );
-        let p = plan(&targets, &[taa], &[]).unwrap();
-        assert_eq!(p.ops[0][1].unwrap().store, vk::AttachmentStoreOp::STORE);
-        assert_eq!(p.ops[0][1].unwrap().load, vk::AttachmentLoadOp::DONT_CARE);
-    }
-
-    #[test]
-    fn declarations_that_cannot_work_are_errors() {
-        let t = TargetId(0);
-        let read_first = pass("bloom", vec![Use::read(t, Access::ComputeSampledRead)]);
-        let e = plan(&[shape(1)], &[read_first], &[]).unwrap_err();
-        assert!(e.contains("before any pass writes it"), "{e}");
-        let previous = pass(
-            "taa",
-            vec![Use::read(t, Access::FragmentSampledRead).previous()],
-        );
-        assert!(plan(&[shape(1)], &[previous], &[])
-            .unwrap_err()
-            .contains("not a history target"));
-        let beyond = pass("x", vec![Use::write(t, Access::ComputeStorageWrite).mip(3)]);
-        assert!(plan(&[shape(2)], &[beyond], &[])
-            .unwrap_err()
-            .contains("no mip 3"));
-        // Writing mip 0 does not make mip 1 readable.
-        let chain = pass(
-            "down",
-            vec![
-                Use::write(t, Access::ComputeStorageWrite).mip(0),
-                Use::read(t, Access::ComputeSampledRead).mip(1),
-            ],
-        );
-        assert!(plan(&[shape(2)], &[chain], &[]).is_err());
-    }
-}
+mod tests;

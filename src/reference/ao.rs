@@ -461,8 +461,8 @@ mod tests {
         }
     }
 
-    #[test]
-    fn ray_traced_ao_is_none_off_the_geometry_and_the_same_on_any_thread_count() {
+    /// An open floor, a closed box around x = 100 and a wall at x = −19.5.
+    fn floor_box_and_wall() -> Bvh {
         let enclosure = (Vec3::new(99.9, -0.1, 0.0), Vec3::new(100.1, 0.1, 2.0));
         let wall = |y: f32, z: f32| Vec3::new(-19.5, y * 6.0, z * 6.0);
         let mut triangles = floor(50.0).to_vec();
@@ -473,10 +473,13 @@ mod tests {
             wall(1.0, 1.0),
             wall(-1.0, 1.0),
         ));
-        let bvh = Bvh::new(triangles);
+        Bvh::new(triangles)
+    }
+
+    /// `pixels` pixels cycling through five cases: background, the open floor, inside the box,
+    /// drawn with no normal, beside the wall.
+    fn five_cases(pixels: usize) -> Analysis {
         let drawn = |x: f32| [x, 0.0, 0.0, 1.0];
-        // Background, the open floor, inside the box, drawn with no normal, beside the wall;
-        // repeated so that the frame spans several tasks.
         let pattern = [
             ([0.0; 4], Vec3::Z),
             (drawn(0.0), Vec3::Z),
@@ -484,14 +487,20 @@ mod tests {
             (drawn(3.0), Vec3::ZERO),
             (drawn(-20.0), Vec3::Z),
         ];
-        let pixels = 3 * PIXELS_PER_TASK + 7;
-        let analysis = Analysis {
+        Analysis {
             position: (0..pixels).map(|i| pattern[i % 5].0).collect(),
             normal_visibility: (0..pixels)
                 .map(|i| pattern[i % 5].1.extend(1.0).to_array())
                 .collect(),
             key_direct: vec![[0.0; 4]; pixels],
-        };
+        }
+    }
+
+    #[test]
+    fn ray_traced_ao_is_none_off_the_geometry_and_the_same_on_any_thread_count() {
+        let bvh = floor_box_and_wall();
+        // The five cases repeated so that the frame spans several tasks.
+        let analysis = five_cases(3 * PIXELS_PER_TASK + 7);
         let settings = AoSettings {
             radius: 3.0,
             rays: 64,

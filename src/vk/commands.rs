@@ -7,8 +7,8 @@ use gpu_allocator::MemoryLocation;
 use crate::error::{Result, VkResultExt};
 use crate::vk::buffer::Buffer;
 use crate::vk::device::Device;
-use crate::vk::image::{Image, ImageDesc};
-use crate::vk::sync::{buffer_barrier, image_barrier, image_level_barrier, Access, Contents};
+use crate::vk::image::{image_barrier, image_level_barrier, Image, ImageDesc};
+use crate::vk::sync::{buffer_barrier, Access, Contents};
 
 /// A command buffer with its pool and a fence: record, submit, wait.
 pub struct Commands {
@@ -236,13 +236,22 @@ impl<'d> Uploader<'d> {
             )
         };
         self.generate_mips(&image);
+        self.hand_over(&mut image, consumer);
+        Ok(image)
+    }
+
+    /// The barriers from the upload (and the mip blits) to `consumer`, level by level when the
+    /// blits left the levels in different accesses.
+    fn hand_over(&self, image: &mut Image, consumer: Access) {
+        let device = self.device;
+        let cmd = self.commands.cmd;
         if image.mip_levels > 1 {
             let last = image.mip_levels - 1;
             for level in 0..last {
                 image_level_barrier(
                     device,
                     cmd,
-                    &image,
+                    image,
                     level,
                     Access::TransferRead,
                     consumer,
@@ -253,7 +262,7 @@ impl<'d> Uploader<'d> {
             image_level_barrier(
                 device,
                 cmd,
-                &image,
+                image,
                 last,
                 Access::TransferWrite,
                 consumer,
@@ -265,13 +274,12 @@ impl<'d> Uploader<'d> {
             image_barrier(
                 device,
                 cmd,
-                &mut image,
+                image,
                 consumer,
                 Contents::Keep,
                 "upload copy → shader sampling (RAW)",
             );
         }
-        Ok(image)
     }
 
     /// Each level is a linear-filtered 2:1 blit of the one above. Every level starts as

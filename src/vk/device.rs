@@ -235,6 +235,153 @@ fn query_extension_features(
     }
 }
 
+/// The optional features of the chosen device, and its queue's timestamp valid bits.
+fn optional_features(
+    instance: &Instance,
+    chosen: &Candidate,
+    queue_family: u32,
+    available: &[vk::ExtensionProperties],
+) -> (OptionalFeatures, u32) {
+    let physical = chosen.physical;
+    // SAFETY: plain queries on a chosen physical device.
+    let families = unsafe {
+        instance
+            .raw
+            .get_physical_device_queue_family_properties(physical)
+    };
+    let timestamp_valid_bits = families[queue_family as usize].timestamp_valid_bits;
+    let mut base_features = vk::PhysicalDeviceFeatures2::default();
+    // SAFETY: as above.
+    unsafe {
+        instance
+            .raw
+            .get_physical_device_features2(physical, &mut base_features)
+    };
+    let mut v12 = vk::PhysicalDeviceVulkan12Features::default();
+    let mut probe = vk::PhysicalDeviceFeatures2::default().push_next(&mut v12);
+    // SAFETY: as above.
+    unsafe {
+        instance
+            .raw
+            .get_physical_device_features2(physical, &mut probe)
+    };
+    let extension = query_extension_features(instance, physical);
+    let features = OptionalFeatures {
+        sampler_anisotropy: base_features.features.sampler_anisotropy == vk::TRUE,
+        timestamps: timestamp_valid_bits > 0 && chosen.properties.limits.timestamp_period > 0.0,
+        calibrated_timestamps: has_extension(available, ash::ext::calibrated_timestamps::NAME)
+            || has_extension(available, ash::khr::calibrated_timestamps::NAME),
+        swapchain: has_extension(available, ash::khr::swapchain::NAME),
+        present_id: has_extension(available, ash::khr::present_id::NAME) && extension.present_id,
+        present_wait: has_extension(available, ash::khr::present_wait::NAME)
+            && extension.present_wait,
+        shader_float16: v12.shader_float16 == vk::TRUE,
+        present_feedback: false,
+    };
+    (features, timestamp_valid_bits)
+}
+
+/// Whether VK_EXT_calibrated_timestamps is offered with both the CLOCK_MONOTONIC and the device
+/// time domains (GPU timestamps placed on the CPU's clock).
+fn has_monotonic_domain(
+    instance: &Instance,
+    physical: vk::PhysicalDevice,
+    available: &[vk::ExtensionProperties],
+) -> bool {
+    has_extension(available, ash::ext::calibrated_timestamps::NAME) && {
+        let loader = ash::ext::calibrated_timestamps::Instance::new(&instance.entry, &instance.raw);
+        // SAFETY: plain query on the chosen physical device; the extension is offered.
+        let domains = unsafe { loader.get_physical_device_calibrateable_time_domains(physical) }
+            .unwrap_or_default();
+        domains.contains(&vk::TimeDomainEXT::CLOCK_MONOTONIC)
+            && domains.contains(&vk::TimeDomainEXT::DEVICE)
+    }
+}
+
+/// The device extensions to enable; sets `features.present_feedback` when present id and wait
+/// are enabled too.
+fn device_extensions(
+    want_swapchain: bool,
+    monotonic_domain: bool,
+    features: &mut OptionalFeatures,
+) -> Result<Vec<*const std::ffi::c_char>> {
+    let mut extensions = Vec::new();
+    if monotonic_domain {
+        extensions.push(ash::ext::calibrated_timestamps::NAME.as_ptr());
+    }
+    if want_swapchain {
+        if !features.swapchain {
+            return Err(Error::MissingFeature("VK_KHR_swapchain"));
+        }
+        extensions.push(ash::khr::swapchain::NAME.as_ptr());
+    }
+    // Display times without a compositor protocol, where the driver offers both.
+    let present_feedback = want_swapchain && features.present_id && features.present_wait;
+    features.present_feedback = present_feedback;
+    if present_feedback {
+        extensions.push(ash::khr::present_id::NAME.as_ptr());
+        extensions.push(ash::khr::present_wait::NAME.as_ptr());
+    }
+    Ok(extensions)
+}
+
+/// vkCreateDevice with one queue of `queue_family`, Vulkan 1.3's dynamic rendering,
+/// synchronization2 and maintenance4, and present id/wait when `features.present_feedback`.
+fn create_logical_device(
+    instance: &Instance,
+    physical: vk::PhysicalDevice,
+    queue_family: u32,
+    extensions: &[*const std::ffi::c_char],
+    features: &OptionalFeatures,
+) -> Result<ash::Device> {
+    let mut present_id = vk::PhysicalDevicePresentIdFeaturesKHR::default().present_id(true);
+    let mut present_wait = vk::PhysicalDevicePresentWaitFeaturesKHR::default().present_wait(true);
+    let enabled = vk::PhysicalDeviceFeatures::default()
+        .sampler_anisotropy(features.sampler_anisotropy)
+        .shader_storage_image_write_without_format(true);
+    let mut v13 = vk::PhysicalDeviceVulkan13Features::default()
+        .dynamic_rendering(true)
+        .synchronization2(true)
+        .maintenance4(true);
+    let priorities = [1.0];
+    let queue_info = [vk::DeviceQueueCreateInfo::default()
+        .queue_family_index(queue_family)
+        .queue_priorities(&priorities)];
+    let mut info = vk::DeviceCreateInfo::default()
+        .queue_create_infos(&queue_info)
+        .enabled_extension_names(extensions)
+        .enabled_features(&enabled)
+        .push_next(&mut v13);
+    if features.present_feedback {
+        info = info.push_next(&mut present_id).push_next(&mut present_wait);
+    }
+    // SAFETY: `info` points into locals; the features were checked in `describe`.
+    unsafe { instance.raw.create_device(physical, &info, None) }.call("vkCreateDevice")
+}
+
+/// gpu-allocator on the new device, in blocks of [`MEMORY_BLOCK_BYTES`].
+fn create_allocator(
+    instance: &Instance,
+    raw: &ash::Device,
+    physical: vk::PhysicalDevice,
+) -> Result<gpu_allocator::vulkan::Allocator> {
+    gpu_allocator::vulkan::Allocator::new(&gpu_allocator::vulkan::AllocatorCreateDesc {
+        instance: instance.raw.clone(),
+        device: raw.clone(),
+        physical_device: physical,
+        debug_settings: Default::default(),
+        buffer_device_address: false,
+        allocation_sizes: gpu_allocator::AllocationSizes::new(
+            MEMORY_BLOCK_BYTES,
+            MEMORY_BLOCK_BYTES,
+        ),
+    })
+    .map_err(|source| Error::Allocation {
+        name: "allocator".into(),
+        source,
+    })
+}
+
 impl Device {
     /// `want_swapchain`: enable VK_KHR_swapchain (and present id/wait where exposed).
     pub fn new(
@@ -248,116 +395,15 @@ impl Device {
         // SAFETY: plain queries on a chosen physical device.
         let available = unsafe { instance.raw.enumerate_device_extension_properties(physical) }
             .call("vkEnumerateDeviceExtensionProperties")?;
-        // SAFETY: as above.
-        let families = unsafe {
-            instance
-                .raw
-                .get_physical_device_queue_family_properties(physical)
-        };
-        let timestamp_valid_bits = families[queue_family as usize].timestamp_valid_bits;
-        let mut base_features = vk::PhysicalDeviceFeatures2::default();
-        // SAFETY: as above.
-        unsafe {
-            instance
-                .raw
-                .get_physical_device_features2(physical, &mut base_features)
-        };
-        let mut v12 = vk::PhysicalDeviceVulkan12Features::default();
-        let mut probe = vk::PhysicalDeviceFeatures2::default().push_next(&mut v12);
-        // SAFETY: as above.
-        unsafe {
-            instance
-                .raw
-                .get_physical_device_features2(physical, &mut probe)
-        };
-        let extension = query_extension_features(instance, physical);
-        let swapchain = has_extension(&available, ash::khr::swapchain::NAME);
-        let mut features = OptionalFeatures {
-            sampler_anisotropy: base_features.features.sampler_anisotropy == vk::TRUE,
-            timestamps: timestamp_valid_bits > 0 && chosen.properties.limits.timestamp_period > 0.0,
-            calibrated_timestamps: has_extension(&available, ash::ext::calibrated_timestamps::NAME)
-                || has_extension(&available, ash::khr::calibrated_timestamps::NAME),
-            swapchain,
-            present_id: has_extension(&available, ash::khr::present_id::NAME)
-                && extension.present_id,
-            present_wait: has_extension(&available, ash::khr::present_wait::NAME)
-                && extension.present_wait,
-            shader_float16: v12.shader_float16 == vk::TRUE,
-            present_feedback: false,
-        };
-
-        let mut extensions = Vec::new();
-        let monotonic_domain = has_extension(&available, ash::ext::calibrated_timestamps::NAME)
-            && {
-                let loader =
-                    ash::ext::calibrated_timestamps::Instance::new(&instance.entry, &instance.raw);
-                // SAFETY: plain query on the chosen physical device; the extension is offered.
-                let domains =
-                    unsafe { loader.get_physical_device_calibrateable_time_domains(physical) }
-                        .unwrap_or_default();
-                domains.contains(&vk::TimeDomainEXT::CLOCK_MONOTONIC)
-                    && domains.contains(&vk::TimeDomainEXT::DEVICE)
-            };
-        if monotonic_domain {
-            extensions.push(ash::ext::calibrated_timestamps::NAME.as_ptr());
-        }
-        if want_swapchain {
-            if !swapchain {
-                return Err(Error::MissingFeature("VK_KHR_swapchain"));
-            }
-            extensions.push(ash::khr::swapchain::NAME.as_ptr());
-        }
-        // Display times without a compositor protocol, where the driver offers both.
-        let present_feedback = want_swapchain && features.present_id && features.present_wait;
-        features.present_feedback = present_feedback;
-        if present_feedback {
-            extensions.push(ash::khr::present_id::NAME.as_ptr());
-            extensions.push(ash::khr::present_wait::NAME.as_ptr());
-        }
-        let mut present_id = vk::PhysicalDevicePresentIdFeaturesKHR::default().present_id(true);
-        let mut present_wait =
-            vk::PhysicalDevicePresentWaitFeaturesKHR::default().present_wait(true);
-        let enabled = vk::PhysicalDeviceFeatures::default()
-            .sampler_anisotropy(features.sampler_anisotropy)
-            .shader_storage_image_write_without_format(true);
-        let mut v13 = vk::PhysicalDeviceVulkan13Features::default()
-            .dynamic_rendering(true)
-            .synchronization2(true)
-            .maintenance4(true);
-        let priorities = [1.0];
-        let queue_info = [vk::DeviceQueueCreateInfo::default()
-            .queue_family_index(queue_family)
-            .queue_priorities(&priorities)];
-        let mut info = vk::DeviceCreateInfo::default()
-            .queue_create_infos(&queue_info)
-            .enabled_extension_names(&extensions)
-            .enabled_features(&enabled)
-            .push_next(&mut v13);
-        if present_feedback {
-            info = info.push_next(&mut present_id).push_next(&mut present_wait);
-        }
-        // SAFETY: `info` points into locals; the features were checked in `describe`.
-        let raw =
-            unsafe { instance.raw.create_device(physical, &info, None) }.call("vkCreateDevice")?;
-        // SAFETY: family and index 0 were requested in `info`.
+        let (mut features, timestamp_valid_bits) =
+            optional_features(instance, &chosen, queue_family, &available);
+        let monotonic_domain = has_monotonic_domain(instance, physical, &available);
+        let extensions = device_extensions(want_swapchain, monotonic_domain, &mut features)?;
+        let raw = create_logical_device(instance, physical, queue_family, &extensions, &features)?;
+        // SAFETY: family and index 0 were requested at vkCreateDevice.
         let queue = unsafe { raw.get_device_queue(queue_family, 0) };
         let (driver_name, driver_info) = driver_strings(instance, physical);
-        let allocator =
-            gpu_allocator::vulkan::Allocator::new(&gpu_allocator::vulkan::AllocatorCreateDesc {
-                instance: instance.raw.clone(),
-                device: raw.clone(),
-                physical_device: physical,
-                debug_settings: Default::default(),
-                buffer_device_address: false,
-                allocation_sizes: gpu_allocator::AllocationSizes::new(
-                    MEMORY_BLOCK_BYTES,
-                    MEMORY_BLOCK_BYTES,
-                ),
-            })
-            .map_err(|source| Error::Allocation {
-                name: "allocator".into(),
-                source,
-            })?;
+        let allocator = create_allocator(instance, &raw, physical)?;
         let debug_utils = instance
             .debug_utils
             .as_ref()

@@ -45,90 +45,117 @@ pub struct Instance {
     validation: bool,
 }
 
+/// Loads the system's Vulkan loader and checks that it speaks Vulkan 1.3.
+fn load_entry() -> Result<ash::Entry> {
+    // SAFETY: loading the system's Vulkan loader runs its initialisation code; nothing else
+    // in the process is using it yet.
+    let entry = unsafe { ash::Entry::load() }.map_err(|e| Error::NoLoader(e.to_string()))?;
+    // SAFETY: plain query on a loaded entry.
+    let version = unsafe { entry.try_enumerate_instance_version() }
+        .call("vkEnumerateInstanceVersion")?
+        .unwrap_or(vk::API_VERSION_1_0);
+    if version < vk::API_VERSION_1_3 {
+        return Err(Error::MissingFeature(
+            "a Vulkan 1.3 loader (found an older one)",
+        ));
+    }
+    Ok(entry)
+}
+
+/// Fails if validation is asked for without the layer; returns whether VK_EXT_debug_utils is to
+/// be enabled (always with validation, otherwise where offered).
+fn wants_debug_utils(entry: &ash::Entry, desc: &InstanceDesc) -> Result<bool> {
+    // SAFETY: plain query on a loaded entry.
+    let layers = unsafe { entry.enumerate_instance_layer_properties() }
+        .call("vkEnumerateInstanceLayerProperties")?;
+    let has_layer = layers
+        .iter()
+        .any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER));
+    if desc.validation && !has_layer {
+        return Err(Error::NoValidationLayer);
+    }
+    // SAFETY: plain query on a loaded entry.
+    let available = unsafe { entry.enumerate_instance_extension_properties(None) }
+        .call("vkEnumerateInstanceExtensionProperties")?;
+    Ok(desc.validation
+        || available
+            .iter()
+            .any(|e| e.extension_name_as_c_str() == Ok(debug_utils::NAME)))
+}
+
+/// vkCreateInstance with the window system's extensions, the validation layer with
+/// synchronization validation when asked for, and the messenger chained when `has_debug_utils`.
+fn create_raw(
+    entry: &ash::Entry,
+    desc: &InstanceDesc,
+    has_debug_utils: bool,
+    counters: &Arc<ValidationCounters>,
+) -> Result<ash::Instance> {
+    let mut extensions: Vec<*const i8> = desc.extensions.iter().map(|e| e.as_ptr()).collect();
+    if has_debug_utils {
+        extensions.push(debug_utils::NAME.as_ptr());
+    }
+    let layer_names = [VALIDATION_LAYER.as_ptr()];
+    let enabled_validation = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
+    let mut validation_features =
+        vk::ValidationFeaturesEXT::default().enabled_validation_features(&enabled_validation);
+    let mut messenger_info = messenger_create_info(counters);
+    let app_info = vk::ApplicationInfo::default()
+        .application_name(c"avance")
+        .engine_name(c"avance")
+        .api_version(vk::API_VERSION_1_3);
+    let mut info = vk::InstanceCreateInfo::default()
+        .application_info(&app_info)
+        .enabled_extension_names(&extensions);
+    if desc.validation {
+        info = info
+            .enabled_layer_names(&layer_names)
+            .push_next(&mut validation_features);
+    }
+    if has_debug_utils {
+        // Chained here too, so that messages from vkCreateInstance itself are counted.
+        info = info.push_next(&mut messenger_info);
+    }
+    // SAFETY: every pointer in `info` points into locals that outlive the call.
+    match unsafe { entry.create_instance(&info, None) } {
+        Ok(raw) => Ok(raw),
+        Err(vk::Result::ERROR_INCOMPATIBLE_DRIVER) => Err(Error::NoDriver(
+            "vkCreateInstance: ERROR_INCOMPATIBLE_DRIVER".into(),
+        )),
+        Err(result) => Err(Error::Vulkan {
+            call: "vkCreateInstance",
+            result,
+        }),
+    }
+}
+
+/// The debug-utils loader and the messenger that counts into `counters` (none without the
+/// extension).
+fn create_messenger(
+    entry: &ash::Entry,
+    raw: &ash::Instance,
+    has_debug_utils: bool,
+    counters: &Arc<ValidationCounters>,
+) -> Result<(Option<debug_utils::Instance>, vk::DebugUtilsMessengerEXT)> {
+    if !has_debug_utils {
+        return Ok((None, vk::DebugUtilsMessengerEXT::null()));
+    }
+    let loader = debug_utils::Instance::new(entry, raw);
+    let messenger_info = messenger_create_info(counters);
+    // SAFETY: the user-data pointer is the Arc's contents, kept alive by `counters` until
+    // the messenger is destroyed in `destroy`.
+    let messenger = unsafe { loader.create_debug_utils_messenger(&messenger_info, None) }
+        .call("vkCreateDebugUtilsMessengerEXT")?;
+    Ok((Some(loader), messenger))
+}
+
 impl Instance {
     pub fn new(desc: &InstanceDesc) -> Result<Instance> {
-        // SAFETY: loading the system's Vulkan loader runs its initialisation code; nothing else
-        // in the process is using it yet.
-        let entry = unsafe { ash::Entry::load() }.map_err(|e| Error::NoLoader(e.to_string()))?;
-        // SAFETY: plain query on a loaded entry.
-        let version = unsafe { entry.try_enumerate_instance_version() }
-            .call("vkEnumerateInstanceVersion")?
-            .unwrap_or(vk::API_VERSION_1_0);
-        if version < vk::API_VERSION_1_3 {
-            return Err(Error::MissingFeature(
-                "a Vulkan 1.3 loader (found an older one)",
-            ));
-        }
-        // SAFETY: plain query on a loaded entry.
-        let layers = unsafe { entry.enumerate_instance_layer_properties() }
-            .call("vkEnumerateInstanceLayerProperties")?;
-        let has_layer = layers
-            .iter()
-            .any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER));
-        if desc.validation && !has_layer {
-            return Err(Error::NoValidationLayer);
-        }
-        // SAFETY: plain query on a loaded entry.
-        let available = unsafe { entry.enumerate_instance_extension_properties(None) }
-            .call("vkEnumerateInstanceExtensionProperties")?;
-        let has_debug_utils = desc.validation
-            || available
-                .iter()
-                .any(|e| e.extension_name_as_c_str() == Ok(debug_utils::NAME));
-
-        let mut extensions: Vec<*const i8> = desc.extensions.iter().map(|e| e.as_ptr()).collect();
-        if has_debug_utils {
-            extensions.push(debug_utils::NAME.as_ptr());
-        }
-        let layer_names = [VALIDATION_LAYER.as_ptr()];
-        let enabled_validation = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
-        let mut validation_features =
-            vk::ValidationFeaturesEXT::default().enabled_validation_features(&enabled_validation);
+        let entry = load_entry()?;
+        let has_debug_utils = wants_debug_utils(&entry, desc)?;
         let counters = Arc::new(ValidationCounters::default());
-        let mut messenger_info = messenger_create_info(&counters);
-        let app_info = vk::ApplicationInfo::default()
-            .application_name(c"avance")
-            .engine_name(c"avance")
-            .api_version(vk::API_VERSION_1_3);
-        let mut info = vk::InstanceCreateInfo::default()
-            .application_info(&app_info)
-            .enabled_extension_names(&extensions);
-        if desc.validation {
-            info = info
-                .enabled_layer_names(&layer_names)
-                .push_next(&mut validation_features);
-        }
-        if has_debug_utils {
-            // Chained here too, so that messages from vkCreateInstance itself are counted.
-            info = info.push_next(&mut messenger_info);
-        }
-        // SAFETY: every pointer in `info` points into locals that outlive the call.
-        let raw = match unsafe { entry.create_instance(&info, None) } {
-            Ok(raw) => raw,
-            Err(vk::Result::ERROR_INCOMPATIBLE_DRIVER) => {
-                return Err(Error::NoDriver(
-                    "vkCreateInstance: ERROR_INCOMPATIBLE_DRIVER".into(),
-                ))
-            }
-            Err(result) => {
-                return Err(Error::Vulkan {
-                    call: "vkCreateInstance",
-                    result,
-                })
-            }
-        };
-
-        let (debug_utils, messenger) = if has_debug_utils {
-            let loader = debug_utils::Instance::new(&entry, &raw);
-            let messenger_info = messenger_create_info(&counters);
-            // SAFETY: the user-data pointer is the Arc's contents, kept alive by `counters` until
-            // the messenger is destroyed in `destroy`.
-            let messenger = unsafe { loader.create_debug_utils_messenger(&messenger_info, None) }
-                .call("vkCreateDebugUtilsMessengerEXT")?;
-            (Some(loader), messenger)
-        } else {
-            (None, vk::DebugUtilsMessengerEXT::null())
-        };
+        let raw = create_raw(&entry, desc, has_debug_utils, &counters)?;
+        let (debug_utils, messenger) = create_messenger(&entry, &raw, has_debug_utils, &counters)?;
         Ok(Instance {
             entry,
             raw,

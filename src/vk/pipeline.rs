@@ -95,17 +95,7 @@ pub fn graphics(
     let specialization = vk::SpecializationInfo::default()
         .map_entries(&map)
         .data(&data);
-    let stage = |stage, module| {
-        vk::PipelineShaderStageCreateInfo::default()
-            .stage(stage)
-            .module(module)
-            .name(c"main")
-            .specialization_info(&specialization)
-    };
-    let mut stages = vec![stage(vk::ShaderStageFlags::VERTEX, desc.vertex)];
-    if let Some(fragment) = desc.fragment {
-        stages.push(stage(vk::ShaderStageFlags::FRAGMENT, fragment));
-    }
+    let stages = shader_stages(desc, &specialization);
     let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
         .vertex_binding_descriptions(desc.vertex_bindings)
         .vertex_attribute_descriptions(desc.vertex_attributes);
@@ -115,43 +105,13 @@ pub fn graphics(
     let viewport = vk::PipelineViewportStateCreateInfo::default()
         .viewport_count(1)
         .scissor_count(1);
-    let rasterization = vk::PipelineRasterizationStateCreateInfo::default()
-        .polygon_mode(vk::PolygonMode::FILL)
-        .cull_mode(desc.cull_mode)
-        .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
-        .depth_bias_enable(desc.depth_bias)
-        .line_width(1.0);
+    let rasterization = rasterization_state(desc);
     let multisample =
         vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(desc.samples);
-    let depth = vk::PipelineDepthStencilStateCreateInfo::default()
-        .depth_test_enable(desc.depth_format.is_some())
-        .depth_write_enable(desc.depth_format.is_some() && desc.depth_write)
-        .depth_compare_op(desc.depth_compare);
-    let attachments: Vec<vk::PipelineColorBlendAttachmentState> = desc
-        .color_formats
-        .iter()
-        .enumerate()
-        .map(|(i, _)| match (desc.blend, i) {
-            (false, _) => vk::PipelineColorBlendAttachmentState::default()
-                .color_write_mask(vk::ColorComponentFlags::RGBA),
-            (true, 0) => vk::PipelineColorBlendAttachmentState::default()
-                .blend_enable(true)
-                .src_color_blend_factor(vk::BlendFactor::SRC_ALPHA)
-                .dst_color_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
-                .color_blend_op(vk::BlendOp::ADD)
-                .src_alpha_blend_factor(vk::BlendFactor::ONE)
-                .dst_alpha_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
-                .alpha_blend_op(vk::BlendOp::ADD)
-                .color_write_mask(vk::ColorComponentFlags::RGBA),
-            (true, _) => vk::PipelineColorBlendAttachmentState::default()
-                .color_write_mask(vk::ColorComponentFlags::empty()),
-        })
-        .collect();
+    let depth = depth_stencil_state(desc);
+    let attachments = blend_attachments(desc);
     let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&attachments);
-    let mut dynamic_states = vec![vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
-    if desc.depth_bias {
-        dynamic_states.push(vk::DynamicState::DEPTH_BIAS);
-    }
+    let dynamic_states = dynamic_state_list(desc);
     let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
     // Dynamic rendering: attachment formats instead of a render pass.
     let mut rendering = vk::PipelineRenderingCreateInfo::default()
@@ -175,6 +135,77 @@ pub fn graphics(
         .call("vkCreateGraphicsPipelines")?;
     device.set_name(pipelines[0], desc.name);
     Ok(pipelines[0])
+}
+
+/// The vertex stage and, unless the pass is depth-only, the fragment stage, both entered at
+/// `main` and specialized with the same constants.
+fn shader_stages<'a>(
+    desc: &GraphicsDesc,
+    specialization: &'a vk::SpecializationInfo<'a>,
+) -> Vec<vk::PipelineShaderStageCreateInfo<'a>> {
+    let stage = |stage: vk::ShaderStageFlags, module: vk::ShaderModule| {
+        vk::PipelineShaderStageCreateInfo::default()
+            .stage(stage)
+            .module(module)
+            .name(c"main")
+            .specialization_info(specialization)
+    };
+    let mut stages = vec![stage(vk::ShaderStageFlags::VERTEX, desc.vertex)];
+    if let Some(fragment) = desc.fragment {
+        stages.push(stage(vk::ShaderStageFlags::FRAGMENT, fragment));
+    }
+    stages
+}
+
+/// Filled triangles, front faces counter-clockwise, `desc`'s culling and depth bias.
+fn rasterization_state(desc: &GraphicsDesc) -> vk::PipelineRasterizationStateCreateInfo<'static> {
+    vk::PipelineRasterizationStateCreateInfo::default()
+        .polygon_mode(vk::PolygonMode::FILL)
+        .cull_mode(desc.cull_mode)
+        .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+        .depth_bias_enable(desc.depth_bias)
+        .line_width(1.0)
+}
+
+/// Depth test whenever there is a depth attachment; writes unless `desc` tests only.
+fn depth_stencil_state(desc: &GraphicsDesc) -> vk::PipelineDepthStencilStateCreateInfo<'static> {
+    vk::PipelineDepthStencilStateCreateInfo::default()
+        .depth_test_enable(desc.depth_format.is_some())
+        .depth_write_enable(desc.depth_format.is_some() && desc.depth_write)
+        .depth_compare_op(desc.depth_compare)
+}
+
+/// One blend state per colour attachment: written as is, or "over" into attachment 0 with the
+/// others masked when `desc.blend`.
+fn blend_attachments(desc: &GraphicsDesc) -> Vec<vk::PipelineColorBlendAttachmentState> {
+    desc.color_formats
+        .iter()
+        .enumerate()
+        .map(|(i, _)| match (desc.blend, i) {
+            (false, _) => vk::PipelineColorBlendAttachmentState::default()
+                .color_write_mask(vk::ColorComponentFlags::RGBA),
+            (true, 0) => vk::PipelineColorBlendAttachmentState::default()
+                .blend_enable(true)
+                .src_color_blend_factor(vk::BlendFactor::SRC_ALPHA)
+                .dst_color_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
+                .color_blend_op(vk::BlendOp::ADD)
+                .src_alpha_blend_factor(vk::BlendFactor::ONE)
+                .dst_alpha_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
+                .alpha_blend_op(vk::BlendOp::ADD)
+                .color_write_mask(vk::ColorComponentFlags::RGBA),
+            (true, _) => vk::PipelineColorBlendAttachmentState::default()
+                .color_write_mask(vk::ColorComponentFlags::empty()),
+        })
+        .collect()
+}
+
+/// Viewport and scissor always, depth bias when `desc` sets it per frame.
+fn dynamic_state_list(desc: &GraphicsDesc) -> Vec<vk::DynamicState> {
+    let mut dynamic_states = vec![vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+    if desc.depth_bias {
+        dynamic_states.push(vk::DynamicState::DEPTH_BIAS);
+    }
+    dynamic_states
 }
 
 /// A fullscreen pass's pipeline: one triangle (`fullscreen.vert.glsl`, no vertex buffer) and a

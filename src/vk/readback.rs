@@ -8,8 +8,8 @@ use crate::error::Result;
 use crate::vk::buffer::Buffer;
 use crate::vk::commands::Commands;
 use crate::vk::device::Device;
-use crate::vk::image::Image;
-use crate::vk::sync::{buffer_barrier, image_barrier_from, Access};
+use crate::vk::image::{image_barrier_from, Image};
+use crate::vk::sync::{buffer_barrier, Access};
 
 /// Bytes per texel of the colour formats avance reads back.
 pub fn texel_bytes(format: vk::Format) -> Option<u64> {

@@ -129,14 +129,16 @@ pub enum Acquired {
     OutOfDate,
 }
 
-impl Swapchain {
-    pub fn new(
-        device: &Device,
-        instance: &Instance,
-        surface: &Surface,
-        request: &SwapchainRequest,
-        old: vk::SwapchainKHR,
-    ) -> Result<Swapchain> {
+/// What the surface offers the device: its capabilities, formats and present modes.
+struct SurfaceOffer {
+    capabilities: vk::SurfaceCapabilitiesKHR,
+    formats: Vec<vk::SurfaceFormatKHR>,
+    modes: Vec<vk::PresentModeKHR>,
+}
+
+impl SurfaceOffer {
+    /// Queries the surface, and fails if the graphics queue cannot present to it.
+    fn query(device: &Device, surface: &Surface) -> Result<SurfaceOffer> {
         let physical = device.physical;
         // SAFETY (these three): queries on a live surface and the device's physical device.
         let capabilities = unsafe {
@@ -171,6 +173,16 @@ impl Swapchain {
                 "presentation to this window from the graphics queue",
             ));
         }
+        Ok(SurfaceOffer {
+            capabilities,
+            formats,
+            modes,
+        })
+    }
+
+    /// The requested present mode, or the first of its fallbacks that is offered.
+    fn present_mode(&self, request: &SwapchainRequest) -> PresentMode {
+        let modes = &self.modes;
         let present_mode = request
             .present_mode
             .fallbacks()
@@ -184,8 +196,13 @@ impl Swapchain {
                 present_mode.name()
             );
         }
-        // The display image holds sRGB-encoded bytes already: a UNORM swapchain keeps them as they are.
-        let format = formats
+        present_mode
+    }
+
+    /// The display image holds sRGB-encoded bytes already: a UNORM swapchain keeps them as they
+    /// are.
+    fn format(&self) -> vk::SurfaceFormatKHR {
+        self.formats
             .iter()
             .find(|f| {
                 matches!(
@@ -194,8 +211,14 @@ impl Swapchain {
                 ) && f.color_space == vk::ColorSpaceKHR::SRGB_NONLINEAR
             })
             .copied()
-            .unwrap_or(formats[0]);
-        let extent = if capabilities.current_extent.width != u32::MAX {
+            .unwrap_or(self.formats[0])
+    }
+
+    /// The surface's extent, or the requested one within its limits when the surface lets the
+    /// swapchain decide.
+    fn extent(&self, request: &SwapchainRequest) -> vk::Extent2D {
+        let capabilities = &self.capabilities;
+        if capabilities.current_extent.width != u32::MAX {
             capabilities.current_extent
         } else {
             vk::Extent2D {
@@ -208,15 +231,55 @@ impl Swapchain {
                     capabilities.max_image_extent.height,
                 ),
             }
-        };
+        }
+    }
+
+    /// The requested image count within the surface's limits (a maximum of 0: no limit).
+    fn image_count(&self, request: &SwapchainRequest) -> u32 {
+        let capabilities = &self.capabilities;
         let max_images = if capabilities.max_image_count == 0 {
             u32::MAX
         } else {
             capabilities.max_image_count
         };
-        let image_count = request
+        request
             .images
-            .clamp(capabilities.min_image_count, max_images);
+            .clamp(capabilities.min_image_count, max_images)
+    }
+}
+
+/// One "rendering finished" semaphore per swapchain image.
+fn rendered_semaphores(device: &Device, images: &[vk::Image]) -> Result<Vec<vk::Semaphore>> {
+    images
+        .iter()
+        .enumerate()
+        .map(|(i, _)| {
+            // SAFETY: valid create info on a live device.
+            let s = unsafe {
+                device
+                    .raw
+                    .create_semaphore(&vk::SemaphoreCreateInfo::default(), None)
+            }
+            .call("vkCreateSemaphore")?;
+            device.set_name(s, &format!("swapchain.rendered[{i}]"));
+            Ok(s)
+        })
+        .collect::<Result<Vec<_>>>()
+}
+
+impl Swapchain {
+    pub fn new(
+        device: &Device,
+        instance: &Instance,
+        surface: &Surface,
+        request: &SwapchainRequest,
+        old: vk::SwapchainKHR,
+    ) -> Result<Swapchain> {
+        let offer = SurfaceOffer::query(device, surface)?;
+        let present_mode = offer.present_mode(request);
+        let format = offer.format();
+        let extent = offer.extent(request);
+        let image_count = offer.image_count(request);
         let info = vk::SwapchainCreateInfoKHR::default()
             .surface(surface.raw)
             .min_image_count(image_count)
@@ -226,7 +289,7 @@ impl Swapchain {
             .image_array_layers(1)
             .image_usage(vk::ImageUsageFlags::TRANSFER_DST)
             .image_sharing_mode(vk::SharingMode::EXCLUSIVE)
-            .pre_transform(capabilities.current_transform)
+            .pre_transform(offer.capabilities.current_transform)
             .composite_alpha(vk::CompositeAlphaFlagsKHR::OPAQUE)
             .present_mode(present_mode.vk())
             .clipped(true)
@@ -236,21 +299,7 @@ impl Swapchain {
         let raw = unsafe { loader.create_swapchain(&info, None) }.call("vkCreateSwapchainKHR")?;
         // SAFETY: the swapchain was just created.
         let images = unsafe { loader.get_swapchain_images(raw) }.call("vkGetSwapchainImagesKHR")?;
-        let rendered = images
-            .iter()
-            .enumerate()
-            .map(|(i, _)| {
-                // SAFETY: valid create info on a live device.
-                let s = unsafe {
-                    device
-                        .raw
-                        .create_semaphore(&vk::SemaphoreCreateInfo::default(), None)
-                }
-                .call("vkCreateSemaphore")?;
-                device.set_name(s, &format!("swapchain.rendered[{i}]"));
-                Ok(s)
-            })
-            .collect::<Result<Vec<_>>>()?;
+        let rendered = rendered_semaphores(device, &images)?;
         log::info!(
             "swapchain: {}×{} {:?}, {} images (asked {}), {}",
             extent.width,

@@ -1,12 +1,14 @@
 //! Barriers as named access states. Each pass states how it touches a resource (an [`Access`]);
 //! one table maps that to the synchronization2 (stage, access, layout) triple, so every barrier
 //! in the frame reads `from → to` with its reason beside it.
+//!
+//! This file knows raw handles only; the barriers of an `Image` that
+//! tracks its own access (`image_barrier` and its kin) are in `vk/image.rs`, on top of these.
 
 use ash::vk;
 
 use crate::vk::buffer::Buffer;
 use crate::vk::device::Device;
-use crate::vk::image::Image;
 
 /// How a command touches a resource.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -54,10 +56,12 @@ pub enum Access {
     Present,
 }
 
-/// The (stage, access, layout) of one [`Access`]: the one table all barriers come from.
-pub(crate) fn state(
-    access: Access,
-) -> (vk::PipelineStageFlags2, vk::AccessFlags2, vk::ImageLayout) {
+/// The synchronization2 scope and image layout of one access.
+pub(crate) type State = (vk::PipelineStageFlags2, vk::AccessFlags2, vk::ImageLayout);
+
+/// The (stage, access, layout) of one [`Access`]: the one table all barriers come from. The
+/// attachments of a rendering and the buffer accesses have their own parts of the table.
+pub(crate) fn state(access: Access) -> State {
     use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
     match access {
         Access::Nothing => (S::NONE, A::NONE, L::UNDEFINED),
@@ -68,6 +72,37 @@ pub(crate) fn state(
             L::TRANSFER_DST_OPTIMAL,
         ),
         Access::TransferRead => (S::COPY | S::BLIT, A::TRANSFER_READ, L::TRANSFER_SRC_OPTIMAL),
+        Access::ColorAttachmentWrite
+        | Access::MultisampleColorWrite
+        | Access::DepthAttachmentReadWrite
+        | Access::DepthAttachmentRead
+        | Access::MultisampleDepthReadWrite
+        | Access::DepthResolveWrite => attachment_state(access),
+        Access::FragmentSampledRead => (
+            S::FRAGMENT_SHADER,
+            A::SHADER_SAMPLED_READ,
+            L::SHADER_READ_ONLY_OPTIMAL,
+        ),
+        Access::ComputeSampledRead => (
+            S::COMPUTE_SHADER,
+            A::SHADER_SAMPLED_READ,
+            L::SHADER_READ_ONLY_OPTIMAL,
+        ),
+        Access::ComputeStorageWrite => (S::COMPUTE_SHADER, A::SHADER_STORAGE_WRITE, L::GENERAL),
+        Access::SwapchainAcquired => (S::BLIT, A::NONE, L::UNDEFINED),
+        Access::Present => (S::NONE, A::NONE, L::PRESENT_SRC_KHR),
+        Access::HostRead
+        | Access::VertexInputRead
+        | Access::ShaderBufferRead
+        | Access::ComputeBufferReadWrite
+        | Access::FragmentBufferRead => buffer_state(access),
+    }
+}
+
+/// The part of the table for the attachments of a rendering (colour, depth and their resolves).
+fn attachment_state(access: Access) -> State {
+    use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
+    match access {
         Access::ColorAttachmentWrite => (
             S::COLOR_ATTACHMENT_OUTPUT,
             A::COLOR_ATTACHMENT_WRITE,
@@ -100,25 +135,20 @@ pub(crate) fn state(
             A::COLOR_ATTACHMENT_WRITE | A::DEPTH_STENCIL_ATTACHMENT_WRITE,
             L::DEPTH_ATTACHMENT_OPTIMAL,
         ),
-        Access::FragmentSampledRead => (
-            S::FRAGMENT_SHADER,
-            A::SHADER_SAMPLED_READ,
-            L::SHADER_READ_ONLY_OPTIMAL,
-        ),
-        Access::ComputeSampledRead => (
-            S::COMPUTE_SHADER,
-            A::SHADER_SAMPLED_READ,
-            L::SHADER_READ_ONLY_OPTIMAL,
-        ),
-        Access::ComputeStorageWrite => (S::COMPUTE_SHADER, A::SHADER_STORAGE_WRITE, L::GENERAL),
+        other => unreachable!("{other:?} is not an attachment access"),
+    }
+}
+
+/// The part of the table for buffer accesses, which have no layout.
+fn buffer_state(access: Access) -> State {
+    use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
+    match access {
         Access::HostRead => (S::HOST, A::HOST_READ, L::UNDEFINED),
         Access::VertexInputRead => (
             S::VERTEX_ATTRIBUTE_INPUT | S::INDEX_INPUT,
             A::VERTEX_ATTRIBUTE_READ | A::INDEX_READ,
             L::UNDEFINED,
         ),
-        Access::SwapchainAcquired => (S::BLIT, A::NONE, L::UNDEFINED),
-        Access::Present => (S::NONE, A::NONE, L::PRESENT_SRC_KHR),
         Access::ShaderBufferRead => (
             S::VERTEX_SHADER | S::FRAGMENT_SHADER,
             A::UNIFORM_READ | A::SHADER_STORAGE_READ,
@@ -132,6 +162,7 @@ pub(crate) fn state(
             L::GENERAL,
         ),
         Access::FragmentBufferRead => (S::FRAGMENT_SHADER, A::SHADER_STORAGE_READ, L::GENERAL),
+        other => unreachable!("{other:?} is not a buffer access"),
     }
 }
 
@@ -201,51 +232,6 @@ pub enum Contents {
     Discard,
 }
 
-/// Moves `image` from its current access to `to`. `why` names producer, consumer and hazard; it
-/// is logged at trace level so a frame's barriers can be read back in order.
-pub fn image_barrier(
-    device: &Device,
-    cmd: vk::CommandBuffer,
-    image: &mut Image,
-    to: Access,
-    contents: Contents,
-    why: &str,
-) {
-    log::trace!("barrier {}: {:?} → {to:?}: {why}", image.name, image.access);
-    record_image_barrier(
-        device,
-        cmd,
-        image,
-        image.full_range(),
-        image.access,
-        to,
-        contents,
-    );
-    image.access = to;
-}
-
-/// Moves the whole of `image` from `from` to `to`, keeping its contents, when the caller tracks
-/// its state (a readback of an image whose `access` was already updated).
-pub fn image_barrier_from(
-    device: &Device,
-    cmd: vk::CommandBuffer,
-    image: &Image,
-    from: Access,
-    to: Access,
-    why: &str,
-) {
-    log::trace!("barrier {}: {from:?} → {to:?}: {why}", image.name);
-    record_image_barrier(
-        device,
-        cmd,
-        image,
-        image.full_range(),
-        from,
-        to,
-        Contents::Keep,
-    );
-}
-
 /// A buffer barrier from one access to another (buffers have no layout).
 pub fn buffer_barrier(
     device: &Device,
@@ -273,44 +259,8 @@ pub fn buffer_barrier(
     unsafe { device.raw.cmd_pipeline_barrier2(cmd, &dependency) };
 }
 
-/// A barrier on one mip level, from `from` to `to` (mip-chain generation). The caller sets
-/// `image.access` once every level agrees again.
-#[allow(clippy::too_many_arguments)]
-pub fn image_level_barrier(
-    device: &Device,
-    cmd: vk::CommandBuffer,
-    image: &Image,
-    level: u32,
-    from: Access,
-    to: Access,
-    contents: Contents,
-    why: &str,
-) {
-    log::trace!(
-        "barrier {} level {level}: {from:?} → {to:?}: {why}",
-        image.name
-    );
-    let range = vk::ImageSubresourceRange::default()
-        .aspect_mask(image.aspect)
-        .base_mip_level(level)
-        .level_count(1)
-        .layer_count(1);
-    record_image_barrier(device, cmd, image, range, from, to, contents);
-}
-
-fn record_image_barrier(
-    device: &Device,
-    cmd: vk::CommandBuffer,
-    image: &Image,
-    range: vk::ImageSubresourceRange,
-    from: Access,
-    to: Access,
-    contents: Contents,
-) {
-    record_raw_barrier(device, cmd, image.raw, range, from, to, contents);
-}
-
-fn record_raw_barrier(
+/// One image barrier on `range` of `image` from `from` to `to`, recorded on its own.
+pub(crate) fn record_raw_barrier(
     device: &Device,
     cmd: vk::CommandBuffer,
     image: vk::Image,
