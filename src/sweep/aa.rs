@@ -123,7 +123,7 @@ pub struct AaSweep {
 
 /// The methods `sweep aa` compares: none; MSAA at each supported count; FXAA at its three
 /// presets, and its default on 4× MSAA; TAA at its defaults and with one choice changed each
-/// (clamp, bilinear history, cross neighbourhood, both cheap choices, 16 jitters); MSAA + TAA.
+/// ([`taa_variants`]); MSAA + TAA.
 pub fn default_methods(msaa_counts: &[u32]) -> Vec<Method> {
     let mut methods = vec![Method::NONE];
     for &n in msaa_counts.iter().filter(|&&n| n > 1) {
@@ -146,8 +146,33 @@ pub fn default_methods(msaa_counts: &[u32]) -> Vec<Method> {
             taa: None,
         });
     }
+    for t in taa_variants() {
+        methods.push(Method {
+            taa: Some(t),
+            ..Method::NONE
+        });
+    }
+    if four {
+        methods.push(Method {
+            msaa: 4,
+            taa: Some(taa::Config::default()),
+            ..Method::NONE
+        });
+    }
+    methods
+}
+
+/// The methods `sweep aa` compares on `device`: [`default_methods`] at the MSAA counts it
+/// supports.
+pub fn device_methods(device: &crate::vk::Device) -> Vec<Method> {
+    default_methods(&crate::frame::supported_msaa(device))
+}
+
+/// TAA at its defaults and with one choice changed each: clamp, bilinear history, cross
+/// neighbourhood, both cheap choices, 16 jitters.
+pub fn taa_variants() -> [taa::Config; 6] {
     let d = taa::Config::default();
-    for t in [
+    [
         d,
         taa::Config {
             clip: taa::Clip::Clamp,
@@ -170,20 +195,7 @@ pub fn default_methods(msaa_counts: &[u32]) -> Vec<Method> {
             jitter_count: 16,
             ..d
         },
-    ] {
-        methods.push(Method {
-            taa: Some(t),
-            ..Method::NONE
-        });
-    }
-    if four {
-        methods.push(Method {
-            msaa: 4,
-            taa: Some(d),
-            ..Method::NONE
-        });
-    }
-    methods
+    ]
 }
 
 /// A row's label: the method and what differs from its defaults.
@@ -244,10 +256,9 @@ impl Reference {
         view: Option<&crate::scene::camera::View>,
     ) -> Result<Reference> {
         let (w, h) = (base.width, base.height);
-        let s = SUPERSAMPLE;
         let config = Config {
-            width: w * s,
-            height: h * s,
+            width: w * SUPERSAMPLE,
+            height: h * SUPERSAMPLE,
             debug: Some(DebugView::Depth),
             ..Method::NONE.config(base)
         };
@@ -269,34 +280,7 @@ impl Reference {
         let result = run();
         renderer.destroy(&context.device)?;
         let (display, depth) = result?;
-        let big = display_rgb(&display);
-        let (bw, n) = ((w * s) as usize, (s * s) as f64);
-        let mut rgb = Vec::with_capacity((w * h) as usize);
-        let mut edges = Vec::with_capacity((w * h) as usize);
-        for y in 0..h as usize {
-            for x in 0..w as usize {
-                let mut sum = [0.0f64; 3];
-                let mut edge = false;
-                let at = |sx: usize, sy: usize| (y * s as usize + sy) * bw + x * s as usize + sx;
-                for sy in 0..s as usize {
-                    for sx in 0..s as usize {
-                        let i = at(sx, sy);
-                        for (c, v) in sum.iter_mut().zip(big[i]) {
-                            *c += crate::color::srgb_decode(f64::from(v));
-                        }
-                        // A jump between neighbouring sub-samples, not a steep but smooth
-                        // surface (grazing ground spans a wide depth range in one pixel).
-                        let right = (sx + 1 < s as usize).then(|| at(sx + 1, sy));
-                        let below = (sy + 1 < s as usize).then(|| at(sx, sy + 1));
-                        for j in right.into_iter().chain(below) {
-                            edge |= discontinuous(depth[i], depth[j]);
-                        }
-                    }
-                }
-                rgb.push(sum.map(|c| crate::color::srgb_encode(c / n) as f32));
-                edges.push(edge);
-            }
-        }
+        let (rgb, edges) = downsample(&display_rgb(&display), &depth, w, h);
         Ok(Reference {
             width: w,
             height: h,
@@ -304,6 +288,41 @@ impl Reference {
             edges,
         })
     }
+}
+
+/// The supersampled frame `big` (SUPERSAMPLE× `w`×`h`, with its reversed-Z `depth`) as `w`×`h`
+/// pixels: each block box-filtered in linear light, and whether it holds an edge (two
+/// neighbouring sub-samples on different surfaces).
+fn downsample(big: &[[f32; 3]], depth: &[f32], w: u32, h: u32) -> (Vec<[f32; 3]>, Vec<bool>) {
+    let s = SUPERSAMPLE;
+    let (bw, n) = ((w * s) as usize, (s * s) as f64);
+    let mut rgb = Vec::with_capacity((w * h) as usize);
+    let mut edges = Vec::with_capacity((w * h) as usize);
+    for y in 0..h as usize {
+        for x in 0..w as usize {
+            let mut sum = [0.0f64; 3];
+            let mut edge = false;
+            let at = |sx: usize, sy: usize| (y * s as usize + sy) * bw + x * s as usize + sx;
+            for sy in 0..s as usize {
+                for sx in 0..s as usize {
+                    let i = at(sx, sy);
+                    for (c, v) in sum.iter_mut().zip(big[i]) {
+                        *c += crate::color::srgb_decode(f64::from(v));
+                    }
+                    // A jump between neighbouring sub-samples, not a steep but smooth
+                    // surface (grazing ground spans a wide depth range in one pixel).
+                    let right = (sx + 1 < s as usize).then(|| at(sx + 1, sy));
+                    let below = (sy + 1 < s as usize).then(|| at(sx, sy + 1));
+                    for j in right.into_iter().chain(below) {
+                        edge |= discontinuous(depth[i], depth[j]);
+                    }
+                }
+            }
+            rgb.push(sum.map(|c| crate::color::srgb_encode(c / n) as f32));
+            edges.push(edge);
+        }
+    }
+    (rgb, edges)
 }
 
 /// Two neighbouring reversed-Z depths on different surfaces: background (0) against geometry,
@@ -382,6 +401,8 @@ struct Measured {
     panned: Vec<[f32; 3]>,
 }
 
+/// Runs `method` through the measured phases: settled, static frames (GPU time, stability),
+/// the object moving, then the camera panning.
 fn run_method(
     context: &Context,
     scene: &Scene,
@@ -409,30 +430,14 @@ fn run_method(
             stats.extend(renderer.finish(device)?);
             frames.push(display_rgb(&renderer.read_display(device)?));
         }
-        let mut change = 0.0f64;
-        for pair in frames.windows(2) {
-            let sum: f64 = pair[0]
-                .iter()
-                .zip(&pair[1])
-                .map(|(a, b)| (0..3).map(|c| f64::from((a[c] - b[c]).abs())).sum::<f64>())
-                .sum();
-            change += sum * 255.0 / (3 * pair[0].len()) as f64;
-        }
-        let stability = change / (frames.len() - 1) as f64;
+        let stability = mean_change(&frames);
         for frame in 1..=MOVING_FRAMES {
             renderer.set_draw_transform(moving, moved(scene, moving, frame));
             renderer.render(context)?;
             renderer.finish(device)?;
         }
         let moving = display_rgb(&renderer.read_display(device)?);
-        let start = renderer.view;
-        for frame in 1..=PAN_FRAMES {
-            let view = panned(&start, PAN_PIXELS * frame as f32, base.height);
-            renderer.set_view(scene, view);
-            renderer.render(context)?;
-            renderer.finish(device)?;
-        }
-        let panned = display_rgb(&renderer.read_display(device)?);
+        let panned = pan(context, scene, &mut renderer, base.height)?;
         Ok(Measured {
             panned,
             gpu_ms: passes_ms(&stats, &|_| true),
@@ -446,6 +451,43 @@ fn run_method(
     result
 }
 
+/// The mean absolute change between consecutive `frames`, in 8-bit codes.
+fn mean_change(frames: &[Vec<[f32; 3]>]) -> f64 {
+    let mut change = 0.0f64;
+    for pair in frames.windows(2) {
+        let sum: f64 = pair[0]
+            .iter()
+            .zip(&pair[1])
+            .map(|(a, b)| (0..3).map(|c| f64::from((a[c] - b[c]).abs())).sum::<f64>())
+            .sum();
+        change += sum * 255.0 / (3 * pair[0].len()) as f64;
+    }
+    change / (frames.len() - 1) as f64
+}
+
+/// Turns the renderer's view by PAN_PIXELS a frame for PAN_FRAMES frames (of a `height`-pixel
+/// frame); the last frame's display.
+fn pan(
+    context: &Context,
+    scene: &Scene,
+    renderer: &mut Renderer,
+    height: u32,
+) -> Result<Vec<[f32; 3]>> {
+    let device = &context.device;
+    let start = renderer.view;
+    for frame in 1..=PAN_FRAMES {
+        let view = panned(&start, PAN_PIXELS * frame as f32, height);
+        renderer.set_view(scene, view);
+        renderer.render(context)?;
+        renderer.finish(device)?;
+    }
+    Ok(display_rgb(&renderer.read_display(device)?))
+}
+
+/// Progress steps of [`sweep_aa`] before its first method: the three references (still, the
+/// object moved, the camera panned).
+pub const REFERENCE_STEPS: usize = 3;
+
 /// Every method of `methods` on `scene` at `base`'s size; `progress(done, total)` after each.
 pub fn sweep_aa(
     context: &Context,
@@ -455,7 +497,43 @@ pub fn sweep_aa(
     methods: &[Method],
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<AaSweep> {
-    let base = Config {
+    let base = without_aa(base);
+    let moving = moving_draw(scene).ok_or_else(|| {
+        Error::InvalidArgument(format!(
+            "{}: the ghosting measure moves a second draw; the scene has one",
+            scene.path.display()
+        ))
+    })?;
+    let total = methods.len() + REFERENCE_STEPS;
+    let references = References::new(context, scene, &base, params, moving, &mut |done| {
+        progress(done, total)
+    })?;
+    let mut rows: Vec<AaRow> = Vec::with_capacity(methods.len());
+    for method in methods {
+        let measured = run_method(context, scene, &base, params, method, moving)?;
+        let none_ms = rows.first().and_then(|r| r.gpu_ms);
+        rows.push(references.row(method, &measured, none_ms));
+        progress(rows.len() + REFERENCE_STEPS, total);
+    }
+    mark_beats_off(&mut rows);
+    let still = &references.still;
+    Ok(AaSweep {
+        scene: scene.path.display().to_string(),
+        width: base.width,
+        height: base.height,
+        supersample: SUPERSAMPLE,
+        edge_pixels: still.edges.iter().filter(|&&e| e).count(),
+        ghost_pixels: references.ghost.iter().filter(|&&g| g).count(),
+        moving: scene.draws[moving].name.clone(),
+        rows,
+    })
+}
+
+/// The frame the methods are compared on: `base` with one frame in flight and without the
+/// effects that would move its pixels (exposure adaptation, bloom, the lens effects, SSAO, a
+/// debug view, analysis, every AA).
+fn without_aa(base: &Config) -> Config {
+    Config {
         frames_in_flight: 1,
         exposure: None,
         bloom: None,
@@ -468,54 +546,66 @@ pub fn sweep_aa(
         fxaa: None,
         taa: None,
         ..*base
-    };
-    let moving = moving_draw(scene).ok_or_else(|| {
-        Error::InvalidArgument(format!(
-            "{}: the ghosting measure moves a second draw; the scene has one",
-            scene.path.display()
-        ))
-    })?;
-    let total = methods.len() + 3;
-    let still = Reference::new(context, scene, &base, params, None, None)?;
-    progress(1, total);
-    let moved_to = moved(scene, moving, MOVING_FRAMES);
-    let after = Reference::new(
-        context,
-        scene,
-        &base,
-        params,
-        Some((moving, moved_to)),
-        None,
-    )?;
-    progress(2, total);
-    // The view every renderer starts with (the scene's camera fitted to the aspect), turned.
-    let start = crate::scene::camera::fit(
-        scene.camera.as_ref(),
-        &scene.bounds,
-        base.width as f32 / base.height as f32,
-    );
-    let end = panned(&start, PAN_PIXELS * PAN_FRAMES as f32, base.height);
-    let pan = Reference::new(
-        context,
-        scene,
-        &base,
-        params,
-        Some((moving, moved_to)),
-        Some(&end),
-    )?;
-    progress(3, total);
-    let ghost: Vec<bool> = still
-        .rgb
-        .iter()
-        .zip(&after.rgb)
-        .map(|(a, b)| (0..3).any(|c| (a[c] - b[c]).abs() > 4.0 / 255.0))
-        .collect();
-    let (w, h) = (base.width, base.height);
-    let reference8 = rgb8(&still.rgb);
-    let mut rows: Vec<AaRow> = Vec::with_capacity(methods.len());
-    for method in methods {
-        let m = run_method(context, scene, &base, params, method, moving)?;
-        let (flip, _) = flip_error(&reference8, &rgb8(&m.still), w, h);
+    }
+}
+
+/// The three references every method is measured against, the still one as sRGB8 (for FLIP),
+/// and the pixels the moving object left or entered (where the still and the moved references
+/// differ).
+struct References {
+    still: Reference,
+    still8: Vec<u8>,
+    after: Reference,
+    pan: Reference,
+    ghost: Vec<bool>,
+}
+
+impl References {
+    /// Renders the still reference, the reference with draw `moving` at its final pose, and
+    /// that pose under the final panned view; `progress(done)` after each.
+    fn new(
+        context: &Context,
+        scene: &Scene,
+        base: &Config,
+        params: &FrameParams,
+        moving: usize,
+        progress: &mut dyn FnMut(usize),
+    ) -> Result<References> {
+        let still = Reference::new(context, scene, base, params, None, None)?;
+        progress(1);
+        let moved_to = Some((moving, moved(scene, moving, MOVING_FRAMES)));
+        let after = Reference::new(context, scene, base, params, moved_to, None)?;
+        progress(2);
+        // The view every renderer starts with (the scene's camera fitted to the aspect), turned.
+        let start = crate::scene::camera::fit(
+            scene.camera.as_ref(),
+            &scene.bounds,
+            base.width as f32 / base.height as f32,
+        );
+        let end = panned(&start, PAN_PIXELS * PAN_FRAMES as f32, base.height);
+        let pan = Reference::new(context, scene, base, params, moved_to, Some(&end))?;
+        progress(3);
+        let ghost: Vec<bool> = still
+            .rgb
+            .iter()
+            .zip(&after.rgb)
+            .map(|(a, b)| (0..3).any(|c| (a[c] - b[c]).abs() > 4.0 / 255.0))
+            .collect();
+        Ok(References {
+            still8: rgb8(&still.rgb),
+            still,
+            after,
+            pan,
+            ghost,
+        })
+    }
+
+    /// The row of `method` from its frames `m`; `none_ms` the no-AA row's GPU time, when it ran
+    /// first. `beats_off` is filled once every row is measured.
+    fn row(&self, method: &Method, m: &Measured, none_ms: Option<f64>) -> AaRow {
+        let still = &self.still;
+        let (w, h) = (still.width, still.height);
+        let (flip, _) = flip_error(&self.still8, &rgb8(&m.still), w, h);
         let edge_count = still.edges.iter().filter(|&&e| e).count().max(1);
         let edge_flip = flip
             .iter()
@@ -524,8 +614,7 @@ pub fn sweep_aa(
             .map(|(f, _)| f64::from(*f))
             .sum::<f64>()
             / edge_count as f64;
-        let none_ms = rows.first().and_then(|r| r.gpu_ms);
-        rows.push(AaRow {
+        AaRow {
             method: method.name(),
             label: label(method),
             msaa: method.msaa,
@@ -543,11 +632,14 @@ pub fn sweep_aa(
             edge_flip,
             beats_off: None,
             stability: m.stability,
-            ghosting_rmse: rmse(&after.rgb, &m.moving, &|i| ghost[i]),
-            pan_rmse: rmse(&pan.rgb, &m.panned, &|_| true),
-        });
-        progress(rows.len() + 3, total);
+            ghosting_rmse: rmse(&self.after.rgb, &m.moving, &|i| self.ghost[i]),
+            pan_rmse: rmse(&self.pan.rgb, &m.panned, &|_| true),
+        }
     }
+}
+
+/// Each row's `beats_off` against the no-AA row (None when the sweep has none).
+fn mark_beats_off(rows: &mut [AaRow]) {
     let off = rows
         .iter()
         .find(|r| r.msaa <= 1 && r.fxaa.is_none() && r.taa.is_none())
@@ -555,17 +647,7 @@ pub fn sweep_aa(
             rmse: r.rmse,
             flip_mean: r.flip_mean,
         });
-    for row in &mut rows {
+    for row in rows {
         row.beats_off = off.map(|off| super::beats_off(row.rmse, row.flip_mean, off));
     }
-    Ok(AaSweep {
-        scene: scene.path.display().to_string(),
-        width: w,
-        height: h,
-        supersample: SUPERSAMPLE,
-        edge_pixels: still.edges.iter().filter(|&&e| e).count(),
-        ghost_pixels: ghost.iter().filter(|&&g| g).count(),
-        moving: scene.draws[moving].name.clone(),
-        rows,
-    })
 }

@@ -195,50 +195,13 @@ pub fn sweep_bloom(
             .iter()
             .map(|&l| (Method::Mip, Some(l), None))
             .chain(grid.sigmas.iter().map(|&s| (Method::Course, None, Some(s))));
-        for (method, levels, sigma) in settings {
-            let mut p = *params;
-            p.bloom = bloom::Params::default_for(method);
-            if let Some(sigma) = sigma {
-                p.bloom.sigma = sigma;
-            }
-            let levels = levels.map(|l| l.min(bloom::max_levels(size.0, size.1)));
-            let config = bloom::Config {
-                method,
-                levels: levels.unwrap_or(1),
+        for setting in settings {
+            let frame = RowInput {
+                hdr: &hdr,
+                input: &input,
+                size,
             };
-            let (gpu, gpu_ms) = gpu_bloom(context, scene, config, &p, &hdr, size)?;
-            let b = &p.bloom;
-            let reference = match method {
-                Method::Mip => {
-                    reference_mip(&input, config.levels as usize, f64::from(b.intensity))
-                }
-                Method::Course => reference_course(
-                    &input,
-                    f64::from(b.threshold),
-                    f64::from(b.knee),
-                    f64::from(b.sigma),
-                    f64::from(b.intensity),
-                ),
-            };
-            let gpu = to_image(&gpu, size.0, size.1);
-            let (rmse, rmse_display, flip_mean, energy_ratio) =
-                measure(&p, &input, &gpu, &reference);
-            rows.push(BloomRow {
-                method: match method {
-                    Method::Mip => "mip",
-                    Method::Course => "course",
-                },
-                width: size.0,
-                height: size.1,
-                levels,
-                sigma,
-                intensity: b.intensity,
-                gpu_ms,
-                rmse,
-                rmse_display,
-                flip_mean,
-                energy_ratio,
-            });
+            rows.push(bloom_row(context, scene, params, &frame, setting)?);
             progress(rows.len(), total);
         }
     }
@@ -246,4 +209,75 @@ pub fn sweep_bloom(
         scene: scene.path.display().to_string(),
         rows,
     })
+}
+
+/// One resolution's input to every row: the scene's HDR texels, the same as an f64 image, and
+/// the size.
+struct RowInput<'a> {
+    hdr: &'a [[f32; 4]],
+    input: &'a Image,
+    size: (u32, u32),
+}
+
+/// The row of one setting (method, mip levels, course σ) on `frame`: the GPU's bloom chain over
+/// its texels against the reference convolution.
+fn bloom_row(
+    context: &Context,
+    scene: &Scene,
+    params: &FrameParams,
+    frame: &RowInput,
+    (method, levels, sigma): (Method, Option<u32>, Option<f32>),
+) -> Result<BloomRow> {
+    let size = frame.size;
+    let mut p = *params;
+    p.bloom = bloom::Params::default_for(method);
+    if let Some(sigma) = sigma {
+        p.bloom.sigma = sigma;
+    }
+    let levels = levels.map(|l| l.min(bloom::max_levels(size.0, size.1)));
+    let config = bloom::Config {
+        method,
+        levels: levels.unwrap_or(1),
+    };
+    let (gpu, gpu_ms) = gpu_bloom(context, scene, config, &p, frame.hdr, size)?;
+    let b = &p.bloom;
+    let reference = reference_of(frame.input, config, b);
+    let gpu = to_image(&gpu, size.0, size.1);
+    let (rmse, rmse_display, flip_mean, energy_ratio) = measure(&p, frame.input, &gpu, &reference);
+    Ok(BloomRow {
+        method: match method {
+            Method::Mip => "mip",
+            Method::Course => "course",
+        },
+        width: size.0,
+        height: size.1,
+        levels,
+        sigma,
+        intensity: b.intensity,
+        gpu_ms,
+        rmse,
+        rmse_display,
+        flip_mean,
+        energy_ratio,
+    })
+}
+
+/// The f64 convolution `config`'s bloom approximates over `input`, with the settings `b`.
+fn reference_of(input: &Image, config: bloom::Config, b: &bloom::Params) -> Image {
+    match config.method {
+        Method::Mip => reference_mip(input, config.levels as usize, f64::from(b.intensity)),
+        Method::Course => reference_course(
+            input,
+            f64::from(b.threshold),
+            f64::from(b.knee),
+            f64::from(b.sigma),
+            f64::from(b.intensity),
+        ),
+    }
+}
+
+/// The resolutions `sweep bloom` runs unless told otherwise: `width`×`height` and its half
+/// (rounded up).
+pub fn default_sizes(width: u32, height: u32) -> Vec<(u32, u32)> {
+    vec![(width, height), (width.div_ceil(2), height.div_ceil(2))]
 }

@@ -12,7 +12,7 @@
 
 use glam::{Mat4, Vec2, Vec3};
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::frame::{Config, FrameParams, Renderer};
 use crate::passes::dof;
 use crate::scene::Scene;
@@ -161,6 +161,9 @@ pub struct DofSweep {
     pub rows: Vec<DofRow>,
 }
 
+/// The pinhole frame, then every (samples, resolution) of `grid`, each against the
+/// lens-sampled reference of `subframes` lens positions; `progress(done, total)` after each,
+/// `images(name, hdr)` with the reference and each row's frame.
 #[allow(clippy::too_many_arguments)]
 pub fn sweep_dof(
     context: &Context,
@@ -191,10 +194,7 @@ pub fn sweep_dof(
     }));
     for config in settings {
         let (image, gpu_ms) = focused(context, scene, base, params, config, 5)?;
-        let name = config.map_or("pinhole".to_string(), |c| {
-            format!("dof-{}-{:?}", c.samples, c.resolution).to_lowercase()
-        });
-        images(&name, &image);
+        images(&image_name(config), &image);
         let (rmse, flip_mean) = error(params, &truth, &image, base.width, base.height);
         rows.push(DofRow {
             samples: config.map(|c| c.samples),
@@ -206,14 +206,7 @@ pub fn sweep_dof(
         });
         progress(rows.len() + 1, total);
     }
-    // The first row is the effect off.
-    let off = super::OffError {
-        rmse: rows[0].rmse,
-        flip_mean: rows[0].flip_mean,
-    };
-    for row in &mut rows {
-        row.beats_off = super::beats_off(row.rmse, row.flip_mean, off);
-    }
+    mark_beats_off(&mut rows);
     Ok(DofSweep {
         scene: scene.path.display().to_string(),
         width: base.width,
@@ -223,6 +216,68 @@ pub fn sweep_dof(
         subframes,
         rows,
     })
+}
+
+/// A row's picture name: `pinhole`, or `dof-SAMPLES-RESOLUTION`.
+fn image_name(config: Option<dof::Config>) -> String {
+    config.map_or("pinhole".to_string(), |c| {
+        format!("dof-{}-{:?}", c.samples, c.resolution).to_lowercase()
+    })
+}
+
+/// Each row's `beats_off` against the first row, the effect off.
+fn mark_beats_off(rows: &mut [DofRow]) {
+    let off = super::OffError {
+        rmse: rows[0].rmse,
+        flip_mean: rows[0].flip_mean,
+    };
+    for row in rows {
+        row.beats_off = super::beats_off(row.rmse, row.flip_mean, off);
+    }
+}
+
+/// The focal length of the lens `sweep dof` uses unless told otherwise, millimetres: a portrait
+/// lens, wide open (a shallow depth of field).
+pub const DEFAULT_FOCAL_MM: f32 = 85.0;
+/// The default lens's f-number.
+pub const DEFAULT_F_NUMBER: f32 = 1.4;
+/// The nearest focus distance of the default lens, metres (the scene's centre may be nearer).
+pub const MIN_FOCUS_M: f32 = 0.2;
+
+/// The lens `sweep dof` uses unless told otherwise: [`DEFAULT_FOCAL_MM`] at
+/// [`DEFAULT_F_NUMBER`], focused on the centre of the scene's bounds (at least [`MIN_FOCUS_M`]
+/// away) in the view the renderer fits to `width`×`height`. An error for an orthographic
+/// camera: the effect models a lens in front of a pinhole.
+pub fn default_lens(scene: &Scene, width: u32, height: u32) -> Result<dof::Params> {
+    let view = crate::scene::camera::fit(
+        scene.camera.as_ref(),
+        &scene.bounds,
+        width as f32 / height as f32,
+    );
+    if view.ymag.is_some() {
+        return Err(Error::Scene {
+            path: scene.path.clone(),
+            message: "the depth of field models a lens in front of a pinhole; the camera is \
+                      orthographic"
+                .into(),
+        });
+    }
+    let centre = (scene.bounds.min + scene.bounds.max) * 0.5;
+    let focus = -view.view_from_world.transform_point3(centre).z;
+    Ok(dof::Params {
+        focal_mm: DEFAULT_FOCAL_MM,
+        f_number: DEFAULT_F_NUMBER,
+        focus_m: focus.max(MIN_FOCUS_M),
+    })
+}
+
+/// The rows `sweep dof` runs after the pinhole frame: (samples, resolution) for 8, 16, 32 and
+/// 64 samples at full, then at half resolution.
+pub fn default_grid() -> Vec<(u32, dof::Resolution)> {
+    [dof::Resolution::Full, dof::Resolution::Half]
+        .iter()
+        .flat_map(|&r| [8, 16, 32, 64].map(move |s| (s, r)))
+        .collect()
 }
 
 #[cfg(test)]

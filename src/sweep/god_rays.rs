@@ -203,7 +203,8 @@ pub struct GodRaysSweep {
     pub rows: Vec<GodRaysRow>,
 }
 
-#[allow(clippy::too_many_arguments)]
+/// The reference of `steps` steps per ray, then the shafts at each of `samples`, in the view
+/// facing the sun; `progress(done, total)` after each.
 pub fn sweep_god_rays(
     context: &Context,
     scene: &Scene,
@@ -256,6 +257,49 @@ pub fn sweep_god_rays(
         off,
         rows,
     })
+}
+
+/// The god-ray sample counts `sweep god-rays` runs, one row each.
+pub const DEFAULT_SAMPLES: [u32; 4] = [16, 32, 64, 128];
+
+/// The pictures of `sweep god-rays --images`, by file name: the reference (`reference.png`, of
+/// `steps` steps per ray) and the GPU's shafts at the default god rays (`god-rays.png`), both in
+/// the view facing the sun at `base`'s size, each as grey of its value over twice its mean.
+pub fn pictures(
+    context: &Context,
+    scene: &Scene,
+    base: &Config,
+    params: &FrameParams,
+    steps: u32,
+) -> Result<[(&'static str, image::GrayImage); 2]> {
+    let (width, height) = (base.width, base.height);
+    let (to_sun, _) = god_rays::sun(scene)?;
+    let view = facing_the_sun(scene, to_sun, width as f32 / height as f32);
+    let truth = reference(scene, &view, width, height, steps, to_sun);
+    let (gpu, _) = shafts(
+        context,
+        scene,
+        base,
+        params,
+        &view,
+        god_rays::Config::default(),
+        0,
+    )?;
+    Ok([
+        ("reference.png", grey_image(&truth, width, height)),
+        ("god-rays.png", grey_image(&gpu, width, height)),
+    ])
+}
+
+/// `values` as a grey picture of `width`×`height`: each over twice the mean (the mean at
+/// mid-grey), clamped, linear.
+pub fn grey_image(values: &[f32], width: u32, height: u32) -> image::GrayImage {
+    let mean = values.iter().map(|&v| f64::from(v)).sum::<f64>() / values.len() as f64;
+    let pixels = values
+        .iter()
+        .map(|&v| ((f64::from(v) / (2.0 * mean.max(1e-12))).clamp(0.0, 1.0) * 255.0) as u8)
+        .collect();
+    image::GrayImage::from_raw(width, height, pixels).expect("one value per pixel")
 }
 
 #[cfg(test)]

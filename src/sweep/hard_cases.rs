@@ -141,57 +141,19 @@ pub fn sweep_hard_cases(
     height: u32,
     mut progress: impl FnMut(),
 ) -> Result<HardCaseSweep> {
-    let params = FrameParams::default();
     let mut rows = Vec::new();
     for chain in CHAINS {
         let mut dark_target = None;
         for case in CASES {
             let config = config_of(chain, width, height);
             let mut renderer = Renderer::new(context, scene, config)?;
-            let result = (|| -> Result<HardCaseRow> {
-                renderer.params = FrameParams {
-                    bloom: match config.bloom {
-                        Some(b) => bloom::Params::default_for(b.method),
-                        None => params.bloom,
-                    },
-                    ..params
-                };
-                let texels = frame(case, width, height);
-                for _ in 0..2 {
-                    renderer.set_hdr_input(texels.clone());
-                    renderer.params.exposure.dt = Some(0.1);
-                    renderer.render(context)?;
-                }
-                renderer.finish(&context.device)?;
-                let metered = renderer
-                    .read_exposure(&context.device)?
-                    .expect("the chain meters");
-                let post_bad = match config.keep_post {
-                    true => Some(
-                        renderer
-                            .read_post(&context.device)?
-                            .iter()
-                            .filter(|t| t[..3].iter().any(|c| !c.is_finite() || *c < 0.0))
-                            .count(),
-                    ),
-                    false => None,
-                };
-                let display = renderer.read_display(&context.device)?;
-                let display_black = display.pixels().filter(|p| p.0[..3] == [0, 0, 0]).count();
-                let dark = *dark_target.get_or_insert(metered.target_ev);
-                Ok(HardCaseRow {
-                    case,
-                    chain,
-                    ev: metered.ev,
-                    target_ev: metered.target_ev,
-                    shift_ev: metered.target_ev - dark,
-                    finite: metered.finite,
-                    non_finite: metered.non_finite,
-                    post_bad,
-                    display_black,
-                    pixels: (width * height) as usize,
-                })
-            })();
+            let result = measure_case(
+                context,
+                &mut renderer,
+                &config,
+                (case, chain),
+                &mut dark_target,
+            );
             renderer.destroy(&context.device)?;
             rows.push(result?);
             progress();
@@ -202,5 +164,61 @@ pub fn sweep_hard_cases(
         height,
         ev_range: FrameParams::default().exposure.range,
         rows,
+    })
+}
+
+/// One case's frame through `renderer`'s chain (created with `config`), two frames: what the
+/// meter and the post chain left. `dark_target` is the chain's dark frame's metered EV (set by
+/// the first case, the dark frame itself).
+fn measure_case(
+    context: &Context,
+    renderer: &mut Renderer,
+    config: &Config,
+    (case, chain): (&'static str, &'static str),
+    dark_target: &mut Option<f32>,
+) -> Result<HardCaseRow> {
+    let (width, height) = (config.width, config.height);
+    let params = FrameParams::default();
+    renderer.params = FrameParams {
+        bloom: match config.bloom {
+            Some(b) => bloom::Params::default_for(b.method),
+            None => params.bloom,
+        },
+        ..params
+    };
+    let texels = frame(case, width, height);
+    for _ in 0..2 {
+        renderer.set_hdr_input(texels.clone());
+        renderer.params.exposure.dt = Some(0.1);
+        renderer.render(context)?;
+    }
+    renderer.finish(&context.device)?;
+    let metered = renderer
+        .read_exposure(&context.device)?
+        .expect("the chain meters");
+    let post_bad = match config.keep_post {
+        true => Some(
+            renderer
+                .read_post(&context.device)?
+                .iter()
+                .filter(|t| t[..3].iter().any(|c| !c.is_finite() || *c < 0.0))
+                .count(),
+        ),
+        false => None,
+    };
+    let display = renderer.read_display(&context.device)?;
+    let display_black = display.pixels().filter(|p| p.0[..3] == [0, 0, 0]).count();
+    let dark = *dark_target.get_or_insert(metered.target_ev);
+    Ok(HardCaseRow {
+        case,
+        chain,
+        ev: metered.ev,
+        target_ev: metered.target_ev,
+        shift_ev: metered.target_ev - dark,
+        finite: metered.finite,
+        non_finite: metered.non_finite,
+        post_bad,
+        display_black,
+        pixels: (width * height) as usize,
     })
 }

@@ -1,6 +1,9 @@
-//! Parameter sweeps that report error against GPU time. Shadows: every combination of map size,
-//! depth bias, normal offset and filter, measured against the ray-traced truth. Bloom:
-//! [`bloom`].
+//! Parameter sweeps that report error against GPU time. Shadows (here): every combination of map
+//! size, depth bias, normal offset and filter, measured against the ray-traced truth. The other
+//! effects, one module each: [`aa`], [`bloom`], [`dof`], [`god_rays`], [`motion_blur`],
+//! [`ssao`], and the exposure's [`hard_cases`]. Each module holds what its `avance sweep`
+//! command runs (grids, poses, lenses, pictures), so that a test can run the same sweep without
+//! the command line; the CLI only parses, prints and writes files.
 
 pub mod aa;
 pub mod bloom;
@@ -32,6 +35,50 @@ pub struct ShadowGrid {
     pub normal_offsets: Vec<f32>,
     pub filters: Vec<ShadowFilter>,
     pub receiver_plane: bool,
+}
+
+impl ShadowGrid {
+    /// The render defaults alone (`sweep shadows --at-defaults`): the default map size, bias,
+    /// normal offset, filter and receiver-plane setting, one row.
+    pub fn at_defaults() -> ShadowGrid {
+        let p = shadow::Params::default();
+        ShadowGrid {
+            sizes: vec![shadow::Config::default().size],
+            biases: vec![p.bias],
+            normal_offsets: vec![p.normal_offset],
+            filters: vec![p.filter],
+            receiver_plane: p.receiver_plane,
+        }
+    }
+
+    /// Rows the sweep measures: sizes × biases × normal offsets × filters.
+    pub fn len(&self) -> usize {
+        self.sizes.len() * self.biases.len() * self.normal_offsets.len() * self.filters.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The first row's frame and shadow settings: `base` with the first map size, and the first
+    /// bias, normal offset and filter (the row `--map` draws when the grid has one); None for an
+    /// empty grid.
+    pub fn first_row(&self, base: &Config) -> Option<(Config, shadow::Params)> {
+        let params = shadow::Params {
+            bias: *self.biases.first()?,
+            normal_offset: *self.normal_offsets.first()?,
+            filter: *self.filters.first()?,
+            receiver_plane: self.receiver_plane,
+        };
+        let config = Config {
+            shadows: Some(shadow::Config {
+                size: *self.sizes.first()?,
+                ..base.shadows.unwrap_or_default()
+            }),
+            ..*base
+        };
+        Some((config, params))
+    }
 }
 
 #[derive(Clone, Debug, serde::Serialize)]
@@ -252,74 +299,125 @@ pub fn sweep_shadows(
     grid: &ShadowGrid,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<ShadowSweep> {
-    let total =
-        grid.sizes.len() * grid.biases.len() * grid.normal_offsets.len() * grid.filters.len();
+    let total = grid.len();
     let mut rows = Vec::with_capacity(total);
     let mut truth: Option<Truth> = None;
     let mut receivers = (0, 0);
     for &size in &grid.sizes {
-        let config = Config {
-            analysis: true,
-            frames_in_flight: 1,
-            shadows: Some(shadow::Config {
-                size,
-                ..base.shadows.unwrap_or_default()
-            }),
-            ..*base
-        };
-        let mut renderer = Renderer::new(context, scene, config)?;
+        let mut renderer = Renderer::new(context, scene, analysed_at_size(base, size))?;
         renderer.params = *params;
         renderer.params.shadows.receiver_plane = grid.receiver_plane;
         let result = (|| -> Result<()> {
             timed_frames(context, &mut renderer, 1)?;
             if truth.is_none() {
-                let analysis = renderer
-                    .read_analysis(&context.device)?
-                    .expect("created with analysis");
-                truth = Some(Truth::new(scene, &analysis)?);
+                truth = Some(truth_of_frame(context, scene, &mut renderer)?);
             }
             let truth = truth.as_ref().unwrap();
-            for &bias in &grid.biases {
-                for &normal_offset in &grid.normal_offsets {
-                    for &filter in &grid.filters {
-                        renderer.params.shadows.bias = bias;
-                        renderer.params.shadows.normal_offset = normal_offset;
-                        renderer.params.shadows.filter = filter;
-                        let (gpu_ms, shadow_ms) =
-                            timed_frames(context, &mut renderer, TIMED_FRAMES)?;
-                        let error = truth.measure(context, &mut renderer)?;
-                        let c = error.classification;
-                        receivers = (c.receivers, c.truly_shadowed);
-                        rows.push(ShadowRow {
-                            size,
-                            bias_constant: bias.constant,
-                            bias_slope: bias.slope,
-                            normal_offset,
-                            filter: filter.name(),
-                            receiver_plane: grid.receiver_plane,
-                            gpu_ms,
-                            shadow_ms,
-                            acne_pct: c.acne_pct(),
-                            leak_pct: c.leak_pct(),
-                            misclassified_pct: c.misclassified_pct(),
-                            flip_mean: error.flip_mean,
-                            acne_pixels: c.acne_pixels,
-                            acne_clusters: c.acne_clusters,
-                            acne_pixels_raw: c.acne_pixels_raw,
-                            leak_pixels: c.leak_pixels,
-                            edge_pixels: c.edge_pixels,
-                            beats_off: None,
-                        });
-                        progress(rows.len(), total);
-                    }
-                }
-            }
-            Ok(())
+            rows_at_size(context, &mut renderer, truth, grid, size, &mut |row, c| {
+                receivers = (c.receivers, c.truly_shadowed);
+                rows.push(row);
+                progress(rows.len(), total);
+            })
         })();
         renderer.destroy(&context.device)?;
         result?;
     }
-    // PCF off: the row with the same map, bias and offset and a single comparison.
+    mark_beats_off(&mut rows);
+    let best = best_per_size(&rows, &grid.sizes);
+    Ok(ShadowSweep {
+        scene: scene.path.display().to_string(),
+        width: base.width,
+        height: base.height,
+        receivers: receivers.0,
+        truly_shadowed: receivers.1,
+        rows,
+        best,
+    })
+}
+
+/// `base` with the analysis outputs, one frame in flight and a shadow map of `size` texels.
+fn analysed_at_size(base: &Config, size: u32) -> Config {
+    Config {
+        analysis: true,
+        frames_in_flight: 1,
+        shadows: Some(shadow::Config {
+            size,
+            ..base.shadows.unwrap_or_default()
+        }),
+        ..*base
+    }
+}
+
+/// The truth of the view of the renderer's last frame (finished), from its analysis outputs.
+fn truth_of_frame(context: &Context, scene: &Scene, renderer: &mut Renderer) -> Result<Truth> {
+    let analysis = renderer
+        .read_analysis(&context.device)?
+        .expect("created with analysis");
+    Truth::new(scene, &analysis)
+}
+
+/// Every bias × normal offset × filter of `grid` on `renderer` (created with a map of `size`),
+/// measured against `truth`; `row(r, classification)` after each.
+fn rows_at_size(
+    context: &Context,
+    renderer: &mut Renderer,
+    truth: &Truth,
+    grid: &ShadowGrid,
+    size: u32,
+    row: &mut dyn FnMut(ShadowRow, &Classification),
+) -> Result<()> {
+    for &bias in &grid.biases {
+        for &normal_offset in &grid.normal_offsets {
+            for &filter in &grid.filters {
+                renderer.params.shadows.bias = bias;
+                renderer.params.shadows.normal_offset = normal_offset;
+                renderer.params.shadows.filter = filter;
+                let times = timed_frames(context, renderer, TIMED_FRAMES)?;
+                let error = truth.measure(context, renderer)?;
+                let measured = ShadowRow::new(size, &renderer.params.shadows, times, &error);
+                row(measured, &error.classification);
+            }
+        }
+    }
+    Ok(())
+}
+
+impl ShadowRow {
+    /// The row of one setting: the map `size`, the shadow settings, the (shadow + forward,
+    /// shadow) GPU ms and the frame's error; `beats_off` is filled once every row is measured.
+    fn new(
+        size: u32,
+        shadows: &shadow::Params,
+        (gpu_ms, shadow_ms): (Option<f64>, Option<f64>),
+        error: &FrameError,
+    ) -> ShadowRow {
+        let c = &error.classification;
+        ShadowRow {
+            size,
+            bias_constant: shadows.bias.constant,
+            bias_slope: shadows.bias.slope,
+            normal_offset: shadows.normal_offset,
+            filter: shadows.filter.name(),
+            receiver_plane: shadows.receiver_plane,
+            gpu_ms,
+            shadow_ms,
+            acne_pct: c.acne_pct(),
+            leak_pct: c.leak_pct(),
+            misclassified_pct: c.misclassified_pct(),
+            flip_mean: error.flip_mean,
+            acne_pixels: c.acne_pixels,
+            acne_clusters: c.acne_clusters,
+            acne_pixels_raw: c.acne_pixels_raw,
+            leak_pixels: c.leak_pixels,
+            edge_pixels: c.edge_pixels,
+            beats_off: None,
+        }
+    }
+}
+
+/// Each row's `beats_off`: against PCF off, the row with the same map, bias and offset and a
+/// single comparison.
+fn mark_beats_off(rows: &mut [ShadowRow]) {
     let unfiltered: Vec<Option<(f64, f64)>> = rows
         .iter()
         .map(|r| {
@@ -338,8 +436,11 @@ pub fn sweep_shadows(
     for (row, off) in rows.iter_mut().zip(unfiltered) {
         row.beats_off = off.map(|(mis, flip)| row.misclassified_pct < mis && row.flip_mean < flip);
     }
-    let best = grid
-        .sizes
+}
+
+/// Per size of `sizes`, the row with the lowest misclassified_pct.
+fn best_per_size(rows: &[ShadowRow], sizes: &[u32]) -> Vec<ShadowRow> {
+    sizes
         .iter()
         .filter_map(|&size| {
             rows.iter()
@@ -347,14 +448,45 @@ pub fn sweep_shadows(
                 .min_by(|a, b| a.misclassified_pct.total_cmp(&b.misclassified_pct))
                 .cloned()
         })
-        .collect();
-    Ok(ShadowSweep {
-        scene: scene.path.display().to_string(),
-        width: base.width,
-        height: base.height,
-        receivers: receivers.0,
-        truly_shadowed: receivers.1,
-        rows,
-        best,
-    })
+        .collect()
+}
+
+/// The classification map of one setting (`sweep shadows --map`): `scene` under `base` with the
+/// shadow settings `shadows`, each receiver coloured by
+/// [`crate::reference::shadows::classification_map`] (lit white, shadowed grey, acne inside lit
+/// regions red, at boundaries yellow, leaks blue, no receiver black).
+pub fn classification_image(
+    context: &Context,
+    scene: &Scene,
+    base: &Config,
+    shadows: &shadow::Params,
+) -> Result<image::RgbImage> {
+    let config = Config {
+        analysis: true,
+        frames_in_flight: 1,
+        ..*base
+    };
+    let mut renderer = Renderer::new(context, scene, config)?;
+    renderer.params.shadows = *shadows;
+    let analysis = renderer
+        .render(context)
+        .and_then(|_| renderer.finish(&context.device))
+        .and_then(|_| renderer.read_analysis(&context.device));
+    renderer.destroy(&context.device)?;
+    let analysis = analysis?.expect("created with analysis");
+    let truth = Truth::new(scene, &analysis)?;
+    let width = base.width as usize;
+    let pixels = crate::reference::shadows::classification_map(&truth.visibility, &analysis, width);
+    Ok(image::RgbImage::from_raw(base.width, base.height, pixels).expect("one pixel per receiver"))
+}
+
+/// An HDR frame of `width`×`height` texels through `tonemap`'s curve, as the sRGB8 picture a
+/// sweep's `--images` writes.
+pub fn display_image(
+    hdr: &[[f32; 4]],
+    tonemap: crate::passes::tonemap::Params,
+    (width, height): (u32, u32),
+) -> image::RgbImage {
+    let rgb = display_rgb8(hdr, tonemap.operator, tonemap.exposure_ev);
+    image::RgbImage::from_raw(width, height, rgb).expect("one pixel per texel")
 }

@@ -27,6 +27,60 @@ pub struct Exposure {
     pub shutter: f32,
 }
 
+/// Frames per second of the sweep's scene time (the velocity is the motion over 1/30 s).
+pub const SWEEP_FPS: f32 = 30.0;
+/// The scene time the sweep measures at, seconds (after a frame at 1 − 1/30 s).
+const SWEEP_TIME: f32 = 1.0;
+/// The sliding draw's speed, as a fraction of the scene's bounding-box diagonal per second.
+const SLIDE_PER_SECOND: f32 = 0.9;
+/// The camera's turn, pixels per second at a frame of TURN_HEIGHT pixels (8 px a frame at 30
+/// fps), scaled with the height.
+const TURN_PIXELS_PER_SECOND: f32 = 240.0;
+const TURN_HEIGHT: f32 = 180.0;
+
+/// The exposure `sweep motion-blur` measures: at 1 s, one frame at [`SWEEP_FPS`] after the
+/// previous, the shutter open `shutter` of the frame interval.
+pub fn sweep_exposure(shutter: f32) -> Exposure {
+    Exposure {
+        time: SWEEP_TIME,
+        dt: 1.0 / SWEEP_FPS,
+        shutter,
+    }
+}
+
+/// The rows `sweep motion-blur` runs after the sharp frame: (samples, tile) for samples 5, 9,
+/// 15, 31 and tiles 10, 20, 40 pixels.
+pub fn default_grid() -> Vec<(u32, u32)> {
+    [5, 9, 15, 31]
+        .iter()
+        .flat_map(|&s| [10, 20, 40].map(move |t| (s, t)))
+        .collect()
+}
+
+/// The motion of `sweep motion-blur` at `width`×`height`, as a pose of scene time: an animated
+/// scene plays its animation; another has its second draw ([`super::aa::moving_draw`]) slide
+/// along x at 90 % of the scene's extent per second and its camera (fitted to the aspect) turn
+/// 240 px per second at 180 px of height, as the height scales.
+pub fn sweep_pose(scene: &Scene, width: u32, height: u32) -> impl Fn(&mut Renderer, &Scene, f32) {
+    let aspect = width as f32 / height as f32;
+    let start = crate::scene::camera::fit(scene.camera.as_ref(), &scene.bounds, aspect);
+    let moving = super::aa::moving_draw(scene);
+    let speed = SLIDE_PER_SECOND * (scene.bounds.max - scene.bounds.min).length();
+    let turn = TURN_PIXELS_PER_SECOND * height as f32 / TURN_HEIGHT;
+    move |r: &mut Renderer, scene: &Scene, t: f32| {
+        if scene.animation.is_some() {
+            r.animate(scene, t);
+            return;
+        }
+        if let Some(i) = moving {
+            let rest = scene.draws[i].world_from_object;
+            let slide = glam::Mat4::from_translation(glam::Vec3::new(speed * t, 0.0, 0.0));
+            r.set_draw_transform(i, slide * rest);
+        }
+        r.set_view(scene, super::aa::panned(&start, turn * t, height));
+    }
+}
+
 /// The reference: the mean HDR image of `subframes` sharp renders over the exposure.
 pub fn reference(
     context: &Context,

@@ -166,6 +166,30 @@ impl SsaoGrid {
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
+
+    /// Every row's SSAO settings, in the sweep's order: estimator, then samples, noise, blur
+    /// and resolution (the last varying fastest).
+    pub fn configs(&self) -> Vec<ssao::Config> {
+        let mut configs = Vec::with_capacity(self.len());
+        for &method in &self.methods {
+            for &samples in &self.samples {
+                for &noise in &self.noise {
+                    for &blur in &self.blurs {
+                        for &resolution in &self.resolutions {
+                            configs.push(ssao::Config {
+                                method,
+                                samples,
+                                noise,
+                                blur,
+                                resolution,
+                            });
+                        }
+                    }
+                }
+            }
+        }
+        configs
+    }
 }
 
 #[derive(Clone, Debug, serde::Serialize)]
@@ -340,53 +364,12 @@ pub fn sweep_ssao(
     let off = truth.error(&vec![1.0; truth.ao.len()]);
     let total = grid.len();
     let mut rows = Vec::with_capacity(total);
-    for &method in &grid.methods {
-        for &samples in &grid.samples {
-            for &noise in &grid.noise {
-                for &blur in &grid.blurs {
-                    for &resolution in &grid.resolutions {
-                        let config = ssao::Config {
-                            method,
-                            samples,
-                            noise,
-                            blur,
-                            resolution,
-                        };
-                        let (mut renderer, stats) =
-                            render_ao(context, scene, base, params, config, TIMED_FRAMES)?;
-                        let image = renderer.read_ao(&context.device);
-                        renderer.destroy(&context.device)?;
-                        let applied = truth.applied(&image?);
-                        let error = truth.error(&applied);
-                        let drawn: Vec<Option<f32>> = truth
-                            .ao
-                            .iter()
-                            .zip(&applied)
-                            .map(|(t, &a)| t.map(|_| a))
-                            .collect();
-                        images(&row_name(&config), &drawn);
-                        rows.push(SsaoRow {
-                            method: method.name(),
-                            samples,
-                            noise,
-                            blur: blur.name(),
-                            resolution: match resolution {
-                                Resolution::Full => "full",
-                                Resolution::Half => "half",
-                            },
-                            gpu_ms: pass_ms(&stats, &["ssao", "ssao_blur"]),
-                            prepass_ms: pass_ms(&stats, &["prepass"]),
-                            rmse: error.rmse,
-                            mae: error.mae,
-                            bias: error.bias,
-                            banding: error.banding,
-                            beats_off: error.rmse < off.rmse && error.mae < off.mae,
-                        });
-                        progress(rows.len(), total);
-                    }
-                }
-            }
-        }
+    for config in grid.configs() {
+        let (mut row, drawn) = measure_row(context, scene, base, params, config, &truth)?;
+        row.beats_off = row.rmse < off.rmse && row.mae < off.mae;
+        images(&row_name(&config), &drawn);
+        rows.push(row);
+        progress(rows.len(), total);
     }
     let pareto = pareto(&rows);
     let goal = goal(&rows);
@@ -404,6 +387,104 @@ pub fn sweep_ssao(
     })
 }
 
+/// One row: `config`'s AO timed over the sweep's frames and measured against `truth`
+/// (`beats_off` left false for the caller, who has the off row), and the AO as applied at the
+/// drawn pixels (None elsewhere).
+fn measure_row(
+    context: &Context,
+    scene: &Scene,
+    base: &Config,
+    params: &FrameParams,
+    config: ssao::Config,
+    truth: &AoTruth,
+) -> Result<(SsaoRow, Vec<Option<f32>>)> {
+    let (mut renderer, stats) = render_ao(context, scene, base, params, config, TIMED_FRAMES)?;
+    let image = renderer.read_ao(&context.device);
+    renderer.destroy(&context.device)?;
+    let applied = truth.applied(&image?);
+    let error = truth.error(&applied);
+    let drawn: Vec<Option<f32>> = truth
+        .ao
+        .iter()
+        .zip(&applied)
+        .map(|(t, &a)| t.map(|_| a))
+        .collect();
+    let row = SsaoRow {
+        method: config.method.name(),
+        samples: config.samples,
+        noise: config.noise,
+        blur: config.blur.name(),
+        resolution: resolution_name(config.resolution),
+        gpu_ms: pass_ms(&stats, &["ssao", "ssao_blur"]),
+        prepass_ms: pass_ms(&stats, &["prepass"]),
+        rmse: error.rmse,
+        mae: error.mae,
+        bias: error.bias,
+        banding: error.banding,
+        beats_off: false,
+    };
+    Ok((row, drawn))
+}
+
+/// The name of a resolution in rows and file names.
+fn resolution_name(resolution: Resolution) -> &'static str {
+    match resolution {
+        Resolution::Full => "full",
+        Resolution::Half => "half",
+    }
+}
+
+/// The pictures of `sweep ssao --images`, from the sweep's `images` callback: each AO as grey
+/// (255 open; background black) and, after the first (the truth), each row's difference to the
+/// truth (twice the difference around mid-grey: darker where SSAO occludes too much).
+pub struct AoPictures {
+    width: u32,
+    height: u32,
+    truth: Option<Vec<Option<f32>>>,
+}
+
+impl AoPictures {
+    /// Pictures of `width`×`height` pixels.
+    pub fn new(width: u32, height: u32) -> AoPictures {
+        AoPictures {
+            width,
+            height,
+            truth: None,
+        }
+    }
+
+    /// The files of one callback, by file name: `NAME.png`, and `NAME-error.png` for every call
+    /// after the first (whose values are kept as the truth).
+    pub fn of(&mut self, name: &str, values: &[Option<f32>]) -> Vec<(String, image::GrayImage)> {
+        let grey = |v: Option<f32>| v.map_or(0, |v| (v.clamp(0.0, 1.0) * 255.0).round() as u8);
+        let (width, height) = (self.width, self.height);
+        let picture = |pixels: Vec<u8>| {
+            image::GrayImage::from_raw(width, height, pixels).expect("one value per pixel")
+        };
+        let mut files = vec![(
+            format!("{name}.png"),
+            picture(values.iter().map(|&v| grey(v)).collect()),
+        )];
+        match &self.truth {
+            None => self.truth = Some(values.to_vec()),
+            Some(t) => {
+                let diff = t
+                    .iter()
+                    .zip(values)
+                    .map(|(t, v)| match (t, v) {
+                        (Some(t), Some(v)) => {
+                            ((v - t) * 2.0 * 127.5 + 127.5).clamp(0.0, 255.0) as u8
+                        }
+                        _ => 128,
+                    })
+                    .collect();
+                files.push((format!("{name}-error.png"), picture(diff)));
+            }
+        }
+        files
+    }
+}
+
 /// A row's file-name-safe label: `horizon-16-noise-bilateral-full`.
 pub fn row_name(config: &ssao::Config) -> String {
     format!(
@@ -412,10 +493,7 @@ pub fn row_name(config: &ssao::Config) -> String {
         config.samples,
         if config.noise { "noise" } else { "fixed" },
         config.blur.name(),
-        match config.resolution {
-            Resolution::Full => "full",
-            Resolution::Half => "half",
-        }
+        resolution_name(config.resolution)
     )
 }
 
