@@ -12,10 +12,11 @@ use crate::shaders;
 use crate::vk::buffer::as_bytes;
 use crate::vk::commands::{Commands, Uploader};
 use crate::vk::descriptor::{self, Binding};
+use crate::vk::image::image_barrier;
 use crate::vk::image::{Image, ImageDesc};
 use crate::vk::pipeline::ComputeKernel;
 use crate::vk::readback::read_image;
-use crate::vk::sync::{image_barrier, Access, Contents};
+use crate::vk::sync::{Access, Contents};
 use crate::vk::timing::GpuTimer;
 use crate::vk::{Context, Device};
 

@@ -29,9 +29,10 @@ use crate::shaders;
 use crate::vk::buffer::{as_bytes, Buffer};
 use crate::vk::commands::{Commands, Uploader};
 use crate::vk::descriptor;
+use crate::vk::image::image_barrier;
 use crate::vk::image::{Image, ImageDesc};
 use crate::vk::pipeline::{PipelineCache, Specialization};
-use crate::vk::sync::{image_barrier, Access, Contents};
+use crate::vk::sync::{Access, Contents};
 use crate::vk::{Context, Device};
 
 /// Exposure in stops when none is given: +1 EV, Uncharted 2's exposure bias of 2, which puts
