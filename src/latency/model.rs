@@ -257,21 +257,42 @@ pub fn simulate_with(
     if frames < 2 {
         return None;
     }
+    let total = 2 * frames;
+    let mut out = Output::new(comp, app.images, total);
+    let (input, commit) = run_app(app, &mut out, total, cpu, gpu)?;
+    out.advance(f64::INFINITY.min(commit[total - 1] + 10.0 * comp.cycle_ms()));
+    stages(&out, &input, &commit, frames)
+}
+
+impl Output {
+    /// An idle output with `images` free buffers, for `total` frames.
+    fn new(comp: Compositor, images: usize, total: usize) -> Output {
+        Output {
+            comp,
+            next_repaint: None,
+            presenting_until: None,
+            repaint_needed: false,
+            buffers: vec![Buffer::Free; images.max(1)],
+            pending: None,
+            latched: vec![None; total],
+            callback: vec![None; total],
+            dropped: 0,
+        }
+    }
+}
+
+/// The application's `total` frames against the compositor `out`: each frame's input and commit
+/// times, ms; None when the configuration is stuck.
+fn run_app(
+    app: App,
+    out: &mut Output,
+    total: usize,
+    cpu: &[f64],
+    gpu: &[f64],
+) -> Option<(Vec<f64>, Vec<f64>)> {
     let pick = |samples: &[f64], i: usize, median: f64| match samples.len() {
         0 => median,
         n => samples[i % n],
-    };
-    let total = 2 * frames;
-    let mut out = Output {
-        comp,
-        next_repaint: None,
-        presenting_until: None,
-        repaint_needed: false,
-        buffers: vec![Buffer::Free; app.images.max(1)],
-        pending: None,
-        latched: vec![None; total],
-        callback: vec![None; total],
-        dropped: 0,
     };
     let (mut t, mut gpu_free) = (0.0f64, 0.0f64);
     let mut gpu_done = vec![0.0f64; total];
@@ -307,7 +328,13 @@ pub fn simulate_with(
         out.commit(buffer, i, t);
         commit[i] = t;
     }
-    out.advance(f64::INFINITY.min(t + 10.0 * comp.cycle_ms()));
+    Some((input, commit))
+}
+
+/// Each stage's share over the second half of the frames (the first settles), from what the
+/// compositor latched; None when it showed none of them.
+fn stages(out: &Output, input: &[f64], commit: &[f64], frames: usize) -> Option<Prediction> {
+    let total = input.len();
     let shown: Vec<usize> = (frames..total)
         .filter(|&i| out.latched[i].is_some())
         .collect();
@@ -330,7 +357,7 @@ pub fn simulate_with(
         dropped: (frames..total)
             .filter(|&i| out.latched[i].is_none())
             .count(),
-        cycle_ms: comp.cycle_ms(),
+        cycle_ms: out.comp.cycle_ms(),
     })
 }
 

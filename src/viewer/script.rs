@@ -1,4 +1,5 @@
-//! `avance view --script FILE`: a session replayed without a person. One action a line:
+//! The viewer's scripts (`avance view --script FILE`): a session replayed without a person. One
+//! action a line:
 //!
 //! ```text
 //! # comments and blank lines are skipped
@@ -24,7 +25,8 @@
 
 use std::path::{Path, PathBuf};
 
-use avance::vk::swapchain::PresentMode;
+use crate::error::{Error, Result};
+use crate::vk::swapchain::PresentMode;
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum When {
@@ -70,130 +72,156 @@ fn parse_line(line: &str) -> Result<Option<(When, Action)>, String> {
         return Ok(None);
     }
     let words: Vec<&str> = line.split_whitespace().collect();
-    let when = match words[0].strip_suffix('s') {
+    let when = parse_when(words[0])?;
+    let Some(&verb) = words.get(1) else {
+        return Err("a time without an action".into());
+    };
+    let action = parse_action(verb, &words[2..])?;
+    Ok(Some((when, action)))
+}
+
+/// A step's time: a frame number (`12`) or seconds since the first frame (`1.5s`).
+fn parse_when(word: &str) -> Result<When, String> {
+    Ok(match word.strip_suffix('s') {
         Some(s) => When::Seconds(
             s.parse::<f64>()
                 .ok()
                 .filter(|t| t.is_finite() && *t >= 0.0)
-                .ok_or_else(|| format!("'{}' is not a time (e.g. 1.5s)", words[0]))?,
+                .ok_or_else(|| format!("'{word}' is not a time (e.g. 1.5s)"))?,
         ),
-        None => When::Frame(words[0].parse::<u64>().map_err(|_| {
-            format!(
-                "'{}' is neither a frame number nor a time (12, 1.5s)",
-                words[0]
-            )
-        })?),
+        None => When::Frame(
+            word.parse::<u64>()
+                .map_err(|_| format!("'{word}' is neither a frame number nor a time (12, 1.5s)"))?,
+        ),
+    })
+}
+
+/// The action `verb ARGS…` names, by family: the frame's flags, the camera, the swapchain, the
+/// window.
+fn parse_action(verb: &str, args: &[&str]) -> Result<Action, String> {
+    match verb {
+        "set" | "unset" => flag_action(verb, args),
+        "orbit" | "pan" | "zoom" | "camera" => camera_action(verb, args),
+        "present-mode" | "images" => swapchain_action(verb, args),
+        "overlay" | "screenshot" | "quit" => window_action(verb, args),
+        other => Err(format!(
+            "unknown action '{other}' (set, unset, orbit, pan, zoom, camera, present-mode, \
+             images, overlay, screenshot, quit)"
+        )),
+    }
+}
+
+/// Refused unless `verb` was given exactly `n` arguments.
+fn want(verb: &str, args: &[&str], n: usize) -> Result<(), String> {
+    match args.len() == n {
+        true => Ok(()),
+        false => Err(format!(
+            "{verb} takes {n} argument(s), found {}",
+            args.len()
+        )),
+    }
+}
+
+/// `set FLAG [VALUE…]`, `unset FLAG`.
+fn flag_action(verb: &str, args: &[&str]) -> Result<Action, String> {
+    if verb == "unset" {
+        want(verb, args, 1)?;
+        return Ok(Action::Unset(args[0].trim_start_matches("--").to_string()));
+    }
+    let Some((flag, values)) = args.split_first() else {
+        return Err("set takes a flag (e.g. set ssao-radius 0.8)".into());
     };
-    let Some(&verb) = words.get(1) else {
-        return Err("a time without an action".into());
-    };
-    let args = &words[2..];
-    let want = |n: usize| -> Result<(), String> {
-        match args.len() == n {
-            true => Ok(()),
-            false => Err(format!(
-                "{verb} takes {n} argument(s), found {}",
-                args.len()
-            )),
-        }
-    };
-    let action = match verb {
-        "set" => {
-            let Some((flag, values)) = args.split_first() else {
-                return Err("set takes a flag (e.g. set ssao-radius 0.8)".into());
-            };
-            Action::Set(
-                flag.trim_start_matches("--").to_string(),
-                values.iter().map(|v| v.to_string()).collect(),
-            )
-        }
-        "unset" => {
-            want(1)?;
-            Action::Unset(args[0].trim_start_matches("--").to_string())
-        }
+    Ok(Action::Set(
+        flag.trim_start_matches("--").to_string(),
+        values.iter().map(|v| v.to_string()).collect(),
+    ))
+}
+
+/// `orbit YAW PITCH`, `pan X Y`, `zoom FACTOR`, `camera reset|next`.
+fn camera_action(verb: &str, args: &[&str]) -> Result<Action, String> {
+    match verb {
         "orbit" => {
-            want(2)?;
-            Action::Orbit(number(args[0], "yaw")?, number(args[1], "pitch")?)
+            want(verb, args, 2)?;
+            Ok(Action::Orbit(
+                number(args[0], "yaw")?,
+                number(args[1], "pitch")?,
+            ))
         }
         "pan" => {
-            want(2)?;
-            Action::Pan(number(args[0], "x")?, number(args[1], "y")?)
+            want(verb, args, 2)?;
+            Ok(Action::Pan(number(args[0], "x")?, number(args[1], "y")?))
         }
         "zoom" => {
-            want(1)?;
+            want(verb, args, 1)?;
             let f = number(args[0], "factor")?;
             if f <= 0.0 {
                 return Err(format!("zoom factor {f} must be positive"));
             }
-            Action::Zoom(f)
+            Ok(Action::Zoom(f))
         }
-        "camera" => {
-            want(1)?;
+        _ => {
+            want(verb, args, 1)?;
             match args[0] {
-                "reset" => Action::ResetCamera,
-                "next" => Action::NextCamera,
-                other => return Err(format!("camera {other}: expected reset or next")),
+                "reset" => Ok(Action::ResetCamera),
+                "next" => Ok(Action::NextCamera),
+                other => Err(format!("camera {other}: expected reset or next")),
             }
         }
-        "present-mode" => {
-            want(1)?;
-            let mode = PresentMode::ALL
-                .iter()
-                .find(|m| m.name() == args[0])
-                .ok_or_else(|| {
-                    format!(
-                        "present mode '{}': expected fifo, fifo-relaxed, mailbox or immediate",
-                        args[0]
-                    )
-                })?;
-            Action::PresentMode(*mode)
-        }
-        "images" => {
-            want(1)?;
-            match args[0].parse::<u32>() {
-                Ok(n) if (1..=16).contains(&n) => Action::Images(n),
-                _ => {
-                    return Err(format!(
-                        "images '{}': expected a count from 1 to 16",
-                        args[0]
-                    ))
-                }
-            }
-        }
+    }
+}
+
+/// `present-mode MODE`, `images N`.
+fn swapchain_action(verb: &str, args: &[&str]) -> Result<Action, String> {
+    want(verb, args, 1)?;
+    if verb == "images" {
+        return match args[0].parse::<u32>() {
+            Ok(n) if (1..=16).contains(&n) => Ok(Action::Images(n)),
+            _ => Err(format!(
+                "images '{}': expected a count from 1 to 16",
+                args[0]
+            )),
+        };
+    }
+    let mode = PresentMode::ALL
+        .iter()
+        .find(|m| m.name() == args[0])
+        .ok_or_else(|| {
+            format!(
+                "present mode '{}': expected fifo, fifo-relaxed, mailbox or immediate",
+                args[0]
+            )
+        })?;
+    Ok(Action::PresentMode(*mode))
+}
+
+/// `overlay on|off`, `screenshot [FILE]`, `quit`.
+fn window_action(verb: &str, args: &[&str]) -> Result<Action, String> {
+    match verb {
         "overlay" => {
-            want(1)?;
+            want(verb, args, 1)?;
             match args[0] {
-                "on" => Action::Overlay(true),
-                "off" => Action::Overlay(false),
-                other => return Err(format!("overlay {other}: expected on or off")),
+                "on" => Ok(Action::Overlay(true)),
+                "off" => Ok(Action::Overlay(false)),
+                other => Err(format!("overlay {other}: expected on or off")),
             }
         }
         "screenshot" => match args {
-            [] => Action::Screenshot(PathBuf::new()),
-            [file] => Action::Screenshot(PathBuf::from(file)),
-            _ => {
-                return Err(format!(
-                    "screenshot takes a file or nothing, found {}",
-                    args.len()
-                ))
-            }
+            [] => Ok(Action::Screenshot(PathBuf::new())),
+            [file] => Ok(Action::Screenshot(PathBuf::from(file))),
+            _ => Err(format!(
+                "screenshot takes a file or nothing, found {}",
+                args.len()
+            )),
         },
-        "quit" => {
-            want(0)?;
-            Action::Quit
+        _ => {
+            want(verb, args, 0)?;
+            Ok(Action::Quit)
         }
-        other => {
-            return Err(format!(
-                "unknown action '{other}' (set, unset, orbit, pan, zoom, camera, present-mode, \
-                 images, overlay, screenshot, quit)"
-            ))
-        }
-    };
-    Ok(Some((when, action)))
+    }
 }
 
 /// The steps of `text` (named `origin` in messages), in file order.
-pub fn parse(text: &str, origin: &str) -> anyhow::Result<Vec<Step>> {
+pub fn parse(text: &str, origin: &str) -> Result<Vec<Step>> {
     let mut steps = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let at = format!("{origin}:{}", i + 1);
@@ -204,15 +232,15 @@ pub fn parse(text: &str, origin: &str) -> anyhow::Result<Vec<Step>> {
                 origin: at,
             }),
             Ok(None) => {}
-            Err(e) => anyhow::bail!("{at}: {e}"),
+            Err(e) => return Err(Error::InvalidArgument(format!("{at}: {e}"))),
         }
     }
     Ok(steps)
 }
 
-pub fn load(path: &Path) -> anyhow::Result<Vec<Step>> {
-    let text = avance::input::read_text(path, "viewer script")
-        .map_err(|e| anyhow::anyhow!("the script {e}"))?;
+pub fn load(path: &Path) -> Result<Vec<Step>> {
+    let text = crate::input::read_text(path, "viewer script")
+        .map_err(|e| Error::InvalidArgument(format!("the script {e}")))?;
     parse(&text, &path.display().to_string())
 }
 
