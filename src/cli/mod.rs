@@ -7,18 +7,14 @@ pub mod bench_window;
 pub mod color;
 pub mod info;
 pub mod latency;
-mod latency_model;
-pub mod presentation;
 pub mod render;
 pub mod report;
 pub mod report_all;
-pub mod script;
 pub mod speed;
 pub mod startup;
 pub mod sweep;
 pub mod view;
 mod view_settings;
-mod view_ui;
 
 use std::io::BufRead;
 use std::path::{Path, PathBuf};
