@@ -3,6 +3,8 @@
 
 mod cli;
 
+use std::path::PathBuf;
+
 use clap::{Parser, Subcommand};
 
 use avance::vk::{ContextDesc, DeviceSelector};
@@ -163,48 +165,7 @@ fn run(cli: Cli, view: Option<&clap::ArgMatches>) -> anyhow::Result<()> {
             let scene = avance::scene::gltf::load(&args.scene_path(cli::default_scene_path()))?;
             cli::view::view(args, scene, desc.validation, desc.device.clone(), view)
         }
-        Command::Sweep {
-            command: SweepCommand::Shadows(args),
-        } => with_context(&desc, |context| {
-            let scene = avance::scene::gltf::load(&args.scene_path(cli::default_scene_path()))?;
-            cli::sweep::shadows(&args, &scene, context)
-        }),
-        Command::Sweep {
-            command: SweepCommand::Bloom(args),
-        } => with_context(&desc, |context| {
-            let scene = avance::scene::gltf::load(&args.scene_path(cli::default_scene_path()))?;
-            cli::sweep::bloom(&args, &scene, context)
-        }),
-        Command::Sweep {
-            command: SweepCommand::Ssao(args),
-        } => with_context(&desc, |context| {
-            let scene = avance::scene::gltf::load(&args.scene_path(cli::default_scene_path()))?;
-            cli::sweep::ssao(&args, &scene, context)
-        }),
-        Command::Sweep {
-            command: SweepCommand::Aa(args),
-        } => with_context(&desc, |context| {
-            let scene = avance::scene::gltf::load(&args.scene_path(cli::default_scene_path()))?;
-            cli::sweep::aa(&args, &scene, context)
-        }),
-        Command::Sweep {
-            command: SweepCommand::MotionBlur(args),
-        } => with_context(&desc, |context| {
-            let scene = avance::scene::gltf::load(&args.scene_path(cli::default_scene_path()))?;
-            cli::sweep::motion_blur(&args, &scene, context)
-        }),
-        Command::Sweep {
-            command: SweepCommand::Dof(args),
-        } => with_context(&desc, |context| {
-            let scene = avance::scene::gltf::load(&args.scene_path(cli::default_scene_path()))?;
-            cli::sweep::dof(&args, &scene, context)
-        }),
-        Command::Sweep {
-            command: SweepCommand::GodRays(args),
-        } => with_context(&desc, |context| {
-            let scene = avance::scene::gltf::load(&args.scene_path(cli::default_scene_path()))?;
-            cli::sweep::god_rays(&args, &scene, context)
-        }),
+        Command::Sweep { command } => with_context(&desc, |context| sweep(command, context)),
         Command::Report { command: None, all } => cli::report_all::report_all(&all, &desc),
         Command::Report {
             command: Some(ReportCommand::Color(args)),
@@ -214,5 +175,34 @@ fn run(cli: Cli, view: Option<&clap::ArgMatches>) -> anyhow::Result<()> {
             command: Some(ReportCommand::Speed(args)),
             ..
         } => with_context(&desc, |context| cli::speed::speed_report(&args, context)),
+    }
+}
+
+/// `avance sweep …`: the scene (the default one unless `--scene`), then the sweep.
+fn sweep(command: SweepCommand, context: &avance::vk::Context) -> anyhow::Result<()> {
+    let load = |path: PathBuf| avance::scene::gltf::load(&path);
+    let default = cli::default_scene_path;
+    match command {
+        SweepCommand::Shadows(args) => {
+            cli::sweep::shadows(&args, &load(args.scene_path(default()))?, context)
+        }
+        SweepCommand::Bloom(args) => {
+            cli::sweep::bloom(&args, &load(args.scene_path(default()))?, context)
+        }
+        SweepCommand::Ssao(args) => {
+            cli::sweep::ssao(&args, &load(args.scene_path(default()))?, context)
+        }
+        SweepCommand::Aa(args) => {
+            cli::sweep::aa(&args, &load(args.scene_path(default()))?, context)
+        }
+        SweepCommand::MotionBlur(args) => {
+            cli::sweep::motion_blur(&args, &load(args.scene_path(default()))?, context)
+        }
+        SweepCommand::Dof(args) => {
+            cli::sweep::dof(&args, &load(args.scene_path(default()))?, context)
+        }
+        SweepCommand::GodRays(args) => {
+            cli::sweep::god_rays(&args, &load(args.scene_path(default()))?, context)
+        }
     }
 }
