@@ -408,6 +408,13 @@ pub fn report_all(args: &ReportAllArgs, desc: &ContextDesc) -> anyhow::Result<()
     super::create_parent(&args.out)?;
     std::fs::write(&args.out, page).with_context(|| format!("writing {}", args.out.display()))?;
     println!("wrote {}", args.out.display());
+    // The manual's measured tables, from the same files: docs/effects/ beside docs/REPORT.md.
+    let effects = args.out.parent().unwrap_or(Path::new(".")).join("effects");
+    if effects.is_dir() {
+        for changed in avance::report::pages::fill_pages(&effects, &data)? {
+            println!("wrote {}", changed.display());
+        }
+    }
     Ok(())
 }
 

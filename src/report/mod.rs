@@ -24,6 +24,7 @@ mod frame_section;
 pub mod markdown;
 pub mod measure;
 pub mod page;
+pub mod pages;
 pub mod scaling;
 pub mod speed;
 pub mod startup;
