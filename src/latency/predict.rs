@@ -4,8 +4,8 @@
 
 use crate::report::summarize;
 
-use super::lab::{ms, MeasuredStages, Modelled, Run};
 use super::model::{self, percentiles};
+use super::run::{ms, MeasuredStages, Modelled, Run};
 
 /// The application's own times, for the model (medians): CPU input → submit less the acquire's
 /// wait, and the frame's GPU work: submit → GPU done on the calibrated clock where there is one

@@ -18,11 +18,19 @@ use crate::scene::Scene;
 use crate::vk::swapchain::PresentMode;
 use crate::vk::{DeviceSelector, ValidationReport};
 
-use super::input::Mouse;
 use super::overlay;
 use super::script;
 use super::settings::Settings;
 use super::window::{State, WindowOptions};
+
+/// The mouse as the camera reads it.
+#[derive(Default)]
+pub(super) struct Mouse {
+    pub(super) left: bool,
+    pub(super) right: bool,
+    pub(super) shift: bool,
+    pub(super) at: Option<(f64, f64)>,
+}
 
 /// How the viewer is set up (`avance view`'s flags).
 pub struct ViewOptions {

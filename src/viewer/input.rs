@@ -21,15 +21,6 @@ const KEY_PAN: f32 = 0.05;
 /// The distance's factor of one zoom step (a key or a wheel notch): closer by a tenth.
 const KEY_ZOOM: f32 = 0.9;
 
-/// The mouse as the camera reads it.
-#[derive(Default)]
-pub(super) struct Mouse {
-    left: bool,
-    right: bool,
-    shift: bool,
-    at: Option<(f64, f64)>,
-}
-
 impl App<'_> {
     /// The person's keys and mouse (what the overlay did not take).
     /// `taken`: the overlay used the event; the buttons, modifiers and cursor are still followed
