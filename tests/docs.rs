@@ -375,6 +375,41 @@ fn every_link_and_image_of_the_manual_resolves() {
     );
 }
 
+/// The manual's measured tables are the report's (`avance report` writes them from
+/// docs/report/): a number typed into a block, or a block left behind by a new measurement,
+/// fails here.
+#[test]
+fn the_manual_tables_are_what_the_reports_files_give() {
+    let docs = root().join("docs");
+    let data = docs.join("report");
+    let mut stale = Vec::new();
+    for dir in [docs.clone(), docs.join("effects")] {
+        stale.extend(avance::report::pages::stale(&dir, &data).unwrap());
+    }
+    assert!(
+        stale.is_empty(),
+        "pages whose <!-- report:KEY --> blocks differ from docs/report/ (run `avance report \
+         --resume` to rewrite them): {stale:?}"
+    );
+    // Every section of the report is shown in some page.
+    let mut text = String::new();
+    for page in pages(&root()) {
+        text.push_str(&std::fs::read_to_string(page).unwrap());
+    }
+    for key in avance::report::page::SECTIONS {
+        assert!(text.contains(&format!("<!-- report:{key} -->")), "no page shows '{key}'");
+    }
+}
+
+/// docs/REPORT.md is the page its files give, byte for byte.
+#[test]
+fn the_report_page_is_what_its_files_give() {
+    let docs = root().join("docs");
+    let page = avance::report::page::page(&docs.join("report"), &docs.join("REPORT.md")).unwrap();
+    let written = std::fs::read_to_string(docs.join("REPORT.md")).unwrap();
+    assert!(page == written, "docs/REPORT.md differs from what docs/report/ gives");
+}
+
 #[test]
 fn the_readme_is_short() {
     let text = std::fs::read_to_string(root().join("README.md")).unwrap();

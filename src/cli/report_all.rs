@@ -408,11 +408,17 @@ pub fn report_all(args: &ReportAllArgs, desc: &ContextDesc) -> anyhow::Result<()
     super::create_parent(&args.out)?;
     std::fs::write(&args.out, page).with_context(|| format!("writing {}", args.out.display()))?;
     println!("wrote {}", args.out.display());
-    // The manual's measured tables, from the same files: docs/effects/ beside docs/REPORT.md.
-    let effects = args.out.parent().unwrap_or(Path::new(".")).join("effects");
-    if effects.is_dir() {
-        for changed in avance::report::pages::fill_pages(&effects, &data)? {
-            println!("wrote {}", changed.display());
+    // The manual's measured tables, from the same files: the pages beside docs/REPORT.md and
+    // in docs/effects/.
+    let docs = match args.out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    for dir in [docs.clone(), docs.join("effects")] {
+        if dir.is_dir() {
+            for changed in avance::report::pages::fill_pages(&dir, &data)? {
+                println!("wrote {}", changed.display());
+            }
         }
     }
     Ok(())

@@ -56,11 +56,26 @@ pub fn finite(v: &Value) -> Option<f64> {
 /// The data directory as the page links it: relative to the page where it lies beside or
 /// below it, else as given.
 pub fn link(data: &Path, out: &Path) -> String {
+    use std::path::Component;
     let base = out.parent().unwrap_or(Path::new(""));
-    match data.strip_prefix(base) {
-        Ok(p) if p.as_os_str().is_empty() => ".".into(),
-        Ok(p) => p.display().to_string(),
-        Err(_) => data.display().to_string(),
+    // Both relative or both absolute: the path from the page's folder up to what they share,
+    // then down to the data.
+    if base.is_absolute() != data.is_absolute() {
+        return data.display().to_string();
+    }
+    let base: Vec<Component> = base.components().filter(|c| *c != Component::CurDir).collect();
+    let target: Vec<Component> = data.components().filter(|c| *c != Component::CurDir).collect();
+    let shared = base.iter().zip(&target).take_while(|(a, b)| a == b).count();
+    let mut path = std::path::PathBuf::new();
+    for _ in shared..base.len() {
+        path.push("..");
+    }
+    for part in &target[shared..] {
+        path.push(part);
+    }
+    match path.as_os_str().is_empty() {
+        true => ".".into(),
+        false => path.display().to_string(),
     }
 }
 
@@ -85,6 +100,16 @@ pub fn took(data: &Path, name: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn links_are_relative_to_the_page() {
+        let data = Path::new("docs/report");
+        assert_eq!(link(data, Path::new("docs/REPORT.md")), "report");
+        assert_eq!(link(data, Path::new("docs/effects/dof.md")), "../report");
+        assert_eq!(link(data, Path::new("REPORT.md")), "docs/report");
+        assert_eq!(link(data, Path::new("docs/report/x.md")), ".");
+        assert_eq!(link(Path::new("/a/b"), Path::new("/a/c/d.md")), "../b");
+    }
     use serde_json::json;
 
     #[test]
