@@ -159,7 +159,7 @@ fn bench_window_under_weston_fifo_is_held_to_the_refresh() {
     assert_eq!(r["present_mode"], "fifo");
     assert_eq!(r["validation"]["errors"], 0);
     // Weston headless repaints every 16 ms (its presentation timer) + T − 7 ms (its repaint
-    // window) = 25.7 ms at 60 Hz (README, "The latency model"): a FIFO loop cannot present
+    // window) = 25.7 ms at 60 Hz (docs/effects/present-modes-and-latency.md, "The latency model"): a FIFO loop cannot present
     // faster, whatever the frame costs (the presentation is inside what is measured).
     let fps = f(&r["fps"]);
     let cycle = 16.0 + 1000.0 / 60.0 - 7.0;

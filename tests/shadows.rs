@@ -120,7 +120,7 @@ fn no_bias_means_acne_a_large_bias_means_leaks() {
         overbiased.leak_pct(),
         default.leak_pct()
     );
-    // From the sweep of the default scene (README): the default settings misclassify well under
+    // From the sweep of the default scene (docs/effects/shadows.md): the default settings misclassify well under
     // 1 % of the receivers at 1280×720; at this test's 320×180 edges weigh 4× more, so 1.5 %.
     assert!(
         default.misclassified_pct() < 1.5,

@@ -391,7 +391,7 @@ fn under_weston_fifo_is_throttled_and_queues_more_than_mailbox() {
     }
     let fifo = run("fifo");
     let refresh = fifo["refresh_ms"].as_f64().unwrap();
-    // A busy headless Weston repaints every 16 ms + T − 7 ms (README, "The latency model").
+    // A busy headless Weston repaints every 16 ms + T − 7 ms (docs/effects/present-modes-and-latency.md, "The latency model").
     let cycle = 16.0 + refresh - 7.0;
     let fps = fifo["fps"].as_f64().unwrap();
     assert!(

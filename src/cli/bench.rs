@@ -40,7 +40,7 @@ pub struct BenchArgs {
     /// the exponent of each pass's cost against the pixel count (1 = proportional).
     #[arg(long)]
     pub scaling: Option<String>,
-    /// A camera path (README "HDR post chain") the frames follow at 60 frames per second.
+    /// A camera path (docs/effects/exposure.md, "Camera paths") the frames follow at 60 frames per second.
     #[arg(long)]
     pub camera_path: Option<PathBuf>,
     /// Run the frame loop in a window (X11 or Wayland), presentation included: frames per

@@ -44,7 +44,7 @@ pub struct RenderArgs {
     /// Seconds between frames (exposure adaptation, camera path, animation).
     #[arg(long, default_value_t = 1.0 / 60.0, value_parser = super::args::finite_f32)]
     pub dt: f32,
-    /// A camera path (JSON, README "HDR post chain") the frames follow, frame i at time i·dt.
+    /// A camera path (JSON, docs/effects/exposure.md, "Camera paths") the frames follow, frame i at time i·dt.
     #[arg(long)]
     pub camera_path: Option<PathBuf>,
     /// Write a JSON report (device, settings, passes, cpu_record_us, graph, validation).

@@ -64,7 +64,7 @@ pub struct ViewArgs {
     dof: super::args::DofArgs,
     #[command(flatten)]
     god_rays: super::args::GodRaysArgs,
-    /// A camera path (README "HDR post chain") the view follows in real time.
+    /// A camera path (docs/effects/exposure.md, "Camera paths") the view follows in real time.
     #[arg(long)]
     camera_path: Option<PathBuf>,
     /// The overlay: a panel per effect, the presentation, the camera, per-pass GPU times (F1
@@ -78,7 +78,7 @@ pub struct ViewArgs {
     /// Where `S` (and a script's nameless screenshots) write avance-NNNN.png and .exr.
     #[arg(long, default_value = ".")]
     screenshot_dir: PathBuf,
-    /// Timed actions replayed without a person (README "The viewer"; src/viewer/script.rs).
+    /// Timed actions replayed without a person (docs/effects/present-modes-and-latency.md; src/viewer/script.rs).
     #[arg(long)]
     script: Option<PathBuf>,
 }

@@ -509,7 +509,7 @@ pub fn plot(path: &Path, runs: &[Run]) -> Result<()> {
     )
 }
 
-/// Measured against predicted, a row a run: the sweep's table for the README
+/// Measured against predicted, a row a run: the sweep's table for docs/latency-sweep.md
 /// (`avance latency --markdown`).
 pub fn markdown(runs: &[Run]) -> String {
     let mut md = String::from(

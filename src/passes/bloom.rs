@@ -13,7 +13,7 @@
 //!   approximates: the bright pass convolved with a Gaussian of σ pixels.
 //!
 //! Fragment passes: on lavapipe a colour-attachment store is cheaper than a storage-image store,
-//! and each pass is timed by its own timestamps (README, "Speed"). When the tonemap is the only
+//! and each pass is timed by its own timestamps (docs/frame-cost.md). When the tonemap is the only
 //! reader of the composite (no vignette or fisheye after it, and `Config::keep_post` off), the
 //! composite is folded into the tonemap (`tonemap_*bloom.frag.glsl`): one full-resolution pass
 //! and image fewer, the same arithmetic.

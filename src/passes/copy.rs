@@ -6,7 +6,7 @@
 //! A fragment pass, not a compute dispatch: it moves the bytes through the colour-attachment
 //! store the frame's fullscreen passes use (the faster of lavapipe's two store paths), and on
 //! lavapipe a compute dispatch is not bracketed by its own timestamps (a 720p compute copy read
-//! 0.05 ms while it added 5–8 ms to the frame's wall-clock time; README, "Speed").
+//! 0.05 ms while it added 5–8 ms to the frame's wall-clock time; docs/frame-cost.md).
 
 use ash::vk;
 

@@ -5,7 +5,7 @@
 //! adapted exposure is the state a frame hands to the next.
 //!
 //! Compute passes (histograms need atomics); on lavapipe a dispatch is not bracketed by its own
-//! timestamps, so their cost is measured by wall time (`bench --without exposure`), see README.
+//! timestamps, so their cost is measured by wall time (`bench --without exposure`), see docs/frame-cost.md.
 //! CPU reference: [`crate::reference::exposure`].
 
 use ash::vk;

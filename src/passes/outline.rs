@@ -15,7 +15,7 @@
 //!   the depth (Sobel-weighted second difference, zero on every plane) change abruptly, above
 //!   `--outline-depth-threshold` / `--outline-normal-threshold`: creases and silhouettes, none
 //!   on flat faces. A fullscreen fragment pass rather than compute: on lavapipe storage-image
-//!   stores are several times slower than a colour attachment's (ENVIRONMENT, README "Speed").
+//!   stores are several times slower than a colour attachment's (ENVIRONMENT, docs/frame-cost.md).
 //!
 //! `outline_composite` writes `outline_out` from `hdr`: the outline colour where a line is, the
 //! glow added. It runs before TAA and the post chain, so TAA and FXAA smooth the lines (the hull

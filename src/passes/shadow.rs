@@ -96,7 +96,7 @@ impl Default for Params {
     }
 }
 
-/// Chosen for no visible acne (README, "Shadows"): acne inside lit regions is its own objective
+/// Chosen for no visible acne (docs/effects/shadows.md): acne inside lit regions is its own objective
 /// (`sweep shadows --at-defaults`: specks and clusters apart from leaks and boundary errors). At
 /// 2048² and 1280×720, against the terminator-aware truth, slope bias 5 with a normal offset of
 /// 0.5 texels × sin θ leaves no acne pixel on the default scene (392 at the old default, slope 1
@@ -207,7 +207,7 @@ enum Cast {
         alpha_factor: f32,
         alpha_cutoff: f32,
     },
-    /// Alpha BLEND: casts nothing (README, "Shadows").
+    /// Alpha BLEND: casts nothing (docs/effects/shadows.md).
     None,
 }
 

@@ -121,7 +121,7 @@ pub struct Config {
 }
 
 impl Default for Config {
-    /// The sweep's choice on the default scene (README, "SSAO"): the horizon estimator at 16
+    /// The sweep's choice on the default scene (docs/effects/ssao.md): the horizon estimator at 16
     /// taps with the rotation noise and the bilateral blur, at half resolution. At 320×180 on
     /// lavapipe it has 0.63× the RMSE of the classic 64-tap hemisphere at 0.13× its GPU time;
     /// full resolution lowers the RMSE by 7 % for 3.5× the time, and a half-resolution row

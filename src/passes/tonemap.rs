@@ -8,7 +8,7 @@
 //!   and the hardware encodes them when it stores.
 //!
 //! A fragment pass rather than a compute shader: on lavapipe a colour-attachment store measured
-//! faster than a storage-image store (README, "Speed"). The operator, the encoding and the
+//! faster than a storage-image store (docs/frame-cost.md). The operator, the encoding and the
 //! tearing pattern are specialization constants; each combination a frame asks for is created on
 //! first use and kept.
 

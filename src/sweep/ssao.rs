@@ -15,7 +15,7 @@
 //!   is the same at every pixel (each of its N samples switching on at its own distance), halos
 //!   along silhouettes. It cannot separate those steps from the estimator's own error structure
 //!   at the same scale, so a banded and a noisy row of one estimator differ by 10–30 % here,
-//!   not by a factor; the pictures in the README show the difference the number summarises.
+//!   not by a factor; the pictures in docs/effects/ssao.md show the difference the number summarises.
 //!
 //! `gpu_ms` is the `ssao` and `ssao_blur` passes' median time; `prepass_ms` the depth prepass's
 //! (which SSAO needs and the forward pass's EQUAL test partly pays back).

@@ -15,7 +15,7 @@ pub enum SsaoArg {
     Horizon,
 }
 
-/// Screen-space ambient occlusion (README "SSAO"): it multiplies the ambient term only.
+/// Screen-space ambient occlusion (docs/effects/ssao.md): it multiplies the ambient term only.
 #[derive(Args, Clone, Debug)]
 pub struct SsaoArgs {
     /// Ambient occlusion of the ambient term: 'off', 'crysis' (sphere kernel, depth only),

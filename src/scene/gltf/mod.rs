@@ -132,7 +132,7 @@ fn animated_bounds(scene: &Scene, animation: &Animation) -> Aabb {
     bounds
 }
 
-/// The extensions the loader reads (README, "glTF support").
+/// The extensions the loader reads (docs/gltf.md).
 pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_lights_punctual",
     "KHR_materials_emissive_strength",

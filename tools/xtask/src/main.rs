@@ -42,7 +42,7 @@ fn main() -> ExitCode {
         Some("deps") => install_packages(),
         Some("test") => install_packages().and_then(|()| test(&args[1..])),
         Some("demo") => install_packages().and_then(|()| demo(&args[1..])),
-        // Rewrites tests/golden/*.png from the current renders (README, "Golden images").
+        // Rewrites tests/golden/*.png from the current renders (docs/building.md, "Golden images").
         Some("bless") => install_packages().and_then(|()| {
             std::env::set_var("AVANCE_BLESS", "1");
             cargo(&["test", "--locked", "--test", "golden"])
