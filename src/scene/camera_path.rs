@@ -43,7 +43,7 @@ impl CameraPath {
         let text = crate::input::read_text(path, "camera path")?;
         let parsed: CameraPath = serde_json::from_str(&text).map_err(|e| {
             fail(format!(
-                "not a camera path ({e}); see docs/effects/exposure.md, "Camera paths", for the format"
+                "not a camera path ({e}); see docs/effects/exposure.md (camera paths) for the format"
             ))
         })?;
         if parsed.format != FORMAT {
