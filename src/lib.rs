@@ -28,7 +28,18 @@
 //! each one.
 //!
 //! **Errors.** [`error::Error`] names the Vulkan call, path or feature; the binary prints it on
-//! one line and exits non-zero.
+//! one line and exits non-zero. The whole library returns it, the domain folders too; `anyhow`
+//! lives only in the binary (`src/main.rs`, `src/cli/`).
+//!
+//! **The house.** Below the renderer's core ([`vk`], [`graph`], [`passes`], [`frame`], [`scene`],
+//! [`gpu_scene`], [`slot`]) and the CPU truths it is checked against ([`color`], [`reference`]),
+//! each thing a command shows is a folder named for what it is: [`sweep`] (the parameter sweeps
+//! against their truth, with the grids and poses the CLI runs), [`report`] (the report page, the
+//! cost model, the manual's measured tables), [`viewer`] (the window loop, its overlay, scripts
+//! and presentation feedback) and [`latency`] (the latency lab, what a run records, the model of
+//! the presentation path). The binary's `src/cli/` only parses flags, calls these and prints. No
+//! two modules import each other, and no file or function is longer than a reader can hold
+//! (`tests/house.rs`).
 
 #![deny(unsafe_op_in_unsafe_fn)]
 
