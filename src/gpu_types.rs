@@ -310,6 +310,19 @@ pub struct GodRaysConstants {
     pub sun_brightness: f32,
 }
 
+/// Push constants of the single-scattering march (`--god-rays march`), 112 bytes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct GodRaysMarchConstants {
+    pub shadow_from_world: [[f32; 4]; 4],
+    pub to_sun: [f32; 4],
+    pub color: [f32; 4],
+    pub far: f32,
+    pub scattering: f32,
+    pub fade: f32,
+    pub has_map: u32,
+}
+
 /// Push constants of the depth-of-field passes.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default)]

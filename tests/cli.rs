@@ -977,7 +977,8 @@ fn sweep_ssao_writes_rows_the_front_the_goal_and_pictures() {
     assert!(output.status.success(), "{}", stderr(&output));
     let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
     let rows = report["rows"].as_array().unwrap();
-    assert_eq!(rows.len(), 4);
+    let method = |m: &str| rows.iter().filter(|r| r["method"] == m).count();
+    assert_eq!((method("radial"), method("march")), (4, 8));
     // Off is a visibility of 1 everywhere: beats_off is lower RMSE and lower MAE than it.
     let off = (
         report["off"]["rmse"].as_f64().unwrap(),
@@ -1332,9 +1333,23 @@ fn god_rays_flags_and_sweep_god_rays() {
         &run(&["--god-rays", "--god-rays-decay", "1.5"]),
         "--god-rays-decay",
     );
-    let output = run(&["--god-rays", "--validate"]);
-    assert!(output.status.success(), "{}", stderr(&output));
-    assert!(String::from_utf8_lossy(&output.stdout).contains("god_rays_composite"));
+    for (flags, pass) in [
+        (&["--god-rays", "--validate"][..], "god_rays_march"),
+        (&["--god-rays", "radial", "--validate"][..], "god_rays_occlusion"),
+        (
+            &["--god-rays", "march", "--god-rays-resolution", "full", "--validate"][..],
+            "god_rays_march",
+        ),
+    ] {
+        let output = run(flags);
+        assert!(output.status.success(), "{flags:?}: {}", stderr(&output));
+        let stdout = String::from_utf8_lossy(&output.stdout);
+        assert!(stdout.contains(pass), "{flags:?}: no {pass} in {stdout}");
+    }
+    assert_clean_failure(
+        &run(&["--god-rays", "march", "--shadows", "off"]),
+        "shadow map",
+    );
     let json = scratch("rays-sweep.json");
     let output = avance(&[
         "sweep",
@@ -1352,7 +1367,8 @@ fn god_rays_flags_and_sweep_god_rays() {
     assert!(output.status.success(), "{}", stderr(&output));
     let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
     let rows = report["rows"].as_array().unwrap();
-    assert_eq!(rows.len(), 4);
+    let method = |m: &str| rows.iter().filter(|r| r["method"] == m).count();
+    assert_eq!((method("radial"), method("march")), (4, 8));
     assert!(
         rows.iter()
             .all(|r| r["correlation"].as_f64().is_some_and(|c| c > 0.5)),

@@ -7,7 +7,7 @@ use avance::field_offsets;
 use avance::gpu_types::{
     binding, spec, BloomConstants, ColorConvertConstants, ColorizeConstants, DofConstants,
     DrawConstants, ExposureConstants, ExposureHistogram, ExposureState, FisheyeConstants,
-    ForwardUniforms, FrameData, FxaaConstants, GodRaysConstants, GpuLight, HistogramConstants,
+    ForwardUniforms, FrameData, FxaaConstants, GodRaysConstants, GodRaysMarchConstants, GpuLight, HistogramConstants,
     MaterialUv, MotionBlurConstants, OutlineCompositeConstants, OutlineGlowConstants,
     OutlineHullConstants, ShadowCaster, ShadowDrawConstants, SsaoConstants, TaaConstants,
     TonemapConstants, VignetteConstants,
@@ -368,6 +368,25 @@ fn rust_structs_match_the_glsl_layouts() {
             sun_brightness
         }),
     );
+    for shader in [
+        &shaders::GOD_RAYS_MARCH_FRAG,
+        &shaders::GOD_RAYS_MARCH_HALF_FRAG,
+        &shaders::GOD_RAYS_MARCH_COMPOSITE_FRAG,
+    ] {
+        assert_layout(
+            &reflection(shader),
+            "GodRaysMarchConstants",
+            field_offsets!(GodRaysMarchConstants {
+                shadow_from_world,
+                to_sun,
+                color,
+                far,
+                scattering,
+                fade,
+                has_map
+            }),
+        );
+    }
     assert_layout(
         &reflection(&shaders::SSAO_FRAG),
         "SsaoConstants",

@@ -458,7 +458,19 @@ struct GodRaysConstants {
     float fade;             // 0 with the sun behind the camera … 1 within 60° of the view axis
     float sun_brightness;   // the sun disc's value in the occlusion image (the sky's is 1)
 };
-// Specialization constant of god_rays.frag.glsl: samples along each ray.
+// Specialization constant: god_rays.frag.glsl's samples along each ray (the radial blur), or
+// the march's steps along each view ray (include/single_scattering.glsl).
 #define GOD_RAYS_SPEC_SAMPLES 0
+
+// Push constants of the single-scattering march (god_rays_march, god_rays_march_composite).
+struct GodRaysMarchConstants {
+    mat4 shadow_from_world; // the key light's clip from world (orthographic, standard depth)
+    vec4 to_sun;            // xyz: the direction to the sun, world space
+    vec4 color;             // rgb: the sun's illuminance / π (the radiance of a white surface it lights)
+    float far;              // metres: the sky's rays end at the far side of the scene's bounds
+    float scattering;       // σ_s, per metre: the medium's scattering coefficient
+    float fade;             // 0 with the sun behind the camera … 1 within 60° of the view axis
+    uint has_map;           // 0: the key light casts no map this frame (all the air is lit)
+};
 
 #endif

@@ -360,7 +360,16 @@ fn god_rays_passes(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result<()> 
     let (device, cache) = (&parts.context.device, &parts.context.pipeline_cache);
     let (config, targets, layout) = (parts.config, parts.targets, parts.frame_layout);
     if let Some(g) = config.god_rays {
-        let (colour, depth) = (targets.blurred(config), targets.depth);
+        // The key light's map: the first caster's, when it is the key light's (orthographic).
+        let key_casts = parts
+            .casters
+            .first()
+            .is_some_and(|c| c.light == 0 && c.frustum.cube.is_none() && !c.frustum.perspective);
+        let sources = god_rays::Sources {
+            colour: targets.blurred(config),
+            depth: targets.depth,
+            shadow_map: targets.shadow_maps.first().copied().filter(|_| key_casts),
+        };
         let chain = god_rays::passes(
             device,
             cache,
@@ -369,8 +378,7 @@ fn god_rays_passes(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result<()> 
             g,
             targets.god_rays,
             parts.scene,
-            colour,
-            depth,
+            sources,
         )?;
         extend(after, chain);
     }

@@ -21,27 +21,86 @@
 //! before that happens: no pop. The key light must be directional (a sun).
 
 use ash::vk;
-use glam::{Vec3, Vec4};
+use glam::{Mat4, Vec3, Vec4};
 
 use crate::error::{Error, Result};
-use crate::gpu_types::{spec, GodRaysConstants};
+use crate::gpu_types::{spec, GodRaysConstants, GodRaysMarchConstants};
 use crate::graph::{TargetDesc, TargetId, TargetSize, TargetTable};
 use crate::passes::forward::{HDR_FORMAT, VELOCITY_FORMAT};
 use crate::passes::post::{Constants, Input, PostDesc, PostPass, Push};
 use crate::scene::camera::View;
-use crate::scene::{LightKind, Scene};
+use crate::scene::{Aabb, LightKind, Scene};
 use crate::shaders;
 use crate::vk::pipeline::{PipelineCache, Specialization};
 use crate::vk::Device;
 
+/// How the shafts are made.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// GPU Gems 3 ch. 13: a radial blur of the sky and the sun towards the sun, in screen space
+    /// (the course's method: it cannot see depth).
+    Radial,
+    /// Single scattering marched along each view ray through the key light's shadow map.
+    March,
+}
+
+/// Where the march runs: every pixel, or one texel per 2×2 pixels upsampled with depth.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Resolution {
+    Full,
+    Half,
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Config {
+    pub method: Method,
+    /// Radial: samples towards the sun; march: steps along each view ray.
     pub samples: u32,
+    /// The march's resolution (the radial blur always runs at half).
+    pub resolution: Resolution,
 }
+
+/// The march's default steps along each view ray and its resolution, from `sweep god-rays` on
+/// lesson-god-rays at 320×180 (2026-12-21, lavapipe): 16 steps at half resolution is within 4 %
+/// of the sweep's lowest normalised RMSE (0.139 against 0.134) at 0.35× the GPU time of the
+/// full-resolution march that reaches it; 8 steps is 12 % worse.
+pub const MARCH_STEPS: u32 = 16;
+pub const MARCH_RESOLUTION: Resolution = Resolution::Half;
+
+/// The default method (bare `--god-rays`): the march. On both swept scenes every radial row is
+/// several times further from the single-scattering truth (normalised RMSE 0.70–1.26 against
+/// 0.05–0.19) and the march's cheapest row costs about what the radial blur's default does.
+pub const DEFAULT_METHOD: Method = Method::March;
 
 impl Default for Config {
     fn default() -> Config {
-        Config { samples: 64 }
+        Config::default_for(DEFAULT_METHOD)
+    }
+}
+
+impl Config {
+    /// `method`'s defaults: the radial blur's 64 samples at half resolution; the march's
+    /// MARCH_STEPS steps at MARCH_RESOLUTION (the sweep's choice, src/sweep/god_rays.rs).
+    pub fn default_for(method: Method) -> Config {
+        match method {
+            Method::Radial => Config {
+                method,
+                samples: 64,
+                resolution: Resolution::Half,
+            },
+            Method::March => Config::march(MARCH_STEPS, MARCH_RESOLUTION),
+        }
+    }
+
+    /// The march at `samples` steps, at `resolution`.
+    pub fn march(samples: u32, resolution: Resolution) -> Config {
+        Config {
+            method: Method::March,
+            samples,
+            resolution,
+        }
     }
 }
 
@@ -54,6 +113,9 @@ pub struct Params {
     /// The sun disc's angular radius in the occlusion image, degrees.
     pub sun_radius_deg: f32,
     pub sun_brightness: f32,
+    /// The march's scattering coefficient σ_s, per metre (a thin haze: a tenth of the sun's
+    /// light scattered over 20 m of forward-looking air, with the phase's forward peak).
+    pub scattering: f32,
 }
 
 impl Default for Params {
@@ -65,6 +127,7 @@ impl Default for Params {
             exposure: 0.0034,
             sun_radius_deg: 2.0,
             sun_brightness: 4.0,
+            scattering: 0.002,
         }
     }
 }
@@ -117,7 +180,16 @@ pub fn sun(scene: &Scene) -> Result<(Vec3, Vec3)> {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
+/// What the god-ray passes read: the colour they add to, the frame's depth and (for the march)
+/// the key light's shadow map.
+#[derive(Clone, Copy, Debug)]
+pub struct Sources {
+    pub colour: TargetId,
+    pub depth: TargetId,
+    /// The key light's map, where it casts one (the march needs it).
+    pub shadow_map: Option<TargetId>,
+}
+
 pub fn passes(
     device: &Device,
     cache: &PipelineCache,
@@ -126,17 +198,30 @@ pub fn passes(
     config: Config,
     targets: Targets,
     scene: &Scene,
-    colour: TargetId,
-    depth: TargetId,
+    sources: Sources,
 ) -> Result<Vec<PostPass>> {
+    let descs = match config.method {
+        Method::Radial => radial_descs(config, targets, scene, sources)?,
+        Method::March => march_descs(config, targets, scene, sources)?,
+    };
+    crate::passes::post::make_all(device, cache, frame_layout, table, descs)
+}
+
+/// GPU Gems 3 ch. 13: the occlusion image, the radial blur towards the sun, the composite.
+fn radial_descs(
+    config: Config,
+    targets: Targets,
+    scene: &Scene,
+    sources: Sources,
+) -> Result<Vec<PostDesc<'static>>> {
     let (to_sun, sun_colour) = sun(scene)?;
     let size = std::mem::size_of::<GodRaysConstants>() as u32;
-    let descs = vec![
+    Ok(vec![
         PostDesc {
             name: "god_rays_occlusion".into(),
             fragment: &shaders::GOD_RAYS_OCCLUSION_FRAG,
             specialization: Specialization::new(),
-            inputs: vec![Input::texels(depth)],
+            inputs: vec![Input::texels(sources.depth)],
             output: targets.occlusion,
             output_mip: None,
             push_bytes: size,
@@ -156,14 +241,106 @@ pub fn passes(
             name: "god_rays_composite".into(),
             fragment: &shaders::GOD_RAYS_COMPOSITE_FRAG,
             specialization: Specialization::new(),
-            inputs: vec![Input::texels(colour), Input::filtered(targets.shafts)],
+            inputs: vec![Input::texels(sources.colour), Input::filtered(targets.shafts)],
             output: targets.output,
             output_mip: None,
             push_bytes: size,
             constants: sun_constants(to_sun, sun_colour),
         },
-    ];
-    crate::passes::post::make_all(device, cache, frame_layout, table, descs)
+    ])
+}
+
+/// Single scattering through the key light's shadow map: at full resolution one pass that adds
+/// the shafts to the colour; at half resolution the march into `god_rays` (radiance, view depth)
+/// and the depth-aware upsample that adds it.
+fn march_descs(
+    config: Config,
+    targets: Targets,
+    scene: &Scene,
+    sources: Sources,
+) -> Result<Vec<PostDesc<'static>>> {
+    let (to_sun, sun_colour) = sun(scene)?;
+    let shadow_map = sources.shadow_map.ok_or_else(|| {
+        Error::InvalidArgument(format!(
+            "--god-rays march: {}'s key light casts no shadow map (are --shadows off?): the \
+             march reads it to know which air the sun lights",
+            scene.path.display()
+        ))
+    })?;
+    let size = std::mem::size_of::<GodRaysMarchConstants>() as u32;
+    let bounds = scene.bounds;
+    let half = config.resolution == Resolution::Half;
+    let march = PostDesc {
+        name: "god_rays_march".into(),
+        fragment: match half {
+            true => &shaders::GOD_RAYS_MARCH_HALF_FRAG,
+            false => &shaders::GOD_RAYS_MARCH_FRAG,
+        },
+        specialization: Specialization::new().with(spec::GOD_RAYS_SPEC_SAMPLES, config.samples),
+        inputs: match half {
+            true => vec![Input::texels(sources.depth), Input::texels(shadow_map)],
+            false => vec![
+                Input::texels(sources.depth),
+                Input::texels(shadow_map),
+                Input::texels(sources.colour),
+            ],
+        },
+        output: if half { targets.shafts } else { targets.output },
+        output_mip: None,
+        push_bytes: size,
+        constants: march_constants(to_sun, sun_colour, bounds),
+    };
+    if !half {
+        return Ok(vec![march]);
+    }
+    let composite = PostDesc {
+        name: "god_rays_composite".into(),
+        fragment: &shaders::GOD_RAYS_MARCH_COMPOSITE_FRAG,
+        specialization: Specialization::new(),
+        inputs: vec![
+            Input::texels(sources.colour),
+            Input::texels(targets.shafts),
+            Input::texels(sources.depth),
+        ],
+        output: targets.output,
+        output_mip: None,
+        push_bytes: size,
+        constants: march_constants(to_sun, sun_colour, bounds),
+    };
+    Ok(vec![march, composite])
+}
+
+/// Where the sky's view rays end: the far side of the scene's bounds from the eye (metres), as
+/// the reference's rays do.
+pub fn march_far(view: &View, bounds: &Aabb) -> f32 {
+    bounds
+        .corners()
+        .iter()
+        .map(|c| (*c - view.position).length())
+        .fold(0.0f32, f32::max)
+}
+
+/// The march's push constants: the key light's map (its orthographic caster, first of the
+/// frame's: the key light's when it casts), the sun, the sky's far end, σ_s and the fade.
+fn march_constants(to_sun: Vec3, sun_colour: Vec3, bounds: Aabb) -> Constants {
+    Box::new(move |inputs: &crate::passes::FrameInputs| {
+        let p = &inputs.params.god_rays;
+        let (_, fade) = sun_on_screen(inputs.view, to_sun);
+        let key = inputs
+            .casters
+            .first()
+            .filter(|c| !c.perspective && c.cube.is_none());
+        let shadow_from_world = key.map_or(Mat4::IDENTITY, |c| c.light_clip_from_world);
+        Push::of(&GodRaysMarchConstants {
+            shadow_from_world: shadow_from_world.to_cols_array_2d(),
+            to_sun: to_sun.extend(0.0).to_array(),
+            color: Vec4::from((sun_colour, 0.0)).to_array(),
+            far: march_far(inputs.view, &bounds),
+            scattering: p.scattering,
+            fade,
+            has_map: u32::from(key.is_some()),
+        })
+    })
 }
 
 /// The push constants of the three passes: the sun's direction (towards it, world space) and

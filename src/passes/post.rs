@@ -53,8 +53,9 @@ impl Input {
 /// Push constants of one frame, from what the CPU knows of it.
 pub type Constants = Box<dyn Fn(&FrameInputs) -> Push>;
 
-/// Largest push-constant block a post pass has, bytes (`GodRaysConstants`).
-const PUSH_CAPACITY: usize = 64;
+/// Largest push-constant block a post pass has, bytes (`GodRaysMarchConstants`: 112); within
+/// the 128 bytes of push constants every Vulkan device guarantees (maxPushConstantsSize).
+const PUSH_CAPACITY: usize = 128;
 
 /// One pass's push constants by value: no allocation per pass and frame.
 #[derive(Clone, Copy)]

@@ -195,7 +195,9 @@ fn god_rays() -> Sweep {
             ("steps", "reference steps"),
         ],
         columns: &[
+            ("method", "method"),
             ("samples", "samples"),
+            ("resolution", "resolution"),
             ("gpu_ms", "GPU ms"),
             ("rmse", "normalised RMSE"),
             ("flip_mean", "FLIP"),
@@ -207,7 +209,9 @@ fn god_rays() -> Sweep {
         max_rows: 30,
         why: "Against ray-marched single scattering in the scene's shadow-casting geometry, \
               compared in shape (both normalised: the course's radial blur has no physical \
-              scale).",
+              scale). `radial` is the course's screen-space blur (GPU Gems 3 ch. 13), `march` \
+              single scattering through the key light's shadow map; the default is the march, \
+              which every radial row is several times further from the truth than.",
     }
 }
 

@@ -44,6 +44,18 @@ pub fn facing_the_sun(scene: &Scene, to_sun: Vec3, aspect: f32) -> View {
     crate::scene::camera::fit(Some(&camera), &scene.bounds, aspect)
 }
 
+/// The sweep's view: the scene's own camera where the sun is ahead of it (within 60° of its
+/// axis: a lesson scene framed on its shafts), else [`facing_the_sun`].
+pub fn sweep_view(scene: &Scene, to_sun: Vec3, aspect: f32) -> View {
+    if let Some(camera) = &scene.camera {
+        let view = crate::scene::camera::fit(Some(camera), &scene.bounds, aspect);
+        if god_rays::sun_on_screen(&view, to_sun).1 >= 1.0 {
+            return view;
+        }
+    }
+    facing_the_sun(scene, to_sun, aspect)
+}
+
 /// The reference's in-scattered radiance per pixel (row-major, arbitrary scale).
 pub fn reference(
     scene: &Scene,
@@ -56,12 +68,7 @@ pub fn reference(
     let bvh = Bvh::new(scene_triangles(scene));
     let world_from_clip = view.clip_from_world().inverse();
     let eye = view.position;
-    let far = scene
-        .bounds
-        .corners()
-        .iter()
-        .map(|c| (*c - eye).length())
-        .fold(0.0f32, f32::max);
+    let far = god_rays::march_far(view, &scene.bounds);
     let g = PHASE_G;
     let mut out = Vec::with_capacity((width * height) as usize);
     for y in 0..height {
@@ -181,7 +188,10 @@ pub fn compare(reference: &[f32], test: &[f32]) -> (f64, f64) {
 
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct GodRaysRow {
+    pub method: god_rays::Method,
     pub samples: u32,
+    /// The march's resolution (the radial blur's is always half).
+    pub resolution: god_rays::Resolution,
     pub gpu_ms: Option<f64>,
     /// RMSE of the mean-normalised images.
     pub rmse: f64,
@@ -203,20 +213,20 @@ pub struct GodRaysSweep {
     pub rows: Vec<GodRaysRow>,
 }
 
-/// The reference of `steps` steps per ray, then the shafts at each of `samples`, in the view
-/// facing the sun; `progress(done, total)` after each.
+/// The reference of `steps` steps per ray, then the shafts of each of `configs`, in the view
+/// of [`sweep_view`]; `progress(done, total)` after each.
 pub fn sweep_god_rays(
     context: &Context,
     scene: &Scene,
     base: &Config,
     params: &FrameParams,
     steps: u32,
-    samples: &[u32],
+    configs: &[god_rays::Config],
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<GodRaysSweep> {
     let (to_sun, _) = god_rays::sun(scene)?;
     let aspect = base.width as f32 / base.height as f32;
-    let view = facing_the_sun(scene, to_sun, aspect);
+    let view = sweep_view(scene, to_sun, aspect);
     let truth = reference(scene, &view, base.width, base.height, steps, to_sun);
     // God rays off: no shafts, an image of zeros (its mean-normalised RMSE is the truth's RMS
     // over its mean, ≥ 1; its grey image black).
@@ -225,29 +235,23 @@ pub fn sweep_god_rays(
         rmse: compare(&truth, &zeros).0,
         flip_mean: flip(&truth, &zeros, base.width, base.height),
     };
-    progress(1, samples.len() + 1);
+    progress(1, configs.len() + 1);
     let mut rows = Vec::new();
-    for &s in samples {
-        let (image, gpu_ms) = shafts(
-            context,
-            scene,
-            base,
-            params,
-            &view,
-            god_rays::Config { samples: s },
-            5,
-        )?;
+    for &config in configs {
+        let (image, gpu_ms) = shafts(context, scene, base, params, &view, config, 5)?;
         let (rmse, correlation) = compare(&truth, &image);
         let flip_mean = flip(&truth, &image, base.width, base.height);
         rows.push(GodRaysRow {
-            samples: s,
+            method: config.method,
+            samples: config.samples,
+            resolution: config.resolution,
             gpu_ms,
             rmse,
             flip_mean,
             correlation,
             beats_off: super::beats_off(rmse, flip_mean, off),
         });
-        progress(rows.len() + 1, samples.len() + 1);
+        progress(rows.len() + 1, configs.len() + 1);
     }
     Ok(GodRaysSweep {
         scene: scene.path.display().to_string(),
@@ -259,35 +263,50 @@ pub fn sweep_god_rays(
     })
 }
 
-/// The god-ray sample counts `sweep god-rays` runs, one row each.
+/// The course's radial blur's sample counts `sweep god-rays` runs, one row each.
 pub const DEFAULT_SAMPLES: [u32; 4] = [16, 32, 64, 128];
+/// The march's steps per view ray `sweep god-rays` runs, at full and at half resolution.
+pub const DEFAULT_MARCH_STEPS: [u32; 4] = [8, 16, 32, 64];
+
+/// Every row `sweep god-rays` runs: the radial blur at each of DEFAULT_SAMPLES, then the march
+/// at each of DEFAULT_MARCH_STEPS, full and half resolution.
+pub fn default_configs() -> Vec<god_rays::Config> {
+    let radial = DEFAULT_SAMPLES.map(|samples| god_rays::Config {
+        samples,
+        ..god_rays::Config::default_for(god_rays::Method::Radial)
+    });
+    let resolutions = [god_rays::Resolution::Full, god_rays::Resolution::Half];
+    let march = resolutions
+        .into_iter()
+        .flat_map(|r| DEFAULT_MARCH_STEPS.map(|steps| god_rays::Config::march(steps, r)));
+    radial.into_iter().chain(march).collect()
+}
 
 /// The pictures of `sweep god-rays --images`, by file name: the reference (`reference.png`, of
-/// `steps` steps per ray) and the GPU's shafts at the default god rays (`god-rays.png`), both in
-/// the view facing the sun at `base`'s size, each as grey of its value over twice its mean.
+/// `steps` steps per ray), the course's radial blur at its defaults (`radial.png`) and the
+/// march at its defaults (`march.png`), in the sweep's view at `base`'s size, each as grey of
+/// its value over twice its mean.
 pub fn pictures(
     context: &Context,
     scene: &Scene,
     base: &Config,
     params: &FrameParams,
     steps: u32,
-) -> Result<[(&'static str, image::GrayImage); 2]> {
+) -> Result<[(&'static str, image::GrayImage); 3]> {
     let (width, height) = (base.width, base.height);
     let (to_sun, _) = god_rays::sun(scene)?;
-    let view = facing_the_sun(scene, to_sun, width as f32 / height as f32);
+    let view = sweep_view(scene, to_sun, width as f32 / height as f32);
     let truth = reference(scene, &view, width, height, steps, to_sun);
-    let (gpu, _) = shafts(
-        context,
-        scene,
-        base,
-        params,
-        &view,
-        god_rays::Config::default(),
-        0,
-    )?;
+    let method = |m: god_rays::Method| -> Result<Vec<f32>> {
+        let config = god_rays::Config::default_for(m);
+        Ok(shafts(context, scene, base, params, &view, config, 0)?.0)
+    };
+    let radial = method(god_rays::Method::Radial)?;
+    let march = method(god_rays::Method::March)?;
     Ok([
         ("reference.png", grey_image(&truth, width, height)),
-        ("god-rays.png", grey_image(&gpu, width, height)),
+        ("radial.png", grey_image(&radial, width, height)),
+        ("march.png", grey_image(&march, width, height)),
     ])
 }
 

@@ -59,12 +59,21 @@ impl DofArgs {
 /// God rays: the key light's shafts (GPU Gems 3 ch. 13).
 #[derive(Args, Clone, Debug)]
 pub struct GodRaysArgs {
-    /// The key light's shafts as a radial blur of the sky and the sun towards the sun.
+    /// The key light's shafts: `radial`, the course's screen-space blur towards the sun (GPU
+    /// Gems 3 ch. 13), or `march`, single scattering marched through the key light's shadow
+    /// map; bare `--god-rays` is the march (the sweep's choice: docs/effects/god-rays.md).
+    #[arg(long, value_enum, num_args = 0..=1, require_equals = false,
+          default_missing_value = "march")]
+    pub god_rays: Option<god_rays::Method>,
+    /// Samples along each ray: towards the sun (radial) or along the view ray (march); 1 to 256.
     #[arg(long)]
-    pub god_rays: bool,
-    /// Samples along each ray (1 to 256).
-    #[arg(long, default_value_t = god_rays::Config::default().samples)]
-    pub god_rays_samples: u32,
+    pub god_rays_samples: Option<u32>,
+    /// Where the march runs: every pixel, or a texel per 2×2 pixels upsampled with depth.
+    #[arg(long, value_enum)]
+    pub god_rays_resolution: Option<god_rays::Resolution>,
+    /// The march's scattering coefficient, per metre.
+    #[arg(long, default_value_t = god_rays::Params::default().scattering, value_parser = finite_f32)]
+    pub god_rays_scattering: f32,
     /// The march's reach, a fraction of the way from the pixel to the sun.
     #[arg(long, default_value_t = god_rays::Params::default().density, value_parser = finite_f32)]
     pub god_rays_density: f32,
@@ -82,8 +91,12 @@ pub struct GodRaysArgs {
 
 impl GodRaysArgs {
     pub fn config(&self) -> Option<god_rays::Config> {
-        self.god_rays.then_some(god_rays::Config {
-            samples: self.god_rays_samples,
+        let method = self.god_rays?;
+        let defaults = god_rays::Config::default_for(method);
+        Some(god_rays::Config {
+            method,
+            samples: self.god_rays_samples.unwrap_or(defaults.samples),
+            resolution: self.god_rays_resolution.unwrap_or(defaults.resolution),
         })
     }
 
@@ -94,15 +107,19 @@ impl GodRaysArgs {
             decay: self.god_rays_decay,
             exposure: self.god_rays_exposure,
             sun_radius_deg: self.god_rays_sun_radius,
+            scattering: self.god_rays_scattering,
             ..god_rays::Params::default()
         }
     }
 
     pub fn check(&self) -> Result<(), String> {
-        if !(1..=256).contains(&self.god_rays_samples) {
+        if let Some(samples) = self.god_rays_samples.filter(|s| !(1..=256).contains(s)) {
+            return Err(format!("--god-rays-samples {samples}: from 1 to 256"));
+        }
+        if !(self.god_rays_scattering >= 0.0) {
             return Err(format!(
-                "--god-rays-samples {}: from 1 to 256",
-                self.god_rays_samples
+                "--god-rays-scattering {}: a coefficient per metre, not negative",
+                self.god_rays_scattering
             ));
         }
         if !(self.god_rays_density > 0.0 && self.god_rays_decay > 0.0 && self.god_rays_decay <= 1.0)

@@ -9,7 +9,7 @@ use clap::Args;
 use avance::frame::{Config, FrameParams};
 use avance::plot::{Series, Style};
 use avance::scene::Scene;
-use avance::sweep::god_rays::{pictures, sweep_god_rays, GodRaysSweep, DEFAULT_SAMPLES};
+use avance::sweep::god_rays::{default_configs, pictures, sweep_god_rays, GodRaysRow, GodRaysSweep};
 use avance::vk::Context;
 
 use super::{ms, plot_with_front, progress_bar, yes_no};
@@ -54,8 +54,8 @@ pub fn god_rays(args: &SweepGodRaysArgs, scene: &Scene, context: &Context) -> an
         height: args.height,
         ..Config::default()
     };
-    let samples = DEFAULT_SAMPLES;
-    let bar = progress_bar(samples.len() + 1);
+    let configs = default_configs();
+    let bar = progress_bar(configs.len() + 1);
     bar.set_message("ray-marched reference");
     let sweep: GodRaysSweep = sweep_god_rays(
         context,
@@ -63,7 +63,7 @@ pub fn god_rays(args: &SweepGodRaysArgs, scene: &Scene, context: &Context) -> an
         &base,
         &FrameParams::default(),
         args.steps,
-        &samples,
+        &configs,
         &mut |done, _| bar.set_position(done as u64),
     )?;
     bar.finish_and_clear();
@@ -89,21 +89,23 @@ pub fn god_rays(args: &SweepGodRaysArgs, scene: &Scene, context: &Context) -> an
 
 fn print_table(sweep: &GodRaysSweep) {
     println!(
-        "{} at {}×{}, facing the sun; reference {} steps per ray",
+        "{} at {}×{}, the sun ahead; reference {} steps per ray",
         sweep.scene, sweep.width, sweep.height, sweep.steps
     );
     println!(
-        "{:>8} {:>8} {:>9} {:>9} {:>11} {:>9}",
-        "samples", "GPU ms", "norm RMSE", "norm FLIP", "correlation", "beats off"
+        "{:>7} {:>8} {:>5} {:>8} {:>9} {:>9} {:>11} {:>9}",
+        "method", "samples", "res", "GPU ms", "norm RMSE", "norm FLIP", "correlation", "beats off"
     );
     println!(
-        "{:>8} {:>8} {:>9.4} {:>9.4} {:>11} {:>9}",
-        "off", "-", sweep.off.rmse, sweep.off.flip_mean, "-", "-"
+        "{:>7} {:>8} {:>5} {:>8} {:>9.4} {:>9.4} {:>11} {:>9}",
+        "off", "-", "-", "-", sweep.off.rmse, sweep.off.flip_mean, "-", "-"
     );
     for r in &sweep.rows {
         println!(
-            "{:>8} {:>8} {:>9.4} {:>9.4} {:>11.4} {:>9}",
+            "{:>7} {:>8} {:>5} {:>8} {:>9.4} {:>9.4} {:>11.4} {:>9}",
+            method_name(r),
             r.samples,
+            resolution_name(r),
             ms(r.gpu_ms),
             r.rmse,
             r.flip_mean,
@@ -119,7 +121,7 @@ fn plot_god_rays(path: &Path, sweep: &GodRaysSweep) -> anyhow::Result<()> {
         .iter()
         .filter_map(|r| {
             Some(Series {
-                name: format!("{} samples", r.samples),
+                name: format!("{} {} samples, {}", method_name(r), r.samples, resolution_name(r)),
                 points: vec![(r.gpu_ms?, r.rmse)],
                 style: Style::Points,
             })
@@ -131,4 +133,18 @@ fn plot_god_rays(path: &Path, sweep: &GodRaysSweep) -> anyhow::Result<()> {
         "God rays: normalised RMSE against ray-marched single scattering",
         ("god-ray GPU ms", "RMSE of the mean-normalised shafts"),
     )
+}
+
+fn method_name(row: &GodRaysRow) -> &'static str {
+    match row.method {
+        avance::passes::god_rays::Method::Radial => "radial",
+        avance::passes::god_rays::Method::March => "march",
+    }
+}
+
+fn resolution_name(row: &GodRaysRow) -> &'static str {
+    match row.resolution {
+        avance::passes::god_rays::Resolution::Full => "full",
+        avance::passes::god_rays::Resolution::Half => "half",
+    }
 }
