@@ -54,6 +54,8 @@ enum Section {
     Dof,
     MotionBlur,
     GodRays,
+    /// The god-ray sweep on assets/lesson-god-rays.glb, in its own view.
+    GodRaysLesson,
     Aa,
     /// The exposure's hard cases (black, firefly, non-finite, the corpus) through the post chain.
     HardCases,
@@ -63,7 +65,7 @@ enum Section {
 }
 
 /// The sections in the page's order (their names are [`page::SECTIONS`]).
-const SECTIONS: [Section; 11] = [
+const SECTIONS: [Section; 12] = [
     Section::Frame,
     Section::Terms,
     Section::Shadows,
@@ -72,6 +74,7 @@ const SECTIONS: [Section; 11] = [
     Section::Dof,
     Section::MotionBlur,
     Section::GodRays,
+    Section::GodRaysLesson,
     Section::Aa,
     Section::HardCases,
     Section::Colour,
@@ -88,6 +91,7 @@ impl Section {
             Section::Dof => "dof",
             Section::MotionBlur => "motion-blur",
             Section::GodRays => "god-rays",
+            Section::GodRaysLesson => "god-rays-lesson",
             Section::Aa => "aa",
             Section::HardCases => "hard-cases",
             Section::Colour => "colour",
@@ -111,6 +115,11 @@ impl Section {
             _ => vec![format!("{n}.json"), format!("{n}.png")],
         }
     }
+}
+
+/// A lesson scene of assets/ (tools/gen-assets/src/lessons.rs).
+fn lesson_scene(file: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets").join(file)
 }
 
 /// Parses `args` as one of the subcommands' flag groups would be from the command line.
@@ -203,6 +212,13 @@ impl Run<'_> {
             }
             Section::GodRays => {
                 sweep::god_rays(&flags(&self.sweep_flags("god-rays"))?, scene, context)?
+            }
+            Section::GodRaysLesson => {
+                let path = lesson_scene("lesson-god-rays.glb");
+                let lesson = avance::scene::gltf::load(&path)?;
+                let mut f = self.sweep_flags("god-rays-lesson");
+                f.extend(["--scene".into(), path_arg(&path)]);
+                sweep::god_rays(&flags(&f)?, &lesson, context)?
             }
             Section::Aa => sweep::aa(&flags(&self.sweep_flags("aa"))?, scene, context)?,
             Section::HardCases => {

@@ -19,7 +19,7 @@ use super::{frame_section, sweep_section, sweeps};
 
 /// The page's sections in its order, by the keys `avance report --only` and the
 /// `<!-- report:KEY -->` blocks name them.
-pub const SECTIONS: [&str; 11] = [
+pub const SECTIONS: [&str; 12] = [
     "frame",
     "terms",
     "shadows",
@@ -28,6 +28,7 @@ pub const SECTIONS: [&str; 11] = [
     "dof",
     "motion-blur",
     "god-rays",
+    "god-rays-lesson",
     "aa",
     "hard-cases",
     "colour",

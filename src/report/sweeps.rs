@@ -17,6 +17,7 @@ pub(crate) fn sweep(key: &str) -> Option<Sweep> {
         "dof" => Some(dof()),
         "motion-blur" => Some(motion_blur()),
         "god-rays" => Some(god_rays()),
+        "god-rays-lesson" => Some(god_rays_lesson()),
         "aa" => Some(aa()),
         _ => None,
     }
@@ -212,6 +213,17 @@ fn god_rays() -> Sweep {
               scale). `radial` is the course's screen-space blur (GPU Gems 3 ch. 13), `march` \
               single scattering through the key light's shadow map; the default is the march, \
               which every radial row is several times further from the truth than.",
+    }
+}
+
+/// The god-ray sweep on its lesson scene (the sun low behind a colonnade, in the scene's own
+/// view): where the shafts and their shadows fill the frame.
+fn god_rays_lesson() -> Sweep {
+    Sweep {
+        file: "god-rays-lesson",
+        title: "God rays on their lesson scene",
+        command: "avance sweep god-rays --scene assets/lesson-god-rays.glb",
+        ..god_rays()
     }
 }
 
