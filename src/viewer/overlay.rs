@@ -13,7 +13,7 @@ use clap::ValueEnum;
 use egui::{Color32, ComboBox, Slider, Ui};
 
 use crate::frame::{Config, FrameParams, Toon};
-use crate::passes::{dof, fxaa, outline, shadow, ssao, taa};
+use crate::passes::{dof, fxaa, god_rays, outline, shadow, ssao, taa};
 use crate::vk::swapchain::PresentMode;
 
 use super::script::Action;
@@ -574,26 +574,58 @@ fn god_rays_panel(ui: &mut Ui, s: &mut Settings, c: &Config, p: &FrameParams) {
     let Some(g) = c.god_rays else {
         return;
     };
-    words(
-        ui,
-        s,
-        "god-rays-samples",
-        "samples",
-        &g.samples.to_string(),
-        &["16", "32", "64", "128"],
-    );
+    choose::<god_rays::Method>(ui, s, "god-rays", "method", g.method);
     let r = &p.god_rays;
-    slide(ui, s, "god-rays-density", "density", r.density, (0.0, 2.0));
-    slide(ui, s, "god-rays-weight", "weight", r.weight, (0.0, 2.0));
-    slide(ui, s, "god-rays-decay", "decay", r.decay, (0.8, 1.0));
-    slide(
-        ui,
-        s,
-        "god-rays-exposure",
-        "exposure",
-        r.exposure,
-        (0.0, 2.0),
-    );
+    match g.method {
+        god_rays::Method::March => {
+            let steps = ["8", "16", "32", "64"];
+            words(
+                ui,
+                s,
+                "god-rays-samples",
+                "steps",
+                &g.samples.to_string(),
+                &steps,
+            );
+            choose::<god_rays::Resolution>(
+                ui,
+                s,
+                "god-rays-resolution",
+                "resolution",
+                g.resolution,
+            );
+            slide(
+                ui,
+                s,
+                "god-rays-scattering",
+                "scattering",
+                r.scattering,
+                (0.0, 0.02),
+            );
+        }
+        god_rays::Method::Radial => {
+            let samples = ["16", "32", "64", "128"];
+            words(
+                ui,
+                s,
+                "god-rays-samples",
+                "samples",
+                &g.samples.to_string(),
+                &samples,
+            );
+            slide(ui, s, "god-rays-density", "density", r.density, (0.0, 2.0));
+            slide(ui, s, "god-rays-weight", "weight", r.weight, (0.0, 2.0));
+            slide(ui, s, "god-rays-decay", "decay", r.decay, (0.8, 1.0));
+            slide(
+                ui,
+                s,
+                "god-rays-exposure",
+                "exposure",
+                r.exposure,
+                (0.0, 2.0),
+            );
+        }
+    }
 }
 
 fn frame_panel(ui: &mut Ui, st: &Status, actions: &mut Vec<Action>) {
