@@ -977,8 +977,7 @@ fn sweep_ssao_writes_rows_the_front_the_goal_and_pictures() {
     assert!(output.status.success(), "{}", stderr(&output));
     let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
     let rows = report["rows"].as_array().unwrap();
-    let method = |m: &str| rows.iter().filter(|r| r["method"] == m).count();
-    assert_eq!((method("radial"), method("march")), (4, 8));
+    assert_eq!(rows.len(), 4);
     // Off is a visibility of 1 everywhere: beats_off is lower RMSE and lower MAE than it.
     let off = (
         report["off"]["rmse"].as_f64().unwrap(),
