@@ -1,8 +1,9 @@
 #version 460
 // God rays by single scattering at half resolution, step 2: the half-resolution in-scattering
-// upsampled with its depth (each of the 4 nearest texels weighted bilinearly and by how close
-// its view depth is to the pixel's, so shafts do not bleed across silhouettes) and added to the
-// HDR image as the light's colour × its value.
+// blurred and upsampled with its depth (the 4×4 texels around the pixel, each weighted by a
+// Gaussian of its distance and by how close its view depth is to the pixel's, so the march's
+// dither is smoothed and shafts do not bleed across silhouettes) and added to the HDR image as
+// the light's colour × its value.
 
 #include "include/bindings.glsl"
 #include "include/gpu_types.glsl"
@@ -21,6 +22,8 @@ layout(location = 0) out vec4 result;
 // Relative depth difference at which a texel's weight halves (5 %: neighbours on one surface
 // differ by less at half resolution, across a silhouette by more).
 const float DEPTH_TOLERANCE = 0.05;
+// The blur's radius in half-resolution texels.
+const float BLUR_SIGMA = 0.8;
 
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
@@ -34,20 +37,24 @@ void main() {
     vec4 v = frame.view_from_clip * vec4(ndc, max(depth, 1e-7), 1.0);
     float z = depth > 0.0 ? -v.z / v.w : 1e4;
     ivec2 size = textureSize(shafts, 0);
-    // Half-resolution texel k covers pixels 2k and 2k + 1; its centre is at pixel 2k + 0.5.
-    vec2 position = (vec2(pixel) + 0.5) * 0.5 - 0.5;
+    // Half-resolution texel k holds the march of pixel 2k: pixel p sits at texel p / 2.
+    vec2 position = vec2(pixel) * 0.5;
     ivec2 base = ivec2(floor(position));
-    vec2 f = position - vec2(base);
     float sum = 0.0;
     float weights = 0.0;
-    for (int k = 0; k < 4; k++) {
-        ivec2 o = ivec2(k & 1, k >> 1);
-        vec2 s = texelFetch(shafts, clamp(base + o, ivec2(0), size - 1), 0).rg;
-        float bilinear = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
-        float closeness = 1.0 / (1.0 + abs(s.g - z) / (DEPTH_TOLERANCE * max(z, 1e-3)));
-        float w = bilinear * closeness + 1e-6;
-        sum += w * s.r;
-        weights += w;
+    // A joint bilateral filter over the 4×4 texels around the pixel: a Gaussian of the distance
+    // in texels (σ = BLUR_SIGMA: blurs the march's per-pixel dither) times the depth closeness.
+    for (int j = -1; j <= 2; j++) {
+        for (int i = -1; i <= 2; i++) {
+            ivec2 t = base + ivec2(i, j);
+            vec2 s = texelFetch(shafts, clamp(t, ivec2(0), size - 1), 0).rg;
+            vec2 d = vec2(t) - position;
+            float spatial = exp(-dot(d, d) / (2.0 * BLUR_SIGMA * BLUR_SIGMA));
+            float closeness = 1.0 / (1.0 + abs(s.g - z) / (DEPTH_TOLERANCE * max(z, 1e-3)));
+            float w = spatial * closeness + 1e-6;
+            sum += w * s.r;
+            weights += w;
+        }
     }
     result = vec4(finite_hdr(c + march.color.rgb * (sum / weights)), 1.0);
 }

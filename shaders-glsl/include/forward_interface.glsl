@@ -39,7 +39,7 @@ bool caster_exists(uint c) {
 
 const bool WRITES_NORMALS = (OUTPUTS & OUTPUT_NORMALS) != 0u;
 // The velocity output needs the velocity variant's interpolants (FORWARD_LOCATION_CURRENT_CLIP);
-// src/passes/forward.rs pairs OUTPUT_VELOCITY with that variant.
+// src/passes/forward/mod.rs pairs OUTPUT_VELOCITY with that variant.
 #ifdef FORWARD_VELOCITY
 const bool WRITES_VELOCITY = (OUTPUTS & OUTPUT_VELOCITY) != 0u;
 #else
@@ -62,7 +62,7 @@ layout(set = FORWARD_SET_PASS, binding = FORWARD_BINDING_UNIFORMS, std140) unifo
 // A uniform block, not a storage buffer: llvmpipe (Mesa 22.3) loads a storage buffer lane by
 // lane, while a uniform block read at a uniform index is one load for all lanes. With the lights
 // in a storage buffer the default frame's forward pass took 2.0–2.2× the classic baseline's, with
-// them out of it 1.4× (README, "The frame at the classic cost").
+// them out of it 1.4× (docs/frame-cost.md).
 layout(set = FORWARD_SET_PASS, binding = FORWARD_BINDING_LIGHTS, std140) uniform LightBlock {
     GpuLight lights[MAX_LIGHTS];
 };

@@ -144,7 +144,7 @@ struct DrawConstants {
     vec4 base_color_factor;
     vec4 emissive;          // rgb: emissive factor × KHR_materials_emissive_strength; w: alpha cutoff
     float metallic;
-    float shininess;        // the Blinn-Phong exponent of the material's roughness (CPU: forward.rs)
+    float shininess;        // the Blinn-Phong exponent of the material's roughness (CPU: passes/forward/draws.rs)
     float normal_scale;
     uint draw_index;        // index into the previous frame's transforms (velocity)
 };

@@ -186,7 +186,7 @@ pub fn bench(context: &Context, args: &BenchArgs) -> anyhow::Result<()> {
         args.frames,
         |renderer, time| {
             if let Some(path) = &path {
-                super::render::follow(renderer, &scene, path, time);
+                avance::viewer::follow(renderer, &scene, path, time);
             }
         },
     )?;

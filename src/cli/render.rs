@@ -103,19 +103,6 @@ fn settings(frame: &FrameArgs, debug: Option<DebugView>, keep_post: bool) -> (Co
     (config, params)
 }
 
-/// Moves the renderer's camera to the path's pose at `time`.
-pub(super) fn follow(renderer: &mut Renderer, scene: &Scene, path: &CameraPath, time: f32) {
-    // An orthographic scene camera stays orthographic unless the path gives a field.
-    let yfov = renderer.view.yfov;
-    let mut camera = path.camera(time, yfov);
-    if path.yfov_degrees.is_none() {
-        camera.ymag = renderer.view.ymag;
-    }
-    let aspect = renderer.config().width as f32 / renderer.config().height as f32;
-    let view = avance::scene::camera::fit(Some(&camera), &scene.bounds, aspect);
-    renderer.set_view(scene, view);
-}
-
 pub fn render(context: &Context, args: &RenderArgs) -> anyhow::Result<()> {
     args.frame.check()?;
     anyhow::ensure!(args.frames >= 1, "--frames must be at least 1");
@@ -180,7 +167,7 @@ fn render_frames(
     // With TAA, the history settles on the first pose first (taa::SETTLE_FRAMES frames).
     renderer.animate(&scene, time(0));
     if let Some(path) = &path {
-        follow(renderer, &scene, path, time(0));
+        avance::viewer::follow(renderer, &scene, path, time(0));
     }
     let warm_up = match config.taa {
         Some(_) => avance::passes::taa::SETTLE_FRAMES,
@@ -199,7 +186,7 @@ fn render_frames(
     for frame in 1..args.frames.max(2) {
         renderer.animate(&scene, time(frame));
         if let Some(path) = &path {
-            follow(renderer, &scene, path, time(frame));
+            avance::viewer::follow(renderer, &scene, path, time(frame));
         }
         renderer.render(context)?;
         stats = renderer.finish(device)?.pop().or(stats);

@@ -63,7 +63,7 @@ pub fn given(matches: &clap::ArgMatches) -> BTreeMap<String, Vec<String>> {
         {
             continue;
         }
-        // A switch (`--god-rays`) is given bare; its "true" is clap's, not the user's.
+        // A switch (`--receiver-plane`) is given bare; its "true" is clap's, not the user's.
         let values: Vec<String> = match arg.get_action() {
             clap::ArgAction::SetTrue => Vec::new(),
             _ => matches

@@ -397,7 +397,8 @@ pub(super) fn check_perspective(config: &Config, view: &View, scene: &Scene) -> 
     let path = scene.path.display();
     let refusal = if config.god_rays.is_some() {
         format!(
-            "--god-rays converge on the sun's point at infinity, which an orthographic view of \
+            "--god-rays need a perspective view (the radial blur converges on the sun's point at \
+             infinity, the march starts every ray at the eye), which an orthographic view of \
              {path} does not have"
         )
     } else if config.dof.is_some() {

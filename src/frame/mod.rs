@@ -20,8 +20,10 @@
 //! 4. **motion_blur_tiles**, **motion_blur_neighbours**, **motion_blur** — `--motion-blur S`:
 //!    the velocity's tile and neighbourhood maxima, then McGuire's reconstruction into
 //!    `motion_blur_out`, which the post chain reads.
-//! 4. **god_rays_occlusion**, **god_rays**, **god_rays_composite** — `--god-rays`: GPU Gems 3
-//!    ch. 13's radial blur of the sky and sun towards the sun, added into `god_rays_out`.
+//! 4. **god_rays_march** (and at half resolution **god_rays_composite**) — `--god-rays`
+//!    (`march`): single scattering along each view ray through the key light's shadow map, added
+//!    into `god_rays_out`; or **god_rays_occlusion**, **god_rays**, **god_rays_composite** —
+//!    `--god-rays radial`: GPU Gems 3 ch. 13's radial blur of the sky and sun towards the sun.
 //! 4. **classic_shadow**, **classic** — the classic baseline (`bench --baseline classic`): the
 //!    textbook shadow-mapping frame (a D16 depth pass, then Lambert + ambient with one lookup or
 //!    the frame's PCF) into targets of its own, the yardstick of the shadow and forward passes.

@@ -355,7 +355,8 @@ fn motion_blur_passes(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result<(
     Ok(())
 }
 
-/// 4. God rays: the occlusion, the radial blur towards the sun, the composite.
+/// 4. God rays: the march through the key light's shadow map (and its upsample), or the radial
+/// blur's occlusion, blur towards the sun and composite.
 fn god_rays_passes(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result<()> {
     let (device, cache) = (&parts.context.device, &parts.context.pipeline_cache);
     let (config, targets, layout) = (parts.config, parts.targets, parts.frame_layout);

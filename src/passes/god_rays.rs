@@ -1,5 +1,15 @@
-//! God rays (`--god-rays`), GPU Gems 3 chapter 13 (Mitchell, "Volumetric Light Scattering as a
-//! Post-Process"): the key light's shafts as a radial blur of an occlusion image towards the
+//! God rays (`--god-rays`): the key light's shafts, by one of two methods.
+//!
+//! **The march** (`--god-rays march`, the default): single scattering along each view ray
+//! through the key light's shadow map (include/single_scattering.glsl): from the eye to the
+//! pixel's surface (the sky to the far side of the scene's bounds), `samples` dithered steps,
+//! each lit where the map sees it, × σ_s × the sun's illuminance × Henyey–Greenstein (g = 0.76,
+//! the reference's phase). At full resolution one pass (`god_rays_march`) adds it to the image;
+//! at half, `god_rays_march` writes (radiance, view depth) a texel and `god_rays_composite`
+//! blurs and upsamples it with depth. Needs the key light's map ([`Sources::shadow_map`]).
+//!
+//! **The radial blur** (`--god-rays radial`), GPU Gems 3 chapter 13 (Mitchell, "Volumetric Light
+//! Scattering as a Post-Process"): the shafts as a radial blur of an occlusion image towards the
 //! light's screen position.
 //!
 //! 1. `god_rays_occlusion` (half resolution): the sky 1, the sun's disc 1 + `sun_brightness`,
@@ -18,7 +28,8 @@
 //! nearest the sun).
 //! As the sun turns behind the camera the position runs off to infinity; the shafts are scaled
 //! by a fade, smoothstep(0, 0.5, cos of the angle between the view axis and the sun), which is 0
-//! before that happens: no pop. The key light must be directional (a sun).
+//! before that happens: no pop. The march has its own fade ([`march_fade`]). The key light must
+//! be directional (a sun).
 
 use ash::vk;
 use glam::{Mat4, Vec3, Vec4};
@@ -63,15 +74,17 @@ pub struct Config {
 }
 
 /// The march's default steps along each view ray and its resolution, from `sweep god-rays` on
-/// lesson-god-rays at 320×180 (2026-12-21, lavapipe): 16 steps at half resolution is within 4 %
-/// of the sweep's lowest normalised RMSE (0.139 against 0.134) at 0.35× the GPU time of the
-/// full-resolution march that reaches it; 8 steps is 12 % worse.
+/// lesson-god-rays at 320×180 (2026-12-21, lavapipe): 16 steps at half resolution is within 1 %
+/// of the sweep's lowest normalised RMSE (0.127 against 0.126, 64 steps at half) at about half
+/// its GPU time, and below every full-resolution row; 8 steps is 3 % worse (docs/REPORT.md,
+/// "God rays on their lesson scene", has the run).
 pub const MARCH_STEPS: u32 = 16;
 pub const MARCH_RESOLUTION: Resolution = Resolution::Half;
 
-/// The default method (bare `--god-rays`): the march. On both swept scenes every radial row is
-/// several times further from the single-scattering truth (normalised RMSE 0.70–1.26 against
-/// 0.05–0.19) and the march's cheapest row costs about what the radial blur's default does.
+/// The default method (bare `--god-rays`): the march. On both swept scenes (docs/REPORT.md, the
+/// god-ray sections) every radial row is more than 6× further from the single-scattering truth
+/// in normalised RMSE than every march row, and the march's half-resolution rows cost about what
+/// the radial blur's do.
 pub const DEFAULT_METHOD: Method = Method::March;
 
 impl Default for Config {
@@ -310,6 +323,16 @@ fn march_descs(
     Ok(vec![march, composite])
 }
 
+/// The march's fade: 1 with the sun less than about 104° from the view axis, falling to 0 at
+/// 120° (cos −0.25 … −0.5). Only backscattering is lost: with g = 0.76 the phase 90° or more from
+/// the sun is under 1/160 of its forward peak, and it leaves a sun behind the camera adding
+/// nothing, to the bit (the radial blur's fade, which must end before the sun's screen position
+/// runs off to infinity, starts at 60°).
+pub fn march_fade(view: &View, to_sun: Vec3) -> f32 {
+    let cos = -view.view_from_world.transform_vector3(to_sun).normalize().z;
+    smoothstep(-0.5, -0.25, cos)
+}
+
 /// Where the sky's view rays end: the far side of the scene's bounds from the eye (metres), as
 /// the reference's rays do.
 pub fn march_far(view: &View, bounds: &Aabb) -> f32 {
@@ -325,7 +348,7 @@ pub fn march_far(view: &View, bounds: &Aabb) -> f32 {
 fn march_constants(to_sun: Vec3, sun_colour: Vec3, bounds: Aabb) -> Constants {
     Box::new(move |inputs: &crate::passes::FrameInputs| {
         let p = &inputs.params.god_rays;
-        let (_, fade) = sun_on_screen(inputs.view, to_sun);
+        let fade = march_fade(inputs.view, to_sun);
         let key = inputs
             .casters
             .first()

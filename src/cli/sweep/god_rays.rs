@@ -1,5 +1,6 @@
 //! `avance sweep god-rays`: the screen-space shafts at each sample count against ray-marched
-//! single scattering, in a view facing the sun ([`avance::sweep::god_rays`]).
+//! single scattering, in the scene's own view where the sun is ahead of it, else facing the sun
+//! ([`avance::sweep::god_rays`]).
 
 use std::path::{Path, PathBuf};
 
@@ -32,7 +33,8 @@ pub struct SweepGodRaysArgs {
     /// Normalised RMSE against GPU ms, one point per row, and the Pareto front.
     #[arg(long)]
     plot: Option<PathBuf>,
-    /// Write the reference and each row's shafts (each divided by twice its mean, grey) as PNGs.
+    /// Write the reference, the radial blur's and the march's shafts at their defaults (each
+    /// divided by twice its mean, grey) as reference.png, radial.png and march.png.
     #[arg(long)]
     images: Option<PathBuf>,
 }
