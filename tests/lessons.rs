@@ -95,7 +95,7 @@ fn the_dof_lesson_blurs_what_is_out_of_focus() {
 fn the_god_rays_lesson_faces_the_sun_through_the_colonnade() {
     let (off, _) = render("god-rays", &[], "rays-off");
     let (on, report) = render("god-rays", &["--god-rays"], "rays-on");
-    assert!(passes(&report).contains(&"god_rays".to_string()));
+    assert!(passes(&report).contains(&"god_rays_march".to_string()));
     // The sun is ahead of the camera: its shafts are not faded out (the default scene's are).
     let d = difference(&off, &on);
     assert!(d > 1.0, "god rays added only {d:.3} codes");
