@@ -553,7 +553,7 @@ fn a_scripted_session_turns_every_effect_on_through_the_overlay_silently() {
         "outline_glow_h",
         "dof_gather",
         "motion_blur",
-        "god_rays",
+        "god_rays_march",
         "taa",
         "exposure",
         "bloom_blur_h",
