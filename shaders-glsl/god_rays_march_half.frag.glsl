@@ -1,7 +1,7 @@
 #version 460
 // God rays by single scattering at half resolution, step 1: each texel's in-scattering
 // (include/single_scattering.glsl) along the view ray of the first pixel of its 2×2 block, with
-// that pixel's view depth, for god_rays_march_composite.frag.glsl's depth-aware upsample.
+// that pixel's view depth, for god_rays_upsample.frag.glsl's depth-aware upsample.
 
 #include "include/single_scattering.glsl"
 

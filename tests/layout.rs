@@ -371,7 +371,7 @@ fn rust_structs_match_the_glsl_layouts() {
     for shader in [
         &shaders::GOD_RAYS_MARCH_FRAG,
         &shaders::GOD_RAYS_MARCH_HALF_FRAG,
-        &shaders::GOD_RAYS_MARCH_COMPOSITE_FRAG,
+        &shaders::GOD_RAYS_UPSAMPLE_FRAG,
     ] {
         assert_layout(
             &reflection(shader),

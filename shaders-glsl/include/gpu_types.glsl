@@ -462,7 +462,7 @@ struct GodRaysConstants {
 // the march's steps along each view ray (include/single_scattering.glsl).
 #define GOD_RAYS_SPEC_SAMPLES 0
 
-// Push constants of the single-scattering march (god_rays_march, god_rays_march_composite).
+// Push constants of the single-scattering march (god_rays_march, god_rays_upsample).
 struct GodRaysMarchConstants {
     mat4 shadow_from_world; // the key light's clip from world (orthographic, standard depth)
     vec4 to_sun;            // xyz: the direction to the sun, world space

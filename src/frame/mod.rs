@@ -20,7 +20,7 @@
 //! 4. **motion_blur_tiles**, **motion_blur_neighbours**, **motion_blur** — `--motion-blur S`:
 //!    the velocity's tile and neighbourhood maxima, then McGuire's reconstruction into
 //!    `motion_blur_out`, which the post chain reads.
-//! 4. **god_rays_march** (and at half resolution **god_rays_composite**) — `--god-rays`
+//! 4. **god_rays_march** (and at half resolution **god_rays_upsample**) — `--god-rays`
 //!    (`march`): single scattering along each view ray through the key light's shadow map, added
 //!    into `god_rays_out`; or **god_rays_occlusion**, **god_rays**, **god_rays_composite** —
 //!    `--god-rays radial`: GPU Gems 3 ch. 13's radial blur of the sky and sun towards the sun.

@@ -5,8 +5,8 @@
 //! pixel's surface (the sky to the far side of the scene's bounds), `samples` dithered steps,
 //! each lit where the map sees it, × σ_s × the sun's illuminance × Henyey–Greenstein (g = 0.76,
 //! the reference's phase). At full resolution one pass (`god_rays_march`) adds it to the image;
-//! at half, `god_rays_march` writes (radiance, view depth) a texel and `god_rays_composite`
-//! blurs and upsamples it with depth. Needs the key light's map ([`Sources::shadow_map`]).
+//! at half, `god_rays_march` writes (radiance, view depth) a texel and `god_rays_upsample`
+//! blurs and upsamples it with depth into the image. Needs the key light's map ([`Sources::shadow_map`]).
 //!
 //! **The radial blur** (`--god-rays radial`), GPU Gems 3 chapter 13 (Mitchell, "Volumetric Light
 //! Scattering as a Post-Process"): the shafts as a radial blur of an occlusion image towards the
@@ -265,7 +265,7 @@ fn radial_descs(
 
 /// Single scattering through the key light's shadow map: at full resolution one pass that adds
 /// the shafts to the colour; at half resolution the march into `god_rays` (radiance, view depth)
-/// and the depth-aware upsample that adds it.
+/// and the depth-aware blur and upsample (`god_rays_upsample`) that adds it.
 fn march_descs(
     config: Config,
     targets: Targets,
@@ -307,8 +307,8 @@ fn march_descs(
         return Ok(vec![march]);
     }
     let composite = PostDesc {
-        name: "god_rays_composite".into(),
-        fragment: &shaders::GOD_RAYS_MARCH_COMPOSITE_FRAG,
+        name: "god_rays_upsample".into(),
+        fragment: &shaders::GOD_RAYS_UPSAMPLE_FRAG,
         specialization: Specialization::new(),
         inputs: vec![
             Input::texels(sources.colour),

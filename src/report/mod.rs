@@ -271,6 +271,8 @@ pub const GATHER_PASSES: &[&str] = &[
     "taa",
     "fxaa",
     "god_rays",
+    "god_rays_march",
+    "god_rays_upsample",
     "outline_composite",
     "outline_glow_h",
     "outline_glow_v",
