@@ -52,11 +52,17 @@ enum Section {
     Ssao,
     Bloom,
     Dof,
+    /// The DOF sweep on assets/lesson-dof.glb.
+    DofLesson,
     MotionBlur,
+    /// The motion-blur sweep on assets/lesson-motion.glb.
+    MotionBlurLesson,
     GodRays,
     /// The god-ray sweep on assets/lesson-god-rays.glb, in its own view.
     GodRaysLesson,
     Aa,
+    /// The anti-aliasing sweep on assets/lesson-aa.glb.
+    AaLesson,
     /// The exposure's hard cases (black, firefly, non-finite, the corpus) through the post chain.
     HardCases,
     /// The colour science's GPU-vs-f64 errors and throughput (`report color`).
@@ -65,17 +71,20 @@ enum Section {
 }
 
 /// The sections in the page's order (their names are [`page::SECTIONS`]).
-const SECTIONS: [Section; 12] = [
+const SECTIONS: [Section; 15] = [
     Section::Frame,
     Section::Terms,
     Section::Shadows,
     Section::Ssao,
     Section::Bloom,
     Section::Dof,
+    Section::DofLesson,
     Section::MotionBlur,
+    Section::MotionBlurLesson,
     Section::GodRays,
     Section::GodRaysLesson,
     Section::Aa,
+    Section::AaLesson,
     Section::HardCases,
     Section::Colour,
 ];
@@ -92,6 +101,9 @@ impl Section {
             Section::MotionBlur => "motion-blur",
             Section::GodRays => "god-rays",
             Section::GodRaysLesson => "god-rays-lesson",
+            Section::DofLesson => "dof-lesson",
+            Section::MotionBlurLesson => "motion-blur-lesson",
+            Section::AaLesson => "aa-lesson",
             Section::Aa => "aa",
             Section::HardCases => "hard-cases",
             Section::Colour => "colour",
@@ -119,7 +131,9 @@ impl Section {
 
 /// A lesson scene of assets/ (tools/gen-assets/src/lessons.rs).
 fn lesson_scene(file: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets").join(file)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets")
+        .join(file)
 }
 
 /// Parses `args` as one of the subcommands' flag groups would be from the command line.
@@ -171,6 +185,15 @@ impl Run<'_> {
     }
 
     /// The sweep's own outputs: `--json NAME.json --plot NAME.png` and the size.
+    /// A sweep's flags on a lesson scene of assets/, and the scene.
+    fn lesson_flags(&self, name: &str, file: &str) -> anyhow::Result<(Vec<String>, Scene)> {
+        let path = lesson_scene(file);
+        let scene = avance::scene::gltf::load(&path)?;
+        let mut f = self.sweep_flags(name);
+        f.extend(["--scene".into(), path_arg(&path)]);
+        Ok((f, scene))
+    }
+
     fn sweep_flags(&self, name: &str) -> Vec<String> {
         let mut f = vec![
             "--json".into(),
@@ -214,11 +237,20 @@ impl Run<'_> {
                 sweep::god_rays(&flags(&self.sweep_flags("god-rays"))?, scene, context)?
             }
             Section::GodRaysLesson => {
-                let path = lesson_scene("lesson-god-rays.glb");
-                let lesson = avance::scene::gltf::load(&path)?;
-                let mut f = self.sweep_flags("god-rays-lesson");
-                f.extend(["--scene".into(), path_arg(&path)]);
+                let (f, lesson) = self.lesson_flags("god-rays-lesson", "lesson-god-rays.glb")?;
                 sweep::god_rays(&flags(&f)?, &lesson, context)?
+            }
+            Section::DofLesson => {
+                let (f, lesson) = self.lesson_flags("dof-lesson", "lesson-dof.glb")?;
+                sweep::dof(&flags(&f)?, &lesson, context)?
+            }
+            Section::MotionBlurLesson => {
+                let (f, lesson) = self.lesson_flags("motion-blur-lesson", "lesson-motion.glb")?;
+                sweep::motion_blur(&flags(&f)?, &lesson, context)?
+            }
+            Section::AaLesson => {
+                let (f, lesson) = self.lesson_flags("aa-lesson", "lesson-aa.glb")?;
+                sweep::aa(&flags(&f)?, &lesson, context)?
             }
             Section::Aa => sweep::aa(&flags(&self.sweep_flags("aa"))?, scene, context)?,
             Section::HardCases => {

@@ -19,17 +19,20 @@ use super::{frame_section, sweep_section, sweeps};
 
 /// The page's sections in its order, by the keys `avance report --only` and the
 /// `<!-- report:KEY -->` blocks name them.
-pub const SECTIONS: [&str; 12] = [
+pub const SECTIONS: [&str; 15] = [
     "frame",
     "terms",
     "shadows",
     "ssao",
     "bloom",
     "dof",
+    "dof-lesson",
     "motion-blur",
+    "motion-blur-lesson",
     "god-rays",
     "god-rays-lesson",
     "aa",
+    "aa-lesson",
     "hard-cases",
     "colour",
 ];

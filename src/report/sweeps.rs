@@ -18,6 +18,24 @@ pub(crate) fn sweep(key: &str) -> Option<Sweep> {
         "motion-blur" => Some(motion_blur()),
         "god-rays" => Some(god_rays()),
         "god-rays-lesson" => Some(god_rays_lesson()),
+        "dof-lesson" => Some(lesson(
+            dof(),
+            "dof-lesson",
+            "Depth of field on its lesson scene",
+            "avance sweep dof --scene assets/lesson-dof.glb",
+        )),
+        "motion-blur-lesson" => Some(lesson(
+            motion_blur(),
+            "motion-blur-lesson",
+            "Motion blur on its lesson scene",
+            "avance sweep motion-blur --scene assets/lesson-motion.glb",
+        )),
+        "aa-lesson" => Some(lesson(
+            aa(),
+            "aa-lesson",
+            "Anti-aliasing on its lesson scene",
+            "avance sweep aa --scene assets/lesson-aa.glb",
+        )),
         "aa" => Some(aa()),
         _ => None,
     }
@@ -213,6 +231,17 @@ fn god_rays() -> Sweep {
               scale). `radial` is the course's screen-space blur (GPU Gems 3 ch. 13), `march` \
               single scattering through the key light's shadow map; the default is the march, \
               which every radial row is several times further from the truth than.",
+    }
+}
+
+/// `sweep` on an effect's lesson scene (tools/gen-assets/src/lessons.rs): the same columns and
+/// default, its own file, title and command.
+fn lesson(sweep: Sweep, file: &'static str, title: &'static str, command: &'static str) -> Sweep {
+    Sweep {
+        file,
+        title,
+        command,
+        ..sweep
     }
 }
 
