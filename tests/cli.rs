@@ -1334,9 +1334,18 @@ fn god_rays_flags_and_sweep_god_rays() {
     );
     for (flags, pass) in [
         (&["--god-rays", "--validate"][..], "god_rays_march"),
-        (&["--god-rays", "radial", "--validate"][..], "god_rays_occlusion"),
         (
-            &["--god-rays", "march", "--god-rays-resolution", "full", "--validate"][..],
+            &["--god-rays", "radial", "--validate"][..],
+            "god_rays_occlusion",
+        ),
+        (
+            &[
+                "--god-rays",
+                "march",
+                "--god-rays-resolution",
+                "full",
+                "--validate",
+            ][..],
             "god_rays_march",
         ),
     ] {

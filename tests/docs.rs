@@ -397,7 +397,10 @@ fn the_manual_tables_are_what_the_reports_files_give() {
         text.push_str(&std::fs::read_to_string(page).unwrap());
     }
     for key in avance::report::page::SECTIONS {
-        assert!(text.contains(&format!("<!-- report:{key} -->")), "no page shows '{key}'");
+        assert!(
+            text.contains(&format!("<!-- report:{key} -->")),
+            "no page shows '{key}'"
+        );
     }
 }
 
@@ -407,7 +410,10 @@ fn the_report_page_is_what_its_files_give() {
     let docs = root().join("docs");
     let page = avance::report::page::page(&docs.join("report"), &docs.join("REPORT.md")).unwrap();
     let written = std::fs::read_to_string(docs.join("REPORT.md")).unwrap();
-    assert!(page == written, "docs/REPORT.md differs from what docs/report/ gives");
+    assert!(
+        page == written,
+        "docs/REPORT.md differs from what docs/report/ gives"
+    );
 }
 
 #[test]

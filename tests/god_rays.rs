@@ -272,7 +272,11 @@ fn the_march_darkens_the_columns_shadows_where_the_reference_does() {
             f64::from(end) * phase(f64::from(dir.dot(to_sun)))
         })
         .collect();
-    let lit_ref: Vec<f64> = truth.iter().zip(&unshadowed).map(|(&t, &u)| f64::from(t) / u).collect();
+    let lit_ref: Vec<f64> = truth
+        .iter()
+        .zip(&unshadowed)
+        .map(|(&t, &u)| f64::from(t) / u)
+        .collect();
     let base = Config {
         width,
         height,
@@ -303,7 +307,10 @@ fn the_march_darkens_the_columns_shadows_where_the_reference_does() {
             v.iter().sum::<f64>() / v.len() as f64
         };
         let (ref_shadowed, ref_open) = (class_mean(&|f| f <= low), class_mean(&|f| f >= high));
-        assert!(ref_open - ref_shadowed > 0.3, "the lesson's shadows: {ref_shadowed} against {ref_open}");
+        assert!(
+            ref_open - ref_shadowed > 0.3,
+            "the lesson's shadows: {ref_shadowed} against {ref_open}"
+        );
         assert!(
             (shadowed - ref_shadowed).abs() < 0.1 && (open - ref_open).abs() < 0.1,
             "{resolution:?}: the march lights {shadowed:.3} of the rays the reference lights \
@@ -323,13 +330,18 @@ fn the_march_adds_nothing_with_the_sun_behind_and_needs_the_shadow_map() {
     for resolution in [god_rays::Resolution::Full, god_rays::Resolution::Half] {
         let (with, _) = render_march(&context, &scene, march(resolution), false);
         let (without, _) = render_march(&context, &scene, base(false), false);
-        assert!(with == without, "{resolution:?}: a sun behind the camera changed the image");
+        assert!(
+            with == without,
+            "{resolution:?}: a sun behind the camera changed the image"
+        );
     }
     let unshadowed = Config {
         shadows: None,
         ..march(god_rays::Resolution::Half)
     };
-    let error = Renderer::new(&context, &scene, unshadowed).err().expect("an error");
+    let error = Renderer::new(&context, &scene, unshadowed)
+        .err()
+        .expect("an error");
     assert!(error.to_string().contains("shadow map"), "{error}");
     common::finish(context);
 }

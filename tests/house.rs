@@ -179,7 +179,11 @@ fn no_file_is_over_about_800_lines() {
             (lines > MAX_FILE_LINES).then(|| format!("{}: {lines} lines", path.display()))
         })
         .collect();
-    assert!(long.is_empty(), "files over {MAX_FILE_LINES} lines:\n{}", long.join("\n"));
+    assert!(
+        long.is_empty(),
+        "files over {MAX_FILE_LINES} lines:\n{}",
+        long.join("\n")
+    );
 }
 
 #[test]
@@ -214,7 +218,10 @@ fn module_of(path: &Path) -> Vec<String> {
         .iter()
         .map(|p| p.to_string_lossy().trim_end_matches(".rs").to_string())
         .collect();
-    if parts.last().is_some_and(|p| p == "mod" || p == "lib" || p == "main") {
+    if parts
+        .last()
+        .is_some_and(|p| p == "mod" || p == "lib" || p == "main")
+    {
         let last = parts.pop().unwrap();
         if last == "main" {
             parts.insert(0, "bin".into());
@@ -263,10 +270,9 @@ fn named_paths(code: &str, module: &[String]) -> Vec<Vec<String>> {
     let mut uses = String::new();
     let mut rest = code;
     while let Some(at) = rest.find("use ") {
-        let head_ok = rest[..at]
-            .chars()
-            .last()
-            .map_or(true, |c| c.is_whitespace() || c == ';' || c == '{' || c == '}');
+        let head_ok = rest[..at].chars().last().map_or(true, |c| {
+            c.is_whitespace() || c == ';' || c == '{' || c == '}'
+        });
         let tail = &rest[at + 4..];
         let end = tail.find(';').unwrap_or(tail.len());
         if head_ok {
@@ -281,7 +287,9 @@ fn named_paths(code: &str, module: &[String]) -> Vec<Vec<String>> {
     let is_path_char = |c: char| c.is_alphanumeric() || c == '_' || c == ':';
     for token in text.split(|c: char| !is_path_char(c)) {
         let segments: Vec<&str> = token.split("::").filter(|s| !s.is_empty()).collect();
-        let Some(first) = segments.first() else { continue };
+        let Some(first) = segments.first() else {
+            continue;
+        };
         // The module `super` and `self` start from: a mod.rs is its folder's module.
         let mut base: Vec<String> = module.to_vec();
         let mut segments = &segments[..];
@@ -344,14 +352,21 @@ fn no_two_modules_import_each_other() {
             }
         }
     }
-    assert!(cycles.is_empty(), "modules that import each other:\n{}", cycles.join("\n"));
+    assert!(
+        cycles.is_empty(),
+        "modules that import each other:\n{}",
+        cycles.join("\n")
+    );
 }
 
 #[test]
 fn a_path_through_super_and_braces_is_resolved() {
     let module: Vec<String> = ["crate", "a"].map(String::from).to_vec();
     let paths = named_paths("use super::b::{Thing, other::More};", &module);
-    for wanted in [["crate", "b", "Thing"].as_slice(), &["crate", "b", "other", "More"]] {
+    for wanted in [
+        ["crate", "b", "Thing"].as_slice(),
+        &["crate", "b", "other", "More"],
+    ] {
         let wanted: Vec<String> = wanted.iter().map(|s| s.to_string()).collect();
         assert!(paths.contains(&wanted), "{wanted:?} not in {paths:?}");
     }

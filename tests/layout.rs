@@ -7,10 +7,10 @@ use avance::field_offsets;
 use avance::gpu_types::{
     binding, spec, BloomConstants, ColorConvertConstants, ColorizeConstants, DofConstants,
     DrawConstants, ExposureConstants, ExposureHistogram, ExposureState, FisheyeConstants,
-    ForwardUniforms, FrameData, FxaaConstants, GodRaysConstants, GodRaysMarchConstants, GpuLight, HistogramConstants,
-    MaterialUv, MotionBlurConstants, OutlineCompositeConstants, OutlineGlowConstants,
-    OutlineHullConstants, ShadowCaster, ShadowDrawConstants, SsaoConstants, TaaConstants,
-    TonemapConstants, VignetteConstants,
+    ForwardUniforms, FrameData, FxaaConstants, GodRaysConstants, GodRaysMarchConstants, GpuLight,
+    HistogramConstants, MaterialUv, MotionBlurConstants, OutlineCompositeConstants,
+    OutlineGlowConstants, OutlineHullConstants, ShadowCaster, ShadowDrawConstants, SsaoConstants,
+    TaaConstants, TonemapConstants, VignetteConstants,
 };
 use avance::shaders;
 use avance::vk::shader::{module, reflect, words, Reflection};

@@ -254,7 +254,10 @@ fn radial_descs(
             name: "god_rays_composite".into(),
             fragment: &shaders::GOD_RAYS_COMPOSITE_FRAG,
             specialization: Specialization::new(),
-            inputs: vec![Input::texels(sources.colour), Input::filtered(targets.shafts)],
+            inputs: vec![
+                Input::texels(sources.colour),
+                Input::filtered(targets.shafts),
+            ],
             output: targets.output,
             output_mip: None,
             push_bytes: size,

@@ -63,8 +63,14 @@ pub fn link(data: &Path, out: &Path) -> String {
     if base.is_absolute() != data.is_absolute() {
         return data.display().to_string();
     }
-    let base: Vec<Component> = base.components().filter(|c| *c != Component::CurDir).collect();
-    let target: Vec<Component> = data.components().filter(|c| *c != Component::CurDir).collect();
+    let base: Vec<Component> = base
+        .components()
+        .filter(|c| *c != Component::CurDir)
+        .collect();
+    let target: Vec<Component> = data
+        .components()
+        .filter(|c| *c != Component::CurDir)
+        .collect();
     let shared = base.iter().zip(&target).take_while(|(a, b)| a == b).count();
     let mut path = std::path::PathBuf::new();
     for _ in shared..base.len() {

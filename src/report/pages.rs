@@ -126,11 +126,18 @@ mod tests {
     #[test]
     fn a_block_is_rewritten_and_the_text_around_it_kept() {
         let page = Path::new("docs/effects/dof.md");
-        let text = "# DOF\n\nbefore\n<!-- report:dof -->\nstale 0.123\n<!-- /report:dof -->\nafter\n";
+        let text =
+            "# DOF\n\nbefore\n<!-- report:dof -->\nstale 0.123\n<!-- /report:dof -->\nafter\n";
         let filled = fill(text, page, &empty_data()).unwrap();
         assert!(!filled.contains("stale 0.123"), "{filled}");
-        assert!(filled.starts_with("# DOF\n\nbefore\n<!-- report:dof -->\n"), "{filled}");
-        assert!(filled.ends_with("<!-- /report:dof -->\nafter\n"), "{filled}");
+        assert!(
+            filled.starts_with("# DOF\n\nbefore\n<!-- report:dof -->\n"),
+            "{filled}"
+        );
+        assert!(
+            filled.ends_with("<!-- /report:dof -->\nafter\n"),
+            "{filled}"
+        );
         assert!(filled.contains("avance report --only dof"), "{filled}");
         // Filling is idempotent: a filled page is current.
         assert_eq!(fill(&filled, page, &empty_data()).unwrap(), filled);
@@ -139,9 +146,16 @@ mod tests {
     #[test]
     fn an_unknown_key_or_an_open_block_is_an_error_naming_the_page() {
         let page = Path::new("docs/effects/x.md");
-        let unknown = fill("<!-- report:nope -->\n<!-- /report:nope -->\n", page, &empty_data());
+        let unknown = fill(
+            "<!-- report:nope -->\n<!-- /report:nope -->\n",
+            page,
+            &empty_data(),
+        );
         let message = unknown.unwrap_err().to_string();
-        assert!(message.contains("x.md") && message.contains("nope"), "{message}");
+        assert!(
+            message.contains("x.md") && message.contains("nope"),
+            "{message}"
+        );
         let open = fill("<!-- report:dof -->\nno end\n", page, &empty_data());
         assert!(open.unwrap_err().to_string().contains("not closed"));
     }

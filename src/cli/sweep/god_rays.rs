@@ -10,7 +10,9 @@ use clap::Args;
 use avance::frame::{Config, FrameParams};
 use avance::plot::{Series, Style};
 use avance::scene::Scene;
-use avance::sweep::god_rays::{default_configs, pictures, sweep_god_rays, GodRaysRow, GodRaysSweep};
+use avance::sweep::god_rays::{
+    default_configs, pictures, sweep_god_rays, GodRaysRow, GodRaysSweep,
+};
 use avance::vk::Context;
 
 use super::{ms, plot_with_front, progress_bar, yes_no};
@@ -123,7 +125,12 @@ fn plot_god_rays(path: &Path, sweep: &GodRaysSweep) -> anyhow::Result<()> {
         .iter()
         .filter_map(|r| {
             Some(Series {
-                name: format!("{} {} samples, {}", method_name(r), r.samples, resolution_name(r)),
+                name: format!(
+                    "{} {} samples, {}",
+                    method_name(r),
+                    r.samples,
+                    resolution_name(r)
+                ),
                 points: vec![(r.gpu_ms?, r.rmse)],
                 style: Style::Points,
             })
