@@ -170,6 +170,12 @@ fn test(extra: &[String]) -> Result<(), String> {
         .args(["test", "--workspace", "--locked"])
         .args(extra)
         .env("XDG_RUNTIME_DIR", runtime_dir()?)
+        // A one-off build (CI's fresh clone) gains nothing from incremental caches, which would
+        // roughly double the disk the debug test build takes; a developer's setting wins.
+        .env(
+            "CARGO_INCREMENTAL",
+            std::env::var("CARGO_INCREMENTAL").unwrap_or_else(|_| "0".into()),
+        )
         .current_dir(root())
         .stdout(std::process::Stdio::piped())
         .spawn()
