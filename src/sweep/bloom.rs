@@ -48,6 +48,10 @@ pub struct BloomRow {
     pub rmse_display: f64,
     pub flip_mean: f64,
     pub energy_ratio: f64,
+    /// The frame without bloom against this row's truth (the same convolution): RMSE, FLIP.
+    pub off: super::OffError,
+    /// Lower RMSE and lower FLIP than `off` ([`super::beats_off`]).
+    pub beats_off: bool,
 }
 
 #[derive(Clone, Debug, serde::Serialize)]
@@ -244,6 +248,11 @@ fn bloom_row(
     let reference = reference_of(frame.input, config, b);
     let gpu = to_image(&gpu, size.0, size.1);
     let (rmse, rmse_display, flip_mean, energy_ratio) = measure(&p, frame.input, &gpu, &reference);
+    let (off_rmse, _, off_flip, _) = measure(&p, frame.input, frame.input, &reference);
+    let off = super::OffError {
+        rmse: off_rmse,
+        flip_mean: off_flip,
+    };
     Ok(BloomRow {
         method: match method {
             Method::Mip => "mip",
@@ -259,6 +268,8 @@ fn bloom_row(
         rmse_display,
         flip_mean,
         energy_ratio,
+        off,
+        beats_off: super::beats_off(rmse, flip_mean, off),
     })
 }
 
