@@ -383,7 +383,7 @@ fn the_manual_tables_are_what_the_reports_files_give() {
     let docs = root().join("docs");
     let data = docs.join("report");
     let mut stale = Vec::new();
-    for dir in [docs.clone(), docs.join("effects")] {
+    for dir in [docs.clone(), docs.join("effects"), root()] {
         stale.extend(avance::report::pages::stale(&dir, &data).unwrap());
     }
     assert!(

@@ -63,6 +63,9 @@ enum Section {
     Aa,
     /// The anti-aliasing sweep on assets/lesson-aa.glb.
     AaLesson,
+    /// Every effect's default against off and the classic setting on its scene (from the
+    /// sweeps' files), and what the default costs in copies (a bench on that scene).
+    Defaults,
     /// The exposure's hard cases (black, firefly, non-finite, the corpus) through the post chain.
     HardCases,
     /// The colour science's GPU-vs-f64 errors and throughput (`report color`).
@@ -71,7 +74,7 @@ enum Section {
 }
 
 /// The sections in the page's order (their names are [`page::SECTIONS`]).
-const SECTIONS: [Section; 15] = [
+const SECTIONS: [Section; 16] = [
     Section::Frame,
     Section::Terms,
     Section::Shadows,
@@ -85,6 +88,7 @@ const SECTIONS: [Section; 15] = [
     Section::GodRaysLesson,
     Section::Aa,
     Section::AaLesson,
+    Section::Defaults,
     Section::HardCases,
     Section::Colour,
 ];
@@ -105,6 +109,7 @@ impl Section {
             Section::MotionBlurLesson => "motion-blur-lesson",
             Section::AaLesson => "aa-lesson",
             Section::Aa => "aa",
+            Section::Defaults => "defaults",
             Section::HardCases => "hard-cases",
             Section::Colour => "colour",
         }
@@ -124,6 +129,10 @@ impl Section {
             Section::Colour => vec!["colour.md".into()],
             Section::Shadows => vec!["shadows.json".into(), "shadows-defaults.json".into()],
             Section::HardCases => vec![format!("{n}.json")],
+            Section::Defaults => avance::report::defaults::EFFECTS
+                .iter()
+                .map(|e| format!("defaults-{}.json", e.key))
+                .collect(),
             _ => vec![format!("{n}.json"), format!("{n}.png")],
         }
     }
@@ -253,6 +262,7 @@ impl Run<'_> {
                 sweep::aa(&flags(&f)?, &lesson, context)?
             }
             Section::Aa => sweep::aa(&flags(&self.sweep_flags("aa"))?, scene, context)?,
+            Section::Defaults => self.defaults()?,
             Section::HardCases => {
                 let (w, h) = self.size.unwrap_or((160, 90));
                 let cases = avance::sweep::hard_cases::CASES.len();
@@ -289,6 +299,25 @@ impl Run<'_> {
             &serde_json::json!({ "seconds": seconds, "size": self.size }),
         )?;
         println!("report: {} took {:.0} s", section.name(), seconds);
+        Ok(())
+    }
+
+    /// What each effect's default costs on its scene: a bench with the copy, the effect at its
+    /// default and the lens or shutter of its sweep's file (read from the data directory).
+    fn defaults(&self) -> anyhow::Result<()> {
+        use super::bench::{self, BenchArgs};
+        for effect in &avance::report::defaults::EFFECTS {
+            let sweep = load(&self.file(&format!("{}.json", effect.sweep)));
+            let scene = lesson_scene(effect.scene);
+            let mut f = avance::report::defaults::bench_flags(effect, &scene, sweep.as_ref());
+            f.extend(strings(&["--baseline", "copy", "--frames", "20", "--json"]));
+            f.push(path_arg(
+                &self.file(&format!("defaults-{}.json", effect.key)),
+            ));
+            f.extend(self.size_flags());
+            println!("report: the cost of {} ({})", effect.name, f.join(" "));
+            bench::bench(self.context, &flags::<BenchArgs>(&f)?)?;
+        }
         Ok(())
     }
 
@@ -462,7 +491,16 @@ pub fn report_all(args: &ReportAllArgs, desc: &ContextDesc) -> anyhow::Result<()
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    for dir in [docs.clone(), docs.join("effects")] {
+    // And the README above docs/ (its table of every default against off), where docs/ is the
+    // manual's (it has effects/).
+    let mut dirs = vec![docs.clone(), docs.join("effects")];
+    if docs.join("effects").is_dir() {
+        dirs.push(match docs.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        });
+    }
+    for dir in dirs {
         if dir.is_dir() {
             for changed in avance::report::pages::fill_pages(&dir, &data)? {
                 println!("wrote {}", changed.display());

@@ -20,6 +20,7 @@ use crate::passes::tonemap::DisplayEncoding;
 use crate::vk::{Context, ValidationReport};
 
 pub mod classic;
+pub mod defaults;
 mod frame_section;
 pub mod markdown;
 pub mod measure;

@@ -15,11 +15,11 @@ use serde_json::Value;
 use crate::error::Result;
 
 use super::markdown::{link, load, num, table, took};
-use super::{frame_section, sweep_section, sweeps};
+use super::{defaults, frame_section, sweep_section, sweeps};
 
 /// The page's sections in its order, by the keys `avance report --only` and the
 /// `<!-- report:KEY -->` blocks name them.
-pub const SECTIONS: [&str; 15] = [
+pub const SECTIONS: [&str; 16] = [
     "frame",
     "terms",
     "shadows",
@@ -33,6 +33,7 @@ pub const SECTIONS: [&str; 15] = [
     "god-rays-lesson",
     "aa",
     "aa-lesson",
+    "defaults",
     "hard-cases",
     "colour",
 ];
@@ -63,6 +64,7 @@ pub fn title(key: &str) -> Option<&'static str> {
         "frame" => Some("The whole frame and the cost model"),
         "terms" => Some("What each term of the frame costs"),
         "hard-cases" => Some("Exposure hard cases"),
+        "defaults" => Some("Every default against off, on its scene"),
         "colour" => Some("Colour science"),
         _ => sweeps::sweep(key).map(|s| s.title),
     }
@@ -76,6 +78,7 @@ fn render(data: &Path, out: &Path, key: &str) -> Option<(&'static str, String)> 
         "frame" => frame_section::section(&mut md, data),
         "terms" => embed(&mut md, data, out, "terms.md", "avance report speed"),
         "hard-cases" => hard_cases(&mut md, data),
+        "defaults" => defaults::section(&mut md, data, out),
         "colour" => embed(&mut md, data, out, "colour.md", "avance report color"),
         _ => sweep(&mut md, data, out, key)?,
     }

@@ -76,7 +76,7 @@ fn pareto(rows: &[Value], cost: &str, error: &str) -> Vec<usize> {
 }
 
 /// Whether `row` has every value of `defaults` that it has a key for (and at least one).
-fn matches(row: &Value, defaults: &Value) -> bool {
+pub(crate) fn matches(row: &Value, defaults: &Value) -> bool {
     let Some(d) = defaults.as_object() else {
         return false;
     };
