@@ -24,6 +24,12 @@ layout(location = 0) out vec4 result;
 const float DEPTH_TOLERANCE = 0.05;
 // The blur's radius in half-resolution texels.
 const float BLUR_SIGMA = 0.8;
+const float K = -1.0 / (2.0 * BLUR_SIGMA * BLUR_SIGMA);
+// The Gaussian is separable, and a pixel sits either on a texel (even coordinate: offsets
+// -1, 0, 1, 2) or half way between two (odd: -1.5, -0.5, 0.5, 1.5), so its 4 + 4 weights are
+// constants, chosen once per pixel and axis: no exp() per tap.
+const vec4 ON_TEXEL = vec4(exp(K), 1.0, exp(K), exp(4.0 * K));
+const vec4 BETWEEN = vec4(exp(2.25 * K), exp(0.25 * K), exp(0.25 * K), exp(2.25 * K));
 
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
@@ -38,22 +44,31 @@ void main() {
     float z = depth > 0.0 ? -v.z / v.w : 1e4;
     ivec2 size = textureSize(shafts, 0);
     // Half-resolution texel k holds the march of pixel 2k: pixel p sits at texel p / 2.
-    vec2 position = vec2(pixel) * 0.5;
-    ivec2 base = ivec2(floor(position));
+    ivec2 base = pixel >> 1;
+    vec4 wx = (pixel.x & 1) == 0 ? ON_TEXEL : BETWEEN;
+    vec4 wy = (pixel.y & 1) == 0 ? ON_TEXEL : BETWEEN;
+    float inv_tolerance = 1.0 / (DEPTH_TOLERANCE * max(z, 1e-3));
+    vec2 inv_size = 1.0 / vec2(size);
     float sum = 0.0;
     float weights = 0.0;
     // A joint bilateral filter over the 4×4 texels around the pixel: a Gaussian of the distance
     // in texels (σ = BLUR_SIGMA: blurs the march's per-pixel dither) times the depth closeness.
-    for (int j = -1; j <= 2; j++) {
-        for (int i = -1; i <= 2; i++) {
-            ivec2 t = base + ivec2(i, j);
-            vec2 s = texelFetch(shafts, clamp(t, ivec2(0), size - 1), 0).rg;
-            vec2 d = vec2(t) - position;
-            float spatial = exp(-dot(d, d) / (2.0 * BLUR_SIGMA * BLUR_SIGMA));
-            float closeness = 1.0 / (1.0 + abs(s.g - z) / (DEPTH_TOLERANCE * max(z, 1e-3)));
-            float w = spatial * closeness + 1e-6;
-            sum += w * s.r;
-            weights += w;
+    // Read as four 2×2 quads, each two gathers (in-scattering, depth) at the quad's centre
+    // corner: 8 reads for 16 texels (the clamp-to-edge sampler clamps as texelFetch was).
+    for (int qy = -1; qy <= 1; qy += 2) {
+        for (int qx = -1; qx <= 1; qx += 2) {
+            vec2 corner = (vec2(base + ivec2(qx, qy)) + 1.0) * inv_size;
+            vec4 radiance = textureGather(shafts, corner, 0);
+            vec4 texel_z = textureGather(shafts, corner, 1);
+            // A gather's components: x (i0, j1), y (i1, j1), z (i1, j0), w (i0, j0).
+            int a = qx + 1;
+            int b = qy + 1;
+            vec4 spatial = vec4(wx[a], wx[a + 1], wx[a + 1], wx[a])
+                * vec4(wy[b + 1], wy[b + 1], wy[b], wy[b]);
+            vec4 closeness = 1.0 / (1.0 + abs(texel_z - z) * inv_tolerance);
+            vec4 w = spatial * closeness + 1e-6;
+            sum += dot(w, radiance);
+            weights += w.x + w.y + w.z + w.w;
         }
     }
     result = vec4(finite_hdr(c + march.color.rgb * (sum / weights)), 1.0);
