@@ -46,6 +46,8 @@ enum Section {
     /// The whole frame: per-pass cost against the copy, CPU record fraction, the scaling
     /// exponents, cold and warm start, a windowed run when a window system is there.
     Frame,
+    /// Every effect of the course at once (issue 24's frame): each pass against its budget.
+    FrameAll,
     /// What each term of the frame costs on and off (`report speed`).
     Terms,
     Shadows,
@@ -74,8 +76,9 @@ enum Section {
 }
 
 /// The sections in the page's order (their names are [`page::SECTIONS`]).
-const SECTIONS: [Section; 16] = [
+const SECTIONS: [Section; 17] = [
     Section::Frame,
+    Section::FrameAll,
     Section::Terms,
     Section::Shadows,
     Section::Ssao,
@@ -97,6 +100,7 @@ impl Section {
     fn name(self) -> &'static str {
         match self {
             Section::Frame => "frame",
+            Section::FrameAll => "frame-all",
             Section::Terms => "terms",
             Section::Shadows => "shadows",
             Section::Ssao => "ssao",
@@ -128,7 +132,7 @@ impl Section {
             Section::Terms => vec!["terms.md".into()],
             Section::Colour => vec!["colour.md".into()],
             Section::Shadows => vec!["shadows.json".into(), "shadows-defaults.json".into()],
-            Section::HardCases => vec![format!("{n}.json")],
+            Section::HardCases | Section::FrameAll => vec![format!("{n}.json")],
             Section::Defaults => avance::report::defaults::EFFECTS
                 .iter()
                 .map(|e| format!("defaults-{}.json", e.key))
@@ -219,6 +223,7 @@ impl Run<'_> {
         let (context, scene) = (self.context, self.scene);
         match section {
             Section::Frame => self.frame()?,
+            Section::FrameAll => self.frame_all()?,
             Section::Terms => {
                 let mut f = vec!["--out".into(), path_arg(&self.file("terms.md"))];
                 f.extend(self.size_flags());
@@ -299,6 +304,17 @@ impl Run<'_> {
             &serde_json::json!({ "seconds": seconds, "size": self.size }),
         )?;
         println!("report: {} took {:.0} s", section.name(), seconds);
+        Ok(())
+    }
+
+    /// Every effect of the course at once, at the report's size (issue 24's frame).
+    fn frame_all(&self) -> anyhow::Result<()> {
+        use super::bench::{self, BenchArgs};
+        let mut f = strings(&["--baseline", "copy", "--frames", "20", "--json"]);
+        f.push(path_arg(&self.file("frame-all.json")));
+        f.extend(strings(avance::report::ALL_EFFECTS_FLAGS));
+        f.extend(self.size_flags());
+        bench::bench(self.context, &flags::<BenchArgs>(&f)?)?;
         Ok(())
     }
 

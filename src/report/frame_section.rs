@@ -8,7 +8,10 @@ use std::path::Path;
 use serde_json::Value;
 
 use super::markdown::{finite, load, num, table, took};
-use super::COPY_GOAL;
+use super::{
+    ALL_EFFECTS_FLAGS, ALL_EFFECTS_GOAL_COPIES, BANDWIDTH_BUDGET_COPIES, COPY_GOAL,
+    GATHER_BUDGET_COPIES,
+};
 
 /// The section under its heading, from the `frame-*.json` files in `data`.
 pub(crate) fn section(md: &mut String, data: &Path) {
@@ -114,6 +117,63 @@ fn wall_and_goal(md: &mut String, bench: &Value, over: &[String]) {
             );
         }
     }
+}
+
+/// The section `frame-all`, from `frame-all.json`: every effect at once, each pass against its
+/// budget, the post passes together against [`ALL_EFFECTS_GOAL_COPIES`], the wall clock beside
+/// the default frame's (`frame-bench.json`).
+pub(crate) fn all_effects(md: &mut String, data: &Path) {
+    let Some(all) = load(&data.join("frame-all.json")) else {
+        let _ = writeln!(md, "Not measured (run `avance report --only frame-all`).\n");
+        return;
+    };
+    let default = load(&data.join("frame-bench.json")).unwrap_or(Value::Null);
+    let s = &all["settings"];
+    let _ = writeln!(
+        md,
+        "`avance bench --baseline copy --frames {} {}` at {}×{}: each pass in copies of the \
+         copy timed in the same frames, against its budget (bandwidth-bound \
+         {BANDWIDTH_BUDGET_COPIES}×, gathers {GATHER_BUDGET_COPIES}×). {}\n",
+        num(&all["frames"]),
+        ALL_EFFECTS_FLAGS.join(" "),
+        num(&s["width"]),
+        num(&s["height"]),
+        took(data, "frame-all")
+    );
+    let mut rows = Vec::new();
+    let mut post = 0.0;
+    for p in all["passes"].as_array().into_iter().flatten() {
+        let multiple = finite(&p["copy_multiple"]);
+        let budget = &p["budget"];
+        if let (Some(m), Some(_)) = (multiple, finite(&budget["copies"])) {
+            post += m;
+        }
+        rows.push(vec![
+            num(&p["name"]),
+            num(&p["gpu_ms"]["median"]),
+            multiple.map_or("—".into(), |m| format!("{m:.2}")),
+            finite(&budget["copies"]).map_or(String::new(), |b| format!("{b}×")),
+            match budget["met"].as_bool() {
+                Some(true) => "yes".into(),
+                Some(false) => "**no**".into(),
+                None => String::new(),
+            },
+        ]);
+    }
+    table(
+        md,
+        &["pass", "median ms", "× copy", "budget", "met"],
+        &rows,
+        1,
+    );
+    let _ = writeln!(
+        md,
+        "The post passes together (those with a budget): **{post:.1} copies** (goal: \
+         {ALL_EFFECTS_GOAL_COPIES}). Wall clock {} ms a frame, against the default frame's {} ms \
+         (the whole frame's section, `frame-bench.json`).\n",
+        num(&all["frame_wall_ms"]),
+        num(&default["frame_wall_ms"])
+    );
 }
 
 /// `frame-scaling.json`: each pass's median at each size and its exponent against the pixels,

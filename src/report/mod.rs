@@ -266,6 +266,30 @@ pub const COPY_GOAL: f64 = BANDWIDTH_BUDGET_COPIES;
 /// What a gather pass may cost (a neighbourhood or a disc of taps a pixel): six copies, the
 /// budget under which every effect of the course runs at once at an interactive rate.
 pub const GATHER_BUDGET_COPIES: f64 = 6.0;
+/// With every effect on at once, the post passes (those with a budget) together: thirty
+/// copies (issue 24).
+pub const ALL_EFFECTS_GOAL_COPIES: f64 = 30.0;
+/// The flags that turn every effect of the course on at once (issue 24's frame), for
+/// `avance bench` and the report's frame section.
+pub const ALL_EFFECTS_FLAGS: &[&str] = &[
+    "--ssao",
+    "--outline",
+    "both",
+    "--aa",
+    "taa",
+    "--dof",
+    "50,2.8,6",
+    "--motion-blur",
+    "0.5",
+    "--god-rays",
+    "--exposure",
+    "auto",
+    "--vignette",
+    "natural",
+    "--pcf",
+    "3x3",
+];
+
 /// The gather passes held to [`GATHER_BUDGET_COPIES`].
 pub const GATHER_PASSES: &[&str] = &[
     "dof_gather",

@@ -19,8 +19,9 @@ use super::{defaults, frame_section, sweep_section, sweeps};
 
 /// The page's sections in its order, by the keys `avance report --only` and the
 /// `<!-- report:KEY -->` blocks name them.
-pub const SECTIONS: [&str; 16] = [
+pub const SECTIONS: [&str; 17] = [
     "frame",
+    "frame-all",
     "terms",
     "shadows",
     "ssao",
@@ -62,6 +63,7 @@ pub fn section(data: &Path, out: &Path, key: &str) -> Option<String> {
 pub fn title(key: &str) -> Option<&'static str> {
     match key {
         "frame" => Some("The whole frame and the cost model"),
+        "frame-all" => Some("Every effect at once"),
         "terms" => Some("What each term of the frame costs"),
         "hard-cases" => Some("Exposure hard cases"),
         "defaults" => Some("Every default against off, on its scene"),
@@ -76,6 +78,7 @@ fn render(data: &Path, out: &Path, key: &str) -> Option<(&'static str, String)> 
     let mut md = String::new();
     match key {
         "frame" => frame_section::section(&mut md, data),
+        "frame-all" => frame_section::all_effects(&mut md, data),
         "terms" => embed(&mut md, data, out, "terms.md", "avance report speed"),
         "hard-cases" => hard_cases(&mut md, data),
         "defaults" => defaults::section(&mut md, data, out),
