@@ -60,19 +60,15 @@ vec3 tent_upsample(sampler2D source, ivec2 pixel) {
     return sum;
 }
 
-// The composite's plain bilinear upsample from half the size, in four texel fetches: the output
-// centre is a quarter of a source texel before (even p) or after (odd p) a source centre, so the
-// weights are ¾ on that texel and ¼ on its neighbour on the other side, per axis (exactly what
-// a bilinear sample at the centre returns, clamped at the edges).
+// The composite's plain bilinear upsample from half the size: the output centre is a quarter
+// of a source texel before (even p) or after (odd p) a source centre, so the weights are ¾ on
+// that texel and ¼ on its neighbour on the other side, per axis. That is exactly one bilinear
+// sample at the output centre (`source` bound with the linear, clamp-to-edge sampler: the edges
+// clamp as before), where four texel fetches with those weights cost 1.7× as much on lavapipe
+// (notebook, 2026-12-25).
 vec3 bilinear_upsample(sampler2D source, ivec2 pixel) {
-    ivec2 centre = pixel >> 1;
-    ivec2 last = textureSize(source, 0) - 1;
-    ivec2 step = (pixel & 1) * 2 - 1;
-    ivec2 near = clamp(centre, ivec2(0), last);
-    ivec2 far = clamp(centre + step, ivec2(0), last);
-    vec3 top = 0.75 * texelFetch(source, near, 0).rgb + 0.25 * texelFetch(source, ivec2(far.x, near.y), 0).rgb;
-    vec3 bottom = 0.75 * texelFetch(source, ivec2(near.x, far.y), 0).rgb + 0.25 * texelFetch(source, far, 0).rgb;
-    return 0.75 * top + 0.25 * bottom;
+    vec2 uv = (vec2(pixel) + 0.5) * 0.5 / vec2(textureSize(source, 0));
+    return textureLod(source, uv, 0.0).rgb;
 }
 
 #endif

@@ -218,9 +218,10 @@ fn mip_descs(levels: u32, t: Targets, hdr: TargetId) -> Vec<PostDesc<'static>> {
             }),
         });
     }
+    // Sampled bilinearly at each pixel's centre (`bilinear_upsample`).
     let bloom = match levels {
-        1 => Input::texels(t.down).mip(0),
-        _ => Input::texels(t.up).mip(0),
+        1 => Input::filtered(t.down).mip(0),
+        _ => Input::filtered(t.up).mip(0),
     };
     descs.push(composite(BLOOM_MIP, hdr, bloom, t.output));
     descs

@@ -136,13 +136,10 @@ impl TonemapKernel {
         if auto_exposure {
             inputs.push((binding::TONEMAP_BINDING_EXPOSURE, InputKind::Buffer));
         }
-        match bloom {
-            // The mip composite reads texels with fixed weights; the course's samples bilinearly.
-            Some(Method::Mip) => inputs.push((binding::TONEMAP_BINDING_BLOOM, InputKind::Texels)),
-            Some(Method::Course) => {
-                inputs.push((binding::TONEMAP_BINDING_BLOOM, InputKind::Filtered))
-            }
-            None => {}
+        // Both composites sample the bloom bilinearly (the mip chain's level 0 at the pixel's
+        // centre: the ¾–¼ weights of a 2× upsample).
+        if bloom.is_some() {
+            inputs.push((binding::TONEMAP_BINDING_BLOOM, InputKind::Filtered));
         }
         let fragment = match (auto_exposure, bloom.is_some()) {
             (true, true) => &shaders::TONEMAP_AUTO_BLOOM_FRAG,
