@@ -128,3 +128,51 @@ fn dof_off_adds_no_pass_and_no_target() {
     );
     common::finish(context);
 }
+
+/// On its lesson scene (a row of objects from 1 m to 30 m, focused on the middle), at 160×90
+/// against a reference of 32 lens positions: the default gather is nearer the lens than the
+/// pinhole frame in RMSE and in FLIP (issue 23; its 0.6× target is for 320×180 and up, where the
+/// report's sweep measures it: at 160×90 the default is at about 0.8× and 0.6×).
+#[test]
+fn on_the_dof_lesson_the_default_is_nearer_the_lens_than_the_pinhole() {
+    let context = common::context();
+    let path = format!("{}/assets/lesson-dof.glb", env!("CARGO_MANIFEST_DIR"));
+    let scene = load(std::path::Path::new(&path)).unwrap();
+    let base = Config {
+        width: 160,
+        height: 90,
+        ..Config::default()
+    };
+    let params = FrameParams {
+        dof: avance::sweep::dof::default_lens(&scene, base.width, base.height).unwrap(),
+        ..FrameParams::default()
+    };
+    let d = dof::Config::default();
+    let sweep = avance::sweep::dof::sweep_dof(
+        &context,
+        &scene,
+        &base,
+        &params,
+        32,
+        &[(d.samples, d.resolution)],
+        &mut |_, _| {},
+        &mut |_, _| {},
+    )
+    .unwrap();
+    let (pinhole, default) = (&sweep.rows[0], &sweep.rows[1]);
+    assert!(pinhole.samples.is_none() && default.samples == Some(d.samples));
+    let (rmse, flip) = (
+        default.rmse / pinhole.rmse,
+        default.flip_mean / pinhole.flip_mean,
+    );
+    assert!(
+        default.beats_off && rmse < 1.0 && flip < 1.0,
+        "the default's RMSE {:.4} and FLIP {:.4} against the pinhole's {:.4} and {:.4} \
+         ({rmse:.2}× and {flip:.2}×)",
+        default.rmse,
+        default.flip_mean,
+        pinhole.rmse,
+        pinhole.flip_mean
+    );
+    common::finish(context);
+}
