@@ -1277,6 +1277,8 @@ fn dof_flags_and_sweep_dof() {
         "36",
         "--subframes",
         "4",
+        "--convergence",
+        "16",
         "--json",
         json.to_str().unwrap(),
     ]);
@@ -1286,6 +1288,16 @@ fn dof_flags_and_sweep_dof() {
     assert_eq!(rows.len(), 9, "the pinhole and 4 × 2 settings");
     assert!(rows[0]["samples"].is_null() && rows[0]["beats_off"] == false);
     assert_beats_off(rows, errors_of(&rows[0]));
+    // 4 lens positions against 16: a difference, and the one the noise of 4 makes.
+    let c = &report["convergence"];
+    assert_eq!(c["subframes"], 16);
+    let (rmse, flip) = (
+        c["rmse"].as_f64().unwrap(),
+        c["flip_mean"].as_f64().unwrap(),
+    );
+    assert!(rmse > 0.0 && rmse.is_finite() && flip > 0.0, "{c}");
+    let fewer = avance(&["sweep", "dof", "--subframes", "8", "--convergence", "8"]);
+    assert_clean_failure(&fewer, "--convergence 8");
 }
 
 #[test]

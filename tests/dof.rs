@@ -153,7 +153,7 @@ fn on_the_dof_lesson_the_default_is_nearer_the_lens_than_the_pinhole() {
         &scene,
         &base,
         &params,
-        32,
+        (32, None),
         &[(d.samples, d.resolution)],
         &mut |_, _| {},
         &mut |_, _| {},

@@ -243,7 +243,7 @@ impl Run<'_> {
             }
             Section::Ssao => sweep::ssao(&flags(&self.sweep_flags("ssao"))?, scene, context)?,
             Section::Bloom => sweep::bloom(&flags(&self.sweep_flags("bloom"))?, scene, context)?,
-            Section::Dof => sweep::dof(&flags(&self.sweep_flags("dof"))?, scene, context)?,
+            Section::Dof => self.dof(false)?,
             Section::MotionBlur => {
                 sweep::motion_blur(&flags(&self.sweep_flags("motion-blur"))?, scene, context)?
             }
@@ -254,10 +254,7 @@ impl Run<'_> {
                 let (f, lesson) = self.lesson_flags("god-rays-lesson", "lesson-god-rays.glb")?;
                 sweep::god_rays(&flags(&f)?, &lesson, context)?
             }
-            Section::DofLesson => {
-                let (f, lesson) = self.lesson_flags("dof-lesson", "lesson-dof.glb")?;
-                sweep::dof(&flags(&f)?, &lesson, context)?
-            }
+            Section::DofLesson => self.dof(true)?,
             Section::MotionBlurLesson => {
                 let (f, lesson) = self.lesson_flags("motion-blur-lesson", "lesson-motion.glb")?;
                 sweep::motion_blur(&flags(&f)?, &lesson, context)?
@@ -305,6 +302,22 @@ impl Run<'_> {
         )?;
         println!("report: {} took {:.0} s", section.name(), seconds);
         Ok(())
+    }
+
+    /// The DOF sweep with its reference's convergence, on the default scene (256 lens positions
+    /// against 1024) or on its lesson scene. The lesson's out-of-focus discs are larger: 256
+    /// positions were 0.18× the default's error from 1024 (measured 2026-12-25), 1024 are 0.07×
+    /// from 4096, so it runs 1024 against 4096.
+    fn dof(&self, lesson: bool) -> anyhow::Result<()> {
+        use super::sweep;
+        if !lesson {
+            let mut f = self.sweep_flags("dof");
+            f.extend(strings(&["--convergence", "1024"]));
+            return sweep::dof(&flags(&f)?, self.scene, self.context);
+        }
+        let (mut f, lesson) = self.lesson_flags("dof-lesson", "lesson-dof.glb")?;
+        f.extend(strings(&["--subframes", "1024", "--convergence", "4096"]));
+        sweep::dof(&flags(&f)?, &lesson, self.context)
     }
 
     /// Every effect of the course at once, at the report's size (issue 24's frame).

@@ -14,7 +14,7 @@ use serde_json::Value;
 
 use crate::error::Result;
 
-use super::markdown::{link, load, num, table, took};
+use super::markdown::{finite, link, load, num, table, took};
 use super::{defaults, frame_section, sweep_section, sweeps};
 
 /// The page's sections in its order, by the keys `avance report --only` and the
@@ -100,6 +100,9 @@ fn sweep(md: &mut String, data: &Path, out: &Path, key: &str) -> Option<()> {
     sweep_section::section(md, data, out, &s, shadows_default.as_ref());
     if key == "ssao" {
         ssao_goal(md, data);
+    }
+    if key == "dof" || key == "dof-lesson" {
+        dof_convergence(md, data, key);
     }
     Some(())
 }
@@ -296,6 +299,44 @@ fn ssao_goal(md: &mut String, data: &Path) {
         row(&g["classic"]),
         row(&g["winner"]),
         num(&g["met"])
+    );
+}
+
+/// `KEY.json`'s convergence: the reference against one of more lens positions, as a fraction of
+/// the default row's error (issue 23: at most a tenth, else the rows measure the reference's
+/// noise).
+fn dof_convergence(md: &mut String, data: &Path, key: &str) {
+    let Some(j) = load(&data.join(format!("{key}.json"))) else {
+        return;
+    };
+    let c = &j["convergence"];
+    let (Some(rmse), Some(flip)) = (finite(&c["rmse"]), finite(&c["flip_mean"])) else {
+        return;
+    };
+    let defaults = sweeps::sweep(key)
+        .map(|s| s.defaults)
+        .unwrap_or(Value::Null);
+    let default = j["rows"]
+        .as_array()
+        .and_then(|rows| rows.iter().find(|r| sweep_section::matches(r, &defaults)));
+    let ratio = |k: &str, e: f64| default.and_then(|d| finite(&d[k])).map(|d| e / d);
+    let (r, f) = (ratio("rmse", rmse), ratio("flip_mean", flip));
+    let share = |x: Option<f64>| x.map_or("—".into(), |x| format!("{x:.2}×"));
+    let verdict = match (r, f) {
+        (Some(r), Some(f)) if r <= 0.1 && f <= 0.1 => "The reference has converged",
+        (Some(_), Some(_)) => "The reference has not converged",
+        _ => "The reference's convergence",
+    };
+    let _ = writeln!(
+        md,
+        "**{verdict}**: against one of {} lens positions, the {}-position reference's RMSE is \
+         {} and FLIP {}, {} and {} the default's (the goal: a tenth at most).\n",
+        num(&c["subframes"]),
+        num(&j["subframes"]),
+        num(&c["rmse"]),
+        num(&c["flip_mean"]),
+        share(r),
+        share(f)
     );
 }
 

@@ -159,18 +159,32 @@ pub struct DofSweep {
     pub aperture: f64,
     pub subframes: u32,
     pub rows: Vec<DofRow>,
+    /// The reference against one of more lens positions, where asked (`--convergence`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub convergence: Option<Convergence>,
+}
+
+/// How far the reference has converged: its error against a reference of `subframes` lens
+/// positions (more than its own). Small against the rows' errors, the rows measure the gather,
+/// not the reference's noise.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct Convergence {
+    pub subframes: u32,
+    pub rmse: f64,
+    pub flip_mean: f64,
 }
 
 /// The pinhole frame, then every (samples, resolution) of `grid`, each against the
 /// lens-sampled reference of `subframes` lens positions; `progress(done, total)` after each,
-/// `images(name, hdr)` with the reference and each row's frame.
+/// `images(name, hdr)` with the reference and each row's frame. With `convergence` (a number of
+/// lens positions), the reference is also measured against one of that many.
 #[allow(clippy::too_many_arguments)]
 pub fn sweep_dof(
     context: &Context,
     scene: &Scene,
     base: &Config,
     params: &FrameParams,
-    subframes: u32,
+    (subframes, convergence): (u32, Option<u32>),
     grid: &[(u32, dof::Resolution)],
     progress: &mut dyn FnMut(usize, usize),
     images: &mut dyn FnMut(&str, &[[f32; 4]]),
@@ -178,6 +192,18 @@ pub fn sweep_dof(
     let total = grid.len() + 2;
     let truth = reference(context, scene, base, params, subframes)?;
     images("reference", &truth);
+    let convergence = match convergence {
+        Some(more) => {
+            let finer = reference(context, scene, base, params, more)?;
+            let (rmse, flip_mean) = error(params, &finer, &truth, base.width, base.height);
+            Some(Convergence {
+                subframes: more,
+                rmse,
+                flip_mean,
+            })
+        }
+        None => None,
+    };
     progress(1, total);
     let view = crate::scene::camera::fit(
         scene.camera.as_ref(),
@@ -215,6 +241,7 @@ pub fn sweep_dof(
         aperture: params.dof.aperture(view.yfov),
         subframes,
         rows,
+        convergence,
     })
 }
 

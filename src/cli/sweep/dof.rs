@@ -29,6 +29,10 @@ pub struct SweepDofArgs {
     /// Pinhole renders the reference averages over the aperture.
     #[arg(long, default_value_t = 256)]
     subframes: u32,
+    /// Also render a reference of this many lens positions (more than --subframes) and give the
+    /// reference's RMSE and FLIP against it: how far the reference has converged.
+    #[arg(long)]
+    convergence: Option<u32>,
     #[arg(long)]
     json: Option<PathBuf>,
     /// RMSE against GPU ms, one point per row, and the Pareto front.
@@ -51,6 +55,13 @@ pub fn dof(args: &SweepDofArgs, scene: &Scene, context: &Context) -> anyhow::Res
         "--width and --height must be positive"
     );
     anyhow::ensure!(args.subframes >= 1, "--subframes must be at least 1");
+    if let Some(more) = args.convergence {
+        anyhow::ensure!(
+            more > args.subframes,
+            "--convergence {more}: must be more lens positions than --subframes ({})",
+            args.subframes
+        );
+    }
     let base = Config {
         width: args.width,
         height: args.height,
@@ -75,7 +86,7 @@ pub fn dof(args: &SweepDofArgs, scene: &Scene, context: &Context) -> anyhow::Res
         scene,
         &base,
         &params,
-        args.subframes,
+        (args.subframes, args.convergence),
         &grid,
         &mut |done, _| bar.set_position(done as u64),
         &mut |name, hdr| images.save(name, hdr),
@@ -105,6 +116,12 @@ fn print_table(sweep: &DofSweep) {
         sweep.aperture,
         sweep.subframes
     );
+    if let Some(c) = sweep.convergence {
+        println!(
+            "the reference against one of {} lens positions: RMSE {:.5}, FLIP {:.5}",
+            c.subframes, c.rmse, c.flip_mean
+        );
+    }
     println!(
         "{:>8} {:>5} {:>8} {:>7} {:>7} {:>9}",
         "samples", "res", "GPU ms", "RMSE", "FLIP", "beats off"
