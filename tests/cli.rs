@@ -1194,6 +1194,16 @@ fn every_aa_flag_renders_and_sweep_aa_writes_rows_and_a_plot() {
     }
     assert_beats_off(rows, errors_of(&rows[0]));
     assert!(image::open(&plot).is_ok());
+    for (flag, value) in [
+        ("--taa-blend", "0"),
+        ("--taa-gamma", "0"),
+        ("--taa-depth-tolerance", "0"),
+    ] {
+        let output = avance(&[
+            "sweep", "aa", "--width", "64", "--height", "36", flag, value,
+        ]);
+        assert_clean_failure(&output, &format!("{flag} {value}"));
+    }
 }
 
 #[test]

@@ -27,6 +27,18 @@ pub struct SweepAaArgs {
     /// Edge RMSE against GPU ms, one point per method, and the Pareto front.
     #[arg(long)]
     plot: Option<PathBuf>,
+    /// TAA's blend (the current frame's weight) for every TAA row.
+    #[arg(long, default_value_t = avance::passes::taa::Params::default().blend,
+          value_parser = crate::cli::args::finite_f32)]
+    taa_blend: f32,
+    /// TAA's variance-clip width in standard deviations for every TAA row.
+    #[arg(long, default_value_t = avance::passes::taa::Params::default().clip_gamma,
+          value_parser = crate::cli::args::finite_f32)]
+    taa_gamma: f32,
+    /// TAA's disocclusion test: the relative change of depth past which the history is dropped.
+    #[arg(long, default_value_t = avance::passes::taa::Params::default().depth_tolerance,
+          value_parser = crate::cli::args::finite_f32)]
+    taa_depth_tolerance: f32,
 }
 
 impl SweepAaArgs {
@@ -51,15 +63,29 @@ pub fn aa(args: &SweepAaArgs, scene: &Scene, context: &Context) -> anyhow::Resul
         height: args.height,
         ..Config::default()
     };
+    anyhow::ensure!(
+        args.taa_blend > 0.0 && args.taa_blend <= 1.0,
+        "--taa-blend {}: must be in (0, 1]",
+        args.taa_blend
+    );
+    anyhow::ensure!(
+        args.taa_depth_tolerance > 0.0,
+        "--taa-depth-tolerance {}: must be positive",
+        args.taa_depth_tolerance
+    );
+    anyhow::ensure!(
+        args.taa_gamma > 0.0,
+        "--taa-gamma {}: must be positive",
+        args.taa_gamma
+    );
+    let mut params = FrameParams::default();
+    params.taa.blend = args.taa_blend;
+    params.taa.clip_gamma = args.taa_gamma;
+    params.taa.depth_tolerance = args.taa_depth_tolerance;
     bar.set_message("supersampled references");
-    let sweep = sweep_aa(
-        context,
-        scene,
-        &base,
-        &FrameParams::default(),
-        &methods,
-        &mut |done, _| bar.set_position(done as u64),
-    )?;
+    let sweep = sweep_aa(context, scene, &base, &params, &methods, &mut |done, _| {
+        bar.set_position(done as u64)
+    })?;
     bar.finish_and_clear();
     print_table(&sweep);
     if let Some(path) = &args.json {
