@@ -272,6 +272,9 @@ pub struct OutlineHullConstants {
     pub pad0: f32,
     pub pad1: f32,
     pub pad2: f32,
+    /// The previous frame's world_from_object, its three rows (the affine part): the hull's
+    /// velocity, within the 128 bytes every device gives push constants.
+    pub previous_rows: [[f32; 4]; 3],
 }
 
 /// Push constants of `outline_glow.frag.glsl`.

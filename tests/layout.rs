@@ -305,7 +305,8 @@ fn rust_structs_match_the_glsl_layouts() {
             width,
             pad0,
             pad1,
-            pad2
+            pad2,
+            previous_rows
         }),
     );
     assert_layout(

@@ -241,3 +241,66 @@ fn outlines_off_add_no_pass_and_no_target() {
     );
     common::finish(context);
 }
+
+/// The sphere alone, moved 0.15 units along x between two frames; the pixels whose velocity is
+/// the sphere's (x within half of the object's median, y small).
+fn moving_pixels(context: &avance::vk::Context, scene: &Scene, outline: bool) -> (usize, f32) {
+    let config = Config {
+        debug: Some(avance::frame::DebugView::Velocity),
+        ..base(outline.then(|| hull(true)))
+    };
+    let mut renderer = Renderer::new(context, scene, config).unwrap();
+    renderer.params.outline.width = 4.0;
+    let keep = sphere(scene);
+    let at_file = scene.draws[keep].world_from_object;
+    for dx in [0.0, 0.15] {
+        for i in 0..scene.draws.len() {
+            let t = match i == keep {
+                true => Mat4::from_translation(Vec3::new(dx, 0.0, 0.0)) * at_file,
+                false => Mat4::from_translation(Vec3::new(0.0, -1.0e4, 0.0)),
+            };
+            renderer.set_draw_transform(i, t);
+        }
+        renderer.render(context).unwrap();
+        renderer.finish(&context.device).unwrap();
+    }
+    let velocity = renderer.read_velocity(&context.device).unwrap();
+    renderer.destroy(&context.device).unwrap();
+    let mut xs: Vec<f32> = velocity
+        .iter()
+        .filter(|v| v[0] > 0.1)
+        .map(|v| v[0])
+        .collect();
+    xs.sort_by(f32::total_cmp);
+    let median = xs.get(xs.len() / 2).copied().unwrap_or(0.0);
+    let count = velocity
+        .iter()
+        .filter(|v| (v[0] - median).abs() < 0.5 * median && v[1].abs() < 0.5 * median)
+        .count();
+    (count, median)
+}
+
+/// The hull's pixels write the velocity of their object (TAA reprojects an outline with it,
+/// motion blur smears it with it): with the hull on, a ring of pixels around the moving sphere
+/// more moves at the sphere's speed, about its perimeter × the 4-pixel width; without the
+/// hull's velocity the ring would keep the still background's zero.
+#[test]
+fn the_hull_moves_with_its_object_in_the_velocity() {
+    let context = common::context();
+    let scene = load(&common::default_scene()).unwrap();
+    let (alone, speed) = moving_pixels(&context, &scene, false);
+    let (outlined, outlined_speed) = moving_pixels(&context, &scene, true);
+    assert!(speed > 0.5 && alone > 100, "{alone} pixels at {speed} px");
+    assert!(
+        (outlined_speed - speed).abs() < 0.2 * speed,
+        "the outlined sphere moves {outlined_speed} px, alone {speed}"
+    );
+    // The sphere's disc of `alone` pixels has perimeter 2√(π·alone); the ring is about 4 wide.
+    let ring = 2.0 * (std::f32::consts::PI * alone as f32).sqrt() * 4.0;
+    let extra = outlined as f32 - alone as f32;
+    assert!(
+        extra > 0.5 * ring && extra < 2.0 * ring,
+        "{extra} more moving pixels with the hull; a 4-pixel ring is about {ring}"
+    );
+    common::finish(context);
+}

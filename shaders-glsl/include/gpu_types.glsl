@@ -395,6 +395,7 @@ struct OutlineHullConstants {
     float pad0;
     float pad1;
     float pad2;
+    vec4 previous_rows[3];  // the previous frame's world_from_object, rows 0-2 (affine)
 };
 // Specialization constant of outline_hull.vert.glsl: the width in pixels (true) or world units.
 #define OUTLINE_SPEC_PIXELS 0

@@ -272,8 +272,18 @@ fn outline_passes(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result<()> {
         return Ok(());
     };
     if o.hull {
-        let (mask, depth) = (targets.outline.mask, targets.depth);
-        let pass = HullPass::new(device, cache, layout, parts.scene, o, mask, depth);
+        // The hull's pixels join the velocity where a later pass reads it (the forward pass
+        // writes the velocity then too).
+        let config = parts.config;
+        let reads_velocity = config.taa.is_some()
+            || config.motion_blur.is_some()
+            || config.debug == Some(DebugView::Velocity);
+        let hull = outline::HullTargets {
+            mask: targets.outline.mask,
+            depth: targets.depth,
+            velocity: reads_velocity.then_some(targets.velocity),
+        };
+        let pass = HullPass::new(device, cache, layout, parts.scene, o, hull);
         after.push(Box::new(pass?));
     }
     let sources = outline::Sources {

@@ -32,7 +32,7 @@ use crate::gpu_types::{
     binding, spec, OutlineCompositeConstants, OutlineGlowConstants, OutlineHullConstants,
 };
 use crate::graph::{Clear, TargetDesc, TargetId, TargetTable, Use};
-use crate::passes::forward::{vertex_binding, DEPTH_FORMAT, HDR_FORMAT};
+use crate::passes::forward::{vertex_binding, DEPTH_FORMAT, HDR_FORMAT, VELOCITY_FORMAT};
 use crate::passes::post::{Input, PostDesc, PostPass, Push};
 use crate::passes::{Pass, Recording};
 use crate::scene::Scene;
@@ -164,6 +164,18 @@ pub struct HullPass {
     draws: Vec<usize>,
     mask: TargetId,
     depth: TargetId,
+    /// The velocity target the hull's pixels are written into, where a later pass reads it
+    /// (TAA, motion blur): the outline then moves with its object.
+    velocity: Option<TargetId>,
+}
+
+/// The targets the hull draws into: its mask, tested against `depth`, and the velocity where a
+/// later pass reads it.
+#[derive(Clone, Copy, Debug)]
+pub struct HullTargets {
+    pub mask: TargetId,
+    pub depth: TargetId,
+    pub velocity: Option<TargetId>,
 }
 
 impl HullPass {
@@ -173,9 +185,13 @@ impl HullPass {
         frame_layout: vk::DescriptorSetLayout,
         scene: &Scene,
         config: Config,
-        mask: TargetId,
-        depth: TargetId,
+        targets: HullTargets,
     ) -> Result<HullPass> {
+        let HullTargets {
+            mask,
+            depth,
+            velocity,
+        } = targets;
         let mut made = HullPass {
             layout: vk::PipelineLayout::null(),
             vertex: vk::ShaderModule::null(),
@@ -187,6 +203,7 @@ impl HullPass {
                 .collect(),
             mask,
             depth,
+            velocity,
         };
         match made.create(device, cache, frame_layout, scene, config) {
             Ok(()) => Ok(made),
@@ -209,8 +226,15 @@ impl HullPass {
             .stage_flags(vk::ShaderStageFlags::VERTEX)
             .size(std::mem::size_of::<OutlineHullConstants>() as u32)];
         self.layout = pipeline::layout(device, "outline_hull", &[frame_layout], &push)?;
-        self.vertex = shader::module(device, &shaders::OUTLINE_HULL_VERT)?;
-        self.fragment = shader::module(device, &shaders::OUTLINE_HULL_FRAG)?;
+        let (vertex, fragment) = match self.velocity {
+            Some(_) => (
+                &shaders::OUTLINE_HULL_VELOCITY_VERT,
+                &shaders::OUTLINE_HULL_VELOCITY_FRAG,
+            ),
+            None => (&shaders::OUTLINE_HULL_VERT, &shaders::OUTLINE_HULL_FRAG),
+        };
+        self.vertex = shader::module(device, vertex)?;
+        self.fragment = shader::module(device, fragment)?;
         self.normals = Some(hull_normal_buffer(device, scene, config.normals)?);
         let (bindings, attributes) = hull_vertex_input();
         let constants =
@@ -226,7 +250,10 @@ impl HullPass {
                 vertex_bindings: &bindings,
                 vertex_attributes: &attributes,
                 cull_mode: vk::CullModeFlags::FRONT,
-                color_formats: &[MASK_FORMAT],
+                color_formats: match self.velocity {
+                    Some(_) => &[MASK_FORMAT, VELOCITY_FORMAT],
+                    None => &[MASK_FORMAT],
+                },
                 depth_format: Some(DEPTH_FORMAT),
                 depth_compare: pipeline::REVERSED_Z_COMPARE,
                 depth_write: false,
@@ -292,16 +319,23 @@ impl Pass for HullPass {
     }
 
     fn uses(&self) -> Vec<Use> {
-        vec![
+        let mut uses = vec![
             Use::read(self.depth, Access::DepthAttachmentRead),
             Use::write(self.mask, Access::ColorAttachmentWrite),
-        ]
+        ];
+        // Updated in place: the forward pass's velocity stays where the hull does not cover.
+        uses.extend(
+            self.velocity
+                .map(|v| Use::read(v, Access::ColorAttachmentWrite)),
+        );
+        uses
     }
 
     fn record(&self, r: &Recording) {
         let (device, cmd, raw) = (r.device, r.cmd, &r.device.raw);
         let extent = r.graph.extent();
-        let colour = [r.attachment(self.mask)];
+        let mut colour = vec![r.attachment(self.mask)];
+        colour.extend(self.velocity.map(|v| r.attachment(v)));
         let depth = r.attachment(self.depth);
         let rendering = vk::RenderingInfo::default()
             .render_area(vk::Rect2D {
@@ -329,9 +363,11 @@ impl Pass for HullPass {
             raw.cmd_bind_vertex_buffers(cmd, 0, &[r.scene.vertex_buffer.raw, normals.raw], &[0, 0]);
             raw.cmd_bind_index_buffer(cmd, r.scene.index_buffer.raw, 0, vk::IndexType::UINT32);
             for &index in &self.draws {
+                let previous = r.inputs.previous_transforms[index];
                 let constants = OutlineHullConstants {
                     world_from_object: r.inputs.transforms[index].to_cols_array_2d(),
                     width,
+                    previous_rows: [0, 1, 2].map(|i| previous.row(i).to_array()),
                     ..OutlineHullConstants::default()
                 };
                 raw.cmd_push_constants(
