@@ -319,6 +319,88 @@ fn blended_primitives_composite_back_to_front_over_the_opaque_ones() {
     );
 }
 
+/// A blended surface's velocity composites over the motion behind it as its radiance does: the
+/// two half-transparent quads of the test above over the still floor, the green one moved
+/// 0.1 m along x between two frames. Where green alone covers the floor the velocity is ½ of
+/// its motion, where the still red quad is over it ¼, on the floor alone 0.
+#[test]
+fn a_blended_surface_writes_its_velocity_weighted_by_its_coverage() {
+    let material = |rgb: &str| {
+        format!(
+            r#"{{"alphaMode": "BLEND", "doubleSided": true, "emissiveFactor": [{rgb}],
+               "pbrMetallicRoughness": {{"baseColorFactor": [0, 0, 0, 0.5], "metallicFactor": 0.0}}}}"#
+        )
+    };
+    let materials = [
+        material("1, 0, 0"),
+        material("0, 1, 0"),
+        r#"{"doubleSided": true}"#.to_string(),
+    ]
+    .join(", ");
+    let nodes = r#"{"mesh": 0, "translation": [0.5, 0.4, 0], "scale": [0.5, 1, 0.5]},
+                   {"mesh": 1, "translation": [0, 0.2, 0], "scale": [0.5, 1, 0.5]},
+                   {"mesh": 2}"#;
+    let dark = r#"{"type": "point", "intensity": 0.0}"#;
+    let path = std::env::temp_dir().join(format!(
+        "avance-features-{}-blend-velocity.gltf",
+        std::process::id()
+    ));
+    std::fs::write(&path, layered_json(nodes, &materials, dark)).unwrap();
+    let scene = load(&path).unwrap();
+    let green = scene
+        .draws
+        .iter()
+        .position(|d| (d.world_from_object.w_axis.y - 0.2).abs() < 1e-6)
+        .expect("the green quad");
+    let context = common::context();
+    let config = Config {
+        width: SIZE,
+        height: SIZE,
+        frames_in_flight: 1,
+        debug: Some(avance::frame::DebugView::Velocity),
+        ..Config::default()
+    };
+    let mut renderer = Renderer::new(&context, &scene, config).unwrap();
+    let at_file = scene.draws[green].world_from_object;
+    for dx in [0.0, 0.1] {
+        renderer.set_draw_transform(
+            green,
+            glam::Mat4::from_translation(Vec3::new(dx, 0.0, 0.0)) * at_file,
+        );
+        renderer.render(&context).unwrap();
+        renderer.finish(&context.device).unwrap();
+    }
+    let velocity = renderer.read_velocity(&context.device).unwrap();
+    let view = renderer.view;
+    renderer.destroy(&context.device).unwrap();
+    common::finish(context);
+    let pixel = |p: Vec3| {
+        let (x, y, _) = view.project(p, SIZE, SIZE).unwrap();
+        (x, y)
+    };
+    let at = |p: Vec3| {
+        let (x, y) = pixel(p);
+        velocity[(y as u32 * SIZE + x as u32) as usize]
+    };
+    // The green quad's own motion on screen, at the point looked at (moved with it).
+    let motion = |p: Vec3| pixel(p).0 - pixel(p - Vec3::new(0.1, 0.0, 0.0)).0;
+    let green_only = Vec3::new(-0.8, 0.2, 0.5);
+    let both = Vec3::new(0.3, 0.2, 0.5);
+    let (v_green, v_both) = (at(green_only), at(both));
+    let (m_green, m_both) = (motion(green_only), motion(both));
+    assert!(m_green > 1.0, "a visible motion: {m_green} px");
+    assert!(
+        (v_green[0] - 0.5 * m_green).abs() < 0.1 * m_green && v_green[1].abs() < 0.05,
+        "green over the floor: {v_green:?}, half of {m_green} px expected"
+    );
+    assert!(
+        (v_both[0] - 0.25 * m_both).abs() < 0.1 * m_both,
+        "red over green over the floor: {v_both:?}, a quarter of {m_both} px expected"
+    );
+    let floor = at(Vec3::new(-1.7, 0.0, 1.7));
+    assert!(floor[0].abs() < 1e-3, "the still floor: {floor:?}");
+}
+
 /// Alpha MASK casters cast their cut-out: a quad whose texture is opaque on its −x half and cut
 /// on its +x half, 1 m above a lit floor, shadows the floor under its opaque half only.
 #[test]

@@ -42,7 +42,8 @@ void main() {
     // (include/post.glsl).
     vec3 radiance = min(s.radiance, vec3(HDR_LIMIT));
     // Alpha: 1, or for a blended material its coverage, which the blend state composites with
-    // ("over": radiance · α + behind · (1 − α)); the other outputs are masked off for it.
+    // ("over": radiance · α + behind · (1 − α)); the velocity composites the same way, the other
+    // outputs are masked off for it.
     float alpha = IS_BLENDED ? clamp(s.alpha, 0.0, 1.0) : 1.0;
     out_hdr = vec4(DEBUG_VIEW == DEBUG_VIEW_SHADOW_MASK ? vec3(s.visibility) : radiance, alpha);
     if (WRITES_NORMALS) {
@@ -52,8 +53,10 @@ void main() {
     }
     if (WRITES_VELOCITY) {
         // Pixels this surface point moved since the previous frame, x right, y down (RG16F).
+        // Alpha (not stored) is the coverage: a blended surface's velocity composites "over"
+        // the motion behind it, as its radiance does.
 #ifdef FORWARD_VELOCITY
-        write_output(VELOCITY_LOCATION, vec4(pixel_of(current_clip) - pixel_of(previous_clip), 0.0, 0.0));
+        write_output(VELOCITY_LOCATION, vec4(pixel_of(current_clip) - pixel_of(previous_clip), 0.0, alpha));
 #endif
     }
     if (WRITES_ANALYSIS) {

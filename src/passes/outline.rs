@@ -259,6 +259,7 @@ impl HullPass {
                 depth_write: false,
                 depth_bias: false,
                 blend: false,
+                blend_also: None,
                 samples: vk::SampleCountFlags::TYPE_1,
                 specialization: Some(&constants),
             },

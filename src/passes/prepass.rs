@@ -187,6 +187,7 @@ impl PrepassPass {
                 depth_write: true,
                 depth_bias: false,
                 blend: false,
+                blend_also: None,
                 samples: self.targets.samples,
                 specialization: Some(&constants),
             },

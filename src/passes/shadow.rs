@@ -449,6 +449,7 @@ impl ShadowPass {
                 depth_write: true,
                 depth_bias: true,
                 blend: false,
+                blend_also: None,
                 samples: vk::SampleCountFlags::TYPE_1,
                 specialization: None,
             },

@@ -36,6 +36,9 @@ impl std::str::FromStr for DeviceSelector {
 #[derive(Clone, Copy, Debug, Default, serde::Serialize)]
 pub struct OptionalFeatures {
     pub sampler_anisotropy: bool,
+    /// Per-attachment blend states (a blended surface composites its radiance and velocity and
+    /// leaves its other outputs untouched); without it every attachment blends alike.
+    pub independent_blend: bool,
     pub timestamps: bool,
     pub calibrated_timestamps: bool,
     pub swapchain: bool,
@@ -268,6 +271,7 @@ fn optional_features(
     let extension = query_extension_features(instance, physical);
     let features = OptionalFeatures {
         sampler_anisotropy: base_features.features.sampler_anisotropy == vk::TRUE,
+        independent_blend: base_features.features.independent_blend == vk::TRUE,
         timestamps: timestamp_valid_bits > 0 && chosen.properties.limits.timestamp_period > 0.0,
         calibrated_timestamps: has_extension(available, ash::ext::calibrated_timestamps::NAME)
             || has_extension(available, ash::khr::calibrated_timestamps::NAME),
@@ -338,6 +342,7 @@ fn create_logical_device(
     let mut present_wait = vk::PhysicalDevicePresentWaitFeaturesKHR::default().present_wait(true);
     let enabled = vk::PhysicalDeviceFeatures::default()
         .sampler_anisotropy(features.sampler_anisotropy)
+        .independent_blend(features.independent_blend)
         .shader_storage_image_write_without_format(true);
     let mut v13 = vk::PhysicalDeviceVulkan13Features::default()
         .dynamic_rendering(true)

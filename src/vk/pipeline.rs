@@ -28,8 +28,13 @@ pub struct GraphicsDesc<'a> {
     pub depth_write: bool,
     /// Alpha blending "over" into colour attachment 0 (source alpha, one minus source alpha);
     /// the other colour attachments are then not written (a transparent surface does not own
-    /// the normals or velocity of what is behind it). False: every attachment written as is.
+    /// the normals of what is behind it), but for `blend_also`. False: every attachment written
+    /// as is.
     pub blend: bool,
+    /// With `blend`, one more colour attachment composited "over" by the same source alpha
+    /// instead of masked: the velocity of a blended surface, coverage-weighted (its motion × α +
+    /// the motion behind × (1 − α)), which TAA and motion blur then follow in proportion.
+    pub blend_also: Option<usize>,
     /// Depth bias enabled, its values set per frame with `vkCmdSetDepthBias`.
     pub depth_bias: bool,
     /// Rasterization samples (`TYPE_1` unless the pass renders to multisampled targets).
@@ -109,7 +114,7 @@ pub fn graphics(
     let multisample =
         vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(desc.samples);
     let depth = depth_stencil_state(desc);
-    let attachments = blend_attachments(desc);
+    let attachments = blend_attachments(desc, device.features.independent_blend);
     let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&attachments);
     let dynamic_states = dynamic_state_list(desc);
     let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
@@ -175,26 +180,36 @@ fn depth_stencil_state(desc: &GraphicsDesc) -> vk::PipelineDepthStencilStateCrea
         .depth_compare_op(desc.depth_compare)
 }
 
-/// One blend state per colour attachment: written as is, or "over" into attachment 0 with the
-/// others masked when `desc.blend`.
-fn blend_attachments(desc: &GraphicsDesc) -> Vec<vk::PipelineColorBlendAttachmentState> {
+/// One blend state per colour attachment: written as is, or "over" into attachment 0 (and
+/// `desc.blend_also`) with the others masked when `desc.blend`. Without the device's
+/// independentBlend every attachment must have the same state: then all of them blend "over"
+/// (a blended surface's other outputs, normals and analysis, are then coverage-weighted too).
+fn blend_attachments(
+    desc: &GraphicsDesc,
+    independent: bool,
+) -> Vec<vk::PipelineColorBlendAttachmentState> {
     desc.color_formats
         .iter()
         .enumerate()
-        .map(|(i, _)| match (desc.blend, i) {
-            (false, _) => vk::PipelineColorBlendAttachmentState::default()
-                .color_write_mask(vk::ColorComponentFlags::RGBA),
-            (true, 0) => vk::PipelineColorBlendAttachmentState::default()
-                .blend_enable(true)
-                .src_color_blend_factor(vk::BlendFactor::SRC_ALPHA)
-                .dst_color_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
-                .color_blend_op(vk::BlendOp::ADD)
-                .src_alpha_blend_factor(vk::BlendFactor::ONE)
-                .dst_alpha_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
-                .alpha_blend_op(vk::BlendOp::ADD)
-                .color_write_mask(vk::ColorComponentFlags::RGBA),
-            (true, _) => vk::PipelineColorBlendAttachmentState::default()
-                .color_write_mask(vk::ColorComponentFlags::empty()),
+        .map(|(i, _)| {
+            match (
+                desc.blend,
+                !independent || i == 0 || desc.blend_also == Some(i),
+            ) {
+                (false, _) => vk::PipelineColorBlendAttachmentState::default()
+                    .color_write_mask(vk::ColorComponentFlags::RGBA),
+                (true, true) => vk::PipelineColorBlendAttachmentState::default()
+                    .blend_enable(true)
+                    .src_color_blend_factor(vk::BlendFactor::SRC_ALPHA)
+                    .dst_color_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
+                    .color_blend_op(vk::BlendOp::ADD)
+                    .src_alpha_blend_factor(vk::BlendFactor::ONE)
+                    .dst_alpha_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
+                    .alpha_blend_op(vk::BlendOp::ADD)
+                    .color_write_mask(vk::ColorComponentFlags::RGBA),
+                (true, false) => vk::PipelineColorBlendAttachmentState::default()
+                    .color_write_mask(vk::ColorComponentFlags::empty()),
+            }
         })
         .collect()
 }
@@ -238,6 +253,7 @@ pub fn fullscreen(
             depth_write: false,
             depth_bias: false,
             blend: false,
+            blend_also: None,
             samples: vk::SampleCountFlags::TYPE_1,
             specialization: Some(specialization),
         },

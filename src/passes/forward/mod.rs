@@ -442,6 +442,12 @@ impl ForwardPass {
                 depth_write: !self.targets.prepassed && !blended,
                 depth_bias: false,
                 blend: blended,
+                // A blended surface's velocity composites over what is behind it as its
+                // radiance does (coverage-weighted), at the velocity output's attachment.
+                blend_also: self
+                    .targets
+                    .velocity
+                    .map(|_| 1 + usize::from(self.targets.normals.is_some())),
                 samples: self.targets.samples,
                 specialization: Some(&constants),
             },
