@@ -49,7 +49,9 @@ void main() {
     if (WRITES_NORMALS) {
         // View-space shading normal, n · ½ + ½ (A2B10G10R10_UNORM: it averages sensibly under an
         // MSAA resolve; decode with normalize(2c − 1)).
-        write_output(NORMALS_LOCATION, vec4(normalize(mat3(frame.view_from_world) * s.normal) * 0.5 + 0.5, 1.0));
+        // Alpha: the coverage, for a device without independentBlend, where a blended surface's
+        // every output blends "over" (with it the normals are masked off for a blended one).
+        write_output(NORMALS_LOCATION, vec4(normalize(mat3(frame.view_from_world) * s.normal) * 0.5 + 0.5, alpha));
     }
     if (WRITES_VELOCITY) {
         // Pixels this surface point moved since the previous frame, x right, y down (RG16F).

@@ -167,7 +167,8 @@ pub const EFFECTS: [Effect; 7] = [
         scene: "lesson-aa.glb",
         flags: &["--aa", "taa"],
         passes: &["taa"],
-        errors: [("edge_rmse", "edge RMSE"), ("flip_mean", "FLIP")],
+        // The sweep's own beats_off pair (src/sweep/aa.rs): the whole frame's RMSE and FLIP.
+        errors: [("rmse", "RMSE"), ("flip_mean", "FLIP")],
         default: Pick::Row(|| json!({"label": "taa"})),
         off: Pick::Row(|| json!({"label": "none"})),
         classic: Some(("MSAA 4×", Pick::Row(|| json!({"label": "msaa4"})))),

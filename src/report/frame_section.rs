@@ -141,12 +141,12 @@ pub(crate) fn all_effects(md: &mut String, data: &Path) {
         took(data, "frame-all")
     );
     let mut rows = Vec::new();
-    let mut post = 0.0;
+    let mut post: Option<f64> = None;
     for p in all["passes"].as_array().into_iter().flatten() {
         let multiple = finite(&p["copy_multiple"]);
         let budget = &p["budget"];
         if let (Some(m), Some(_)) = (multiple, finite(&budget["copies"])) {
-            post += m;
+            post = Some(post.unwrap_or(0.0) + m);
         }
         rows.push(vec![
             num(&p["name"]),
@@ -168,9 +168,10 @@ pub(crate) fn all_effects(md: &mut String, data: &Path) {
     );
     let _ = writeln!(
         md,
-        "The post passes together (those with a budget): **{post:.1} copies** (goal: \
+        "The post passes together (those with a budget): **{} copies** (goal: \
          {ALL_EFFECTS_GOAL_COPIES}). Wall clock {} ms a frame, against the default frame's {} ms \
          (the whole frame's section, `frame-bench.json`).\n",
+        post.map_or("—".into(), |p| format!("{p:.1}")),
         num(&all["frame_wall_ms"]),
         num(&default["frame_wall_ms"])
     );

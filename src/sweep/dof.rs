@@ -159,7 +159,8 @@ pub struct DofSweep {
     pub aperture: f64,
     pub subframes: u32,
     pub rows: Vec<DofRow>,
-    /// The reference against one of more lens positions, where asked (`--convergence`).
+    /// The reference against one of more lens positions (the count rendered: a square), where
+    /// asked (`--convergence`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub convergence: Option<Convergence>,
 }
@@ -189,7 +190,7 @@ pub fn sweep_dof(
     progress: &mut dyn FnMut(usize, usize),
     images: &mut dyn FnMut(&str, &[[f32; 4]]),
 ) -> Result<DofSweep> {
-    let total = grid.len() + 2;
+    let total = grid.len() + 2 + usize::from(convergence.is_some());
     let truth = reference(context, scene, base, params, subframes)?;
     images("reference", &truth);
     let convergence = match convergence {
@@ -197,14 +198,15 @@ pub fn sweep_dof(
             let finer = reference(context, scene, base, params, more)?;
             let (rmse, flip_mean) = error(params, &finer, &truth, base.width, base.height);
             Some(Convergence {
-                subframes: more,
+                subframes: lens_samples(more).len() as u32,
                 rmse,
                 flip_mean,
             })
         }
         None => None,
     };
-    progress(1, total);
+    let done = 1 + usize::from(convergence.is_some());
+    progress(done, total);
     let view = crate::scene::camera::fit(
         scene.camera.as_ref(),
         &scene.bounds,
@@ -230,7 +232,7 @@ pub fn sweep_dof(
             flip_mean,
             beats_off: false,
         });
-        progress(rows.len() + 1, total);
+        progress(rows.len() + done, total);
     }
     mark_beats_off(&mut rows);
     Ok(DofSweep {

@@ -182,8 +182,9 @@ fn depth_stencil_state(desc: &GraphicsDesc) -> vk::PipelineDepthStencilStateCrea
 
 /// One blend state per colour attachment: written as is, or "over" into attachment 0 (and
 /// `desc.blend_also`) with the others masked when `desc.blend`. Without the device's
-/// independentBlend every attachment must have the same state: then all of them blend "over"
-/// (a blended surface's other outputs, normals and analysis, are then coverage-weighted too).
+/// independentBlend every attachment must have the same state: then all of them blend "over" by
+/// their own output's alpha (the forward pass writes the coverage into its normals' too, and
+/// refuses its analysis outputs, whose formats need not blend, for a blended draw).
 fn blend_attachments(
     desc: &GraphicsDesc,
     independent: bool,

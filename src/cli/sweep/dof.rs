@@ -56,9 +56,15 @@ pub fn dof(args: &SweepDofArgs, scene: &Scene, context: &Context) -> anyhow::Res
     );
     anyhow::ensure!(args.subframes >= 1, "--subframes must be at least 1");
     if let Some(more) = args.convergence {
+        // Both round up to a k × k grid with the same seed: compare what is rendered.
+        let (fewer, more_rendered) = (
+            avance::sweep::dof::lens_samples(args.subframes).len(),
+            avance::sweep::dof::lens_samples(more).len(),
+        );
         anyhow::ensure!(
-            more > args.subframes,
-            "--convergence {more}: must be more lens positions than --subframes ({})",
+            more_rendered > fewer,
+            "--convergence {more}: must be more lens positions than --subframes {} (each \
+             rounds up to a square: {more_rendered} against {fewer})",
             args.subframes
         );
     }

@@ -26,7 +26,7 @@ use std::collections::HashMap;
 use ash::vk;
 use glam::{Mat4, Vec3};
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::gpu_scene::GpuScene;
 use crate::gpu_types::{
     binding, spec, DrawConstants, ForwardUniforms, ShadowCaster, AO_FULL, AO_HALF, AO_OFF,
@@ -388,6 +388,20 @@ impl ForwardPass {
         })
     }
 
+    /// Without independentBlend a blended draw's every attachment blends alike: refused where
+    /// that includes the shadow analysis (RGBA32F, whose blending is not guaranteed).
+    fn check_blend(&self, device: &Device, blended: bool) -> Result<()> {
+        if blended && self.targets.analysis.is_some() && !device.features.independent_blend {
+            return Err(Error::InvalidArgument(
+                "the shadow analysis of a scene with alpha-BLEND materials needs the device's \
+                 independentBlend feature (avance info lists it); use another device or a scene \
+                 without blended materials"
+                    .into(),
+            ));
+        }
+        Ok(())
+    }
+
     /// The pipeline for `material` × `variant`, created on first use.
     fn pipeline(
         &mut self,
@@ -419,6 +433,7 @@ impl ForwardPass {
             _ => vk::CullModeFlags::NONE,
         };
         let blended = material & MATERIAL_BLEND != 0;
+        self.check_blend(device, blended)?;
         let name = format!("forward[material {material:#x}, {variant:?}]");
         let pipeline = pipeline::graphics(
             device,
