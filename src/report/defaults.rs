@@ -333,8 +333,8 @@ pub(crate) fn section(md: &mut String, data: &Path, out: &Path) {
     let _ = writeln!(
         md,
         "Each effect's default against the effect off and against the classic setting, on the \
-         scene where the effect shows, each against its sweep's truth (the errors are the \
-         sweep's rows, in the sections above). *Beats off*: lower on both errors than off. The \
+         scene where the effect shows, each against its sweep's truth (the errors are the rows \
+         of each effect's sweep in the report). *Beats off*: lower on both errors than off. The \
          cost: the effect's passes in copies of the frame, `avance bench --baseline copy \
          --frames 20` at 1280×720 on the same scene with the effect at its default (files \
          [`{dir}/defaults-*.json`]({dir}/)); the number of passes in brackets (bloom's: its \
