@@ -10,17 +10,13 @@ layout(location = 1) out vec4 velocity;
 
 #include "include/bindings.glsl"
 #include "include/gpu_types.glsl"
+#include "include/velocity.glsl"
 
 layout(set = FRAME_SET, binding = FRAME_BINDING_DATA, std140) uniform FrameBlock {
     FrameData frame;
 };
 
-// Clip position → pixel coordinates (x right, y down), as the forward pass's pixel_of.
-vec2 pixel_of(vec4 clip) {
-    return (clip.xy / clip.w * vec2(0.5, -0.5) + 0.5) * frame.extent;
-}
-
 void main() {
     mask = vec4(1.0);
-    velocity = vec4(pixel_of(current_clip) - pixel_of(previous_clip), 0.0, 0.0);
+    velocity = vec4(pixel_of(current_clip, frame.extent) - pixel_of(previous_clip, frame.extent), 0.0, 0.0);
 }

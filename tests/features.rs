@@ -92,13 +92,18 @@ fn render(json: &str, name: &str) -> Rendered {
     render_shadowed(json, name, true)
 }
 
-fn render_shadowed(json: &str, name: &str, shadows: bool) -> Rendered {
+/// `json` written as a .gltf file of this test process, loaded.
+fn scene_of(json: &str, name: &str) -> avance::scene::Scene {
     let path = std::env::temp_dir().join(format!(
         "avance-features-{}-{name}.gltf",
         std::process::id()
     ));
     std::fs::write(&path, json).unwrap();
-    let scene = load(&path).unwrap();
+    load(&path).unwrap()
+}
+
+fn render_shadowed(json: &str, name: &str, shadows: bool) -> Rendered {
+    let scene = scene_of(json, name);
     let context = common::context();
     let config = Config {
         width: SIZE,
@@ -341,12 +346,7 @@ fn a_blended_surface_writes_its_velocity_weighted_by_its_coverage() {
                    {"mesh": 1, "translation": [0, 0.2, 0], "scale": [0.5, 1, 0.5]},
                    {"mesh": 2}"#;
     let dark = r#"{"type": "point", "intensity": 0.0}"#;
-    let path = std::env::temp_dir().join(format!(
-        "avance-features-{}-blend-velocity.gltf",
-        std::process::id()
-    ));
-    std::fs::write(&path, layered_json(nodes, &materials, dark)).unwrap();
-    let scene = load(&path).unwrap();
+    let scene = scene_of(&layered_json(nodes, &materials, dark), "blend-velocity");
     let green = scene
         .draws
         .iter()

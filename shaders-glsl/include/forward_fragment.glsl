@@ -7,6 +7,7 @@
 
 #include "include/forward_shading.glsl"
 #include "include/post.glsl"
+#include "include/velocity.glsl"
 
 // Every output is declared; those past the pipeline's attachment count are discarded.
 layout(location = 0) out vec4 out_hdr;
@@ -31,10 +32,6 @@ void write_output(uint location, vec4 value) {
     }
 }
 
-// Pixel position of a clip-space point, x right and y down (the viewport flips clip y).
-vec2 pixel_of(vec4 clip) {
-    return (clip.xy / clip.w * vec2(0.5, -0.5) + 0.5) * frame.extent;
-}
 
 void main() {
     Shaded s = shade();
@@ -58,7 +55,7 @@ void main() {
         // Alpha (not stored) is the coverage: a blended surface's velocity composites "over"
         // the motion behind it, as its radiance does.
 #ifdef FORWARD_VELOCITY
-        write_output(VELOCITY_LOCATION, vec4(pixel_of(current_clip) - pixel_of(previous_clip), 0.0, alpha));
+        write_output(VELOCITY_LOCATION, vec4(pixel_of(current_clip, frame.extent) - pixel_of(previous_clip, frame.extent), 0.0, alpha));
 #endif
     }
     if (WRITES_ANALYSIS) {

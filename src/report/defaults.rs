@@ -15,8 +15,7 @@ use serde_json::{json, Value};
 use crate::passes;
 
 use super::markdown::{finite, link, load, num, table, took};
-use super::sweep_section;
-use super::sweeps;
+use super::{sweep_section, sweeps};
 
 /// How a row of an effect's sweep file is found.
 #[derive(Clone, Copy)]
@@ -27,8 +26,8 @@ enum Pick {
     Row(fn() -> Value),
     /// The first row of another file (`shadows-defaults.json`: the default measured apart).
     FileRow(&'static str),
-    /// An object at this key of the sweep file (its `off`, its `goal.classic`).
-    Key(&'static str, &'static str),
+    /// An object at this path of keys in the sweep file (its `off`, its `goal.classic`).
+    Key(&'static [&'static str]),
     /// An object at this key of the default row (bloom's `off`: each row's own truth).
     DefaultKey(&'static str),
     /// Shadows off: every truly shadowed receiver lit (misclassified = shadowed / receivers).
@@ -93,10 +92,10 @@ pub const EFFECTS: [Effect; 7] = [
         passes: &["prepass", "ssao"],
         errors: [("rmse", "RMSE"), ("mae", "MAE")],
         default: Pick::SweepDefault,
-        off: Pick::Key("off", ""),
+        off: Pick::Key(&["off"]),
         classic: Some((
             "hemisphere, 64 taps, 4×4 noise, box blur, full resolution",
-            Pick::Key("goal", "classic"),
+            Pick::Key(&["goal", "classic"]),
         )),
         truth: "ray-traced AO over the same radius",
     },
@@ -153,7 +152,7 @@ pub const EFFECTS: [Effect; 7] = [
         passes: &["god_rays"],
         errors: [("rmse", "normalised RMSE"), ("flip_mean", "FLIP")],
         default: Pick::SweepDefault,
-        off: Pick::Key("off", ""),
+        off: Pick::Key(&["off"]),
         classic: Some((
             "GPU Gems 3 ch. 13's radial blur, 64 samples, half resolution",
             Pick::Row(|| json!({"method": "radial", "samples": 64, "resolution": "half"})),
@@ -187,7 +186,7 @@ pub fn bench_flags(effect: &Effect, scene: &Path, sweep: Option<&Value>) -> Vec<
         "dof" => {
             let lens = sweep.map(|s| &s["lens"]);
             let d = passes::dof::Params::default();
-            let get = |k: &str, or: f32| lens.and_then(|l| finite(&l[k])).map_or(or as f64, |v| v);
+            let get = |k: &str, or: f32| lens.and_then(|l| finite(&l[k])).unwrap_or(f64::from(or));
             f.extend([
                 "--dof".into(),
                 format!(
@@ -199,7 +198,8 @@ pub fn bench_flags(effect: &Effect, scene: &Path, sweep: Option<&Value>) -> Vec<
             ]);
         }
         "motion-blur" => {
-            let shutter = value("shutter").unwrap_or(0.5);
+            let default = passes::motion_blur::Params::default().shutter;
+            let shutter = value("shutter").unwrap_or(f64::from(default));
             f.extend(["--motion-blur".into(), shutter.to_string()]);
         }
         _ => {}
@@ -223,14 +223,14 @@ fn pick(
             .cloned()
     };
     match p {
-        Pick::SweepDefault => first(&sweeps::sweep(effect.sweep)?.defaults),
+        Pick::SweepDefault => sweeps::default_row(json, effect.sweep).cloned(),
         Pick::Row(want) => first(&want()),
         Pick::FileRow(file) => load(&data.join(format!("{file}.json")))?["rows"]
             .as_array()?
             .first()
             .cloned(),
-        Pick::Key(a, b) => {
-            let v = if b.is_empty() { &json[a] } else { &json[a][b] };
+        Pick::Key(path) => {
+            let v = path.iter().fold(json, |v, k| &v[*k]);
             v.is_object().then(|| v.clone())
         }
         Pick::DefaultKey(k) => default.map(|d| d[k].clone()).filter(Value::is_object),

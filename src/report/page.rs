@@ -313,12 +313,7 @@ fn dof_convergence(md: &mut String, data: &Path, key: &str) {
     let (Some(rmse), Some(flip)) = (finite(&c["rmse"]), finite(&c["flip_mean"])) else {
         return;
     };
-    let defaults = sweeps::sweep(key)
-        .map(|s| s.defaults)
-        .unwrap_or(Value::Null);
-    let default = j["rows"]
-        .as_array()
-        .and_then(|rows| rows.iter().find(|r| sweep_section::matches(r, &defaults)));
+    let default = sweeps::default_row(&j, key);
     let ratio = |k: &str, e: f64| default.and_then(|d| finite(&d[k])).map(|d| e / d);
     let (r, f) = (ratio("rmse", rmse), ratio("flip_mean", flip));
     let share = |x: Option<f64>| x.map_or("—".into(), |x| format!("{x:.2}×"));

@@ -8,6 +8,16 @@ use crate::passes;
 
 use super::sweep_section::Sweep;
 
+/// The row of the sweep file `json` that is the sweep `key`'s default (the first matching
+/// [`Sweep::defaults`]); None for a key that is not a sweep's or a file without one.
+pub(crate) fn default_row<'a>(json: &'a Value, key: &str) -> Option<&'a Value> {
+    let defaults = sweep(key)?.defaults;
+    json["rows"]
+        .as_array()?
+        .iter()
+        .find(|r| super::sweep_section::matches(r, &defaults))
+}
+
 /// The sweep whose section key (and file name) is `key`; None for a key that is not a sweep's.
 pub(crate) fn sweep(key: &str) -> Option<Sweep> {
     match key {
