@@ -11,10 +11,12 @@
 //   depth, and only on the nearer side of a step (the centre in front of its neighbours' mean),
 //   so a silhouette is one pixel wide;
 // - GLOW: the blurred hull mask, added as the glow's radiance (a soft light around the outline).
-// Where a pass is off its input is bound to the HDR image and never read.
+// Where a pass is off its input is bound to the HDR image and never read. The compute twin,
+// outline_composite.comp.glsl, reads the Sobel neighbourhood from a shared tile.
 
 #include "include/bindings.glsl"
 #include "include/gpu_types.glsl"
+#include "include/outline.glsl"
 #include "include/post.glsl"
 
 layout(constant_id = OUTLINE_SPEC_HULL) const bool HULL = true;
@@ -46,21 +48,7 @@ float sobel_line(ivec2 pixel, ivec2 last) {
     vec4 bl = textureGather(depth_texture, vec2(pixel + ivec2(0, 1)) * texel_size, 0);
     vec4 br = textureGather(depth_texture, vec2(pixel + 1) * texel_size, 0);
     float d[9] = float[](tl.w, tl.z, tr.z, tl.x, tl.y, tr.y, bl.x, bl.y, br.y);
-    // normals: Sobel gradient per component
-    vec3 gx = (n[2] + 2.0 * n[5] + n[8]) - (n[0] + 2.0 * n[3] + n[6]);
-    vec3 gy = (n[6] + 2.0 * n[7] + n[8]) - (n[0] + 2.0 * n[1] + n[2]);
-    // The target holds ½ normal + ½: a step of Δ in the normal is Δ/2 there, and the kernel's
-    // weights (1 2 1 on each side) make it 4 × Δ/2: × ½ gives |Δ| for a step along x or y.
-    float normal_edge = (length(gx) + length(gy)) * 0.5;
-    // depth: Sobel-weighted second differences, 0 on planes
-    float lx = ((d[0] + d[2] - 2.0 * d[1]) + 2.0 * (d[3] + d[5] - 2.0 * d[4]) + (d[6] + d[8] - 2.0 * d[7])) * 0.25;
-    float ly = ((d[0] + d[6] - 2.0 * d[3]) + 2.0 * (d[1] + d[7] - 2.0 * d[4]) + (d[2] + d[8] - 2.0 * d[5])) * 0.25;
-    float centre = d[4];
-    // In front of its neighbours' mean (reversed Z: larger is nearer): the second difference is
-    // negative. Background (depth 0) takes no line of its own.
-    float depth_edge = centre > 0.0 ? max(-lx, 0.0) + max(-ly, 0.0) : 0.0;
-    bool line = centre > 0.0 && (depth_edge > outline.depth_threshold * centre || normal_edge > outline.normal_threshold);
-    return line ? 1.0 : 0.0;
+    return sobel_line_of(n, d, outline);
 }
 
 void main() {
@@ -74,10 +62,7 @@ void main() {
     if (SOBEL) {
         cover = max(cover, sobel_line(pixel, last));
     }
-    c = mix(c, outline.color.rgb, cover);
-    if (GLOW) {
-        float g = texelFetch(glow_mask, pixel, 0).r;
-        c += outline.glow.rgb * g * (1.0 - cover);
-    }
+    float glow = GLOW ? texelFetch(glow_mask, pixel, 0).r : 0.0;
+    c = outline_over(c, cover, glow, outline);
     result = vec4(finite_hdr(c), 1.0);
 }

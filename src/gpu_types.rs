@@ -28,6 +28,8 @@ pub mod binding {
     pub const POST_SET: u32 = 1;
     pub const POST_BINDING_SOURCE: u32 = 0;
     pub const POST_BINDING_SECOND: u32 = 1;
+    pub const POST_BINDING_OUTPUT: u32 = 8;
+    pub const TILE_SIZE: u32 = 16;
     pub const RESOLVE_SET: u32 = 1;
     pub const RESOLVE_BINDING_HDR: u32 = 0;
     pub const CLASSIC_SET_PASS: u32 = 1;

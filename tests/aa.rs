@@ -363,3 +363,53 @@ fn aa_off_adds_no_pass_and_no_target() {
     assert!(on.targets.iter().any(|t| t.name == "ldr"));
     common::finish(context);
 }
+
+/// TAA's compute kernel (a shared tile of the frame's colours and depths) writes what the
+/// fragment kernel writes, texel for texel, over frames in which an object moves (so that
+/// reprojection, the disocclusion test and the clip all take part) with both history filters;
+/// at 160×90 the last row of tiles is half outside the image.
+#[test]
+fn taa_compute_writes_what_the_fragment_kernel_writes() {
+    use avance::passes::tile::{Kernel, Kernels};
+    let context = common::context();
+    let scene = load(&common::default_scene()).unwrap();
+    let moving = moving_draw(&scene).unwrap();
+    let start = scene.draws[moving].world_from_object;
+    let device = &context.device;
+    let render = |kernel: Kernel, history: taa::History| {
+        let config = Config {
+            taa: Some(taa::Config {
+                history,
+                ..taa::Config::default()
+            }),
+            kernels: Kernels::all(kernel),
+            ..base()
+        };
+        let mut renderer = Renderer::new(&context, &scene, config).unwrap();
+        for frame in 0..6 {
+            let step = glam::Vec3::new(0.05 * frame as f32, 0.0, 0.0);
+            renderer.set_draw_transform(moving, glam::Mat4::from_translation(step) * start);
+            renderer.render(&context).unwrap();
+            renderer.finish(device).unwrap();
+        }
+        let post = renderer.read_post(device).unwrap();
+        renderer.destroy(device).unwrap();
+        post
+    };
+    for history in [taa::History::CatmullRom, taa::History::Bilinear] {
+        let fragment = render(Kernel::Fragment, history);
+        let compute = render(Kernel::Compute, history);
+        let differing: Vec<usize> = (0..fragment.len())
+            .filter(|&i| fragment[i] != compute[i])
+            .collect();
+        assert!(
+            differing.is_empty(),
+            "{history:?}: {} texels differ, the first at {:?}",
+            differing.len(),
+            differing
+                .first()
+                .map(|i| (i % WIDTH as usize, i / WIDTH as usize))
+        );
+    }
+    common::finish(context);
+}

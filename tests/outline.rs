@@ -304,3 +304,47 @@ fn the_hull_moves_with_its_object_in_the_velocity() {
     );
     common::finish(context);
 }
+
+/// The composite's compute kernel (a shared tile of normals and depths, a sliding 3×3 window)
+/// writes what the fragment kernel writes, texel for texel, with the hull, its glow and Sobel on
+/// at a size that is not a whole number of tiles (160×90: the last row of tiles half outside);
+/// and the lines are there to compare.
+#[test]
+fn the_compute_composite_writes_what_the_fragment_composite_writes() {
+    use avance::passes::tile::{Kernel, Kernels};
+    let context = common::context();
+    let scene = load(&common::default_scene()).unwrap();
+    let render = |kernel: Kernel| {
+        let config = Config {
+            width: 160,
+            height: 90,
+            kernels: Kernels::all(kernel),
+            ..base(Some(outline::Config {
+                sobel: true,
+                glow: Some(4),
+                ..hull(true)
+            }))
+        };
+        let mut renderer = Renderer::new(&context, &scene, config).unwrap();
+        renderer.params.outline.color = MAGENTA;
+        renderer.render(&context).unwrap();
+        renderer.finish(&context.device).unwrap();
+        let post = renderer.read_post(&context.device).unwrap();
+        renderer.destroy(&context.device).unwrap();
+        post
+    };
+    let fragment = render(Kernel::Fragment);
+    let compute = render(Kernel::Compute);
+    let differing = (0..fragment.len())
+        .filter(|&i| fragment[i] != compute[i])
+        .collect::<Vec<_>>();
+    assert!(
+        differing.is_empty(),
+        "{} texels differ, the first at {:?}",
+        differing.len(),
+        differing.first().map(|i| (i % 160, i / 160))
+    );
+    let lines = fragment.iter().filter(|t| t[..3] == MAGENTA).count();
+    assert!(lines > 100, "{lines} outline texels");
+    common::finish(context);
+}

@@ -43,6 +43,10 @@
 #define POST_SET 1
 #define POST_BINDING_SOURCE 0
 #define POST_BINDING_SECOND 1
+// a compute post pass's output (a storage image), after every input's binding
+#define POST_BINDING_OUTPUT 8
+// a compute post pass's workgroup: TILE_SIZE × TILE_SIZE pixels (src/passes/tile.rs)
+#define TILE_SIZE 16
 
 // weighted MSAA resolve pass
 #define RESOLVE_SET 1

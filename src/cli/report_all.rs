@@ -48,6 +48,8 @@ enum Section {
     Frame,
     /// Every effect of the course at once (issue 24's frame): each pass against its budget.
     FrameAll,
+    /// Each post pass with a compute twin, fragment and compute alternated, by the wall clock.
+    Kernels,
     /// What each term of the frame costs on and off (`report speed`).
     Terms,
     Shadows,
@@ -76,9 +78,10 @@ enum Section {
 }
 
 /// The sections in the page's order (their names are [`page::SECTIONS`]).
-const SECTIONS: [Section; 17] = [
+const SECTIONS: [Section; 18] = [
     Section::Frame,
     Section::FrameAll,
+    Section::Kernels,
     Section::Terms,
     Section::Shadows,
     Section::Ssao,
@@ -101,6 +104,7 @@ impl Section {
         match self {
             Section::Frame => "frame",
             Section::FrameAll => "frame-all",
+            Section::Kernels => "kernels",
             Section::Terms => "terms",
             Section::Shadows => "shadows",
             Section::Ssao => "ssao",
@@ -132,7 +136,9 @@ impl Section {
             Section::Terms => vec!["terms.md".into()],
             Section::Colour => vec!["colour.md".into()],
             Section::Shadows => vec!["shadows.json".into(), "shadows-defaults.json".into()],
-            Section::HardCases | Section::FrameAll => vec![format!("{n}.json")],
+            Section::HardCases | Section::FrameAll | Section::Kernels => {
+                vec![format!("{n}.json")]
+            }
             Section::Defaults => avance::report::defaults::EFFECTS
                 .iter()
                 .map(|e| format!("defaults-{}.json", e.key))
@@ -224,6 +230,7 @@ impl Run<'_> {
         match section {
             Section::Frame => self.frame()?,
             Section::FrameAll => self.frame_all()?,
+            Section::Kernels => self.kernels()?,
             Section::Terms => {
                 let mut f = vec!["--out".into(), path_arg(&self.file("terms.md"))];
                 f.extend(self.size_flags());
@@ -329,6 +336,55 @@ impl Run<'_> {
         f.extend(self.size_flags());
         bench::bench(self.context, &flags::<BenchArgs>(&f)?)?;
         Ok(())
+    }
+
+    /// Each pass with a compute twin in its frame, `--compute none` and `--compute PASS`
+    /// alternated round after round (`kernels.json`: every run's wall clock, copy and pass).
+    fn kernels(&self) -> anyhow::Result<()> {
+        use super::bench::{self, BenchArgs};
+        use avance::report::kernels::{run_summary, CASES, FRAMES, ROUNDS};
+        let run_file = self.file("kernels-run.json");
+        let mut cases = Vec::new();
+        for case in &CASES {
+            let mut runs = [Vec::new(), Vec::new()];
+            for round in 0..ROUNDS {
+                for (i, compute) in ["none", case.pass].into_iter().enumerate() {
+                    let frames = FRAMES.to_string();
+                    let mut f = strings(&["--baseline", "copy", "--frames", &frames]);
+                    f.extend(strings(&["--compute", compute, "--json"]));
+                    f.push(path_arg(&run_file));
+                    f.extend(strings(case.flags));
+                    f.extend(self.size_flags());
+                    println!(
+                        "report: {} round {}/{ROUNDS}, --compute {compute}",
+                        case.pass,
+                        round + 1
+                    );
+                    bench::bench(self.context, &flags::<BenchArgs>(&f)?)?;
+                    let run = load(&run_file).context("the kernels' bench wrote no JSON")?;
+                    runs[i].push(run_summary(&run, case.pass));
+                }
+            }
+            let [fragment, compute] = runs;
+            cases.push(serde_json::json!({
+                "pass": case.pass,
+                "flags": case.flags,
+                "fragment": fragment,
+                "compute": compute,
+            }));
+        }
+        let _ = std::fs::remove_file(&run_file);
+        let (width, height) = self.size.unwrap_or((1280, 720));
+        super::write_json(
+            &self.file("kernels.json"),
+            &serde_json::json!({
+                "rounds": ROUNDS,
+                "frames": FRAMES,
+                "width": width,
+                "height": height,
+                "cases": cases,
+            }),
+        )
     }
 
     /// What each effect's default costs on its scene: a bench with the copy, the effect at its

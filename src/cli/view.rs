@@ -31,6 +31,9 @@ pub struct ViewArgs {
     width: u32,
     #[arg(long, default_value_t = 540)]
     height: u32,
+    /// Post passes to run as compute kernels: as `render --compute`.
+    #[arg(long, default_value = "default", value_parser = avance::passes::tile::Kernels::parse)]
+    compute: avance::passes::tile::Kernels,
     /// Quit after this many presented frames (0: run until closed).
     #[arg(long, default_value_t = 0)]
     frames: u64,
@@ -95,6 +98,7 @@ impl ViewArgs {
                 scene: self.scene.clone(),
                 width: self.width,
                 height: self.height,
+                compute: self.compute,
             },
             toon: self.toon.clone(),
             display: self.display.clone(),

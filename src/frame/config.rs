@@ -16,6 +16,7 @@ use crate::passes::resolve;
 use crate::passes::shadow;
 use crate::passes::ssao;
 use crate::passes::taa;
+use crate::passes::tile::Kernels;
 use crate::passes::tonemap::DisplayEncoding;
 use crate::passes::vignette;
 use crate::scene::camera::{self, View};
@@ -151,6 +152,8 @@ pub struct Config {
     /// The viewer's overlay (egui) drawn into `display` by the last pass, `overlay`
     /// ([`Renderer::set_overlay`] gives it each frame's UI).
     pub overlay: bool,
+    /// Which kernel each post pass with a compute twin runs.
+    pub kernels: Kernels,
 }
 
 impl Default for Config {
@@ -183,6 +186,7 @@ impl Default for Config {
             hdr_input: false,
             keep_post: false,
             overlay: false,
+            kernels: Kernels::default(),
         }
     }
 }

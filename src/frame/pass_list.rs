@@ -298,7 +298,7 @@ fn outline_passes(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result<()> {
         parts.table,
         o,
         targets.outline,
-        sources,
+        (sources, parts.config.kernels.outline_composite),
     )?;
     extend(after, chain);
     Ok(())
@@ -314,7 +314,8 @@ fn taa_pass(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result<()> {
             velocity: targets.velocity,
             depth: targets.depth,
         };
-        let pass = TaaPass::new(device, cache, layout, taa_config, inputs, targets.taa);
+        let kernel = (taa_config, config.kernels.taa);
+        let pass = TaaPass::new(device, cache, layout, kernel, inputs, targets.taa);
         after.push(Box::new(pass?));
     }
     Ok(())

@@ -29,6 +29,7 @@ pub mod resolve;
 pub mod shadow;
 pub mod ssao;
 pub mod taa;
+pub mod tile;
 pub mod tonemap;
 pub mod upload;
 pub mod vignette;

@@ -34,6 +34,7 @@ use crate::gpu_types::{
 use crate::graph::{Clear, TargetDesc, TargetId, TargetTable, Use};
 use crate::passes::forward::{vertex_binding, DEPTH_FORMAT, HDR_FORMAT, VELOCITY_FORMAT};
 use crate::passes::post::{Input, PostDesc, PostPass, Push};
+use crate::passes::tile::Kernel;
 use crate::passes::{Pass, Recording};
 use crate::scene::Scene;
 use crate::shaders;
@@ -414,15 +415,32 @@ pub fn post_passes(
     table: &TargetTable,
     config: Config,
     targets: Targets,
-    sources: Sources,
+    (sources, kernel): (Sources, Kernel),
 ) -> Result<Vec<PostPass>> {
     let glow = config.glow.filter(|_| config.hull);
     let mut descs = Vec::new();
     if let Some(radius) = glow {
         descs.extend(glow_descs(radius, targets));
     }
-    descs.push(composite_desc(config, glow, targets, sources));
-    crate::passes::post::make_all(device, cache, frame_layout, table, descs)
+    let mut passes = crate::passes::post::make_all(device, cache, frame_layout, table, descs)?;
+    let composite = PostPass::with_kernel(
+        device,
+        cache,
+        frame_layout,
+        table,
+        composite_desc(config, glow, targets, sources),
+        (kernel, &shaders::OUTLINE_COMPOSITE_COMP),
+    );
+    match composite {
+        Ok(pass) => passes.push(pass),
+        Err(e) => {
+            for pass in passes {
+                Box::new(pass).destroy(device);
+            }
+            return Err(e);
+        }
+    }
+    Ok(passes)
 }
 
 /// `outline_glow_h` and `outline_glow_v`: the hull mask blurred along x, then along y, by a

@@ -1,7 +1,9 @@
 //! The fullscreen passes of the post chain (bloom, vignette, fisheye) share one shape: a
 //! fragment shader over one output (a whole image or one mip level), inputs read as texels or
 //! filtered, one pipeline made at creation, push constants computed from the frame's inputs.
-//! [`PostPass`] is that shape; each effect's file says which shader, inputs and constants.
+//! [`PostPass`] is that shape; each effect's file says which shader, inputs and constants. A
+//! pass with a compute twin ([`PostPass::with_kernel`]) may run it instead, over tiles
+//! ([`crate::passes::tile`]), with the same inputs and constants.
 
 use ash::vk;
 
@@ -9,6 +11,7 @@ use crate::error::Result;
 use crate::gpu_types::binding;
 use crate::graph::{Graph, TargetId, TargetTable, Use};
 use crate::passes::fullscreen::{Bound, Fullscreen, InputKind};
+use crate::passes::tile::{Kernel, Shape as TileShape, TileKernel};
 use crate::passes::{FrameInputs, Pass, Recording};
 use crate::shaders::Spirv;
 use crate::vk::buffer::as_bytes;
@@ -104,10 +107,19 @@ pub struct PostDesc<'a> {
     pub constants: Constants,
 }
 
+/// The shader a post pass runs: a fragment shader over a fullscreen triangle, or a compute
+/// kernel over tiles ([`TileKernel`]).
+enum Shape {
+    Fragment {
+        fullscreen: Fullscreen,
+        pipeline: vk::Pipeline,
+    },
+    Compute(TileKernel),
+}
+
 pub struct PostPass {
     name: String,
-    fullscreen: Fullscreen,
-    pipeline: vk::Pipeline,
+    shape: Shape,
     inputs: Vec<Input>,
     output: TargetId,
     output_mip: Option<u32>,
@@ -146,15 +158,57 @@ impl PostPass {
                     return Err(e);
                 }
             };
-        Ok(PostPass {
+        Ok(PostPass::of(
+            desc,
+            Shape::Fragment {
+                fullscreen,
+                pipeline,
+            },
+        ))
+    }
+
+    /// The pass of `desc` with the compute kernel `compute` (its twin of `desc.fragment`, with
+    /// the same inputs, constants and specialization) where `kernel` says so.
+    pub fn with_kernel(
+        device: &Device,
+        cache: &PipelineCache,
+        frame_layout: vk::DescriptorSetLayout,
+        table: &TargetTable,
+        desc: PostDesc,
+        (kernel, compute): (Kernel, &Spirv),
+    ) -> Result<PostPass> {
+        if kernel == Kernel::Fragment {
+            return PostPass::new(device, cache, frame_layout, table, desc);
+        }
+        let kinds: Vec<InputKind> = desc.inputs.iter().map(|input| input.kind).collect();
+        let tile = TileKernel::new(
+            device,
+            cache,
+            &desc.name,
+            frame_layout,
+            (compute, TileShape::simple(&kinds, desc.push_bytes)),
+            &desc.specialization,
+        )?;
+        Ok(PostPass::of(desc, Shape::Compute(tile)))
+    }
+
+    fn of(desc: PostDesc, shape: Shape) -> PostPass {
+        PostPass {
             name: desc.name,
-            fullscreen,
-            pipeline,
+            shape,
             inputs: desc.inputs,
             output: desc.output,
             output_mip: desc.output_mip,
             constants: desc.constants,
-        })
+        }
+    }
+
+    /// Which kernel the pass runs.
+    pub fn kernel(&self) -> Kernel {
+        match self.shape {
+            Shape::Fragment { .. } => Kernel::Fragment,
+            Shape::Compute(_) => Kernel::Compute,
+        }
     }
 }
 
@@ -164,33 +218,43 @@ impl Pass for PostPass {
     }
 
     fn uses(&self) -> Vec<Use> {
+        let (read, write) = match self.shape {
+            Shape::Fragment { .. } => (Access::FragmentSampledRead, Access::ColorAttachmentWrite),
+            Shape::Compute(_) => (Access::ComputeSampledRead, Access::ComputeStorageWrite),
+        };
         let mut uses: Vec<Use> = self
             .inputs
             .iter()
             .map(|input| {
-                let u = Use::read(input.target, Access::FragmentSampledRead);
+                let u = Use::read(input.target, read);
                 input.mip.map_or(u, |m| u.mip(m))
             })
             .collect();
-        // Every texel of the output is written by the fullscreen triangle.
-        let write = Use::write(self.output, Access::ColorAttachmentWrite);
+        // Every texel of the output is written (by the fullscreen triangle, or by the tiles).
+        let write = Use::write(self.output, write);
         uses.push(self.output_mip.map_or(write, |m| write.mip(m)));
         uses
     }
 
     fn bind(&mut self, device: &Device, graph: &Graph) {
-        let bound: Vec<Bound> = self
+        let view = |target: TargetId, mip: Option<u32>| {
+            let image = graph.image(target);
+            mip.map_or(image.view, |m| image.level_view(m))
+        };
+        let views: Vec<vk::ImageView> = self
             .inputs
             .iter()
-            .map(|input| {
-                let image = graph.image(input.target);
-                Bound::View(match input.mip {
-                    Some(m) => image.level_view(m),
-                    None => image.view,
-                })
-            })
+            .map(|input| view(input.target, input.mip))
             .collect();
-        self.fullscreen.bind_all(device, &bound);
+        match &self.shape {
+            Shape::Fragment { fullscreen, .. } => {
+                let bound: Vec<Bound> = views.into_iter().map(Bound::View).collect();
+                fullscreen.bind_all(device, &bound);
+            }
+            Shape::Compute(tile) => {
+                tile.bind(device, 0, &views, &[view(self.output, self.output_mip)]);
+            }
+        }
     }
 
     fn record(&self, r: &Recording) {
@@ -201,22 +265,32 @@ impl Pass for PostPass {
             height: (image.extent.height >> mip).max(1),
         };
         let constants = (self.constants)(r.inputs);
+        let (fullscreen, pipeline) = match &self.shape {
+            Shape::Fragment {
+                fullscreen,
+                pipeline,
+            } => (fullscreen, *pipeline),
+            Shape::Compute(tile) => {
+                tile.record(r.device, r.cmd, (r.frame_set, 0), extent, constants.bytes());
+                return;
+            }
+        };
         // The frame's set too (view, projection and their inverses): the SSAO passes read it.
         // SAFETY: `cmd` is recording; set FRAME_SET of the layout is the frame's set layout.
         unsafe {
             r.device.raw.cmd_bind_descriptor_sets(
                 r.cmd,
                 vk::PipelineBindPoint::GRAPHICS,
-                self.fullscreen.layout,
+                fullscreen.layout,
                 binding::FRAME_SET,
                 &[r.frame_set],
                 &[],
             )
         };
-        self.fullscreen.record(
+        fullscreen.record(
             r.device,
             r.cmd,
-            self.pipeline,
+            pipeline,
             r.attachment(self.output),
             extent,
             constants.bytes(),
@@ -224,9 +298,17 @@ impl Pass for PostPass {
     }
 
     fn destroy(self: Box<Self>, device: &Device) {
-        // SAFETY: the device is idle.
-        unsafe { device.raw.destroy_pipeline(self.pipeline, None) };
-        self.fullscreen.destroy(device);
+        match self.shape {
+            Shape::Fragment {
+                fullscreen,
+                pipeline,
+            } => {
+                // SAFETY: the device is idle.
+                unsafe { device.raw.destroy_pipeline(pipeline, None) };
+                fullscreen.destroy(device);
+            }
+            Shape::Compute(tile) => tile.destroy(device),
+        }
     }
 }
 

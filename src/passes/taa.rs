@@ -12,6 +12,9 @@
 //!   neighbourhood (clamp or variance clip, [`Clip`]).
 //! - **Descriptor sets**: the history pair swaps every frame, so the pass keeps one set per
 //!   parity and records with the one whose history input is the previous frame's image.
+//! - **Kernels**: a fragment shader writing two colour attachments, or `taa.comp.glsl`, which
+//!   reads each tile's neighbourhood once into shared memory and stores both outputs
+//!   ([`crate::passes::tile`]); the same inputs, constants and results.
 
 use ash::vk;
 use glam::Vec2;
@@ -24,6 +27,7 @@ use crate::gpu_types::{
 use crate::graph::{Graph, TargetDesc, TargetId, Use};
 use crate::passes::forward::HDR_FORMAT;
 use crate::passes::fullscreen::{Bound, Fullscreen, InputKind};
+use crate::passes::tile::{Kernel, Shape as TileShape, TileKernel};
 use crate::passes::{Pass, Recording};
 use crate::shaders;
 use crate::vk::pipeline::{PipelineCache, Specialization};
@@ -161,9 +165,25 @@ pub struct Inputs {
     pub depth: TargetId,
 }
 
+/// The kernel the pass runs.
+enum Shape {
+    Fragment {
+        fullscreen: Fullscreen,
+        pipeline: vk::Pipeline,
+    },
+    Compute(TileKernel),
+}
+
+/// The inputs' kinds, in binding order: current, velocity, depth, history.
+const INPUTS: [InputKind; 4] = [
+    InputKind::Texels,
+    InputKind::Texels,
+    InputKind::Texels,
+    InputKind::Filtered,
+];
+
 pub struct TaaPass {
-    fullscreen: Fullscreen,
-    pipeline: vk::Pipeline,
+    shape: Shape,
     inputs: Inputs,
     targets: Targets,
     /// The history image each set reads, so that a frame picks the set of its parity.
@@ -175,58 +195,97 @@ impl TaaPass {
         device: &Device,
         cache: &PipelineCache,
         frame_layout: vk::DescriptorSetLayout,
-        config: Config,
+        (config, kernel): (Config, Kernel),
         inputs: Inputs,
         targets: Targets,
     ) -> Result<TaaPass> {
-        let bindings = [
-            (binding::POST_BINDING_SOURCE, InputKind::Texels),
-            (binding::POST_BINDING_SECOND, InputKind::Texels),
-            (2, InputKind::Texels),
-            (3, InputKind::Filtered),
-        ];
-        let fullscreen = Fullscreen::with_sets(
-            device,
-            "taa",
-            frame_layout,
-            &shaders::TAA_FRAG,
-            binding::POST_SET,
-            &bindings,
-            std::mem::size_of::<TaaConstants>() as u32,
-            2,
-        )?;
-        let clip = match config.clip {
-            Clip::Clamp => TAA_CLAMP,
-            Clip::Variance => TAA_VARIANCE,
-        };
-        let history = match config.history {
-            History::Bilinear => TAA_BILINEAR,
-            History::CatmullRom => TAA_CATMULL_ROM,
-        };
-        let neighbourhood = match config.neighbourhood {
-            Neighbourhood::Cross => TAA_CROSS,
-            Neighbourhood::Box => TAA_BOX,
-        };
-        let specialization = Specialization::new()
-            .with(spec::TAA_SPEC_CLIP, clip)
-            .with(spec::TAA_SPEC_HISTORY, history)
-            .with(spec::TAA_SPEC_NEIGHBOURHOOD, neighbourhood);
-        let formats = [HDR_FORMAT, HDR_FORMAT];
-        let pipeline =
-            match fullscreen.pipeline_formats(device, cache, "taa", &formats, &specialization) {
-                Ok(p) => p,
-                Err(e) => {
-                    fullscreen.destroy(device);
-                    return Err(e);
+        let specialization = specialization(config);
+        let push_bytes = std::mem::size_of::<TaaConstants>() as u32;
+        let shape = match kernel {
+            Kernel::Fragment => {
+                let (fullscreen, pipeline) =
+                    fragment(device, cache, frame_layout, &specialization)?;
+                Shape::Fragment {
+                    fullscreen,
+                    pipeline,
                 }
-            };
+            }
+            Kernel::Compute => {
+                let shape = TileShape {
+                    inputs: &INPUTS,
+                    outputs: 2,
+                    sets: 2,
+                    push_bytes,
+                };
+                let tile = TileKernel::new(
+                    device,
+                    cache,
+                    "taa",
+                    frame_layout,
+                    (&shaders::TAA_COMP, shape),
+                    &specialization,
+                )?;
+                Shape::Compute(tile)
+            }
+        };
         Ok(TaaPass {
-            fullscreen,
-            pipeline,
+            shape,
             inputs,
             targets,
             history_views: [vk::ImageView::null(); 2],
         })
+    }
+}
+
+/// The kernels' specialization constants from the configuration.
+fn specialization(config: Config) -> Specialization {
+    let clip = match config.clip {
+        Clip::Clamp => TAA_CLAMP,
+        Clip::Variance => TAA_VARIANCE,
+    };
+    let history = match config.history {
+        History::Bilinear => TAA_BILINEAR,
+        History::CatmullRom => TAA_CATMULL_ROM,
+    };
+    let neighbourhood = match config.neighbourhood {
+        Neighbourhood::Cross => TAA_CROSS,
+        Neighbourhood::Box => TAA_BOX,
+    };
+    Specialization::new()
+        .with(spec::TAA_SPEC_CLIP, clip)
+        .with(spec::TAA_SPEC_HISTORY, history)
+        .with(spec::TAA_SPEC_NEIGHBOURHOOD, neighbourhood)
+}
+
+/// The fragment kernel: its fullscreen shape (two sets) and pipeline (two attachments).
+fn fragment(
+    device: &Device,
+    cache: &PipelineCache,
+    frame_layout: vk::DescriptorSetLayout,
+    specialization: &Specialization,
+) -> Result<(Fullscreen, vk::Pipeline)> {
+    let bindings: Vec<(u32, InputKind)> = INPUTS
+        .iter()
+        .enumerate()
+        .map(|(i, &kind)| (binding::POST_BINDING_SOURCE + i as u32, kind))
+        .collect();
+    let fullscreen = Fullscreen::with_sets(
+        device,
+        "taa",
+        frame_layout,
+        &shaders::TAA_FRAG,
+        binding::POST_SET,
+        &bindings,
+        std::mem::size_of::<TaaConstants>() as u32,
+        2,
+    )?;
+    let formats = [HDR_FORMAT, HDR_FORMAT];
+    match fullscreen.pipeline_formats(device, cache, "taa", &formats, specialization) {
+        Ok(pipeline) => Ok((fullscreen, pipeline)),
+        Err(e) => {
+            fullscreen.destroy(device);
+            Err(e)
+        }
     }
 }
 
@@ -236,14 +295,18 @@ impl Pass for TaaPass {
     }
 
     fn uses(&self) -> Vec<Use> {
-        let read = |t| Use::read(t, Access::FragmentSampledRead);
+        let (read, write) = match self.shape {
+            Shape::Fragment { .. } => (Access::FragmentSampledRead, Access::ColorAttachmentWrite),
+            Shape::Compute(_) => (Access::ComputeSampledRead, Access::ComputeStorageWrite),
+        };
+        let read = |t| Use::read(t, read);
         vec![
             read(self.inputs.hdr),
             read(self.inputs.velocity),
             read(self.inputs.depth),
             read(self.targets.history).previous(),
-            Use::write(self.targets.output, Access::ColorAttachmentWrite),
-            Use::write(self.targets.history, Access::ColorAttachmentWrite),
+            Use::write(self.targets.output, write),
+            Use::write(self.targets.history, write),
         ]
     }
 
@@ -254,13 +317,22 @@ impl Pass for TaaPass {
             graph.image(self.targets.history).view,
         ];
         for (set, &history) in pair.iter().enumerate() {
-            let bound = [
-                Bound::View(graph.image(self.inputs.hdr).view),
-                Bound::View(graph.image(self.inputs.velocity).view),
-                Bound::View(graph.image(self.inputs.depth).view),
-                Bound::View(history),
+            let views = [
+                graph.image(self.inputs.hdr).view,
+                graph.image(self.inputs.velocity).view,
+                graph.image(self.inputs.depth).view,
+                history,
             ];
-            self.fullscreen.bind_set(device, set, &bound);
+            match &self.shape {
+                Shape::Fragment { fullscreen, .. } => {
+                    fullscreen.bind_set(device, set, &views.map(Bound::View));
+                }
+                // The set that reads one image of the pair writes the other.
+                Shape::Compute(tile) => {
+                    let output = graph.image(self.targets.output).view;
+                    tile.bind(device, set, &views, &[output, pair[1 - set]]);
+                }
+            }
         }
         self.history_views = pair;
     }
@@ -275,12 +347,24 @@ impl Pass for TaaPass {
             depth_tolerance: p.depth_tolerance,
             history_valid: u32::from(r.graph.history_valid()),
         };
+        let constants = crate::vk::buffer::as_bytes(std::slice::from_ref(&constants));
+        let (fullscreen, pipeline) = match &self.shape {
+            Shape::Fragment {
+                fullscreen,
+                pipeline,
+            } => (fullscreen, *pipeline),
+            Shape::Compute(tile) => {
+                let frame = (r.frame_set, set);
+                tile.record(r.device, r.cmd, frame, r.graph.extent(), constants);
+                return;
+            }
+        };
         // SAFETY: `cmd` is recording; set FRAME_SET of the layout is the frame's set layout.
         unsafe {
             r.device.raw.cmd_bind_descriptor_sets(
                 r.cmd,
                 vk::PipelineBindPoint::GRAPHICS,
-                self.fullscreen.layout,
+                fullscreen.layout,
                 binding::FRAME_SET,
                 &[r.frame_set],
                 &[],
@@ -290,21 +374,29 @@ impl Pass for TaaPass {
             r.attachment(self.targets.output),
             r.attachment(self.targets.history),
         ];
-        self.fullscreen.record_set(
+        fullscreen.record_set(
             r.device,
             r.cmd,
-            self.pipeline,
+            pipeline,
             set,
             &attachments,
             r.graph.extent(),
-            crate::vk::buffer::as_bytes(std::slice::from_ref(&constants)),
+            constants,
         );
     }
 
     fn destroy(self: Box<Self>, device: &Device) {
-        // SAFETY: the device is idle.
-        unsafe { device.raw.destroy_pipeline(self.pipeline, None) };
-        self.fullscreen.destroy(device);
+        match self.shape {
+            Shape::Fragment {
+                fullscreen,
+                pipeline,
+            } => {
+                // SAFETY: the device is idle.
+                unsafe { device.raw.destroy_pipeline(pipeline, None) };
+                fullscreen.destroy(device);
+            }
+            Shape::Compute(tile) => tile.destroy(device),
+        }
     }
 }
 

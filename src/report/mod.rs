@@ -22,6 +22,7 @@ use crate::vk::{Context, ValidationReport};
 pub mod classic;
 pub mod defaults;
 mod frame_section;
+pub mod kernels;
 pub mod markdown;
 pub mod measure;
 pub mod page;
@@ -84,6 +85,8 @@ pub struct SettingsReport {
     pub baseline: Baselines,
     /// None with SSAO off.
     pub ssao: Option<SsaoReport>,
+    /// Which kernel each post pass with two runs (`--compute`), whether or not the pass is on.
+    pub kernels: crate::passes::tile::Kernels,
 }
 
 /// What auto exposure metered and applied ([`crate::passes::exposure`]).
@@ -163,6 +166,7 @@ impl SettingsReport {
                 config,
                 params: params.ssao,
             }),
+            kernels: config.kernels,
         }
     }
 

@@ -15,13 +15,14 @@ use serde_json::Value;
 use crate::error::Result;
 
 use super::markdown::{finite, link, load, num, table, took};
-use super::{defaults, frame_section, sweep_section, sweeps};
+use super::{defaults, frame_section, kernels, sweep_section, sweeps};
 
 /// The page's sections in its order, by the keys `avance report --only` and the
 /// `<!-- report:KEY -->` blocks name them.
-pub const SECTIONS: [&str; 17] = [
+pub const SECTIONS: [&str; 18] = [
     "frame",
     "frame-all",
+    "kernels",
     "terms",
     "shadows",
     "ssao",
@@ -64,6 +65,7 @@ pub fn title(key: &str) -> Option<&'static str> {
     match key {
         "frame" => Some("The whole frame and the cost model"),
         "frame-all" => Some("Every effect at once"),
+        "kernels" => Some("Fragment or compute: the post passes with two kernels"),
         "terms" => Some("What each term of the frame costs"),
         "hard-cases" => Some("Exposure hard cases"),
         "defaults" => Some("Every default against off, on its scene"),
@@ -79,6 +81,7 @@ fn render(data: &Path, out: &Path, key: &str) -> Option<(&'static str, String)> 
     match key {
         "frame" => frame_section::section(&mut md, data),
         "frame-all" => frame_section::all_effects(&mut md, data),
+        "kernels" => kernels::section(&mut md, data),
         "terms" => embed(&mut md, data, out, "terms.md", "avance report speed"),
         "hard-cases" => hard_cases(&mut md, data),
         "defaults" => defaults::section(&mut md, data, out),

@@ -15,6 +15,7 @@ use std::path::PathBuf;
 use clap::Args;
 
 use avance::frame::{Config, FrameParams, Toon};
+use avance::passes::tile::Kernels;
 
 pub use aa::*;
 pub use ambient_occlusion::*;
@@ -33,6 +34,11 @@ pub struct SceneArgs {
     pub width: u32,
     #[arg(long, default_value_t = 720)]
     pub height: u32,
+    /// Post passes to run as compute kernels over shared-memory tiles instead of fragment
+    /// shaders: 'default' (the faster on this project's machine), 'all', 'none', or a
+    /// comma-separated list of pass names (outline_composite).
+    #[arg(long, default_value = "default", value_parser = Kernels::parse)]
+    pub compute: Kernels,
 }
 
 #[derive(Args, Clone, Debug)]
@@ -92,6 +98,7 @@ impl FrameArgs {
             motion_blur: self.motion_blur.config(),
             dof: self.dof.config(),
             god_rays: self.god_rays.config(),
+            kernels: self.scene.compute,
             ..Config::default()
         }
     }
