@@ -362,12 +362,13 @@ impl Run<'_> {
                     );
                     bench::bench(self.context, &flags::<BenchArgs>(&f)?)?;
                     let run = load(&run_file).context("the kernels' bench wrote no JSON")?;
-                    runs[i].push(run_summary(&run, case.pass));
+                    runs[i].push(run_summary(&run, case.timed));
                 }
             }
             let [fragment, compute] = runs;
             cases.push(serde_json::json!({
                 "pass": case.pass,
+                "timed": case.timed,
                 "flags": case.flags,
                 "fragment": fragment,
                 "compute": compute,

@@ -298,7 +298,7 @@ fn outline_passes(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result<()> {
         parts.table,
         o,
         targets.outline,
-        (sources, parts.config.kernels.outline_composite),
+        (sources, parts.config.kernels),
     )?;
     extend(after, chain);
     Ok(())

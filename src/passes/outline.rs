@@ -34,7 +34,7 @@ use crate::gpu_types::{
 use crate::graph::{Clear, TargetDesc, TargetId, TargetTable, Use};
 use crate::passes::forward::{vertex_binding, DEPTH_FORMAT, HDR_FORMAT, VELOCITY_FORMAT};
 use crate::passes::post::{Input, PostDesc, PostPass, Push};
-use crate::passes::tile::Kernel;
+use crate::passes::tile::Kernels;
 use crate::passes::{Pass, Recording};
 use crate::scene::Scene;
 use crate::shaders;
@@ -407,7 +407,8 @@ pub struct Sources {
     pub normals: TargetId,
 }
 
-/// The glow's two blur passes (with the hull and a glow radius) and the composite.
+/// The glow's two blur passes (with the hull and a glow radius) and the composite, each with
+/// the kernel `kernels` gives it.
 pub fn post_passes(
     device: &Device,
     cache: &PipelineCache,
@@ -415,29 +416,28 @@ pub fn post_passes(
     table: &TargetTable,
     config: Config,
     targets: Targets,
-    (sources, kernel): (Sources, Kernel),
+    (sources, kernels): (Sources, Kernels),
 ) -> Result<Vec<PostPass>> {
     let glow = config.glow.filter(|_| config.hull);
     let mut descs = Vec::new();
     if let Some(radius) = glow {
-        descs.extend(glow_descs(radius, targets));
+        for desc in glow_descs(radius, targets) {
+            descs.push((desc, (kernels.outline_glow, &shaders::OUTLINE_GLOW_COMP)));
+        }
     }
-    let mut passes = crate::passes::post::make_all(device, cache, frame_layout, table, descs)?;
-    let composite = PostPass::with_kernel(
-        device,
-        cache,
-        frame_layout,
-        table,
-        composite_desc(config, glow, targets, sources),
-        (kernel, &shaders::OUTLINE_COMPOSITE_COMP),
-    );
-    match composite {
-        Ok(pass) => passes.push(pass),
-        Err(e) => {
-            for pass in passes {
-                Box::new(pass).destroy(device);
+    let composite = composite_desc(config, glow, targets, sources);
+    let twin = (kernels.outline_composite, &shaders::OUTLINE_COMPOSITE_COMP);
+    descs.push((composite, twin));
+    let mut passes = Vec::new();
+    for (desc, twin) in descs {
+        match PostPass::with_kernel(device, cache, frame_layout, table, desc, twin) {
+            Ok(pass) => passes.push(pass),
+            Err(e) => {
+                for pass in passes {
+                    Box::new(pass).destroy(device);
+                }
+                return Err(e);
             }
-            return Err(e);
         }
     }
     Ok(passes)

@@ -276,11 +276,13 @@ impl TileKernel {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 pub struct Kernels {
     pub outline_composite: Kernel,
+    /// Both passes of the glow's blur (`outline_glow_h`, `outline_glow_v`).
+    pub outline_glow: Kernel,
     pub taa: Kernel,
 }
 
-/// The passes with a compute twin, by their pass names.
-pub const TWINNED: [&str; 2] = ["outline_composite", "taa"];
+/// The passes with a compute twin, by their pass names (`outline_glow`: both of the glow's).
+pub const TWINNED: [&str; 3] = ["outline_composite", "outline_glow", "taa"];
 
 impl Default for Kernels {
     /// The faster of the two on the frame's wall clock on this project's machine (the report's
@@ -289,6 +291,7 @@ impl Default for Kernels {
     fn default() -> Kernels {
         Kernels {
             outline_composite: Kernel::Compute,
+            outline_glow: Kernel::Fragment,
             taa: Kernel::Fragment,
         }
     }
@@ -298,6 +301,7 @@ impl Kernels {
     pub fn all(kernel: Kernel) -> Kernels {
         Kernels {
             outline_composite: kernel,
+            outline_glow: kernel,
             taa: kernel,
         }
     }
@@ -311,6 +315,7 @@ impl Kernels {
     pub fn get_mut(&mut self, name: &str) -> Option<&mut Kernel> {
         match name {
             "outline_composite" => Some(&mut self.outline_composite),
+            "outline_glow" => Some(&mut self.outline_glow),
             "taa" => Some(&mut self.taa),
             _ => None,
         }

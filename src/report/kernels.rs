@@ -13,20 +13,29 @@ use serde_json::Value;
 use super::markdown::{finite, load, num, table, took};
 use crate::passes::tile::{Kernel, Kernels};
 
-/// A pass with two kernels and the frame flags that turn it on.
+/// A pass with two kernels (its `--compute` name), the passes of the bench that are its
+/// timestamps, and the frame flags that turn it on.
 pub struct Case {
     pub pass: &'static str,
+    pub timed: &'static [&'static str],
     pub flags: &'static [&'static str],
 }
 
 /// The cases, each on the default scene with its effect at its defaults.
-pub const CASES: [Case; 2] = [
+pub const CASES: [Case; 3] = [
     Case {
         pass: "outline_composite",
+        timed: &["outline_composite"],
+        flags: &["--outline", "both", "--outline-glow", "4"],
+    },
+    Case {
+        pass: "outline_glow",
+        timed: &["outline_glow_h", "outline_glow_v"],
         flags: &["--outline", "both", "--outline-glow", "4"],
     },
     Case {
         pass: "taa",
+        timed: &["taa"],
         flags: &["--aa", "taa"],
     },
 ];
@@ -40,20 +49,21 @@ pub fn default_kernel(pass: &str) -> Option<Kernel> {
     Kernels::default().get(pass)
 }
 
-/// What one bench run says of the pass: {wall_ms, copy_ms, pass_ms}.
-pub fn run_summary(bench: &Value, pass: &str) -> Value {
+/// What one bench run says of the passes `timed`: {wall_ms, copy_ms, pass_ms (their sum)}.
+pub fn run_summary(bench: &Value, timed: &[&str]) -> Value {
     let median = |name: &str| {
         bench["passes"]
             .as_array()
             .into_iter()
             .flatten()
             .find(|p| p["name"] == name)
-            .map_or(Value::Null, |p| p["gpu_ms"]["median"].clone())
+            .and_then(|p| finite(&p["gpu_ms"]["median"]))
     };
+    let pass: Option<f64> = timed.iter().map(|name| median(name)).sum();
     serde_json::json!({
         "wall_ms": bench["frame_wall_ms"],
         "copy_ms": median("copy"),
-        "pass_ms": median(pass),
+        "pass_ms": pass,
     })
 }
 
@@ -102,8 +112,8 @@ pub fn section(md: &mut String, data: &Path) {
     };
     let _ = writeln!(
         md,
-        "Each post pass with a compute twin (a shared-memory tile and a sliding 3×3 window, \
-         `src/passes/tile.rs`), timed both ways in the same frame: `avance bench --baseline copy \
+        "Each post pass with a compute twin (a shared-memory tile, read by a sliding 3×3 \
+         window where the pass's stencil is one, `src/passes/tile.rs`), timed both ways in the same frame: `avance bench --baseline copy \
          --frames {} --compute none|PASS` alternated {} rounds at {}×{}. The verdict is the \
          frame's wall clock (lavapipe's timestamps do not bracket a dispatch); the pass's own \
          timestamps are shown in copies beside it. {}\n",
@@ -113,38 +123,12 @@ pub fn section(md: &mut String, data: &Path) {
         num(&k["height"]),
         took(data, "kernels")
     );
-    let mut rows = Vec::new();
-    for case in k["cases"].as_array().into_iter().flatten() {
-        let pass = case["pass"].as_str().unwrap_or("");
-        let (fragment_wall, fragment_copies) = summary(&case["fragment"]);
-        let (compute_wall, compute_copies) = summary(&case["compute"]);
-        let ratio = wall_ratio(case);
-        let faster = ratio.map(|r| if r < 1.0 { "compute" } else { "fragment" });
-        let default = default_kernel(pass).map(Kernel::name);
-        let ms = |v: Option<f64>| v.map_or("—".into(), |v| format!("{v:.1}"));
-        let copies = |v: Option<f64>| v.map_or("—".into(), |v| format!("{v:.2}"));
-        rows.push(vec![
-            format!("`{pass}`"),
-            case["flags"]
-                .as_array()
-                .into_iter()
-                .flatten()
-                .map(num)
-                .collect::<Vec<_>>()
-                .join(" "),
-            ms(fragment_wall),
-            copies(fragment_copies),
-            ms(compute_wall),
-            copies(compute_copies),
-            ratio.map_or("—".into(), |r| format!("{r:.3}")),
-            match (default, faster) {
-                (Some(d), Some(f)) if d == f => format!("{d} (the faster)"),
-                (Some(d), Some(_)) => format!("{d} (**not the faster here**)"),
-                (Some(d), None) => d.to_string(),
-                (None, _) => "—".into(),
-            },
-        ]);
-    }
+    let rows: Vec<Vec<String>> = k["cases"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .map(row)
+        .collect();
     table(
         md,
         &[
@@ -162,6 +146,46 @@ pub fn section(md: &mut String, data: &Path) {
     );
 }
 
+/// One case's row: its passes, its frame, both kernels' wall time and copies, the ratio, the
+/// default and whether it is the faster.
+fn row(case: &Value) -> Vec<String> {
+    let pass = case["pass"].as_str().unwrap_or("");
+    let (fragment_wall, fragment_copies) = summary(&case["fragment"]);
+    let (compute_wall, compute_copies) = summary(&case["compute"]);
+    let ratio = wall_ratio(case);
+    let faster = ratio.map(|r| if r < 1.0 { "compute" } else { "fragment" });
+    let default = default_kernel(pass).map(Kernel::name);
+    let ms = |v: Option<f64>| v.map_or("—".into(), |v| format!("{v:.1}"));
+    let copies = |v: Option<f64>| v.map_or("—".into(), |v| format!("{v:.2}"));
+    let timed: Vec<String> = case["timed"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .map(|t| format!("`{}`", num(t)))
+        .collect();
+    vec![
+        timed.join(" + "),
+        case["flags"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .map(num)
+            .collect::<Vec<_>>()
+            .join(" "),
+        ms(fragment_wall),
+        copies(fragment_copies),
+        ms(compute_wall),
+        copies(compute_copies),
+        ratio.map_or("—".into(), |r| format!("{r:.3}")),
+        match (default, faster) {
+            (Some(d), Some(f)) if d == f => format!("{d} (the faster)"),
+            (Some(d), Some(_)) => format!("{d} (**not the faster here**)"),
+            (Some(d), None) => d.to_string(),
+            (None, _) => "—".into(),
+        },
+    ]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -176,6 +200,20 @@ mod tests {
         // rounds: 0.9, 1.2, 0.75: the median is 0.9 (not 210 / 230 of the sums)
         assert!((wall_ratio(&case).unwrap() - 0.9).abs() < 1e-12);
         assert_eq!(summary(&case["fragment"]), (Some(80.0), Some(2.0)));
+    }
+
+    #[test]
+    fn a_run_sums_the_timed_passes_and_misses_none_silently() {
+        let pass =
+            |name: &str, ms: f64| serde_json::json!({"name": name, "gpu_ms": {"median": ms}});
+        let bench = serde_json::json!({
+            "frame_wall_ms": 40.0,
+            "passes": [pass("copy", 2.0), pass("a", 3.0), pass("b", 4.0)],
+        });
+        let run = run_summary(&bench, &["a", "b"]);
+        assert_eq!(run["pass_ms"], 7.0);
+        assert_eq!(run["copy_ms"], 2.0);
+        assert!(run_summary(&bench, &["a", "c"])["pass_ms"].is_null());
     }
 
     #[test]
