@@ -176,3 +176,50 @@ fn on_the_dof_lesson_the_default_is_nearer_the_lens_than_the_pinhole() {
     );
     common::finish(context);
 }
+
+/// The default largest radius follows the frame's height (16 px up to 180 lines, 32 at 360) and
+/// the near field's tiles follow it, across a resize too (the frame is rebuilt with them); a
+/// largest radius set by hand stays.
+#[test]
+fn the_largest_radius_and_its_tiles_follow_the_height() {
+    let context = common::context();
+    let scene = load(&common::default_scene()).unwrap();
+    let tiles = |renderer: &avance::frame::Renderer| {
+        let report = renderer.graph_report();
+        let t = report
+            .targets
+            .iter()
+            .find(|t| t.name == "dof_tiles")
+            .unwrap();
+        (t.width, t.height)
+    };
+    let config = Config {
+        width: 160,
+        height: 90,
+        dof: Some(dof::Config::default()),
+        ..base()
+    };
+    let mut renderer = avance::frame::Renderer::new(&context, &scene, config).unwrap();
+    assert_eq!(tiles(&renderer), (10, 6), "16-pixel tiles at 160×90");
+    renderer.render(&context).unwrap();
+    renderer.resize(&context, &scene, 320, 360).unwrap();
+    assert_eq!(tiles(&renderer), (10, 12), "32-pixel tiles at 320×360");
+    renderer.render(&context).unwrap();
+    renderer.finish(&context.device).unwrap();
+    let post = renderer.read_post(&context.device).unwrap();
+    assert!(post.iter().all(|t| t.iter().all(|c| c.is_finite())));
+    renderer.destroy(&context.device).unwrap();
+    let fixed = Config {
+        width: 320,
+        height: 360,
+        dof: Some(dof::Config {
+            max_radius: Some(16.0),
+            ..dof::Config::default()
+        }),
+        ..base()
+    };
+    let renderer = avance::frame::Renderer::new(&context, &scene, fixed).unwrap();
+    assert_eq!(tiles(&renderer), (20, 23), "16-pixel tiles as asked");
+    renderer.destroy(&context.device).unwrap();
+    common::finish(context);
+}

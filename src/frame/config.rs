@@ -358,13 +358,15 @@ fn check_post(config: &Config) -> Result<()> {
 /// Depth of field's and motion blur's sample counts and reach.
 fn check_lens_and_motion(config: &Config) -> Result<()> {
     if let Some(d) = config.dof {
-        // The near field's reach is dilated over 3 × 3 tiles of dof::TILE pixels: a larger
-        // radius would be cut off at tile edges.
-        let largest = dof::TILE as f32;
-        if d.samples == 0 || d.samples > 256 || !(d.max_radius >= 1.0 && d.max_radius <= largest) {
+        // The near field's reach is dilated over 3 × 3 tiles at least as large as the radius
+        // (dof::tile_edge).
+        let largest = dof::LARGEST_RADIUS;
+        let radius = d.max_radius_at(config.height);
+        if d.samples == 0 || d.samples > 256 || !(radius >= 1.0 && radius <= largest) {
             return Err(Error::InvalidArgument(format!(
-                "depth of field: {} samples (1 to 256), a largest radius of {} px (1 to {largest})",
-                d.samples, d.max_radius
+                "depth of field: {} samples (1 to 256), a largest radius of {radius} px (1 to \
+                 {largest})",
+                d.samples
             )));
         }
     }

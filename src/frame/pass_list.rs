@@ -332,7 +332,7 @@ fn dof_passes(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result<()> {
             cache,
             layout,
             parts.table,
-            d,
+            (d, config.height),
             targets.dof,
             colour,
             depth,

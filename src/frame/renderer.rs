@@ -395,8 +395,10 @@ impl Renderer {
             ..self.config
         };
         check_config(device, &config)?;
-        if config.bloom != self.config.bloom {
-            // Another mip count: other targets and passes, so the frame is built anew.
+        let dof_radius = |c: &Config| c.dof.map(|d| d.max_radius_at(c.height));
+        if config.bloom != self.config.bloom || dof_radius(&config) != dof_radius(&self.config) {
+            // Another mip count, or another largest DOF radius (its tiles' size, its
+            // constants): other targets and passes, so the frame is built anew.
             self.rebuild(context, scene, &config)?;
         } else {
             self.graph.resize(device, vk::Extent2D { width, height })?;

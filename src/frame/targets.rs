@@ -85,7 +85,7 @@ pub(super) fn declare_targets(config: &Config, casters: &[Caster]) -> (TargetTab
     let taa_targets = taa::declare(&mut table);
     let outline_targets = outline::declare(&mut table);
     let motion_blur_targets = motion_blur::declare(&mut table, config.motion_blur);
-    let dof_targets = dof::declare(&mut table, config.dof);
+    let dof_targets = dof::declare(&mut table, config.dof, config.height);
     let god_rays_targets = god_rays::declare(&mut table);
     let classic_targets = classic::declare(
         &mut table,

@@ -29,8 +29,27 @@ use crate::vk::Device;
 
 /// The sensor's height, metres (full frame).
 pub const SENSOR_HEIGHT_M: f64 = 0.024;
-/// The near-field dilation's tile edge, pixels.
+/// The near-field dilation's tile edge, pixels, at least: a larger largest radius takes tiles
+/// as large as it ([`tile_edge`]).
 pub const TILE: u32 = 16;
+/// The largest `max_radius` a frame takes, pixels.
+pub const LARGEST_RADIUS: f32 = 64.0;
+/// The default largest radius: [`TILE`] pixels on a frame of this height or less, and the same
+/// share of the height above it (32 px at 360 lines, 64 at 720), so that a lens blurs a scene
+/// alike at every size.
+pub const DEFAULT_RADIUS_HEIGHT: u32 = 180;
+
+/// The near-field tiles' edge for a largest radius of `max_radius` pixels: the 3 × 3 tiles
+/// around a pixel must reach as far as the largest disc, so the edge is at least the radius.
+pub fn tile_edge(max_radius: f32) -> u32 {
+    TILE.max(max_radius.ceil() as u32)
+}
+
+/// The default largest radius on a frame `height` pixels high ([`DEFAULT_RADIUS_HEIGHT`]).
+pub fn default_max_radius(height: u32) -> f32 {
+    let share = TILE as f32 / DEFAULT_RADIUS_HEIGHT as f32;
+    (share * height as f32).clamp(TILE as f32, LARGEST_RADIUS)
+}
 
 /// Where the gather runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
@@ -47,17 +66,25 @@ pub enum Resolution {
 pub struct Config {
     /// Taps over the disc.
     pub samples: u32,
-    /// The largest circle of confusion, pixels (radius, at most [`TILE`]); larger ones are
-    /// clamped.
-    pub max_radius: f32,
+    /// The largest circle of confusion, pixels of radius (at most [`LARGEST_RADIUS`]); larger
+    /// ones are clamped. None: [`default_max_radius`] of the frame's height.
+    pub max_radius: Option<f32>,
     pub resolution: Resolution,
+}
+
+impl Config {
+    /// The largest radius on a frame `height` pixels high.
+    pub fn max_radius_at(&self, height: u32) -> f32 {
+        self.max_radius
+            .unwrap_or_else(|| default_max_radius(height))
+    }
 }
 
 impl Default for Config {
     fn default() -> Config {
         Config {
             samples: 32,
-            max_radius: 16.0,
+            max_radius: None,
             resolution: Resolution::Full,
         }
     }
@@ -123,8 +150,10 @@ pub struct Targets {
     pub output: TargetId,
 }
 
-pub fn declare(table: &mut TargetTable, config: Option<Config>) -> Targets {
-    let tiles = TargetSize::Divided(TILE);
+/// The targets of `config` on a frame `height` pixels high.
+pub fn declare(table: &mut TargetTable, config: Option<Config>, height: u32) -> Targets {
+    let edge = config.map_or(TILE, |c| tile_edge(c.max_radius_at(height)));
+    let tiles = TargetSize::Divided(edge);
     let half = config.is_some_and(|c| c.resolution == Resolution::Half);
     let size = match half {
         true => TargetSize::Divided(2),
@@ -151,7 +180,7 @@ pub fn passes(
     cache: &PipelineCache,
     frame_layout: vk::DescriptorSetLayout,
     table: &TargetTable,
-    config: Config,
+    (config, height): (Config, u32),
     targets: Targets,
     colour: TargetId,
     depth: TargetId,
@@ -160,7 +189,8 @@ pub fn passes(
     // At half resolution the gather, its tiles and its radii count half-resolution pixels; the
     // full-resolution passes (the composite) count full ones.
     let scale = if half { 0.5f32 } else { 1.0 };
-    let (max_radius, tile) = (config.max_radius, (TILE as f32 * scale) as i32);
+    let max_radius = config.max_radius_at(height);
+    let tile = (tile_edge(max_radius) as f32 * scale) as i32;
     // dof_coc computes full-resolution radii and halves them itself at half resolution.
     let full = move || lens_constants(max_radius, tile, 1.0);
     let own = move || lens_constants(max_radius, tile, scale);
@@ -283,5 +313,27 @@ fn composite(
         output_mip: None,
         push_bytes: PUSH,
         constants,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_radius_is_a_share_of_the_height_within_its_bounds() {
+        assert_eq!(default_max_radius(90), 16.0);
+        assert_eq!(default_max_radius(180), 16.0);
+        assert_eq!(default_max_radius(360), 32.0);
+        assert_eq!(default_max_radius(720), 64.0);
+        assert_eq!(default_max_radius(2160), LARGEST_RADIUS);
+        assert_eq!(tile_edge(16.0), 16);
+        assert_eq!(tile_edge(20.5), 21);
+        assert_eq!(tile_edge(4.0), TILE);
+        let fixed = Config {
+            max_radius: Some(8.0),
+            ..Config::default()
+        };
+        assert_eq!(fixed.max_radius_at(720), 8.0);
     }
 }

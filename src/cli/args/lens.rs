@@ -34,9 +34,11 @@ pub struct DofArgs {
     /// Taps of the disc gather (1 to 256).
     #[arg(long, default_value_t = dof::Config::default().samples)]
     pub dof_samples: u32,
-    /// The largest circle of confusion, pixels of radius (1 to 16: the near field's tile).
-    #[arg(long, default_value_t = dof::Config::default().max_radius, value_parser = finite_f32)]
-    pub dof_max_radius: f32,
+    /// The largest circle of confusion, pixels of radius (1 to 64; above 16 the near field's
+    /// tiles grow with it). Default: 16 px up to 180 lines, the same share of the height above
+    /// (32 px at 360, 64 at 720).
+    #[arg(long, value_parser = finite_f32)]
+    pub dof_max_radius: Option<f32>,
     /// Where the gather runs: full resolution, or half and composited with the sharp frame.
     #[arg(long, value_enum, default_value_t = dof::Config::default().resolution)]
     pub dof_resolution: dof::Resolution,
