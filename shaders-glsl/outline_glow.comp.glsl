@@ -9,7 +9,10 @@
 #include "include/bindings.glsl"
 #include "include/gpu_types.glsl"
 
-layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE) in;
+// Pixels an invocation computes, down the tile: 64 invocations a group, within the 128 every
+// Vulkan device runs.
+const int ROWS = 4;
+layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE / ROWS) in;
 
 layout(set = POST_SET, binding = POST_BINDING_SOURCE) uniform sampler2D source;
 layout(set = POST_SET, binding = POST_BINDING_OUTPUT, r8) uniform writeonly image2D result;
@@ -20,6 +23,11 @@ const int MAX_RADIUS = 64;
 // Row b (across the blur) of the tile holds texels a = 0 … span − 1 along it.
 shared float tile[(TILE_SIZE + 2 * MAX_RADIUS) * TILE_SIZE];
 
+// This pixel's place in the tile along the blur and across it.
+ivec2 along_across(ivec2 local, ivec2 step) {
+    return ivec2(local.x * step.x + local.y * step.y, local.x * step.y + local.y * step.x);
+}
+
 void main() {
     ivec2 last = textureSize(source, 0) - 1;
     ivec2 step = ivec2(glow.direction);
@@ -27,35 +35,42 @@ void main() {
     int radius = min(glow.radius, MAX_RADIUS);
     int span = TILE_SIZE + 2 * radius;
     ivec2 origin = ivec2(gl_WorkGroupID.xy) * TILE_SIZE;
-    ivec2 local = ivec2(gl_LocalInvocationID.xy);
-    // This invocation's place along the blur and across it; it loads every TILE_SIZE-th texel
-    // of its row of the tile (no integer division: llvmpipe runs it lane by lane).
-    int along = local.x * step.x + local.y * step.y;
-    int across = local.x * across_step.x + local.y * across_step.y;
-    for (int a = along; a < span; a += TILE_SIZE) {
-        ivec2 at = origin + step * (a - radius) + across_step * across;
-        tile[across * span + a] = texelFetch(source, clamp(at, ivec2(0), last), 0).r;
+    // Each of the invocation's pixels loads every TILE_SIZE-th texel of its row of the tile (no
+    // integer division: llvmpipe runs it lane by lane).
+    for (int r = 0; r < ROWS; r++) {
+        ivec2 local = ivec2(gl_LocalInvocationID.x, gl_LocalInvocationID.y * ROWS + r);
+        ivec2 place = along_across(local, step);
+        for (int a = place.x; a < span; a += TILE_SIZE) {
+            ivec2 at = origin + step * (a - radius) + across_step * place.y;
+            tile[place.y * span + a] = texelFetch(source, clamp(at, ivec2(0), last), 0).r;
+        }
     }
     barrier();
-    ivec2 pixel = origin + local;
-    if (any(greaterThan(pixel, last))) {
-        return;
-    }
     // The weights by recurrence, as the fragment kernel has them.
     float inv = 1.0 / (glow.sigma * glow.sigma);
-    float r = float(radius);
-    float w = exp(-0.5 * r * r * inv);
-    float ratio = exp(-0.5 * (1.0 - 2.0 * r) * inv);
+    float rf = float(radius);
+    float first_w = exp(-0.5 * rf * rf * inv);
+    float first_ratio = exp(-0.5 * (1.0 - 2.0 * rf) * inv);
     float ratio_step = exp(-inv);
-    float sum = 0.0;
-    float total = 0.0;
-    // This pixel's row of the tile, at the tap −radius.
-    int row = across * span + along;
-    for (int i = 0; i <= 2 * radius; i++) {
-        sum += w * tile[row + i];
-        total += w;
-        w *= ratio;
-        ratio *= ratio_step;
+    for (int r = 0; r < ROWS; r++) {
+        ivec2 local = ivec2(gl_LocalInvocationID.x, gl_LocalInvocationID.y * ROWS + r);
+        ivec2 pixel = origin + local;
+        if (any(greaterThan(pixel, last))) {
+            continue;
+        }
+        ivec2 place = along_across(local, step);
+        // This pixel's row of the tile, at the tap −radius.
+        int row = place.y * span + place.x;
+        float w = first_w;
+        float ratio = first_ratio;
+        float sum = 0.0;
+        float total = 0.0;
+        for (int i = 0; i <= 2 * radius; i++) {
+            sum += w * tile[row + i];
+            total += w;
+            w *= ratio;
+            ratio *= ratio_step;
+        }
+        imageStore(result, pixel, vec4(sum / total, 0.0, 0.0, 1.0));
     }
-    imageStore(result, pixel, vec4(sum / total, 0.0, 0.0, 1.0));
 }

@@ -179,7 +179,7 @@ fn on_the_dof_lesson_the_default_is_nearer_the_lens_than_the_pinhole() {
 
 /// The default largest radius follows the frame's height (16 px up to 180 lines, 32 at 360) and
 /// the near field's tiles follow it, across a resize too (the frame is rebuilt with them); a
-/// largest radius set by hand stays.
+/// largest radius set by hand stays, its tiles an even number of pixels.
 #[test]
 fn the_largest_radius_and_its_tiles_follow_the_height() {
     let context = common::context();
@@ -220,6 +220,27 @@ fn the_largest_radius_and_its_tiles_follow_the_height() {
     };
     let renderer = avance::frame::Renderer::new(&context, &scene, fixed).unwrap();
     assert_eq!(tiles(&renderer), (20, 23), "16-pixel tiles as asked");
+    renderer.destroy(&context.device).unwrap();
+    // At half resolution an odd radius's tiles stay even (20 px: 10 half-resolution pixels), so
+    // that the tiles of the full frame are the gather's: 160×105 half-resolution pixels.
+    let half = Config {
+        width: 320,
+        height: 210,
+        dof: Some(dof::Config {
+            max_radius: Some(19.0),
+            resolution: dof::Resolution::Half,
+            ..dof::Config::default()
+        }),
+        ..base()
+    };
+    let mut renderer = avance::frame::Renderer::new(&context, &scene, half).unwrap();
+    assert_eq!(
+        tiles(&renderer),
+        (16, 11),
+        "20-pixel tiles for a 19-pixel radius"
+    );
+    renderer.render(&context).unwrap();
+    renderer.finish(&context.device).unwrap();
     renderer.destroy(&context.device).unwrap();
     common::finish(context);
 }

@@ -239,7 +239,33 @@ pub(super) fn check_config(device: &Device, config: &Config) -> Result<()> {
     check_msaa(device, config)?;
     check_hdr_input(config)?;
     check_post(config)?;
+    check_kernels(device, config)?;
     check_lens_and_motion(config)
+}
+
+/// A compute kernel's storage output in a format the device can store to: the glow's `R8`
+/// (the HDR outputs' RGBA16F is a format every Vulkan device stores to).
+fn check_kernels(device: &Device, config: &Config) -> Result<()> {
+    let glow = config.outline.is_some_and(|o| o.hull && o.glow.is_some());
+    if !glow || config.kernels.outline_glow != crate::passes::tile::Kernel::Compute {
+        return Ok(());
+    }
+    let format = crate::passes::outline::MASK_FORMAT;
+    // SAFETY: plain query on the device's physical device.
+    let properties = unsafe {
+        device
+            .instance
+            .get_physical_device_format_properties(device.physical, format)
+    };
+    let storage = vk::FormatFeatureFlags::STORAGE_IMAGE;
+    if !properties.optimal_tiling_features.contains(storage) {
+        return Err(Error::InvalidArgument(format!(
+            "--compute outline_glow stores the glow to {format:?}, which this device cannot use \
+             as a storage image; run the glow as fragment passes (leave outline_glow out of \
+             --compute)"
+        )));
+    }
+    Ok(())
 }
 
 /// The image and the shadow map within the device's largest 2D image.

@@ -34,21 +34,27 @@ pub const SENSOR_HEIGHT_M: f64 = 0.024;
 pub const TILE: u32 = 16;
 /// The largest `max_radius` a frame takes, pixels.
 pub const LARGEST_RADIUS: f32 = 64.0;
-/// The default largest radius: [`TILE`] pixels on a frame of this height or less, and the same
-/// share of the height above it (32 px at 360 lines, 64 at 720), so that a lens blurs a scene
-/// alike at every size.
+/// The default largest radius: [`TILE`] pixels on a frame of this height or less, and about the
+/// same share of the height above it (32 px at 360 lines, 64 at 720), so that a lens blurs a
+/// scene alike at every size.
 pub const DEFAULT_RADIUS_HEIGHT: u32 = 180;
+/// The default largest radius moves in steps of this many pixels, so that resizing a window
+/// rebuilds the passes only when a step is crossed (every 90 lines).
+pub const DEFAULT_RADIUS_STEP: f32 = 8.0;
 
 /// The near-field tiles' edge for a largest radius of `max_radius` pixels: the 3 × 3 tiles
-/// around a pixel must reach as far as the largest disc, so the edge is at least the radius.
+/// around a pixel must reach as far as the largest disc, so the edge is at least the radius,
+/// and even, so that the half-resolution gather's tiles (half the edge) cover the same pixels.
 pub fn tile_edge(max_radius: f32) -> u32 {
-    TILE.max(max_radius.ceil() as u32)
+    TILE.max((max_radius.ceil() as u32).next_multiple_of(2))
 }
 
-/// The default largest radius on a frame `height` pixels high ([`DEFAULT_RADIUS_HEIGHT`]).
+/// The default largest radius on a frame `height` pixels high ([`DEFAULT_RADIUS_HEIGHT`],
+/// rounded down to a [`DEFAULT_RADIUS_STEP`]).
 pub fn default_max_radius(height: u32) -> f32 {
-    let share = TILE as f32 / DEFAULT_RADIUS_HEIGHT as f32;
-    (share * height as f32).clamp(TILE as f32, LARGEST_RADIUS)
+    let share = TILE as f32 / DEFAULT_RADIUS_HEIGHT as f32 * height as f32;
+    let stepped = (share / DEFAULT_RADIUS_STEP).floor() * DEFAULT_RADIUS_STEP;
+    stepped.clamp(TILE as f32, LARGEST_RADIUS)
 }
 
 /// Where the gather runs.
@@ -327,8 +333,12 @@ mod tests {
         assert_eq!(default_max_radius(360), 32.0);
         assert_eq!(default_max_radius(720), 64.0);
         assert_eq!(default_max_radius(2160), LARGEST_RADIUS);
+        assert_eq!(default_max_radius(270), 24.0);
+        assert_eq!(default_max_radius(300), 24.0);
+        assert_eq!(default_max_radius(540), 48.0);
         assert_eq!(tile_edge(16.0), 16);
-        assert_eq!(tile_edge(20.5), 21);
+        assert_eq!(tile_edge(20.5), 22);
+        assert_eq!(tile_edge(19.0), 20);
         assert_eq!(tile_edge(4.0), TILE);
         let fixed = Config {
             max_radius: Some(8.0),

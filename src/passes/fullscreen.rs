@@ -172,7 +172,9 @@ impl Fullscreen {
             _ => &push,
         };
         self.layout = pipeline::layout(device, name, &[frame_layout, self.set_layout], push)?;
-        self.pool = descriptor::pool(device, name, set_count, bindings)?;
+        // The pool holds every set's descriptors: the bindings once per set.
+        let every_set: Vec<Binding> = (0..set_count).flat_map(|_| bindings.to_vec()).collect();
+        self.pool = descriptor::pool(device, name, set_count, &every_set)?;
         for _ in 0..set_count {
             let set = descriptor::allocate(device, self.pool, self.set_layout, name)?;
             self.sets.push(set);

@@ -161,7 +161,9 @@ impl TileKernel {
             .size(shape.push_bytes)];
         let push: &[vk::PushConstantRange] = if shape.push_bytes == 0 { &[] } else { &push };
         self.layout = pipeline::layout(device, name, &[frame_layout, self.set_layout], push)?;
-        self.pool = descriptor::pool(device, name, shape.sets, &bindings)?;
+        // The pool holds every set's descriptors: the bindings once per set.
+        let every_set: Vec<Binding> = (0..shape.sets).flat_map(|_| bindings.clone()).collect();
+        self.pool = descriptor::pool(device, name, shape.sets, &every_set)?;
         for _ in 0..shape.sets {
             let set = descriptor::allocate(device, self.pool, self.set_layout, name)?;
             self.sets.push(set);

@@ -2,8 +2,8 @@
 //! ([`crate::passes::tile`]), timed as a fragment pass and as a compute pass in the same frame,
 //! the two alternated round after round. A dispatch is not bracketed by its own timestamps on
 //! lavapipe, so the verdict is the frame's wall clock (the median over the rounds of compute's
-//! wall time over fragment's in the same round); the pass's own timestamps, in copies of the
-//! copy timed in the same frames, are shown beside it.
+//! wall time over fragment's in the same round; within [`TIE`] of 1, a tie); the pass's own
+//! timestamps, in copies of the copy timed in the same frames, are shown beside it.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -39,6 +39,10 @@ pub const CASES: [Case; 3] = [
         flags: &["--aa", "taa"],
     },
 ];
+
+/// A wall-clock ratio within this of 1 is a tie: these machines' frames swing more than that
+/// from one run to the next.
+pub const TIE: f64 = 0.03;
 
 /// Rounds of the pair (fragment, then compute) per case, and frames per run.
 pub const ROUNDS: usize = 5;
@@ -115,12 +119,14 @@ pub fn section(md: &mut String, data: &Path) {
         "Each post pass with a compute twin (a shared-memory tile, read by a sliding 3×3 \
          window where the pass's stencil is one, `src/passes/tile.rs`), timed both ways in the same frame: `avance bench --baseline copy \
          --frames {} --compute none|PASS` alternated {} rounds at {}×{}. The verdict is the \
-         frame's wall clock (lavapipe's timestamps do not bracket a dispatch); the pass's own \
-         timestamps are shown in copies beside it. {}\n",
+         frame's wall clock (lavapipe's timestamps do not bracket a dispatch), the median of \
+         each round's ratio, and within {:.0} % of 1 a tie; the pass's own timestamps are shown \
+         in copies beside it. {}\n",
         num(&k["frames"]),
         num(&k["rounds"]),
         num(&k["width"]),
         num(&k["height"]),
+        TIE * 100.0,
         took(data, "kernels")
     );
     let rows: Vec<Vec<String>> = k["cases"]
@@ -153,7 +159,11 @@ fn row(case: &Value) -> Vec<String> {
     let (fragment_wall, fragment_copies) = summary(&case["fragment"]);
     let (compute_wall, compute_copies) = summary(&case["compute"]);
     let ratio = wall_ratio(case);
-    let faster = ratio.map(|r| if r < 1.0 { "compute" } else { "fragment" });
+    let faster = ratio.map(|r| match r {
+        r if r < 1.0 - TIE => "compute",
+        r if r > 1.0 + TIE => "fragment",
+        _ => "tie",
+    });
     let default = default_kernel(pass).map(Kernel::name);
     let ms = |v: Option<f64>| v.map_or("—".into(), |v| format!("{v:.1}"));
     let copies = |v: Option<f64>| v.map_or("—".into(), |v| format!("{v:.2}"));
@@ -179,6 +189,7 @@ fn row(case: &Value) -> Vec<String> {
         ratio.map_or("—".into(), |r| format!("{r:.3}")),
         match (default, faster) {
             (Some(d), Some(f)) if d == f => format!("{d} (the faster)"),
+            (Some(d), Some("tie")) => format!("{d} (a tie: within {:.0} %)", TIE * 100.0),
             (Some(d), Some(_)) => format!("{d} (**not the faster here**)"),
             (Some(d), None) => d.to_string(),
             (None, _) => "—".into(),
