@@ -36,7 +36,7 @@ pub struct DofArgs {
     pub dof_samples: u32,
     /// The largest circle of confusion, pixels of radius (1 to 64; above 16 the near field's
     /// tiles grow with it). Default: 16 px up to 180 lines, the same share of the height above
-    /// (32 px at 360, 64 at 720).
+    /// in 8-px steps (32 px at 360, 64 at 720).
     #[arg(long, value_parser = finite_f32)]
     pub dof_max_radius: Option<f32>,
     /// Where the gather runs: full resolution, or half and composited with the sharp frame.
