@@ -213,6 +213,7 @@ fn bench_report(
     let mut passes = report::summarize_passes(frames);
     report::add_copy_multiples(&mut passes);
     report::add_classic_multiples(&mut passes);
+    report::mark_compute(&mut passes, config);
     BenchReport {
         device: DeviceReport::new(context),
         settings: SettingsReport::new(config, params),
@@ -248,6 +249,14 @@ fn print_bench(report: &BenchReport, config: &Config) {
     }
 }
 
+/// A pass's name in the table, `(c)` after a compute pass's.
+fn label(pass: &report::PassSummary) -> String {
+    match pass.compute {
+        true => format!("{} (c)", pass.name),
+        false => pass.name.clone(),
+    }
+}
+
 /// The per-pass table: median, p95, p99, with the copy baseline the multiple of the copy
 /// (bandwidth-bound passes over the 2× goal are marked), with the classic baseline the shadow
 /// and forward passes' multiples of theirs.
@@ -277,11 +286,23 @@ pub fn print_passes(passes: &[report::PassSummary]) {
                 });
                 println!(
                     "{:<22} {:>11.3} {:>11.3} {:>11.3} {:>8} {:>9} {:>7}",
-                    pass.name, s.median, s.p95, s.p99, ratio, classic, budget
+                    label(pass),
+                    s.median,
+                    s.p95,
+                    s.p99,
+                    ratio,
+                    classic,
+                    budget
                 );
             }
-            None => println!("{:<22} {:>11} {:>11} {:>11}", pass.name, "-", "-", "-"),
+            None => println!("{:<22} {:>11} {:>11} {:>11}", label(pass), "-", "-", "-"),
         }
+    }
+    if passes.iter().any(|p| p.compute) {
+        println!(
+            "(c: a compute pass; lavapipe's timestamps do not bracket a dispatch, the wall clock \
+             does)"
+        );
     }
     if passes.iter().any(|p| p.copy_multiple.is_some()) {
         println!(

@@ -308,6 +308,21 @@ impl Kernels {
         }
     }
 
+    /// The names of the passes that run as compute (the glow's two for `outline_glow`).
+    pub fn compute_pass_names(&self) -> Vec<&'static str> {
+        let mut names = Vec::new();
+        if self.outline_composite == Kernel::Compute {
+            names.push("outline_composite");
+        }
+        if self.outline_glow == Kernel::Compute {
+            names.extend(["outline_glow_h", "outline_glow_v"]);
+        }
+        if self.taa == Kernel::Compute {
+            names.push("taa");
+        }
+        names
+    }
+
     /// The pass `name`'s kernel (None: it has no compute twin).
     pub fn get(mut self, name: &str) -> Option<Kernel> {
         self.get_mut(name).copied()
@@ -363,6 +378,12 @@ mod tests {
         );
         let listed = Kernels::parse("outline_composite").unwrap();
         assert_eq!(listed.outline_composite, Kernel::Compute);
+        let glow = Kernels::parse("outline_glow").unwrap().compute_pass_names();
+        assert_eq!(glow, ["outline_glow_h", "outline_glow_v"]);
+        assert!(Kernels::parse("none")
+            .unwrap()
+            .compute_pass_names()
+            .is_empty());
         let error = Kernels::parse("outline_composite,forward").unwrap_err();
         assert!(error.contains("'forward'") && error.contains("outline_composite"));
     }

@@ -133,7 +133,8 @@ pub(crate) fn all_effects(md: &mut String, data: &Path) {
         md,
         "`avance bench --baseline copy --frames {} {}` at {}×{}: each pass in copies of the \
          copy timed in the same frames, against its budget (bandwidth-bound \
-         {BANDWIDTH_BUDGET_COPIES}×, gathers {GATHER_BUDGET_COPIES}×). {}\n",
+         {BANDWIDTH_BUDGET_COPIES}×, gathers {GATHER_BUDGET_COPIES}×); a compute pass's \
+         timestamps do not bracket its dispatch on lavapipe. {}\n",
         num(&all["frames"]),
         ALL_EFFECTS_FLAGS.join(" "),
         num(&s["width"]),
@@ -148,8 +149,13 @@ pub(crate) fn all_effects(md: &mut String, data: &Path) {
         if let (Some(m), Some(_)) = (multiple, finite(&budget["copies"])) {
             post = Some(post.unwrap_or(0.0) + m);
         }
+        let compute = if p["compute"] == true {
+            " (compute)"
+        } else {
+            ""
+        };
         rows.push(vec![
-            num(&p["name"]),
+            format!("{}{compute}", num(&p["name"])),
             num(&p["gpu_ms"]["median"]),
             multiple.map_or("—".into(), |m| format!("{m:.2}")),
             finite(&budget["copies"]).map_or(String::new(), |b| format!("{b}×")),

@@ -251,6 +251,20 @@ pub struct PassSummary {
     /// passes without one: those that rasterise geometry, and the baselines).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub budget: Option<Budget>,
+    /// A compute pass ([`mark_compute`]): lavapipe's timestamps do not bracket its dispatch, so
+    /// its time is the frame's wall clock's to say.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub compute: bool,
+}
+
+/// The passes that run as compute shaders in a frame of `config`: the exposure's, and the post
+/// passes `config.kernels` runs as compute.
+pub fn mark_compute(passes: &mut [PassSummary], config: &Config) {
+    let names = config.kernels.compute_pass_names();
+    for pass in passes {
+        pass.compute = matches!(pass.name.as_str(), "exposure_histogram" | "exposure")
+            || names.contains(&pass.name.as_str());
+    }
 }
 
 /// A post pass's budget, in multiples of the copy timed in the same frames (issue 24).
@@ -453,6 +467,7 @@ pub fn summarize_passes(frames: &[FrameStats]) -> Vec<PassSummary> {
                 classic_multiple: None,
                 bandwidth_bound: is_bandwidth_bound(&pass.name),
                 budget: budget_of(&pass.name).map(|copies| Budget { copies, met: None }),
+                compute: false,
             }
         })
         .collect()
