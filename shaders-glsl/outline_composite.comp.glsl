@@ -16,18 +16,9 @@
 const int ROWS = 4;
 layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE / ROWS) in;
 
-layout(constant_id = OUTLINE_SPEC_HULL) const bool HULL = true;
-layout(constant_id = OUTLINE_SPEC_SOBEL) const bool SOBEL = false;
-layout(constant_id = OUTLINE_SPEC_GLOW) const bool GLOW = false;
-
-layout(set = POST_SET, binding = POST_BINDING_SOURCE) uniform sampler2D hdr;
-layout(set = POST_SET, binding = POST_BINDING_SECOND) uniform sampler2D hull_mask;
-layout(set = POST_SET, binding = 2) uniform sampler2D glow_mask;
-layout(set = POST_SET, binding = 3) uniform sampler2D depth_texture;
-layout(set = POST_SET, binding = 4) uniform sampler2D normal_texture;
 layout(set = POST_SET, binding = POST_BINDING_OUTPUT, rgba16f) uniform writeonly image2D result;
-layout(push_constant) uniform CompositePush { OutlineCompositeConstants outline; };
 
+// The 3×3 window reaches one pixel past the tile on every side.
 const int APRON = 1;
 const int SIDE = TILE_SIZE + 2 * APRON;
 const int GROUP = TILE_SIZE * TILE_SIZE / ROWS;
@@ -70,6 +61,8 @@ void main() {
         return;
     }
     load_tile(first - local - APRON, last);
+    // The whole tile is in shared memory before any column's window reads it (SOBEL is a
+    // specialization constant: every invocation of the group reaches this).
     barrier();
     // The window: rows k / 3 of the 3×3 neighbourhood, shifted up by one row per pixel.
     vec3 n[9];

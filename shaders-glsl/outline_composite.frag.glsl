@@ -19,17 +19,6 @@
 #include "include/outline.glsl"
 #include "include/post.glsl"
 
-layout(constant_id = OUTLINE_SPEC_HULL) const bool HULL = true;
-layout(constant_id = OUTLINE_SPEC_SOBEL) const bool SOBEL = false;
-layout(constant_id = OUTLINE_SPEC_GLOW) const bool GLOW = false;
-
-layout(set = POST_SET, binding = POST_BINDING_SOURCE) uniform sampler2D hdr;
-layout(set = POST_SET, binding = POST_BINDING_SECOND) uniform sampler2D hull_mask;
-layout(set = POST_SET, binding = 2) uniform sampler2D glow_mask;
-layout(set = POST_SET, binding = 3) uniform sampler2D depth_texture;
-layout(set = POST_SET, binding = 4) uniform sampler2D normal_texture;
-layout(push_constant) uniform CompositePush { OutlineCompositeConstants outline; };
-
 layout(location = 0) out vec4 result;
 
 float sobel_line(ivec2 pixel, ivec2 last) {

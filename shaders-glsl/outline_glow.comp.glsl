@@ -45,6 +45,7 @@ void main() {
             tile[place.y * span + a] = texelFetch(source, clamp(at, ivec2(0), last), 0).r;
         }
     }
+    // Every row of the tile is in shared memory before any pixel's taps read it.
     barrier();
     // The weights by recurrence, as the fragment kernel has them.
     float inv = 1.0 / (glow.sigma * glow.sigma);

@@ -17,23 +17,12 @@
 const int ROWS = 4;
 layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE / ROWS) in;
 
-layout(constant_id = TAA_SPEC_CLIP) const uint CLIP = TAA_VARIANCE;
-layout(constant_id = TAA_SPEC_HISTORY) const uint HISTORY = TAA_CATMULL_ROM;
-layout(constant_id = TAA_SPEC_NEIGHBOURHOOD) const uint NEIGHBOURHOOD = TAA_BOX;
-
-layout(set = FRAME_SET, binding = FRAME_BINDING_DATA, std140) uniform FrameBlock {
-    FrameData frame;
-};
-layout(set = POST_SET, binding = POST_BINDING_SOURCE) uniform sampler2D current;
-layout(set = POST_SET, binding = POST_BINDING_SECOND) uniform sampler2D velocity;
-layout(set = POST_SET, binding = 2) uniform sampler2D depth_texture;
-layout(set = POST_SET, binding = 3) uniform sampler2D history;
-layout(set = POST_SET, binding = POST_BINDING_OUTPUT, rgba16f) uniform writeonly image2D resolved_image;
-layout(set = POST_SET, binding = POST_BINDING_OUTPUT + 1, rgba16f) uniform writeonly image2D history_image;
-layout(push_constant) uniform TaaPush { TaaConstants taa; };
-
 #include "include/taa.glsl"
 
+layout(set = POST_SET, binding = POST_BINDING_OUTPUT, rgba16f) uniform writeonly image2D resolved_image;
+layout(set = POST_SET, binding = POST_BINDING_OUTPUT + 1, rgba16f) uniform writeonly image2D history_image;
+
+// The 3×3 window reaches one pixel past the tile on every side.
 const int APRON = 1;
 const int SIDE = TILE_SIZE + 2 * APRON;
 const int GROUP = TILE_SIZE * TILE_SIZE / ROWS;
@@ -71,6 +60,7 @@ void main() {
     ivec2 local = ivec2(gl_LocalInvocationID.x, gl_LocalInvocationID.y * ROWS);
     ivec2 first = ivec2(gl_WorkGroupID.xy) * TILE_SIZE + local;
     load_tile(first - local - APRON, last);
+    // The whole tile is in shared memory before any column's window reads it.
     barrier();
     vec4 w[9];
     for (int k = 0; k < 6; k++) {

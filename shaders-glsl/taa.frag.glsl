@@ -27,25 +27,10 @@
 #include "include/gpu_types.glsl"
 #include "include/post.glsl"
 
-layout(constant_id = TAA_SPEC_CLIP) const uint CLIP = TAA_VARIANCE;
-// TAA_CATMULL_ROM: the history through a 5-tap Catmull-Rom; TAA_BILINEAR: one bilinear tap.
-layout(constant_id = TAA_SPEC_HISTORY) const uint HISTORY = TAA_CATMULL_ROM;
-// The colour neighbourhood: 3×3 (TAA_BOX) or the centre and its 4 neighbours (TAA_CROSS).
-layout(constant_id = TAA_SPEC_NEIGHBOURHOOD) const uint NEIGHBOURHOOD = TAA_BOX;
-
-layout(set = FRAME_SET, binding = FRAME_BINDING_DATA, std140) uniform FrameBlock {
-    FrameData frame;
-};
-layout(set = POST_SET, binding = POST_BINDING_SOURCE) uniform sampler2D current;
-layout(set = POST_SET, binding = POST_BINDING_SECOND) uniform sampler2D velocity;
-layout(set = POST_SET, binding = 2) uniform sampler2D depth_texture;
-layout(set = POST_SET, binding = 3) uniform sampler2D history;
-layout(push_constant) uniform TaaPush { TaaConstants taa; };
+#include "include/taa.glsl"
 
 layout(location = 0) out vec4 resolved;
 layout(location = 1) out vec4 next_history;
-
-#include "include/taa.glsl"
 
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);

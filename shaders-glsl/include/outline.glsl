@@ -1,10 +1,22 @@
 // What the outline composite's two kernels share (outline_composite.frag.glsl reads each texel
 // from its textures, outline_composite.comp.glsl from a shared-memory tile): the Sobel line test
-// on a pixel's 3×3 neighbourhood and the composite of the lines and the glow over the HDR colour.
+// on a pixel's 3×3 neighbourhood and the composite of the lines and the glow over the HDR colour;
+// and the inputs both read, the same bindings. Included after bindings.glsl.
 #ifndef OUTLINE_GLSL
 #define OUTLINE_GLSL
 
 #include "include/gpu_types.glsl"
+
+layout(constant_id = OUTLINE_SPEC_HULL) const bool HULL = true;
+layout(constant_id = OUTLINE_SPEC_SOBEL) const bool SOBEL = false;
+layout(constant_id = OUTLINE_SPEC_GLOW) const bool GLOW = false;
+
+layout(set = POST_SET, binding = POST_BINDING_SOURCE) uniform sampler2D hdr;
+layout(set = POST_SET, binding = POST_BINDING_SECOND) uniform sampler2D hull_mask;
+layout(set = POST_SET, binding = 2) uniform sampler2D glow_mask;
+layout(set = POST_SET, binding = 3) uniform sampler2D depth_texture;
+layout(set = POST_SET, binding = 4) uniform sampler2D normal_texture;
+layout(push_constant) uniform CompositePush { OutlineCompositeConstants outline; };
 
 // n[k], d[k]: the stored normal (½ normal + ½) and the reversed-Z depth at (k % 3 − 1, k / 3 − 1)
 // from the pixel. 1 where a line is, else 0.

@@ -1,10 +1,25 @@
 // What the two kernels of TAA share (taa.frag.glsl fetches each pixel's neighbourhood, taa.comp.glsl
 // reads it from a shared-memory tile; taa.frag.glsl says what the pass computes): the colour
 // space of the neighbourhood clip, the history's Catmull-Rom filter and the resolve of one pixel
-// from its neighbourhood's statistics. Declared before it: `frame`, `velocity`, `history`, `taa`
-// and the specialization constants CLIP, HISTORY and NEIGHBOURHOOD.
+// from its neighbourhood's statistics; and the inputs both read, the same bindings. Included
+// after bindings.glsl, gpu_types.glsl and post.glsl.
 #ifndef TAA_GLSL
 #define TAA_GLSL
+
+layout(constant_id = TAA_SPEC_CLIP) const uint CLIP = TAA_VARIANCE;
+// TAA_CATMULL_ROM: the history through a 5-tap Catmull-Rom; TAA_BILINEAR: one bilinear tap.
+layout(constant_id = TAA_SPEC_HISTORY) const uint HISTORY = TAA_CATMULL_ROM;
+// The colour neighbourhood: 3×3 (TAA_BOX) or the centre and its 4 neighbours (TAA_CROSS).
+layout(constant_id = TAA_SPEC_NEIGHBOURHOOD) const uint NEIGHBOURHOOD = TAA_BOX;
+
+layout(set = FRAME_SET, binding = FRAME_BINDING_DATA, std140) uniform FrameBlock {
+    FrameData frame;
+};
+layout(set = POST_SET, binding = POST_BINDING_SOURCE) uniform sampler2D current;
+layout(set = POST_SET, binding = POST_BINDING_SECOND) uniform sampler2D velocity;
+layout(set = POST_SET, binding = 2) uniform sampler2D depth_texture;
+layout(set = POST_SET, binding = 3) uniform sampler2D history;
+layout(push_constant) uniform TaaPush { TaaConstants taa; };
 
 // What the history stores where nothing is drawn (reversed-Z depth 0: the far plane at infinity).
 const float BACKGROUND_DEPTH = 65504.0;

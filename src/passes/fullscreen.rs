@@ -37,6 +37,72 @@ pub enum Bound<'a> {
     Buffer(&'a Buffer),
 }
 
+/// The two samplers a post pass's image inputs are read through, by [`InputKind`]: nearest,
+/// clamped (texelFetch) and bilinear, clamped (filtered). Shared by the fragment shape and the
+/// compute one ([`crate::passes::tile::TileKernel`]).
+pub struct InputSamplers {
+    nearest: vk::Sampler,
+    linear: vk::Sampler,
+}
+
+impl InputSamplers {
+    /// Null handles, for a value made step by step (destroying them is a no-op).
+    pub fn null() -> InputSamplers {
+        InputSamplers {
+            nearest: vk::Sampler::null(),
+            linear: vk::Sampler::null(),
+        }
+    }
+
+    pub fn new(device: &Device) -> Result<InputSamplers> {
+        let mut made = InputSamplers::null();
+        made.nearest = sampler(device, &SamplerDesc::clamped(false))?;
+        match sampler(device, &SamplerDesc::clamped(true)) {
+            Ok(linear) => made.linear = linear,
+            Err(e) => {
+                made.destroy(device);
+                return Err(e);
+            }
+        }
+        Ok(made)
+    }
+
+    /// Points `binding` of `set` at `view` (SHADER_READ_ONLY_OPTIMAL) through the sampler an
+    /// input of `kind` is read with.
+    pub fn write(
+        &self,
+        device: &Device,
+        (set, binding): (vk::DescriptorSet, u32),
+        kind: InputKind,
+        view: vk::ImageView,
+    ) {
+        let sampler = match kind {
+            InputKind::Filtered => self.linear,
+            InputKind::Texels => self.nearest,
+            InputKind::Buffer => panic!("input {binding} is a buffer, not an image"),
+        };
+        descriptor::write_image(
+            device,
+            set,
+            binding,
+            vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+            vk::DescriptorImageInfo {
+                sampler,
+                image_view: view,
+                image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+            },
+        );
+    }
+
+    pub fn destroy(&self, device: &Device) {
+        // SAFETY: the device is idle; no set using them is in flight.
+        unsafe {
+            device.raw.destroy_sampler(self.nearest, None);
+            device.raw.destroy_sampler(self.linear, None);
+        }
+    }
+}
+
 pub struct Fullscreen {
     /// The pass's own set (after the frame's, `FRAME_SET`) and its inputs' bindings in it.
     set_index: u32,
@@ -49,10 +115,7 @@ pub struct Fullscreen {
     /// One set of the inputs, or several (a pass that reads a history target binds each frame
     /// parity's images to its own set).
     sets: Vec<vk::DescriptorSet>,
-    /// Nearest, clamped: for texelFetch inputs.
-    sampler: vk::Sampler,
-    /// Bilinear, clamped: for filtered inputs.
-    linear_sampler: vk::Sampler,
+    samplers: InputSamplers,
 }
 
 impl Fullscreen {
@@ -132,8 +195,7 @@ impl Fullscreen {
             fragment: vk::ShaderModule::null(),
             pool: vk::DescriptorPool::null(),
             sets: Vec::new(),
-            sampler: vk::Sampler::null(),
-            linear_sampler: vk::Sampler::null(),
+            samplers: InputSamplers::null(),
         };
         match made.create(
             device,
@@ -181,8 +243,7 @@ impl Fullscreen {
         }
         self.vertex = shader::module(device, &shaders::FULLSCREEN_VERT)?;
         self.fragment = shader::module(device, fragment)?;
-        self.sampler = sampler(device, &SamplerDesc::clamped(false))?;
-        self.linear_sampler = sampler(device, &SamplerDesc::clamped(true))?;
+        self.samplers = InputSamplers::new(device)?;
         Ok(())
     }
 
@@ -243,21 +304,8 @@ impl Fullscreen {
                     buffer.raw,
                 ),
                 (Bound::View(view), InputKind::Texels | InputKind::Filtered) => {
-                    let sampler = match kind {
-                        InputKind::Filtered => self.linear_sampler,
-                        _ => self.sampler,
-                    };
-                    descriptor::write_image(
-                        device,
-                        self.sets[index],
-                        binding,
-                        vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-                        vk::DescriptorImageInfo {
-                            sampler,
-                            image_view: view,
-                            image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-                        },
-                    )
+                    let at = (self.sets[index], binding);
+                    self.samplers.write(device, at, kind, view)
                 }
                 _ => panic!("input {binding} bound to the wrong kind of resource"),
             }
@@ -327,10 +375,9 @@ impl Fullscreen {
     }
 
     pub fn destroy(self, device: &Device) {
+        self.samplers.destroy(device);
         // SAFETY: the device is idle; the pass destroyed its pipelines first.
         unsafe {
-            device.raw.destroy_sampler(self.sampler, None);
-            device.raw.destroy_sampler(self.linear_sampler, None);
             device.raw.destroy_descriptor_pool(self.pool, None);
             device.raw.destroy_shader_module(self.vertex, None);
             device.raw.destroy_shader_module(self.fragment, None);

@@ -11,12 +11,11 @@ use crate::error::Result;
 use crate::gpu_types::binding;
 use crate::graph::{Graph, TargetId, TargetTable, Use};
 use crate::passes::fullscreen::{Bound, Fullscreen, InputKind};
-use crate::passes::tile::{Kernel, Shape as TileShape, TileKernel};
+use crate::passes::tile::{Kernel, Program, Shape as TileShape, TileKernel};
 use crate::passes::{FrameInputs, Pass, Recording};
 use crate::shaders::Spirv;
 use crate::vk::buffer::as_bytes;
 use crate::vk::pipeline::{PipelineCache, Specialization};
-use crate::vk::sync::Access;
 use crate::vk::Device;
 
 /// One image a post pass reads: a target, one of its mip levels (None: the whole image, which
@@ -107,19 +106,9 @@ pub struct PostDesc<'a> {
     pub constants: Constants,
 }
 
-/// The shader a post pass runs: a fragment shader over a fullscreen triangle, or a compute
-/// kernel over tiles ([`TileKernel`]).
-enum Shape {
-    Fragment {
-        fullscreen: Fullscreen,
-        pipeline: vk::Pipeline,
-    },
-    Compute(TileKernel),
-}
-
 pub struct PostPass {
     name: String,
-    shape: Shape,
+    shape: Program,
     inputs: Vec<Input>,
     output: TargetId,
     output_mip: Option<u32>,
@@ -160,7 +149,7 @@ impl PostPass {
             };
         Ok(PostPass::of(
             desc,
-            Shape::Fragment {
+            Program::Fragment {
                 fullscreen,
                 pipeline,
             },
@@ -189,10 +178,10 @@ impl PostPass {
             (compute, TileShape::simple(&kinds, desc.push_bytes)),
             &desc.specialization,
         )?;
-        Ok(PostPass::of(desc, Shape::Compute(tile)))
+        Ok(PostPass::of(desc, Program::Compute(tile)))
     }
 
-    fn of(desc: PostDesc, shape: Shape) -> PostPass {
+    fn of(desc: PostDesc, shape: Program) -> PostPass {
         PostPass {
             name: desc.name,
             shape,
@@ -200,14 +189,6 @@ impl PostPass {
             output: desc.output,
             output_mip: desc.output_mip,
             constants: desc.constants,
-        }
-    }
-
-    /// Which kernel the pass runs.
-    pub fn kernel(&self) -> Kernel {
-        match self.shape {
-            Shape::Fragment { .. } => Kernel::Fragment,
-            Shape::Compute(_) => Kernel::Compute,
         }
     }
 }
@@ -218,10 +199,7 @@ impl Pass for PostPass {
     }
 
     fn uses(&self) -> Vec<Use> {
-        let (read, write) = match self.shape {
-            Shape::Fragment { .. } => (Access::FragmentSampledRead, Access::ColorAttachmentWrite),
-            Shape::Compute(_) => (Access::ComputeSampledRead, Access::ComputeStorageWrite),
-        };
+        let (read, write) = self.shape.accesses();
         let mut uses: Vec<Use> = self
             .inputs
             .iter()
@@ -247,11 +225,11 @@ impl Pass for PostPass {
             .map(|input| view(input.target, input.mip))
             .collect();
         match &self.shape {
-            Shape::Fragment { fullscreen, .. } => {
+            Program::Fragment { fullscreen, .. } => {
                 let bound: Vec<Bound> = views.into_iter().map(Bound::View).collect();
                 fullscreen.bind_all(device, &bound);
             }
-            Shape::Compute(tile) => {
+            Program::Compute(tile) => {
                 tile.bind(device, 0, &views, &[view(self.output, self.output_mip)]);
             }
         }
@@ -266,11 +244,11 @@ impl Pass for PostPass {
         };
         let constants = (self.constants)(r.inputs);
         let (fullscreen, pipeline) = match &self.shape {
-            Shape::Fragment {
+            Program::Fragment {
                 fullscreen,
                 pipeline,
             } => (fullscreen, *pipeline),
-            Shape::Compute(tile) => {
+            Program::Compute(tile) => {
                 tile.record(r.device, r.cmd, (r.frame_set, 0), extent, constants.bytes());
                 return;
             }
@@ -298,17 +276,7 @@ impl Pass for PostPass {
     }
 
     fn destroy(self: Box<Self>, device: &Device) {
-        match self.shape {
-            Shape::Fragment {
-                fullscreen,
-                pipeline,
-            } => {
-                // SAFETY: the device is idle.
-                unsafe { device.raw.destroy_pipeline(pipeline, None) };
-                fullscreen.destroy(device);
-            }
-            Shape::Compute(tile) => tile.destroy(device),
-        }
+        self.shape.destroy(device);
     }
 }
 

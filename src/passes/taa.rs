@@ -27,11 +27,10 @@ use crate::gpu_types::{
 use crate::graph::{Graph, TargetDesc, TargetId, Use};
 use crate::passes::forward::HDR_FORMAT;
 use crate::passes::fullscreen::{Bound, Fullscreen, InputKind};
-use crate::passes::tile::{Kernel, Shape as TileShape, TileKernel};
+use crate::passes::tile::{Kernel, Program, Shape as TileShape, TileKernel};
 use crate::passes::{Pass, Recording};
 use crate::shaders;
 use crate::vk::pipeline::{PipelineCache, Specialization};
-use crate::vk::sync::Access;
 use crate::vk::Device;
 
 /// How the history is held to the current frame's 3×3 neighbourhood (YCoCg).
@@ -165,15 +164,6 @@ pub struct Inputs {
     pub depth: TargetId,
 }
 
-/// The kernel the pass runs.
-enum Shape {
-    Fragment {
-        fullscreen: Fullscreen,
-        pipeline: vk::Pipeline,
-    },
-    Compute(TileKernel),
-}
-
 /// The inputs' kinds, in binding order: current, velocity, depth, history.
 const INPUTS: [InputKind; 4] = [
     InputKind::Texels,
@@ -183,7 +173,7 @@ const INPUTS: [InputKind; 4] = [
 ];
 
 pub struct TaaPass {
-    shape: Shape,
+    shape: Program,
     inputs: Inputs,
     targets: Targets,
     /// The history image each set reads, so that a frame picks the set of its parity.
@@ -205,7 +195,7 @@ impl TaaPass {
             Kernel::Fragment => {
                 let (fullscreen, pipeline) =
                     fragment(device, cache, frame_layout, &specialization)?;
-                Shape::Fragment {
+                Program::Fragment {
                     fullscreen,
                     pipeline,
                 }
@@ -225,7 +215,7 @@ impl TaaPass {
                     (&shaders::TAA_COMP, shape),
                     &specialization,
                 )?;
-                Shape::Compute(tile)
+                Program::Compute(tile)
             }
         };
         Ok(TaaPass {
@@ -295,10 +285,7 @@ impl Pass for TaaPass {
     }
 
     fn uses(&self) -> Vec<Use> {
-        let (read, write) = match self.shape {
-            Shape::Fragment { .. } => (Access::FragmentSampledRead, Access::ColorAttachmentWrite),
-            Shape::Compute(_) => (Access::ComputeSampledRead, Access::ComputeStorageWrite),
-        };
+        let (read, write) = self.shape.accesses();
         let read = |t| Use::read(t, read);
         vec![
             read(self.inputs.hdr),
@@ -324,11 +311,11 @@ impl Pass for TaaPass {
                 history,
             ];
             match &self.shape {
-                Shape::Fragment { fullscreen, .. } => {
+                Program::Fragment { fullscreen, .. } => {
                     fullscreen.bind_set(device, set, &views.map(Bound::View));
                 }
                 // The set that reads one image of the pair writes the other.
-                Shape::Compute(tile) => {
+                Program::Compute(tile) => {
                     let output = graph.image(self.targets.output).view;
                     tile.bind(device, set, &views, &[output, pair[1 - set]]);
                 }
@@ -349,11 +336,11 @@ impl Pass for TaaPass {
         };
         let constants = crate::vk::buffer::as_bytes(std::slice::from_ref(&constants));
         let (fullscreen, pipeline) = match &self.shape {
-            Shape::Fragment {
+            Program::Fragment {
                 fullscreen,
                 pipeline,
             } => (fullscreen, *pipeline),
-            Shape::Compute(tile) => {
+            Program::Compute(tile) => {
                 let frame = (r.frame_set, set);
                 tile.record(r.device, r.cmd, frame, r.graph.extent(), constants);
                 return;
@@ -386,17 +373,7 @@ impl Pass for TaaPass {
     }
 
     fn destroy(self: Box<Self>, device: &Device) {
-        match self.shape {
-            Shape::Fragment {
-                fullscreen,
-                pipeline,
-            } => {
-                // SAFETY: the device is idle.
-                unsafe { device.raw.destroy_pipeline(pipeline, None) };
-                fullscreen.destroy(device);
-            }
-            Shape::Compute(tile) => tile.destroy(device),
-        }
+        self.shape.destroy(device);
     }
 }
 

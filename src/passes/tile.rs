@@ -12,14 +12,13 @@
 use ash::vk;
 
 use crate::error::Result;
-use crate::gpu_scene::sampler;
 use crate::gpu_types::binding::{self, TILE_SIZE};
-use crate::passes::fullscreen::InputKind;
-use crate::scene::SamplerDesc;
+use crate::passes::fullscreen::{Fullscreen, InputKind, InputSamplers};
 use crate::shaders::Spirv;
 use crate::vk::descriptor::{self, Binding};
 use crate::vk::pipeline::{self, PipelineCache, Specialization};
 use crate::vk::shader;
+use crate::vk::sync::Access;
 use crate::vk::Device;
 
 /// Which shader a post pass with two kernels runs.
@@ -37,6 +36,40 @@ impl Kernel {
         match self {
             Kernel::Fragment => "fragment",
             Kernel::Compute => "compute",
+        }
+    }
+}
+
+/// A post pass's shader as made, in either kernel: a fragment shader over a fullscreen triangle
+/// (its shape and pipeline), or a compute kernel over tiles.
+pub enum Program {
+    Fragment {
+        fullscreen: Fullscreen,
+        pipeline: vk::Pipeline,
+    },
+    Compute(TileKernel),
+}
+
+impl Program {
+    /// How the kernel reads its inputs and writes its outputs, for the pass's graph uses.
+    pub fn accesses(&self) -> (Access, Access) {
+        match self {
+            Program::Fragment { .. } => (Access::FragmentSampledRead, Access::ColorAttachmentWrite),
+            Program::Compute(_) => (Access::ComputeSampledRead, Access::ComputeStorageWrite),
+        }
+    }
+
+    pub fn destroy(self, device: &Device) {
+        match self {
+            Program::Fragment {
+                fullscreen,
+                pipeline,
+            } => {
+                // SAFETY: the device is idle.
+                unsafe { device.raw.destroy_pipeline(pipeline, None) };
+                fullscreen.destroy(device);
+            }
+            Program::Compute(tile) => tile.destroy(device),
         }
     }
 }
@@ -82,8 +115,7 @@ pub struct TileKernel {
     pub pipeline: vk::Pipeline,
     pool: vk::DescriptorPool,
     sets: Vec<vk::DescriptorSet>,
-    sampler: vk::Sampler,
-    linear_sampler: vk::Sampler,
+    samplers: InputSamplers,
 }
 
 /// The set's bindings: the inputs in order from POST_BINDING_SOURCE, then the outputs.
@@ -126,8 +158,7 @@ impl TileKernel {
             pipeline: vk::Pipeline::null(),
             pool: vk::DescriptorPool::null(),
             sets: Vec::new(),
-            sampler: vk::Sampler::null(),
-            linear_sampler: vk::Sampler::null(),
+            samplers: InputSamplers::null(),
         };
         match made.create(
             device,
@@ -168,8 +199,7 @@ impl TileKernel {
             let set = descriptor::allocate(device, self.pool, self.set_layout, name)?;
             self.sets.push(set);
         }
-        self.sampler = sampler(device, &SamplerDesc::clamped(false))?;
-        self.linear_sampler = sampler(device, &SamplerDesc::clamped(true))?;
+        self.samplers = InputSamplers::new(device)?;
         let module = shader::module(device, compute)?;
         let pipeline =
             pipeline::compute_specialized(device, cache, name, self.layout, module, constants);
@@ -191,22 +221,9 @@ impl TileKernel {
         assert_eq!(views.len(), self.inputs.len(), "one view per input");
         assert_eq!(outputs.len(), self.outputs as usize, "one view per output");
         let set = self.sets[set];
-        for (i, (&view, kind)) in views.iter().zip(&self.inputs).enumerate() {
-            let sampler = match kind {
-                InputKind::Filtered => self.linear_sampler,
-                _ => self.sampler,
-            };
-            descriptor::write_image(
-                device,
-                set,
-                binding::POST_BINDING_SOURCE + i as u32,
-                vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-                vk::DescriptorImageInfo {
-                    sampler,
-                    image_view: view,
-                    image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-                },
-            );
+        for (i, (&view, &kind)) in views.iter().zip(&self.inputs).enumerate() {
+            let at = (set, binding::POST_BINDING_SOURCE + i as u32);
+            self.samplers.write(device, at, kind, view);
         }
         for (j, &output) in outputs.iter().enumerate() {
             descriptor::write_image(
@@ -260,11 +277,10 @@ impl TileKernel {
     }
 
     pub fn destroy(&self, device: &Device) {
+        self.samplers.destroy(device);
         // SAFETY: the device is idle.
         unsafe {
             device.raw.destroy_pipeline(self.pipeline, None);
-            device.raw.destroy_sampler(self.sampler, None);
-            device.raw.destroy_sampler(self.linear_sampler, None);
             device.raw.destroy_descriptor_pool(self.pool, None);
             device.raw.destroy_pipeline_layout(self.layout, None);
             device
