@@ -19,7 +19,11 @@
 //    pixel can no longer be does not linger as a ghost. A surface that moved itself skips the
 //    depth test of 2 (where it was is unknown here) and relies on this alone.
 // 4. Accumulation: history · (1 − blend) + current · blend, in a tonemapped space
-//    (c / (1 + max(c))) so one bright sample does not dominate, then back to HDR.
+//    (c / (1 + max(c))) so one bright sample does not dominate, then back to HDR. The CPU
+//    sets blend (taa.rs, next_samples): 1/n over the first frames after a reset, then the
+//    moving average's weight; while the frame is still (camera, draws and settings unchanged)
+//    it goes on falling as 1/n, and 2 and 3 are skipped, so the history becomes the plain mean
+//    of the jittered frames: a supersampled image that no longer moves with each jitter.
 // Outputs: location 0 the resolved HDR image the post chain reads; location 1 the same colour
 // with the linear depth, the next frame's history.
 

@@ -263,6 +263,7 @@ pub struct TaaConstants {
     pub clip_gamma: f32,
     pub depth_tolerance: f32,
     pub history_valid: u32,
+    pub still: u32,
 }
 
 /// Push constants of `outline_hull.vert.glsl`.

@@ -291,6 +291,66 @@ fn taa_drops_the_history_an_object_left() {
     common::finish(context);
 }
 
+/// The mean absolute change between consecutive displays of `frames` more frames after TAA's
+/// settling, in 8-bit codes (the sweep's stability).
+fn still_flicker(
+    context: &avance::vk::Context,
+    scene: &avance::scene::Scene,
+    config: Config,
+    params: FrameParams,
+    frames: u32,
+) -> f64 {
+    let device = &context.device;
+    let mut renderer = Renderer::new(context, scene, config).unwrap();
+    renderer.params = params;
+    let mut displays = Vec::new();
+    for frame in 0..taa::SETTLE_FRAMES + frames {
+        renderer.render(context).unwrap();
+        renderer.finish(device).unwrap();
+        if frame >= taa::SETTLE_FRAMES {
+            displays.push(renderer.read_display(device).unwrap());
+        }
+    }
+    renderer.destroy(device).unwrap();
+    let change: u64 = displays
+        .windows(2)
+        .map(|pair| {
+            pair[0]
+                .pixels()
+                .zip(pair[1].pixels())
+                .map(|(a, b)| (0..3).map(|c| u64::from(a[c].abs_diff(b[c]))).sum::<u64>())
+                .sum::<u64>()
+        })
+        .sum();
+    change as f64 / (3 * WIDTH * HEIGHT * (frames - 1)) as f64
+}
+
+/// A still view of the AA lesson's sub-pixel wires: with the classic resolve alone (the moving
+/// average, its disocclusion test and clip) each wire pixel moves by blend × its contrast every
+/// frame, and a wire's jittered depth reads as a disocclusion where it is in one sample and not
+/// the next, so the frame flickers; a still frame's history keeps every sample with equal
+/// weights, and the flicker falls more than tenfold (measured at 160×90: 2.94 codes against
+/// 0.128; `sweep aa` at 320×180: 1.14 against 0.076, the bound 0.1).
+#[test]
+fn a_still_view_converges_instead_of_flickering() {
+    let context = common::context();
+    let path = format!("{}/assets/lesson-aa.glb", env!("CARGO_MANIFEST_DIR"));
+    let scene = load(std::path::Path::new(&path)).unwrap();
+    let config = Config {
+        taa: Some(taa::Config::default()),
+        ..base()
+    };
+    let still = still_flicker(&context, &scene, config, FrameParams::default(), 8);
+    let mut classic = FrameParams::default();
+    classic.taa.still_samples = 1.0;
+    let moving = still_flicker(&context, &scene, config, classic, 8);
+    assert!(
+        still < 0.1 * moving,
+        "a still view flickers {still:.3} codes (the classic resolve: {moving:.3})"
+    );
+    common::finish(context);
+}
+
 /// A camera cut drops the history: the frame after `Renderer::cut` is exactly the frame a blend
 /// of 1 (the current frame alone) gives at the same jitter.
 #[test]

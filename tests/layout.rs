@@ -294,7 +294,8 @@ fn rust_structs_match_the_glsl_layouts() {
             blend,
             clip_gamma,
             depth_tolerance,
-            history_valid
+            history_valid,
+            still
         }),
     );
     assert_layout(

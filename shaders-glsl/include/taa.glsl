@@ -166,10 +166,16 @@ void taa_resolve(vec2 frag_coord, ivec2 pixel, ivec2 last, Neighbourhood nb, out
         // the history's depth without the filter's overshoot: the nearest texel's
         float h_depth = texelFetch(history, clamp(ivec2(uv_before * size), ivec2(0), last), 0).a;
         float reference = max(min(depth_before, h_depth), 1e-4);
-        bool same_surface = moved_itself || abs(h_depth - depth_before) <= taa.depth_tolerance * reference;
+        // A still frame (nothing but the jitter changed since the last) keeps every history:
+        // a depth or a colour outside this frame's neighbourhood is another jitter's sample of
+        // the same image, not a disocclusion or a ghost, so neither test below applies.
+        bool still = taa.still != 0u;
+        bool same_surface = still || moved_itself || abs(h_depth - depth_before) <= taa.depth_tolerance * reference;
         if (same_surface) {
             vec3 past = to_ycocg(compress(finite_hdr(h.rgb)));
-            if (CLIP == TAA_CLAMP) {
+            if (still) {
+                // the history as it is: the mean of the jitters so far
+            } else if (CLIP == TAA_CLAMP) {
                 past = clamp(past, lo, hi);
             } else {
                 vec3 box_lo = max(lo, mean - taa.clip_gamma * sigma);

@@ -48,7 +48,7 @@ use crate::vk::Device;
 /// What may change from one frame to the next; [`crate::frame::Renderer::params`] is read at each frame's
 /// recording. A change that needs another pipeline variant (toon mode, shadow filter, tone curve)
 /// creates it on first use.
-#[derive(Clone, Copy, Debug, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct FrameParams {
     pub toon: forward::Toon,
     pub shadows: shadow::Params,

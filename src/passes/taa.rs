@@ -10,14 +10,23 @@
 //! - **Rejection**: history off screen, at another depth (disocclusion) or invalid (the first
 //!   frame, a resize, [`crate::frame::Renderer::cut`]) is dropped; the rest is held to the
 //!   neighbourhood (clamp or variance clip, [`Clip`]).
+//! - **Still frames**: while the camera, every draw and every setting stay as they were (only
+//!   the jitter moves), the current frame's weight keeps falling as 1/n up to
+//!   [`Params::still_samples`] and neither rejection applies, so the history converges to the
+//!   mean of the jitter positions ([`next_samples`]). With the moving average alone a sub-pixel
+//!   wire's pixels move by `blend` × its contrast every frame, and its jittered depth reads as a
+//!   disocclusion where it is in one sample and not the next (`sweep aa` on `lesson-aa`: a
+//!   flicker of 1.14 codes, 0.076 now).
 //! - **Descriptor sets**: the history pair swaps every frame, so the pass keeps one set per
 //!   parity and records with the one whose history input is the previous frame's image.
 //! - **Kernels**: a fragment shader writing two colour attachments, or `taa.comp.glsl`, which
 //!   reads each tile's neighbourhood once into shared memory and stores both outputs
 //!   ([`crate::passes::tile`]); the same inputs, constants and results.
 
+use std::cell::Cell;
+
 use ash::vk;
-use glam::Vec2;
+use glam::{Mat4, Vec2};
 
 use crate::error::Result;
 use crate::gpu_types::{
@@ -28,7 +37,7 @@ use crate::graph::{Graph, TargetDesc, TargetId, Use};
 use crate::passes::forward::HDR_FORMAT;
 use crate::passes::fullscreen::{Bound, Fullscreen, InputKind};
 use crate::passes::tile::{Kernel, Program, Shape as TileShape, TileKernel};
-use crate::passes::{Pass, Recording};
+use crate::passes::{FrameInputs, FrameParams, Pass, Recording};
 use crate::shaders;
 use crate::vk::pipeline::{PipelineCache, Specialization};
 use crate::vk::Device;
@@ -97,6 +106,14 @@ pub struct Params {
     pub clip_gamma: f32,
     /// Relative change of linear depth past which the history is another surface.
     pub depth_tolerance: f32,
+    /// Frames a still view accumulates with equal weights ([`next_samples`]): while nothing
+    /// but the jitter changes, the current frame's weight falls from `blend` to 1 / this, so
+    /// the history converges to the mean of the jitter positions instead of moving with each
+    /// one (at most `1 / blend`: the moving average alone). 64, eight cycles of the default
+    /// jitter: `sweep aa` on `lesson-aa` after 512 still frames, 32 / 64 / 128 / 256 give a
+    /// flicker of 0.091 / 0.045 / 0.023 / 0.011 codes and FLIP 0.0121 / 0.0125 / 0.0135 / 0.0138
+    /// (the RGBA16F history rounds each ever smaller step).
+    pub still_samples: f32,
 }
 
 impl Default for Params {
@@ -105,12 +122,32 @@ impl Default for Params {
             blend: 0.1,
             clip_gamma: 1.0,
             depth_tolerance: 0.05,
+            still_samples: 64.0,
         }
     }
 }
 
-/// Frames a still with TAA renders before it is written: the history's weight falls to
-/// (1 − 0.1)^32 ≈ 3 % of where it started, and four cycles of the default 8 jitters are covered.
+/// The frames the history stands for after this one, from `samples` before it: 1 where there
+/// is no history; one more each frame up to `1 / blend` (the moving average's length, reached
+/// after a reset by equal weights rather than by the first frame's weight decaying), and up to
+/// `still_samples` while the frame is `still` (the camera, every draw and every setting as in
+/// the last frame: the true image is the same, only the jitter moved). The current frame's
+/// weight is 1 / the result.
+pub fn next_samples(samples: f32, history_valid: bool, still: bool, params: &Params) -> f32 {
+    if !history_valid {
+        return 1.0;
+    }
+    let moving = 1.0 / params.blend;
+    let cap = if still {
+        params.still_samples.max(moving)
+    } else {
+        moving
+    };
+    (samples + 1.0).min(cap)
+}
+
+/// Frames a still with TAA renders before it is written: the history is then the mean of 32
+/// jittered frames with equal weights ([`next_samples`]), four cycles of the default 8 jitters.
 pub const SETTLE_FRAMES: u32 = 32;
 
 /// The radical inverse of `index` in `base` (the Halton sequence's coordinate).
@@ -178,6 +215,12 @@ pub struct TaaPass {
     targets: Targets,
     /// The history image each set reads, so that a frame picks the set of its parity.
     history_views: [vk::ImageView; 2],
+    /// The last frame's camera and settings (the jitter zeroed), and whether this frame's are
+    /// the same with every draw where it was ([`next_samples`]).
+    last: Option<(Mat4, FrameParams)>,
+    still: bool,
+    /// The frames the history stands for ([`next_samples`]), counted as frames are recorded.
+    samples: Cell<f32>,
 }
 
 impl TaaPass {
@@ -223,6 +266,9 @@ impl TaaPass {
             inputs,
             targets,
             history_views: [vk::ImageView::null(); 2],
+            last: None,
+            still: false,
+            samples: Cell::new(0.0),
         })
     }
 }
@@ -324,15 +370,32 @@ impl Pass for TaaPass {
         self.history_views = pair;
     }
 
+    fn prepare(&mut self, _: &Device, _: &PipelineCache, inputs: &FrameInputs) -> Result<()> {
+        let mut params = *inputs.params;
+        params.jitter = Vec2::ZERO;
+        let now = (inputs.view.clip_from_world(), params);
+        // An uploaded HDR image (`Config::hdr_input`) may change unseen: never still.
+        self.still = self.last.as_ref() == Some(&now)
+            && inputs.transforms == inputs.previous_transforms
+            && inputs.hdr_input.is_none();
+        self.last = Some(now);
+        Ok(())
+    }
+
     fn record(&self, r: &Recording) {
         let previous = r.graph.previous(self.targets.history).view;
         let set = usize::from(self.history_views[0] != previous);
         let p = &r.inputs.params.taa;
+        // A still-frame weight no lower than the moving average's: the classic resolve alone.
+        let still = self.still && p.still_samples * p.blend > 1.0;
+        let samples = next_samples(self.samples.get(), r.graph.history_valid(), still, p);
+        self.samples.set(samples);
         let constants = TaaConstants {
-            blend: p.blend,
+            blend: 1.0 / samples,
             clip_gamma: p.clip_gamma,
             depth_tolerance: p.depth_tolerance,
             history_valid: u32::from(r.graph.history_valid()),
+            still: u32::from(still),
         };
         let constants = crate::vk::buffer::as_bytes(std::slice::from_ref(&constants));
         let (fullscreen, pipeline) = match &self.shape {
@@ -380,6 +443,26 @@ impl Pass for TaaPass {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// After a reset the weights are equal up to the moving average's length; a still frame
+    /// goes on to `still_samples`; the first frame that is not still is back to the moving
+    /// average; an invalid history starts over.
+    #[test]
+    fn the_history_counts_its_frames() {
+        let p = Params::default();
+        let mut n = next_samples(40.0, false, true, &p);
+        assert_eq!(n, 1.0);
+        for expected in 2..=10 {
+            n = next_samples(n, true, false, &p);
+            assert_eq!(n, expected as f32);
+        }
+        assert_eq!(next_samples(n, true, false, &p), 10.0);
+        for _ in 0..100 {
+            n = next_samples(n, true, true, &p);
+        }
+        assert_eq!(n, p.still_samples);
+        assert_eq!(next_samples(n, true, false, &p), 10.0);
+    }
 
     #[test]
     fn halton_is_the_radical_inverse() {

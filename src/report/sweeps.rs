@@ -295,9 +295,11 @@ fn aa() -> Sweep {
         defaults: serde_json::json!({ "label": "none" }),
         max_rows: 30,
         why: "Against a supersampled reference, on edges above all. The shipped default is \
-              no AA (`--aa none`): each method costs and trades something (TAA ghosts and \
-              flickers, FXAA blurs texture), so it is the user's choice; the table is what \
-              to choose by.",
+              no AA (`--aa none`): each method costs and trades something (TAA costs the \
+              most and trails behind motion, FXAA blurs texture), so it is the user's \
+              choice; the table is what to choose by. TAA's still rows are its still-view \
+              accumulation (`--taa-still-samples`); the ghosting and pan columns are the \
+              moving-average resolve that motion gets.",
     }
 }
 

@@ -470,6 +470,14 @@ fn aa_panel(ui: &mut Ui, s: &mut Settings, c: &Config, p: &FrameParams) {
             p.taa.blend,
             (0.01, 1.0),
         );
+        slide(
+            ui,
+            s,
+            "taa-still-samples",
+            "still samples",
+            p.taa.still_samples,
+            (1.0, 256.0),
+        );
         choose::<taa::Clip>(ui, s, "taa-clip", "clip", t.clip);
         choose::<taa::History>(ui, s, "taa-history", "history filter", t.history);
     }

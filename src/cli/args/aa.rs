@@ -63,6 +63,11 @@ pub struct MsaaArgs {
     /// TAA variance clip: the box is mean ± GAMMA σ.
     #[arg(long, default_value_t = taa::Params::default().clip_gamma, value_parser = finite_f32)]
     pub taa_gamma: f32,
+    /// TAA: frames a still view (nothing but the jitter changing) averages with equal weights,
+    /// down to a current-frame weight of 1/N, keeping the history whole (no disocclusion test,
+    /// no clip); 1/--taa-blend or less: the classic moving average alone.
+    #[arg(long, default_value_t = taa::Params::default().still_samples, value_parser = finite_f32)]
+    pub taa_still_samples: f32,
     /// TAA: jitter positions before the Halton sequence repeats.
     #[arg(long, default_value_t = taa::Config::default().jitter_count)]
     pub taa_jitter: u32,
@@ -111,6 +116,7 @@ impl MsaaArgs {
         taa::Params {
             blend: self.taa_blend,
             clip_gamma: self.taa_gamma,
+            still_samples: self.taa_still_samples,
             ..taa::Params::default()
         }
     }
@@ -124,6 +130,12 @@ impl MsaaArgs {
         }
         if self.taa_gamma <= 0.0 {
             return Err(format!("--taa-gamma {}: must be positive", self.taa_gamma));
+        }
+        if self.taa_still_samples < 1.0 {
+            return Err(format!(
+                "--taa-still-samples {}: at least 1 frame",
+                self.taa_still_samples
+            ));
         }
         if self.taa_jitter == 0 {
             return Err("--taa-jitter 0: at least one jitter position".into());

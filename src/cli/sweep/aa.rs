@@ -39,6 +39,11 @@ pub struct SweepAaArgs {
     #[arg(long, default_value_t = avance::passes::taa::Params::default().depth_tolerance,
           value_parser = crate::cli::args::finite_f32)]
     taa_depth_tolerance: f32,
+    /// TAA's still accumulation (frames averaged with equal weights while nothing moves) for
+    /// every TAA row.
+    #[arg(long, default_value_t = avance::passes::taa::Params::default().still_samples,
+          value_parser = crate::cli::args::finite_f32)]
+    taa_still_samples: f32,
 }
 
 impl SweepAaArgs {
@@ -78,10 +83,16 @@ pub fn aa(args: &SweepAaArgs, scene: &Scene, context: &Context) -> anyhow::Resul
         "--taa-gamma {}: must be positive",
         args.taa_gamma
     );
+    anyhow::ensure!(
+        args.taa_still_samples >= 1.0,
+        "--taa-still-samples {}: at least 1 frame",
+        args.taa_still_samples
+    );
     let mut params = FrameParams::default();
     params.taa.blend = args.taa_blend;
     params.taa.clip_gamma = args.taa_gamma;
     params.taa.depth_tolerance = args.taa_depth_tolerance;
+    params.taa.still_samples = args.taa_still_samples;
     bar.set_message("supersampled references");
     let sweep = sweep_aa(context, scene, &base, &params, &methods, &mut |done, _| {
         bar.set_position(done as u64)
