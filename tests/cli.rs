@@ -1158,6 +1158,10 @@ fn every_aa_flag_renders_and_sweep_aa_writes_rows_and_a_plot() {
     }
     assert_clean_failure(&run(&["--aa", "taa", "--taa-blend", "0"]), "--taa-blend");
     assert_clean_failure(
+        &run(&["--aa", "taa", "--taa-still-samples", "0"]),
+        "--taa-still-samples",
+    );
+    assert_clean_failure(
         &run(&["--aa", "fxaa", "--fxaa-subpix", "2"]),
         "--fxaa-subpix",
     );
@@ -1198,6 +1202,7 @@ fn every_aa_flag_renders_and_sweep_aa_writes_rows_and_a_plot() {
         ("--taa-blend", "0"),
         ("--taa-gamma", "0"),
         ("--taa-depth-tolerance", "0"),
+        ("--taa-still-samples", "0.5"),
     ] {
         let output = avance(&[
             "sweep", "aa", "--width", "64", "--height", "36", flag, value,
