@@ -291,6 +291,40 @@ fn taa_drops_the_history_an_object_left() {
     common::finish(context);
 }
 
+/// On the AA lesson (wires, a fence, a grating), with its moving wire: TAA's trail behind the
+/// moving object is no worse than no AA's (ghosting RMSE over the pixels it left or entered), and
+/// MSAA + TAA's edge error is at or under TAA's (`sweep aa --scene assets/lesson-aa.glb
+/// --width 160 --height 90`: ghosting 0.101 against 0.135; edge RMSE 0.037 against 0.048).
+#[test]
+fn on_the_aa_lesson_taa_trails_no_more_than_no_aa_and_msaa_adds_to_it() {
+    let context = common::context();
+    let path = format!("{}/assets/lesson-aa.glb", env!("CARGO_MANIFEST_DIR"));
+    let scene = load(std::path::Path::new(&path)).unwrap();
+    let four = avance::frame::supported_msaa(&context.device).contains(&4);
+    let mut methods = vec![Method::NONE, taa_method(1)];
+    if four {
+        methods.push(taa_method(4));
+    }
+    let params = FrameParams::default();
+    let sweep = sweep_aa(&context, &scene, &base(), &params, &methods, &mut |_, _| {}).unwrap();
+    let (none, taa_row) = (&sweep.rows[0], &sweep.rows[1]);
+    assert!(
+        taa_row.ghosting_rmse <= none.ghosting_rmse,
+        "TAA's ghosting {:.4} against no AA's {:.4}",
+        taa_row.ghosting_rmse,
+        none.ghosting_rmse
+    );
+    if let Some(msaa_taa) = sweep.rows.get(2) {
+        assert!(
+            msaa_taa.edge_rmse <= taa_row.edge_rmse,
+            "MSAA + TAA's edge RMSE {:.4} against TAA's {:.4}",
+            msaa_taa.edge_rmse,
+            taa_row.edge_rmse
+        );
+    }
+    common::finish(context);
+}
+
 /// The mean absolute change between consecutive displays of `frames` more frames after TAA's
 /// settling, in 8-bit codes (the sweep's stability).
 fn still_flicker(
