@@ -3,9 +3,10 @@
 // the half-resolution gather: the gather where the pixel's own circle of confusion is over a
 // pixel (a smooth step from ½ to 1½ px of radius) or where the near field covers it (the
 // gather's alpha), the sharp pixel elsewhere, so in-focus detail keeps its full resolution. The
-// gather is upsampled joint-bilaterally: its 2×2 nearest texels weighted bilinearly and by how
-// close each one's radius is to this pixel's (a plain bilinear tap bled the blurred sky over the
-// silhouettes of sharp objects in front of it).
+// gather is upsampled joint-bilaterally: its 2×2 nearest texels weighted bilinearly and by
+// exp(−Δr²), Δr the difference between each one's radius and this pixel's in pixels (a plain
+// bilinear tap bled the blurred sky over the silhouettes of sharp objects in front of it, and a
+// gentler 1 / (¼ + |Δr|) still gave a bright sharp texel enough weight for a ring).
 
 #include "include/bindings.glsl"
 #include "include/gpu_types.glsl"
@@ -45,7 +46,8 @@ void main() {
         ivec2 t = clamp(base + o, ivec2(0), last);
         float bilinear = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
         // Half-resolution radii are in half pixels: × 2 to compare.
-        float similar = 1.0 / (0.25 + abs(2.0 * texelFetch(half_coc, t, 0).a - signed_r));
+        float delta = 2.0 * texelFetch(half_coc, t, 0).a - signed_r;
+        float similar = exp(-delta * delta);
         float w = bilinear * similar + 1e-5;
         sum += w * texelFetch(gathered, t, 0);
         total += w;

@@ -59,11 +59,17 @@ void main() {
         float r = radius * sqrt(t);
         vec2 offset = r * direction;
         direction = TURN * direction;
-        vec4 tap = texelFetch(coc, clamp(ivec2(floor(gl_FragCoord.xy + offset)), ivec2(0), last), 0);
+        ivec2 texel = clamp(ivec2(floor(gl_FragCoord.xy + offset)), ivec2(0), last);
+        vec4 tap = texelFetch(coc, texel, 0);
         float tap_radius = max(abs(tap.a), 0.5);
-        // Covers when its own radius (not the half-pixel floor of the area) reaches: an in-focus
-        // neighbour does not bleed into this pixel.
-        float w = within(r, abs(tap.a)) * tap_area / (PI * tap_radius * tap_radius);
+        // Covers when its own radius (not the half-pixel floor of the area) reaches this pixel:
+        // an in-focus neighbour does not bleed into it. For a tap of a small circle the distance
+        // is its texel's centre's, not its point's: the first taps of a wide disc, under a pixel
+        // or two out, land on a neighbour a whole pixel away, and a bright sharp object beside a
+        // blurred background bled into it as a halo. For a large circle the point's distance
+        // (within a pixel of the texel's) keeps the disc's edge smooth; between them, a ramp.
+        float d = mix(length(vec2(texel - pixel)), r, clamp(abs(tap.a) - 0.5, 0.0, 1.0));
+        float w = within(d, abs(tap.a)) * tap_area / (PI * tap_radius * tap_radius);
         int layer = tap.a < centre.a - 1.0 ? 0 : (tap.a <= centre.a + 1.0 ? 1 : 2);
         // (constant-index writes: a runtime-indexed local array goes through scratch memory)
         vec3 lit = w * tap.rgb;

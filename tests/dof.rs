@@ -177,6 +177,54 @@ fn on_the_dof_lesson_the_default_is_nearer_the_lens_than_the_pinhole() {
     common::finish(context);
 }
 
+/// The default scene at 320×180 (85 mm f/1.4 on its centre: radii up to 6 px), against 32 lens
+/// positions: the default gather beats the pinhole frame in RMSE and in FLIP, and the
+/// half-resolution gather beats it in RMSE (measured: pinhole 0.0214 / 0.0094, full 0.0167 /
+/// 0.0092, half 0.0182 / 0.0105). Before the tap's distance was its texel's, an in-focus bright
+/// neighbour bled into a blurred background pixel a tap under a pixel out (full: FLIP 0.0108);
+/// before the downsample left in-focus pixels out of a defocused block, half resolution was
+/// 1.5× the pinhole's RMSE (0.0312).
+#[test]
+fn on_the_default_scene_both_resolutions_are_nearer_the_lens_than_the_pinhole() {
+    let context = common::context();
+    let scene = load(&common::default_scene()).unwrap();
+    let params = FrameParams {
+        dof: avance::sweep::dof::default_lens(&scene, WIDTH, HEIGHT).unwrap(),
+        ..FrameParams::default()
+    };
+    let samples = dof::Config::default().samples;
+    let sweep = avance::sweep::dof::sweep_dof(
+        &context,
+        &scene,
+        &base(),
+        &params,
+        (32, None),
+        &[
+            (samples, dof::Resolution::Full),
+            (samples, dof::Resolution::Half),
+        ],
+        &mut |_, _| {},
+        &mut |_, _| {},
+    )
+    .unwrap();
+    let (pinhole, full, half) = (&sweep.rows[0], &sweep.rows[1], &sweep.rows[2]);
+    assert!(
+        full.rmse < pinhole.rmse && full.flip_mean < pinhole.flip_mean,
+        "full resolution: RMSE {:.4} and FLIP {:.4} against the pinhole's {:.4} and {:.4}",
+        full.rmse,
+        full.flip_mean,
+        pinhole.rmse,
+        pinhole.flip_mean
+    );
+    assert!(
+        half.rmse < pinhole.rmse,
+        "half resolution: RMSE {:.4} against the pinhole's {:.4}",
+        half.rmse,
+        pinhole.rmse
+    );
+    common::finish(context);
+}
+
 /// The default largest radius follows the frame's height (16 px up to 180 lines, 32 at 360) and
 /// the near field's tiles follow it, across a resize too (the frame is rebuilt with them); a
 /// largest radius set by hand stays, its tiles an even number of pixels.

@@ -179,8 +179,11 @@ fn dof() -> Sweep {
         defaults: json(&passes::dof::Config::default()),
         max_rows: 30,
         why: "Against the average of pinhole renders over the thin lens's aperture. The row \
-              without taps is the sharp frame (no DOF). Half resolution was measured worse \
-              at every tap count, so the default gathers at full resolution.",
+              without taps is the sharp frame (no DOF). The default gathers at full \
+              resolution: on the default scene, whose circles are a few pixels, half \
+              resolution's 2×2 blocks and upsample blur more than the lens does (it beats the \
+              sharp frame in RMSE, not in FLIP); on the DOF lesson's large discs half \
+              resolution is both closer to the lens and cheaper (`--dof-resolution half`).",
     }
 }
 
