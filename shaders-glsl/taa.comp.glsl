@@ -59,6 +59,22 @@ void main() {
     // This column's first pixel, in the tile and in the image.
     ivec2 local = ivec2(gl_LocalInvocationID.x, gl_LocalInvocationID.y * ROWS);
     ivec2 first = ivec2(gl_WorkGroupID.xy) * TILE_SIZE + local;
+    // A still frame needs no neighbourhood (uniform: the whole group returns before the
+    // barrier; lavapipe still runs the other side masked, unlike the fragment kernel's still
+    // pipeline, so this keeps the kernels' texels the same rather than saving time).
+    if (taa.still != 0u && taa.history_valid != 0u) {
+        for (int row = 0; row < ROWS; row++) {
+            ivec2 pixel = first + ivec2(0, row);
+            if (all(lessThanEqual(pixel, last))) {
+                vec4 resolved;
+                vec4 next_history;
+                taa_still(pixel, resolved, next_history);
+                imageStore(resolved_image, pixel, resolved);
+                imageStore(history_image, pixel, next_history);
+            }
+        }
+        return;
+    }
     load_tile(first - local - APRON, last);
     // The whole tile is in shared memory before any column's window reads it.
     barrier();

@@ -33,11 +33,19 @@
 
 #include "include/taa.glsl"
 
+layout(constant_id = TAA_SPEC_STILL) const bool STILL = false;
+
 layout(location = 0) out vec4 resolved;
 layout(location = 1) out vec4 next_history;
 
 void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
+    // The still pipeline, recorded for a still frame with a valid history: a branch on
+    // taa.still alone would not spare lavapipe the other side, which it runs masked.
+    if (STILL) {
+        taa_still(pixel, resolved, next_history);
+        return;
+    }
     ivec2 last = textureSize(current, 0) - 1;
     Neighbourhood nb = empty_neighbourhood();
     // Neighbourhood: colour moments (3×3 or the cross).

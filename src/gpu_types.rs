@@ -121,6 +121,7 @@ pub mod spec {
     pub const TAA_SPEC_CLIP: u32 = 0;
     pub const TAA_SPEC_HISTORY: u32 = 1;
     pub const TAA_SPEC_NEIGHBOURHOOD: u32 = 2;
+    pub const TAA_SPEC_STILL: u32 = 3;
 }
 
 pub const FXAA_OUTPUT_ENCODED: u32 = 0;

@@ -385,6 +385,65 @@ fn a_still_view_converges_instead_of_flickering() {
     common::finish(context);
 }
 
+/// A still view's TAA output is the equal-weight mean of its jittered frames (in the resolve's
+/// compressed space c / (1 + max c)), computed here from each frame's HDR image: what the still
+/// pipeline's two fetches must give (within the RGBA16F history's rounding over 16 frames, which
+/// expanding a bright pixel from the compressed space magnifies: measured 4.4e-3 at worst). The
+/// classic resolve (`--taa-still-samples 1`) is not that mean: its weight stops at 1/10 and its
+/// clip and disocclusion test act.
+#[test]
+fn a_still_view_is_the_mean_of_its_jittered_frames() {
+    let context = common::context();
+    let scene = load(&common::default_scene()).unwrap();
+    let config = Config {
+        taa: Some(taa::Config::default()),
+        ..base()
+    };
+    let compress = |c: [f32; 4]| {
+        let m = 1.0 + c[0].max(c[1]).max(c[2]);
+        [c[0] / m, c[1] / m, c[2] / m]
+    };
+    let expand = |c: [f64; 3]| {
+        let m = (1.0 - c[0].max(c[1]).max(c[2])).max(1.0 / 65504.0);
+        [c[0] / m, c[1] / m, c[2] / m]
+    };
+    let worst = |params: FrameParams| -> f64 {
+        let device = &context.device;
+        let mut renderer = Renderer::new(&context, &scene, config).unwrap();
+        renderer.params = params;
+        let mut sum = vec![[0.0f64; 3]; (WIDTH * HEIGHT) as usize];
+        let frames = 16;
+        for _ in 0..frames {
+            renderer.render(&context).unwrap();
+            for (s, c) in sum.iter_mut().zip(renderer.read_hdr(device).unwrap()) {
+                let c = compress(c);
+                (0..3).for_each(|k| s[k] += f64::from(c[k]) / f64::from(frames));
+            }
+        }
+        let resolved = renderer.read_post(device).unwrap();
+        renderer.destroy(device).unwrap();
+        sum.iter()
+            .zip(&resolved)
+            .map(|(s, r)| {
+                let mean = expand(*s);
+                (0..3)
+                    .map(|k| (mean[k] - f64::from(r[k])).abs() / mean[k].abs().max(1.0))
+                    .fold(0.0, f64::max)
+            })
+            .fold(0.0, f64::max)
+    };
+    let still = worst(FrameParams::default());
+    let mut classic = FrameParams::default();
+    classic.taa.still_samples = 1.0;
+    let moving_average = worst(classic);
+    assert!(
+        still < 1e-2 && moving_average > 10.0 * still,
+        "largest relative difference from the mean of the jittered frames: {still:.2e} (the \
+         classic resolve: {moving_average:.2e})"
+    );
+    common::finish(context);
+}
+
 /// A camera cut drops the history: the frame after `Renderer::cut` is exactly the frame a blend
 /// of 1 (the current frame alone) gives at the same jitter.
 #[test]

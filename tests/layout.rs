@@ -643,6 +643,7 @@ fn specialization_constant_ids_match_the_glsl() {
         ("CLIP", spec::TAA_SPEC_CLIP),
         ("HISTORY", spec::TAA_SPEC_HISTORY),
         ("NEIGHBOURHOOD", spec::TAA_SPEC_NEIGHBOURHOOD),
+        ("STILL", spec::TAA_SPEC_STILL),
     ] {
         assert_eq!(taa.spec_id(name), Some(id), "taa.frag {name}");
     }

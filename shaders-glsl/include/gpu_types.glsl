@@ -388,6 +388,8 @@ struct TaaConstants {
 #define TAA_SPEC_NEIGHBOURHOOD 2
 #define TAA_CROSS 0u
 #define TAA_BOX 1u
+// The fragment kernel's still-frame pipeline (taa_still alone).
+#define TAA_SPEC_STILL 3
 
 // Push constants of outline_hull.vert.glsl (one per draw).
 struct OutlineHullConstants {

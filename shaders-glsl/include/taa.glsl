@@ -190,4 +190,20 @@ void taa_resolve(vec2 frag_coord, ivec2 pixel, ivec2 last, Neighbourhood nb, out
     next_history.rgb = hdr;
 }
 
+// A still frame's pixel (taa.still, with a valid history): the jittered colour blended into the
+// history at the same pixel, computed as taa_resolve does there, with the history kept whole
+// (the view has not moved, so the history's texel is the pixel's: the Catmull-Rom filter at a
+// texel centre is that texel, and neither rejection applies). The history keeps its depth: the
+// view is the same, and the next moving frame compares against it. Two fetches instead of the
+// neighbourhood's 9, 2 gathers and the 6 history taps.
+void taa_still(ivec2 pixel, out vec4 resolved, out vec4 next_history) {
+    vec3 colour = compress(finite_hdr(texelFetch(current, pixel, 0).rgb));
+    vec4 h = texelFetch(history, pixel, 0);
+    vec3 past = to_ycocg(compress(finite_hdr(h.rgb)));
+    colour = mix(from_ycocg(past), colour, taa.blend);
+    vec3 hdr = finite_hdr(expand(max(colour, vec3(0.0))));
+    resolved = vec4(hdr, 1.0);
+    next_history = vec4(hdr, h.a);
+}
+
 #endif

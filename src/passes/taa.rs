@@ -215,6 +215,9 @@ pub struct TaaPass {
     targets: Targets,
     /// The history image each set reads, so that a frame picks the set of its parity.
     history_views: [vk::ImageView; 2],
+    /// The fragment kernel's pipeline for a still frame with a valid history (`taa_still`
+    /// alone: two fetches); null for the compute kernel.
+    still_pipeline: vk::Pipeline,
     /// The last frame's camera and settings (the jitter zeroed), and whether this frame's are
     /// the same with every draw where it was ([`next_samples`]).
     last: Option<(Mat4, FrameParams)>,
@@ -234,10 +237,12 @@ impl TaaPass {
     ) -> Result<TaaPass> {
         let specialization = specialization(config);
         let push_bytes = std::mem::size_of::<TaaConstants>() as u32;
+        let mut still_pipeline = vk::Pipeline::null();
         let shape = match kernel {
             Kernel::Fragment => {
-                let (fullscreen, pipeline) =
+                let (fullscreen, [pipeline, still]) =
                     fragment(device, cache, frame_layout, &specialization)?;
+                still_pipeline = still;
                 Program::Fragment {
                     fullscreen,
                     pipeline,
@@ -266,6 +271,7 @@ impl TaaPass {
             inputs,
             targets,
             history_views: [vk::ImageView::null(); 2],
+            still_pipeline,
             last: None,
             still: false,
             samples: Cell::new(0.0),
@@ -293,13 +299,14 @@ fn specialization(config: Config) -> Specialization {
         .with(spec::TAA_SPEC_NEIGHBOURHOOD, neighbourhood)
 }
 
-/// The fragment kernel: its fullscreen shape (two sets) and pipeline (two attachments).
+/// The fragment kernel: its fullscreen shape (two sets) and pipelines (two attachments): the
+/// full resolve and the still frame's.
 fn fragment(
     device: &Device,
     cache: &PipelineCache,
     frame_layout: vk::DescriptorSetLayout,
     specialization: &Specialization,
-) -> Result<(Fullscreen, vk::Pipeline)> {
+) -> Result<(Fullscreen, [vk::Pipeline; 2])> {
     let bindings: Vec<(u32, InputKind)> = INPUTS
         .iter()
         .enumerate()
@@ -316,11 +323,21 @@ fn fragment(
         2,
     )?;
     let formats = [HDR_FORMAT, HDR_FORMAT];
-    match fullscreen.pipeline_formats(device, cache, "taa", &formats, specialization) {
-        Ok(pipeline) => Ok((fullscreen, pipeline)),
-        Err(e) => {
+    let still = specialization.clone().with(spec::TAA_SPEC_STILL, 1);
+    let full = fullscreen.pipeline_formats(device, cache, "taa", &formats, specialization);
+    let still = fullscreen.pipeline_formats(device, cache, "taa_still", &formats, &still);
+    match (full, still) {
+        (Ok(full), Ok(still)) => Ok((fullscreen, [full, still])),
+        (full, still) => {
+            for pipeline in [full.as_ref().ok(), still.as_ref().ok()]
+                .into_iter()
+                .flatten()
+            {
+                // SAFETY: the pipeline was never used.
+                unsafe { device.raw.destroy_pipeline(*pipeline, None) };
+            }
             fullscreen.destroy(device);
-            Err(e)
+            Err(full.and(still).unwrap_err())
         }
     }
 }
@@ -402,7 +419,10 @@ impl Pass for TaaPass {
             Program::Fragment {
                 fullscreen,
                 pipeline,
-            } => (fullscreen, *pipeline),
+            } => match still && r.graph.history_valid() {
+                true => (fullscreen, self.still_pipeline),
+                false => (fullscreen, *pipeline),
+            },
             Program::Compute(tile) => {
                 let frame = (r.frame_set, set);
                 tile.record(r.device, r.cmd, frame, r.graph.extent(), constants);
@@ -436,6 +456,10 @@ impl Pass for TaaPass {
     }
 
     fn destroy(self: Box<Self>, device: &Device) {
+        if self.still_pipeline != vk::Pipeline::null() {
+            // SAFETY: the device is idle.
+            unsafe { device.raw.destroy_pipeline(self.still_pipeline, None) };
+        }
         self.shape.destroy(device);
     }
 }
