@@ -18,6 +18,9 @@
 #include "include/post.glsl"
 
 layout(constant_id = MOTION_BLUR_SPEC_SAMPLES) const int SAMPLES = 15;
+// The still pipeline (a motionless frame): every pixel as it is, which is what the full pass
+// returns where nothing moves, in one fetch.
+layout(constant_id = MOTION_BLUR_SPEC_STILL) const bool STILL = false;
 
 layout(set = FRAME_SET, binding = FRAME_BINDING_DATA, std140) uniform FrameBlock {
     FrameData frame;
@@ -60,6 +63,10 @@ void main() {
     ivec2 pixel = ivec2(gl_FragCoord.xy);
     ivec2 last = textureSize(colour, 0) - 1;
     vec3 centre = finite_hdr(texelFetch(colour, pixel, 0).rgb);
+    if (STILL) {
+        result = vec4(centre, 1.0);
+        return;
+    }
     vec2 dominant = texelFetch(neighbours, pixel / blur.tile, 0).rg;
     float dominant_radius = 0.5 * length(dominant);
     if (dominant_radius <= 0.25) {

@@ -10,9 +10,16 @@
 layout(set = POST_SET, binding = POST_BINDING_SOURCE) uniform sampler2D velocity;
 layout(push_constant) uniform MotionBlurPush { MotionBlurConstants blur; };
 
+// The still pipeline (a motionless frame): every tile without motion, no fetch.
+layout(constant_id = MOTION_BLUR_SPEC_STILL) const bool STILL = false;
+
 layout(location = 0) out vec4 result;
 
 void main() {
+    if (STILL) {
+        result = vec4(0.0, 0.0, 0.0, 1.0);
+        return;
+    }
     ivec2 tile = ivec2(gl_FragCoord.xy);
     ivec2 size = textureSize(velocity, 0);
     ivec2 first = tile * blur.tile;

@@ -115,6 +115,7 @@ pub mod spec {
     pub const OUTLINE_SPEC_SOBEL: u32 = 1;
     pub const OUTLINE_SPEC_GLOW: u32 = 2;
     pub const MOTION_BLUR_SPEC_SAMPLES: u32 = 0;
+    pub const MOTION_BLUR_SPEC_STILL: u32 = 1;
     pub const DOF_SPEC_SAMPLES: u32 = 0;
     pub const DOF_SPEC_HALF: u32 = 1;
     pub const GOD_RAYS_SPEC_SAMPLES: u32 = 0;

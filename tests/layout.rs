@@ -672,6 +672,12 @@ fn specialization_constant_ids_match_the_glsl() {
         reflection(&shaders::MOTION_BLUR_FRAG).spec_id("SAMPLES"),
         Some(spec::MOTION_BLUR_SPEC_SAMPLES)
     );
+    for shader in [&shaders::MOTION_BLUR_FRAG, &shaders::MOTION_BLUR_TILES_FRAG] {
+        assert_eq!(
+            reflection(shader).spec_id("STILL"),
+            Some(spec::MOTION_BLUR_SPEC_STILL)
+        );
+    }
     assert_eq!(
         reflection(&shaders::GOD_RAYS_FRAG).spec_id("SAMPLES"),
         Some(spec::GOD_RAYS_SPEC_SAMPLES)

@@ -433,6 +433,9 @@ struct MotionBlurConstants {
 };
 // Specialization constant of motion_blur.frag.glsl: samples along the dominant motion.
 #define MOTION_BLUR_SPEC_SAMPLES 0
+// Of motion_blur.frag.glsl and motion_blur_tiles.frag.glsl: the still pipeline, recorded on a
+// motionless frame (no velocity anywhere): the pixel as it is, tiles of no motion.
+#define MOTION_BLUR_SPEC_STILL 1
 
 // Push constants of the depth-of-field passes (dof_coc, dof_tiles, dof_gather).
 struct DofConstants {

@@ -325,6 +325,11 @@ impl Renderer {
                 .last_submit
                 .map_or(0.0, |t| start.duration_since(t).as_secs_f32()),
             hdr_input: self.hdr_input.as_deref(),
+            motionless: self
+                .previous_clip_from_world
+                .is_none_or(|p| p == view.clip_from_world())
+                && self.transforms == self.previous_transforms
+                && self.hdr_input.is_none(),
         };
         for pass in &mut self.passes {
             pass.prepare(device, &context.pipeline_cache, &inputs)?;

@@ -106,6 +106,11 @@ pub struct FrameInputs<'a> {
     pub aspect: f32,
     /// Seconds since the previous frame was submitted (0 for the first).
     pub dt: f32,
+    /// Nothing moved since the previous frame (the camera, unjittered, and every draw's
+    /// transform as they were, or no previous frame): the velocity target is 0 everywhere, and
+    /// passes that only act on motion may record their still pipeline
+    /// ([`post::PostPass::add_still`]).
+    pub motionless: bool,
     /// The HDR image the `upload` pass writes instead of the forward pass (`Config::hdr_input`):
     /// RGBA, row-major from the top.
     pub hdr_input: Option<&'a [[f32; 4]]>,

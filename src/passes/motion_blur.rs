@@ -154,5 +154,24 @@ pub fn passes(
             constants: Box::new(constants),
         },
     ];
-    crate::passes::post::make_all(device, cache, frame_layout, table, descs)
+    let mut made = crate::passes::post::make_all(device, cache, frame_layout, table, descs)?;
+    // A motionless frame's velocity is 0: the tiles are 0 and the reconstruction returns every
+    // pixel as it is (what the full passes compute there, without the K² velocity fetches of a
+    // tile and the neighbourhood's), so their still pipelines write just that.
+    let still = Specialization::new().with(spec::MOTION_BLUR_SPEC_STILL, 1);
+    let reconstruction = still
+        .clone()
+        .with(spec::MOTION_BLUR_SPEC_SAMPLES, config.samples);
+    let result = made[0]
+        .add_still(device, cache, table, &still)
+        .and_then(|()| made[2].add_still(device, cache, table, &reconstruction));
+    match result {
+        Ok(()) => Ok(made),
+        Err(e) => {
+            for pass in made {
+                crate::passes::Pass::destroy(Box::new(pass), device);
+            }
+            Err(e)
+        }
+    }
 }

@@ -109,6 +109,8 @@ pub struct PostDesc<'a> {
 pub struct PostPass {
     name: String,
     shape: Program,
+    /// The fragment kernel's pipeline for a motionless frame ([`PostPass::add_still`]).
+    still: Option<vk::Pipeline>,
     inputs: Vec<Input>,
     output: TargetId,
     output_mip: Option<u32>,
@@ -181,10 +183,29 @@ impl PostPass {
         Ok(PostPass::of(desc, Program::Compute(tile)))
     }
 
+    /// A second pipeline of the fragment kernel, with `specialization`, recorded instead on a
+    /// motionless frame ([`crate::passes::FrameInputs::motionless`]): for a pass that only acts on
+    /// motion, what it computes there in fewer fetches. Nothing for a compute kernel.
+    pub fn add_still(
+        &mut self,
+        device: &Device,
+        cache: &PipelineCache,
+        table: &TargetTable,
+        specialization: &Specialization,
+    ) -> Result<()> {
+        if let Program::Fragment { fullscreen, .. } = &self.shape {
+            let format = table.desc(self.output).format;
+            let name = format!("{}_still", self.name);
+            self.still = Some(fullscreen.pipeline(device, cache, &name, format, specialization)?);
+        }
+        Ok(())
+    }
+
     fn of(desc: PostDesc, shape: Program) -> PostPass {
         PostPass {
             name: desc.name,
             shape,
+            still: None,
             inputs: desc.inputs,
             output: desc.output,
             output_mip: desc.output_mip,
@@ -247,7 +268,10 @@ impl Pass for PostPass {
             Program::Fragment {
                 fullscreen,
                 pipeline,
-            } => (fullscreen, *pipeline),
+            } => match self.still {
+                Some(still) if r.inputs.motionless => (fullscreen, still),
+                _ => (fullscreen, *pipeline),
+            },
             Program::Compute(tile) => {
                 tile.record(r.device, r.cmd, (r.frame_set, 0), extent, constants.bytes());
                 return;
@@ -276,6 +300,10 @@ impl Pass for PostPass {
     }
 
     fn destroy(self: Box<Self>, device: &Device) {
+        if let Some(still) = self.still {
+            // SAFETY: the device is idle.
+            unsafe { device.raw.destroy_pipeline(still, None) };
+        }
         self.shape.destroy(device);
     }
 }
