@@ -154,10 +154,21 @@ pub fn passes(
             constants: Box::new(constants),
         },
     ];
-    let mut made = crate::passes::post::make_all(device, cache, frame_layout, table, descs)?;
-    // A motionless frame's velocity is 0: the tiles are 0 and the reconstruction returns every
-    // pixel as it is (what the full passes compute there, without the K² velocity fetches of a
-    // tile and the neighbourhood's), so their still pipelines write just that.
+    let made = crate::passes::post::make_all(device, cache, frame_layout, table, descs)?;
+    with_still_pipelines(device, cache, table, config, made)
+}
+
+/// A motionless frame's velocity is 0: the tiles are 0 and the reconstruction returns every
+/// pixel as it is (what the full passes compute there, without the K² velocity fetches of a
+/// tile and the neighbourhood's), so their still pipelines write just that. On an error the
+/// passes are destroyed.
+fn with_still_pipelines(
+    device: &Device,
+    cache: &PipelineCache,
+    table: &TargetTable,
+    config: Config,
+    mut made: Vec<PostPass>,
+) -> Result<Vec<PostPass>> {
     let still = Specialization::new().with(spec::MOTION_BLUR_SPEC_STILL, 1);
     let reconstruction = still
         .clone()

@@ -176,7 +176,11 @@ pub(crate) fn all_effects(md: &mut String, data: &Path) {
         md,
         "The post passes together (those with a budget): **{} copies** (goal: \
          {ALL_EFFECTS_GOAL_COPIES}). Wall clock {} ms a frame, against the default frame's {} ms \
-         (the whole frame's section, `frame-bench.json`).\n",
+         (the whole frame's section, `frame-bench.json`). The view is still, so TAA and motion \
+         blur record their still pipelines (the history's texel; the pixel as it is): with \
+         their full passes they cost about 14 and 4.5 copies here, and along the tunnel's \
+         camera path (`bench --scene assets/tunnel.glb --camera-path \
+         assets/tunnel-path.json`, the notebook's 2026-12-25 entry) 14 and 26.\n",
         post.map_or("—".into(), |p| format!("{p:.1}")),
         num(&all["frame_wall_ms"]),
         num(&default["frame_wall_ms"])
