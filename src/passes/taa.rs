@@ -78,6 +78,11 @@ pub enum Neighbourhood {
 pub struct Config {
     pub clip: Clip,
     pub history: History,
+    /// The cross by default: the neighbourhood acts only in motion (a still view keeps its
+    /// history whole), and there the cross ghosts less and costs 4 fetches fewer (`sweep aa`,
+    /// 320×180: ghosting 0.0276 against 0.0335 on the default scene and 0.116 against 0.126 on
+    /// the AA lesson, pan 0.0158 against 0.0161 and 0.0376 against 0.0372; along the tunnel's
+    /// camera path at 1280×720, 12.1 against 13.5 copies).
     pub neighbourhood: Neighbourhood,
     /// Jitter positions before the sequence repeats (Halton (2, 3), indices 1…n). 8 by default:
     /// with a blend of 0.1 the history weighs about the last 10–20 frames, which a cycle of 8
@@ -91,7 +96,7 @@ impl Default for Config {
         Config {
             clip: Clip::Variance,
             history: History::CatmullRom,
-            neighbourhood: Neighbourhood::Box,
+            neighbourhood: Neighbourhood::Cross,
             jitter_count: 8,
         }
     }

@@ -168,10 +168,14 @@ pub fn device_methods(device: &crate::vk::Device) -> Vec<Method> {
     default_methods(&crate::frame::supported_msaa(device))
 }
 
-/// TAA at its defaults and with one choice changed each: clamp, bilinear history, cross
-/// neighbourhood, both cheap choices, 16 jitters.
-pub fn taa_variants() -> [taa::Config; 6] {
+/// TAA at its defaults and with one choice changed each: clamp, bilinear history, the other
+/// neighbourhood, 16 jitters.
+pub fn taa_variants() -> [taa::Config; 5] {
     let d = taa::Config::default();
+    let other = match d.neighbourhood {
+        taa::Neighbourhood::Cross => taa::Neighbourhood::Box,
+        taa::Neighbourhood::Box => taa::Neighbourhood::Cross,
+    };
     [
         d,
         taa::Config {
@@ -183,12 +187,7 @@ pub fn taa_variants() -> [taa::Config; 6] {
             ..d
         },
         taa::Config {
-            neighbourhood: taa::Neighbourhood::Cross,
-            ..d
-        },
-        taa::Config {
-            history: taa::History::Bilinear,
-            neighbourhood: taa::Neighbourhood::Cross,
+            neighbourhood: other,
             ..d
         },
         taa::Config {
@@ -219,7 +218,10 @@ pub fn label(method: &Method) -> String {
             label += " bilinear";
         }
         if t.neighbourhood != d.neighbourhood {
-            label += " cross";
+            label += match t.neighbourhood {
+                taa::Neighbourhood::Cross => " cross",
+                taa::Neighbourhood::Box => " box",
+            };
         }
         if t.jitter_count != d.jitter_count {
             label += &format!(" {}jit", t.jitter_count);
