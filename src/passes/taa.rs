@@ -26,7 +26,7 @@
 use std::cell::Cell;
 
 use ash::vk;
-use glam::{Mat4, Vec2};
+use glam::Vec2;
 
 use crate::error::Result;
 use crate::gpu_types::{
@@ -223,9 +223,9 @@ pub struct TaaPass {
     /// The fragment kernel's pipeline for a still frame with a valid history (`taa_still`
     /// alone: two fetches); null for the compute kernel.
     still_pipeline: vk::Pipeline,
-    /// The last frame's camera and settings (the jitter zeroed), and whether this frame's are
-    /// the same with every draw where it was ([`next_samples`]).
-    last: Option<(Mat4, FrameParams)>,
+    /// The last frame's settings (the jitter zeroed), and whether this frame is motionless
+    /// ([`FrameInputs::motionless`]) with the same settings ([`next_samples`]).
+    last_params: Option<FrameParams>,
     still: bool,
     /// The frames the history stands for ([`next_samples`]), counted as frames are recorded.
     samples: Cell<f32>,
@@ -277,7 +277,7 @@ impl TaaPass {
             targets,
             history_views: [vk::ImageView::null(); 2],
             still_pipeline,
-            last: None,
+            last_params: None,
             still: false,
             samples: Cell::new(0.0),
         })
@@ -395,12 +395,11 @@ impl Pass for TaaPass {
     fn prepare(&mut self, _: &Device, _: &PipelineCache, inputs: &FrameInputs) -> Result<()> {
         let mut params = *inputs.params;
         params.jitter = Vec2::ZERO;
-        let now = (inputs.view.clip_from_world(), params);
-        // An uploaded HDR image (`Config::hdr_input`) may change unseen: never still.
-        self.still = self.last.as_ref() == Some(&now)
-            && inputs.transforms == inputs.previous_transforms
-            && inputs.hdr_input.is_none();
-        self.last = Some(now);
+        // Nothing moved (the renderer's test) and no setting changed. (After a cut or a resize
+        // the renderer has no previous camera and calls the frame motionless, but the history
+        // is not valid then, which restarts it whatever this says.)
+        self.still = inputs.motionless && self.last_params.as_ref() == Some(&params);
+        self.last_params = Some(params);
         Ok(())
     }
 
