@@ -1,6 +1,7 @@
 //! Depth of field (320×180, validation on): an infinite f-number gives the pinhole frame to the
 //! bit; against the lens-sampled reference a defocused edge spreads as far as the reference's and
-//! the in-focus plane stays sharp; off adds nothing.
+//! the in-focus plane stays sharp; an emissive spot out of focus spreads to the thin lens's
+//! radius; both resolutions beat the pinhole on the default scene; off adds nothing.
 
 mod common;
 
@@ -221,6 +222,98 @@ fn on_the_default_scene_both_resolutions_are_nearer_the_lens_than_the_pinhole() 
         "half resolution: RMSE {:.4} against the pinhole's {:.4}",
         half.rmse,
         pinhole.rmse
+    );
+    common::finish(context);
+}
+
+/// One of the DOF lesson's emissive spots, alone (every other spot dark), out of focus at
+/// 320×180: its light, the difference between the frame with it lit and with it dark, spreads
+/// over a disc of the radius the thin lens gives (within 20 %). Measured by the light's second
+/// moment about its centre, which is r² / 2 for a uniform disc, less the pinhole's (the spot's
+/// own size). Measured: 11.05 px against 10.91 (the first spot of the row with a circle of 5 to
+/// 12 px); with the largest radius clipped to 6 px by hand, 5.89.
+#[test]
+fn an_emissive_spot_out_of_focus_spreads_to_the_thin_lens_radius() {
+    let context = common::context();
+    let path = format!("{}/assets/lesson-dof.glb", env!("CARGO_MANIFEST_DIR"));
+    let scene_with = |lit: Option<usize>| {
+        let mut scene = load(std::path::Path::new(&path)).unwrap();
+        let spot = scene.draws[lit.unwrap_or(0)].material;
+        let mut alone = scene.materials[spot].clone();
+        if lit.is_none() {
+            alone.emissive = glam::Vec3::ZERO;
+        }
+        for draw in scene
+            .draws
+            .iter_mut()
+            .filter(|d| d.name.starts_with("spot"))
+        {
+            draw.material = scene.materials.len();
+        }
+        scene.materials.push(alone.clone());
+        scene.materials.push(alone);
+        if let Some(i) = lit {
+            scene.draws[i].material = scene.materials.len() - 1;
+            // Every other spot dark.
+            let dark = scene.materials.len() - 2;
+            scene.materials[dark].emissive = glam::Vec3::ZERO;
+        }
+        scene
+    };
+    let probe = load(std::path::Path::new(&path)).unwrap();
+    let lens = avance::sweep::dof::default_lens(&probe, WIDTH, HEIGHT).unwrap();
+    let view = avance::scene::camera::fit(
+        probe.camera.as_ref(),
+        &probe.bounds,
+        WIDTH as f32 / HEIGHT as f32,
+    );
+    // The spot whose circle is between 5 and 12 px (inside the default 16-px limit).
+    let (index, r, centre) = probe
+        .draws
+        .iter()
+        .enumerate()
+        .filter(|(_, d)| d.name.starts_with("spot"))
+        .filter_map(|(i, d)| {
+            let c = 0.5 * (d.bounds.min + d.bounds.max);
+            let z = (view.view_from_world * c.extend(1.0)).z.abs();
+            let r = lens.radius(&view, HEIGHT, f64::from(z)).abs();
+            let (x, y, _) = view.project(c, WIDTH, HEIGHT)?;
+            (5.0..=12.0).contains(&r).then_some((i, r, (x, y)))
+        })
+        .next()
+        .expect("a spot with a circle of 5 to 12 px");
+    let params = FrameParams {
+        dof: lens,
+        ..FrameParams::default()
+    };
+    let light = |config: Option<dof::Config>| {
+        let render = |lit| {
+            focused(&context, &scene_with(lit), &base(), &params, config, 0)
+                .unwrap()
+                .0
+        };
+        let (on, off) = (render(Some(index)), render(None));
+        let luma = |c: &[f32; 4]| 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+        let (mut total, mut moment) = (0.0f64, 0.0f64);
+        for (i, (a, b)) in on.iter().zip(&off).enumerate() {
+            let (x, y) = (
+                (i as u32 % WIDTH) as f32 + 0.5,
+                (i as u32 / WIDTH) as f32 + 0.5,
+            );
+            let d2 = (x - centre.0).powi(2) + (y - centre.1).powi(2);
+            let w = f64::from((luma(a) - luma(b)).max(0.0));
+            if d2 <= (2.0 * r as f32 + 4.0).powi(2) {
+                total += w;
+                moment += w * f64::from(d2);
+            }
+        }
+        moment / total
+    };
+    let (blurred, sharp) = (light(Some(dof::Config::default())), light(None));
+    let measured = (2.0 * (blurred - sharp)).max(0.0).sqrt();
+    assert!(
+        (measured - r).abs() <= 0.2 * r,
+        "the spot's light spreads to {measured:.2} px, the thin lens gives {r:.2} px"
     );
     common::finish(context);
 }
