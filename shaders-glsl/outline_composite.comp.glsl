@@ -11,25 +11,14 @@
 #include "include/gpu_types.glsl"
 #include "include/outline.glsl"
 #include "include/post.glsl"
-
-// Pixels a column (an invocation) computes.
-const int ROWS = 4;
-layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE / ROWS) in;
+#include "include/window3x3.glsl"
 
 layout(set = POST_SET, binding = POST_BINDING_OUTPUT, rgba16f) uniform writeonly image2D result;
 
-// The 3×3 window reaches one pixel past the tile on every side.
-const int APRON = 1;
-const int SIDE = TILE_SIZE + 2 * APRON;
-const int GROUP = TILE_SIZE * TILE_SIZE / ROWS;
-// xyz: the stored normal; w: the depth.
-shared vec4 tile[SIDE * SIDE];
-
-// Loads the tile and its apron, clamped to the image as the fragment kernel's fetches are.
+// Loads the tile and its apron: xyz the stored normal, w the depth.
 void load_tile(ivec2 origin, ivec2 last) {
-    // (SIDE² = 324) texels over 64 invocations: six rounds, the last partly idle.
     for (int i = int(gl_LocalInvocationIndex); i < SIDE * SIDE; i += GROUP) {
-        ivec2 at = clamp(origin + ivec2(i % SIDE, i / SIDE), ivec2(0), last);
+        ivec2 at = tile_texel(origin, i, last);
         tile[i] = vec4(texelFetch(normal_texture, at, 0).xyz, texelFetch(depth_texture, at, 0).r);
     }
 }
@@ -49,7 +38,7 @@ void composite(ivec2 pixel, float sobel) {
 void main() {
     ivec2 last = textureSize(hdr, 0) - 1;
     // This column's first pixel, in the tile and in the image.
-    ivec2 local = ivec2(gl_LocalInvocationID.x, gl_LocalInvocationID.y * ROWS);
+    ivec2 local = column_origin();
     ivec2 first = ivec2(gl_WorkGroupID.xy) * TILE_SIZE + local;
     if (!SOBEL) {
         for (int row = 0; row < ROWS; row++) {
@@ -68,13 +57,13 @@ void main() {
     vec3 n[9];
     float d[9];
     for (int k = 0; k < 6; k++) {
-        vec4 t = tile[(local.y + k / 3) * SIDE + local.x + k % 3];
+        vec4 t = tile[window_slot(local, 0, k % 3, k / 3)];
         n[k] = t.xyz;
         d[k] = t.w;
     }
     for (int row = 0; row < ROWS; row++) {
         for (int k = 0; k < 3; k++) {
-            vec4 t = tile[(local.y + row + 2) * SIDE + local.x + k];
+            vec4 t = tile[window_slot(local, row, k, 2)];
             n[6 + k] = t.xyz;
             d[6 + k] = t.w;
         }

@@ -13,27 +13,16 @@
 #include "include/gpu_types.glsl"
 #include "include/post.glsl"
 
-// Pixels a column (an invocation) computes.
-const int ROWS = 4;
-layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE / ROWS) in;
-
 #include "include/taa.glsl"
+#include "include/window3x3.glsl"
 
 layout(set = POST_SET, binding = POST_BINDING_OUTPUT, rgba16f) uniform writeonly image2D resolved_image;
 layout(set = POST_SET, binding = POST_BINDING_OUTPUT + 1, rgba16f) uniform writeonly image2D history_image;
 
-// The 3×3 window reaches one pixel past the tile on every side.
-const int APRON = 1;
-const int SIDE = TILE_SIZE + 2 * APRON;
-const int GROUP = TILE_SIZE * TILE_SIZE / ROWS;
-// xyz: the compressed YCoCg colour; w: the reversed-Z depth.
-shared vec4 tile[SIDE * SIDE];
-
-// Loads the tile and its apron, clamped to the image as the fragment kernel's fetches are.
+// Loads the tile and its apron: xyz the compressed YCoCg colour, w the reversed-Z depth.
 void load_tile(ivec2 origin, ivec2 last) {
-    // (SIDE² = 324) texels over 64 invocations: six rounds, the last partly idle.
     for (int i = int(gl_LocalInvocationIndex); i < SIDE * SIDE; i += GROUP) {
-        ivec2 at = clamp(origin + ivec2(i % SIDE, i / SIDE), ivec2(0), last);
+        ivec2 at = tile_texel(origin, i, last);
         vec3 c = to_ycocg(compress(finite_hdr(texelFetch(current, at, 0).rgb)));
         tile[i] = vec4(c, texelFetch(depth_texture, at, 0).r);
     }
@@ -57,7 +46,7 @@ Neighbourhood neighbourhood_of(vec4 w[9], ivec2 pixel) {
 void main() {
     ivec2 last = textureSize(current, 0) - 1;
     // This column's first pixel, in the tile and in the image.
-    ivec2 local = ivec2(gl_LocalInvocationID.x, gl_LocalInvocationID.y * ROWS);
+    ivec2 local = column_origin();
     ivec2 first = ivec2(gl_WorkGroupID.xy) * TILE_SIZE + local;
     // A still frame needs no neighbourhood (uniform: the whole group returns before the
     // barrier; lavapipe still runs the other side masked, unlike the fragment kernel's still
@@ -80,11 +69,11 @@ void main() {
     barrier();
     vec4 w[9];
     for (int k = 0; k < 6; k++) {
-        w[k] = tile[(local.y + k / 3) * SIDE + local.x + k % 3];
+        w[k] = tile[window_slot(local, 0, k % 3, k / 3)];
     }
     for (int row = 0; row < ROWS; row++) {
         for (int k = 0; k < 3; k++) {
-            w[6 + k] = tile[(local.y + row + 2) * SIDE + local.x + k];
+            w[6 + k] = tile[window_slot(local, row, k, 2)];
         }
         ivec2 pixel = first + ivec2(0, row);
         if (all(lessThanEqual(pixel, last))) {
