@@ -376,7 +376,7 @@ struct TaaConstants {
     float clip_gamma;       // variance clip: the box is mean ± gamma · σ of the 3×3 neighbourhood
     float depth_tolerance;  // disocclusion: history rejected past this relative depth change
     uint history_valid;     // 0 after a resize, a camera cut or the first frame
-    uint still;             // 1: camera, draws and settings as in the last frame (no clip)
+    uint still;             // 1: camera, draws and settings as in the last frame (taa_still)
 };
 // Specialization constant of taa.frag.glsl: how the history is held to the neighbourhood.
 #define TAA_SPEC_CLIP 0

@@ -166,16 +166,11 @@ void taa_resolve(vec2 frag_coord, ivec2 pixel, ivec2 last, Neighbourhood nb, out
         // the history's depth without the filter's overshoot: the nearest texel's
         float h_depth = texelFetch(history, clamp(ivec2(uv_before * size), ivec2(0), last), 0).a;
         float reference = max(min(depth_before, h_depth), 1e-4);
-        // A still frame (nothing but the jitter changed since the last) keeps every history:
-        // a depth or a colour outside this frame's neighbourhood is another jitter's sample of
-        // the same image, not a disocclusion or a ghost, so neither test below applies.
-        bool still = taa.still != 0u;
-        bool same_surface = still || moved_itself || abs(h_depth - depth_before) <= taa.depth_tolerance * reference;
+        // (A still frame with a valid history never comes here: it takes taa_still.)
+        bool same_surface = moved_itself || abs(h_depth - depth_before) <= taa.depth_tolerance * reference;
         if (same_surface) {
             vec3 past = to_ycocg(compress(finite_hdr(h.rgb)));
-            if (still) {
-                // the history as it is: the mean of the jitters so far
-            } else if (CLIP == TAA_CLAMP) {
+            if (CLIP == TAA_CLAMP) {
                 past = clamp(past, lo, hi);
             } else {
                 vec3 box_lo = max(lo, mean - taa.clip_gamma * sigma);
@@ -191,9 +186,10 @@ void taa_resolve(vec2 frag_coord, ivec2 pixel, ivec2 last, Neighbourhood nb, out
 }
 
 // A still frame's pixel (taa.still, with a valid history): the jittered colour blended into the
-// history at the same pixel, computed as taa_resolve does there, with the history kept whole
-// (the view has not moved, so the history's texel is the pixel's: the Catmull-Rom filter at a
-// texel centre is that texel, and neither rejection applies). The history keeps its depth: the
+// history at the same pixel, in taa_resolve's colour space, with the history kept whole (the
+// view has not moved, so the history's texel is the pixel's: the Catmull-Rom filter at a texel
+// centre is that texel; and neither rejection applies: a depth or a colour outside this frame's
+// neighbourhood is another jitter's sample of the same image, not a disocclusion or a ghost). The history keeps its depth: the
 // view is the same, and the next moving frame compares against it. Two fetches instead of the
 // neighbourhood's 9, 2 gathers and the 6 history taps.
 void taa_still(ivec2 pixel, out vec4 resolved, out vec4 next_history) {
