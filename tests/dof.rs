@@ -96,16 +96,17 @@ fn an_infinite_f_number_is_the_pinhole() {
         ..FrameParams::default()
     };
     let (pinhole, _) = focused(&context, &scene, &base(), &params, None, 0).unwrap();
-    let (lens, _) = focused(
-        &context,
-        &scene,
-        &base(),
-        &params,
-        Some(dof::Config::default()),
-        0,
-    )
-    .unwrap();
-    assert!(pinhole == lens);
+    for resolution in [dof::Resolution::Full, dof::Resolution::Half] {
+        let config = dof::Config {
+            resolution,
+            ..dof::Config::default()
+        };
+        let (lens, _) = focused(&context, &scene, &base(), &params, Some(config), 0).unwrap();
+        assert!(
+            pinhole == lens,
+            "{resolution:?}: an in-focus frame is not the pinhole's"
+        );
+    }
     common::finish(context);
 }
 
@@ -179,12 +180,14 @@ fn on_the_dof_lesson_the_default_is_nearer_the_lens_than_the_pinhole() {
 }
 
 /// The default scene at 320×180 (85 mm f/1.4 on its centre: radii up to 6 px), against 32 lens
-/// positions: the default gather beats the pinhole frame in RMSE and in FLIP, and the
-/// half-resolution gather beats it in RMSE (measured: pinhole 0.0214 / 0.0094, full 0.0167 /
-/// 0.0092, half 0.0182 / 0.0105). Before the tap's distance was its texel's, an in-focus bright
-/// neighbour bled into a blurred background pixel a tap under a pixel out (full: FLIP 0.0108);
-/// before the downsample left in-focus pixels out of a defocused block, half resolution was
-/// 1.5× the pinhole's RMSE (0.0312).
+/// positions: both resolutions beat the pinhole frame in RMSE and in FLIP. Measured: pinhole
+/// 0.0214 / 0.0094; full 0.0159 / 0.0089, half 0.0160 / 0.0087 (against 128 lens positions). Before
+/// the small discs were gathered a pixel at a time, every pixel of the disc a tap, the spiral's
+/// points put several taps on one texel and none on its neighbour: full 0.0167 / 0.0092 and half
+/// 0.0182 / 0.0105, which fails the half-resolution FLIP. Before the tap's distance was its
+/// texel's, an in-focus bright neighbour bled into a blurred background pixel a tap under a pixel
+/// out (full: FLIP 0.0108); before the downsample left in-focus pixels out of a defocused block,
+/// half resolution was 1.5× the pinhole's RMSE (0.0312).
 #[test]
 fn on_the_default_scene_both_resolutions_are_nearer_the_lens_than_the_pinhole() {
     let context = common::context();
@@ -218,10 +221,12 @@ fn on_the_default_scene_both_resolutions_are_nearer_the_lens_than_the_pinhole() 
         pinhole.flip_mean
     );
     assert!(
-        half.rmse < pinhole.rmse,
-        "half resolution: RMSE {:.4} against the pinhole's {:.4}",
+        half.rmse < pinhole.rmse && half.flip_mean < pinhole.flip_mean,
+        "half resolution: RMSE {:.4} and FLIP {:.4} against the pinhole's {:.4} and {:.4}",
         half.rmse,
-        pinhole.rmse
+        half.flip_mean,
+        pinhole.rmse,
+        pinhole.flip_mean
     );
     common::finish(context);
 }

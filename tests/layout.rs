@@ -661,7 +661,7 @@ fn specialization_constant_ids_match_the_glsl() {
         Some(spec::DOF_SPEC_SAMPLES)
     );
     assert_eq!(
-        reflection(&shaders::DOF_COC_FRAG).spec_id("HALF"),
+        reflection(&shaders::DOF_GATHER_FRAG).spec_id("HALF"),
         Some(spec::DOF_SPEC_HALF)
     );
     assert_eq!(

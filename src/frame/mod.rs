@@ -15,8 +15,11 @@
 //!    `outline_out` (which TAA and the post chain then read instead of `hdr`).
 //! 4. **taa** — `--aa taa|msaa-taa`: the jittered frame blended into its reprojected history;
 //!    the post chain reads its output (`taa_out`) instead of `hdr`.
-//! 4. **dof_coc**, **dof_tiles**, **dof_neighbours**, **dof_gather** — `--dof F,N,FOCUS`: the
-//!    thin lens's circle of confusion, the near field's reach, the disc gather into `dof_out`.
+//! 4. **dof_coc**, (**dof_downsample**), **dof_tiles**, **dof_neighbours**, **dof_gather**,
+//!    (**dof_composite**) — `--dof F,N,FOCUS`: the thin lens's circle of confusion, at half
+//!    resolution (the default) its 2 × 2 blocks, the near field's reach, the disc gather, and at
+//!    half resolution the composite that gathers the small discs at full resolution, into
+//!    `dof_out`.
 //! 4. **motion_blur_tiles**, **motion_blur_neighbours**, **motion_blur** — `--motion-blur S`:
 //!    the velocity's tile and neighbourhood maxima, then McGuire's reconstruction into
 //!    `motion_blur_out`, which the post chain reads.

@@ -11,9 +11,13 @@
 //! the physical f / 2N when the field is the one f gives on that sensor. The reference renders
 //! exactly that lens (`src/sweep/dof.rs`).
 //!
-//! Passes: `dof_coc` (colour + signed radius), `dof_tiles` and `dof_neighbours` (the largest
-//! near-field radius around each tile: a blurred foreground spreads over sharp pixels),
-//! `dof_gather` (the disc gather that scatters, near and far fields apart, composited).
+//! Passes: `dof_coc` (colour + signed radius), at half resolution `dof_downsample` (2 × 2
+//! blocks weighted towards their defocused pixels), `dof_tiles` and `dof_neighbours` (the
+//! largest near-field radius around each tile: a blurred foreground spreads over sharp pixels),
+//! `dof_gather` (the disc gather that scatters, near and far fields apart, composited: every
+//! pixel of a disc up to 2½ px, a spiral of taps beyond) and at half resolution
+//! `dof_composite` (discs up to 2½ px gathered at full resolution, the half-resolution gather
+//! upsampled beyond).
 
 use ash::vk;
 
@@ -57,13 +61,16 @@ pub fn default_max_radius(height: u32) -> f32 {
     stepped.clamp(TILE as f32, LARGEST_RADIUS)
 }
 
-/// Where the gather runs.
+/// Where the gather runs. Half is the default: on the DOF lesson it is nearer the lens than
+/// full resolution (its 32 taps cover a disc four times as densely), and the discs it cannot
+/// draw (up to 2½ px) are gathered at full resolution by its composite.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Resolution {
     Full,
-    /// The gather at half resolution, then `dof_composite` blends it with the sharp frame by
-    /// each pixel's own radius (and the near field's coverage).
+    /// The gather at half resolution, then `dof_composite` gathers the small discs at full
+    /// resolution and blends the half-resolution gather with the sharp frame elsewhere, by each
+    /// pixel's own radius (and the near field's coverage).
     Half,
 }
 
@@ -91,7 +98,7 @@ impl Default for Config {
         Config {
             samples: 32,
             max_radius: None,
-            resolution: Resolution::Full,
+            resolution: Resolution::Half,
         }
     }
 }
@@ -148,7 +155,10 @@ impl Params {
 
 #[derive(Clone, Copy, Debug)]
 pub struct Targets {
+    /// Colour and signed radius at full resolution.
     pub coc: TargetId,
+    /// The same at half resolution, where the gather runs there (`coc` otherwise).
+    pub coc_gathered: TargetId,
     pub tiles: TargetId,
     pub neighbours: TargetId,
     /// The gather's output: the result at full resolution, the half-resolution blur otherwise.
@@ -165,7 +175,11 @@ pub fn declare(table: &mut TargetTable, config: Option<Config>, height: u32) -> 
         true => TargetSize::Divided(2),
         false => TargetSize::Full,
     };
-    let coc = table.add(TargetDesc::new("dof_coc", HDR_FORMAT).size(size));
+    let coc = table.add(TargetDesc::new("dof_coc", HDR_FORMAT));
+    let coc_gathered = match half {
+        true => table.add(TargetDesc::new("dof_downsample", HDR_FORMAT).size(size)),
+        false => coc,
+    };
     let gathered = table.add(TargetDesc::new("dof_gather", HDR_FORMAT).size(size));
     let output = match half {
         true => table.add(TargetDesc::new("dof_out", HDR_FORMAT)),
@@ -173,6 +187,7 @@ pub fn declare(table: &mut TargetTable, config: Option<Config>, height: u32) -> 
     };
     Targets {
         coc,
+        coc_gathered,
         tiles: table.add(TargetDesc::new("dof_tiles", VELOCITY_FORMAT).size(tiles)),
         neighbours: table.add(TargetDesc::new("dof_neighbours", VELOCITY_FORMAT).size(tiles)),
         gathered,
@@ -197,14 +212,17 @@ pub fn passes(
     let scale = if half { 0.5f32 } else { 1.0 };
     let max_radius = config.max_radius_at(height);
     let tile = (tile_edge(max_radius) as f32 * scale) as i32;
-    // dof_coc computes full-resolution radii and halves them itself at half resolution.
+    // dof_coc computes full-resolution radii and dof_downsample halves them.
     let full = move || lens_constants(max_radius, tile, 1.0);
     let own = move || lens_constants(max_radius, tile, scale);
-    let mut descs = vec![circle_of_confusion(half, colour, depth, targets, full())];
+    let mut descs = vec![circle_of_confusion(colour, depth, targets, full())];
+    if half {
+        descs.push(downsample(targets));
+    }
     descs.extend(near_field(targets, own()));
     descs.push(gather(config.samples, half, targets, own()));
     if half {
-        descs.push(composite(colour, depth, targets, full()));
+        descs.push(composite(targets, full()));
     }
     crate::passes::post::make_all(device, cache, frame_layout, table, descs)
 }
@@ -232,7 +250,6 @@ const PUSH: u32 = std::mem::size_of::<DofConstants>() as u32;
 
 /// `dof_coc`: the colour with each pixel's signed radius (negative in front of the focus).
 fn circle_of_confusion(
-    half: bool,
     colour: TargetId,
     depth: TargetId,
     targets: Targets,
@@ -241,12 +258,27 @@ fn circle_of_confusion(
     PostDesc {
         name: "dof_coc".into(),
         fragment: &shaders::DOF_COC_FRAG,
-        specialization: Specialization::new().with(spec::DOF_SPEC_HALF, u32::from(half)),
+        specialization: Specialization::new(),
         inputs: vec![Input::texels(colour), Input::texels(depth)],
         output: targets.coc,
         output_mip: None,
         push_bytes: PUSH,
         constants,
+    }
+}
+
+/// `dof_downsample` (half resolution only): each 2 × 2 block's colour and radius, weighted
+/// towards its defocused pixels.
+fn downsample(targets: Targets) -> PostDesc<'static> {
+    PostDesc {
+        name: "dof_downsample".into(),
+        fragment: &shaders::DOF_DOWNSAMPLE_FRAG,
+        specialization: Specialization::new(),
+        inputs: vec![Input::texels(targets.coc)],
+        output: targets.coc_gathered,
+        output_mip: None,
+        push_bytes: 0,
+        constants: Box::new(|_| Push::none()),
     }
 }
 
@@ -258,7 +290,7 @@ fn near_field(targets: Targets, constants: Constants) -> [PostDesc<'static>; 2] 
             name: "dof_tiles".into(),
             fragment: &shaders::DOF_TILES_FRAG,
             specialization: Specialization::new(),
-            inputs: vec![Input::texels(targets.coc)],
+            inputs: vec![Input::texels(targets.coc_gathered)],
             output: targets.tiles,
             output_mip: None,
             push_bytes: PUSH,
@@ -287,7 +319,7 @@ fn gather(samples: u32, half: bool, targets: Targets, constants: Constants) -> P
             .with(spec::DOF_SPEC_SAMPLES, samples)
             .with(spec::DOF_SPEC_HALF, u32::from(half)),
         inputs: vec![
-            Input::texels(targets.coc),
+            Input::texels(targets.coc_gathered),
             Input::texels(targets.neighbours),
         ],
         output: targets.gathered,
@@ -297,23 +329,18 @@ fn gather(samples: u32, half: bool, targets: Targets, constants: Constants) -> P
     }
 }
 
-/// `dof_composite` (half resolution only): the half-resolution gather blended with the sharp
-/// frame by each pixel's own radius.
-fn composite(
-    colour: TargetId,
-    depth: TargetId,
-    targets: Targets,
-    constants: Constants,
-) -> PostDesc<'static> {
+/// `dof_composite` (half resolution only): small discs gathered at full resolution, the
+/// half-resolution gather blended with the sharp frame by each pixel's own radius elsewhere.
+fn composite(targets: Targets, constants: Constants) -> PostDesc<'static> {
     PostDesc {
         name: "dof_composite".into(),
         fragment: &shaders::DOF_COMPOSITE_FRAG,
         specialization: Specialization::new(),
         inputs: vec![
-            Input::texels(colour),
-            Input::texels(depth),
-            Input::texels(targets.gathered),
             Input::texels(targets.coc),
+            Input::texels(targets.gathered),
+            Input::texels(targets.coc_gathered),
+            Input::texels(targets.neighbours),
         ],
         output: targets.output,
         output_mip: None,

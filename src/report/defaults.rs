@@ -429,7 +429,8 @@ mod tests {
             "dof-lesson.json",
             json!({"rows": [
                 {"samples": null, "resolution": null, "rmse": 0.08, "flip_mean": 0.06},
-                {"samples": dof.samples, "resolution": "full", "rmse": 0.04, "flip_mean": 0.03},
+                {"samples": dof.samples, "resolution": "full", "rmse": 0.07, "flip_mean": 0.07},
+                {"samples": dof.samples, "resolution": "half", "rmse": 0.04, "flip_mean": 0.03},
             ]}),
         );
         let mut md = String::new();

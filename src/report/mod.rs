@@ -311,6 +311,7 @@ pub const ALL_EFFECTS_FLAGS: &[&str] = &[
 /// The gather passes held to [`GATHER_BUDGET_COPIES`].
 pub const GATHER_PASSES: &[&str] = &[
     "dof_gather",
+    "dof_composite",
     "taa",
     "fxaa",
     "god_rays",
@@ -344,7 +345,8 @@ pub fn budget_of(name: &str) -> Option<f64> {
 
 /// The passes whose cost is their memory traffic: one read and one write of a target a pixel
 /// (or a few taps), with arithmetic that hides behind the loads. Not in it: passes that rasterise
-/// geometry, gather many taps (blurs, DOF, motion blur, god rays' march, SSAO, TAA, FXAA, the
+/// geometry, gather many taps (blurs, DOF's gather and its composite, which gathers the small
+/// discs at full resolution, motion blur, god rays' march, SSAO, TAA, FXAA, the
 /// outline's Sobel composite) or reduce a tile (the neighbourhood maxima read 9 tiles a tile).
 pub const BANDWIDTH_BOUND: &[&str] = &[
     "copy",
@@ -358,8 +360,8 @@ pub const BANDWIDTH_BOUND: &[&str] = &[
     "vignette",
     "fisheye",
     "dof_coc",
+    "dof_downsample",
     "dof_tiles",
-    "dof_composite",
     "motion_blur_tiles",
     "god_rays_occlusion",
     "god_rays_composite",
