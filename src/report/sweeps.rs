@@ -179,11 +179,13 @@ fn dof() -> Sweep {
         defaults: json(&passes::dof::Config::default()),
         max_rows: 30,
         why: "Against the average of pinhole renders over the thin lens's aperture. The row \
-              without taps is the sharp frame (no DOF). The default gathers at full \
-              resolution: on the default scene, whose circles are a few pixels, half \
-              resolution's 2×2 blocks and upsample blur more than the lens does (it beats the \
-              sharp frame in RMSE, not in FLIP); on the DOF lesson's large discs half \
-              resolution is both closer to the lens and cheaper (`--dof-resolution half`).",
+              without taps is the sharp frame (no DOF). The default gathers at half \
+              resolution, and its composite gathers the discs of 2½ px or less at full \
+              resolution, every pixel of the disc a tap: on the DOF lesson's large discs half \
+              resolution is both closer to the lens and cheaper than full (its taps cover a \
+              disc four times as densely), and on the default scene, whose circles are a few \
+              pixels, the two are within a few per cent of each other and both beat the sharp \
+              frame in RMSE and FLIP.",
     }
 }
 
