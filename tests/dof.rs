@@ -390,3 +390,54 @@ fn the_largest_radius_and_its_tiles_follow_the_height() {
     renderer.destroy(&context.device).unwrap();
     common::finish(context);
 }
+
+/// The half-resolution composite's compute kernel (a 5 × 5 window slid down columns of 16
+/// pixels in registers) writes what the fragment kernel writes, texel for texel, on the DOF
+/// lesson at 160×90 (not a whole number of 16-pixel tiles: the last row of tiles half outside),
+/// where both the small discs of the grid and the wide ones of the half-resolution gather are
+/// there to compare.
+#[test]
+fn the_compute_composite_writes_what_the_fragment_composite_writes() {
+    use avance::passes::tile::{Kernel, Kernels};
+    let context = common::context();
+    let path = format!("{}/assets/lesson-dof.glb", env!("CARGO_MANIFEST_DIR"));
+    let scene = load(std::path::Path::new(&path)).unwrap();
+    let params = FrameParams {
+        dof: avance::sweep::dof::default_lens(&scene, 160, 90).unwrap(),
+        ..FrameParams::default()
+    };
+    let config = |kernel: Kernel| Config {
+        width: 160,
+        height: 90,
+        kernels: Kernels::all(kernel),
+        ..base()
+    };
+    let render = |kernel: Kernel, dof: Option<dof::Config>| {
+        focused(&context, &scene, &config(kernel), &params, dof, 0)
+            .unwrap()
+            .0
+    };
+    let lens = Some(dof::Config::default());
+    let (fragment, compute) = (
+        render(Kernel::Fragment, lens),
+        render(Kernel::Compute, lens),
+    );
+    let pinhole = render(Kernel::Fragment, None);
+    let differing = (0..fragment.len())
+        .filter(|&i| fragment[i] != compute[i])
+        .collect::<Vec<_>>();
+    assert!(
+        differing.is_empty(),
+        "{} texels differ, the first at {:?}",
+        differing.len(),
+        differing.first().map(|i| (i % 160, i / 160))
+    );
+    let blurred = (0..fragment.len())
+        .filter(|&i| fragment[i] != pinhole[i])
+        .count();
+    assert!(
+        blurred > fragment.len() / 4,
+        "{blurred} texels differ from the pinhole's"
+    );
+    common::finish(context);
+}

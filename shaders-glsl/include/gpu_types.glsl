@@ -448,8 +448,8 @@ struct DofConstants {
     float pad1;
     float pad2;
 };
-// Specialization constants: dof_gather.frag.glsl's taps over the disc; dof_coc.frag.glsl at half
-// resolution (each texel the mean of 2×2 pixels, radii in half-resolution pixels).
+// Specialization constants: dof_gather.frag.glsl's taps over the disc (the spiral beyond 2½ px), and
+// whether it runs at half resolution (alpha then carries the near field's coverage to dof_composite).
 #define DOF_SPEC_SAMPLES 0
 #define DOF_SPEC_HALF 1
 

@@ -354,6 +354,10 @@ impl Run<'_> {
                     f.extend(strings(&["--compute", compute, "--json"]));
                     f.push(path_arg(&run_file));
                     f.extend(strings(case.flags));
+                    if let Some(scene) = case.scene {
+                        f.push("--scene".into());
+                        f.push(path_arg(&lesson_scene(scene)));
+                    }
                     f.extend(self.size_flags());
                     println!(
                         "report: {} round {}/{ROUNDS}, --compute {compute}",
@@ -370,6 +374,7 @@ impl Run<'_> {
                 "pass": case.pass,
                 "timed": case.timed,
                 "flags": case.flags,
+                "scene": case.scene,
                 "fragment": fragment,
                 "compute": compute,
             }));

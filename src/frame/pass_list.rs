@@ -332,7 +332,7 @@ fn dof_passes(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result<()> {
             cache,
             layout,
             parts.table,
-            (d, config.height),
+            (d, config.height, config.kernels.dof_composite),
             targets.dof,
             colour,
             depth,

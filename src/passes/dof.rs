@@ -26,6 +26,7 @@ use crate::gpu_types::{spec, DofConstants};
 use crate::graph::{TargetDesc, TargetId, TargetSize, TargetTable};
 use crate::passes::forward::{HDR_FORMAT, VELOCITY_FORMAT};
 use crate::passes::post::{Constants, Input, PostDesc, PostPass, Push};
+use crate::passes::tile::Kernel;
 use crate::scene::camera::View;
 use crate::shaders;
 use crate::vk::pipeline::{PipelineCache, Specialization};
@@ -201,7 +202,7 @@ pub fn passes(
     cache: &PipelineCache,
     frame_layout: vk::DescriptorSetLayout,
     table: &TargetTable,
-    (config, height): (Config, u32),
+    (config, height, kernel): (Config, u32, Kernel),
     targets: Targets,
     colour: TargetId,
     depth: TargetId,
@@ -221,10 +222,12 @@ pub fn passes(
     }
     descs.extend(near_field(targets, own()));
     descs.push(gather(config.samples, half, targets, own()));
+    let mut descs: Vec<_> = descs.into_iter().map(|desc| (desc, None)).collect();
     if half {
-        descs.push(composite(targets, full()));
+        let twin = (kernel, &shaders::DOF_COMPOSITE_COMP);
+        descs.push((composite(targets, full()), Some(twin)));
     }
-    crate::passes::post::make_all(device, cache, frame_layout, table, descs)
+    crate::passes::post::make_twinned(device, cache, frame_layout, table, descs)
 }
 
 /// The push constants of every DoF pass: the lens, and the radii in pixels of `scale` × the

@@ -422,25 +422,16 @@ pub fn post_passes(
     let mut descs = Vec::new();
     if let Some(radius) = glow {
         for desc in glow_descs(radius, targets) {
-            descs.push((desc, (kernels.outline_glow, &shaders::OUTLINE_GLOW_COMP)));
+            descs.push((
+                desc,
+                Some((kernels.outline_glow, &shaders::OUTLINE_GLOW_COMP)),
+            ));
         }
     }
     let composite = composite_desc(config, glow, targets, sources);
     let twin = (kernels.outline_composite, &shaders::OUTLINE_COMPOSITE_COMP);
-    descs.push((composite, twin));
-    let mut passes = Vec::new();
-    for (desc, twin) in descs {
-        match PostPass::with_kernel(device, cache, frame_layout, table, desc, twin) {
-            Ok(pass) => passes.push(pass),
-            Err(e) => {
-                for pass in passes {
-                    Box::new(pass).destroy(device);
-                }
-                return Err(e);
-            }
-        }
-    }
-    Ok(passes)
+    descs.push((composite, Some(twin)));
+    crate::passes::post::make_twinned(device, cache, frame_layout, table, descs)
 }
 
 /// `outline_glow_h` and `outline_glow_v`: the hull mask blurred along x, then along y, by a

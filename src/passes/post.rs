@@ -316,9 +316,26 @@ pub fn make_all(
     table: &TargetTable,
     descs: Vec<PostDesc>,
 ) -> Result<Vec<PostPass>> {
+    let descs = descs.into_iter().map(|desc| (desc, None)).collect();
+    make_twinned(device, cache, frame_layout, table, descs)
+}
+
+/// The passes of `descs`, each with its compute twin and the kernel to run where it has one
+/// ([`PostPass::with_kernel`]); on a failure, those made are destroyed.
+pub fn make_twinned(
+    device: &Device,
+    cache: &PipelineCache,
+    frame_layout: vk::DescriptorSetLayout,
+    table: &TargetTable,
+    descs: Vec<(PostDesc, Option<(Kernel, &Spirv)>)>,
+) -> Result<Vec<PostPass>> {
     let mut made = Vec::new();
-    for desc in descs {
-        match PostPass::new(device, cache, frame_layout, table, desc) {
+    for (desc, twin) in descs {
+        let pass = match twin {
+            Some(twin) => PostPass::with_kernel(device, cache, frame_layout, table, desc, twin),
+            None => PostPass::new(device, cache, frame_layout, table, desc),
+        };
+        match pass {
             Ok(pass) => made.push(pass),
             Err(e) => {
                 for pass in made {

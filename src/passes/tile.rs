@@ -297,20 +297,23 @@ pub struct Kernels {
     /// Both passes of the glow's blur (`outline_glow_h`, `outline_glow_v`).
     pub outline_glow: Kernel,
     pub taa: Kernel,
+    /// The depth of field's half-resolution composite.
+    pub dof_composite: Kernel,
 }
 
 /// The passes with a compute twin, by their pass names (`outline_glow`: both of the glow's).
-pub const TWINNED: [&str; 3] = ["outline_composite", "outline_glow", "taa"];
+pub const TWINNED: [&str; 4] = ["outline_composite", "outline_glow", "taa", "dof_composite"];
 
 impl Default for Kernels {
     /// The faster of the two on the frame's wall clock on this project's machine (the report's
-    /// `kernels` section): the outline composite's tile saves more fetches than its loads and
-    /// stores cost; TAA's does not (docs/frame-cost.md).
+    /// `kernels` section): the outline composite's tile and the DOF composite's window save
+    /// more fetches than their loads and stores cost; TAA's tile does not (docs/frame-cost.md).
     fn default() -> Kernels {
         Kernels {
             outline_composite: Kernel::Compute,
             outline_glow: Kernel::Fragment,
             taa: Kernel::Fragment,
+            dof_composite: Kernel::Compute,
         }
     }
 }
@@ -321,6 +324,7 @@ impl Kernels {
             outline_composite: kernel,
             outline_glow: kernel,
             taa: kernel,
+            dof_composite: kernel,
         }
     }
 
@@ -336,6 +340,9 @@ impl Kernels {
         if self.taa == Kernel::Compute {
             names.push("taa");
         }
+        if self.dof_composite == Kernel::Compute {
+            names.push("dof_composite");
+        }
         names
     }
 
@@ -350,6 +357,7 @@ impl Kernels {
             "outline_composite" => Some(&mut self.outline_composite),
             "outline_glow" => Some(&mut self.outline_glow),
             "taa" => Some(&mut self.taa),
+            "dof_composite" => Some(&mut self.dof_composite),
             _ => None,
         }
     }

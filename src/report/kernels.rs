@@ -14,29 +14,48 @@ use super::markdown::{finite, load, num, table, took};
 use crate::passes::tile::{Kernel, Kernels};
 
 /// A pass with two kernels (its `--compute` name), the passes of the bench that are its
-/// timestamps, and the frame flags that turn it on.
+/// timestamps, the frame flags that turn it on, and the lesson scene it runs on (None: the
+/// default scene).
 pub struct Case {
     pub pass: &'static str,
     pub timed: &'static [&'static str],
     pub flags: &'static [&'static str],
+    pub scene: Option<&'static str>,
 }
 
-/// The cases, each on the default scene with its effect at its defaults.
-pub const CASES: [Case; 3] = [
+/// The cases, each with its effect at its defaults: on the default scene, and the DOF's
+/// composite also on its lesson, whose discs are wider (the two kernels split there).
+pub const CASES: [Case; 5] = [
     Case {
         pass: "outline_composite",
         timed: &["outline_composite"],
         flags: &["--outline", "both", "--outline-glow", "4"],
+        scene: None,
     },
     Case {
         pass: "outline_glow",
         timed: &["outline_glow_h", "outline_glow_v"],
         flags: &["--outline", "both", "--outline-glow", "4"],
+        scene: None,
     },
     Case {
         pass: "taa",
         timed: &["taa"],
         flags: &["--aa", "taa"],
+        scene: None,
+    },
+    Case {
+        pass: "dof_composite",
+        timed: &["dof_composite"],
+        flags: &["--dof", "50,2.8,6"],
+        scene: None,
+    },
+    Case {
+        pass: "dof_composite",
+        timed: &["dof_composite"],
+        // The lens of the report's DOF lesson sweep (85 mm f/1.4 on the row's middle).
+        flags: &["--dof", "85,1.4,15.93"],
+        scene: Some("lesson-dof.glb"),
     },
 ];
 
@@ -117,7 +136,9 @@ pub fn section(md: &mut String, data: &Path) {
     let _ = writeln!(
         md,
         "Each post pass with a compute twin (a shared-memory tile, read by a sliding 3×3 \
-         window where the pass's stencil is one, `src/passes/tile.rs`), timed both ways in the same frame: `avance bench --baseline copy \
+         window where the pass's stencil is one; for the DOF's composite a 5×5 window slid \
+         down a column in registers; `src/passes/tile.rs`), timed both ways in the same \
+         frame: `avance bench --baseline copy \
          --frames {} --compute none|PASS` alternated {} rounds at {}×{}. The verdict is the \
          frame's wall clock (lavapipe's timestamps do not bracket a dispatch), the median of \
          each round's ratio, and within {:.0} % of 1 a tie; the pass's own timestamps are shown \
@@ -175,13 +196,17 @@ fn row(case: &Value) -> Vec<String> {
         .collect();
     vec![
         timed.join(" + "),
-        case["flags"]
-            .as_array()
-            .into_iter()
-            .flatten()
-            .map(num)
-            .collect::<Vec<_>>()
-            .join(" "),
+        case["scene"]
+            .as_str()
+            .map(|scene| format!("`{scene}` "))
+            .unwrap_or_default()
+            + &case["flags"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .map(num)
+                .collect::<Vec<_>>()
+                .join(" "),
         ms(fragment_wall),
         copies(fragment_copies),
         ms(compute_wall),
