@@ -345,3 +345,40 @@ fn the_march_adds_nothing_with_the_sun_behind_and_needs_the_shadow_map() {
     assert!(error.to_string().contains("shadow map"), "{error}");
     common::finish(context);
 }
+
+/// The half-resolution march's upsample as a compute kernel (a 4×4 window of half-resolution
+/// texels slid down columns in registers) writes what the fragment kernel writes, texel for
+/// texel, on the god-ray lesson at 160×90 (not a whole number of 16-pixel tiles), where its
+/// shafts are there to compare.
+#[test]
+fn the_compute_upsample_writes_what_the_fragment_upsample_writes() {
+    use avance::passes::tile::{Kernel, Kernels};
+    let context = common::context();
+    let path = format!("{}/assets/lesson-god-rays.glb", env!("CARGO_MANIFEST_DIR"));
+    let scene = load(std::path::Path::new(&path)).unwrap();
+    let config = |kernel: Kernel, on: bool| Config {
+        width: 160,
+        height: 90,
+        kernels: Kernels::all(kernel),
+        god_rays: on.then(|| god_rays::Config::march(16, god_rays::Resolution::Half)),
+        ..base(false)
+    };
+    let fragment = render_march(&context, &scene, config(Kernel::Fragment, true), false).0;
+    let compute = render_march(&context, &scene, config(Kernel::Compute, true), false).0;
+    let without = render_march(&context, &scene, config(Kernel::Fragment, false), false).0;
+    let differing = (0..fragment.len())
+        .filter(|&i| fragment[i] != compute[i])
+        .collect::<Vec<_>>();
+    assert!(
+        differing.is_empty(),
+        "{} texels differ, the first at {:?}",
+        differing.len(),
+        differing.first().map(|i| (i % 160, i / 160))
+    );
+    let lit = shafts(&fragment, &without)
+        .iter()
+        .filter(|s| **s > 1e-3)
+        .count();
+    assert!(lit > fragment.len() / 4, "{lit} texels with shafts");
+    common::finish(context);
+}

@@ -387,7 +387,7 @@ fn god_rays_passes(parts: &Parts, after: &mut Vec<Box<dyn Pass>>) -> Result<()> 
             cache,
             layout,
             parts.table,
-            g,
+            (g, config.kernels.god_rays_upsample),
             targets.god_rays,
             parts.scene,
             sources,

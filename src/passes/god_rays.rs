@@ -39,6 +39,7 @@ use crate::gpu_types::{spec, GodRaysConstants, GodRaysMarchConstants};
 use crate::graph::{TargetDesc, TargetId, TargetSize, TargetTable};
 use crate::passes::forward::{HDR_FORMAT, VELOCITY_FORMAT};
 use crate::passes::post::{Constants, Input, PostDesc, PostPass, Push};
+use crate::passes::tile::Kernel;
 use crate::scene::camera::View;
 use crate::scene::{Aabb, LightKind, Scene};
 use crate::shaders;
@@ -208,7 +209,7 @@ pub fn passes(
     cache: &PipelineCache,
     frame_layout: vk::DescriptorSetLayout,
     table: &TargetTable,
-    config: Config,
+    (config, upsample_kernel): (Config, Kernel),
     targets: Targets,
     scene: &Scene,
     sources: Sources,
@@ -217,7 +218,16 @@ pub fn passes(
         Method::Radial => radial_descs(config, targets, scene, sources)?,
         Method::March => march_descs(config, targets, scene, sources)?,
     };
-    crate::passes::post::make_all(device, cache, frame_layout, table, descs)
+    // The half-resolution upsample has a compute twin.
+    let twin = (upsample_kernel, &shaders::GOD_RAYS_UPSAMPLE_COMP);
+    let descs = descs
+        .into_iter()
+        .map(|desc| {
+            let twinned = desc.name == "god_rays_upsample";
+            (desc, twinned.then_some(twin))
+        })
+        .collect();
+    crate::passes::post::make_twinned(device, cache, frame_layout, table, descs)
 }
 
 /// GPU Gems 3 ch. 13: the occlusion image, the radial blur towards the sun, the composite.

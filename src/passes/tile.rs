@@ -299,21 +299,31 @@ pub struct Kernels {
     pub taa: Kernel,
     /// The depth of field's half-resolution composite.
     pub dof_composite: Kernel,
+    /// The god rays' half-resolution upsample (the march at half resolution).
+    pub god_rays_upsample: Kernel,
 }
 
 /// The passes with a compute twin, by their pass names (`outline_glow`: both of the glow's).
-pub const TWINNED: [&str; 4] = ["outline_composite", "outline_glow", "taa", "dof_composite"];
+pub const TWINNED: [&str; 5] = [
+    "outline_composite",
+    "outline_glow",
+    "taa",
+    "dof_composite",
+    "god_rays_upsample",
+];
 
 impl Default for Kernels {
     /// The faster of the two on the frame's wall clock on this project's machine (the report's
-    /// `kernels` section): the outline composite's tile and the DOF composite's window save
-    /// more fetches than their loads and stores cost; TAA's tile does not (docs/frame-cost.md).
+    /// `kernels` section): the outline composite's tile and the DOF composite's and god rays'
+    /// upsample's windows save more fetches than their loads and stores cost; TAA's tile does
+    /// not (docs/frame-cost.md).
     fn default() -> Kernels {
         Kernels {
             outline_composite: Kernel::Compute,
             outline_glow: Kernel::Fragment,
             taa: Kernel::Fragment,
             dof_composite: Kernel::Compute,
+            god_rays_upsample: Kernel::Compute,
         }
     }
 }
@@ -325,6 +335,7 @@ impl Kernels {
             outline_glow: kernel,
             taa: kernel,
             dof_composite: kernel,
+            god_rays_upsample: kernel,
         }
     }
 
@@ -343,6 +354,9 @@ impl Kernels {
         if self.dof_composite == Kernel::Compute {
             names.push("dof_composite");
         }
+        if self.god_rays_upsample == Kernel::Compute {
+            names.push("god_rays_upsample");
+        }
         names
     }
 
@@ -358,6 +372,7 @@ impl Kernels {
             "outline_glow" => Some(&mut self.outline_glow),
             "taa" => Some(&mut self.taa),
             "dof_composite" => Some(&mut self.dof_composite),
+            "god_rays_upsample" => Some(&mut self.god_rays_upsample),
             _ => None,
         }
     }

@@ -24,8 +24,8 @@ pub struct Case {
 }
 
 /// The cases, each with its effect at its defaults: on the default scene, and the DOF's
-/// composite also on its lesson, whose discs are wider (the two kernels split there).
-pub const CASES: [Case; 5] = [
+/// composite and the god rays' upsample also on their lessons (the kernels split there).
+pub const CASES: [Case; 7] = [
     Case {
         pass: "outline_composite",
         timed: &["outline_composite"],
@@ -56,6 +56,18 @@ pub const CASES: [Case; 5] = [
         // The lens of the report's DOF lesson sweep (85 mm f/1.4 on the row's middle).
         flags: &["--dof", "85,1.4,15.93"],
         scene: Some("lesson-dof.glb"),
+    },
+    Case {
+        pass: "god_rays_upsample",
+        timed: &["god_rays_upsample"],
+        flags: &["--god-rays"],
+        scene: None,
+    },
+    Case {
+        pass: "god_rays_upsample",
+        timed: &["god_rays_upsample"],
+        flags: &["--god-rays"],
+        scene: Some("lesson-god-rays.glb"),
     },
 ];
 
@@ -136,8 +148,8 @@ pub fn section(md: &mut String, data: &Path) {
     let _ = writeln!(
         md,
         "Each post pass with a compute twin (a shared-memory tile, read by a sliding 3×3 \
-         window where the pass's stencil is one; for the DOF's composite a 5×5 window slid \
-         down a column in registers; `src/passes/tile.rs`), timed both ways in the same \
+         window where the pass's stencil is one; for the DOF's composite and the god rays' \
+         upsample a window slid down a column in registers; `src/passes/tile.rs`), timed both ways in the same \
          frame: `avance bench --baseline copy \
          --frames {} --compute none|PASS` alternated {} rounds at {}×{}. The verdict is the \
          frame's wall clock (lavapipe's timestamps do not bracket a dispatch), the median of \

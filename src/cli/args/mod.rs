@@ -36,7 +36,8 @@ pub struct SceneArgs {
     pub height: u32,
     /// Post passes to run as compute kernels over shared-memory tiles instead of fragment
     /// shaders: 'default' (the faster on this project's machine), 'all', 'none', or a
-    /// comma-separated list of pass names (outline_composite, outline_glow, taa, dof_composite).
+    /// comma-separated list of pass names (outline_composite, outline_glow, taa, dof_composite,
+    /// god_rays_upsample).
     #[arg(long, default_value = "default", value_parser = Kernels::parse)]
     pub compute: Kernels,
 }
