@@ -552,17 +552,8 @@ fn taa_compute_writes_what_the_fragment_kernel_writes() {
     for history in [taa::History::CatmullRom, taa::History::Bilinear] {
         let fragment = render(Kernel::Fragment, history);
         let compute = render(Kernel::Compute, history);
-        let differing: Vec<usize> = (0..fragment.len())
-            .filter(|&i| fragment[i] != compute[i])
-            .collect();
-        assert!(
-            differing.is_empty(),
-            "{history:?}: {} texels differ, the first at {:?}",
-            differing.len(),
-            differing
-                .first()
-                .map(|i| (i % WIDTH as usize, i / WIDTH as usize))
-        );
+        let what = format!("taa, {history:?}");
+        common::assert_same_texels(&what, &fragment, &compute, WIDTH as usize);
     }
     common::finish(context);
 }

@@ -423,15 +423,7 @@ fn the_compute_composite_writes_what_the_fragment_composite_writes() {
         render(Kernel::Compute, lens),
     );
     let pinhole = render(Kernel::Fragment, None);
-    let differing = (0..fragment.len())
-        .filter(|&i| fragment[i] != compute[i])
-        .collect::<Vec<_>>();
-    assert!(
-        differing.is_empty(),
-        "{} texels differ, the first at {:?}",
-        differing.len(),
-        differing.first().map(|i| (i % 160, i / 160))
-    );
+    common::assert_same_texels("dof_composite", &fragment, &compute, 160);
     let blurred = (0..fragment.len())
         .filter(|&i| fragment[i] != pinhole[i])
         .count();

@@ -366,15 +366,7 @@ fn the_compute_upsample_writes_what_the_fragment_upsample_writes() {
     let fragment = render_march(&context, &scene, config(Kernel::Fragment, true), false).0;
     let compute = render_march(&context, &scene, config(Kernel::Compute, true), false).0;
     let without = render_march(&context, &scene, config(Kernel::Fragment, false), false).0;
-    let differing = (0..fragment.len())
-        .filter(|&i| fragment[i] != compute[i])
-        .collect::<Vec<_>>();
-    assert!(
-        differing.is_empty(),
-        "{} texels differ, the first at {:?}",
-        differing.len(),
-        differing.first().map(|i| (i % 160, i / 160))
-    );
+    common::assert_same_texels("god_rays_upsample", &fragment, &compute, 160);
     let lit = shafts(&fragment, &without)
         .iter()
         .filter(|s| **s > 1e-3)

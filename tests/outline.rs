@@ -335,15 +335,7 @@ fn the_compute_composite_writes_what_the_fragment_composite_writes() {
     };
     let fragment = render(Kernel::Fragment);
     let compute = render(Kernel::Compute);
-    let differing = (0..fragment.len())
-        .filter(|&i| fragment[i] != compute[i])
-        .collect::<Vec<_>>();
-    assert!(
-        differing.is_empty(),
-        "{} texels differ, the first at {:?}",
-        differing.len(),
-        differing.first().map(|i| (i % 160, i / 160))
-    );
+    common::assert_same_texels("outline_composite", &fragment, &compute, 160);
     let lines = fragment.iter().filter(|t| t[..3] == MAGENTA).count();
     assert!(lines > 100, "{lines} outline texels");
     common::finish(context);

@@ -38,7 +38,7 @@ use crate::error::{Error, Result};
 use crate::gpu_types::{spec, GodRaysConstants, GodRaysMarchConstants};
 use crate::graph::{TargetDesc, TargetId, TargetSize, TargetTable};
 use crate::passes::forward::{HDR_FORMAT, VELOCITY_FORMAT};
-use crate::passes::post::{Constants, Input, PostDesc, PostPass, Push};
+use crate::passes::post::{Constants, Input, PostDesc, PostPass, Push, Twin};
 use crate::passes::tile::Kernel;
 use crate::scene::camera::View;
 use crate::scene::{Aabb, LightKind, Scene};
@@ -215,18 +215,12 @@ pub fn passes(
     sources: Sources,
 ) -> Result<Vec<PostPass>> {
     let descs = match config.method {
-        Method::Radial => radial_descs(config, targets, scene, sources)?,
-        Method::March => march_descs(config, targets, scene, sources)?,
+        Method::Radial => radial_descs(config, targets, scene, sources)?
+            .into_iter()
+            .map(|desc| (desc, None))
+            .collect(),
+        Method::March => march_descs(config, targets, scene, sources, upsample_kernel)?,
     };
-    // The half-resolution upsample has a compute twin.
-    let twin = (upsample_kernel, &shaders::GOD_RAYS_UPSAMPLE_COMP);
-    let descs = descs
-        .into_iter()
-        .map(|desc| {
-            let twinned = desc.name == "god_rays_upsample";
-            (desc, twinned.then_some(twin))
-        })
-        .collect();
     crate::passes::post::make_twinned(device, cache, frame_layout, table, descs)
 }
 
@@ -284,7 +278,8 @@ fn march_descs(
     targets: Targets,
     scene: &Scene,
     sources: Sources,
-) -> Result<Vec<PostDesc<'static>>> {
+    upsample_kernel: Kernel,
+) -> Result<Vec<(PostDesc<'static>, Option<Twin<'static>>)>> {
     let (to_sun, sun_colour) = sun(scene)?;
     let shadow_map = sources.shadow_map.ok_or_else(|| {
         Error::InvalidArgument(format!(
@@ -317,7 +312,7 @@ fn march_descs(
         constants: march_constants(to_sun, sun_colour, bounds),
     };
     if !half {
-        return Ok(vec![march]);
+        return Ok(vec![(march, None)]);
     }
     let composite = PostDesc {
         name: "god_rays_upsample".into(),
@@ -333,7 +328,9 @@ fn march_descs(
         push_bytes: size,
         constants: march_constants(to_sun, sun_colour, bounds),
     };
-    Ok(vec![march, composite])
+    // The upsample has a compute twin (a window of half-resolution texels slid down columns).
+    let twin = (upsample_kernel, &shaders::GOD_RAYS_UPSAMPLE_COMP);
+    Ok(vec![(march, None), (composite, Some(twin))])
 }
 
 /// The march's fade: 1 with the sun less than about 104° from the view axis, falling to 0 at

@@ -166,7 +166,7 @@ impl PostPass {
         frame_layout: vk::DescriptorSetLayout,
         table: &TargetTable,
         desc: PostDesc,
-        (kernel, compute): (Kernel, &Spirv),
+        (kernel, compute): Twin,
     ) -> Result<PostPass> {
         if kernel == Kernel::Fragment {
             return PostPass::new(device, cache, frame_layout, table, desc);
@@ -320,6 +320,9 @@ pub fn make_all(
     make_twinned(device, cache, frame_layout, table, descs)
 }
 
+/// A pass's compute twin of its fragment shader, and the kernel to run.
+pub type Twin<'a> = (Kernel, &'a Spirv);
+
 /// The passes of `descs`, each with its compute twin and the kernel to run where it has one
 /// ([`PostPass::with_kernel`]); on a failure, those made are destroyed.
 pub fn make_twinned(
@@ -327,7 +330,7 @@ pub fn make_twinned(
     cache: &PipelineCache,
     frame_layout: vk::DescriptorSetLayout,
     table: &TargetTable,
-    descs: Vec<(PostDesc, Option<(Kernel, &Spirv)>)>,
+    descs: Vec<(PostDesc, Option<Twin>)>,
 ) -> Result<Vec<PostPass>> {
     let mut made = Vec::new();
     for (desc, twin) in descs {

@@ -56,6 +56,19 @@ pub fn default_scene() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/default.glb")
 }
 
+/// Fails with how many texels of two images `width` texels wide differ, and where the first
+/// is, unless they are equal texel for texel (a compute kernel against its fragment twin).
+pub fn assert_same_texels(what: &str, a: &[[f32; 4]], b: &[[f32; 4]], width: usize) {
+    assert_eq!(a.len(), b.len(), "{what}: the images differ in size");
+    let differing: Vec<usize> = (0..a.len()).filter(|&i| a[i] != b[i]).collect();
+    assert!(
+        differing.is_empty(),
+        "{what}: {} texels differ, the first at {:?}",
+        differing.len(),
+        differing.first().map(|i| (i % width, i / width))
+    );
+}
+
 /// Rec. 709 / sRGB relative luminance of linear RGB.
 pub fn luminance(rgb: [f32; 4]) -> f32 {
     0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2]
